@@ -1,0 +1,195 @@
+//! Rays, intersections and shading terms, mirrored line for line in
+//! `shaders/shared/common.wgsl`.
+
+use glam::{Vec3, Vec3A};
+use restir_scene::*;
+
+pub const INV_PI: f32 = std::f32::consts::FRAC_1_PI;
+/// Reuse is rejected when normals are more than 25 degrees apart (DESIGN.md section 3).
+pub const COS_NORMAL_THRESHOLD: f32 = 0.906_307_8;
+/// ... or view depths more than 10% apart.
+pub const DEPTH_THRESHOLD: f32 = 0.1;
+
+#[inline]
+pub fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from(a)
+}
+
+#[inline]
+pub fn luminance(c: Vec3) -> f32 {
+    c.dot(v3(LUMINANCE))
+}
+
+/// Distance along a unit direction to a sphere, or infinity; hits at t <= tmin are ignored.
+pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
+    // Ray Tracing Gems ch. 7: the closest-approach form keeps precision for small spheres.
+    let oc = o - c;
+    let b = oc.dot(d);
+    let qc = oc - d * b;
+    let h = r * r - qc.dot(qc);
+    if h < 0.0 {
+        return f32::INFINITY;
+    }
+    let s = h.sqrt();
+    let t0 = -b - s;
+    if t0 > tmin {
+        return t0;
+    }
+    let t1 = -b + s;
+    if t1 > tmin {
+        return t1;
+    }
+    f32::INFINITY
+}
+
+/// Distance to a parallelogram and its (a, b) coordinates along its edges.
+pub fn hit_quad(p: Vec3, u: Vec3, v: Vec3, o: Vec3, d: Vec3, tmin: f32) -> (f32, f32, f32) {
+    let miss = (f32::INFINITY, 0.0, 0.0);
+    let n = u.cross(v);
+    let denom = n.dot(d);
+    if denom == 0.0 {
+        return miss;
+    }
+    let t = n.dot(p - o) / denom;
+    if !(t > tmin) {
+        return miss;
+    }
+    let h = o + d * t - p;
+    let nn = n.dot(n);
+    let a = n.dot(h.cross(v)) / nn;
+    let b = n.dot(u.cross(h)) / nn;
+    if !(a >= 0.0 && a <= 1.0 && b >= 0.0 && b <= 1.0) {
+        return miss;
+    }
+    (t, a, b)
+}
+
+pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
+    if p.kind == PRIM_SPHERE {
+        hit_sphere(v3(p.p), p.radius, o, d, tmin)
+    } else {
+        hit_quad(v3(p.p), v3(p.u), v3(p.v), o, d, tmin).0
+    }
+}
+
+fn obvhs_ray(o: Vec3, d: Vec3, tmax: f32) -> obvhs::ray::Ray {
+    obvhs::ray::Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, tmax)
+}
+
+/// Closest hit: (primitive index, t).
+pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
+    let bvh = scene.bvh.bvh2.as_ref()?;
+    let mut hit = obvhs::ray::RayHit::none();
+    let prims = &scene.primitives;
+    if bvh.ray_traverse(obvhs_ray(o, d, f32::INFINITY), &mut hit, |_, id| {
+        hit_primitive(&prims[id], o, d, 0.0)
+    }) {
+        Some((hit.primitive_id as usize, hit.t))
+    } else {
+        None
+    }
+}
+
+/// Any hit with 0 < t < tmax.
+pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
+    let Some(bvh) = scene.bvh.bvh2.as_ref() else {
+        return false;
+    };
+    let prims = &scene.primitives;
+    !bvh.ray_traverse_miss(obvhs_ray(o, d, tmax), |_, id| {
+        hit_primitive(&prims[id], o, d, 0.0)
+    })
+}
+
+/// f_q(y) without visibility, RGB: (albedo / pi) * I * cos / d^2.
+pub fn unshadowed(g: &GBufferEntry, l: &PointLight) -> Vec3 {
+    let to = v3(l.position) - v3(g.position);
+    let d2 = to.dot(to);
+    if !(d2 > 0.0) {
+        return Vec3::ZERO;
+    }
+    let cos = v3(g.normal).dot(to) / d2.sqrt();
+    if !(cos > 0.0) {
+        return Vec3::ZERO;
+    }
+    v3(g.albedo) * INV_PI * v3(l.intensity) * (cos / d2)
+}
+
+/// The target function p_hat_q(y): the luminance of the unshadowed integrand.
+pub fn target(scene: &Scene, g: &GBufferEntry, light: u32) -> f32 {
+    if light == NO_LIGHT || g.hit == 0 {
+        return 0.0;
+    }
+    luminance(unshadowed(g, &scene.lights[light as usize]))
+}
+
+/// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
+pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
+    let o = v3(g.position) + v3(g.normal) * u.ray_offset;
+    let to = v3(scene.lights[light as usize].position) - o;
+    let dist = to.length();
+    let tmax = dist - u.ray_offset;
+    if !(tmax > 0.0) {
+        return false;
+    }
+    any_hit(scene, o, to / dist, tmax)
+}
+
+pub fn primary_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> (Vec3, Vec3) {
+    let sx = ((x as f32 + 0.5) / w as f32) * 2.0 - 1.0;
+    let sy = 1.0 - ((y as f32 + 0.5) / h as f32) * 2.0;
+    let offset = v3(c.right) * (sx * c.half_w) + v3(c.up) * (sy * c.half_h);
+    if c.kind == CAMERA_PERSPECTIVE {
+        (v3(c.position), (v3(c.forward) + offset).normalize())
+    } else {
+        (v3(c.position) + offset, v3(c.forward))
+    }
+}
+
+/// The pixel that sees `p` through camera `c`, and p's view depth there.
+pub fn project(c: &Camera, w: u32, h: u32, p: Vec3) -> Option<(u32, u32, f32)> {
+    let l = p - v3(c.position);
+    let lx = l.dot(v3(c.right));
+    let ly = l.dot(v3(c.up));
+    let lz = l.dot(v3(c.forward));
+    let (sx, sy) = if c.kind == CAMERA_PERSPECTIVE {
+        if !(lz > 0.0) {
+            return None;
+        }
+        (lx / (lz * c.half_w), ly / (lz * c.half_h))
+    } else {
+        (lx / c.half_w, ly / c.half_h)
+    };
+    let fx = (sx + 1.0) * 0.5 * w as f32;
+    let fy = (1.0 - sy) * 0.5 * h as f32;
+    if !(fx >= 0.0 && fx < w as f32 && fy >= 0.0 && fy < h as f32) {
+        return None;
+    }
+    Some((fx as u32, fy as u32, lz))
+}
+
+/// Whether `other` is similar enough to `g` to reuse its reservoir; `depth` is g's view
+/// depth in the camera `other` was rendered with.
+pub fn similar(g: &GBufferEntry, other: &GBufferEntry, depth: f32) -> bool {
+    other.hit != 0
+        && v3(g.normal).dot(v3(other.normal)) >= COS_NORMAL_THRESHOLD
+        && (other.depth - depth).abs() <= DEPTH_THRESHOLD * depth.abs()
+}
+
+pub fn checker_albedo(m: &Material, coord: Vec3) -> [f32; 3] {
+    if m.checker_size > 0.0 {
+        let c = (coord / m.checker_size).floor();
+        // i32 with wrapping sums, as WGSL computes it.
+        let parity = (c.x as i32)
+            .wrapping_add(c.y as i32)
+            .wrapping_add(c.z as i32)
+            & 1;
+        if parity == 0 {
+            m.albedo
+        } else {
+            m.albedo2
+        }
+    } else {
+        m.albedo
+    }
+}

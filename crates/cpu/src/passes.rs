@@ -1,0 +1,423 @@
+//! The CPU twin: each pass of `shaders/<name>.wgsl` as a Rust function of the same name,
+//! the same inputs and the same random numbers (DESIGN.md sections 2-4).
+
+use crate::geom::*;
+use glam::Vec3;
+use rayon::prelude::*;
+use restir_scene::rng::*;
+use restir_scene::*;
+
+fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
+    (i as u32 % u.width, i as u32 / u.width)
+}
+
+/// Section 2, pass 0: primary rays, closest hit, surface attributes.
+pub fn gbuffer(scene: &Scene, u: &FrameUniforms, out: &mut [GBufferEntry]) {
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let (x, y) = pixel(u, i);
+        *g = gbuffer_pixel(scene, u, x, y);
+    });
+}
+
+pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBufferEntry {
+    let (o, d) = primary_ray(&u.camera, u.width, u.height, x, y);
+    let Some((id, t)) = closest_hit(scene, o, d) else {
+        return GBufferEntry::default();
+    };
+    let p = &scene.primitives[id];
+    let pos = o + d * t;
+    let (mut n, coord) = if p.kind == PRIM_SPHERE {
+        ((pos - v3(p.p)) / p.radius, pos - v3(p.p))
+    } else {
+        let (_, a, b) = hit_quad(v3(p.p), v3(p.u), v3(p.v), o, d, 0.0);
+        (
+            v3(p.u).cross(v3(p.v)),
+            Vec3::new(a * v3(p.u).length(), b * v3(p.v).length(), 0.0),
+        )
+    };
+    n = n.normalize();
+    if n.dot(d) > 0.0 {
+        n = -n;
+    }
+    let m = &scene.materials[p.material as usize];
+    GBufferEntry {
+        position: pos.into(),
+        depth: (pos - v3(u.camera.position)).dot(v3(u.camera.forward)),
+        normal: n.into(),
+        hit: 1,
+        albedo: checker_albedo(m, coord),
+        pad0: 0,
+    }
+}
+
+/// Bitterli et al. 2020, sec. 2-3 (Alg. 1-3): streaming RIS over `candidates` lights
+/// drawn uniformly, target p_hat = unshadowed luminance.
+pub fn initial_ris(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], out: &mut [Reservoir]) {
+    out.par_iter_mut().enumerate().for_each(|(i, r)| {
+        let (x, y) = pixel(u, i);
+        *r = initial_ris_pixel(scene, u, &gbuf[i], x, y);
+    });
+}
+
+fn initial_ris_pixel(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: &GBufferEntry,
+    x: u32,
+    y: u32,
+) -> Reservoir {
+    if g.hit == 0 || u.light_count == 0 {
+        return Reservoir::EMPTY;
+    }
+    let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
+    let n = u.light_count;
+    // w_i = p_hat / (M p_src) with p_src = 1/N.
+    let inv_m_pdf = n as f32 / u.candidates as f32;
+    let mut w_sum = 0.0f32;
+    let mut light = NO_LIGHT;
+    let mut p_sel = 0.0f32;
+    for c in 0..u.candidates {
+        let l = ((rng_f32(key, 2 * c) * n as f32) as u32).min(n - 1);
+        let ph = target(scene, g, l);
+        let w = ph * inv_m_pdf;
+        w_sum += w;
+        if w > 0.0 && rng_f32(key, 2 * c + 1) * w_sum < w {
+            light = l;
+            p_sel = ph;
+        }
+    }
+    let w = if light != NO_LIGHT {
+        w_sum / p_sel
+    } else {
+        0.0
+    };
+    Reservoir {
+        light,
+        w,
+        m: u.candidates as f32,
+        pad0: 0,
+    }
+}
+
+/// Section 2, pass 2: W := 0 where the selected light is occluded (Bitterli 2020 sec. 4.3).
+pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
+    res.par_iter_mut().enumerate().for_each(|(i, r)| {
+        let g = &gbuf[i];
+        if g.hit != 0 && r.light != NO_LIGHT && r.w > 0.0 && occluded(scene, u, g, r.light) {
+            r.w = 0.0;
+        }
+    });
+}
+
+/// Streaming combination of reservoirs at pixel q (DESIGN.md section 3, step 1).
+#[derive(Clone, Copy, Default)]
+struct Combine {
+    w_sum: f32,
+    m_sum: f32,
+    light: u32,
+    /// Which input the selected sample came from.
+    source: u32,
+    p_sel: f32,
+}
+
+impl Combine {
+    fn new() -> Self {
+        Combine {
+            light: NO_LIGHT,
+            ..Default::default()
+        }
+    }
+    fn add(&mut self, scene: &Scene, gq: &GBufferEntry, r: &Reservoir, index: u32, rand: f32) {
+        self.m_sum += r.m;
+        if r.light == NO_LIGHT {
+            return;
+        }
+        let ph = target(scene, gq, r.light);
+        let w = ph * r.w * r.m;
+        self.w_sum += w;
+        if w > 0.0 && rand * self.w_sum < w {
+            self.light = r.light;
+            self.source = index;
+            self.p_sel = ph;
+        }
+    }
+    /// Biased 1/M weight (step 2).
+    fn biased(&self) -> Reservoir {
+        let w = if self.light != NO_LIGHT {
+            self.w_sum / (self.m_sum * self.p_sel)
+        } else {
+            0.0
+        };
+        Reservoir {
+            light: self.light,
+            w,
+            m: self.m_sum,
+            pad0: 0,
+        }
+    }
+}
+
+/// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
+#[derive(Clone, Copy, Default)]
+struct Mis {
+    /// Sum of M_i over sources with p'_i(y) > 0.
+    z: f32,
+    /// Sum of M_i p'_i(y).
+    denom: f32,
+    /// p'_j(y) of the source the sample came from.
+    p_from: f32,
+    /// p'_q(y) > 0 at the pixel itself.
+    canonical_sees: bool,
+}
+
+impl Mis {
+    fn add(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        src: &GBufferEntry,
+        m: f32,
+        index: u32,
+        c: &Combine,
+    ) {
+        let mut p = target(scene, src, c.light);
+        if p > 0.0 && occluded(scene, u, src, c.light) {
+            p = 0.0;
+        }
+        if p > 0.0 {
+            self.z += m;
+            self.denom += m * p;
+        }
+        if index == c.source {
+            self.p_from = p;
+        }
+        if index == 0 {
+            self.canonical_sees = p > 0.0;
+        }
+    }
+    fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
+        let mut w = 0.0;
+        if c.light != NO_LIGHT && self.canonical_sees {
+            if u.mis == MIS_BALANCE {
+                if self.denom > 0.0 {
+                    w = c.w_sum * self.p_from / (c.p_sel * self.denom);
+                }
+            } else if self.z > 0.0 {
+                w = c.w_sum / (self.z * c.p_sel);
+            }
+        }
+        Reservoir {
+            light: c.light,
+            w,
+            m: c.m_sum,
+            pad0: 0,
+        }
+    }
+}
+
+/// Bitterli 2020 sec. 4.2 (Alg. 4-6) with the M cap of sec. 6: combine the pixel's
+/// reservoir with the previous frame's at the reprojected pixel.
+pub fn temporal_reuse(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gbuf: &[GBufferEntry],
+    gbuf_prev: &[GBufferEntry],
+    stored: &[Reservoir],
+    input: &[Reservoir],
+    out: &mut [Reservoir],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        let (x, y) = pixel(u, i);
+        let g = &gbuf[i];
+        let cur = input[i];
+        if g.hit == 0 {
+            *o = cur;
+            return;
+        }
+        let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
+        let mut c = Combine::new();
+        c.add(scene, g, &cur, 0, rng_f32(key, 0));
+        let mut prev_index = None;
+        if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(g.position)) {
+            let j = (py * u.width + px) as usize;
+            if similar(g, &gbuf_prev[j], depth) {
+                let mut prev = stored[j];
+                prev.m = prev.m.min(u.temporal_cap * cur.m);
+                c.add(scene, g, &prev, 1, rng_f32(key, 1));
+                prev_index = Some((j, prev.m));
+            }
+        }
+        if u.unbiased == 0 {
+            *o = c.biased();
+            return;
+        }
+        let mut mis = Mis::default();
+        if c.light != NO_LIGHT {
+            mis.add(scene, u, g, cur.m, 0, &c);
+            if let Some((j, m)) = prev_index {
+                mis.add(scene, u, &gbuf_prev[j], m, 1, &c);
+            }
+        }
+        *o = mis.finish(u, &c);
+    });
+}
+
+/// The neighbour offset of draw k: uniform in a disk of radius R, rounded to a pixel.
+pub fn neighbor_offset(key: u32, k: u32, radius: f32) -> (i32, i32) {
+    let r = radius * rng_f32(key, 2 * k).sqrt();
+    let theta = 2.0 * std::f32::consts::PI * rng_f32(key, 2 * k + 1);
+    (
+        (r * theta.cos() + 0.5).floor() as i32,
+        (r * theta.sin() + 0.5).floor() as i32,
+    )
+}
+
+/// Bitterli 2020 sec. 4.2-4.3 (Alg. 4-6): combine with k neighbours drawn in a disk.
+pub fn spatial_reuse(
+    scene: &Scene,
+    u: &FrameUniforms,
+    iteration: u32,
+    gbuf: &[GBufferEntry],
+    input: &[Reservoir],
+    out: &mut [Reservoir],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        let (x, y) = pixel(u, i);
+        let g = &gbuf[i];
+        if g.hit == 0 {
+            *o = input[i];
+            return;
+        }
+        let key = rng_key(x, y, u.frame, PASS_ID_SPATIAL + iteration, u.seed);
+        let k = u.spatial_neighbors;
+        let mut c = Combine::new();
+        c.add(scene, g, &input[i], 0, rng_f32(key, 2 * k));
+        let mut sources = [0usize; MAX_NEIGHBORS as usize];
+        let mut count = 0u32;
+        for n in 0..k {
+            let (dx, dy) = neighbor_offset(key, n, u.spatial_radius);
+            let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+            if (dx == 0 && dy == 0)
+                || nx < 0
+                || ny < 0
+                || nx >= u.width as i32
+                || ny >= u.height as i32
+            {
+                continue;
+            }
+            let j = (ny as u32 * u.width + nx as u32) as usize;
+            if !similar(g, &gbuf[j], g.depth) {
+                continue;
+            }
+            count += 1;
+            sources[count as usize - 1] = j;
+            c.add(scene, g, &input[j], count, rng_f32(key, 2 * k + 1 + n));
+        }
+        if u.unbiased == 0 {
+            *o = c.biased();
+            return;
+        }
+        let mut mis = Mis::default();
+        if c.light != NO_LIGHT {
+            mis.add(scene, u, g, input[i].m, 0, &c);
+            for s in 0..count {
+                let j = sources[s as usize];
+                mis.add(scene, u, &gbuf[j], input[j].m, s + 1, &c);
+            }
+        }
+        *o = mis.finish(u, &c);
+    });
+}
+
+/// Section 3, shading: f_q(y) * W with a final shadow ray; the stored reservoir gets
+/// W = 0 where its sample is occluded, as the next frame's MIS requires.
+pub fn shade(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gbuf: &[GBufferEntry],
+    input: &[Reservoir],
+    image: &mut [[f32; 4]],
+    stored: &mut [Reservoir],
+) {
+    image
+        .par_iter_mut()
+        .zip(stored.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (px, st))| {
+            let g = &gbuf[i];
+            let mut r = input[i];
+            let mut color = Vec3::ZERO;
+            if g.hit != 0 && r.light != NO_LIGHT {
+                let f = unshadowed(g, &scene.lights[r.light as usize]);
+                if luminance(f) > 0.0 && r.w > 0.0 && !occluded(scene, u, g, r.light) {
+                    color = f * r.w;
+                } else {
+                    r.w = 0.0;
+                }
+            }
+            *px = [color.x, color.y, color.z, 1.0];
+            *st = r;
+        });
+}
+
+/// Runs one dispatch of the schedule on the CPU state.
+pub fn run_dispatch(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    match d.pass {
+        Pass::Gbuffer => gbuffer(scene, u, &mut s.gbuffer_current),
+        Pass::InitialRis => {
+            let mut out = std::mem::take(s.slot_mut(d.output));
+            initial_ris(scene, u, &s.gbuffer_current, &mut out);
+            *s.slot_mut(d.output) = out;
+        }
+        Pass::Visibility => {
+            let mut out = std::mem::take(s.slot_mut(d.output));
+            visibility(scene, u, &s.gbuffer_current, &mut out);
+            *s.slot_mut(d.output) = out;
+        }
+        Pass::TemporalReuse => {
+            let mut out = std::mem::take(s.slot_mut(d.output));
+            temporal_reuse(
+                scene,
+                u,
+                &s.gbuffer_current,
+                &s.gbuffer_previous,
+                &s.stored,
+                s.slot(d.input),
+                &mut out,
+            );
+            *s.slot_mut(d.output) = out;
+        }
+        Pass::SpatialReuse => {
+            let mut out = std::mem::take(s.slot_mut(d.output));
+            spatial_reuse(
+                scene,
+                u,
+                d.iteration,
+                &s.gbuffer_current,
+                s.slot(d.input),
+                &mut out,
+            );
+            *s.slot_mut(d.output) = out;
+        }
+        Pass::Shade => {
+            let input = s.slot(d.input).to_vec();
+            shade(
+                scene,
+                u,
+                &s.gbuffer_current,
+                &input,
+                &mut s.image,
+                &mut s.stored,
+            );
+        }
+    }
+}
+
+/// One whole frame: swap G-buffers, then run the schedule.
+pub fn render_frame(scene: &Scene, settings: &Settings, frame: u32, s: &mut FrameState) {
+    let u = settings.frame_uniforms(scene, s.width, s.height, frame);
+    s.begin_frame();
+    for d in settings.schedule() {
+        run_dispatch(scene, &u, &d, s);
+    }
+}

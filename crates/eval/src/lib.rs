@@ -1,0 +1,170 @@
+//! Image output (PNG, EXR), error metrics and reports.
+
+use anyhow::{Context, Result};
+use std::path::Path;
+
+pub const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+pub fn luminance(p: &[f32; 4]) -> f64 {
+    (p[0] * LUMINANCE[0] + p[1] * LUMINANCE[1] + p[2] * LUMINANCE[2]) as f64
+}
+
+/// Writes `bytes` through a temporary file in the same folder and a rename, so that a
+/// failed or interrupted run never leaves a partial file in place of a good one.
+pub fn write_atomic(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    // The extension stays last: some writers pick the format from it.
+    let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
+    let result = write(&tmp).and_then(|_| {
+        std::fs::rename(&tmp, path)
+            .with_context(|| format!("cannot move {} into place", path.display()))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn srgb_encode(c: f32) -> f32 {
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Exposure, clamp to [0, 1], sRGB transfer: 8-bit RGB.
+pub fn tonemap(pixels: &[[f32; 4]], exposure: f32) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pixels.len() * 3);
+    for p in pixels {
+        for c in &p[..3] {
+            let v = if c.is_finite() {
+                (c * exposure).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            out.push((srgb_encode(v) * 255.0 + 0.5) as u8);
+        }
+    }
+    out
+}
+
+/// The fraction of pixels with a channel above 1 after exposure.
+pub fn clipped_fraction(pixels: &[[f32; 4]], exposure: f32) -> f64 {
+    let n = pixels
+        .iter()
+        .filter(|p| p[..3].iter().any(|c| c * exposure > 1.0))
+        .count();
+    n as f64 / pixels.len().max(1) as f64
+}
+
+pub fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    exposure: f32,
+) -> Result<()> {
+    let rgb = tonemap(pixels, exposure);
+    write_atomic(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            &rgb,
+            width,
+            height,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// Linear HDR, 32-bit float RGB.
+pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]]) -> Result<()> {
+    write_atomic(path, |tmp| {
+        exr::prelude::write_rgb_file(tmp, width as usize, height as usize, |x, y| {
+            let p = pixels[y * width as usize + x];
+            (p[0], p[1], p[2])
+        })
+        .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// Reads an RGB(A) float EXR (as written by [`write_exr`]).
+pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<[f32; 4]>)> {
+    use exr::prelude::*;
+    let img = read_first_rgba_layer_from_file(
+        path,
+        |res, _| (res.width(), vec![[0.0f32; 4]; res.width() * res.height()]),
+        |(w, px), pos, (r, g, b, a): (f32, f32, f32, f32)| {
+            px[pos.y() * *w + pos.x()] = [r, g, b, a]
+        },
+    )
+    .with_context(|| format!("cannot read {}", path.display()))?;
+    let size = img.layer_data.size;
+    Ok((
+        size.width() as u32,
+        size.height() as u32,
+        img.layer_data.channel_data.pixels.1,
+    ))
+}
+
+/// Error metrics of an image against a reference, on luminance.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct ErrorMetrics {
+    /// mean((x - r)^2 / (r^2 + eps)) with eps of [`REL_MSE_EPS`].
+    pub rel_mse: f64,
+    pub mse: f64,
+    /// Image energy (mean luminance) ratio x / r.
+    pub energy_ratio: f64,
+}
+
+/// The relMSE regulariser: eps = 1e-2 * (mean reference luminance)^2, so that the metric
+/// does not depend on the scene's units and dark pixels do not dominate it.
+pub const REL_MSE_EPS: f64 = 1e-2;
+
+pub fn error_metrics(image: &[[f32; 4]], reference: &[[f32; 4]]) -> ErrorMetrics {
+    assert_eq!(image.len(), reference.len());
+    let n = image.len().max(1) as f64;
+    let mean_ref = reference.iter().map(luminance).sum::<f64>() / n;
+    let mean_img = image.iter().map(luminance).sum::<f64>() / n;
+    let eps = REL_MSE_EPS * mean_ref * mean_ref;
+    let (mut rel, mut mse) = (0.0, 0.0);
+    for (x, r) in image.iter().zip(reference) {
+        let (lx, lr) = (luminance(x), luminance(r));
+        let d2 = (lx - lr) * (lx - lr);
+        mse += d2;
+        rel += if lr * lr + eps > 0.0 {
+            d2 / (lr * lr + eps)
+        } else {
+            0.0
+        };
+    }
+    ErrorMetrics {
+        rel_mse: rel / n,
+        mse: mse / n,
+        energy_ratio: if mean_ref > 0.0 {
+            mean_img / mean_ref
+        } else {
+            f64::NAN
+        },
+    }
+}
+
+pub fn all_finite(pixels: &[[f32; 4]]) -> bool {
+    pixels.iter().all(|p| p.iter().all(|c| c.is_finite()))
+}
+
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}

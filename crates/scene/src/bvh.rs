@@ -1,0 +1,103 @@
+//! The BVH: built on the host by obvhs (BVH2), traversed on the CPU through obvhs and in
+//! WGSL (`shaders/shared/common.wgsl`) by a port of obvhs's stack traversal.
+
+use crate::shared::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE};
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+
+pub struct Bvh {
+    /// None for a scene without geometry.
+    pub bvh2: Option<Bvh2>,
+    /// The GPU copy of `bvh2.nodes`.
+    pub nodes: Vec<BvhNode>,
+}
+
+pub fn primitive_aabb(p: &Primitive) -> Aabb {
+    let o = Vec3A::from(p.p);
+    if p.kind == PRIM_SPHERE {
+        let r = Vec3A::splat(p.radius);
+        Aabb {
+            min: o - r,
+            max: o + r,
+        }
+    } else {
+        let (u, v) = (Vec3A::from(p.u), Vec3A::from(p.v));
+        let pts = [o, o + u, o + v, o + u + v];
+        let mut b = Aabb { min: o, max: o };
+        for q in pts {
+            b.min = b.min.min(q);
+            b.max = b.max.max(q);
+        }
+        // Flat boxes (an axis-aligned quad) are valid for the slab test, but a tiny pad
+        // keeps them robust against the reciprocal direction's rounding.
+        let pad = (b.max - b.min).max_element() * 1e-6;
+        b.min -= Vec3A::splat(pad);
+        b.max += Vec3A::splat(pad);
+        b
+    }
+}
+
+impl Bvh {
+    /// Builds the BVH and returns the primitives reordered into leaf order.
+    pub fn build(prims: Vec<Primitive>) -> Result<(Bvh, Vec<Primitive>), String> {
+        if prims.is_empty() {
+            return Ok((
+                Bvh {
+                    bvh2: None,
+                    nodes: Vec::new(),
+                },
+                prims,
+            ));
+        }
+        let aabbs: Vec<Aabb> = prims.iter().map(primitive_aabb).collect();
+        let bvh2 = obvhs::bvh2::builder::build_bvh2(
+            &aabbs,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        // The traversal pushes at most one node per level.
+        let depth = bvh2.depth(0);
+        if depth >= BVH_STACK as usize {
+            return Err(format!(
+                "the BVH is {depth} levels deep; the GPU traversal stack holds {BVH_STACK}"
+            ));
+        }
+        let ordered = bvh2
+            .primitive_indices
+            .iter()
+            .map(|&i| prims[i as usize])
+            .collect();
+        let nodes = bvh2
+            .nodes
+            .iter()
+            .map(|n| BvhNode {
+                min: Vec3::from(n.aabb.min).into(),
+                prim_count: n.prim_count,
+                max: Vec3::from(n.aabb.max).into(),
+                first_index: n.first_index,
+            })
+            .collect();
+        Ok((
+            Bvh {
+                bvh2: Some(bvh2),
+                nodes,
+            },
+            ordered,
+        ))
+    }
+
+    pub fn extent(&self) -> f32 {
+        match self.nodes.first() {
+            Some(root) => {
+                let d = (Vec3::from(root.max) - Vec3::from(root.min)).length();
+                if d > 0.0 && d.is_finite() {
+                    d
+                } else {
+                    1.0
+                }
+            }
+            None => 1.0,
+        }
+    }
+}

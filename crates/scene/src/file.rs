@@ -1,0 +1,489 @@
+//! The scene file (TOML, documented in `docs/scene-format.md`) and its validation.
+//! Every error names the file, the field and the value; nothing here panics on input.
+
+use crate::shared::*;
+use glam::Vec3;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Largest coordinate accepted for geometry and lights: obvhs's builders fail on 1e20
+/// and squared distances must stay finite in f32.
+pub const MAX_COORD: f64 = 1e15;
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+#[derive(Debug, Clone)]
+pub struct SceneError {
+    pub file: PathBuf,
+    pub field: String,
+    pub value: String,
+    pub reason: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.reason)
+        } else {
+            write!(
+                f,
+                "{}: field `{}` = {}: {}",
+                self.file.display(),
+                self.field,
+                self.value,
+                self.reason
+            )
+        }
+    }
+}
+impl std::error::Error for SceneError {}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    light_scale: Option<f64>,
+    film: FilmFile,
+    camera: CameraFile,
+    #[serde(default)]
+    materials: BTreeMap<String, MaterialFile>,
+    #[serde(default)]
+    spheres: Vec<SphereFile>,
+    #[serde(default)]
+    quads: Vec<QuadFile>,
+    #[serde(default)]
+    lights: Vec<LightFile>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct FilmFile {
+    width: i64,
+    height: i64,
+    exposure: f64,
+}
+
+#[derive(Deserialize, Debug, Clone, Copy, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum Projection {
+    Orthographic,
+    Perspective,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    projection: Projection,
+    position: [f64; 3],
+    look_at: [f64; 3],
+    up: [f64; 3],
+    view_width: Option<f64>,
+    fov_y: Option<f64>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct MaterialFile {
+    albedo: [f64; 3],
+    checker: Option<CheckerFile>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct CheckerFile {
+    albedo: [f64; 3],
+    size: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct SphereFile {
+    center: [f64; 3],
+    radius: f64,
+    material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct QuadFile {
+    origin: [f64; 3],
+    edge_u: [f64; 3],
+    edge_v: [f64; 3],
+    material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    position: [f64; 3],
+    color: [f64; 3],
+    intensity: f64,
+}
+
+/// The validated camera as the file gave it; [`CameraSpec::build`] makes the GPU camera
+/// for one image size.
+#[derive(Debug, Clone, Copy)]
+pub struct CameraSpec {
+    pub projection: Projection,
+    pub position: Vec3,
+    pub look_at: Vec3,
+    pub up: Vec3,
+    /// Orthographic view width in world units, or perspective vertical field of view in degrees.
+    pub view_width: f32,
+    pub fov_y: f32,
+}
+
+impl CameraSpec {
+    pub fn build(&self, width: u32, height: u32) -> Camera {
+        let forward = (self.look_at - self.position).normalize();
+        let right = forward.cross(self.up).normalize();
+        let up = right.cross(forward);
+        let aspect = width as f32 / height as f32;
+        let (kind, half_w, half_h) = match self.projection {
+            Projection::Orthographic => (
+                CAMERA_ORTHOGRAPHIC,
+                self.view_width * 0.5,
+                self.view_width * 0.5 / aspect,
+            ),
+            Projection::Perspective => {
+                let t = (self.fov_y.to_radians() * 0.5).tan();
+                (CAMERA_PERSPECTIVE, t * aspect, t)
+            }
+        };
+        Camera {
+            position: self.position.into(),
+            kind,
+            right: right.into(),
+            half_w,
+            up: up.into(),
+            half_h,
+            forward: forward.into(),
+            pad0: 0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub exposure: f32,
+}
+
+/// A validated scene with its BVH built and primitives in BVH leaf order.
+pub struct Scene {
+    pub path: PathBuf,
+    pub film: Film,
+    pub camera: CameraSpec,
+    pub materials: Vec<Material>,
+    pub primitives: Vec<Primitive>,
+    pub lights: Vec<PointLight>,
+    pub bvh: crate::bvh::Bvh,
+    /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
+    /// that shadow-ray offsets are relative to.
+    pub extent: f32,
+}
+
+struct Ctx<'a> {
+    file: &'a Path,
+}
+
+impl Ctx<'_> {
+    fn err(&self, field: impl Into<String>, value: impl fmt::Debug, reason: &str) -> SceneError {
+        SceneError {
+            file: self.file.to_path_buf(),
+            field: field.into(),
+            value: format!("{value:?}"),
+            reason: reason.to_string(),
+        }
+    }
+    fn finite(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
+        if !v.is_finite() {
+            return Err(self.err(field, v, "must be a finite number"));
+        }
+        if v.abs() > max {
+            return Err(self.err(field, v, &format!("magnitude must be at most {max:e}")));
+        }
+        Ok(v as f32)
+    }
+    fn vec3(&self, field: &str, v: [f64; 3], max: f64) -> Result<Vec3, SceneError> {
+        for (i, c) in v.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(self.err(format!("{field}[{i}]"), c, "must be a finite number"));
+            }
+            if c.abs() > max {
+                return Err(self.err(
+                    format!("{field}[{i}]"),
+                    c,
+                    &format!("magnitude must be at most {max:e}"),
+                ));
+            }
+        }
+        Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+    }
+    fn positive(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
+        let f = self.finite(field, v, max)?;
+        if v <= 0.0 || f <= 0.0 {
+            return Err(self.err(field, v, "must be positive"));
+        }
+        Ok(f)
+    }
+    fn albedo(&self, field: &str, v: [f64; 3]) -> Result<[f32; 3], SceneError> {
+        let a = self.vec3(field, v, 1.0)?;
+        for (i, c) in v.iter().enumerate() {
+            if *c < 0.0 {
+                return Err(self.err(format!("{field}[{i}]"), c, "albedo must lie in [0, 1]"));
+            }
+        }
+        Ok(a.into())
+    }
+}
+
+/// Reads, parses and validates a scene file.
+pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.to_path_buf(),
+        field: String::new(),
+        value: String::new(),
+        reason: format!("cannot read the scene file: {e}"),
+    })?;
+    parse_scene(path, &text)
+}
+
+/// Parses and validates scene text; `path` is only used in messages.
+pub fn parse_scene(path: &Path, text: &str) -> Result<Scene, SceneError> {
+    let file: SceneFile = toml::from_str(text).map_err(|e| {
+        let mut reason = e.message().trim().to_string();
+        if let Some(span) = e.span() {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            let snippet = text.lines().nth(line - 1).unwrap_or("").trim();
+            reason = format!("line {line}: {reason} (in `{snippet}`)");
+        }
+        SceneError {
+            file: path.to_path_buf(),
+            field: String::new(),
+            value: String::new(),
+            reason,
+        }
+    })?;
+    validate(path, file)
+}
+
+fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
+    let c = Ctx { file: path };
+    let light_scale = match f.light_scale {
+        Some(s) => c.positive("light_scale", s, 1e30)?,
+        None => 1.0,
+    };
+    let side = |name: &str, v: i64| -> Result<u32, SceneError> {
+        if v < 1 || v > MAX_IMAGE_SIDE as i64 {
+            return Err(c.err(
+                format!("film.{name}"),
+                v,
+                &format!("image side must be between 1 and {MAX_IMAGE_SIDE}"),
+            ));
+        }
+        Ok(v as u32)
+    };
+    let film = Film {
+        width: side("width", f.film.width)?,
+        height: side("height", f.film.height)?,
+        exposure: c.positive("film.exposure", f.film.exposure, 1e30)?,
+    };
+
+    let cam = &f.camera;
+    let position = c.vec3("camera.position", cam.position, MAX_COORD)?;
+    let look_at = c.vec3("camera.look_at", cam.look_at, MAX_COORD)?;
+    let up = c.vec3("camera.up", cam.up, MAX_COORD)?;
+    let forward = look_at - position;
+    if forward.length_squared() == 0.0 || !forward.length_squared().is_finite() {
+        return Err(c.err(
+            "camera.look_at",
+            cam.look_at,
+            "must differ from camera.position",
+        ));
+    }
+    if forward.normalize().cross(up).length_squared() < 1e-12 {
+        return Err(c.err(
+            "camera.up",
+            cam.up,
+            "must not be zero or parallel to the view direction",
+        ));
+    }
+    let (view_width, fov_y) = match cam.projection {
+        Projection::Orthographic => {
+            if let Some(v) = cam.fov_y {
+                return Err(c.err("camera.fov_y", v, "only a perspective camera has fov_y"));
+            }
+            let Some(w) = cam.view_width else {
+                return Err(c.err(
+                    "camera.view_width",
+                    "missing",
+                    "an orthographic camera needs view_width",
+                ));
+            };
+            (c.positive("camera.view_width", w, MAX_COORD)?, 0.0)
+        }
+        Projection::Perspective => {
+            if let Some(v) = cam.view_width {
+                return Err(c.err(
+                    "camera.view_width",
+                    v,
+                    "only an orthographic camera has view_width",
+                ));
+            }
+            let Some(fov) = cam.fov_y else {
+                return Err(c.err(
+                    "camera.fov_y",
+                    "missing",
+                    "a perspective camera needs fov_y (degrees)",
+                ));
+            };
+            let fov32 = c.positive("camera.fov_y", fov, 1e30)?;
+            if fov >= 180.0 {
+                return Err(c.err(
+                    "camera.fov_y",
+                    fov,
+                    "must lie strictly between 0 and 180 degrees",
+                ));
+            }
+            (0.0, fov32)
+        }
+    };
+    let camera = CameraSpec {
+        projection: cam.projection,
+        position,
+        look_at,
+        up,
+        view_width,
+        fov_y,
+    };
+
+    let mut materials = Vec::new();
+    let mut material_ids = BTreeMap::new();
+    for (name, m) in &f.materials {
+        let field = format!("materials.{name}");
+        let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
+        let (albedo2, checker_size) = match &m.checker {
+            Some(ch) => (
+                c.albedo(&format!("{field}.checker.albedo"), ch.albedo)?,
+                c.positive(&format!("{field}.checker.size"), ch.size, MAX_COORD)?,
+            ),
+            None => (albedo, 0.0),
+        };
+        material_ids.insert(name.clone(), materials.len() as u32);
+        materials.push(Material {
+            albedo,
+            checker_size,
+            albedo2,
+            pad0: 0,
+        });
+    }
+    let material = |field: String, name: &str| -> Result<u32, SceneError> {
+        material_ids.get(name).copied().ok_or_else(|| {
+            let known: Vec<&str> = material_ids.keys().map(|s| s.as_str()).collect();
+            c.err(
+                field,
+                name,
+                &format!("no such material (defined: {})", known.join(", ")),
+            )
+        })
+    };
+
+    let mut prims = Vec::new();
+    for (i, s) in f.spheres.iter().enumerate() {
+        let field = format!("spheres[{i}]");
+        prims.push(Primitive {
+            p: c.vec3(&format!("{field}.center"), s.center, MAX_COORD)?
+                .into(),
+            kind: PRIM_SPHERE,
+            u: [0.0; 3],
+            material: material(format!("{field}.material"), &s.material)?,
+            v: [0.0; 3],
+            radius: c.positive(&format!("{field}.radius"), s.radius, MAX_COORD)?,
+        });
+    }
+    for (i, q) in f.quads.iter().enumerate() {
+        let field = format!("quads[{i}]");
+        let u = c.vec3(&format!("{field}.edge_u"), q.edge_u, MAX_COORD)?;
+        let v = c.vec3(&format!("{field}.edge_v"), q.edge_v, MAX_COORD)?;
+        let n = u.cross(v);
+        if !(n.length_squared() > 0.0) || !n.length_squared().is_finite() {
+            return Err(c.err(
+                format!("{field}.edge_v"),
+                q.edge_v,
+                "edge_u and edge_v must span a parallelogram of non-zero, finite area",
+            ));
+        }
+        let o = c.vec3(&format!("{field}.origin"), q.origin, MAX_COORD)?;
+        for (k, corner) in [o + u, o + v, o + u + v].iter().enumerate() {
+            if corner.abs().max_element() as f64 > MAX_COORD {
+                return Err(c.err(
+                    format!("{field}.edge_u"),
+                    q.edge_u,
+                    &format!("corner {k} lies beyond {MAX_COORD:e}"),
+                ));
+            }
+        }
+        prims.push(Primitive {
+            p: o.into(),
+            kind: PRIM_QUAD,
+            u: u.into(),
+            material: material(format!("{field}.material"), &q.material)?,
+            v: v.into(),
+            radius: 0.0,
+        });
+    }
+
+    let mut lights = Vec::new();
+    for (i, l) in f.lights.iter().enumerate() {
+        let field = format!("lights[{i}]");
+        let position = c.vec3(&format!("{field}.position"), l.position, MAX_COORD)?;
+        let color = c.vec3(&format!("{field}.color"), l.color, 1e30)?;
+        for (k, ch) in l.color.iter().enumerate() {
+            if *ch < 0.0 {
+                return Err(c.err(format!("{field}.color[{k}]"), ch, "must not be negative"));
+            }
+        }
+        let intensity = c.finite(&format!("{field}.intensity"), l.intensity, 1e30)?;
+        if l.intensity < 0.0 {
+            return Err(c.err(
+                format!("{field}.intensity"),
+                l.intensity,
+                "must not be negative",
+            ));
+        }
+        let rgb = color * intensity * light_scale;
+        if !rgb.is_finite() {
+            return Err(c.err(
+                format!("{field}.intensity"),
+                l.intensity,
+                "colour * intensity * light_scale overflows f32",
+            ));
+        }
+        lights.push(PointLight {
+            position: position.into(),
+            pad0: 0,
+            intensity: rgb.into(),
+            pad1: 0,
+        });
+    }
+
+    let (bvh, primitives) = crate::bvh::Bvh::build(prims).map_err(|reason| SceneError {
+        file: path.to_path_buf(),
+        field: String::new(),
+        value: String::new(),
+        reason,
+    })?;
+    let extent = bvh.extent();
+    Ok(Scene {
+        path: path.to_path_buf(),
+        film,
+        camera,
+        materials,
+        primitives,
+        lights,
+        bvh,
+        extent,
+    })
+}

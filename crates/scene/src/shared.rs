@@ -1,0 +1,206 @@
+//! Plain-data types shared with WGSL. Each is defined once, here: the macro emits the
+//! Rust struct and the WGSL declaration that the shaders are assembled with, and the
+//! test `tests/layout.rs` checks through naga's layouter that every field sits at the
+//! same offset on both sides.
+
+/// A struct mirrored in WGSL.
+pub trait GpuShared: bytemuck::Pod {
+    const WGSL_NAME: &'static str;
+    /// The WGSL `struct` declaration.
+    fn wgsl_decl() -> String;
+    /// (field name, byte offset) in declaration order.
+    fn rust_fields() -> Vec<(&'static str, usize)>;
+}
+
+macro_rules! gpu_struct {
+    ($(#[$m:meta])* pub struct $name:ident { $( $(#[$fm:meta])* pub $field:ident : $ty:ty => $wgsl:literal ),* $(,)? }) => {
+        $(#[$m])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name { $( $(#[$fm])* pub $field: $ty ),* }
+        impl GpuShared for $name {
+            const WGSL_NAME: &'static str = stringify!($name);
+            fn wgsl_decl() -> String {
+                let mut s = format!("struct {} {{\n", stringify!($name));
+                $( s.push_str(&format!("    {}: {},\n", stringify!($field), $wgsl)); )*
+                s.push_str("}\n");
+                s
+            }
+            fn rust_fields() -> Vec<(&'static str, usize)> {
+                vec![$((stringify!($field), std::mem::offset_of!($name, $field))),*]
+            }
+        }
+    };
+}
+
+/// `kind` of a [`Primitive`].
+pub const PRIM_SPHERE: u32 = 0;
+pub const PRIM_QUAD: u32 = 1;
+/// `light` of an empty reservoir.
+pub const NO_LIGHT: u32 = u32::MAX;
+pub const CAMERA_ORTHOGRAPHIC: u32 = 0;
+pub const CAMERA_PERSPECTIVE: u32 = 1;
+/// `mis` in [`FrameUniforms`]: the two unbiased combinations of DESIGN.md section 3.
+pub const MIS_ONE_OVER_Z: u32 = 0;
+pub const MIS_BALANCE: u32 = 1;
+
+gpu_struct! {
+    /// A sphere (`p` = centre, `radius`) or a parallelogram (`p` = corner, `u`, `v` = edges),
+    /// stored in BVH leaf order so that a leaf's `first_index` indexes this array directly.
+    pub struct Primitive {
+        pub p: [f32; 3] => "vec3<f32>",
+        pub kind: u32 => "u32",
+        pub u: [f32; 3] => "vec3<f32>",
+        pub material: u32 => "u32",
+        pub v: [f32; 3] => "vec3<f32>",
+        pub radius: f32 => "f32",
+    }
+}
+
+gpu_struct! {
+    /// Lambertian albedo; with `checker_size > 0` a checkerboard of `albedo` and `albedo2`.
+    pub struct Material {
+        pub albedo: [f32; 3] => "vec3<f32>",
+        pub checker_size: f32 => "f32",
+        pub albedo2: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// A point light; `intensity` is RGB radiant intensity in W/sr (colour * intensity * scale).
+    pub struct PointLight {
+        pub position: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+        pub intensity: [f32; 3] => "vec3<f32>",
+        pub pad1: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// obvhs's `Bvh2Node` without its two unused meta words (32 bytes instead of 48).
+    pub struct BvhNode {
+        pub min: [f32; 3] => "vec3<f32>",
+        pub prim_count: u32 => "u32",
+        pub max: [f32; 3] => "vec3<f32>",
+        pub first_index: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// A camera reduced to what ray generation and reprojection need.
+    pub struct Camera {
+        pub position: [f32; 3] => "vec3<f32>",
+        pub kind: u32 => "u32",
+        pub right: [f32; 3] => "vec3<f32>",
+        /// Orthographic: half the view width in world units; perspective: tan(fov_x / 2).
+        pub half_w: f32 => "f32",
+        pub up: [f32; 3] => "vec3<f32>",
+        pub half_h: f32 => "f32",
+        pub forward: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// Everything that is constant for one frame (bind group 1, binding 0).
+    pub struct FrameUniforms {
+        pub camera: Camera => "Camera",
+        pub prev_camera: Camera => "Camera",
+        pub width: u32 => "u32",
+        pub height: u32 => "u32",
+        pub frame: u32 => "u32",
+        pub seed: u32 => "u32",
+        pub candidates: u32 => "u32",
+        pub light_count: u32 => "u32",
+        pub node_count: u32 => "u32",
+        /// 1 for the visibility-aware unbiased combination, 0 for the biased 1/M one.
+        pub unbiased: u32 => "u32",
+        pub mis: u32 => "u32",
+        pub spatial_neighbors: u32 => "u32",
+        pub spatial_radius: f32 => "f32",
+        pub temporal_cap: f32 => "f32",
+        /// Shadow-ray origins move this far along the normal (world units).
+        pub ray_offset: f32 => "f32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// Per-dispatch parameters (bind group 2, binding 0).
+    pub struct PassUniforms {
+        pub iteration: u32 => "u32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// One pixel's primary hit. 48 bytes.
+    pub struct GBufferEntry {
+        pub position: [f32; 3] => "vec3<f32>",
+        /// View depth along the camera's forward axis.
+        pub depth: f32 => "f32",
+        /// Faces the camera.
+        pub normal: [f32; 3] => "vec3<f32>",
+        pub hit: u32 => "u32",
+        pub albedo: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// A reservoir as stored in buffers (16 bytes); the live one in a pass also keeps w_sum.
+    pub struct Reservoir {
+        /// Selected light, or [`NO_LIGHT`].
+        pub light: u32 => "u32",
+        /// Unbiased contribution weight W.
+        pub w: f32 => "f32",
+        /// Confidence: the number of candidates this reservoir stands for.
+        pub m: f32 => "f32",
+        pub pad0: u32 => "u32",
+    }
+}
+
+impl Reservoir {
+    pub const EMPTY: Reservoir = Reservoir {
+        light: NO_LIGHT,
+        w: 0.0,
+        m: 0.0,
+        pad0: 0,
+    };
+}
+
+/// The WGSL declarations of every shared struct, in dependency order.
+pub fn wgsl_structs() -> String {
+    [
+        Primitive::wgsl_decl(),
+        Material::wgsl_decl(),
+        PointLight::wgsl_decl(),
+        BvhNode::wgsl_decl(),
+        Camera::wgsl_decl(),
+        FrameUniforms::wgsl_decl(),
+        PassUniforms::wgsl_decl(),
+        GBufferEntry::wgsl_decl(),
+        Reservoir::wgsl_decl(),
+    ]
+    .join("\n")
+}
+
+/// The WGSL constants mirrored from this module.
+pub fn wgsl_consts() -> String {
+    format!(
+        "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\n\
+         const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
+         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
+         const BVH_STACK: u32 = {BVH_STACK}u;\n"
+    )
+}
+
+/// Most spatial neighbours per pixel and iteration (a WGSL function-scope array bound).
+pub const MAX_NEIGHBORS: u32 = 32;
+/// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
+pub const BVH_STACK: u32 = 64;

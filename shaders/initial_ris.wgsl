@@ -1,0 +1,38 @@
+// Pass `initial_ris` (Bitterli et al. 2020, sec. 2-3, Alg. 1-3): streaming RIS over
+// `candidates` lights drawn uniformly; target p_hat = unshadowed luminance.
+// Twin: restir_cpu::passes::initial_ris.
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= frame.width || id.y >= frame.height {
+        return;
+    }
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current[i];
+    if g.hit == 0u || frame.light_count == 0u {
+        reservoirs_out[i] = Reservoir(NO_LIGHT, 0.0, 0.0, 0u);
+        return;
+    }
+    let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
+    let n = frame.light_count;
+    // w_i = p_hat / (M p_src) with p_src = 1/N.
+    let inv_m_pdf = f32(n) / f32(frame.candidates);
+    var w_sum = 0.0;
+    var light = NO_LIGHT;
+    var p_sel = 0.0;
+    for (var c = 0u; c < frame.candidates; c++) {
+        let l = min(u32(rng_f32(key, 2u * c) * f32(n)), n - 1u);
+        let ph = target_fn(g, l);
+        let w = ph * inv_m_pdf;
+        w_sum += w;
+        if w > 0.0 && rng_f32(key, 2u * c + 1u) * w_sum < w {
+            light = l;
+            p_sel = ph;
+        }
+    }
+    var big_w = 0.0;
+    if light != NO_LIGHT {
+        big_w = w_sum / p_sel;
+    }
+    reservoirs_out[i] = Reservoir(light, big_w, f32(frame.candidates), 0u);
+}

@@ -1,0 +1,24 @@
+// Pass `shade` (DESIGN.md section 3, shading; Bitterli et al. 2020, sec. 3 eq. 6):
+// radiance f_q(y) * W with a final shadow ray; the reservoir kept for the next frame gets
+// W = 0 where its sample is occluded. Twin: restir_cpu::passes::shade.
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= frame.width || id.y >= frame.height {
+        return;
+    }
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current[i];
+    var r = reservoirs_in[i];
+    var color = vec3<f32>(0.0);
+    if g.hit != 0u && r.light != NO_LIGHT {
+        let f = unshadowed(g, lights[r.light]);
+        if luminance(f) > 0.0 && r.w > 0.0 && !occluded(g, r.light) {
+            color = f * r.w;
+        } else {
+            r.w = 0.0;
+        }
+    }
+    image[i] = vec4<f32>(color, 1.0);
+    stored[i] = r;
+}

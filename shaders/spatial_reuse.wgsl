@@ -1,0 +1,57 @@
+// Pass `spatial_reuse` (Bitterli et al. 2020, sec. 4.2-4.3, Alg. 4-6): combine with k
+// neighbours drawn uniformly in a disk of radius R, biased 1/M or visibility-aware
+// unbiased (DESIGN.md section 3). Run n times, ping-ponging the reservoir slots.
+// Twin: restir_cpu::passes::spatial_reuse.
+
+fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
+    let r = radius * sqrt(rng_f32(key, 2u * k));
+    let theta = 2.0 * PI * rng_f32(key, 2u * k + 1u);
+    return vec2<i32>(i32(floor(r * cos(theta) + 0.5)), i32(floor(r * sin(theta) + 0.5)));
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= frame.width || id.y >= frame.height {
+        return;
+    }
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current[i];
+    let own = reservoirs_in[i];
+    if g.hit == 0u {
+        reservoirs_out[i] = own;
+        return;
+    }
+    let key = rng_key(id.x, id.y, frame.frame, PASS_ID_SPATIAL + pass_params.iteration, frame.seed);
+    let k = frame.spatial_neighbors;
+    var c = combine_new();
+    combine_add(&c, g, own, 0u, rng_f32(key, 2u * k));
+    var sources: array<u32, MAX_NEIGHBORS>;
+    var count = 0u;
+    for (var n = 0u; n < k; n++) {
+        let off = neighbor_offset(key, n, frame.spatial_radius);
+        let q = vec2<i32>(id.xy) + off;
+        if (off.x == 0 && off.y == 0) || q.x < 0 || q.y < 0 || q.x >= i32(frame.width) || q.y >= i32(frame.height) {
+            continue;
+        }
+        let j = u32(q.y) * frame.width + u32(q.x);
+        if !similar(g, gbuffer_current[j], g.depth) {
+            continue;
+        }
+        count += 1u;
+        sources[count - 1u] = j;
+        combine_add(&c, g, reservoirs_in[j], count, rng_f32(key, 2u * k + 1u + n));
+    }
+    if frame.unbiased == 0u {
+        reservoirs_out[i] = combine_biased(c);
+        return;
+    }
+    var mis = Mis(0.0, 0.0, 0.0, false);
+    if c.light != NO_LIGHT {
+        mis_add(&mis, g, own.m, 0u, c);
+        for (var s = 0u; s < count; s++) {
+            let j = sources[s];
+            mis_add(&mis, gbuffer_current[j], reservoirs_in[j].m, s + 1u, c);
+        }
+    }
+    reservoirs_out[i] = mis_finish(mis, c);
+}

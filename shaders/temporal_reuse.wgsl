@@ -1,0 +1,46 @@
+// Pass `temporal_reuse` (Bitterli et al. 2020, sec. 4.2, Alg. 4-6; the M cap of sec. 6):
+// combine the pixel's reservoir with the previous frame's at the reprojected pixel, biased
+// 1/M or visibility-aware unbiased (DESIGN.md section 3). Twin: restir_cpu::passes::temporal_reuse.
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= frame.width || id.y >= frame.height {
+        return;
+    }
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current[i];
+    let cur = reservoirs_in[i];
+    if g.hit == 0u {
+        reservoirs_out[i] = cur;
+        return;
+    }
+    let key = rng_key(id.x, id.y, frame.frame, PASS_ID_TEMPORAL, frame.seed);
+    var c = combine_new();
+    combine_add(&c, g, cur, 0u, rng_f32(key, 0u));
+    var have_prev = false;
+    var j = 0u;
+    var prev_m = 0.0;
+    let pr = project(frame.prev_camera, frame.width, frame.height, g.position);
+    if pr.w > 0.0 {
+        j = u32(pr.y) * frame.width + u32(pr.x);
+        if similar(g, gbuffer_previous[j], pr.z) {
+            var prev = stored[j];
+            prev.m = min(prev.m, frame.temporal_cap * cur.m);
+            combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
+            have_prev = true;
+            prev_m = prev.m;
+        }
+    }
+    if frame.unbiased == 0u {
+        reservoirs_out[i] = combine_biased(c);
+        return;
+    }
+    var mis = Mis(0.0, 0.0, 0.0, false);
+    if c.light != NO_LIGHT {
+        mis_add(&mis, g, cur.m, 0u, c);
+        if have_prev {
+            mis_add(&mis, gbuffer_previous[j], prev_m, 1u, c);
+        }
+    }
+    reservoirs_out[i] = mis_finish(mis, c);
+}

@@ -1,0 +1,16 @@
+// Pass `visibility` (Bitterli et al. 2020, sec. 4.3 and sec. 6): W := 0 where the selected
+// light is occluded, so that a reservoir only holds samples its own surface sees.
+// Twin: restir_cpu::passes::visibility.
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= frame.width || id.y >= frame.height {
+        return;
+    }
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current[i];
+    let r = reservoirs_out[i];
+    if g.hit != 0u && r.light != NO_LIGHT && r.w > 0.0 && occluded(g, r.light) {
+        reservoirs_out[i].w = 0.0;
+    }
+}
