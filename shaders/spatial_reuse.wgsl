@@ -9,6 +9,23 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
     return vec2<i32>(i32(floor(r * cos(theta) + 0.5)), i32(floor(r * sin(theta) + 0.5)));
 }
 
+const NO_PIXEL: u32 = 0xffffffffu;
+
+// Neighbour n of pixel p if it is accepted, else NO_PIXEL. Called twice with the same
+// draws (selection, then MIS) rather than keeping a per-thread array.
+fn neighbor(p: vec2<u32>, g: GBufferEntry, key: u32, n: u32) -> u32 {
+    let off = neighbor_offset(key, n, frame.spatial_radius);
+    let q = vec2<i32>(p) + off;
+    if (off.x == 0 && off.y == 0) || q.x < 0 || q.y < 0 || q.x >= i32(frame.width) || q.y >= i32(frame.height) {
+        return NO_PIXEL;
+    }
+    let j = u32(q.y) * frame.width + u32(q.x);
+    if !similar(g, gbuffer_current[j], g.depth) {
+        return NO_PIXEL;
+    }
+    return j;
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
@@ -25,21 +42,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let k = frame.spatial_neighbors;
     var c = combine_new();
     combine_add(&c, g, own, 0u, rng_f32(key, 2u * k));
-    var sources: array<u32, MAX_NEIGHBORS>;
-    var count = 0u;
     for (var n = 0u; n < k; n++) {
-        let off = neighbor_offset(key, n, frame.spatial_radius);
-        let q = vec2<i32>(id.xy) + off;
-        if (off.x == 0 && off.y == 0) || q.x < 0 || q.y < 0 || q.x >= i32(frame.width) || q.y >= i32(frame.height) {
-            continue;
+        let j = neighbor(id.xy, g, key, n);
+        if j != NO_PIXEL {
+            combine_add(&c, g, reservoirs_in[j], n + 1u, rng_f32(key, 2u * k + 1u + n));
         }
-        let j = u32(q.y) * frame.width + u32(q.x);
-        if !similar(g, gbuffer_current[j], g.depth) {
-            continue;
-        }
-        count += 1u;
-        sources[count - 1u] = j;
-        combine_add(&c, g, reservoirs_in[j], count, rng_f32(key, 2u * k + 1u + n));
     }
     if frame.unbiased == 0u {
         reservoirs_out[i] = combine_biased(c);
@@ -48,9 +55,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
         mis_add(&mis, g, own.m, 0u, c);
-        for (var s = 0u; s < count; s++) {
-            let j = sources[s];
-            mis_add(&mis, gbuffer_current[j], reservoirs_in[j].m, s + 1u, c);
+        for (var n = 0u; n < k; n++) {
+            let j = neighbor(id.xy, g, key, n);
+            if j != NO_PIXEL {
+                mis_add(&mis, gbuffer_current[j], reservoirs_in[j].m, n + 1u, c);
+            }
         }
     }
     reservoirs_out[i] = mis_finish(mis, c);

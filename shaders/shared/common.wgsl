@@ -144,6 +144,11 @@ fn intersect_leaf(first: u32, count: u32, o: vec3<f32>, d: vec3<f32>, tmax: ptr<
     return false;
 }
 
+// The traversal stack. A module-scope private array is zero-initialised once per
+// invocation; a function-local one would be zeroed on every ray (WGSL initialises every
+// variable), which costs lavapipe about a third of a shadow ray.
+var<private> stack: array<u32, BVH_STACK>;
+
 // A port of obvhs's Bvh2::ray_traverse_dynamic: closest hit, or with `any` the first hit
 // closer than `tmax_in` (early exit).
 fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
@@ -161,7 +166,6 @@ fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
         _ = intersect_leaf(root.first_index, root.prim_count, o, d, &tmax, &hit, any);
         return hit;
     }
-    var stack: array<u32, BVH_STACK>;
     var sp = 0u;
     var cur = root.first_index;
     loop {
@@ -329,9 +333,12 @@ struct Mis {
     canonical_sees: bool,
 }
 
+// In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
+// visibility pass, this combination and shading keep that invariant), so the source the
+// sample came from needs no shadow ray.
 fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, m: f32, index: u32, c: Combine) {
     var p = target_fn(src, c.light);
-    if p > 0.0 && occluded(src, c.light) {
+    if p > 0.0 && index != c.source && occluded(src, c.light) {
         p = 0.0;
     }
     if p > 0.0 {

@@ -180,8 +180,11 @@ impl Mis {
         index: u32,
         c: &Combine,
     ) {
+        // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
+        // (the visibility pass, this combination and shading keep that invariant), so the
+        // source the sample came from needs no shadow ray.
         let mut p = target(scene, src, c.light);
-        if p > 0.0 && occluded(scene, u, src, c.light) {
+        if p > 0.0 && index != c.source && occluded(scene, u, src, c.light) {
             p = 0.0;
         }
         if p > 0.0 {
@@ -292,26 +295,22 @@ pub fn spatial_reuse(
         let k = u.spatial_neighbors;
         let mut c = Combine::new();
         c.add(scene, g, &input[i], 0, rng_f32(key, 2 * k));
-        let mut sources = [0usize; MAX_NEIGHBORS as usize];
-        let mut count = 0u32;
-        for n in 0..k {
+        // Neighbour n if it is accepted; called twice with the same draws (selection,
+        // then MIS) rather than keeping a per-thread array, as the shader does.
+        let neighbor = |n: u32| -> Option<usize> {
             let (dx, dy) = neighbor_offset(key, n, u.spatial_radius);
             let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-            if (dx == 0 && dy == 0)
-                || nx < 0
-                || ny < 0
-                || nx >= u.width as i32
-                || ny >= u.height as i32
-            {
-                continue;
+            let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
+            if (dx == 0 && dy == 0) || outside {
+                return None;
             }
             let j = (ny as u32 * u.width + nx as u32) as usize;
-            if !similar(g, &gbuf[j], g.depth) {
-                continue;
+            similar(g, &gbuf[j], g.depth).then_some(j)
+        };
+        for n in 0..k {
+            if let Some(j) = neighbor(n) {
+                c.add(scene, g, &input[j], n + 1, rng_f32(key, 2 * k + 1 + n));
             }
-            count += 1;
-            sources[count as usize - 1] = j;
-            c.add(scene, g, &input[j], count, rng_f32(key, 2 * k + 1 + n));
         }
         if u.unbiased == 0 {
             *o = c.biased();
@@ -320,9 +319,10 @@ pub fn spatial_reuse(
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
             mis.add(scene, u, g, input[i].m, 0, &c);
-            for s in 0..count {
-                let j = sources[s as usize];
-                mis.add(scene, u, &gbuf[j], input[j].m, s + 1, &c);
+            for n in 0..k {
+                if let Some(j) = neighbor(n) {
+                    mis.add(scene, u, &gbuf[j], input[j].m, n + 1, &c);
+                }
             }
         }
         *o = mis.finish(u, &c);
@@ -349,7 +349,9 @@ pub fn shade(
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
                 let f = unshadowed(g, &scene.lights[r.light as usize]);
-                if luminance(f) > 0.0 && r.w > 0.0 && !occluded(scene, u, g, r.light) {
+                // Unbiased reservoirs with W > 0 are visible by construction (see Mis::add).
+                let visible = u.unbiased != 0 || !occluded(scene, u, g, r.light);
+                if luminance(f) > 0.0 && r.w > 0.0 && visible {
                     color = f * r.w;
                 } else {
                     r.w = 0.0;
