@@ -89,7 +89,7 @@ struct Cli {
     #[arg(long, value_enum)]
     backend: Option<Backend>,
     /// Compute the exact reference (sum over all lights with shadow rays), write it as
-    /// OUT/reference.exr and report every frame's error against it.
+    /// OUT/reference.exr (and .png) and report every frame's error against it.
     #[arg(long)]
     reference: bool,
 }
@@ -287,6 +287,9 @@ fn run(cli: Cli) -> Result<()> {
         let path = cli.out.join("reference.exr");
         restir_eval::write_exr(&path, width, height, &r)?;
         outputs.push(path.display().to_string());
+        let png = cli.out.join("reference.png");
+        restir_eval::write_png(&png, width, height, &r, scene.film.exposure)?;
+        outputs.push(png.display().to_string());
         eprintln!(
             "reference: {} lights x {} pixels in {:.0} ms -> {}",
             scene.lights.len(),

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The test command: makes sure a Vulkan driver is present (Mesa's lavapipe, a CPU Vulkan,
+# when the machine has none), then runs every test. GPU tests fail, not skip, without one.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+have_vulkan() {
+    ldconfig -p 2>/dev/null | grep -q 'libvulkan\.so\.1' &&
+        ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json >/dev/null 2>&1
+}
+
+if ! have_vulkan; then
+    echo "test.sh: no Vulkan driver found; installing Mesa's lavapipe (mesa-vulkan-drivers)"
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mesa-vulkan-drivers >/dev/null
+fi
+
+# Mesa's window-system code complains on stderr when this is unset; compute needs no window.
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+exec cargo test --workspace "$@"

@@ -1,0 +1,98 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use restir_scene::*;
+use std::path::{Path, PathBuf};
+
+pub fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn scene(rel: &str) -> Scene {
+    let p: PathBuf = repo().join(rel);
+    load_scene(&p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn scene_from(text: &str) -> Scene {
+    parse_scene(Path::new("inline.toml"), text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The GPU context. A GPU test never passes silently without an adapter: it fails and
+/// says how to get one.
+pub fn gpu() -> restir_gpu::GpuContext {
+    restir_gpu::GpuContext::new().unwrap_or_else(|e| {
+        panic!(
+            "this test needs a Vulkan adapter and found none: {e:#}\n{}",
+            restir_gpu::INSTALL_HINT
+        )
+    })
+}
+
+/// The seed scene's settings scaled to a smaller image: the spatial radius keeps its size
+/// in world units (30 pixels at 800 wide).
+pub fn scaled_settings(width: u32, unbiased: bool) -> Settings {
+    Settings {
+        unbiased,
+        spatial_radius: (30.0 * width as f32 / 800.0).max(1.0),
+        ..Settings::default()
+    }
+}
+
+pub fn rel_diff(a: f32, b: f32) -> f32 {
+    let m = a.abs().max(b.abs());
+    if m == 0.0 {
+        0.0
+    } else {
+        (a - b).abs() / m
+    }
+}
+
+pub fn mean_luminance(img: &[[f32; 4]]) -> f64 {
+    img.iter().map(restir_eval::luminance).sum::<f64>() / img.len() as f64
+}
+
+/// Runs `frames` frames on the CPU twin.
+pub fn cpu_frames(scene: &Scene, s: &Settings, w: u32, h: u32, frames: u32) -> FrameState {
+    let mut st = FrameState::new(w, h);
+    for f in 0..frames {
+        restir_cpu::render_frame(scene, s, f, &mut st);
+    }
+    st
+}
+
+/// A one-sphere, one-light scene over a plane, small enough to compute by hand.
+pub const TINY: &str = r#"
+[film]
+width = 16
+height = 16
+exposure = 1.0
+
+[camera]
+projection = "orthographic"
+position = [0.0, 0.0, 10.0]
+look_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+view_width = 8.0
+
+[materials.grey]
+albedo = [0.5, 0.5, 0.5]
+
+[materials.floor]
+albedo = [0.8, 0.6, 0.4]
+
+[[spheres]]
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+material = "grey"
+
+[[quads]]
+origin = [-4.0, -4.0, -1.0]
+edge_u = [8.0, 0.0, 0.0]
+edge_v = [0.0, 8.0, 0.0]
+material = "floor"
+
+[[lights]]
+position = [0.0, 0.0, 5.0]
+color = [1.0, 1.0, 1.0]
+intensity = 10.0
+"#;

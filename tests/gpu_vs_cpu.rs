@@ -1,0 +1,183 @@
+//! The GPU passes against their CPU twins: per pass from identical uploaded inputs, then
+//! whole runs. Needs a Vulkan adapter (lavapipe on machines without a GPU).
+
+mod common;
+use common::*;
+use restir_gpu::GpuRenderer;
+use restir_scene::*;
+
+const W: u32 = 160;
+const H: u32 = 120;
+
+/// Same light in at least 99.9% of pixels; where it is the same, W and M within 1e-4.
+fn compare_reservoirs(what: &str, gpu: &[Reservoir], cpu: &[Reservoir]) {
+    let n = gpu.len();
+    let mut differ = 0;
+    let mut worst = 0.0f32;
+    for (g, c) in gpu.iter().zip(cpu) {
+        if g.light != c.light {
+            differ += 1;
+            continue;
+        }
+        worst = worst.max(rel_diff(g.w, c.w)).max(rel_diff(g.m, c.m));
+    }
+    assert!(
+        differ as f64 <= 1e-3 * n as f64,
+        "{what}: selected light differs in {differ} of {n} pixels"
+    );
+    assert!(
+        worst <= 1e-4,
+        "{what}: W or M differs by {worst} (relative)"
+    );
+    let selected = cpu
+        .iter()
+        .filter(|r| r.light != NO_LIGHT && r.w > 0.0)
+        .count();
+    assert!(
+        selected * 2 > n,
+        "{what}: only {selected} of {n} pixels hold a sample: the comparison is too weak"
+    );
+}
+
+fn compare_gbuffers(gpu: &[GBufferEntry], cpu: &[GBufferEntry]) {
+    let n = gpu.len();
+    let mut differ = 0;
+    let mut worst = 0.0f32;
+    for (g, c) in gpu.iter().zip(cpu) {
+        if g.hit != c.hit {
+            differ += 1;
+            continue;
+        }
+        for k in 0..3 {
+            worst = worst.max((g.position[k] - c.position[k]).abs() / (1.0 + c.position[k].abs()));
+            worst = worst.max((g.normal[k] - c.normal[k]).abs());
+            worst = worst.max((g.albedo[k] - c.albedo[k]).abs());
+        }
+        worst = worst.max(rel_diff(g.depth, c.depth));
+    }
+    assert!(
+        differ as f64 <= 1e-3 * n as f64,
+        "gbuffer: hit differs in {differ} of {n} pixels"
+    );
+    assert!(worst <= 1e-4, "gbuffer: attributes differ by {worst}");
+}
+
+fn compare_images(what: &str, gpu: &[[f32; 4]], cpu: &[[f32; 4]], frac_exact: f64, rel: f32) {
+    let n = gpu.len();
+    let close = gpu
+        .iter()
+        .zip(cpu)
+        .filter(|(g, c)| {
+            (0..3).all(|k| (g[k] - c[k]).abs() <= rel * c[k].abs().max(g[k].abs()) + 1e-12)
+        })
+        .count();
+    assert!(
+        close as f64 >= frac_exact * n as f64,
+        "{what}: only {close} of {n} pixels agree within {rel}"
+    );
+    let (mg, mc) = (mean_luminance(gpu), mean_luminance(cpu));
+    assert!(
+        (mg - mc).abs() <= 1e-3 * mc,
+        "{what}: mean luminance GPU {mg} vs CPU {mc}"
+    );
+}
+
+/// Every dispatch of frame 2 (after two frames of history), from the CPU twin's state.
+fn per_pass(scene_file: &str, settings: Settings) {
+    let ctx = gpu();
+    let scene = scene(scene_file);
+    let mut state = cpu_frames(&scene, &settings, W, H, 2);
+    let u = settings.frame_uniforms(&scene, W, H, 2);
+    state.begin_frame();
+    let mut gpu = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
+    let mut checked = Vec::new();
+    for d in settings.schedule() {
+        gpu.write_state(&state).unwrap();
+        gpu.run(&u, &[d]).unwrap();
+        let got = gpu.read_state().unwrap();
+        restir_cpu::run_dispatch(&scene, &u, &d, &mut state);
+        let what = format!("{scene_file} {}[{}]", d.pass.name(), d.iteration);
+        match d.pass {
+            Pass::Gbuffer => compare_gbuffers(&got.gbuffer_current, &state.gbuffer_current),
+            Pass::Shade => {
+                compare_images(&what, &got.image, &state.image, 0.999, 1e-4);
+                compare_reservoirs(&format!("{what} stored"), &got.stored, &state.stored);
+            }
+            _ => compare_reservoirs(&what, got.slot(d.output), state.slot(d.output)),
+        }
+        checked.push(d.pass);
+    }
+    for p in Pass::ALL {
+        assert!(checked.contains(&p), "{} was not compared", p.name());
+    }
+}
+
+#[test]
+fn per_pass_biased_matches_cpu_twin() {
+    per_pass("scenes/seed_checker.toml", scaled_settings(W, false));
+}
+
+#[test]
+fn per_pass_unbiased_matches_cpu_twin() {
+    per_pass("scenes/seed_checker.toml", scaled_settings(W, true));
+}
+
+#[test]
+fn per_pass_unbiased_balance_two_iterations_matches_cpu_twin() {
+    per_pass(
+        "scenes/seed_checker.toml",
+        Settings {
+            mis: Mis::Balance,
+            spatial_iterations: 2,
+            ..scaled_settings(W, true)
+        },
+    );
+}
+
+/// Four unbiased frames, each backend on its own. A pass's rare disagreements (a
+/// selection decided by the last bit of a float sum, at most 0.1% of pixels) spread to
+/// the pixels that reuse them over later passes and frames, so a whole run is held to
+/// 99% of pixels within 1e-3 and the mean luminance within 1e-3.
+#[test]
+fn whole_unbiased_run_matches_cpu_twin() {
+    let ctx = gpu();
+    let scene = scene("scenes/seed_checker.toml");
+    let settings = scaled_settings(W, true);
+    let cpu = cpu_frames(&scene, &settings, W, H, 4);
+    let mut gpu = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
+    for f in 0..4 {
+        gpu.render_frame(&scene, &settings, f).unwrap();
+    }
+    let img = gpu.read_image().unwrap();
+    compare_images("4-frame unbiased run", &img, &cpu.image, 0.99, 1e-3);
+}
+
+#[test]
+fn empty_scene_and_single_primitive() {
+    let ctx = gpu();
+    let empty = TINY.split("[[spheres]]").next().unwrap().to_string()
+        + "[[lights]]\nposition = [0.0, 0.0, 5.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 10.0\n";
+    let single = TINY.split("[[quads]]").next().unwrap().to_string()
+        + "[[lights]]\nposition = [0.0, 0.0, 5.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 10.0\n";
+    for (text, expect_hits) in [(empty, false), (single, true)] {
+        let scene = scene_from(&text);
+        let s = Settings {
+            unbiased: true,
+            ..Settings::default()
+        };
+        let cpu = cpu_frames(&scene, &s, 16, 16, 2);
+        let mut g = GpuRenderer::new(&ctx, &scene, 16, 16).unwrap();
+        for f in 0..2 {
+            g.render_frame(&scene, &s, f).unwrap();
+        }
+        let got = g.read_state().unwrap();
+        let hits = cpu.gbuffer_current.iter().filter(|e| e.hit != 0).count();
+        assert_eq!(hits > 0, expect_hits);
+        assert_eq!(
+            got.gbuffer_current.iter().filter(|e| e.hit != 0).count(),
+            hits
+        );
+        compare_images("tiny", &got.image, &cpu.image, 1.0, 1e-4);
+        assert!(restir_eval::all_finite(&got.image));
+    }
+}

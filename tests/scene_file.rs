@@ -1,0 +1,95 @@
+//! The seed scene as DESIGN.md section 9 describes it, and its exposure.
+
+mod common;
+use common::*;
+use restir_scene::*;
+
+#[test]
+fn seed_scene_matches_design_section_9() {
+    let s = scene("scenes/seed_checker.toml");
+    assert_eq!((s.film.width, s.film.height), (800, 600));
+    assert_eq!(s.camera.projection, Projection::Orthographic);
+    let spheres: Vec<&Primitive> = s
+        .primitives
+        .iter()
+        .filter(|p| p.kind == PRIM_SPHERE)
+        .collect();
+    assert_eq!(spheres.len(), 96);
+    for p in &spheres {
+        assert_eq!(p.radius, 22.0);
+        let (cx, cy) = (
+            (p.p[0] + 400.0 - 25.0) / 50.0,
+            (p.p[1] + 300.0 - 25.0) / 50.0,
+        );
+        assert_eq!(cx.fract(), 0.0);
+        assert_eq!(cy.fract(), 0.0);
+        assert_eq!((cx as i32 + cy as i32) % 2, 0, "sphere on an odd square");
+        assert_eq!(p.p[2], 22.0);
+    }
+    assert_eq!(
+        s.primitives.iter().filter(|p| p.kind == PRIM_QUAD).count(),
+        1
+    );
+    assert_eq!(s.lights.len(), 7);
+    let scale = 125.0 * std::f32::consts::PI;
+    let l0 = &s.lights[0];
+    assert_eq!(l0.position, [-200.0, -200.0, 200.0]);
+    for (got, want) in l0
+        .intensity
+        .iter()
+        .zip([600.0 * scale, 120.0 * scale, 120.0 * scale])
+    {
+        assert!((got - want).abs() <= 1e-4 * want);
+    }
+    // Pixel (x, y) looks down from (x + 0.5 - 400, 299.5 - y, 100).
+    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
+    let (o, d) = restir_cpu::geom::primary_ray(&u.camera, 800, 600, 0, 0);
+    assert_eq!(o.to_array(), [-399.5, 299.5, 100.0]);
+    assert_eq!(d.to_array(), [0.0, 0.0, -1.0]);
+}
+
+#[test]
+fn seed_exposure_clips_under_one_percent_of_the_reference() {
+    let s = scene("scenes/seed_checker.toml");
+    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
+    let r = restir_cpu::reference(&s, &u);
+    let clipped = restir_eval::clipped_fraction(&r, s.film.exposure);
+    assert!(
+        clipped < 0.01,
+        "{:.2}% of the reference's pixels clip",
+        clipped * 100.0
+    );
+    // ... and the exposure is not so low that the image is dim: at 1.5x it would clip more.
+    assert!(restir_eval::clipped_fraction(&r, s.film.exposure * 1.5) > clipped);
+}
+
+#[test]
+fn checker_and_shadows_in_the_reference() {
+    let s = scene("scenes/seed_checker.toml");
+    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
+    let g = |x, y| restir_cpu::passes::gbuffer_pixel(&s, &u, x, y);
+    // (25, 25): world (-374.5, 274.5): square cx = 0, cy = 11 (odd, no sphere): albedo 0.1.
+    assert_eq!(g(25, 25).albedo, [0.1; 3]);
+    // (75, 25): cx = 1, cy = 11: even, a sphere top.
+    assert_eq!(g(75, 25).albedo, [0.95; 3]);
+    assert!((g(75, 25).position[2] - (22.0 + (22.0f32 * 22.0 - 0.5).sqrt())).abs() < 1e-3);
+    // Every plane pixel of the reference is lit by at least one light or shadowed by all;
+    // somewhere shadows must remove light compared with the unshadowed sum.
+    let r = restir_cpu::reference(&s, &u);
+    let mut shadowed = 0;
+    for i in (0..800 * 600).step_by(97) {
+        let e = g(i % 800, i / 800);
+        let unshadowed: f32 = s
+            .lights
+            .iter()
+            .map(|l| restir_cpu::geom::luminance(restir_cpu::geom::unshadowed(&e, l)))
+            .sum();
+        if restir_eval::luminance(&r[i as usize]) < 0.999 * unshadowed as f64 {
+            shadowed += 1;
+        }
+    }
+    assert!(
+        shadowed > 100,
+        "only {shadowed} sampled pixels lose light to shadows"
+    );
+}
