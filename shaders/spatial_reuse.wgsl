@@ -40,6 +40,23 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_SPATIAL + pass_params.iteration, frame.seed);
     let k = frame.spatial_neighbors;
+    if frame.unbiased != 0u && frame.mis == MIS_PAIRWISE {
+        var accepted = 0u;
+        for (var n = 0u; n < k; n++) {
+            if neighbor(id.xy, g, key, n) != NO_PIXEL {
+                accepted += 1u;
+            }
+        }
+        var pw = pairwise_new(accepted);
+        for (var n = 0u; n < k; n++) {
+            let j = neighbor(id.xy, g, key, n);
+            if j != NO_PIXEL {
+                pairwise_neighbor(&pw, g, own, gbuffer_current[j], reservoirs_in[j], n + 1u, rng_f32(key, 2u * k + 1u + n));
+            }
+        }
+        reservoirs_out[i] = pairwise_finish(pw, g, own, rng_f32(key, 2u * k));
+        return;
+    }
     var c = combine_new();
     combine_add(&c, g, own, 0u, rng_f32(key, 2u * k));
     for (var n = 0u; n < k; n++) {

@@ -15,22 +15,32 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_TEMPORAL, frame.seed);
-    var c = combine_new();
-    combine_add(&c, g, cur, 0u, rng_f32(key, 0u));
     var have_prev = false;
     var j = 0u;
-    var prev_m = 0.0;
+    var prev: Reservoir;
     let pr = project(frame.prev_camera, frame.width, frame.height, g.position);
     if pr.w > 0.0 {
         j = u32(pr.y) * frame.width + u32(pr.x);
         if similar(g, gbuffer_previous[j], pr.z) {
-            var prev = stored[j];
+            prev = stored[j];
             prev.m = min(prev.m, frame.temporal_cap * cur.m);
-            combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
             have_prev = true;
-            prev_m = prev.m;
         }
     }
+    if frame.unbiased != 0u && frame.mis == MIS_PAIRWISE {
+        var pw = pairwise_new(select(0u, 1u, have_prev));
+        if have_prev {
+            pairwise_neighbor(&pw, g, cur, gbuffer_previous[j], prev, 1u, rng_f32(key, 1u));
+        }
+        reservoirs_out[i] = pairwise_finish(pw, g, cur, rng_f32(key, 0u));
+        return;
+    }
+    var c = combine_new();
+    combine_add(&c, g, cur, 0u, rng_f32(key, 0u));
+    if have_prev {
+        combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
+    }
+    let prev_m = prev.m;
     if frame.unbiased == 0u {
         reservoirs_out[i] = combine_biased(c);
         return;

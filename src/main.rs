@@ -26,8 +26,12 @@ enum Backend {
 enum MisArg {
     /// Z = the confidence of every reservoir whose pixel sees the sample.
     OneOverZ,
-    /// Generalised balance heuristic over the source pixels' visible targets.
+    /// Generalised balance heuristic over the source pixels' visible targets, applied
+    /// to the selected sample.
     Balance,
+    /// Pairwise MIS against the pixel's own reservoir, with the shadowed target (two
+    /// shadow rays per reused reservoir).
+    Pairwise,
 }
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
@@ -79,6 +83,10 @@ struct Cli {
     /// MIS weights of the unbiased combination.
     #[arg(long, value_enum, default_value = "one-over-z")]
     mis: MisArg,
+    /// Select reused samples with the shadowed target p_hat * V at the receiving pixel
+    /// (one shadow ray per reused candidate) instead of the unshadowed p_hat of DESIGN.md.
+    #[arg(long)]
+    reuse_visibility: bool,
     /// Seed of the counter-based random numbers.
     #[arg(long, default_value_t = 0)]
     seed: u32,
@@ -131,7 +139,9 @@ impl Cli {
             mis: match self.mis {
                 MisArg::OneOverZ => Mis::OneOverZ,
                 MisArg::Balance => Mis::Balance,
+                MisArg::Pairwise => Mis::Pairwise,
             },
+            reuse_visibility: self.reuse_visibility,
             seed: self.seed,
         }
     }

@@ -50,14 +50,20 @@ fn energy_ratio(settings: &Settings) -> f64 {
 
 #[test]
 fn unbiased_restir_keeps_reference_energy_within_one_percent() {
-    for mis in [Mis::OneOverZ, Mis::Balance] {
+    for (mis, reuse_visibility) in [
+        (Mis::OneOverZ, false),
+        (Mis::Balance, false),
+        (Mis::Pairwise, false),
+        (Mis::OneOverZ, true),
+    ] {
         let r = energy_ratio(&Settings {
             mis,
+            reuse_visibility,
             ..scaled_settings(W, true)
         });
         assert!(
             (r - 1.0).abs() < 0.01,
-            "unbiased ({mis:?}) energy ratio {r:.4} is not within 1% of 1"
+            "unbiased ({mis:?}, {reuse_visibility}) energy ratio {r:.4} is not within 1% of 1"
         );
     }
 }

@@ -123,6 +123,35 @@ fn per_pass_unbiased_matches_cpu_twin() {
 }
 
 #[test]
+fn per_pass_unbiased_pairwise_matches_cpu_twin() {
+    per_pass(
+        "scenes/seed_checker.toml",
+        Settings {
+            mis: Mis::Pairwise,
+            ..scaled_settings(W, true)
+        },
+    );
+}
+
+#[test]
+fn per_pass_reuse_visibility_matches_cpu_twin() {
+    per_pass(
+        "scenes/seed_checker.toml",
+        Settings {
+            reuse_visibility: true,
+            ..scaled_settings(W, true)
+        },
+    );
+    per_pass(
+        "scenes/seed_checker.toml",
+        Settings {
+            reuse_visibility: true,
+            ..scaled_settings(W, false)
+        },
+    );
+}
+
+#[test]
 fn per_pass_unbiased_balance_two_iterations_matches_cpu_twin() {
     per_pass(
         "scenes/seed_checker.toml",

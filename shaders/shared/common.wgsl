@@ -301,18 +301,29 @@ fn combine_new() -> Combine {
     return Combine(0.0, 0.0, NO_LIGHT, 0u, 0.0);
 }
 
+// Adds reservoir `index` (0: the pixel's own). With reuse visibility the weight uses the
+// shadowed target; the pixel's own reservoir needs no ray, since every reservoir with
+// W > 0 then holds a sample its own surface sees.
 fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index: u32, rand: f32) {
     (*c).m_sum += r.m;
     if r.light == NO_LIGHT {
         return;
     }
     let ph = target_fn(gq, r.light);
-    let w = ph * r.w * r.m;
+    var w = ph * r.w * r.m;
+    if frame.reuse_visibility != 0u && index != 0u && w > 0.0 && occluded(gq, r.light) {
+        w = 0.0;
+    }
+    combine_stream(c, r.light, w, ph, index, rand);
+}
+
+// Streaming weighted reservoir sampling of one candidate.
+fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: u32, rand: f32) {
     (*c).w_sum += w;
     if w > 0.0 && rand * (*c).w_sum < w {
-        (*c).light = r.light;
+        (*c).light = light;
         (*c).source = index;
-        (*c).p_sel = ph;
+        (*c).p_sel = p;
     }
 }
 
@@ -337,8 +348,11 @@ struct Mis {
 // visibility pass, this combination and shading keep that invariant), so the source the
 // sample came from needs no shadow ray.
 fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, m: f32, index: u32, c: Combine) {
+    // With reuse visibility the selected sample is also known to be visible at the pixel
+    // itself (index 0).
+    let known = index == c.source || (frame.reuse_visibility != 0u && index == 0u);
     var p = target_fn(src, c.light);
-    if p > 0.0 && index != c.source && occluded(src, c.light) {
+    if p > 0.0 && !known && occluded(src, c.light) {
         p = 0.0;
     }
     if p > 0.0 {
@@ -363,6 +377,72 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
         } else if acc.z > 0.0 {
             w = c.w_sum / (acc.z * c.p_sel);
         }
+    }
+    return Reservoir(c.light, w, c.m_sum, 0u);
+}
+
+// p'_i(y): a source surface's target with its own visibility.
+fn visible_target(src: GBufferEntry, light: u32) -> f32 {
+    let p = target_fn(src, light);
+    if p > 0.0 && occluded(src, light) {
+        return 0.0;
+    }
+    return p;
+}
+
+// a / (a + b), 0 when both are 0.
+fn pair_share(a: f32, b: f32) -> f32 {
+    if a + b > 0.0 {
+        return a / (a + b);
+    }
+    return 0.0;
+}
+
+// Pairwise MIS (Bitterli 2022, dissertation sec. 9.1; Lin et al. 2022); see the CPU twin's
+// `Pairwise` for the weights. `k` is the number of reused reservoirs.
+struct Pairwise {
+    c: Combine,
+    k: f32,
+    m_canonical: f32,
+}
+
+fn pairwise_new(k: u32) -> Pairwise {
+    return Pairwise(combine_new(), f32(k), 0.0);
+}
+
+fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservoir, gi: GBufferEntry,
+                     ri: Reservoir, index: u32, rand: f32) {
+    (*pw).c.m_sum += ri.m;
+    let b_scale = own.m / (*pw).k;
+    if ri.light != NO_LIGHT && ri.w > 0.0 {
+        let t = visible_target(gq, ri.light);
+        let a = ri.m * target_fn(gi, ri.light);
+        let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
+        var c = (*pw).c;
+        combine_stream(&c, ri.light, w, t, index, rand);
+        (*pw).c = c;
+    }
+    if own.light != NO_LIGHT && own.w > 0.0 {
+        let a = ri.m * visible_target(gi, own.light);
+        let b = b_scale * target_fn(gq, own.light);
+        (*pw).m_canonical += pair_share(b, a) / (*pw).k;
+    }
+}
+
+fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, rand: f32) -> Reservoir {
+    var c = pw.c;
+    var m_c = 1.0;
+    if pw.k > 0.0 {
+        m_c = pw.m_canonical;
+    }
+    c.m_sum += own.m;
+    if own.light != NO_LIGHT && own.w > 0.0 {
+        let t = target_fn(gq, own.light);
+        combine_stream(&c, own.light, m_c * t * own.w, t, 0u, rand);
+    }
+    var w = 0.0;
+    if c.light != NO_LIGHT {
+        w = c.w_sum / c.p_sel;
     }
     return Reservoir(c.light, w, c.m_sum, 0u);
 }

@@ -127,18 +127,36 @@ impl Combine {
             ..Default::default()
         }
     }
-    fn add(&mut self, scene: &Scene, gq: &GBufferEntry, r: &Reservoir, index: u32, rand: f32) {
+    /// Adds reservoir `index` (0: the pixel's own). With reuse visibility the weight uses
+    /// the shadowed target; the pixel's own reservoir needs no ray, since every reservoir
+    /// with W > 0 then holds a sample its own surface sees.
+    fn add(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        gq: &GBufferEntry,
+        r: &Reservoir,
+        index: u32,
+        rand: f32,
+    ) {
         self.m_sum += r.m;
         if r.light == NO_LIGHT {
             return;
         }
         let ph = target(scene, gq, r.light);
-        let w = ph * r.w * r.m;
+        let mut w = ph * r.w * r.m;
+        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.light) {
+            w = 0.0;
+        }
+        self.stream(r.light, w, ph, index, rand);
+    }
+    /// Streaming weighted reservoir sampling of one candidate.
+    fn stream(&mut self, light: u32, w: f32, p: f32, index: u32, rand: f32) {
         self.w_sum += w;
         if w > 0.0 && rand * self.w_sum < w {
-            self.light = r.light;
+            self.light = light;
             self.source = index;
-            self.p_sel = ph;
+            self.p_sel = p;
         }
     }
     /// Biased 1/M weight (step 2).
@@ -183,8 +201,11 @@ impl Mis {
         // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
         // (the visibility pass, this combination and shading keep that invariant), so the
         // source the sample came from needs no shadow ray.
+        // With reuse visibility the selected sample is also known to be visible at the
+        // pixel itself (index 0).
+        let known = index == c.source || (u.reuse_visibility != 0 && index == 0);
         let mut p = target(scene, src, c.light);
-        if p > 0.0 && index != c.source && occluded(scene, u, src, c.light) {
+        if p > 0.0 && !known && occluded(scene, u, src, c.light) {
             p = 0.0;
         }
         if p > 0.0 {
@@ -218,6 +239,91 @@ impl Mis {
     }
 }
 
+/// p'_i(y): a source surface's target with its own visibility.
+fn visible_target(scene: &Scene, u: &FrameUniforms, src: &GBufferEntry, light: u32) -> f32 {
+    let p = target(scene, src, light);
+    if p > 0.0 && occluded(scene, u, src, light) {
+        0.0
+    } else {
+        p
+    }
+}
+
+/// a / (a + b), 0 when both are 0.
+fn pair_share(a: f32, b: f32) -> f32 {
+    if a + b > 0.0 {
+        a / (a + b)
+    } else {
+        0.0
+    }
+}
+
+/// Pairwise MIS (Bitterli 2022, dissertation sec. 9.1; Lin et al. 2022): with k reused
+/// reservoirs i and the canonical c (the pixel's own), target t = p_hat_q * V_q and
+/// a_i = M_i p'_i, b = (M_c / k) t: m_i(x) = a_i / (a_i + b) / k for reused samples and
+/// m_c(x) = sum_i b / (a_i + b) / k for the canonical one; they sum to 1 for every x.
+/// A reservoir with W > 0 sees its sample (see Mis::add), so p'_i(y_i) needs no ray.
+struct Pairwise {
+    c: Combine,
+    k: f32,
+    m_canonical: f32,
+}
+
+impl Pairwise {
+    fn new(k: u32) -> Self {
+        Pairwise {
+            c: Combine::new(),
+            k: k as f32,
+            m_canonical: 0.0,
+        }
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn neighbor(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        gq: &GBufferEntry,
+        own: &Reservoir,
+        gi: &GBufferEntry,
+        ri: &Reservoir,
+        index: u32,
+        rand: f32,
+    ) {
+        self.c.m_sum += ri.m;
+        let b_scale = own.m / self.k;
+        if ri.light != NO_LIGHT && ri.w > 0.0 {
+            let t = visible_target(scene, u, gq, ri.light);
+            let a = ri.m * target(scene, gi, ri.light);
+            let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
+            self.c.stream(ri.light, w, t, index, rand);
+        }
+        if own.light != NO_LIGHT && own.w > 0.0 {
+            let a = ri.m * visible_target(scene, u, gi, own.light);
+            let b = b_scale * target(scene, gq, own.light);
+            self.m_canonical += pair_share(b, a) / self.k;
+        }
+    }
+    fn finish(mut self, scene: &Scene, gq: &GBufferEntry, own: &Reservoir, rand: f32) -> Reservoir {
+        let m_c = if self.k > 0.0 { self.m_canonical } else { 1.0 };
+        self.c.m_sum += own.m;
+        if own.light != NO_LIGHT && own.w > 0.0 {
+            let t = target(scene, gq, own.light);
+            self.c.stream(own.light, m_c * t * own.w, t, 0, rand);
+        }
+        let w = if self.c.light != NO_LIGHT {
+            self.c.w_sum / self.c.p_sel
+        } else {
+            0.0
+        };
+        Reservoir {
+            light: self.c.light,
+            w,
+            m: self.c.m_sum,
+            pad0: 0,
+        }
+    }
+}
+
 /// Bitterli 2020 sec. 4.2 (Alg. 4-6) with the M cap of sec. 6: combine the pixel's
 /// reservoir with the previous frame's at the reprojected pixel.
 pub fn temporal_reuse(
@@ -238,18 +344,29 @@ pub fn temporal_reuse(
             return;
         }
         let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
-        let mut c = Combine::new();
-        c.add(scene, g, &cur, 0, rng_f32(key, 0));
         let mut prev_index = None;
         if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(g.position)) {
             let j = (py * u.width + px) as usize;
             if similar(g, &gbuf_prev[j], depth) {
                 let mut prev = stored[j];
                 prev.m = prev.m.min(u.temporal_cap * cur.m);
-                c.add(scene, g, &prev, 1, rng_f32(key, 1));
-                prev_index = Some((j, prev.m));
+                prev_index = Some((j, prev));
             }
         }
+        if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
+            let mut pw = Pairwise::new(prev_index.is_some() as u32);
+            if let Some((j, prev)) = prev_index {
+                pw.neighbor(scene, u, g, &cur, &gbuf_prev[j], &prev, 1, rng_f32(key, 1));
+            }
+            *o = pw.finish(scene, g, &cur, rng_f32(key, 0));
+            return;
+        }
+        let mut c = Combine::new();
+        c.add(scene, u, g, &cur, 0, rng_f32(key, 0));
+        if let Some((_, prev)) = prev_index {
+            c.add(scene, u, g, &prev, 1, rng_f32(key, 1));
+        }
+        let prev_index = prev_index.map(|(j, prev)| (j, prev.m));
         if u.unbiased == 0 {
             *o = c.biased();
             return;
@@ -293,8 +410,6 @@ pub fn spatial_reuse(
         }
         let key = rng_key(x, y, u.frame, PASS_ID_SPATIAL + iteration, u.seed);
         let k = u.spatial_neighbors;
-        let mut c = Combine::new();
-        c.add(scene, g, &input[i], 0, rng_f32(key, 2 * k));
         // Neighbour n if it is accepted; called twice with the same draws (selection,
         // then MIS) rather than keeping a per-thread array, as the shader does.
         let neighbor = |n: u32| -> Option<usize> {
@@ -307,9 +422,30 @@ pub fn spatial_reuse(
             let j = (ny as u32 * u.width + nx as u32) as usize;
             similar(g, &gbuf[j], g.depth).then_some(j)
         };
+        if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
+            let mut pw = Pairwise::new((0..k).filter(|&n| neighbor(n).is_some()).count() as u32);
+            for n in 0..k {
+                if let Some(j) = neighbor(n) {
+                    pw.neighbor(
+                        scene,
+                        u,
+                        g,
+                        &input[i],
+                        &gbuf[j],
+                        &input[j],
+                        n + 1,
+                        rng_f32(key, 2 * k + 1 + n),
+                    );
+                }
+            }
+            *o = pw.finish(scene, g, &input[i], rng_f32(key, 2 * k));
+            return;
+        }
+        let mut c = Combine::new();
+        c.add(scene, u, g, &input[i], 0, rng_f32(key, 2 * k));
         for n in 0..k {
             if let Some(j) = neighbor(n) {
-                c.add(scene, g, &input[j], n + 1, rng_f32(key, 2 * k + 1 + n));
+                c.add(scene, u, g, &input[j], n + 1, rng_f32(key, 2 * k + 1 + n));
             }
         }
         if u.unbiased == 0 {
@@ -349,8 +485,8 @@ pub fn shade(
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
                 let f = unshadowed(g, &scene.lights[r.light as usize]);
-                // Unbiased reservoirs with W > 0 are visible by construction (see Mis::add).
-                let visible = u.unbiased != 0 || !occluded(scene, u, g, r.light);
+                // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add).
+                let visible = u.shade_ray == 0 || !occluded(scene, u, g, r.light);
                 if luminance(f) > 0.0 && r.w > 0.0 && visible {
                     color = f * r.w;
                 } else {

@@ -78,8 +78,12 @@ pub struct Dispatch {
 pub enum Mis {
     /// Z = the confidence of every reservoir whose source pixel can produce the sample.
     OneOverZ,
-    /// Generalised balance heuristic over the source pixels' visible targets.
+    /// Generalised balance heuristic over the source pixels' visible targets, applied to
+    /// the selected sample after selection (DESIGN.md section 3).
     Balance,
+    /// Pairwise MIS: each reused reservoir weighed against the pixel's own, with the
+    /// shadowed target at the pixel (docs/estimators.md).
+    Pairwise,
 }
 
 /// Renderer settings (the command line's defaults are those of `Settings::default`).
@@ -94,6 +98,9 @@ pub struct Settings {
     pub spatial: bool,
     pub unbiased: bool,
     pub mis: Mis,
+    /// Select reused samples with the shadowed target p_hat_q * V(x_q, y) instead of
+    /// p_hat_q (one shadow ray per reused candidate; see docs/estimators.md).
+    pub reuse_visibility: bool,
     pub seed: u32,
 }
 
@@ -109,6 +116,7 @@ impl Default for Settings {
             spatial: true,
             unbiased: false,
             mis: Mis::OneOverZ,
+            reuse_visibility: false,
             seed: 0,
         }
     }
@@ -191,11 +199,17 @@ impl Settings {
             mis: match self.mis {
                 Mis::OneOverZ => MIS_ONE_OVER_Z,
                 Mis::Balance => MIS_BALANCE,
+                Mis::Pairwise => MIS_PAIRWISE,
             },
             spatial_neighbors: self.spatial_neighbors,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
             ray_offset: ray_offset(scene.extent),
+            reuse_visibility: (self.reuse_visibility
+                || (self.unbiased && self.mis == Mis::Pairwise))
+                as u32,
+            shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
+                as u32,
             ..Default::default()
         }
     }

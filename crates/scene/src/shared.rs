@@ -43,6 +43,7 @@ pub const CAMERA_PERSPECTIVE: u32 = 1;
 /// `mis` in [`FrameUniforms`]: the two unbiased combinations of DESIGN.md section 3.
 pub const MIS_ONE_OVER_Z: u32 = 0;
 pub const MIS_BALANCE: u32 = 1;
+pub const MIS_PAIRWISE: u32 = 2;
 
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`) or a parallelogram (`p` = corner, `u`, `v` = edges),
@@ -122,9 +123,12 @@ gpu_struct! {
         pub temporal_cap: f32 => "f32",
         /// Shadow-ray origins move this far along the normal (world units).
         pub ray_offset: f32 => "f32",
+        /// 1: reuse selects with the shadowed target p_hat_q * V_q (see `Settings`).
+        pub reuse_visibility: u32 => "u32",
+        /// 1 when shading must trace its shadow ray: only biased reuse with the
+        /// unshadowed target can hand it a sample its pixel does not see.
+        pub shade_ray: u32 => "u32",
         pub pad0: u32 => "u32",
-        pub pad1: u32 => "u32",
-        pub pad2: u32 => "u32",
     }
 }
 
@@ -195,7 +199,7 @@ pub fn wgsl_consts() -> String {
     format!(
         "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\n\
          const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
-         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
+         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
          const BVH_STACK: u32 = {BVH_STACK}u;\n"
     )
 }
