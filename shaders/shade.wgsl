@@ -14,7 +14,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if g.hit != 0u && r.light != NO_LIGHT {
         let f = unshadowed(g, lights[r.light]);
         // Without biased unshadowed reuse, W > 0 implies visible (see mis_add).
-        if luminance(f) > 0.0 && r.w > 0.0 && (frame.shade_ray == 0u || !occluded(g, r.light)) {
+        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || !occluded(g, r.light)) {
             color = f * r.w;
         } else {
             r.w = 0.0;

@@ -40,7 +40,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_SPATIAL + pass_params.iteration, frame.seed);
     let k = frame.spatial_neighbors;
-    if frame.unbiased != 0u && frame.mis == MIS_PAIRWISE {
+    if UNBIASED && MIS == MIS_PAIRWISE {
         var accepted = 0u;
         for (var n = 0u; n < k; n++) {
             if neighbor(id.xy, g, key, n) != NO_PIXEL {
@@ -65,7 +65,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             combine_add(&c, g, reservoirs_in[j], n + 1u, rng_f32(key, 2u * k + 1u + n));
         }
     }
-    if frame.unbiased == 0u {
+    if !UNBIASED {
         reservoirs_out[i] = combine_biased(c);
         return;
     }

@@ -27,7 +27,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             have_prev = true;
         }
     }
-    if frame.unbiased != 0u && frame.mis == MIS_PAIRWISE {
+    if UNBIASED && MIS == MIS_PAIRWISE {
         var pw = pairwise_new(select(0u, 1u, have_prev));
         if have_prev {
             pairwise_neighbor(&pw, g, cur, gbuffer_previous[j], prev, 1u, rng_f32(key, 1u));
@@ -41,7 +41,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
     }
     let prev_m = prev.m;
-    if frame.unbiased == 0u {
+    if !UNBIASED {
         reservoirs_out[i] = combine_biased(c);
         return;
     }

@@ -20,6 +20,14 @@
 @group(2) @binding(1) var<storage, read_write> reservoirs_in: array<Reservoir>;
 @group(2) @binding(2) var<storage, read_write> reservoirs_out: array<Reservoir>;
 
+// Mode switches, specialised per pipeline from the FrameUniforms fields of the same names
+// (restir_gpu::Mode), so that a SIMD back end such as lavapipe compiles only the branches
+// a mode uses: an untaken branch that holds a shadow ray still costs it time.
+override UNBIASED: bool = false;
+override MIS: u32 = 0u;
+override REUSE_VISIBILITY: bool = false;
+override SHADE_RAY: bool = true;
+
 const PI: f32 = 3.14159265358979;
 const INV_PI: f32 = 0.318309886183791;
 const T_INF: f32 = 3.0e38;
@@ -311,7 +319,7 @@ fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index:
     }
     let ph = target_fn(gq, r.light);
     var w = ph * r.w * r.m;
-    if frame.reuse_visibility != 0u && index != 0u && w > 0.0 && occluded(gq, r.light) {
+    if REUSE_VISIBILITY && index != 0u && w > 0.0 && occluded(gq, r.light) {
         w = 0.0;
     }
     combine_stream(c, r.light, w, ph, index, rand);
@@ -350,7 +358,7 @@ struct Mis {
 fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, m: f32, index: u32, c: Combine) {
     // With reuse visibility the selected sample is also known to be visible at the pixel
     // itself (index 0).
-    let known = index == c.source || (frame.reuse_visibility != 0u && index == 0u);
+    let known = index == c.source || (REUSE_VISIBILITY && index == 0u);
     var p = target_fn(src, c.light);
     if p > 0.0 && !known && occluded(src, c.light) {
         p = 0.0;
@@ -370,7 +378,7 @@ fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, m: f32, index: u32, c: Co
 fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
     var w = 0.0;
     if c.light != NO_LIGHT && acc.canonical_sees {
-        if frame.mis == MIS_BALANCE {
+        if MIS == MIS_BALANCE {
             if acc.denom > 0.0 {
                 w = c.w_sum * acc.p_from / (c.p_sel * acc.denom);
             }

@@ -213,13 +213,45 @@ impl Timings {
     }
 }
 
+/// The mode fields of [`FrameUniforms`] that the shaders are specialised on (WGSL
+/// `override` constants of the same names in upper case).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Mode {
+    pub unbiased: bool,
+    pub mis: u32,
+    pub reuse_visibility: bool,
+    pub shade_ray: bool,
+}
+
+impl Mode {
+    pub fn of(u: &FrameUniforms) -> Mode {
+        Mode {
+            unbiased: u.unbiased != 0,
+            mis: u.mis,
+            reuse_visibility: u.reuse_visibility != 0,
+            shade_ray: u.shade_ray != 0,
+        }
+    }
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        vec![
+            ("UNBIASED", b(self.unbiased)),
+            ("MIS", self.mis as f64),
+            ("REUSE_VISIBILITY", b(self.reuse_visibility)),
+            ("SHADE_RAY", b(self.shade_ray)),
+        ]
+    }
+}
+
 const MAX_QUERIES: u32 = 2 * (4 + MAX_SPATIAL_ITERATIONS + 2);
 
 pub struct GpuRenderer<'c> {
     ctx: &'c GpuContext,
     pub width: u32,
     pub height: u32,
-    pipelines: HashMap<Pass, wgpu::ComputePipeline>,
+    modules: HashMap<Pass, wgpu::ShaderModule>,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: HashMap<(Pass, Mode), wgpu::ComputePipeline>,
     scene_group: wgpu::BindGroup,
     frame_groups: [wgpu::BindGroup; 2],
     pass_groups: HashMap<(Slot, Slot, u32), wgpu::BindGroup>,
@@ -353,22 +385,13 @@ impl<'c> GpuRenderer<'c> {
             bind_group_layouts: &[Some(&layout0), Some(&layout1), Some(&layout2)],
             immediate_size: 0,
         });
-        let mut pipelines = HashMap::new();
+        let mut modules = HashMap::new();
         for e in &PASS_TABLE {
-            let label = label(e.pass);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(&label),
+                label: Some(&label(e.pass)),
                 source: wgpu::ShaderSource::Wgsl(shader_source(e.pass).into()),
             });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(&label),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(e.entry),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            pipelines.insert(e.pass, pipeline);
+            modules.insert(e.pass, module);
         }
 
         let nodes = storage_init(device, "restir.nodes", &scene.bvh.nodes);
@@ -474,7 +497,9 @@ impl<'c> GpuRenderer<'c> {
             ctx,
             width,
             height,
-            pipelines,
+            modules,
+            pipeline_layout,
+            pipelines: HashMap::new(),
             scene_group,
             frame_groups,
             pass_groups,
@@ -486,6 +511,29 @@ impl<'c> GpuRenderer<'c> {
             queries,
             parity: 0,
         })
+    }
+
+    /// The pipeline of a pass specialised for a mode, built on first use.
+    fn pipeline(&mut self, pass: Pass, mode: Mode) {
+        if self.pipelines.contains_key(&(pass, mode)) {
+            return;
+        }
+        let constants = mode.constants();
+        let pipeline = self
+            .ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(&label(pass)),
+                layout: Some(&self.pipeline_layout),
+                module: &self.modules[&pass],
+                entry_point: Some(entry(pass).entry),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
+                cache: None,
+            });
+        self.pipelines.insert((pass, mode), pipeline);
     }
 
     /// The G-buffer just written becomes the previous one.
@@ -501,6 +549,10 @@ impl<'c> GpuRenderer<'c> {
                 dispatches.len(),
                 MAX_QUERIES / 2
             );
+        }
+        let mode = Mode::of(u);
+        for d in dispatches {
+            self.pipeline(d.pass, mode);
         }
         let device = &self.ctx.device;
         self.ctx
@@ -544,7 +596,7 @@ impl<'c> GpuRenderer<'c> {
                 label: Some(&label),
                 timestamp_writes,
             });
-            pass.set_pipeline(&self.pipelines[&d.pass]);
+            pass.set_pipeline(&self.pipelines[&(d.pass, mode)]);
             pass.set_bind_group(0, &self.scene_group, &[]);
             pass.set_bind_group(1, &self.frame_groups[self.parity], &[]);
             pass.set_bind_group(2, &self.pass_groups[&(input, output, d.iteration)], &[]);
