@@ -40,16 +40,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if have_prev {
         combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
     }
-    let prev_m = prev.m;
     if !UNBIASED {
         reservoirs_out[i] = combine_biased(c);
         return;
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
-        mis_add(&mis, g, cur.m, 0u, c);
+        mis_add(&mis, g, cur, 0u, c);
         if have_prev {
-            mis_add(&mis, gbuffer_previous[j], prev_m, 1u, c);
+            mis_add(&mis, gbuffer_previous[j], prev, 1u, c);
         }
     }
     reservoirs_out[i] = mis_finish(mis, c);

@@ -112,10 +112,8 @@ fn hit_primitive(p: Primitive, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
 
 // obvhs's safe_inverse (its signum looks at the sign bit, so -0 gives -1).
 fn safe_inverse(x: f32) -> f32 {
-    if abs(x) <= FLT_EPSILON {
-        return select(1.0, -1.0, (bitcast<u32>(x) & 0x80000000u) != 0u) / FLT_EPSILON;
-    }
-    return 1.0 / x;
+    let tiny = select(1.0, -1.0, (bitcast<u32>(x) & 0x80000000u) != 0u) / FLT_EPSILON;
+    return select(1.0 / x, tiny, abs(x) <= FLT_EPSILON);
 }
 
 fn aabb_t(n: BvhNode, o: vec3<f32>, inv: vec3<f32>) -> f32 {
@@ -177,40 +175,40 @@ fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
     var sp = 0u;
     var cur = root.first_index;
     loop {
-        var left = nodes[cur];
-        var right = nodes[cur + 1u];
-        var lt = aabb_t(left, o, inv);
-        var rt = aabb_t(right, o, inv);
-        if lt > rt {
-            let tn = left;
-            left = right;
-            right = tn;
-            let tt = lt;
-            lt = rt;
-            rt = tt;
-        }
+        let a = nodes[cur];
+        let b = nodes[cur + 1u];
+        let ta = aabb_t(a, o, inv);
+        let tb = aabb_t(b, o, inv);
+        // Nearer child first, as obvhs orders them (selects, not branches, for SIMD).
+        let swap = ta > tb;
+        let lt = select(ta, tb, swap);
+        let rt = select(tb, ta, swap);
+        let left_first = select(a.first_index, b.first_index, swap);
+        let left_count = select(a.prim_count, b.prim_count, swap);
+        let right_first = select(b.first_index, a.first_index, swap);
+        let right_count = select(b.prim_count, a.prim_count, swap);
         var go_left = lt < tmax;
-        if go_left && left.prim_count > 0u {
-            if intersect_leaf(left.first_index, left.prim_count, o, d, &tmax, &hit, any) {
+        if go_left && left_count > 0u {
+            if intersect_leaf(left_first, left_count, o, d, &tmax, &hit, any) {
                 return hit;
             }
             go_left = false;
         }
         var go_right = rt < tmax;
-        if go_right && right.prim_count > 0u {
-            if intersect_leaf(right.first_index, right.prim_count, o, d, &tmax, &hit, any) {
+        if go_right && right_count > 0u {
+            if intersect_leaf(right_first, right_count, o, d, &tmax, &hit, any) {
                 return hit;
             }
             go_right = false;
         }
         if go_left && go_right {
-            cur = left.first_index;
-            stack[sp] = right.first_index;
+            cur = left_first;
+            stack[sp] = right_first;
             sp += 1u;
         } else if go_left {
-            cur = left.first_index;
+            cur = left_first;
         } else if go_right {
-            cur = right.first_index;
+            cur = right_first;
         } else {
             if sp == 0u {
                 break;
@@ -353,16 +351,14 @@ struct Mis {
 }
 
 // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
-// visibility pass, this combination and shading keep that invariant), so the source the
-// sample came from needs no shadow ray.
-fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, m: f32, index: u32, c: Combine) {
+// visibility pass, this combination and shading keep that invariant), so a source that
+// holds the selected light (the one it came from, at least) needs no shadow ray.
+fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine) {
+    let m = r.m;
     // With reuse visibility the selected sample is also known to be visible at the pixel
     // itself (index 0).
-    let known = index == c.source || (REUSE_VISIBILITY && index == 0u);
-    var p = target_fn(src, c.light);
-    if p > 0.0 && !known && occluded(src, c.light) {
-        p = 0.0;
-    }
+    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u);
+    let p = visible_target_if(src, c.light, !known);
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -389,13 +385,20 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
     return Reservoir(c.light, w, c.m_sum, 0u);
 }
 
-// p'_i(y): a source surface's target with its own visibility.
-fn visible_target(src: GBufferEntry, light: u32) -> f32 {
+// p'_i(y): a source surface's target with its own visibility, where `trace` says that it
+// is not known already.
+fn visible_target_if(src: GBufferEntry, light: u32, trace: bool) -> f32 {
     let p = target_fn(src, light);
-    if p > 0.0 && occluded(src, light) {
+    if p > 0.0 && trace && occluded(src, light) {
         return 0.0;
     }
     return p;
+}
+
+// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
+// invariant; for point lights a sample is its light).
+fn holds(r: Reservoir, light: u32) -> bool {
+    return r.light == light && r.w > 0.0;
 }
 
 // a / (a + b), 0 when both are 0.
@@ -423,7 +426,7 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = visible_target(gq, ri.light);
+        let t = visible_target_if(gq, ri.light, !holds(own, ri.light));
         let a = ri.m * target_fn(gi, ri.light);
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
@@ -431,7 +434,7 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let a = ri.m * visible_target(gi, own.light);
+        let a = ri.m * visible_target_if(gi, own.light, !holds(ri, own.light));
         let b = b_scale * target_fn(gq, own.light);
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }

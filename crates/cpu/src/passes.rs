@@ -194,20 +194,18 @@ impl Mis {
         scene: &Scene,
         u: &FrameUniforms,
         src: &GBufferEntry,
-        m: f32,
+        r: &Reservoir,
         index: u32,
         c: &Combine,
     ) {
+        let m = r.m;
         // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
-        // (the visibility pass, this combination and shading keep that invariant), so the
-        // source the sample came from needs no shadow ray.
-        // With reuse visibility the selected sample is also known to be visible at the
-        // pixel itself (index 0).
-        let known = index == c.source || (u.reuse_visibility != 0 && index == 0);
-        let mut p = target(scene, src, c.light);
-        if p > 0.0 && !known && occluded(scene, u, src, c.light) {
-            p = 0.0;
-        }
+        // (the visibility pass, this combination and shading keep that invariant), so a
+        // source that holds the selected light (the one it came from, at least) needs no
+        // shadow ray. With reuse visibility the selected sample is also known to be
+        // visible at the pixel itself (index 0).
+        let known = holds(r, c.light) || (u.reuse_visibility != 0 && index == 0);
+        let p = visible_target_if(scene, u, src, c.light, !known);
         if p > 0.0 {
             self.z += m;
             self.denom += m * p;
@@ -239,14 +237,27 @@ impl Mis {
     }
 }
 
-/// p'_i(y): a source surface's target with its own visibility.
-fn visible_target(scene: &Scene, u: &FrameUniforms, src: &GBufferEntry, light: u32) -> f32 {
+/// p'_i(y): a source surface's target with its own visibility, where `trace` says that it
+/// is not known already.
+fn visible_target_if(
+    scene: &Scene,
+    u: &FrameUniforms,
+    src: &GBufferEntry,
+    light: u32,
+    trace: bool,
+) -> f32 {
     let p = target(scene, src, light);
-    if p > 0.0 && occluded(scene, u, src, light) {
+    if p > 0.0 && trace && occluded(scene, u, src, light) {
         0.0
     } else {
         p
     }
+}
+
+/// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
+/// invariant; for point lights a sample is its light).
+fn holds(r: &Reservoir, light: u32) -> bool {
+    r.light == light && r.w > 0.0
 }
 
 /// a / (a + b), 0 when both are 0.
@@ -292,13 +303,13 @@ impl Pairwise {
         self.c.m_sum += ri.m;
         let b_scale = own.m / self.k;
         if ri.light != NO_LIGHT && ri.w > 0.0 {
-            let t = visible_target(scene, u, gq, ri.light);
+            let t = visible_target_if(scene, u, gq, ri.light, !holds(own, ri.light));
             let a = ri.m * target(scene, gi, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.light, w, t, index, rand);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let a = ri.m * visible_target(scene, u, gi, own.light);
+            let a = ri.m * visible_target_if(scene, u, gi, own.light, !holds(ri, own.light));
             let b = b_scale * target(scene, gq, own.light);
             self.m_canonical += pair_share(b, a) / self.k;
         }
@@ -366,16 +377,15 @@ pub fn temporal_reuse(
         if let Some((_, prev)) = prev_index {
             c.add(scene, u, g, &prev, 1, rng_f32(key, 1));
         }
-        let prev_index = prev_index.map(|(j, prev)| (j, prev.m));
         if u.unbiased == 0 {
             *o = c.biased();
             return;
         }
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
-            mis.add(scene, u, g, cur.m, 0, &c);
-            if let Some((j, m)) = prev_index {
-                mis.add(scene, u, &gbuf_prev[j], m, 1, &c);
+            mis.add(scene, u, g, &cur, 0, &c);
+            if let Some((j, prev)) = prev_index {
+                mis.add(scene, u, &gbuf_prev[j], &prev, 1, &c);
             }
         }
         *o = mis.finish(u, &c);
@@ -454,10 +464,10 @@ pub fn spatial_reuse(
         }
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
-            mis.add(scene, u, g, input[i].m, 0, &c);
+            mis.add(scene, u, g, &input[i], 0, &c);
             for n in 0..k {
                 if let Some(j) = neighbor(n) {
-                    mis.add(scene, u, &gbuf[j], input[j].m, n + 1, &c);
+                    mis.add(scene, u, &gbuf[j], &input[j], n + 1, &c);
                 }
             }
         }
