@@ -51,7 +51,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         for (var n = 0u; n < k; n++) {
             let j = neighbor(id.xy, g, key, n);
             if j != NO_PIXEL {
-                pairwise_neighbor(&pw, g, own, gbuffer_current[j], reservoirs_in[j], n + 1u, rng_f32(key, 2u * k + 1u + n));
+                pairwise_neighbor(&pw, g, own, gbuffer_current[j], reservoirs_in[j], n + 1u, rng_f32(key, 2u * k + 1u + n), false);
             }
         }
         reservoirs_out[i] = pairwise_finish(pw, g, own, rng_f32(key, 2u * k));
@@ -71,11 +71,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
-        mis_add(&mis, g, own, 0u, c);
+        mis_add(&mis, g, own, 0u, c, false, own);
         for (var n = 0u; n < k; n++) {
             let j = neighbor(id.xy, g, key, n);
             if j != NO_PIXEL {
-                mis_add(&mis, gbuffer_current[j], reservoirs_in[j], n + 1u, c);
+                mis_add(&mis, gbuffer_current[j], reservoirs_in[j], n + 1u, c, false, own);
             }
         }
     }

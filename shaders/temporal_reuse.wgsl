@@ -30,7 +30,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if UNBIASED && MIS == MIS_PAIRWISE {
         var pw = pairwise_new(select(0u, 1u, have_prev));
         if have_prev {
-            pairwise_neighbor(&pw, g, cur, gbuffer_previous[j], prev, 1u, rng_f32(key, 1u));
+            let gp = gbuffer_previous[j];
+            pairwise_neighbor(&pw, g, cur, gp, prev, 1u, rng_f32(key, 1u), same_surface(g, gp));
         }
         reservoirs_out[i] = pairwise_finish(pw, g, cur, rng_f32(key, 0u));
         return;
@@ -46,9 +47,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
-        mis_add(&mis, g, cur, 0u, c);
+        let gp = gbuffer_previous[j];
+        let same = have_prev && same_surface(g, gp);
+        mis_add(&mis, g, cur, 0u, c, same, prev);
         if have_prev {
-            mis_add(&mis, gbuffer_previous[j], prev, 1u, c);
+            mis_add(&mis, gp, prev, 1u, c, same, cur);
         }
     }
     reservoirs_out[i] = mis_finish(mis, c);

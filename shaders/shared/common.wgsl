@@ -353,11 +353,13 @@ struct Mis {
 // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
 // visibility pass, this combination and shading keep that invariant), so a source that
 // holds the selected light (the one it came from, at least) needs no shadow ray.
-fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine) {
+fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine,
+           has_twin: bool, twin: Reservoir) {
     let m = r.m;
     // With reuse visibility the selected sample is also known to be visible at the pixel
-    // itself (index 0).
-    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u);
+    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
+    // surface (temporal reuse under a still camera): what it holds, this surface sees too.
+    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u) || (has_twin && holds(twin, c.light));
     let p = visible_target_if(src, c.light, !known);
     if p > 0.0 {
         (*acc).z += m;
@@ -395,6 +397,12 @@ fn visible_target_if(src: GBufferEntry, light: u32, trace: bool) -> f32 {
     return p;
 }
 
+// Bitwise equal position and normal: every shadow ray from one is the other's too.
+fn same_surface(a: GBufferEntry, b: GBufferEntry) -> bool {
+    return all(bitcast<vec3<u32>>(a.position) == bitcast<vec3<u32>>(b.position))
+        && all(bitcast<vec3<u32>>(a.normal) == bitcast<vec3<u32>>(b.normal));
+}
+
 // Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
 // invariant; for point lights a sample is its light).
 fn holds(r: Reservoir, light: u32) -> bool {
@@ -422,11 +430,12 @@ fn pairwise_new(k: u32) -> Pairwise {
 }
 
 fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservoir, gi: GBufferEntry,
-                     ri: Reservoir, index: u32, rand: f32) {
+                     ri: Reservoir, index: u32, rand: f32, same_surface: bool) {
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
+    // On a bitwise identical surface each side sees what the other holds.
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = visible_target_if(gq, ri.light, !holds(own, ri.light));
+        let t = visible_target_if(gq, ri.light, !holds(own, ri.light) && !same_surface);
         let a = ri.m * target_fn(gi, ri.light);
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
@@ -434,7 +443,7 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let a = ri.m * visible_target_if(gi, own.light, !holds(ri, own.light));
+        let a = ri.m * visible_target_if(gi, own.light, !holds(ri, own.light) && !same_surface);
         let b = b_scale * target_fn(gq, own.light);
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }

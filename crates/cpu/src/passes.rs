@@ -197,14 +197,19 @@ impl Mis {
         r: &Reservoir,
         index: u32,
         c: &Combine,
+        twin: Option<&Reservoir>,
     ) {
         let m = r.m;
         // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
         // (the visibility pass, this combination and shading keep that invariant), so a
         // source that holds the selected light (the one it came from, at least) needs no
         // shadow ray. With reuse visibility the selected sample is also known to be
-        // visible at the pixel itself (index 0).
-        let known = holds(r, c.light) || (u.reuse_visibility != 0 && index == 0);
+        // visible at the pixel itself (index 0). `twin` is the reservoir of a source with a
+        // bitwise identical surface (temporal reuse under a still camera): what it holds,
+        // this surface sees too.
+        let known = holds(r, c.light)
+            || (u.reuse_visibility != 0 && index == 0)
+            || twin.is_some_and(|t| holds(t, c.light));
         let p = visible_target_if(scene, u, src, c.light, !known);
         if p > 0.0 {
             self.z += m;
@@ -254,6 +259,12 @@ fn visible_target_if(
     }
 }
 
+/// Bitwise equal position and normal: every shadow ray from one is the other's too.
+fn same_surface(a: &GBufferEntry, b: &GBufferEntry) -> bool {
+    let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    bits(a.position) == bits(b.position) && bits(a.normal) == bits(b.normal)
+}
+
 /// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
 /// invariant; for point lights a sample is its light).
 fn holds(r: &Reservoir, light: u32) -> bool {
@@ -299,17 +310,21 @@ impl Pairwise {
         ri: &Reservoir,
         index: u32,
         rand: f32,
+        same_surface: bool,
     ) {
         self.c.m_sum += ri.m;
         let b_scale = own.m / self.k;
+        // On a bitwise identical surface each side sees what the other holds.
         if ri.light != NO_LIGHT && ri.w > 0.0 {
-            let t = visible_target_if(scene, u, gq, ri.light, !holds(own, ri.light));
+            let trace = !holds(own, ri.light) && !same_surface;
+            let t = visible_target_if(scene, u, gq, ri.light, trace);
             let a = ri.m * target(scene, gi, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.light, w, t, index, rand);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let a = ri.m * visible_target_if(scene, u, gi, own.light, !holds(ri, own.light));
+            let trace = !holds(ri, own.light) && !same_surface;
+            let a = ri.m * visible_target_if(scene, u, gi, own.light, trace);
             let b = b_scale * target(scene, gq, own.light);
             self.m_canonical += pair_share(b, a) / self.k;
         }
@@ -367,7 +382,18 @@ pub fn temporal_reuse(
         if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
             let mut pw = Pairwise::new(prev_index.is_some() as u32);
             if let Some((j, prev)) = prev_index {
-                pw.neighbor(scene, u, g, &cur, &gbuf_prev[j], &prev, 1, rng_f32(key, 1));
+                let same = same_surface(g, &gbuf_prev[j]);
+                pw.neighbor(
+                    scene,
+                    u,
+                    g,
+                    &cur,
+                    &gbuf_prev[j],
+                    &prev,
+                    1,
+                    rng_f32(key, 1),
+                    same,
+                );
             }
             *o = pw.finish(scene, g, &cur, rng_f32(key, 0));
             return;
@@ -383,9 +409,19 @@ pub fn temporal_reuse(
         }
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
-            mis.add(scene, u, g, &cur, 0, &c);
+            let same = prev_index.is_some_and(|(j, _)| same_surface(g, &gbuf_prev[j]));
+            let twin = |r| if same { Some(r) } else { None };
+            mis.add(
+                scene,
+                u,
+                g,
+                &cur,
+                0,
+                &c,
+                prev_index.as_ref().and_then(|(_, p)| twin(p)),
+            );
             if let Some((j, prev)) = prev_index {
-                mis.add(scene, u, &gbuf_prev[j], &prev, 1, &c);
+                mis.add(scene, u, &gbuf_prev[j], &prev, 1, &c, twin(&cur));
             }
         }
         *o = mis.finish(u, &c);
@@ -445,6 +481,7 @@ pub fn spatial_reuse(
                         &input[j],
                         n + 1,
                         rng_f32(key, 2 * k + 1 + n),
+                        false,
                     );
                 }
             }
@@ -464,10 +501,10 @@ pub fn spatial_reuse(
         }
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
-            mis.add(scene, u, g, &input[i], 0, &c);
+            mis.add(scene, u, g, &input[i], 0, &c, None);
             for n in 0..k {
                 if let Some(j) = neighbor(n) {
-                    mis.add(scene, u, &gbuf[j], &input[j], n + 1, &c);
+                    mis.add(scene, u, &gbuf[j], &input[j], n + 1, &c, None);
                 }
             }
         }
