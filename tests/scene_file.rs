@@ -93,3 +93,36 @@ fn checker_and_shadows_in_the_reference() {
         "only {shadowed} sampled pixels lose light to shadows"
     );
 }
+
+#[test]
+fn perspective_camera_reprojects_every_hit_to_its_pixel() {
+    let s = scene("scenes/seed_perspective.toml");
+    assert_eq!(s.camera.projection, Projection::Perspective);
+    let (w, h) = (s.film.width, s.film.height);
+    let u = Settings::default().frame_uniforms(&s, w, h, 0);
+    let (mut hits, mut sky, mut back) = (0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let g = restir_cpu::passes::gbuffer_pixel(&s, &u, x, y);
+            if g.hit == 0 {
+                sky += 1;
+                continue;
+            }
+            hits += 1;
+            let p = restir_cpu::geom::project(&u.camera, w, h, glam::Vec3::from(g.position));
+            if let Some((px, py, depth)) = p {
+                if (px, py) == (x, y) && (depth - g.depth).abs() <= 1e-4 * g.depth {
+                    back += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        sky > 0 && hits > 0,
+        "the view holds both sky ({sky}) and geometry ({hits})"
+    );
+    assert!(
+        back as f64 >= 0.999 * hits as f64,
+        "only {back} of {hits} hits reproject to their pixel"
+    );
+}
