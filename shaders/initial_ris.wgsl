@@ -1,5 +1,5 @@
 // Pass `initial_ris` (Bitterli et al. 2020, sec. 2-3, Alg. 1-3): streaming RIS over
-// `candidates` lights drawn uniformly; target p_hat = unshadowed luminance.
+// `candidates` lights drawn by the light sampler; target p_hat = unshadowed luminance.
 // Twin: restir_cpu::passes::initial_ris.
 
 @compute @workgroup_size(8, 8)
@@ -14,16 +14,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
-    let n = frame.light_count;
-    // w_i = p_hat / (M p_src) with p_src = 1/N.
-    let inv_m_pdf = f32(n) / f32(frame.candidates);
+    let m = f32(frame.candidates);
     var w_sum = 0.0;
     var light = NO_LIGHT;
     var p_sel = 0.0;
     for (var c = 0u; c < frame.candidates; c++) {
-        let l = min(u32(rng_f32(key, 2u * c) * f32(n)), n - 1u);
+        let l = sample_light(rng_f32(key, 2u * c));
         let ph = target_fn(g, l);
-        let w = ph * inv_m_pdf;
+        // w_i = p_hat / (M p_src).
+        let w = ph / (m * light_pmf(l));
         w_sum += w;
         if w > 0.0 && rng_f32(key, 2u * c + 1u) * w_sum < w {
             light = l;

@@ -4,37 +4,8 @@ mod common;
 use common::*;
 use restir_scene::*;
 
-/// Radiance at the pixel whose centre looks down at world (x, y), computed here from the
-/// scene's numbers alone: sphere r = 1 at the origin (albedo 0.5), floor z = -1 (albedo
-/// 0.8, 0.6, 0.4), light of 10 W/sr at (0, 0, 5).
 fn by_hand(x: f64, y: f64) -> [f64; 3] {
-    let light = [0.0, 0.0, 5.0];
-    let i = 10.0;
-    let r2 = x * x + y * y;
-    let (p, n, albedo) = if r2 < 1.0 {
-        let z = (1.0 - r2).sqrt();
-        ([x, y, z], [x, y, z], [0.5, 0.5, 0.5])
-    } else {
-        ([x, y, -1.0], [0.0, 0.0, 1.0], [0.8, 0.6, 0.4])
-    };
-    let to = [light[0] - p[0], light[1] - p[1], light[2] - p[2]];
-    let d2 = to[0] * to[0] + to[1] * to[1] + to[2] * to[2];
-    let d = d2.sqrt();
-    let cos = (n[0] * to[0] + n[1] * to[1] + n[2] * to[2]) / d;
-    if cos <= 0.0 {
-        return [0.0; 3];
-    }
-    // Floor points whose segment to the light passes through the unit sphere are in shadow.
-    if r2 >= 1.0 {
-        let dir = [to[0] / d, to[1] / d, to[2] / d];
-        let b = p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2];
-        let c = p[0] * p[0] + p[1] * p[1] + p[2] * p[2] - 1.0;
-        let disc = b * b - c;
-        if disc > 0.0 && -b - disc.sqrt() > 0.0 && -b - disc.sqrt() < d {
-            return [0.0; 3];
-        }
-    }
-    albedo.map(|a| a / std::f64::consts::PI * i * cos / d2)
+    hand_radiance(x, y, &[([0.0, 0.0, 5.0], [10.0; 3])])
 }
 
 #[test]

@@ -57,6 +57,16 @@ fn rng_f32(key: u32, i: u32) -> f32 {
     return f32(pcg_hash(key ^ (i * 0x9E3779B9u)) >> 8u) * (1.0 / 16777216.0);
 }
 
+// The uniform light sampler (restir_scene::lights::UniformLightSampler): sample, pmf.
+fn sample_light(u: f32) -> u32 {
+    let n = frame.light_count;
+    return min(u32(u * f32(n)), n - 1u);
+}
+
+fn light_pmf(l: u32) -> f32 {
+    return 1.0 / f32(frame.light_count);
+}
+
 fn luminance(c: vec3<f32>) -> f32 {
     return dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
 }

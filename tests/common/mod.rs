@@ -96,3 +96,40 @@ position = [0.0, 0.0, 5.0]
 color = [1.0, 1.0, 1.0]
 intensity = 10.0
 "#;
+
+/// Radiance at the pixel of TINY whose centre looks down at world (x, y), computed from
+/// the scene's numbers alone: sphere r = 1 at the origin (albedo 0.5), floor z = -1
+/// (albedo 0.8, 0.6, 0.4), and point lights (position, RGB intensity in W/sr).
+pub fn hand_radiance(x: f64, y: f64, lights: &[([f64; 3], [f64; 3])]) -> [f64; 3] {
+    let r2 = x * x + y * y;
+    let (p, n, albedo) = if r2 < 1.0 {
+        let z = (1.0 - r2).sqrt();
+        ([x, y, z], [x, y, z], [0.5, 0.5, 0.5])
+    } else {
+        ([x, y, -1.0], [0.0, 0.0, 1.0], [0.8, 0.6, 0.4])
+    };
+    let mut sum = [0.0; 3];
+    for (light, i) in lights {
+        let to = [light[0] - p[0], light[1] - p[1], light[2] - p[2]];
+        let d2 = to[0] * to[0] + to[1] * to[1] + to[2] * to[2];
+        let d = d2.sqrt();
+        let cos = (n[0] * to[0] + n[1] * to[1] + n[2] * to[2]) / d;
+        if cos <= 0.0 {
+            continue;
+        }
+        // Floor points whose segment to the light passes through the unit sphere are in shadow.
+        if r2 >= 1.0 {
+            let dir = [to[0] / d, to[1] / d, to[2] / d];
+            let b = p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2];
+            let c = p[0] * p[0] + p[1] * p[1] + p[2] * p[2] - 1.0;
+            let disc = b * b - c;
+            if disc > 0.0 && -b - disc.sqrt() > 0.0 && -b - disc.sqrt() < d {
+                continue;
+            }
+        }
+        for k in 0..3 {
+            sum[k] += albedo[k] / std::f64::consts::PI * i[k] * cos / d2;
+        }
+    }
+    sum
+}

@@ -70,16 +70,18 @@ fn initial_ris_pixel(
         return Reservoir::EMPTY;
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
-    let n = u.light_count;
-    // w_i = p_hat / (M p_src) with p_src = 1/N.
-    let inv_m_pdf = n as f32 / u.candidates as f32;
+    let sampler = restir_scene::lights::UniformLightSampler {
+        count: u.light_count,
+    };
+    let m = u.candidates as f32;
     let mut w_sum = 0.0f32;
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
     for c in 0..u.candidates {
-        let l = ((rng_f32(key, 2 * c) * n as f32) as u32).min(n - 1);
+        let (l, pmf) = sampler.sample(rng_f32(key, 2 * c));
         let ph = target(scene, g, l);
-        let w = ph * inv_m_pdf;
+        // w_i = p_hat / (M p_src).
+        let w = ph / (m * pmf);
         w_sum += w;
         if w > 0.0 && rng_f32(key, 2 * c + 1) * w_sum < w {
             light = l;

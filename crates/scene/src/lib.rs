@@ -4,6 +4,7 @@
 
 pub mod bvh;
 pub mod file;
+pub mod lights;
 pub mod pipeline;
 pub mod rng;
 pub mod shared;

@@ -1,0 +1,157 @@
+//! Small exact checks of the estimator's parts: the light sampler's `sample` and `pmf`
+//! agree (chi-square), and RIS alone on one pixel averages to that pixel's radiance
+//! computed by hand. Each check is also run on a deliberately wrong variant, to show
+//! that it can fail.
+
+mod common;
+use common::*;
+use restir_scene::lights::UniformLightSampler;
+use restir_scene::rng::{rng_f32, rng_key};
+use restir_scene::*;
+
+/// Pearson's chi-square statistic of `draws` samples against the claimed pmf.
+fn chi_square(
+    n: u32,
+    draws: u32,
+    sample: impl Fn(f32) -> (u32, f32),
+    pmf: impl Fn(u32) -> f32,
+) -> f64 {
+    let mut counts = vec![0u64; n as usize];
+    let key = rng_key(1, 2, 3, 4, 5);
+    for i in 0..draws {
+        let (l, p) = sample(rng_f32(key, i));
+        assert_eq!(p, pmf(l), "sample() returns a pmf that pmf() does not");
+        counts[l as usize] += 1;
+    }
+    let total: f64 = (0..n).map(|l| pmf(l) as f64).sum();
+    assert!((total - 1.0).abs() < 1e-4, "pmf sums to {total}");
+    counts
+        .iter()
+        .enumerate()
+        .map(|(l, &c)| {
+            let e = draws as f64 * pmf(l as u32) as f64;
+            (c as f64 - e).powi(2) / e
+        })
+        .sum()
+}
+
+/// The chi-square quantile at 1 - 1e-3 (Wilson-Hilferty).
+fn chi_square_critical(dof: f64) -> f64 {
+    let z = 3.090;
+    dof * (1.0 - 2.0 / (9.0 * dof) + z * (2.0 / (9.0 * dof)).sqrt()).powi(3)
+}
+
+#[test]
+fn uniform_light_sampler_sample_and_pmf_agree() {
+    for n in [1u32, 2, 7, 1000] {
+        let s = UniformLightSampler { count: n };
+        let draws = 200 * n.max(50);
+        let chi2 = chi_square(n, draws, |u| s.sample(u), |l| s.pmf(l));
+        let crit = if n > 1 {
+            chi_square_critical((n - 1) as f64)
+        } else {
+            0.0
+        };
+        assert!(
+            chi2 <= crit,
+            "{n} lights: chi-square {chi2:.1} above {crit:.1}"
+        );
+    }
+    // The check has power: a sampler that favours low indices but claims to be uniform.
+    let s = UniformLightSampler { count: 7 };
+    let skewed = |u: f32| s.sample(u * u);
+    let chi2 = chi_square(7, 14000, skewed, |l| s.pmf(l));
+    assert!(
+        chi2 > chi_square_critical(6.0),
+        "a skewed sampler passed ({chi2:.1})"
+    );
+}
+
+/// Three lights over TINY: one overhead that the sphere hides from the chosen floor
+/// point, two that light it.
+const LIGHTS: [([f64; 3], [f64; 3]); 3] = [
+    ([0.0, 0.0, 5.0], [10.0, 10.0, 10.0]),
+    ([-3.0, 2.0, 3.0], [4.0, 1.0, 0.0]),
+    ([3.0, -1.0, 2.0], [0.0, 2.0, 6.0]),
+];
+
+fn three_light_scene() -> Scene {
+    let mut text = TINY.split("[[lights]]").next().unwrap().to_string();
+    for (p, i) in LIGHTS {
+        text += &format!(
+            "[[lights]]\nposition = [{:?}, {:?}, {:?}]\ncolor = [{:?}, {:?}, {:?}]\nintensity = 1.0\n",
+            p[0], p[1], p[2], i[0], i[1], i[2]
+        );
+    }
+    scene_from(&text)
+}
+
+/// RIS with `m` candidates and the visibility pass, on one pixel, over many seeds:
+/// (mean luminance of f(y) W, its standard error, and the mean of p_hat(y) W taken
+/// before the visibility pass: an estimator that forgets visibility).
+fn ris_pixel(scene: &Scene, px: u32, py: u32, m: u32, seeds: u32) -> (f64, f64, f64) {
+    let (mut sum, mut sum2, mut sum_unshadowed) = (0.0, 0.0, 0.0);
+    let i = (py * 16 + px) as usize;
+    for seed in 0..seeds {
+        let s = Settings {
+            candidates: m,
+            temporal: false,
+            spatial: false,
+            seed,
+            ..Settings::default()
+        };
+        let u = s.frame_uniforms(scene, 16, 16, 0);
+        let mut st = FrameState::new(16, 16);
+        for d in s.schedule() {
+            restir_cpu::run_dispatch(scene, &u, &d, &mut st);
+            if d.pass == Pass::InitialRis && st.a[i].light != NO_LIGHT {
+                let p_hat = restir_cpu::geom::target(scene, &st.gbuffer_current[i], st.a[i].light);
+                sum_unshadowed += p_hat as f64 * st.a[i].w as f64;
+            }
+        }
+        let v = restir_eval::luminance(&st.image[i]);
+        sum += v;
+        sum2 += v * v;
+    }
+    let n = seeds as f64;
+    let mean = sum / n;
+    let var = (sum2 / n - mean * mean).max(0.0) * n / (n - 1.0);
+    (mean, (var / n).sqrt(), sum_unshadowed / n)
+}
+
+#[test]
+fn ris_on_one_pixel_averages_to_its_radiance_by_hand() {
+    let scene = three_light_scene();
+    // Pixel (7, 5) looks at world (-0.25, 1.25): floor, just outside the sphere.
+    let (px, py) = (7, 5);
+    let (x, y) = (
+        -4.0 + (px as f64 + 0.5) * 0.5,
+        4.0 - (py as f64 + 0.5) * 0.5,
+    );
+    let lum = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    let exact = lum(hand_radiance(x, y, &LIGHTS));
+    // Some light is hidden from this pixel, so visibility matters here.
+    let each: Vec<f64> = LIGHTS
+        .iter()
+        .map(|l| lum(hand_radiance(x, y, &[*l])))
+        .collect();
+    assert!(
+        each.iter().any(|&v| v == 0.0) && each.iter().filter(|&&v| v > 0.0).count() >= 2,
+        "{each:?}"
+    );
+    for m in [1, 4] {
+        let (mean, se, unshadowed) = ris_pixel(&scene, px, py, m, 3000);
+        assert!(se > 0.0, "no variance: the check would be vacuous");
+        let z = (mean - exact) / se;
+        assert!(
+            z.abs() < 4.0,
+            "M = {m}: mean {mean:.6} vs exact {exact:.6} (z = {z:.1})"
+        );
+        // Power: the estimator that forgets visibility is rejected by the same rule.
+        let zb = (unshadowed - exact) / se;
+        assert!(
+            zb.abs() >= 4.0,
+            "M = {m}: the visibility-free estimate {unshadowed:.6} passed (z = {zb:.1})"
+        );
+    }
+}
