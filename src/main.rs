@@ -2,25 +2,17 @@
 //! with a CPU twin of every pass and an exact reference.
 
 use anyhow::{Context, Result};
-use clap::{Parser, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use restir::render::{Backend, Renderer};
 use restir_eval::ErrorMetrics;
-use restir_scene::{FrameState, Mis, Pass, Settings};
+use restir_scene::{Defect, Mis, Pass, Scene, Settings};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
-
-#[derive(Clone, Copy, Debug, PartialEq, ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-enum Backend {
-    /// WGSL compute passes through wgpu (Vulkan, Metal or DX12; lavapipe without a GPU).
-    Gpu,
-    /// The CPU twin of every pass (Rust, multi-threaded); gives the same images.
-    Cpu,
-}
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum MisArg {
@@ -34,13 +26,38 @@ enum MisArg {
     Pairwise,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum DefectArg {
+    /// Reuse weights without the reused reservoir's W.
+    NoNeighborW,
+    /// Z counts every reservoir's confidence, visible or not.
+    ZWithoutVisibility,
+}
+
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
 /// temporal and spatial reuse, shading. Writes the last frame as OUT/final.png (sRGB),
 /// OUT/final.exr (linear float RGB) and OUT/report.json (settings, adapter, GPU times
 /// per pass and frame, error against the exact reference when asked for).
 #[derive(Parser, Debug)]
-#[command(name = "restir", version, about, long_about = None)]
+#[command(name = "restir", version, about, long_about = None, args_conflicts_with_subcommands = true)]
 struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Check unbiasedness statistically: render K independent sequences of F frames and
+    /// compare the per-pixel mean of the last frame with the exact reference. Writes
+    /// OUT/verify.json, OUT/verify_error.png (signed error, false colour) and
+    /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
+    Verify(VerifyArgs),
+}
+
+#[derive(Args, Debug)]
+struct RenderArgs {
     /// Scene file (TOML, see docs/scene-format.md).
     #[arg(long, default_value = DEFAULT_SCENE)]
     scene: PathBuf,
@@ -50,6 +67,40 @@ struct Cli {
     /// Image size WxH, overriding the scene's film.
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Compute the exact reference (sum over all lights with shadow rays), write it as
+    /// OUT/reference.exr (and .png) and report every frame's error against it.
+    #[arg(long)]
+    reference: bool,
+    #[command(flatten)]
+    mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+struct VerifyArgs {
+    /// Scene file (TOML, see docs/scene-format.md).
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    scene: PathBuf,
+    /// Independent sequences (seeds --seed, --seed + 1, ...).
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..))]
+    runs: u32,
+    /// Frames per sequence; the last one is compared.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: u32,
+    /// Image size WxH, overriding the scene's film.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    #[command(flatten)]
+    mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+struct ModeArgs {
     /// RIS candidates per pixel per frame (M).
     #[arg(long, default_value_t = 32)]
     candidates: u32,
@@ -90,16 +141,12 @@ struct Cli {
     /// Seed of the counter-based random numbers.
     #[arg(long, default_value_t = 0)]
     seed: u32,
-    /// Output folder.
-    #[arg(long, default_value = "out")]
-    out: PathBuf,
     /// Where the passes run [default: gpu, falling back to cpu when no Vulkan driver is found].
     #[arg(long, value_enum)]
     backend: Option<Backend>,
-    /// Compute the exact reference (sum over all lights with shadow rays), write it as
-    /// OUT/reference.exr (and .png) and report every frame's error against it.
-    #[arg(long)]
-    reference: bool,
+    /// A deliberately broken estimator (CPU twin only), to see the checks fail.
+    #[arg(long, value_enum, hide = true)]
+    defect: Option<DefectArg>,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -125,7 +172,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-impl Cli {
+impl ModeArgs {
     fn settings(&self) -> Settings {
         Settings {
             candidates: self.candidates,
@@ -143,8 +190,59 @@ impl Cli {
             },
             reuse_visibility: self.reuse_visibility,
             seed: self.seed,
+            defect: match self.defect {
+                None => Defect::None,
+                Some(DefectArg::NoNeighborW) => Defect::NoNeighborW,
+                Some(DefectArg::ZWithoutVisibility) => Defect::ZWithoutVisibility,
+            },
         }
     }
+
+    fn gpu(&self) -> Result<Option<restir_gpu::GpuContext>> {
+        Ok(match self.backend {
+            Some(Backend::Cpu) => None,
+            Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
+            None => match restir_gpu::GpuContext::new() {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    eprintln!("notice: no GPU adapter ({e:#}); falling back to --backend cpu");
+                    None
+                }
+            },
+        })
+    }
+}
+
+/// Loads the scene and checks the settings: everything that can fail on user input,
+/// before anything is written.
+fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
+    let scene = restir_scene::load_scene(&resolve_scene(scene))?;
+    let settings = mode.settings();
+    settings.validate().map_err(UsageError)?;
+    if settings.spatial && settings.spatial_iterations > restir_gpu::MAX_SPATIAL_ITERATIONS {
+        return Err(UsageError(format!(
+            "--spatial-iterations must be at most {}",
+            restir_gpu::MAX_SPATIAL_ITERATIONS
+        ))
+        .into());
+    }
+    if settings.defect != Defect::None && mode.backend != Some(Backend::Cpu) {
+        return Err(
+            UsageError("--defect exists in the CPU twin only: add --backend cpu".into()).into(),
+        );
+    }
+    if scene.primitives.is_empty() {
+        eprintln!(
+            "notice: {} has no geometry: the image is black",
+            scene.path.display()
+        );
+    } else if scene.lights.is_empty() {
+        eprintln!(
+            "notice: {} has no lights: the image is black",
+            scene.path.display()
+        );
+    }
+    Ok((scene, settings))
 }
 
 /// Finds the scene: as given, or (for the default) beside this program's sources.
@@ -205,15 +303,14 @@ struct Memory {
     frame_buffers_mib: f64,
 }
 
-enum Renderer<'c> {
-    Gpu(restir_gpu::GpuRenderer<'c>),
-    Cpu(FrameState),
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+    let result = match cli.command {
+        Some(Command::Verify(args)) => verify(args),
+        None => render(cli.render).map(|()| ExitCode::SUCCESS),
+    };
+    match result {
+        Ok(code) => code,
         Err(e) => {
             if let Some(se) = e.downcast_ref::<restir_scene::SceneError>() {
                 eprintln!("error: {se}");
@@ -238,53 +335,97 @@ impl std::fmt::Display for UsageError {
 }
 impl std::error::Error for UsageError {}
 
-fn run(cli: Cli) -> Result<()> {
-    let scene_path = resolve_scene(&cli.scene);
-    let scene = restir_scene::load_scene(&scene_path)?;
-    let settings = cli.settings();
-    settings.validate().map_err(UsageError)?;
-    if settings.spatial && settings.spatial_iterations > restir_gpu::MAX_SPATIAL_ITERATIONS {
-        return Err(UsageError(format!(
-            "--spatial-iterations must be at most {}",
-            restir_gpu::MAX_SPATIAL_ITERATIONS
-        ))
-        .into());
+fn adapter_of(ctx: &Option<restir_gpu::GpuContext>) -> String {
+    match ctx {
+        Some(c) => c.adapter_description(),
+        None => format!("CPU twin, {} threads", rayon_threads()),
     }
-    let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
-    if scene.primitives.is_empty() {
-        eprintln!(
-            "notice: {} has no geometry: the image is black",
-            scene_path.display()
-        );
-    } else if scene.lights.is_empty() {
-        eprintln!(
-            "notice: {} has no lights: the image is black",
-            scene_path.display()
-        );
-    }
+}
 
-    let ctx = match cli.backend {
-        Some(Backend::Cpu) => None,
-        Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
-        None => match restir_gpu::GpuContext::new() {
-            Ok(c) => Some(c),
-            Err(e) => {
-                eprintln!("notice: no GPU adapter ({e:#}); falling back to --backend cpu");
-                None
-            }
-        },
-    };
-    let (backend, adapter) = match &ctx {
-        Some(c) => (Backend::Gpu, c.adapter_description()),
-        None => (
-            Backend::Cpu,
-            format!("CPU twin, {} threads", rayon_threads()),
-        ),
-    };
-    let mut renderer = match &ctx {
-        Some(c) => Renderer::Gpu(restir_gpu::GpuRenderer::new(c, &scene, width, height)?),
-        None => Renderer::Cpu(FrameState::new(width, height)),
-    };
+fn verify(args: VerifyArgs) -> Result<ExitCode> {
+    let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
+    let ctx = args.mode.gpu()?;
+    let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    let pb = ProgressBar::new(args.runs as u64);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
+            .unwrap(),
+    );
+    let out = restir::verify::verify(
+        &mut renderer,
+        &scene,
+        &settings,
+        args.runs,
+        args.frames,
+        (width, height),
+        |r| pb.set_position(r as u64),
+    )?;
+    pb.finish_and_clear();
+    let r = &out.report;
+    println!(
+        "{} {}x{}, {} runs x {} frames on {}",
+        r.scene,
+        width,
+        height,
+        r.runs,
+        r.frames,
+        adapter_of(&ctx)
+    );
+    println!(
+        "energy ratio     {:.5} +- {:.5} (99.9%: {:.5} .. {:.5})",
+        r.energy_ratio, r.energy_ratio_se, r.energy_ratio_ci999[0], r.energy_ratio_ci999[1]
+    );
+    println!(
+        "pixel z-scores   |z| > 3: {:.4}% (normal: {:.4}%), |z| > 4: {:.4}% (normal: {:.4}%) over {} pixels",
+        100.0 * r.z_above_3, 100.0 * r.normal_above_3, 100.0 * r.z_above_4, 100.0 * r.normal_above_4, r.z_pixels
+    );
+    println!(
+        "zero variance    {} pixels equal to the reference, {} not",
+        r.zero_variance_exact, r.zero_variance_mismatch
+    );
+    println!(
+        "tile z-scores    |z| > 4: {:.2}% of {} tiles, mean z {:.3}, max |z| {:.2}",
+        100.0 * r.tile_z_above_4,
+        r.tiles,
+        r.tile_z_mean,
+        r.tile_z_max_abs
+    );
+    println!("relMSE of mean   {:.6}", r.rel_mse_of_mean);
+    println!("rule: {}", r.rule);
+    for reason in &r.reasons {
+        println!("  - {reason}");
+    }
+    println!("verdict: {}", r.verdict);
+    let json = args.out.join("verify.json");
+    restir_eval::write_atomic(&json, |tmp| {
+        std::fs::write(tmp, serde_json::to_string_pretty(&out.report)? + "\n")
+            .with_context(|| format!("cannot write {}", json.display()))
+    })?;
+    restir_eval::write_rgb8_png(
+        &args.out.join("verify_error.png"),
+        width,
+        height,
+        &restir::verify::error_image(&out),
+    )?;
+    restir_eval::write_exr(&args.out.join("verify_mean.exr"), width, height, &out.mean)?;
+    Ok(if r.verdict == "PASS" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn render(cli: RenderArgs) -> Result<()> {
+    let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
+    let scene_path = scene.path.clone();
+    let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
+    let ctx = cli.mode.gpu()?;
+    let adapter = adapter_of(&ctx);
+    let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
+    let backend = renderer.backend();
     std::fs::create_dir_all(&cli.out)
         .with_context(|| format!("cannot create output folder {}", cli.out.display()))?;
     let mut outputs = Vec::new();
@@ -321,27 +462,10 @@ fn run(cli: Cli) -> Result<()> {
     let mut image = Vec::new();
     for frame in 0..cli.frames {
         let last = frame + 1 == cli.frames;
-        let t = Instant::now();
-        let (ms, passes_ms) = match &mut renderer {
-            Renderer::Gpu(g) => {
-                let timings = g.render_frame(&scene, &settings, frame)?;
-                let wall = t.elapsed().as_secs_f64() * 1e3;
-                let mut passes = BTreeMap::new();
-                for (p, ms) in timings.per_pass() {
-                    passes.insert(p.name(), ms);
-                }
-                (timings.total_ms.unwrap_or(wall), passes)
-            }
-            Renderer::Cpu(s) => {
-                restir_cpu::render_frame(&scene, &settings, frame, s);
-                (t.elapsed().as_secs_f64() * 1e3, BTreeMap::new())
-            }
-        };
+        let ft = renderer.frame(&scene, &settings, frame)?;
+        let (ms, passes_ms) = (ft.ms, ft.passes_ms);
         if last || reference.is_some() {
-            image = match &renderer {
-                Renderer::Gpu(g) => g.read_image()?,
-                Renderer::Cpu(s) => s.image.clone(),
-            };
+            image = renderer.image()?;
         }
         let error = reference
             .as_ref()

@@ -147,6 +147,9 @@ impl Combine {
         }
         let ph = target(scene, gq, r.light);
         let mut w = ph * r.w * r.m;
+        if u.defect == Defect::NoNeighborW as u32 && index != 0 {
+            w = ph * r.m;
+        }
         if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.light) {
             w = 0.0;
         }
@@ -213,8 +216,10 @@ impl Mis {
             || (u.reuse_visibility != 0 && index == 0)
             || twin.is_some_and(|t| holds(t, c.light));
         let p = visible_target_if(scene, u, src, c.light, !known);
-        if p > 0.0 {
+        if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
+        }
+        if p > 0.0 {
             self.denom += m * p;
         }
         if index == c.source {

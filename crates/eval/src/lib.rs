@@ -168,3 +168,18 @@ pub fn median(v: &mut [f64]) -> f64 {
         0.5 * (v[m - 1] + v[m])
     }
 }
+
+/// Writes 8-bit RGB as it is (false-colour images).
+pub fn write_rgb8_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    write_atomic(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            rgb,
+            width,
+            height,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))
+    })
+}

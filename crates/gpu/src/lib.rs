@@ -550,6 +550,9 @@ impl<'c> GpuRenderer<'c> {
                 MAX_QUERIES / 2
             );
         }
+        if u.defect != 0 {
+            bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
+        }
         let mode = Mode::of(u);
         for d in dispatches {
             self.pipeline(d.pass, mode);

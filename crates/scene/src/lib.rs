@@ -11,7 +11,7 @@ pub mod shared;
 pub mod state;
 
 pub use file::{load_scene, parse_scene, CameraSpec, Film, Projection, Scene, SceneError};
-pub use pipeline::{Dispatch, Mis, Pass, Settings, Slot};
+pub use pipeline::{Defect, Dispatch, Mis, Pass, Settings, Slot};
 pub use shared::*;
 pub use state::FrameState;
 

@@ -86,6 +86,18 @@ pub enum Mis {
     Pairwise,
 }
 
+/// A deliberately broken estimator, implemented in the CPU twin only, so that tests and
+/// `restir verify --defect` can show that the unbiasedness check rejects it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Defect {
+    None = 0,
+    /// Reuse weights without the reused reservoir's W (the seed implementation's bug).
+    NoNeighborW = 1,
+    /// Z counts every reservoir's confidence, visible or not.
+    ZWithoutVisibility = 2,
+}
+
 /// Renderer settings (the command line's defaults are those of `Settings::default`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Settings {
@@ -102,6 +114,7 @@ pub struct Settings {
     /// p_hat_q (one shadow ray per reused candidate; see docs/estimators.md).
     pub reuse_visibility: bool,
     pub seed: u32,
+    pub defect: Defect,
 }
 
 impl Default for Settings {
@@ -118,6 +131,7 @@ impl Default for Settings {
             mis: Mis::OneOverZ,
             reuse_visibility: false,
             seed: 0,
+            defect: Defect::None,
         }
     }
 }
@@ -210,6 +224,7 @@ impl Settings {
                 as u32,
             shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
                 as u32,
+            defect: self.defect as u32,
             ..Default::default()
         }
     }

@@ -128,7 +128,9 @@ gpu_struct! {
         /// 1 when shading must trace its shadow ray: only biased reuse with the
         /// unshadowed target can hand it a sample its pixel does not see.
         pub shade_ray: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
+        /// that the statistical checks can fail. The GPU refuses anything but 0.
+        pub defect: u32 => "u32",
     }
 }
 

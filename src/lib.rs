@@ -1,0 +1,5 @@
+//! The `restir` program's library: one renderer over both backends, and the statistical
+//! unbiasedness check (`restir verify`).
+
+pub mod render;
+pub mod verify;

@@ -1,0 +1,101 @@
+//! One renderer over the two backends: the WGSL passes (wgpu) or their CPU twin.
+
+use anyhow::Result;
+use restir_gpu::{GpuContext, GpuRenderer};
+use restir_scene::{FrameState, Scene, Settings};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// WGSL compute passes through wgpu (Vulkan, Metal or DX12; lavapipe without a GPU).
+    Gpu,
+    /// The CPU twin of every pass (Rust, multi-threaded); gives the same images.
+    Cpu,
+}
+
+pub enum Renderer<'c> {
+    Gpu(GpuRenderer<'c>),
+    Cpu(FrameState),
+}
+
+/// The time of one frame: GPU timestamp total (or wall clock) and GPU ms per pass.
+pub struct FrameTime {
+    pub ms: f64,
+    pub passes_ms: BTreeMap<&'static str, f64>,
+}
+
+impl<'c> Renderer<'c> {
+    pub fn new(
+        ctx: Option<&'c GpuContext>,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        Ok(match ctx {
+            Some(c) => Renderer::Gpu(GpuRenderer::new(c, scene, width, height)?),
+            None => Renderer::Cpu(FrameState::new(width, height)),
+        })
+    }
+
+    pub fn backend(&self) -> Backend {
+        match self {
+            Renderer::Gpu(_) => Backend::Gpu,
+            Renderer::Cpu(_) => Backend::Cpu,
+        }
+    }
+
+    /// Forgets all history (G-buffers, stored reservoirs), as before a first frame.
+    pub fn reset(&mut self) -> Result<()> {
+        match self {
+            Renderer::Gpu(g) => g.write_state(&FrameState::new(g.width, g.height)),
+            Renderer::Cpu(s) => {
+                *s = FrameState::new(s.width, s.height);
+                Ok(())
+            }
+        }
+    }
+
+    pub fn frame(&mut self, scene: &Scene, settings: &Settings, frame: u32) -> Result<FrameTime> {
+        let t = Instant::now();
+        match self {
+            Renderer::Gpu(g) => {
+                let timings = g.render_frame(scene, settings, frame)?;
+                let wall = t.elapsed().as_secs_f64() * 1e3;
+                let passes_ms = timings
+                    .per_pass()
+                    .into_iter()
+                    .map(|(p, ms)| (p.name(), ms))
+                    .collect();
+                Ok(FrameTime {
+                    ms: timings.total_ms.unwrap_or(wall),
+                    passes_ms,
+                })
+            }
+            Renderer::Cpu(s) => {
+                restir_cpu::render_frame(scene, settings, frame, s);
+                Ok(FrameTime {
+                    ms: t.elapsed().as_secs_f64() * 1e3,
+                    passes_ms: BTreeMap::new(),
+                })
+            }
+        }
+    }
+
+    /// The last frame's linear HDR image.
+    pub fn image(&self) -> Result<Vec<[f32; 4]>> {
+        match self {
+            Renderer::Gpu(g) => g.read_image(),
+            Renderer::Cpu(s) => Ok(s.image.clone()),
+        }
+    }
+
+    /// Every buffer, as the CPU twin holds them.
+    pub fn state(&self) -> Result<FrameState> {
+        match self {
+            Renderer::Gpu(g) => g.read_state(),
+            Renderer::Cpu(s) => Ok(s.clone()),
+        }
+    }
+}

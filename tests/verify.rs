@@ -1,0 +1,152 @@
+//! `restir verify` on the seed scene and on a scene made to expose bias: every unbiased
+//! mode passes; the biased combination and deliberately broken estimators fail, which is
+//! what shows that the check has power.
+
+mod common;
+use common::*;
+use restir::render::Renderer;
+use restir::verify::{verify, VerifyReport};
+use restir_scene::*;
+
+const RUNS: u32 = 32;
+
+fn run(
+    ctx: Option<&restir_gpu::GpuContext>,
+    file: &str,
+    size: (u32, u32),
+    s: &Settings,
+    frames: u32,
+) -> VerifyReport {
+    let scene = scene(file);
+    let mut r = Renderer::new(ctx, &scene, size.0, size.1).unwrap();
+    let out = verify(&mut r, &scene, s, RUNS, frames, size, |_| {}).unwrap();
+    let rep = out.report;
+    eprintln!(
+        "{file} {:?} {frames} frames: energy {:.5} +- {:.5}, tiles |z|>4 {:.2}%, pixels |z|>4 {:.3}% -> {}",
+        s, rep.energy_ratio, rep.energy_ratio_se, 100.0 * rep.tile_z_above_4, 100.0 * rep.z_above_4, rep.verdict
+    );
+    rep
+}
+
+/// Every reuse combination of issue 3, unbiased, scaled to the image (30 px at 800 wide).
+fn combinations(width: u32) -> Vec<(&'static str, Settings, u32)> {
+    let base = Settings {
+        unbiased: true,
+        spatial_radius: (30.0 * width as f32 / 800.0).max(2.0),
+        ..Settings::default()
+    };
+    vec![
+        (
+            "RIS only",
+            Settings {
+                temporal: false,
+                spatial: false,
+                ..base.clone()
+            },
+            1,
+        ),
+        (
+            "temporal only",
+            Settings {
+                spatial: false,
+                ..base.clone()
+            },
+            4,
+        ),
+        (
+            "spatial only, n = 1",
+            Settings {
+                temporal: false,
+                ..base.clone()
+            },
+            1,
+        ),
+        (
+            "spatial only, n = 3",
+            Settings {
+                temporal: false,
+                spatial_iterations: 3,
+                ..base.clone()
+            },
+            1,
+        ),
+        ("temporal + spatial, 8 frames", base.clone(), 8),
+        (
+            "balance heuristic",
+            Settings {
+                mis: Mis::Balance,
+                ..base.clone()
+            },
+            4,
+        ),
+        (
+            "pairwise MIS",
+            Settings {
+                mis: Mis::Pairwise,
+                ..base.clone()
+            },
+            4,
+        ),
+        (
+            "1/Z with reuse visibility",
+            Settings {
+                reuse_visibility: true,
+                ..base
+            },
+            4,
+        ),
+    ]
+}
+
+fn all_pass(file: &str, size: (u32, u32)) {
+    let ctx = gpu();
+    let mut failed = Vec::new();
+    for (name, s, frames) in combinations(size.0) {
+        let rep = run(Some(&ctx), file, size, &s, frames);
+        if rep.verdict != "PASS" {
+            failed.push(format!("{name}: {:?}", rep.reasons));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{file}: unbiased modes failed verify: {failed:#?}"
+    );
+}
+
+#[test]
+fn unbiased_modes_pass_on_the_seed_scene() {
+    all_pass("scenes/seed_checker.toml", (64, 48));
+}
+
+#[test]
+fn unbiased_modes_pass_on_the_bias_exposing_scene() {
+    all_pass("scenes/bias_edges.toml", (96, 72));
+}
+
+#[test]
+fn biased_mode_fails_on_the_bias_exposing_scene() {
+    let ctx = gpu();
+    let s = Settings {
+        spatial_radius: 4.0,
+        ..Settings::default()
+    };
+    let rep = run(Some(&ctx), "scenes/bias_edges.toml", (96, 72), &s, 4);
+    assert_eq!(
+        rep.verdict, "FAIL",
+        "the biased 1/M combination passed verify"
+    );
+}
+
+#[test]
+fn broken_estimators_fail() {
+    for defect in [Defect::NoNeighborW, Defect::ZWithoutVisibility] {
+        let s = Settings {
+            unbiased: true,
+            spatial_radius: 4.0,
+            defect,
+            ..Settings::default()
+        };
+        let rep = run(None, "scenes/bias_edges.toml", (96, 72), &s, 4);
+        assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
+    }
+}
