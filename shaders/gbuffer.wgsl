@@ -22,7 +22,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         n = (pos - p.p) / p.radius;
         coord = pos - p.p;
     } else {
-        let q = hit_quad(p.p, p.u, p.v, ray.o, ray.d, 0.0);
+        let q = hit_quad(p.p, p.u, p.v, ray.o, ray.d, 0.0, p.kind == PRIM_TRIANGLE);
         n = cross(p.u, p.v);
         coord = vec3<f32>(q.y * length(p.u), q.z * length(p.v), 0.0);
     }

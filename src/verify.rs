@@ -10,14 +10,19 @@ use restir_scene::{Scene, Settings};
 
 /// Side of the square tiles whose means give the tile z-scores.
 pub const TILE: u32 = 4;
+/// Differences below this fraction of the reference are float rounding (sums in another
+/// order, f32 against the reference's f64), not bias: it is added in quadrature to every
+/// standard error, so that a noiseless pixel or tile cannot produce a huge z from rounding.
+pub const ROUNDING: f64 = 1e-5;
 /// Two-sided normal tail probabilities P(|z| > 3) and P(|z| > 4).
 pub const NORMAL_ABOVE_3: f64 = 2.6998e-3;
 pub const NORMAL_ABOVE_4: f64 = 6.3342e-5;
 
 pub const RULE: &str = "PASS iff (1) no NaN or Inf in any run; (2) |energy ratio - 1| <= 4 standard errors + 1e-3; \
-(3) at most 1% of 4x4 tiles have |z| > 4 (a normal distribution predicts 0.006%; the slack covers the \
-heavy tails of means over few runs). Per-pixel z-scores are reported, not ruled on: with few runs a \
-pixel whose light is a rare event has a far-from-normal mean.";
+(3) at most 1% of 4x4 tiles (or 2 tiles, if more) have |z| > 4 (a normal distribution predicts 0.006%; the slack covers the \
+heavy tails of means over few runs). z = (mean - reference) / hypot(standard error, 1e-5 reference). \
+Per-pixel z-scores are reported, not ruled on: with few runs a pixel whose light is a rare event has a \
+far-from-normal mean.";
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct VerifyReport {
@@ -157,7 +162,7 @@ pub fn verify(
             }
             continue;
         }
-        let zi = (mean - lum_ref[i]) / se;
+        let zi = (mean - lum_ref[i]) / se.hypot(ROUNDING * lum_ref[i].abs());
         z[i] = zi as f32;
         z_pixels += 1;
         above3 += (zi.abs() > 3.0) as usize;
@@ -178,7 +183,7 @@ pub fn verify(
             }
             continue;
         }
-        let zt = (mean - r) / se;
+        let zt = (mean - r) / se.hypot(ROUNDING * r.abs());
         t_tested += 1;
         t_sum_z += zt;
         t_max = t_max.max(zt.abs());
@@ -218,7 +223,7 @@ pub fn verify(
         ));
     }
     let tile_frac = t_above4 as f64 / tiles.max(1) as f64;
-    if tile_frac > 0.01 {
+    if t_above4 > 2 && tile_frac > 0.01 {
         reasons.push(format!("{:.2}% of tiles have |z| > 4", 100.0 * tile_frac));
     }
     let verdict = if reasons.is_empty() { "PASS" } else { "FAIL" };

@@ -32,6 +32,7 @@ const PI: f32 = 3.14159265358979;
 const INV_PI: f32 = 0.318309886183791;
 const T_INF: f32 = 3.0e38;
 const FLT_EPSILON: f32 = 1.1920929e-7;
+const EDGE_EPS: f32 = 1e-5;
 const NO_PRIM: u32 = 0xffffffffu;
 const COS_NORMAL_THRESHOLD: f32 = 0.9063078;
 const DEPTH_THRESHOLD: f32 = 0.1;
@@ -91,8 +92,9 @@ fn hit_sphere(c: vec3<f32>, r: f32, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f3
     return T_INF;
 }
 
-// (t, a, b): distance and the coordinates along the two edges.
-fn hit_quad(p: vec3<f32>, u: vec3<f32>, v: vec3<f32>, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> vec3<f32> {
+// (t, a, b): distance to a parallelogram (or with `triangle` the triangle p, p + u, p + v)
+// and the coordinates along the two edges. Zero-area shapes are never hit.
+fn hit_quad(p: vec3<f32>, u: vec3<f32>, v: vec3<f32>, o: vec3<f32>, d: vec3<f32>, tmin: f32, triangle: bool) -> vec3<f32> {
     let miss = vec3<f32>(T_INF, 0.0, 0.0);
     let n = cross(u, v);
     let denom = dot(n, d);
@@ -107,7 +109,10 @@ fn hit_quad(p: vec3<f32>, u: vec3<f32>, v: vec3<f32>, o: vec3<f32>, d: vec3<f32>
     let nn = dot(n, n);
     let a = dot(n, cross(h, v)) / nn;
     let b = dot(n, cross(u, h)) / nn;
-    if !(a >= 0.0 && a <= 1.0 && b >= 0.0 && b <= 1.0) {
+    // Edges widened by EDGE_EPS of the shape's own size (restir_cpu::geom::hit_quad).
+    let lo = -EDGE_EPS;
+    let hi = 1.0 + EDGE_EPS;
+    if !(a >= lo && a <= hi && b >= lo && b <= hi) || (triangle && a + b > hi) {
         return miss;
     }
     return vec3<f32>(t, a, b);
@@ -117,7 +122,7 @@ fn hit_primitive(p: Primitive, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
     if p.kind == PRIM_SPHERE {
         return hit_sphere(p.p, p.radius, o, d, tmin);
     }
-    return hit_quad(p.p, p.u, p.v, o, d, tmin).x;
+    return hit_quad(p.p, p.u, p.v, o, d, tmin, p.kind == PRIM_TRIANGLE).x;
 }
 
 // obvhs's safe_inverse (its signum looks at the sign bit, so -0 gives -1).

@@ -20,6 +20,9 @@ pub fn luminance(c: Vec3) -> f32 {
     c.dot(v3(LUMINANCE))
 }
 
+/// How far parallelogram and triangle edges are widened, in units of the edge.
+pub const EDGE_EPS: f32 = 1e-5;
+
 /// Distance along a unit direction to a sphere, or infinity; hits at t <= tmin are ignored.
 pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     // Ray Tracing Gems ch. 7: the closest-approach form keeps precision for small spheres.
@@ -42,8 +45,17 @@ pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     f32::INFINITY
 }
 
-/// Distance to a parallelogram and its (a, b) coordinates along its edges.
-pub fn hit_quad(p: Vec3, u: Vec3, v: Vec3, o: Vec3, d: Vec3, tmin: f32) -> (f32, f32, f32) {
+/// Distance to a parallelogram (or with `triangle` the triangle p, p + u, p + v) and the
+/// hit's (a, b) coordinates along its edges. Zero-area shapes are never hit.
+pub fn hit_quad(
+    p: Vec3,
+    u: Vec3,
+    v: Vec3,
+    o: Vec3,
+    d: Vec3,
+    tmin: f32,
+    triangle: bool,
+) -> (f32, f32, f32) {
     let miss = (f32::INFINITY, 0.0, 0.0);
     let n = u.cross(v);
     let denom = n.dot(d);
@@ -58,7 +70,10 @@ pub fn hit_quad(p: Vec3, u: Vec3, v: Vec3, o: Vec3, d: Vec3, tmin: f32) -> (f32,
     let nn = n.dot(n);
     let a = n.dot(h.cross(v)) / nn;
     let b = n.dot(u.cross(h)) / nn;
-    if !(a >= 0.0 && a <= 1.0 && b >= 0.0 && b <= 1.0) {
+    // Edges widened by EDGE_EPS of the shape's own size: shapes that share an edge then
+    // overlap instead of letting a ray through the rounding gap (docs/numerics.md).
+    let (lo, hi) = (-EDGE_EPS, 1.0 + EDGE_EPS);
+    if !(a >= lo && a <= hi && b >= lo && b <= hi) || (triangle && a + b > hi) {
         return miss;
     }
     (t, a, b)
@@ -68,7 +83,16 @@ pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     if p.kind == PRIM_SPHERE {
         hit_sphere(v3(p.p), p.radius, o, d, tmin)
     } else {
-        hit_quad(v3(p.p), v3(p.u), v3(p.v), o, d, tmin).0
+        hit_quad(
+            v3(p.p),
+            v3(p.u),
+            v3(p.v),
+            o,
+            d,
+            tmin,
+            p.kind == PRIM_TRIANGLE,
+        )
+        .0
     }
 }
 

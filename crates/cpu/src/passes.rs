@@ -29,7 +29,15 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
     let (mut n, coord) = if p.kind == PRIM_SPHERE {
         ((pos - v3(p.p)) / p.radius, pos - v3(p.p))
     } else {
-        let (_, a, b) = hit_quad(v3(p.p), v3(p.u), v3(p.v), o, d, 0.0);
+        let (_, a, b) = hit_quad(
+            v3(p.p),
+            v3(p.u),
+            v3(p.v),
+            o,
+            d,
+            0.0,
+            p.kind == PRIM_TRIANGLE,
+        );
         (
             v3(p.u).cross(v3(p.v)),
             Vec3::new(a * v3(p.u).length(), b * v3(p.v).length(), 0.0),

@@ -1,7 +1,7 @@
 //! The BVH: built on the host by obvhs (BVH2), traversed on the CPU through obvhs and in
 //! WGSL (`shaders/shared/common.wgsl`) by a port of obvhs's stack traversal.
 
-use crate::shared::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE};
+use crate::shared::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -23,7 +23,12 @@ pub fn primitive_aabb(p: &Primitive) -> Aabb {
         }
     } else {
         let (u, v) = (Vec3A::from(p.u), Vec3A::from(p.v));
-        let pts = [o, o + u, o + v, o + u + v];
+        let far = if p.kind == PRIM_TRIANGLE {
+            o
+        } else {
+            o + u + v
+        };
+        let pts = [o, o + u, o + v, far];
         let mut b = Aabb { min: o, max: o };
         for q in pts {
             b.min = b.min.min(q);

@@ -52,6 +52,8 @@ struct SceneFile {
     #[serde(default)]
     quads: Vec<QuadFile>,
     #[serde(default)]
+    meshes: Vec<MeshFile>,
+    #[serde(default)]
     lights: Vec<LightFile>,
 }
 
@@ -109,6 +111,14 @@ struct QuadFile {
     origin: [f64; 3],
     edge_u: [f64; 3],
     edge_v: [f64; 3],
+    material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct MeshFile {
+    positions: Vec<[f64; 3]>,
+    triangles: Vec<[i64; 3]>,
     material: String,
 }
 
@@ -433,6 +443,37 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
             v: v.into(),
             radius: 0.0,
         });
+    }
+
+    for (i, m) in f.meshes.iter().enumerate() {
+        let field = format!("meshes[{i}]");
+        let material = material(format!("{field}.material"), &m.material)?;
+        let mut positions = Vec::with_capacity(m.positions.len());
+        for (k, p) in m.positions.iter().enumerate() {
+            positions.push(c.vec3(&format!("{field}.positions[{k}]"), *p, MAX_COORD)?);
+        }
+        for (t, tri) in m.triangles.iter().enumerate() {
+            let mut v = [Vec3::ZERO; 3];
+            for (k, &idx) in tri.iter().enumerate() {
+                if idx < 0 || idx as usize >= positions.len() {
+                    return Err(c.err(
+                        format!("{field}.triangles[{t}][{k}]"),
+                        idx,
+                        &format!("no such vertex (the mesh has {})", positions.len()),
+                    ));
+                }
+                v[k] = positions[idx as usize];
+            }
+            // Zero-area triangles are kept: they are never hit (docs/numerics.md).
+            prims.push(Primitive {
+                p: v[0].into(),
+                kind: PRIM_TRIANGLE,
+                u: (v[1] - v[0]).into(),
+                material,
+                v: (v[2] - v[0]).into(),
+                radius: 0.0,
+            });
+        }
     }
 
     let mut lights = Vec::new();

@@ -36,6 +36,8 @@ macro_rules! gpu_struct {
 /// `kind` of a [`Primitive`].
 pub const PRIM_SPHERE: u32 = 0;
 pub const PRIM_QUAD: u32 = 1;
+/// A triangle (`p` = first vertex, `u`, `v` = edges to the other two).
+pub const PRIM_TRIANGLE: u32 = 2;
 /// `light` of an empty reservoir.
 pub const NO_LIGHT: u32 = u32::MAX;
 pub const CAMERA_ORTHOGRAPHIC: u32 = 0;
@@ -46,7 +48,8 @@ pub const MIS_BALANCE: u32 = 1;
 pub const MIS_PAIRWISE: u32 = 2;
 
 gpu_struct! {
-    /// A sphere (`p` = centre, `radius`) or a parallelogram (`p` = corner, `u`, `v` = edges),
+    /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
+    /// `u`, `v` = edges),
     /// stored in BVH leaf order so that a leaf's `first_index` indexes this array directly.
     pub struct Primitive {
         pub p: [f32; 3] => "vec3<f32>",
@@ -199,7 +202,7 @@ pub fn wgsl_structs() -> String {
 /// The WGSL constants mirrored from this module.
 pub fn wgsl_consts() -> String {
     format!(
-        "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\n\
+        "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\nconst PRIM_TRIANGLE: u32 = {PRIM_TRIANGLE}u;\n\
          const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
          const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
          const BVH_STACK: u32 = {BVH_STACK}u;\n"

@@ -1,0 +1,281 @@
+//! The numerical hard cases of scenes/hard/ (each file states what it tests and what the
+//! right answer is): no NaN or Inf in the image or the reservoirs, the unbiased energy of
+//! the reference within the verify rule, and the GPU equal to the CPU twin.
+
+mod common;
+use common::*;
+use restir::render::Renderer;
+use restir::verify::verify;
+use restir_gpu::GpuRenderer;
+use restir_scene::*;
+
+fn unbiased(scene: &Scene, w: u32) -> Settings {
+    let _ = scene;
+    Settings {
+        unbiased: true,
+        spatial_radius: (30.0 * w as f32 / 800.0).max(3.0),
+        ..Settings::default()
+    }
+}
+
+fn finite_state(what: &str, s: &FrameState) {
+    assert!(
+        restir_eval::all_finite(&s.image),
+        "{what}: NaN or Inf in the image"
+    );
+    for r in s.a.iter().chain(&s.b).chain(&s.stored) {
+        assert!(
+            r.w.is_finite() && r.w >= 0.0 && r.m.is_finite() && r.m >= 0.0,
+            "{what}: bad reservoir {r:?}"
+        );
+    }
+}
+
+/// GPU against CPU over 4 unbiased frames, then verify on the GPU.
+fn hard_case(file: &str) {
+    let ctx = gpu();
+    let scene = scene(file);
+    let (w, h) = (scene.film.width, scene.film.height);
+    let s = unbiased(&scene, w);
+    let cpu = cpu_frames(&scene, &s, w, h, 4);
+    let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
+    for f in 0..4 {
+        g.render_frame(&scene, &s, f).unwrap();
+    }
+    let got = g.read_state().unwrap();
+    finite_state(&format!("{file} (GPU)"), &got);
+    finite_state(&format!("{file} (CPU)"), &cpu);
+    let close = got
+        .image
+        .iter()
+        .zip(&cpu.image)
+        .filter(|(a, b)| {
+            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
+        })
+        .count();
+    assert!(
+        close as f64 >= 0.99 * got.image.len() as f64,
+        "{file}: GPU and CPU agree on {close} of {} pixels",
+        got.image.len()
+    );
+    let mut r = Renderer::new(Some(&ctx), &scene, w, h).unwrap();
+    let rep = verify(&mut r, &scene, &s, 32, 4, (w, h), |_| {})
+        .unwrap()
+        .report;
+    eprintln!(
+        "{file}: energy {:.5} +- {:.5}, tiles {:.2}% -> {}",
+        rep.energy_ratio,
+        rep.energy_ratio_se,
+        100.0 * rep.tile_z_above_4,
+        rep.verdict
+    );
+    assert_eq!(rep.verdict, "PASS", "{file}: {:?}", rep.reasons);
+}
+
+#[test]
+fn light_almost_touching_and_lights_far_away() {
+    hard_case("scenes/hard/near_light.toml");
+}
+
+#[test]
+fn intensities_over_twelve_orders_of_magnitude() {
+    hard_case("scenes/hard/intensity_range.toml");
+}
+
+#[test]
+fn grazing_and_in_plane_lights() {
+    hard_case("scenes/hard/grazing.toml");
+}
+
+#[test]
+fn sky_pixels_next_to_geometry() {
+    hard_case("scenes/hard/sky.toml");
+}
+
+#[test]
+fn degenerate_triangles_and_coincident_lights() {
+    let s = scene("scenes/hard/degenerate.toml");
+    assert_eq!(
+        s.primitives
+            .iter()
+            .filter(|p| p.kind == PRIM_TRIANGLE)
+            .count(),
+        5
+    );
+    assert_eq!(s.lights[0].position, s.lights[1].position);
+    hard_case("scenes/hard/degenerate.toml");
+}
+
+#[test]
+fn image_sizes_off_the_workgroup_grid() {
+    hard_case("scenes/hard/odd_size.toml");
+    // ... and a single pixel.
+    let ctx = gpu();
+    let scene = scene("scenes/hard/odd_size.toml");
+    let s = unbiased(&scene, 1);
+    let mut r = Renderer::new(Some(&ctx), &scene, 1, 1).unwrap();
+    let rep = verify(&mut r, &scene, &s, 32, 4, (1, 1), |_| {})
+        .unwrap()
+        .report;
+    assert_eq!(rep.verdict, "PASS", "1x1: {:?}", rep.reasons);
+}
+
+/// Every light behind the surface or occluded: W exactly 0, the image exactly black.
+#[test]
+fn all_lights_behind_or_occluded_give_exact_zeros() {
+    let ctx = gpu();
+    let scene = scene("scenes/hard/occluded.toml");
+    let (w, h) = (scene.film.width, scene.film.height);
+    let u = Settings::default().frame_uniforms(&scene, w, h, 0);
+    assert!(
+        restir_cpu::reference(&scene, &u)
+            .iter()
+            .all(|p| p[..3] == [0.0; 3]),
+        "the reference is not black"
+    );
+    for s in [
+        unbiased(&scene, w),
+        Settings::default(),
+        Settings {
+            mis: Mis::Pairwise,
+            ..unbiased(&scene, w)
+        },
+    ] {
+        let cpu = cpu_frames(&scene, &s, w, h, 3);
+        let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
+        for f in 0..3 {
+            g.render_frame(&scene, &s, f).unwrap();
+        }
+        for st in [g.read_state().unwrap(), cpu] {
+            assert!(
+                st.image.iter().all(|p| p[..3] == [0.0; 3]),
+                "{s:?}: a pixel is not black"
+            );
+            for r in st.a.iter().chain(&st.b).chain(&st.stored) {
+                assert_eq!(r.w, 0.0, "{s:?}: W = {} where nothing is visible", r.w);
+            }
+        }
+    }
+}
+
+/// Scaled by 1e-3 and 1e4: no acne on the open floor (the reference equals the unshadowed
+/// sum there) and no light leaking under the wall (exactly 0 behind it).
+#[test]
+fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
+    for (file, scale) in [
+        ("scenes/hard/scale_small.toml", 1e-3f32),
+        ("scenes/hard/scale_large.toml", 1e4),
+    ] {
+        let scene = scene(file);
+        let (w, h) = (scene.film.width, scene.film.height);
+        let u = Settings::default().frame_uniforms(&scene, w, h, 0);
+        let r = restir_cpu::reference(&scene, &u);
+        let (mut lit, mut behind) = (0, 0);
+        for i in 0..(w * h) as usize {
+            let g = restir_cpu::passes::gbuffer_pixel(&scene, &u, i as u32 % w, i as u32 / w);
+            if g.hit == 0 {
+                continue;
+            }
+            let on_floor = g.normal == [0.0, 0.0, 1.0] && g.position[2] == 0.0;
+            let p = glam::Vec3::from(g.position) / scale;
+            let on_small_sphere = (p - glam::Vec3::new(2.2, 3.0, 0.6)).length() < 0.61;
+            let (x, y) = (p.x, p.y);
+            let lum = restir_eval::luminance(&r[i]);
+            let open: f32 = scene
+                .lights
+                .iter()
+                .map(|l| restir_cpu::geom::luminance(restir_cpu::geom::unshadowed(&g, l)))
+                .sum();
+            if (on_floor && x > 1.2 && y < 1.5) || (on_small_sphere && open > 0.0) {
+                assert!(
+                    (lum - open as f64).abs() <= 1e-5 * open as f64,
+                    "{file}: acne at {p}: {lum} vs {open}"
+                );
+                lit += 1;
+            } else if on_floor && x < 0.8 && y.abs() < 2.0 {
+                assert_eq!(lum, 0.0, "{file}: light leaks under the wall at ({x}, {y})");
+                behind += 1;
+            }
+        }
+        assert!(
+            lit > 100 && behind > 50,
+            "{file}: {lit} lit and {behind} shadowed floor pixels checked"
+        );
+        hard_case(file);
+    }
+}
+
+/// 1000 frames of temporal reuse on a still camera: M stays capped, weights finite, the
+/// GPU still equals the CPU twin, and over 16 independent runs the energy is kept.
+#[test]
+fn a_thousand_frames_of_temporal_reuse() {
+    let ctx = gpu();
+    let scene = scene("scenes/hard/long_run.toml");
+    let (w, h) = (scene.film.width, scene.film.height);
+    let s = Settings {
+        spatial: false,
+        ..unbiased(&scene, w)
+    };
+    let cap_m = (s.temporal_cap + 1.0) * s.candidates as f32;
+    let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
+    for f in 0..1000 {
+        g.render_frame(&scene, &s, f).unwrap();
+    }
+    let got = g.read_state().unwrap();
+    finite_state("1000 frames (GPU)", &got);
+    let max_m = got.stored.iter().map(|r| r.m).fold(0.0, f32::max);
+    assert!(max_m <= cap_m, "M grew to {max_m}, beyond {cap_m}");
+    assert!(
+        max_m >= 0.9 * cap_m,
+        "M only reached {max_m}: the cap was never tested"
+    );
+    let cpu = cpu_frames(&scene, &s, w, h, 1000);
+    let close = got
+        .image
+        .iter()
+        .zip(&cpu.image)
+        .filter(|(a, b)| {
+            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
+        })
+        .count();
+    assert!(
+        close as f64 >= 0.95 * got.image.len() as f64,
+        "after 1000 frames GPU and CPU agree on {close} pixels"
+    );
+    let mut r = Renderer::new(None, &scene, w, h).unwrap();
+    let rep = verify(&mut r, &scene, &s, 16, 1000, (w, h), |_| {})
+        .unwrap()
+        .report;
+    assert_eq!(rep.verdict, "PASS", "{:?}", rep.reasons);
+}
+
+/// An empty scene and one without lights: a black image and a notice, not a crash.
+#[test]
+fn empty_scene_and_no_lights_render_black_with_a_notice() {
+    for (file, notice) in [
+        ("scenes/hard/empty.toml", "no geometry"),
+        ("scenes/hard/no_lights.toml", "no lights"),
+    ] {
+        let out = std::env::temp_dir().join(format!("restir-hard-{}-{notice}", std::process::id()));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
+            .args([
+                "--scene",
+                repo().join(file).to_str().unwrap(),
+                "--frames",
+                "2",
+                "--unbiased",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{file}: {err}");
+        assert!(err.contains(notice), "{file}: no notice in {err}");
+        let (_, _, px) = restir_eval::read_exr(&out.join("final.exr")).unwrap();
+        assert!(
+            px.iter().all(|p| p[..3] == [0.0; 3]),
+            "{file}: the image is not black"
+        );
+    }
+}
