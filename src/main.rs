@@ -51,7 +51,8 @@ struct Cli {
 enum Command {
     /// Check unbiasedness statistically: render K independent sequences of F frames and
     /// compare the per-pixel mean of the last frame with the exact reference. Writes
-    /// OUT/verify.json, OUT/verify_error.png (signed error, false colour) and
+    /// OUT/verify.json, OUT/verify_error.png (mean - reference in false colour: red above,
+    /// blue below, full at 25%), OUT/verify_z.png (the same as z-scores, full at 5) and
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
     Verify(VerifyArgs),
 }
@@ -409,6 +410,12 @@ fn verify(args: VerifyArgs) -> Result<ExitCode> {
         width,
         height,
         &restir::verify::error_image(&out),
+    )?;
+    restir_eval::write_rgb8_png(
+        &args.out.join("verify_z.png"),
+        width,
+        height,
+        &restir::verify::z_image(&out),
     )?;
     restir_eval::write_exr(&args.out.join("verify_mean.exr"), width, height, &out.mean)?;
     Ok(if r.verdict == "PASS" {

@@ -290,3 +290,58 @@ fn gpu_run_reports_per_pass_times() {
         assert!(passes.contains_key(p.name()), "no time for {}", p.name());
     }
 }
+
+#[test]
+fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
+    let dir = tmp("verify");
+    for (args, code) in [
+        (&["--unbiased"][..], 0),
+        (&["--unbiased", "--defect", "no-neighbor-w"], 3),
+    ] {
+        let out = dir.join(format!("out{code}"));
+        let mut all = vec![
+            "verify",
+            "--scene",
+            "scenes/bias_edges.toml",
+            "--backend",
+            "cpu",
+            "--runs",
+            "16",
+            "--frames",
+            "2",
+            "--spatial-radius",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        let o = Command::new(env!("CARGO_BIN_EXE_restir"))
+            .current_dir(common::repo())
+            .args(&all)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{args:?}: {stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            stdout.contains(if code == 0 {
+                "verdict: PASS"
+            } else {
+                "verdict: FAIL"
+            }),
+            "{stdout}"
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["runs"], 16);
+        assert!(report["rule"].as_str().unwrap().starts_with("PASS iff"));
+        for f in ["verify_error.png", "verify_z.png", "verify_mean.exr"] {
+            assert!(out.join(f).exists(), "{f} missing");
+        }
+    }
+}
