@@ -19,12 +19,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var light = NO_LIGHT;
     var p_sel = 0.0;
     for (var c = 0u; c < frame.candidates; c++) {
-        let l = sample_light(rng_f32(key, 2u * c));
+        let l = sample_light(rng_u32(key, 3u * c), rng_f32(key, 3u * c + 1u));
         let ph = target_fn(g, l);
         // w_i = p_hat / (M p_src).
         let w = ph / (m * light_pmf(l));
         w_sum += w;
-        if w > 0.0 && rng_f32(key, 2u * c + 1u) * w_sum < w {
+        if w > 0.0 && rng_f32(key, 3u * c + 2u) * w_sum < w {
             light = l;
             p_sel = ph;
         }

@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use restir::render::{Backend, Renderer};
 use restir_eval::ErrorMetrics;
-use restir_scene::{Defect, Mis, Pass, Scene, Settings};
+use restir_scene::{Defect, LightSamplerKind, Mis, Pass, Scene, Settings};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -24,6 +24,12 @@ enum MisArg {
     /// Pairwise MIS against the pixel's own reservoir, with the shadowed target (two
     /// shadow rays per reused reservoir).
     Pairwise,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LightSamplerArg {
+    Uniform,
+    Power,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -55,6 +61,16 @@ enum Command {
     /// blue below, full at 25%), OUT/verify_z.png (the same as z-scores, full at 5) and
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
     Verify(VerifyArgs),
+    /// Write the many-lights scene (scenes/many_lights.toml has 4,096 lights) with any
+    /// number of lights, for scaling runs, to standard output or --out.
+    GenManyLights {
+        /// Number of point lights.
+        #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=16_777_216))]
+        count: u32,
+        /// File to write (standard output when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -145,6 +161,9 @@ struct ModeArgs {
     /// Where the passes run [default: gpu, falling back to cpu when no Vulkan driver is found].
     #[arg(long, value_enum)]
     backend: Option<Backend>,
+    /// How RIS draws candidate lights: uniformly, or in proportion to power (alias table).
+    #[arg(long, value_enum, default_value = "uniform")]
+    light_sampler: LightSamplerArg,
     /// A deliberately broken estimator (CPU twin only), to see the checks fail.
     #[arg(long, value_enum, hide = true)]
     defect: Option<DefectArg>,
@@ -191,6 +210,10 @@ impl ModeArgs {
             },
             reuse_visibility: self.reuse_visibility,
             seed: self.seed,
+            light_sampler: match self.light_sampler {
+                LightSamplerArg::Uniform => LightSamplerKind::Uniform,
+                LightSamplerArg::Power => LightSamplerKind::Power,
+            },
             defect: match self.defect {
                 None => Defect::None,
                 Some(DefectArg::NoNeighborW) => Defect::NoNeighborW,
@@ -308,6 +331,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Verify(args)) => verify(args),
+        Some(Command::GenManyLights { count, out }) => {
+            gen_many_lights(count, out).map(|()| ExitCode::SUCCESS)
+        }
         None => render(cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {
@@ -340,6 +366,20 @@ fn adapter_of(ctx: &Option<restir_gpu::GpuContext>) -> String {
     match ctx {
         Some(c) => c.adapter_description(),
         None => format!("CPU twin, {} threads", rayon_threads()),
+    }
+}
+
+fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
+    let text = restir_scene::generate::many_lights(count);
+    match out {
+        Some(p) => restir_eval::write_atomic(&p, |tmp| {
+            std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))
+        }),
+        None => {
+            use std::io::Write;
+            std::io::stdout().write_all(text.as_bytes())?;
+            Ok(())
+        }
     }
 }
 

@@ -212,6 +212,24 @@ fn empty_scene_and_single_primitive() {
 }
 
 #[test]
+fn per_pass_power_sampler_on_many_lights_matches_cpu_twin() {
+    per_pass(
+        "scenes/many_lights.toml",
+        Settings {
+            light_sampler: LightSamplerKind::Power,
+            ..scaled_settings(W, true)
+        },
+    );
+    per_pass(
+        "scenes/many_lights.toml",
+        Settings {
+            light_sampler: LightSamplerKind::Power,
+            ..scaled_settings(W, false)
+        },
+    );
+}
+
+#[test]
 fn per_pass_perspective_matches_cpu_twin() {
     per_pass("scenes/seed_perspective.toml", scaled_settings(W, true));
 }

@@ -126,3 +126,27 @@ fn perspective_camera_reprojects_every_hit_to_its_pixel() {
         "only {back} of {hits} hits reproject to their pixel"
     );
 }
+
+#[test]
+fn many_lights_scene_is_the_generator_output() {
+    let text = std::fs::read_to_string(repo().join("scenes/many_lights.toml")).unwrap();
+    assert_eq!(
+        text,
+        restir_scene::generate::many_lights(4096),
+        "regenerate with `restir gen-many-lights --out scenes/many_lights.toml`"
+    );
+    let s = scene_from(&text);
+    assert_eq!(s.lights.len(), 4096);
+    let lum: Vec<f32> = s
+        .lights
+        .iter()
+        .map(|l| restir_cpu::geom::luminance(glam::Vec3::from(l.intensity)))
+        .collect();
+    let (lo, hi) = lum
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(hi / lo > 300.0, "intensities span only {:.0}x", hi / lo);
+    // The same layout at other counts: the first lights sit where they sit in the 4096 scene.
+    let small = scene_from(&restir_scene::generate::many_lights(64));
+    assert_eq!(small.lights[5].position, s.lights[5].position);
+}

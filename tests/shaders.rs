@@ -105,6 +105,7 @@ fn shared_structs_match_naga_layout() {
     check::<Primitive>(&m, &layouter);
     check::<Material>(&m, &layouter);
     check::<PointLight>(&m, &layouter);
+    check::<AliasEntry>(&m, &layouter);
     check::<BvhNode>(&m, &layouter);
     check::<Camera>(&m, &layouter);
     check::<FrameUniforms>(&m, &layouter);

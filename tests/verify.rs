@@ -124,6 +124,41 @@ fn unbiased_modes_pass_on_the_bias_exposing_scene() {
 }
 
 #[test]
+fn unbiased_power_sampling_passes_on_many_lights() {
+    let ctx = gpu();
+    for (name, s, frames) in [
+        (
+            "RIS only",
+            Settings {
+                temporal: false,
+                spatial: false,
+                ..Settings::default()
+            },
+            1,
+        ),
+        ("temporal + spatial", Settings::default(), 4),
+    ] {
+        let s = Settings {
+            unbiased: true,
+            light_sampler: LightSamplerKind::Power,
+            spatial_radius: 3.0,
+            ..s
+        };
+        // RIS over 4,096 lights is heavy-tailed: 32 runs underestimate some tiles' variance
+        // (|z| up to 15 at 32 runs, under 2.5 at 128), so this check takes 128.
+        let rep = run_k(
+            Some(&ctx),
+            "scenes/many_lights.toml",
+            (64, 36),
+            &s,
+            frames,
+            128,
+        );
+        assert_eq!(rep.verdict, "PASS", "{name}: {:?}", rep.reasons);
+    }
+}
+
+#[test]
 fn biased_mode_fails_on_the_bias_exposing_scene() {
     let ctx = gpu();
     let s = Settings {

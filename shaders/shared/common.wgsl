@@ -9,6 +9,7 @@
 @group(0) @binding(1) var<storage, read_write> primitives: array<Primitive>;
 @group(0) @binding(2) var<storage, read_write> materials: array<Material>;
 @group(0) @binding(3) var<storage, read_write> lights: array<PointLight>;
+@group(0) @binding(4) var<storage, read_write> light_table: array<AliasEntry>;
 // Bind group 1: the frame. `gbuffer_current` and `gbuffer_previous` swap every frame.
 @group(1) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(1) var<storage, read_write> gbuffer_current: array<GBufferEntry>;
@@ -27,6 +28,7 @@ override UNBIASED: bool = false;
 override MIS: u32 = 0u;
 override REUSE_VISIBILITY: bool = false;
 override SHADE_RAY: bool = true;
+override LIGHT_SAMPLER: u32 = 0u;
 
 const PI: f32 = 3.14159265358979;
 const INV_PI: f32 = 0.318309886183791;
@@ -54,17 +56,29 @@ fn rng_key(px: u32, py: u32, frame_index: u32, pass_id: u32, seed: u32) -> u32 {
     return pcg_hash(h ^ pass_id);
 }
 
-fn rng_f32(key: u32, i: u32) -> f32 {
-    return f32(pcg_hash(key ^ (i * 0x9E3779B9u)) >> 8u) * (1.0 / 16777216.0);
+fn rng_u32(key: u32, i: u32) -> u32 {
+    return pcg_hash(key ^ (i * 0x9E3779B9u));
 }
 
-// The uniform light sampler (restir_scene::lights::UniformLightSampler): sample, pmf.
-fn sample_light(u: f32) -> u32 {
-    let n = frame.light_count;
-    return min(u32(u * f32(n)), n - 1u);
+fn rng_f32(key: u32, i: u32) -> f32 {
+    return f32(rng_u32(key, i) >> 8u) * (1.0 / 16777216.0);
+}
+
+// The light samplers of restir_scene::lights: uniform, or by power through the alias
+// table. A bucket is r mod N of a 32-bit random number (see lights.rs).
+fn sample_light(r: u32, u: f32) -> u32 {
+    let i = r % frame.light_count;
+    if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
+        let e = light_table[i];
+        return select(e.other, i, u < e.threshold);
+    }
+    return i;
 }
 
 fn light_pmf(l: u32) -> f32 {
+    if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
+        return light_table[l].pmf;
+    }
     return 1.0 / f32(frame.light_count);
 }
 

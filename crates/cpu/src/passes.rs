@@ -4,6 +4,7 @@
 use crate::geom::*;
 use glam::Vec3;
 use rayon::prelude::*;
+use restir_scene::lights::{LightSampler, PowerLightSampler, UniformLightSampler};
 use restir_scene::rng::*;
 use restir_scene::*;
 
@@ -78,20 +79,28 @@ fn initial_ris_pixel(
         return Reservoir::EMPTY;
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
-    let sampler = restir_scene::lights::UniformLightSampler {
+    let uniform = UniformLightSampler {
         count: u.light_count,
+    };
+    let power = PowerLightSampler {
+        table: &scene.light_table,
+    };
+    let sampler: &dyn LightSampler = if u.light_sampler == LIGHT_SAMPLER_POWER {
+        &power
+    } else {
+        &uniform
     };
     let m = u.candidates as f32;
     let mut w_sum = 0.0f32;
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
     for c in 0..u.candidates {
-        let (l, pmf) = sampler.sample(rng_f32(key, 2 * c));
+        let (l, pmf) = sampler.sample(rng_u32(key, 3 * c), rng_f32(key, 3 * c + 1));
         let ph = target(scene, g, l);
         // w_i = p_hat / (M p_src).
         let w = ph / (m * pmf);
         w_sum += w;
-        if w > 0.0 && rng_f32(key, 2 * c + 1) * w_sum < w {
+        if w > 0.0 && rng_f32(key, 3 * c + 2) * w_sum < w {
             light = l;
             p_sel = ph;
         }

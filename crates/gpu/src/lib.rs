@@ -142,7 +142,7 @@ impl GpuContext {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let limits = adapter.limits();
-        let needed = 10;
+        let needed = 11;
         if limits.max_storage_buffers_per_shader_stage < needed {
             bail!(
                 "adapter {} offers {} storage buffers per shader stage; the passes need {needed}",
@@ -221,6 +221,7 @@ pub struct Mode {
     pub mis: u32,
     pub reuse_visibility: bool,
     pub shade_ray: bool,
+    pub light_sampler: u32,
 }
 
 impl Mode {
@@ -230,6 +231,7 @@ impl Mode {
             mis: u.mis,
             reuse_visibility: u.reuse_visibility != 0,
             shade_ray: u.shade_ray != 0,
+            light_sampler: u.light_sampler,
         }
     }
     fn constants(&self) -> Vec<(&'static str, f64)> {
@@ -239,6 +241,7 @@ impl Mode {
             ("MIS", self.mis as f64),
             ("REUSE_VISIBILITY", b(self.reuse_visibility)),
             ("SHADE_RAY", b(self.shade_ray)),
+            ("LIGHT_SAMPLER", self.light_sampler as f64),
         ]
     }
 }
@@ -339,6 +342,10 @@ impl<'c> GpuRenderer<'c> {
                 (scene.lights.len() * std::mem::size_of::<PointLight>()) as u64,
             ),
             (
+                "light table",
+                (scene.light_table.len() * std::mem::size_of::<AliasEntry>()) as u64,
+            ),
+            (
                 "BVH",
                 (scene.bvh.nodes.len() * std::mem::size_of::<BvhNode>()) as u64,
             ),
@@ -364,6 +371,7 @@ impl<'c> GpuRenderer<'c> {
                 storage_entry(1),
                 storage_entry(2),
                 storage_entry(3),
+                storage_entry(4),
             ],
         });
         let layout1 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -398,11 +406,12 @@ impl<'c> GpuRenderer<'c> {
         let prims = storage_init(device, "restir.primitives", &scene.primitives);
         let mats = storage_init(device, "restir.materials", &scene.materials);
         let lights = storage_init(device, "restir.lights", &scene.lights);
+        let table = storage_init(device, "restir.light_table", &scene.light_table);
         let scene_group = bind(
             device,
             "restir.scene",
             &layout0,
-            &[&nodes, &prims, &mats, &lights],
+            &[&nodes, &prims, &mats, &lights, &table],
         );
 
         let rw = wgpu::BufferUsages::STORAGE

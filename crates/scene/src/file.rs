@@ -188,6 +188,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<PointLight>,
+    /// The power sampler's alias table over `lights` (weights: luminance of intensity).
+    pub light_table: Vec<AliasEntry>,
     pub bvh: crate::bvh::Bvh,
     /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
     /// that shadow-ray offsets are relative to.
@@ -517,6 +519,17 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         reason,
     })?;
     let extent = bvh.extent();
+    let power: Vec<f64> = lights
+        .iter()
+        .map(|l| {
+            l.intensity
+                .iter()
+                .zip(crate::LUMINANCE)
+                .map(|(c, k)| (c * k) as f64)
+                .sum()
+        })
+        .collect();
+    let light_table = crate::lights::alias_table(&power);
     Ok(Scene {
         path: path.to_path_buf(),
         film,
@@ -524,6 +537,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         materials,
         primitives,
         lights,
+        light_table,
         bvh,
         extent,
     })

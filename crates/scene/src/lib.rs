@@ -4,6 +4,7 @@
 
 pub mod bvh;
 pub mod file;
+pub mod generate;
 pub mod lights;
 pub mod pipeline;
 pub mod rng;
@@ -11,7 +12,7 @@ pub mod shared;
 pub mod state;
 
 pub use file::{load_scene, parse_scene, CameraSpec, Film, Projection, Scene, SceneError};
-pub use pipeline::{Defect, Dispatch, Mis, Pass, Settings, Slot};
+pub use pipeline::{Defect, Dispatch, LightSamplerKind, Mis, Pass, Settings, Slot};
 pub use shared::*;
 pub use state::FrameState;
 

@@ -98,6 +98,15 @@ pub enum Defect {
     ZWithoutVisibility = 2,
 }
 
+/// How RIS draws its candidate lights (the source pdf; `lights`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSamplerKind {
+    Uniform,
+    /// In proportion to power, through the scene's alias table.
+    Power,
+}
+
 /// Renderer settings (the command line's defaults are those of `Settings::default`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Settings {
@@ -115,6 +124,7 @@ pub struct Settings {
     pub reuse_visibility: bool,
     pub seed: u32,
     pub defect: Defect,
+    pub light_sampler: LightSamplerKind,
 }
 
 impl Default for Settings {
@@ -132,6 +142,7 @@ impl Default for Settings {
             reuse_visibility: false,
             seed: 0,
             defect: Defect::None,
+            light_sampler: LightSamplerKind::Uniform,
         }
     }
 }
@@ -225,6 +236,10 @@ impl Settings {
             shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
                 as u32,
             defect: self.defect as u32,
+            light_sampler: match self.light_sampler {
+                LightSamplerKind::Uniform => LIGHT_SAMPLER_UNIFORM,
+                LightSamplerKind::Power => LIGHT_SAMPLER_POWER,
+            },
             ..Default::default()
         }
     }

@@ -46,6 +46,8 @@ pub const CAMERA_PERSPECTIVE: u32 = 1;
 pub const MIS_ONE_OVER_Z: u32 = 0;
 pub const MIS_BALANCE: u32 = 1;
 pub const MIS_PAIRWISE: u32 = 2;
+pub const LIGHT_SAMPLER_UNIFORM: u32 = 0;
+pub const LIGHT_SAMPLER_POWER: u32 = 1;
 
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
@@ -78,6 +80,18 @@ gpu_struct! {
         pub pad0: u32 => "u32",
         pub intensity: [f32; 3] => "vec3<f32>",
         pub pad1: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// One bucket of the power sampler's alias table (`lights::alias_table`): keep the
+    /// bucket's light when u < threshold, else take `other`; `pmf` is the light's
+    /// probability.
+    pub struct AliasEntry {
+        pub threshold: f32 => "f32",
+        pub other: u32 => "u32",
+        pub pmf: f32 => "f32",
+        pub pad0: u32 => "u32",
     }
 }
 
@@ -134,6 +148,11 @@ gpu_struct! {
         /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
         /// that the statistical checks can fail. The GPU refuses anything but 0.
         pub defect: u32 => "u32",
+        /// [`LIGHT_SAMPLER_UNIFORM`] or [`LIGHT_SAMPLER_POWER`].
+        pub light_sampler: u32 => "u32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
     }
 }
 
@@ -189,6 +208,7 @@ pub fn wgsl_structs() -> String {
         Primitive::wgsl_decl(),
         Material::wgsl_decl(),
         PointLight::wgsl_decl(),
+        AliasEntry::wgsl_decl(),
         BvhNode::wgsl_decl(),
         Camera::wgsl_decl(),
         FrameUniforms::wgsl_decl(),
@@ -204,7 +224,7 @@ pub fn wgsl_consts() -> String {
     format!(
         "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\nconst PRIM_TRIANGLE: u32 = {PRIM_TRIANGLE}u;\n\
          const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
-         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
+         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
          const BVH_STACK: u32 = {BVH_STACK}u;\n"
     )
 }
