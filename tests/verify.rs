@@ -17,9 +17,20 @@ fn run(
     s: &Settings,
     frames: u32,
 ) -> VerifyReport {
+    run_k(ctx, file, size, s, frames, RUNS)
+}
+
+fn run_k(
+    ctx: Option<&restir_gpu::GpuContext>,
+    file: &str,
+    size: (u32, u32),
+    s: &Settings,
+    frames: u32,
+    runs: u32,
+) -> VerifyReport {
     let scene = scene(file);
     let mut r = Renderer::new(ctx, &scene, size.0, size.1).unwrap();
-    let out = verify(&mut r, &scene, s, RUNS, frames, size, |_| {}).unwrap();
+    let out = verify(&mut r, &scene, s, runs, frames, size, |_| {}).unwrap();
     let rep = out.report;
     eprintln!(
         "{file} {:?} {frames} frames: energy {:.5} +- {:.5}, tiles |z|>4 {:.2}%, pixels |z|>4 {:.3}% -> {}",
