@@ -31,6 +31,22 @@ fn finite_state(what: &str, s: &FrameState) {
     }
 }
 
+/// At least `frac` of the pixels of the GPU image within 1e-3 of the CPU twin's.
+fn agree(what: &str, gpu: &[[f32; 4]], cpu: &[[f32; 4]], frac: f64) {
+    let close = gpu
+        .iter()
+        .zip(cpu)
+        .filter(|(a, b)| {
+            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
+        })
+        .count();
+    assert!(
+        close as f64 >= frac * gpu.len() as f64,
+        "{what}: GPU and CPU agree on {close} of {} pixels",
+        gpu.len()
+    );
+}
+
 /// GPU against CPU over 4 unbiased frames, then verify on the GPU.
 fn hard_case(file: &str) {
     let ctx = gpu();
@@ -45,19 +61,7 @@ fn hard_case(file: &str) {
     let got = g.read_state().unwrap();
     finite_state(&format!("{file} (GPU)"), &got);
     finite_state(&format!("{file} (CPU)"), &cpu);
-    let close = got
-        .image
-        .iter()
-        .zip(&cpu.image)
-        .filter(|(a, b)| {
-            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
-        })
-        .count();
-    assert!(
-        close as f64 >= 0.99 * got.image.len() as f64,
-        "{file}: GPU and CPU agree on {close} of {} pixels",
-        got.image.len()
-    );
+    agree(&format!("{file}: 4 frames"), &got.image, &cpu.image, 0.99);
     let mut r = Renderer::new(Some(&ctx), &scene, w, h).unwrap();
     let rep = verify(&mut r, &scene, &s, 32, 4, (w, h), |_| {})
         .unwrap()
@@ -230,18 +234,7 @@ fn a_thousand_frames_of_temporal_reuse() {
         "M only reached {max_m}: the cap was never tested"
     );
     let cpu = cpu_frames(&scene, &s, w, h, 1000);
-    let close = got
-        .image
-        .iter()
-        .zip(&cpu.image)
-        .filter(|(a, b)| {
-            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
-        })
-        .count();
-    assert!(
-        close as f64 >= 0.95 * got.image.len() as f64,
-        "after 1000 frames GPU and CPU agree on {close} pixels"
-    );
+    agree("after 1000 frames", &got.image, &cpu.image, 0.95);
     let mut r = Renderer::new(None, &scene, w, h).unwrap();
     let rep = verify(&mut r, &scene, &s, 16, 1000, (w, h), |_| {})
         .unwrap()
