@@ -2,4 +2,5 @@
 //! unbiasedness check (`restir verify`).
 
 pub mod render;
+pub mod sweep;
 pub mod verify;

@@ -61,6 +61,12 @@ enum Command {
     /// blue below, full at 25%), OUT/verify_z.png (the same as z-scores, full at 5) and
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
     Verify(VerifyArgs),
+    /// Error against time over a grid of methods: plain Monte Carlo light sampling (1 to
+    /// 256 spp), RIS alone (M = 1 to 128), ReSTIR biased and unbiased with spatial,
+    /// temporal or both reuse at C = 1, 10, 50, 100 candidates, and pairwise MIS. Writes
+    /// OUT/sweep.csv (every frame: time, relMSE, MSE, SSIM), OUT/sweep.md (equal-error
+    /// and equal-time tables) and PNG plots.
+    Sweep(SweepArgs),
     /// Write the many-lights scene (scenes/many_lights.toml has 4,096 lights) with any
     /// number of lights, for scaling runs, to standard output or --out.
     GenManyLights {
@@ -109,6 +115,24 @@ struct VerifyArgs {
     /// Image size WxH, overriding the scene's film.
     #[arg(long, value_parser = parse_size)]
     size: Option<(u32, u32)>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    #[command(flatten)]
+    mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    /// Scene file (TOML, see docs/scene-format.md).
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    scene: PathBuf,
+    /// Image size WxH [default: a quarter of the scene's film on each side].
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Frames per ReSTIR run.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: u32,
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -331,6 +355,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Verify(args)) => verify(args),
+        Some(Command::Sweep(args)) => sweep(args).map(|()| ExitCode::SUCCESS),
         Some(Command::GenManyLights { count, out }) => {
             gen_many_lights(count, out).map(|()| ExitCode::SUCCESS)
         }
@@ -381,6 +406,47 @@ fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn sweep(args: SweepArgs) -> Result<()> {
+    let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let (width, height) = args.size.unwrap_or((
+        (scene.film.width / 4).max(1),
+        (scene.film.height / 4).max(1),
+    ));
+    let ctx = args.mode.gpu()?;
+    let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    let methods = restir::sweep::methods(&settings, args.frames);
+    let pb = ProgressBar::new(methods.len() as u64);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} methods, {elapsed} elapsed, eta {eta}")
+            .unwrap(),
+    );
+    let rows = restir::sweep::run(&mut renderer, &scene, &methods, (width, height), |k| {
+        pb.set_position(k as u64)
+    })?;
+    pb.finish_and_clear();
+    restir::sweep::write(&rows, args.frames, &args.out)?;
+    println!(
+        "{} {}x{}, {} methods on {}",
+        scene.path.display(),
+        width,
+        height,
+        methods.len(),
+        adapter_of(&ctx)
+    );
+    println!(
+        "command: {}",
+        std::env::args().collect::<Vec<_>>().join(" ")
+    );
+    println!("{}", restir::sweep::tables(&rows, args.frames));
+    println!(
+        "wrote {}/sweep.csv, sweep.md and sweep_*.png",
+        args.out.display()
+    );
+    Ok(())
 }
 
 fn verify(args: VerifyArgs) -> Result<ExitCode> {

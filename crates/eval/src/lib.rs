@@ -1,4 +1,6 @@
-//! Image output (PNG, EXR), error metrics and reports.
+//! Image output (PNG, EXR), error metrics (relMSE, SSIM), reports and plots.
+
+pub mod plot;
 
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -182,4 +184,59 @@ pub fn write_rgb8_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Resul
         )
         .with_context(|| format!("cannot write {}", path.display()))
     })
+}
+
+/// Mean SSIM (Wang et al. 2004) of two images' tone-mapped luminance in [0, 1]
+/// (exposure, clamp, sRGB), over 8x8 windows at a stride of 4, with the usual constants
+/// (0.01)^2 and (0.03)^2. 1 for identical images.
+pub fn ssim(
+    image: &[[f32; 4]],
+    reference: &[[f32; 4]],
+    width: u32,
+    height: u32,
+    exposure: f32,
+) -> f64 {
+    let tone = |p: &[f32; 4]| srgb_encode((luminance(p) as f32 * exposure).clamp(0.0, 1.0)) as f64;
+    let a: Vec<f64> = image.iter().map(tone).collect();
+    let b: Vec<f64> = reference.iter().map(tone).collect();
+    let (w, h) = (width as usize, height as usize);
+    let win = 8.min(w).min(h).max(1);
+    let (c1, c2) = (1e-4, 9e-4);
+    let (mut sum, mut count) = (0.0, 0usize);
+    let mut y = 0;
+    while y + win <= h {
+        let mut x = 0;
+        while x + win <= w {
+            let (mut ma, mut mb, mut va, mut vb, mut cov) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let n = (win * win) as f64;
+            for j in y..y + win {
+                for i in x..x + win {
+                    ma += a[j * w + i];
+                    mb += b[j * w + i];
+                }
+            }
+            ma /= n;
+            mb /= n;
+            for j in y..y + win {
+                for i in x..x + win {
+                    let (da, db) = (a[j * w + i] - ma, b[j * w + i] - mb);
+                    va += da * da;
+                    vb += db * db;
+                    cov += da * db;
+                }
+            }
+            let d = (n - 1.0).max(1.0);
+            let (va, vb, cov) = (va / d, vb / d, cov / d);
+            sum += ((2.0 * ma * mb + c1) * (2.0 * cov + c2))
+                / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+            count += 1;
+            x += 4;
+        }
+        y += 4;
+    }
+    if count == 0 {
+        1.0
+    } else {
+        sum / count as f64
+    }
 }

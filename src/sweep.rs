@@ -1,0 +1,417 @@
+//! `restir sweep`: error against time over a grid of methods (issue 4; DESIGN.md
+//! section 7): plain Monte Carlo light sampling, RIS alone, ReSTIR biased and unbiased
+//! with spatial, temporal or both, each at several candidate counts; every frame's time
+//! (GPU timestamps) and error against the exact reference.
+
+use crate::render::Renderer;
+use anyhow::Result;
+use restir_eval::plot::{Plot, Series};
+use restir_scene::{Mis, Scene, Settings};
+use std::fmt::Write;
+use std::path::Path;
+
+#[derive(Clone, Debug)]
+pub struct Method {
+    pub name: String,
+    /// The curve it belongs to; `param` is its position on it.
+    pub family: String,
+    pub param: u32,
+    pub settings: Settings,
+    /// Independent one-candidate samples averaged per frame (plain Monte Carlo), else 1.
+    pub spp: u32,
+    pub frames: u32,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    pub method: String,
+    pub family: String,
+    pub param: u32,
+    pub candidates: u32,
+    pub spp: u32,
+    pub unbiased: bool,
+    pub temporal: bool,
+    pub spatial: bool,
+    pub mis: String,
+    pub frame: u32,
+    pub ms: f64,
+    pub cumulative_ms: f64,
+    pub rel_mse: f64,
+    pub mse: f64,
+    pub ssim: f64,
+}
+
+pub const CANDIDATES: [u32; 4] = [1, 10, 50, 100];
+
+/// The default grid; `base` supplies the seed, radius and light sampler.
+pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let ris = Settings {
+        temporal: false,
+        spatial: false,
+        unbiased: true,
+        ..base.clone()
+    };
+    let mut out = Vec::new();
+    for spp in [1, 4, 16, 64, 256] {
+        let s = Settings {
+            candidates: 1,
+            ..ris.clone()
+        };
+        out.push(Method {
+            name: format!("MC {spp} spp"),
+            family: "MC".into(),
+            param: spp,
+            settings: s,
+            spp,
+            frames: 1,
+        });
+    }
+    for m in [1, 4, 10, 16, 32, 50, 64, 100, 128] {
+        let s = Settings {
+            candidates: m,
+            ..ris.clone()
+        };
+        out.push(Method {
+            name: format!("RIS M={m}"),
+            family: "RIS".into(),
+            param: m,
+            settings: s,
+            spp: 1,
+            frames: 1,
+        });
+    }
+    for unbiased in [false, true] {
+        for (reuse, temporal, spatial) in [
+            ("spatial", false, true),
+            ("temporal", true, false),
+            ("both", true, true),
+        ] {
+            for c in CANDIDATES {
+                let mode = if unbiased { "unbiased" } else { "biased" };
+                let s = Settings {
+                    candidates: c,
+                    temporal,
+                    spatial,
+                    unbiased,
+                    ..base.clone()
+                };
+                out.push(Method {
+                    name: format!("ReSTIR {mode} {reuse} C={c}"),
+                    family: format!("ReSTIR {mode} {reuse}"),
+                    param: c,
+                    settings: s,
+                    spp: 1,
+                    frames,
+                });
+            }
+        }
+    }
+    for c in CANDIDATES {
+        let s = Settings {
+            candidates: c,
+            unbiased: true,
+            mis: Mis::Pairwise,
+            ..base.clone()
+        };
+        let (family, name) = (
+            "ReSTIR pairwise both".to_string(),
+            format!("ReSTIR pairwise both C={c}"),
+        );
+        out.push(Method {
+            name,
+            family,
+            param: c,
+            settings: s,
+            spp: 1,
+            frames,
+        });
+    }
+    out
+}
+
+/// Runs every method from a fresh history; `progress` gets the number done.
+pub fn run(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    methods: &[Method],
+    (w, h): (u32, u32),
+    mut progress: impl FnMut(usize),
+) -> Result<Vec<Row>> {
+    let u = methods[0].settings.frame_uniforms(scene, w, h, 0);
+    let reference = restir_cpu::reference(scene, &u);
+    let mut rows = Vec::new();
+    for (k, m) in methods.iter().enumerate() {
+        // One throwaway frame first: the first use of a mode builds its pipelines.
+        renderer.reset()?;
+        renderer.frame(scene, &m.settings, 0)?;
+        renderer.reset()?;
+        let mut cumulative = 0.0;
+        for f in 0..m.frames {
+            let (mut ms, mut acc) = (0.0, vec![[0.0f32; 4]; (w * h) as usize]);
+            for s in 0..m.spp {
+                let settings = Settings {
+                    seed: m.settings.seed.wrapping_add(s * 7919),
+                    ..m.settings.clone()
+                };
+                ms += renderer.frame(scene, &settings, f)?.ms;
+                for (a, p) in acc.iter_mut().zip(renderer.image()?) {
+                    for c in 0..4 {
+                        a[c] += p[c] / m.spp as f32;
+                    }
+                }
+            }
+            cumulative += ms;
+            let e = restir_eval::error_metrics(&acc, &reference);
+            rows.push(Row {
+                method: m.name.clone(),
+                family: m.family.clone(),
+                param: m.param,
+                candidates: m.settings.candidates,
+                spp: m.spp,
+                unbiased: m.settings.unbiased,
+                temporal: m.settings.temporal,
+                spatial: m.settings.spatial,
+                mis: format!("{:?}", m.settings.mis),
+                frame: f + 1,
+                ms,
+                cumulative_ms: cumulative,
+                rel_mse: e.rel_mse,
+                mse: e.mse,
+                ssim: restir_eval::ssim(&acc, &reference, w, h, scene.film.exposure),
+            });
+        }
+        progress(k + 1);
+    }
+    Ok(rows)
+}
+
+/// One point per method: (median ms per frame, last frame's relMSE, its SSIM), by family.
+fn curves(rows: &[Row]) -> Vec<(String, Vec<(u32, f64, f64, f64)>)> {
+    let mut out: Vec<(String, Vec<(u32, f64, f64, f64)>)> = Vec::new();
+    let mut names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
+    names.dedup();
+    for name in names {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.method == name).collect();
+        let last = of.last().unwrap();
+        let mut ms: Vec<f64> = of.iter().map(|r| r.ms).collect();
+        let point = (
+            last.param,
+            restir_eval::median(&mut ms),
+            last.rel_mse,
+            last.ssim,
+        );
+        match out.iter_mut().find(|(f, _)| *f == last.family) {
+            Some((_, v)) => v.push(point),
+            None => out.push((last.family.clone(), vec![point])),
+        }
+    }
+    for (_, v) in &mut out {
+        v.sort_by(|a, b| a.1.total_cmp(&b.1));
+    }
+    out
+}
+
+/// Log-log interpolation of y at x along points sorted by x; None outside their range.
+fn interp(points: &[(f64, f64)], x: f64) -> Option<f64> {
+    points
+        .windows(2)
+        .find(|p| p[0].0 <= x && x <= p[1].0)
+        .map(|p| {
+            let t = (x.ln() - p[0].0.ln()) / (p[1].0.ln() - p[0].0.ln()).max(1e-300);
+            (p[0].1.ln() + t * (p[1].1.ln() - p[0].1.ln())).exp()
+        })
+}
+
+/// The first time along the curve at which the error reaches `target` (log-log).
+fn time_to(points: &[(f64, f64)], target: f64) -> Option<f64> {
+    if let Some(p) = points.first() {
+        if p.1 <= target {
+            return Some(p.0);
+        }
+    }
+    points
+        .windows(2)
+        .find(|p| p[0].1 > target && p[1].1 <= target)
+        .map(|p| {
+            let t = (target.ln() - p[0].1.ln()) / (p[1].1.ln() - p[0].1.ln());
+            (p[0].0.ln() + t * (p[1].0.ln() - p[0].0.ln())).exp()
+        })
+}
+
+/// The equal-error and equal-time tables (Markdown).
+pub fn tables(rows: &[Row], frames: u32) -> String {
+    let cs = curves(rows);
+    let pts = |f: &str| -> Vec<(f64, f64)> {
+        cs.iter()
+            .find(|(n, _)| n == f)
+            .map(|(_, v)| v.iter().map(|p| (p.1, p.2)).collect())
+            .unwrap_or_default()
+    };
+    let (mut lo, mut hi) = (f64::MAX, 0.0f64);
+    for (_, v) in &cs {
+        for p in v {
+            lo = lo.min(p.2);
+            hi = hi.max(p.2);
+        }
+    }
+    let targets: Vec<f64> = [1.0, 0.3, 0.1, 0.03, 0.01]
+        .into_iter()
+        .filter(|t| *t >= lo && *t <= hi)
+        .collect();
+    let mut s = String::new();
+    let _ = writeln!(s, "Equal error: ms per frame to reach a relMSE (ReSTIR: at frame {frames}; log-log interpolation between grid points; - = not reached in the grid)\n");
+    let _ = write!(s, "| method |");
+    for t in &targets {
+        let _ = write!(s, " relMSE {t} | vs MC | vs RIS |");
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "|---|{}", "---:|---:|---:|".repeat(targets.len()));
+    for (family, _) in &cs {
+        let _ = write!(s, "| {family} |");
+        for &t in &targets {
+            let me = time_to(&pts(family), t);
+            let mc = time_to(&pts("MC"), t);
+            let ris = time_to(&pts("RIS"), t);
+            let cell = |v: Option<f64>| v.map(|v| format!("{v:.1}")).unwrap_or("-".into());
+            let ratio = |base: Option<f64>| match (base, me) {
+                (Some(b), Some(m)) => format!("{:.1}x", b / m),
+                _ => "-".into(),
+            };
+            let _ = write!(s, " {} | {} | {} |", cell(me), ratio(mc), ratio(ris));
+        }
+        let _ = writeln!(s);
+    }
+    let times: Vec<f64> = {
+        let all: Vec<f64> = cs.iter().flat_map(|(_, v)| v.iter().map(|p| p.1)).collect();
+        let (a, b) = all
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        [1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0]
+            .into_iter()
+            .filter(|t| *t >= a && *t <= b)
+            .collect()
+    };
+    let _ = writeln!(s, "\nEqual time: relMSE at a budget of ms per frame (log-log interpolation; - = outside the family's range)\n");
+    let _ = write!(s, "| method |");
+    for t in &times {
+        let _ = write!(s, " {t} ms |");
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "|---|{}", "---:|".repeat(times.len()));
+    for (family, _) in &cs {
+        let _ = write!(s, "| {family} |");
+        for &t in &times {
+            let v = interp(&pts(family), t)
+                .map(|v| format!("{v:.4}"))
+                .unwrap_or("-".into());
+            let _ = write!(s, " {v} |");
+        }
+        let _ = writeln!(s);
+    }
+    s
+}
+
+/// sweep.csv, the tables (sweep.md) and the plots.
+pub fn write(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
+    let mut csv = String::from("method,family,param,candidates,spp,unbiased,temporal,spatial,mis,frame,ms,cumulative_ms,rel_mse,mse,ssim\n");
+    for r in rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.6e},{:.6e},{:.6}",
+            r.method,
+            r.family,
+            r.param,
+            r.candidates,
+            r.spp,
+            r.unbiased,
+            r.temporal,
+            r.spatial,
+            r.mis,
+            r.frame,
+            r.ms,
+            r.cumulative_ms,
+            r.rel_mse,
+            r.mse,
+            r.ssim
+        );
+    }
+    let path = dir.join("sweep.csv");
+    restir_eval::write_atomic(&path, |tmp| Ok(std::fs::write(tmp, &csv)?))?;
+    let md = dir.join("sweep.md");
+    let t = tables(rows, frames);
+    restir_eval::write_atomic(&md, |tmp| Ok(std::fs::write(tmp, &t)?))?;
+    let cs = curves(rows);
+    Plot {
+        title: format!(
+            "relMSE against ms per frame (ReSTIR at frame {frames}; points: spp, M or C)"
+        ),
+        x_label: "ms per frame".into(),
+        y_label: "relMSE".into(),
+        log_x: true,
+        log_y: true,
+        series: cs
+            .iter()
+            .map(|(f, v)| {
+                let mut v = v.clone();
+                v.sort_by_key(|p| p.0);
+                Series {
+                    name: f.clone(),
+                    points: v.iter().map(|p| (p.1, p.2)).collect(),
+                }
+            })
+            .collect(),
+    }
+    .write_png(&dir.join("sweep_relmse_vs_ms.png"))?;
+    for (what, idx, file, log_y) in [
+        ("relMSE", 2usize, "sweep_relmse_vs_candidates.png", true),
+        ("SSIM", 3, "sweep_ssim_vs_candidates.png", false),
+    ] {
+        let series = cs
+            .iter()
+            .filter(|(f, _)| f == "RIS" || f.ends_with("both"))
+            .map(|(f, v)| {
+                let mut pts: Vec<(f64, f64)> = v
+                    .iter()
+                    .filter(|p| CANDIDATES.contains(&p.0))
+                    .map(|p| (p.0 as f64, if idx == 2 { p.2 } else { p.3 }))
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                Series {
+                    name: f.clone(),
+                    points: pts,
+                }
+            })
+            .collect();
+        Plot {
+            title: format!("{what} against candidates C (ReSTIR at frame {frames})"),
+            x_label: "candidates C".into(),
+            y_label: what.into(),
+            log_x: true,
+            log_y,
+            series,
+        }
+        .write_png(&dir.join(file))?;
+    }
+    let mut per_frame = Vec::new();
+    for (f, _) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| &r.family == f && r.param == 10)
+            .map(|r| (r.frame as f64, r.rel_mse))
+            .collect();
+        per_frame.push(Series {
+            name: f.clone(),
+            points: pts,
+        });
+    }
+    Plot {
+        title: "relMSE over frames (C = 10)".into(),
+        x_label: "frame".into(),
+        y_label: "relMSE".into(),
+        log_x: false,
+        log_y: true,
+        series: per_frame,
+    }
+    .write_png(&dir.join("sweep_relmse_vs_frame.png"))?;
+    Ok(())
+}
