@@ -5,7 +5,10 @@
 //! twin's time for the same frames. Prints a table and writes it as CSV to
 //! target/bench/passes.csv.
 //!
-//! Options (after `--`): `--frames N`; `--scene FILE` and `--size WxH` bench one scene.
+//! Options (after `--`): `--frames N`; `--scene FILE` and `--size WxH` bench one scene;
+//! `--scaling` instead measures how the frame time grows with the number of lights (64 to
+//! 1M, power sampling), of triangles (1k to 1M) and of pixels, and writes
+//! target/bench/scaling.csv and target/bench/scaling_*.png.
 
 use restir_gpu::{GpuContext, GpuRenderer};
 use restir_scene::{FrameState, LightSamplerKind, Pass, Settings};
@@ -58,6 +61,10 @@ fn main() {
         ],
     };
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
+    if args.iter().any(|a| a == "--scaling") {
+        scaling(&ctx, frames.min(8));
+        return;
+    }
     println!(
         "{frames} frames after 2 warm-up, on {}",
         ctx.adapter_description()
@@ -151,4 +158,143 @@ fn bench(ctx: &GpuContext, case: &Case, frames: u32, csv: &mut String) {
             ));
         }
     }
+}
+
+/// Median frame time and per-pass medians of `frames` frames after 2 warm-up ones.
+fn time_frames(
+    ctx: &GpuContext,
+    scene: &restir_scene::Scene,
+    s: &Settings,
+    (w, h): (u32, u32),
+    frames: u32,
+) -> (f64, Vec<(Pass, f64)>) {
+    let mut g = GpuRenderer::new(ctx, scene, w, h).unwrap_or_else(|e| panic!("{e:#}"));
+    let (mut totals, mut passes): (Vec<f64>, Vec<(Pass, Vec<f64>)>) = (Vec::new(), Vec::new());
+    for f in 0..frames + 2 {
+        let t = Instant::now();
+        let timings = g.render_frame(scene, s, f).unwrap();
+        if f >= 2 {
+            totals.push(timings.total_ms.unwrap_or(t.elapsed().as_secs_f64() * 1e3));
+            for (p, ms) in timings.per_pass() {
+                match passes.iter_mut().find(|(q, _)| *q == p) {
+                    Some((_, v)) => v.push(ms),
+                    None => passes.push((p, vec![ms])),
+                }
+            }
+        }
+    }
+    let med = restir_eval::median(&mut totals);
+    (
+        med,
+        passes
+            .into_iter()
+            .map(|(p, mut v)| (p, restir_eval::median(&mut v)))
+            .collect(),
+    )
+}
+
+fn scaling(ctx: &GpuContext, frames: u32) {
+    use restir_eval::plot::{Plot, Series};
+    use restir_scene::generate;
+    println!(
+        "scaling, {frames} frames after 2 warm-up, on {}",
+        ctx.adapter_description()
+    );
+    let mut csv =
+        String::from("axis,count,width,height,frame_ms,initial_ris_ms,gbuffer_ms,visibility_ms\n");
+    let settings = Settings {
+        light_sampler: LightSamplerKind::Power,
+        ..Settings::default()
+    };
+    let row = |axis: &str,
+               count: u64,
+               scene: &restir_scene::Scene,
+               size: (u32, u32),
+               csv: &mut String| {
+        let (ms, passes) = time_frames(ctx, scene, &settings, size, frames);
+        let p = |n: Pass| {
+            passes
+                .iter()
+                .find(|(q, _)| *q == n)
+                .map(|x| x.1)
+                .unwrap_or(f64::NAN)
+        };
+        println!(
+            "{axis:<10} {count:>9}  {}x{}  frame {ms:8.2} ms  initial_ris {:7.2}  gbuffer {:7.2}  visibility {:7.2}",
+            size.0, size.1, p(Pass::InitialRis), p(Pass::Gbuffer), p(Pass::Visibility)
+        );
+        csv.push_str(&format!(
+            "{axis},{count},{},{},{ms:.3},{:.3},{:.3},{:.3}\n",
+            size.0,
+            size.1,
+            p(Pass::InitialRis),
+            p(Pass::Gbuffer),
+            p(Pass::Visibility)
+        ));
+        ms
+    };
+    let parse = |text: &str| {
+        restir_scene::parse_scene(std::path::Path::new("generated.toml"), text)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let mut lights = Vec::new();
+    for n in [64u32, 4096, 65536, 1 << 20] {
+        let scene = parse(&generate::many_lights(n));
+        lights.push((
+            n as f64,
+            row("lights", n as u64, &scene, (640, 360), &mut csv),
+        ));
+    }
+    let mut tris = Vec::new();
+    for n in [1_000u32, 16_000, 256_000, 1_000_000] {
+        let scene = parse(&generate::mesh_scene(n));
+        let count = scene.primitives.len() as u64;
+        tris.push((
+            count as f64,
+            row("triangles", count, &scene, (640, 360), &mut csv),
+        ));
+    }
+    let mut pixels = Vec::new();
+    let seed = restir_scene::load_scene(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/seed_checker.toml"
+    )))
+    .unwrap();
+    for (w, h) in [(200, 150), (400, 300), (800, 600), (1600, 1200)] {
+        pixels.push((
+            (w * h) as f64,
+            row("pixels", (w * h) as u64, &seed, (w, h), &mut csv),
+        ));
+    }
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("scaling.csv"), csv).unwrap();
+    for (file, what, pts) in [
+        (
+            "scaling_lights.png",
+            "point lights (many_lights, 640x360, power sampling)",
+            lights,
+        ),
+        (
+            "scaling_triangles.png",
+            "triangles (height-field mesh, 640x360)",
+            tris,
+        ),
+        ("scaling_pixels.png", "pixels (seed scene)", pixels),
+    ] {
+        Plot {
+            title: format!("frame ms against {what}"),
+            x_label: what.split(' ').next().unwrap().into(),
+            y_label: "ms per frame".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![Series {
+                name: "biased, defaults".into(),
+                points: pts,
+            }],
+        }
+        .write_png(&dir.join(file))
+        .unwrap();
+    }
+    println!("wrote {}/scaling.csv and scaling_*.png", dir.display());
 }
