@@ -6,7 +6,7 @@
 //! target/bench/passes.csv.
 //!
 //! Options (after `--`): `--frames N`; `--scene FILE` and `--size WxH` bench one scene;
-//! `--scaling` instead measures how the frame time grows with the number of lights (64 to
+//! `--scaling` (as `cargo bench --bench passes -- --scaling`) instead measures how the frame time grows with the number of lights (64 to
 //! 1M, power sampling), of triangles (1k to 1M) and of pixels, and writes
 //! target/bench/scaling.csv and target/bench/scaling_*.png.
 
