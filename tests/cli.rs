@@ -345,3 +345,30 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
         }
     }
 }
+
+#[test]
+fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
+    let _ = common::gpu();
+    let dir = tmp("limit");
+    let out = dir.join("out");
+    // 4096 x 4096 pixels need a 768 MiB G-buffer: over lavapipe's 128 MiB binding limit
+    // (and most GPUs'); the renderer refuses before allocating and writes nothing.
+    let o = restir(&[
+        "--backend",
+        "gpu",
+        "--size",
+        "4096x4096",
+        "--frames",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("G-buffer") && err.contains("MiB") && err.contains("allows"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!out.join("final.png").exists());
+}
