@@ -9,8 +9,7 @@ use restir::verify::verify;
 use restir_gpu::GpuRenderer;
 use restir_scene::*;
 
-fn unbiased(scene: &Scene, w: u32) -> Settings {
-    let _ = scene;
+fn unbiased(w: u32) -> Settings {
     Settings {
         unbiased: true,
         spatial_radius: (30.0 * w as f32 / 800.0).max(3.0),
@@ -52,7 +51,7 @@ fn hard_case(file: &str) {
     let ctx = gpu();
     let scene = scene(file);
     let (w, h) = (scene.film.width, scene.film.height);
-    let s = unbiased(&scene, w);
+    let s = unbiased(w);
     let cpu = cpu_frames(&scene, &s, w, h, 4);
     let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
     for f in 0..4 {
@@ -116,7 +115,7 @@ fn image_sizes_off_the_workgroup_grid() {
     // ... and a single pixel.
     let ctx = gpu();
     let scene = scene("scenes/hard/odd_size.toml");
-    let s = unbiased(&scene, 1);
+    let s = unbiased(1);
     let mut r = Renderer::new(Some(&ctx), &scene, 1, 1).unwrap();
     let rep = verify(&mut r, &scene, &s, 32, 4, (1, 1), |_| {})
         .unwrap()
@@ -138,11 +137,11 @@ fn all_lights_behind_or_occluded_give_exact_zeros() {
         "the reference is not black"
     );
     for s in [
-        unbiased(&scene, w),
+        unbiased(w),
         Settings::default(),
         Settings {
             mis: Mis::Pairwise,
-            ..unbiased(&scene, w)
+            ..unbiased(w)
         },
     ] {
         let cpu = cpu_frames(&scene, &s, w, h, 3);
@@ -218,7 +217,7 @@ fn a_thousand_frames_of_temporal_reuse() {
     let (w, h) = (scene.film.width, scene.film.height);
     let s = Settings {
         spatial: false,
-        ..unbiased(&scene, w)
+        ..unbiased(w)
     };
     let cap_m = (s.temporal_cap + 1.0) * s.candidates as f32;
     let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
