@@ -66,7 +66,9 @@ pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
             frames: 1,
         });
     }
-    for m in [1, 4, 10, 16, 32, 50, 64, 100, 128] {
+    // Up to 2048 candidates, so that RIS's time to an error ReSTIR reaches is measured, not
+    // extrapolated.
+    for m in [1, 4, 10, 16, 32, 50, 64, 100, 128, 256, 512, 1024, 2048] {
         let s = Settings {
             candidates: m,
             ..ris.clone()
@@ -259,7 +261,11 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         .filter(|t| *t >= lo && *t <= hi)
         .collect();
     let mut s = String::new();
-    let _ = writeln!(s, "Equal error: ms per frame to reach a relMSE (ReSTIR: at frame {frames}; log-log interpolation between grid points; - = not reached in the grid)\n");
+    let _ = writeln!(
+        s,
+        "Equal error: ms per frame to reach a relMSE (ReSTIR: at frame {frames}; log-log interpolation between \
+         grid points; - = not reached in the grid; >Nx = the baseline did not reach it, N is its slowest point's time over this one's)\n"
+    );
     let _ = write!(s, "| method |");
     for t in &targets {
         let _ = write!(s, " relMSE {t} | vs MC | vs RIS |");
@@ -273,11 +279,21 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
             let mc = time_to(&pts("MC"), t);
             let ris = time_to(&pts("RIS"), t);
             let cell = |v: Option<f64>| v.map(|v| format!("{v:.1}")).unwrap_or("-".into());
-            let ratio = |base: Option<f64>| match (base, me) {
+            // A baseline that never reaches the target took at least its slowest point's
+            // time: the speedup is then a lower bound.
+            let slowest = |f: &str| pts(f).iter().map(|p| p.0).fold(0.0, f64::max);
+            let ratio = |base: Option<f64>, f: &str| match (base, me) {
                 (Some(b), Some(m)) => format!("{:.1}x", b / m),
+                (None, Some(m)) if slowest(f) > 0.0 => format!(">{:.1}x", slowest(f) / m),
                 _ => "-".into(),
             };
-            let _ = write!(s, " {} | {} | {} |", cell(me), ratio(mc), ratio(ris));
+            let _ = write!(
+                s,
+                " {} | {} | {} |",
+                cell(me),
+                ratio(mc, "MC"),
+                ratio(ris, "RIS")
+            );
         }
         let _ = writeln!(s);
     }
