@@ -62,7 +62,7 @@ enum Command {
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
     Verify(VerifyArgs),
     /// Error against time over a grid of methods: plain Monte Carlo light sampling (1 to
-    /// 256 spp), RIS alone (M = 1 to 2048), ReSTIR biased and unbiased with spatial,
+    /// 256 spp), RIS alone (M = 1 to 8192), ReSTIR biased and unbiased with spatial,
     /// temporal or both reuse at C = 1, 10, 50, 100 candidates, and pairwise MIS. Writes
     /// OUT/sweep.csv (every frame: time, relMSE, MSE, SSIM), OUT/sweep.md (equal-error
     /// and equal-time tables) and PNG plots.

@@ -66,9 +66,11 @@ pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
             frames: 1,
         });
     }
-    // Up to 2048 candidates, so that RIS's time to an error ReSTIR reaches is measured, not
+    // Up to 8192 candidates, so that RIS's time to an error ReSTIR reaches is measured, not
     // extrapolated.
-    for m in [1, 4, 10, 16, 32, 50, 64, 100, 128, 256, 512, 1024, 2048] {
+    for m in [
+        1, 4, 10, 16, 32, 50, 64, 100, 128, 256, 512, 1024, 2048, 4096, 8192,
+    ] {
         let s = Settings {
             candidates: m,
             ..ris.clone()
