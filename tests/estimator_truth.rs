@@ -88,11 +88,19 @@ fn power_light_sampler_sample_and_pmf_agree() {
     weights[3] = 0.0;
     weights[77] = 0.0;
     let scene = scene("scenes/many_lights.toml");
-    for (name, table) in [
-        ("random", alias_table(&weights)),
-        ("many_lights", scene.light_table.clone()),
+    let (table, pmf) = alias_table(&weights);
+    let random_lights: Vec<PointLight> = pmf
+        .iter()
+        .map(|&pmf| PointLight {
+            pmf,
+            ..Default::default()
+        })
+        .collect();
+    for (name, table, lights) in [
+        ("random", &table, &random_lights),
+        ("many_lights", &scene.light_table, &scene.lights),
     ] {
-        let s = PowerLightSampler { table: &table };
+        let s = PowerLightSampler { table, lights };
         let n = table.len() as u32;
         let dof = (0..n).filter(|&l| s.pmf(l) > 0.0).count() as f64 - 1.0;
         let chi2 = chi_square(n, 400 * n, &s);
@@ -108,11 +116,10 @@ fn power_light_sampler_sample_and_pmf_agree() {
         );
     }
     // The pmf is the power share.
-    let table = alias_table(&weights);
     let total: f64 = weights.iter().sum();
     for (l, w) in weights.iter().enumerate() {
         assert!(
-            (table[l].pmf as f64 - w / total).abs() <= 1e-6 * (w / total) + 1e-12,
+            (pmf[l] as f64 - w / total).abs() <= 1e-6 * (w / total) + 1e-12,
             "light {l}"
         );
     }

@@ -65,7 +65,7 @@ fn rng_f32(key: u32, i: u32) -> f32 {
 }
 
 // The light samplers of restir_scene::lights: uniform, or by power through the alias
-// table. A bucket is r mod N of a 32-bit random number (see lights.rs).
+// table (each light holds its pmf). A bucket is r mod N of a 32-bit random number.
 fn sample_light(r: u32, u: f32) -> u32 {
     let i = r % frame.light_count;
     if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
@@ -77,7 +77,7 @@ fn sample_light(r: u32, u: f32) -> u32 {
 
 fn light_pmf(l: u32) -> f32 {
     if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
-        return light_table[l].pmf;
+        return lights[l].pmf;
     }
     return 1.0 / f32(frame.light_count);
 }

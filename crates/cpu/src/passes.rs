@@ -84,6 +84,7 @@ fn initial_ris_pixel(
     };
     let power = PowerLightSampler {
         table: &scene.light_table,
+        lights: &scene.lights,
     };
     let sampler: &dyn LightSampler = if u.light_sampler == LIGHT_SAMPLER_POWER {
         &power

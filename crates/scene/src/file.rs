@@ -506,7 +506,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         }
         lights.push(PointLight {
             position: position.into(),
-            pad0: 0,
+            pmf: 0.0,
             intensity: rgb.into(),
             pad1: 0,
         });
@@ -529,7 +529,11 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
                 .sum()
         })
         .collect();
-    let light_table = crate::lights::alias_table(&power);
+    let (light_table, pmf) = crate::lights::alias_table(&power);
+    let mut lights = lights;
+    for (l, p) in lights.iter_mut().zip(pmf) {
+        l.pmf = p;
+    }
     Ok(Scene {
         path: path.to_path_buf(),
         film,

@@ -6,7 +6,7 @@
 //! two, and otherwise a relative pmf error below N / 2^32 (2.4e-4 at a million lights),
 //! where a 24-bit float would give 6% at a million (docs/numerics.md).
 
-use crate::shared::AliasEntry;
+use crate::shared::{AliasEntry, PointLight};
 
 /// The pmf of every light, and how to draw one: `sample(r, u)` with r a uniform u32 and
 /// u a uniform float in [0, 1) returns the light and its probability.
@@ -31,10 +31,12 @@ impl LightSampler for UniformLightSampler {
     }
 }
 
-/// Lights in proportion to their power, through an alias table (Walker 1977, Vose 1991).
+/// Lights in proportion to their power, through an alias table (Walker 1977, Vose 1991);
+/// each light holds its own probability (`PointLight::pmf`).
 #[derive(Clone, Copy, Debug)]
 pub struct PowerLightSampler<'a> {
     pub table: &'a [AliasEntry],
+    pub lights: &'a [PointLight],
 }
 
 impl LightSampler for PowerLightSampler<'_> {
@@ -45,15 +47,15 @@ impl LightSampler for PowerLightSampler<'_> {
         (l, self.pmf(l))
     }
     fn pmf(&self, light: u32) -> f32 {
-        self.table[light as usize].pmf
+        self.lights[light as usize].pmf
     }
 }
 
-/// Builds the alias table of `weights` (Vose's method, in f64). Each entry's `pmf` is the
+/// Builds the alias table of `weights` (Vose's method, in f64) and each light's pmf: the
 /// probability that the table, with its thresholds rounded to f32, really gives that
 /// light, so that `sample` and `pmf` agree to f32 rounding. All-zero weights give the
 /// uniform table.
-pub fn alias_table(weights: &[f64]) -> Vec<AliasEntry> {
+pub fn alias_table(weights: &[f64]) -> (Vec<AliasEntry>, Vec<f32>) {
     let n = weights.len();
     let total: f64 = weights.iter().filter(|w| w.is_finite() && **w > 0.0).sum();
     let w: Vec<f64> = if total > 0.0 {
@@ -90,12 +92,11 @@ pub fn alias_table(weights: &[f64]) -> Vec<AliasEntry> {
         p[i] += t32[i] as f64;
         p[alias[i] as usize] += 1.0 - t32[i] as f64;
     }
-    (0..n)
+    let table = (0..n)
         .map(|i| AliasEntry {
             threshold: t32[i],
             other: alias[i],
-            pmf: (p[i] / n as f64) as f32,
-            pad0: 0,
         })
-        .collect()
+        .collect();
+    (table, p.iter().map(|&x| (x / n as f64) as f32).collect())
 }

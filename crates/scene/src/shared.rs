@@ -77,7 +77,9 @@ gpu_struct! {
     /// A point light; `intensity` is RGB radiant intensity in W/sr (colour * intensity * scale).
     pub struct PointLight {
         pub position: [f32; 3] => "vec3<f32>",
-        pub pad0: u32 => "u32",
+        /// Its probability under the power sampler: kept here, in the cache line that
+        /// RIS reads for the target anyway, rather than in a second random read.
+        pub pmf: f32 => "f32",
         pub intensity: [f32; 3] => "vec3<f32>",
         pub pad1: u32 => "u32",
     }
@@ -85,13 +87,11 @@ gpu_struct! {
 
 gpu_struct! {
     /// One bucket of the power sampler's alias table (`lights::alias_table`): keep the
-    /// bucket's light when u < threshold, else take `other`; `pmf` is the light's
-    /// probability.
+    /// bucket's light when u < threshold, else take `other`. 8 bytes: at a million lights
+    /// the table is read at random, once per candidate.
     pub struct AliasEntry {
         pub threshold: f32 => "f32",
         pub other: u32 => "u32",
-        pub pmf: f32 => "f32",
-        pub pad0: u32 => "u32",
     }
 }
 
