@@ -387,6 +387,14 @@ impl std::fmt::Display for UsageError {
 }
 impl std::error::Error for UsageError {}
 
+/// Pretty JSON, written through a temporary file (no partial file on failure).
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    restir_eval::write_atomic(path, |tmp| {
+        std::fs::write(tmp, serde_json::to_string_pretty(value)? + "\n")
+            .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
 fn adapter_of(ctx: &Option<restir_gpu::GpuContext>) -> String {
     match ctx {
         Some(c) => c.adapter_description(),
@@ -506,11 +514,7 @@ fn verify(args: VerifyArgs) -> Result<ExitCode> {
         println!("  - {reason}");
     }
     println!("verdict: {}", r.verdict);
-    let json = args.out.join("verify.json");
-    restir_eval::write_atomic(&json, |tmp| {
-        std::fs::write(tmp, serde_json::to_string_pretty(&out.report)? + "\n")
-            .with_context(|| format!("cannot write {}", json.display()))
-    })?;
+    write_json(&args.out.join("verify.json"), &out.report)?;
     restir_eval::write_rgb8_png(
         &args.out.join("verify_error.png"),
         width,
@@ -663,11 +667,7 @@ fn render(cli: RenderArgs) -> Result<()> {
         exposure: scene.film.exposure,
         outputs,
     };
-    let json = cli.out.join("report.json");
-    restir_eval::write_atomic(&json, |tmp| {
-        std::fs::write(tmp, serde_json::to_string_pretty(&report)? + "\n")
-            .with_context(|| format!("cannot write {}", json.display()))
-    })?;
+    write_json(&cli.out.join("report.json"), &report)?;
     println!(
         "{} {}x{}, {} frames, median {:.2} ms/frame on {} -> {}",
         scene_path.display(),

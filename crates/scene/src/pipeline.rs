@@ -230,9 +230,9 @@ impl Settings {
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
             ray_offset: ray_offset(scene.extent),
-            reuse_visibility: (self.reuse_visibility
-                || (self.unbiased && self.mis == Mis::Pairwise))
-                as u32,
+            // Pairwise MIS always selects with the shadowed target (its own code path), so
+            // it needs no flag of its own here.
+            reuse_visibility: self.reuse_visibility as u32,
             shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
                 as u32,
             defect: self.defect as u32,

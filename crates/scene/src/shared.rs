@@ -224,12 +224,13 @@ pub fn wgsl_consts() -> String {
     format!(
         "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\nconst PRIM_TRIANGLE: u32 = {PRIM_TRIANGLE}u;\n\
          const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
-         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\nconst MAX_NEIGHBORS: u32 = {MAX_NEIGHBORS}u;\n\
+         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\n\
          const BVH_STACK: u32 = {BVH_STACK}u;\n"
     )
 }
 
-/// Most spatial neighbours per pixel and iteration (a WGSL function-scope array bound).
+/// Most spatial neighbours per pixel and iteration (`--spatial-neighbors`): each costs a
+/// shadow ray in unbiased mode, so more than this is refused rather than run.
 pub const MAX_NEIGHBORS: u32 = 32;
 /// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
 pub const BVH_STACK: u32 = 64;
