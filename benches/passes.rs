@@ -58,11 +58,16 @@ fn main() {
                 size: None,
                 sampler: LightSamplerKind::Power,
             },
+            Case {
+                path: format!("{repo}/scenes/many_lights.toml"),
+                size: None,
+                sampler: LightSamplerKind::Presampled,
+            },
         ],
     };
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
     if args.iter().any(|a| a == "--scaling") {
-        scaling(&ctx, frames.min(8));
+        scaling(&ctx, frames.min(8), arg("--axis"));
         return;
     }
     println!(
@@ -193,24 +198,29 @@ fn time_frames(
     )
 }
 
-fn scaling(ctx: &GpuContext, frames: u32) {
+fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
     use restir_eval::plot::{Plot, Series};
     use restir_scene::generate;
+    let run = |a: &str| axis.as_deref().is_none_or(|x| x == a);
     println!(
-        "scaling, {frames} frames after 2 warm-up, on {}",
+        "scaling, {frames} frames after 2 warm-up, biased defaults, on {}",
         ctx.adapter_description()
     );
-    let mut csv =
-        String::from("axis,count,width,height,frame_ms,initial_ris_ms,gbuffer_ms,visibility_ms\n");
-    let settings = Settings {
-        light_sampler: LightSamplerKind::Power,
-        ..Settings::default()
-    };
+    let mut csv = String::from("axis,count,width,height,light_sampler,frame_ms");
+    for p in Pass::ALL {
+        csv.push_str(&format!(",{}_ms", p.name()));
+    }
+    csv.push('\n');
     let row = |axis: &str,
                count: u64,
                scene: &restir_scene::Scene,
                size: (u32, u32),
+               light_sampler: LightSamplerKind,
                csv: &mut String| {
+        let settings = Settings {
+            light_sampler,
+            ..Settings::default()
+        };
         let (ms, passes) = time_frames(ctx, scene, &settings, size, frames);
         let p = |n: Pass| {
             passes
@@ -219,39 +229,58 @@ fn scaling(ctx: &GpuContext, frames: u32) {
                 .map(|x| x.1)
                 .unwrap_or(f64::NAN)
         };
-        println!(
-            "{axis:<10} {count:>9}  {}x{}  frame {ms:8.2} ms  initial_ris {:7.2}  gbuffer {:7.2}  visibility {:7.2}",
-            size.0, size.1, p(Pass::InitialRis), p(Pass::Gbuffer), p(Pass::Visibility)
+        let sampler = format!("{light_sampler:?}").to_lowercase();
+        let mut line = format!(
+            "{axis:<10} {count:>9}  {}x{}  {sampler:<10}  frame {ms:8.2} ms ",
+            size.0, size.1
         );
         csv.push_str(&format!(
-            "{axis},{count},{},{},{ms:.3},{:.3},{:.3},{:.3}\n",
-            size.0,
-            size.1,
-            p(Pass::InitialRis),
-            p(Pass::Gbuffer),
-            p(Pass::Visibility)
+            "{axis},{count},{},{},{sampler},{ms:.3}",
+            size.0, size.1
         ));
+        for n in Pass::ALL {
+            line.push_str(&format!(" {} {:.2}", n.name(), p(n)));
+            csv.push_str(&format!(",{:.3}", p(n)));
+        }
+        println!("{line}");
+        csv.push('\n');
         ms
     };
     let parse = |text: &str| {
         restir_scene::parse_scene(std::path::Path::new("generated.toml"), text)
             .unwrap_or_else(|e| panic!("{e}"))
     };
-    let mut lights = Vec::new();
-    for n in [64u32, 4096, 65536, 1 << 20] {
+    let samplers = [LightSamplerKind::Power, LightSamplerKind::Presampled];
+    let mut lights = vec![Vec::new(); 2];
+    for n in [64u32, 4096, 65536, 1 << 20]
+        .into_iter()
+        .filter(|_| run("lights"))
+    {
         let scene = parse(&generate::many_lights(n));
-        lights.push((
-            n as f64,
-            row("lights", n as u64, &scene, (640, 360), &mut csv),
-        ));
+        for (k, s) in samplers.into_iter().enumerate() {
+            lights[k].push((
+                n as f64,
+                row("lights", n as u64, &scene, (640, 360), s, &mut csv),
+            ));
+        }
     }
     let mut tris = Vec::new();
-    for n in [1_000u32, 16_000, 256_000, 1_000_000] {
+    for n in [1_000u32, 16_000, 256_000, 1_000_000]
+        .into_iter()
+        .filter(|_| run("triangles"))
+    {
         let scene = parse(&generate::mesh_scene(n));
         let count = scene.primitives.len() as u64;
         tris.push((
             count as f64,
-            row("triangles", count, &scene, (640, 360), &mut csv),
+            row(
+                "triangles",
+                count,
+                &scene,
+                (640, 360),
+                LightSamplerKind::Presampled,
+                &mut csv,
+            ),
         ));
     }
     let mut pixels = Vec::new();
@@ -260,38 +289,60 @@ fn scaling(ctx: &GpuContext, frames: u32) {
         "/scenes/seed_checker.toml"
     )))
     .unwrap();
-    for (w, h) in [(200, 150), (400, 300), (800, 600), (1600, 1200)] {
+    for (w, h) in [(200, 150), (400, 300), (800, 600), (1600, 1200)]
+        .into_iter()
+        .filter(|_| run("pixels"))
+    {
         pixels.push((
             (w * h) as f64,
-            row("pixels", (w * h) as u64, &seed, (w, h), &mut csv),
+            row(
+                "pixels",
+                (w * h) as u64,
+                &seed,
+                (w, h),
+                LightSamplerKind::Uniform,
+                &mut csv,
+            ),
         ));
     }
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("scaling.csv"), csv).unwrap();
-    for (file, what, pts) in [
+    let series = |name: &str, points: Vec<(f64, f64)>| Series {
+        name: name.into(),
+        points,
+    };
+    let [power, presampled] = [lights[0].clone(), lights[1].clone()];
+    for (file, what, series) in [
         (
             "scaling_lights.png",
-            "point lights (many_lights, 640x360, power sampling)",
-            lights,
+            "point lights (many_lights, 640x360)",
+            vec![
+                series("power sampling", power),
+                series("presampled light tiles", presampled),
+            ],
         ),
         (
             "scaling_triangles.png",
-            "triangles (height-field mesh, 640x360)",
-            tris,
+            "triangles (height-field mesh, 640x360, presampled)",
+            vec![series("biased, defaults", tris)],
         ),
-        ("scaling_pixels.png", "pixels (seed scene)", pixels),
+        (
+            "scaling_pixels.png",
+            "pixels (seed scene, uniform)",
+            vec![series("biased, defaults", pixels)],
+        ),
     ] {
+        if series.iter().all(|s| s.points.is_empty()) {
+            continue;
+        }
         Plot {
             title: format!("frame ms against {what}"),
             x_label: what.split(' ').next().unwrap().into(),
             y_label: "ms per frame".into(),
             log_x: true,
             log_y: true,
-            series: vec![Series {
-                name: "biased, defaults".into(),
-                points: pts,
-            }],
+            series,
         }
         .write_png(&dir.join(file))
         .unwrap();

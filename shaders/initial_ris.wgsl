@@ -1,5 +1,7 @@
 // Pass `initial_ris` (Bitterli et al. 2020, sec. 2-3, Alg. 1-3): streaming RIS over
 // `candidates` lights drawn by the light sampler; target p_hat = unshadowed luminance.
+// Presampled lights (Wyman and Panteleev 2021, sec. 4.1): the 8 x 8 block of pixels of a
+// workgroup draws uniformly from one light tile, whose entries are drawn by power.
 // Twin: restir_cpu::passes::initial_ris.
 
 @compute @workgroup_size(8, 8)
@@ -14,15 +16,28 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
+    let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
+    let tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     let m = f32(frame.candidates);
     var w_sum = 0.0;
     var light = NO_LIGHT;
     var p_sel = 0.0;
     for (var c = 0u; c < frame.candidates; c++) {
-        let l = sample_light(rng_u32(key, 3u * c), rng_f32(key, 3u * c + 1u));
-        let ph = target_fn(g, l);
+        var l: u32;
+        var pmf: f32;
+        var ph: f32;
+        if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
+            let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
+            l = e.index;
+            pmf = e.pmf;
+            ph = luminance(unshadowed(g, e));
+        } else {
+            l = sample_light(rng_u32(key, 3u * c), rng_f32(key, 3u * c + 1u));
+            pmf = light_pmf(l);
+            ph = target_fn(g, l);
+        }
         // w_i = p_hat / (M p_src).
-        let w = ph / (m * light_pmf(l));
+        let w = ph / (m * pmf);
         w_sum += w;
         if w > 0.0 && rng_f32(key, 3u * c + 2u) * w_sum < w {
             light = l;

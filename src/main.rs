@@ -28,8 +28,13 @@ enum MisArg {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum LightSamplerArg {
+    /// Every light equally likely.
     Uniform,
+    /// In proportion to power, through an alias table.
     Power,
+    /// By power, presampled each frame into 128 tiles of 1024 lights; each 8x8 pixel
+    /// block draws from one tile (coherent reads: use it for many lights).
+    Presampled,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -185,7 +190,7 @@ struct ModeArgs {
     /// Where the passes run [default: gpu, falling back to cpu when no Vulkan driver is found].
     #[arg(long, value_enum)]
     backend: Option<Backend>,
-    /// How RIS draws candidate lights: uniformly, or in proportion to power (alias table).
+    /// How RIS draws candidate lights (the source pdf).
     #[arg(long, value_enum, default_value = "uniform")]
     light_sampler: LightSamplerArg,
     /// A deliberately broken estimator (CPU twin only), to see the checks fail.
@@ -237,6 +242,7 @@ impl ModeArgs {
             light_sampler: match self.light_sampler {
                 LightSamplerArg::Uniform => LightSamplerKind::Uniform,
                 LightSamplerArg::Power => LightSamplerKind::Power,
+                LightSamplerArg::Presampled => LightSamplerKind::Presampled,
             },
             defect: match self.defect {
                 None => Defect::None,

@@ -272,7 +272,10 @@ fn gpu_run_reports_per_pass_times() {
     let _ = common::gpu();
     let dir = tmp("gpu");
     let out = dir.join("out");
+    // Presampled lights, so that every pass of the table runs.
     let o = restir(&[
+        "--light-sampler",
+        "presampled",
         "--backend",
         "gpu",
         "--size",

@@ -213,3 +213,57 @@ fn ris_on_one_pixel_averages_to_its_radiance_by_hand() {
         );
     }
 }
+
+/// Pearson's chi-square of the lights held by light tiles against their claimed pmf.
+fn tiles_chi_square(scene: &Scene, tiles: &[PointLight]) -> f64 {
+    let mut counts = vec![0u64; scene.lights.len()];
+    for e in tiles {
+        counts[e.index as usize] += 1;
+    }
+    let n = tiles.len() as f64;
+    counts
+        .iter()
+        .zip(&scene.lights)
+        .map(|(&c, l)| {
+            let e = n * l.pmf as f64;
+            (c as f64 - e).powi(2) / e
+        })
+        .sum()
+}
+
+/// `presample_lights` fills its tiles with copies of the scene's lights (data, pmf and
+/// index intact) distributed by power: what makes every RIS candidate drawn from a tile
+/// distributed by power too. A tile filled uniformly instead fails the same check.
+#[test]
+fn presampled_tiles_hold_lights_distributed_by_power() {
+    let scene = scene("scenes/many_lights.toml");
+    let settings = Settings {
+        light_sampler: LightSamplerKind::Presampled,
+        ..Settings::default()
+    };
+    let mut all = Vec::new();
+    let mut tiles = vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize];
+    for frame in 0..8 {
+        let u = settings.frame_uniforms(&scene, 8, 8, frame);
+        restir_cpu::passes::presample_lights(&scene, &u, &mut tiles);
+        for e in &tiles {
+            let l = scene.lights[e.index as usize];
+            assert_eq!(*e, l, "a tile entry is not a copy of light {}", e.index);
+        }
+        all.extend_from_slice(&tiles);
+    }
+    let dof = scene.lights.len() as f64 - 1.0;
+    let chi2 = tiles_chi_square(&scene, &all);
+    assert!(
+        chi2 <= chi_square_critical(dof),
+        "tiles: chi-square {chi2:.1} above {:.1}",
+        chi_square_critical(dof)
+    );
+    let n = scene.lights.len();
+    let uniform: Vec<PointLight> = (0..all.len()).map(|k| scene.lights[k % n]).collect();
+    let chi2 = tiles_chi_square(&scene, &uniform);
+    assert!(
+        chi2 > chi_square_critical(dof),
+        "uniformly filled tiles passed ({chi2:.1})"
+    );
+}

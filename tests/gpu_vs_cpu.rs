@@ -99,6 +99,23 @@ fn per_pass(scene_file: &str, settings: Settings) {
         let what = format!("{scene_file} {}[{}]", d.pass.name(), d.iteration);
         match d.pass {
             Pass::Gbuffer => compare_gbuffers(&got.gbuffer_current, &state.gbuffer_current),
+            // Integer draws and one float comparison per entry: bit-identical.
+            Pass::PresampleLights => {
+                let same = got
+                    .light_tiles
+                    .iter()
+                    .zip(&state.light_tiles)
+                    .filter(|(g, c)| g == c)
+                    .count();
+                assert_eq!(same, state.light_tiles.len(), "{what}: light tiles differ");
+                let distinct: std::collections::HashSet<u32> =
+                    state.light_tiles.iter().map(|e| e.index).collect();
+                assert!(
+                    distinct.len() * 2 > scene.lights.len(),
+                    "{what}: tiles hold only {} distinct lights: the comparison is too weak",
+                    distinct.len()
+                );
+            }
             Pass::Shade => {
                 compare_images(&what, &got.image, &state.image, 0.999, 1e-4);
                 compare_reservoirs(&format!("{what} stored"), &got.stored, &state.stored);
@@ -108,7 +125,13 @@ fn per_pass(scene_file: &str, settings: Settings) {
         checked.push(d.pass);
     }
     for p in Pass::ALL {
-        assert!(checked.contains(&p), "{} was not compared", p.name());
+        let scheduled =
+            p != Pass::PresampleLights || settings.light_sampler == LightSamplerKind::Presampled;
+        assert!(
+            !scheduled || checked.contains(&p),
+            "{} was not compared",
+            p.name()
+        );
     }
 }
 
@@ -227,6 +250,19 @@ fn per_pass_power_sampler_on_many_lights_matches_cpu_twin() {
             ..scaled_settings(W, false)
         },
     );
+}
+
+#[test]
+fn per_pass_presampled_lights_on_many_lights_match_cpu_twin() {
+    for unbiased in [true, false] {
+        per_pass(
+            "scenes/many_lights.toml",
+            Settings {
+                light_sampler: LightSamplerKind::Presampled,
+                ..scaled_settings(W, unbiased)
+            },
+        );
+    }
 }
 
 #[test]

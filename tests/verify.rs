@@ -135,7 +135,7 @@ fn unbiased_modes_pass_on_the_bias_exposing_scene() {
 }
 
 #[test]
-fn unbiased_power_sampling_passes_on_many_lights() {
+fn unbiased_power_and_presampled_sampling_pass_on_many_lights() {
     let ctx = gpu();
     for (name, s, frames) in [
         (
@@ -148,10 +148,22 @@ fn unbiased_power_sampling_passes_on_many_lights() {
             1,
         ),
         ("temporal + spatial", Settings::default(), 4),
-    ] {
+    ]
+    .into_iter()
+    .flat_map(|(name, s, frames)| {
+        [LightSamplerKind::Power, LightSamplerKind::Presampled].map(|light_sampler| {
+            (
+                format!("{name}, {light_sampler:?}"),
+                Settings {
+                    light_sampler,
+                    ..s.clone()
+                },
+                frames,
+            )
+        })
+    }) {
         let s = Settings {
             unbiased: true,
-            light_sampler: LightSamplerKind::Power,
             spatial_radius: 3.0,
             ..s
         };

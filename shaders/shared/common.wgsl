@@ -16,6 +16,7 @@
 @group(1) @binding(2) var<storage, read_write> gbuffer_previous: array<GBufferEntry>;
 @group(1) @binding(3) var<storage, read_write> stored: array<Reservoir>;
 @group(1) @binding(4) var<storage, read_write> image: array<vec4<f32>>;
+@group(1) @binding(5) var<storage, read_write> light_tiles: array<PointLight>;
 // Bind group 2: one dispatch; the reservoir slots ping-pong here.
 @group(2) @binding(0) var<uniform> pass_params: PassUniforms;
 @group(2) @binding(1) var<storage, read_write> reservoirs_in: array<Reservoir>;
@@ -38,9 +39,6 @@ const EDGE_EPS: f32 = 1e-5;
 const NO_PRIM: u32 = 0xffffffffu;
 const COS_NORMAL_THRESHOLD: f32 = 0.9063078;
 const DEPTH_THRESHOLD: f32 = 0.1;
-const PASS_ID_INITIAL_RIS: u32 = 1u;
-const PASS_ID_TEMPORAL: u32 = 3u;
-const PASS_ID_SPATIAL: u32 = 16u;
 
 fn pcg_hash(v: u32) -> u32 {
     let state = v * 747796405u + 2891336453u;
@@ -65,10 +63,11 @@ fn rng_f32(key: u32, i: u32) -> f32 {
 }
 
 // The light samplers of restir_scene::lights: uniform, or by power through the alias
-// table (each light holds its pmf). A bucket is r mod N of a 32-bit random number.
+// table (each light holds its pmf); presampled tiles are drawn by power too. A bucket is
+// r mod N of a 32-bit random number.
 fn sample_light(r: u32, u: f32) -> u32 {
     let i = r % frame.light_count;
-    if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
+    if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
         let e = light_table[i];
         return select(e.other, i, u < e.threshold);
     }
@@ -76,7 +75,7 @@ fn sample_light(r: u32, u: f32) -> u32 {
 }
 
 fn light_pmf(l: u32) -> f32 {
-    if LIGHT_SAMPLER == LIGHT_SAMPLER_POWER {
+    if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
         return lights[l].pmf;
     }
     return 1.0 / f32(frame.light_count);

@@ -59,12 +59,36 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
     }
 }
 
+/// Light presampling (Wyman and Panteleev 2021, sec. 4.1): every tile entry an
+/// independent draw by power, copied with its light's data and index.
+pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLight]) {
+    if u.light_count == 0 {
+        return;
+    }
+    let power = PowerLightSampler {
+        table: &scene.light_table,
+        lights: &scene.lights,
+    };
+    tiles.par_iter_mut().enumerate().for_each(|(k, t)| {
+        let key = rng_key(k as u32, 0, u.frame, PASS_ID_PRESAMPLE_LIGHTS, u.seed);
+        let (l, _) = power.sample(rng_u32(key, 0), rng_f32(key, 1));
+        *t = scene.lights[l as usize];
+        t.index = l;
+    });
+}
+
 /// Bitterli et al. 2020, sec. 2-3 (Alg. 1-3): streaming RIS over `candidates` lights
-/// drawn uniformly, target p_hat = unshadowed luminance.
-pub fn initial_ris(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], out: &mut [Reservoir]) {
+/// drawn by the light sampler, target p_hat = unshadowed luminance.
+pub fn initial_ris(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gbuf: &[GBufferEntry],
+    tiles: &[PointLight],
+    out: &mut [Reservoir],
+) {
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
         let (x, y) = pixel(u, i);
-        *r = initial_ris_pixel(scene, u, &gbuf[i], x, y);
+        *r = initial_ris_pixel(scene, u, &gbuf[i], tiles, x, y);
     });
 }
 
@@ -72,6 +96,7 @@ fn initial_ris_pixel(
     scene: &Scene,
     u: &FrameUniforms,
     g: &GBufferEntry,
+    tiles: &[PointLight],
     x: u32,
     y: u32,
 ) -> Reservoir {
@@ -79,6 +104,14 @@ fn initial_ris_pixel(
         return Reservoir::EMPTY;
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
+    let block = rng_key(
+        x / LIGHT_TILE_BLOCK,
+        y / LIGHT_TILE_BLOCK,
+        u.frame,
+        PASS_ID_LIGHT_TILE,
+        u.seed,
+    );
+    let tile = &tiles[((rng_u32(block, 0) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE) as usize..];
     let uniform = UniformLightSampler {
         count: u.light_count,
     };
@@ -96,8 +129,13 @@ fn initial_ris_pixel(
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
     for c in 0..u.candidates {
-        let (l, pmf) = sampler.sample(rng_u32(key, 3 * c), rng_f32(key, 3 * c + 1));
-        let ph = target(scene, g, l);
+        let (l, pmf, ph) = if u.light_sampler == LIGHT_SAMPLER_PRESAMPLED {
+            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+            (e.index, e.pmf, luminance(unshadowed(g, e)))
+        } else {
+            let (l, pmf) = sampler.sample(rng_u32(key, 3 * c), rng_f32(key, 3 * c + 1));
+            (l, pmf, target(scene, g, l))
+        };
         // w_i = p_hat / (M p_src).
         let w = ph / (m * pmf);
         w_sum += w;
@@ -574,9 +612,10 @@ pub fn shade(
 pub fn run_dispatch(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     match d.pass {
         Pass::Gbuffer => gbuffer(scene, u, &mut s.gbuffer_current),
+        Pass::PresampleLights => presample_lights(scene, u, &mut s.light_tiles),
         Pass::InitialRis => {
             let mut out = std::mem::take(s.slot_mut(d.output));
-            initial_ris(scene, u, &s.gbuffer_current, &mut out);
+            initial_ris(scene, u, &s.gbuffer_current, &s.light_tiles, &mut out);
             *s.slot_mut(d.output) = out;
         }
         Pass::Visibility => {

@@ -15,6 +15,16 @@ pub struct PassEntry {
     pub workgroup: [u32; 3],
     pub reads_input: bool,
     pub writes_output: bool,
+    pub grid: Grid,
+}
+
+/// What a pass's threads run over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grid {
+    /// One thread per pixel.
+    Pixels,
+    /// One thread per light-tile entry.
+    LightTiles,
 }
 
 macro_rules! shader {
@@ -28,7 +38,7 @@ macro_rules! shader {
     };
 }
 
-pub const PASS_TABLE: [PassEntry; 6] = [
+pub const PASS_TABLE: [PassEntry; 7] = [
     PassEntry {
         pass: Pass::Gbuffer,
         source: shader!("gbuffer"),
@@ -36,6 +46,16 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: false,
         writes_output: false,
+        grid: Grid::Pixels,
+    },
+    PassEntry {
+        pass: Pass::PresampleLights,
+        source: shader!("presample_lights"),
+        entry: "main",
+        workgroup: [64, 1, 1],
+        reads_input: false,
+        writes_output: false,
+        grid: Grid::LightTiles,
     },
     PassEntry {
         pass: Pass::InitialRis,
@@ -44,6 +64,7 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: false,
         writes_output: true,
+        grid: Grid::Pixels,
     },
     PassEntry {
         pass: Pass::Visibility,
@@ -52,6 +73,7 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: false,
         writes_output: true,
+        grid: Grid::Pixels,
     },
     PassEntry {
         pass: Pass::TemporalReuse,
@@ -60,6 +82,7 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: true,
         writes_output: true,
+        grid: Grid::Pixels,
     },
     PassEntry {
         pass: Pass::SpatialReuse,
@@ -68,6 +91,7 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: true,
         writes_output: true,
+        grid: Grid::Pixels,
     },
     PassEntry {
         pass: Pass::Shade,
@@ -76,6 +100,7 @@ pub const PASS_TABLE: [PassEntry; 6] = [
         workgroup: [8, 8, 1],
         reads_input: true,
         writes_output: false,
+        grid: Grid::Pixels,
     },
 ];
 
@@ -142,7 +167,7 @@ impl GpuContext {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let limits = adapter.limits();
-        let needed = 11;
+        let needed = 12;
         if limits.max_storage_buffers_per_shader_stage < needed {
             bail!(
                 "adapter {} offers {} storage buffers per shader stage; the passes need {needed}",
@@ -246,7 +271,9 @@ impl Mode {
     }
 }
 
-const MAX_QUERIES: u32 = 2 * (4 + MAX_SPATIAL_ITERATIONS + 2);
+/// Two timestamps per dispatch: gbuffer, presample_lights, initial_ris, visibility,
+/// temporal_reuse, the spatial iterations, shade.
+const MAX_QUERIES: u32 = 2 * (5 + MAX_SPATIAL_ITERATIONS + 1);
 
 pub struct GpuRenderer<'c> {
     ctx: &'c GpuContext,
@@ -263,6 +290,7 @@ pub struct GpuRenderer<'c> {
     stored: wgpu::Buffer,
     slots: [wgpu::Buffer; 2],
     image: wgpu::Buffer,
+    light_tiles: wgpu::Buffer,
     queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer)>,
     /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
     parity: usize,
@@ -382,6 +410,7 @@ impl<'c> GpuRenderer<'c> {
                 storage_entry(2),
                 storage_entry(3),
                 storage_entry(4),
+                storage_entry(5),
             ],
         });
         let layout2 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -437,6 +466,10 @@ impl<'c> GpuRenderer<'c> {
             buffer("restir.reservoirs_b", res_size),
         ];
         let image = buffer("restir.image", n * 16);
+        let light_tiles = buffer(
+            "restir.light_tiles",
+            (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * std::mem::size_of::<PointLight>() as u64,
+        );
         let frame_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("restir.frame_uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
@@ -454,6 +487,7 @@ impl<'c> GpuRenderer<'c> {
                     &gbuffers[1 - p],
                     &stored,
                     &image,
+                    &light_tiles,
                 ],
             )
         });
@@ -517,6 +551,7 @@ impl<'c> GpuRenderer<'c> {
             stored,
             slots,
             image,
+            light_tiles,
             queries,
             parity: 0,
         })
@@ -612,11 +647,17 @@ impl<'c> GpuRenderer<'c> {
             pass.set_bind_group(0, &self.scene_group, &[]);
             pass.set_bind_group(1, &self.frame_groups[self.parity], &[]);
             pass.set_bind_group(2, &self.pass_groups[&(input, output, d.iteration)], &[]);
-            pass.dispatch_workgroups(
-                self.width.div_ceil(e.workgroup[0]),
-                self.height.div_ceil(e.workgroup[1]),
-                1,
-            );
+            let (gx, gy) = match e.grid {
+                Grid::Pixels => (
+                    self.width.div_ceil(e.workgroup[0]),
+                    self.height.div_ceil(e.workgroup[1]),
+                ),
+                Grid::LightTiles => (
+                    (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE).div_ceil(e.workgroup[0]),
+                    1,
+                ),
+            };
+            pass.dispatch_workgroups(gx, gy, 1);
         }
         let count = dispatches.len() as u32 * 2;
         if let Some((set, resolve, readback)) = &self.queries {
@@ -715,6 +756,7 @@ impl<'c> GpuRenderer<'c> {
             a: self.read(&self.slots[0])?,
             b: self.read(&self.slots[1])?,
             image: self.read(&self.image)?,
+            light_tiles: self.read(&self.light_tiles)?,
         })
     }
 
@@ -744,6 +786,7 @@ impl<'c> GpuRenderer<'c> {
         q.write_buffer(&self.slots[0], 0, bytemuck::cast_slice(&s.a));
         q.write_buffer(&self.slots[1], 0, bytemuck::cast_slice(&s.b));
         q.write_buffer(&self.image, 0, bytemuck::cast_slice(&s.image));
+        q.write_buffer(&self.light_tiles, 0, bytemuck::cast_slice(&s.light_tiles));
         q.submit([]);
         self.wait()
     }

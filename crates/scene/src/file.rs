@@ -508,7 +508,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
             position: position.into(),
             pmf: 0.0,
             intensity: rgb.into(),
-            pad1: 0,
+            index: i as u32,
         });
     }
 

@@ -6,7 +6,8 @@
 //!
 //! ```text
 //! gbuffer          camera, BVH                       -> gbuffer.current
-//! initial_ris      gbuffer.current, lights           -> A
+//! presample_lights lights, alias table               -> light_tiles (presampled only)
+//! initial_ris      gbuffer.current, lights or tiles  -> A
 //! visibility       A, BVH                            -> A   (W := 0 where occluded)
 //! temporal_reuse   A, stored, gbuffer.previous       -> B
 //! spatial_reuse    B -> A -> B ... (n iterations)    -> the last written slot
@@ -20,6 +21,7 @@ use crate::shared::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Pass {
     Gbuffer,
+    PresampleLights,
     InitialRis,
     Visibility,
     TemporalReuse,
@@ -28,8 +30,9 @@ pub enum Pass {
 }
 
 impl Pass {
-    pub const ALL: [Pass; 6] = [
+    pub const ALL: [Pass; 7] = [
         Pass::Gbuffer,
+        Pass::PresampleLights,
         Pass::InitialRis,
         Pass::Visibility,
         Pass::TemporalReuse,
@@ -39,6 +42,7 @@ impl Pass {
     pub fn name(self) -> &'static str {
         match self {
             Pass::Gbuffer => "gbuffer",
+            Pass::PresampleLights => "presample_lights",
             Pass::InitialRis => "initial_ris",
             Pass::Visibility => "visibility",
             Pass::TemporalReuse => "temporal_reuse",
@@ -105,6 +109,11 @@ pub enum LightSamplerKind {
     Uniform,
     /// In proportion to power, through the scene's alias table.
     Power,
+    /// In proportion to power, presampled into light tiles once per frame; each 8 x 8
+    /// pixel block draws its candidates uniformly from one tile. Every candidate is still
+    /// distributed by power (the source pdf), so RIS stays unbiased; candidates in a block
+    /// are correlated, and RIS reads one small tile instead of a large light list.
+    Presampled,
 }
 
 /// Renderer settings (the command line's defaults are those of `Settings::default`).
@@ -181,11 +190,12 @@ impl Settings {
             input,
             output,
         };
-        let mut out = vec![
-            d(Pass::Gbuffer, 0, Slot::A, Slot::A),
-            d(Pass::InitialRis, 0, Slot::A, Slot::A),
-            d(Pass::Visibility, 0, Slot::A, Slot::A),
-        ];
+        let mut out = vec![d(Pass::Gbuffer, 0, Slot::A, Slot::A)];
+        if self.light_sampler == LightSamplerKind::Presampled {
+            out.push(d(Pass::PresampleLights, 0, Slot::A, Slot::A));
+        }
+        out.push(d(Pass::InitialRis, 0, Slot::A, Slot::A));
+        out.push(d(Pass::Visibility, 0, Slot::A, Slot::A));
         let mut cur = Slot::A;
         if self.temporal {
             out.push(d(Pass::TemporalReuse, 0, cur, cur.other()));
@@ -239,6 +249,7 @@ impl Settings {
             light_sampler: match self.light_sampler {
                 LightSamplerKind::Uniform => LIGHT_SAMPLER_UNIFORM,
                 LightSamplerKind::Power => LIGHT_SAMPLER_POWER,
+                LightSamplerKind::Presampled => LIGHT_SAMPLER_PRESAMPLED,
             },
             ..Default::default()
         }

@@ -10,7 +10,11 @@ pub fn pcg_hash(v: u32) -> u32 {
 
 /// Pass identifiers mixed into the key; spatial iterations add their index.
 pub const PASS_ID_INITIAL_RIS: u32 = 1;
+/// Keyed by light-tile entry, not pixel.
+pub const PASS_ID_PRESAMPLE_LIGHTS: u32 = 2;
 pub const PASS_ID_TEMPORAL: u32 = 3;
+/// Keyed by 8 x 8 pixel block: which light tile the block's RIS draws from.
+pub const PASS_ID_LIGHT_TILE: u32 = 4;
 pub const PASS_ID_SPATIAL: u32 = 16;
 
 /// The per-pixel, per-pass key; each draw then costs one hash.

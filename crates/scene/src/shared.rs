@@ -48,6 +48,15 @@ pub const MIS_BALANCE: u32 = 1;
 pub const MIS_PAIRWISE: u32 = 2;
 pub const LIGHT_SAMPLER_UNIFORM: u32 = 0;
 pub const LIGHT_SAMPLER_POWER: u32 = 1;
+/// By power, presampled each frame into light tiles (pass `presample_lights`).
+pub const LIGHT_SAMPLER_PRESAMPLED: u32 = 2;
+/// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,
+/// `LIGHT_TILE_COUNT` tiles of `LIGHT_TILE_SIZE` lights drawn by power, copied whole so
+/// that RIS reads a 32 KiB tile instead of the scene's light list at random.
+pub const LIGHT_TILE_COUNT: u32 = 128;
+pub const LIGHT_TILE_SIZE: u32 = 1024;
+/// Pixels in 8 x 8 blocks (one workgroup) share a light tile.
+pub const LIGHT_TILE_BLOCK: u32 = 8;
 
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
@@ -81,7 +90,8 @@ gpu_struct! {
         /// RIS reads for the target anyway, rather than in a second random read.
         pub pmf: f32 => "f32",
         pub intensity: [f32; 3] => "vec3<f32>",
-        pub pad1: u32 => "u32",
+        /// Its index in the scene's list, so that a copy in a light tile names its light.
+        pub index: u32 => "u32",
     }
 }
 
@@ -148,7 +158,7 @@ gpu_struct! {
         /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
         /// that the statistical checks can fail. The GPU refuses anything but 0.
         pub defect: u32 => "u32",
-        /// [`LIGHT_SAMPLER_UNIFORM`] or [`LIGHT_SAMPLER_POWER`].
+        /// [`LIGHT_SAMPLER_UNIFORM`], [`LIGHT_SAMPLER_POWER`] or [`LIGHT_SAMPLER_PRESAMPLED`].
         pub light_sampler: u32 => "u32",
         pub pad0: u32 => "u32",
         pub pad1: u32 => "u32",
@@ -221,11 +231,17 @@ pub fn wgsl_structs() -> String {
 
 /// The WGSL constants mirrored from this module.
 pub fn wgsl_consts() -> String {
+    use crate::rng::*;
     format!(
         "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\nconst PRIM_TRIANGLE: u32 = {PRIM_TRIANGLE}u;\n\
          const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
-         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\n\
-         const BVH_STACK: u32 = {BVH_STACK}u;\n"
+         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_UNIFORM: u32 = {LIGHT_SAMPLER_UNIFORM}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\n\
+         const LIGHT_SAMPLER_PRESAMPLED: u32 = {LIGHT_SAMPLER_PRESAMPLED}u;\nconst LIGHT_TILE_COUNT: u32 = {LIGHT_TILE_COUNT}u;\n\
+         const LIGHT_TILE_SIZE: u32 = {LIGHT_TILE_SIZE}u;\nconst LIGHT_TILE_BLOCK: u32 = {LIGHT_TILE_BLOCK}u;\n\
+         const BVH_STACK: u32 = {BVH_STACK}u;\n\
+         const PASS_ID_INITIAL_RIS: u32 = {PASS_ID_INITIAL_RIS}u;\nconst PASS_ID_PRESAMPLE_LIGHTS: u32 = {PASS_ID_PRESAMPLE_LIGHTS}u;\n\
+         const PASS_ID_TEMPORAL: u32 = {PASS_ID_TEMPORAL}u;\nconst PASS_ID_LIGHT_TILE: u32 = {PASS_ID_LIGHT_TILE}u;\n\
+         const PASS_ID_SPATIAL: u32 = {PASS_ID_SPATIAL}u;\n"
     )
 }
 

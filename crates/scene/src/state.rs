@@ -1,7 +1,7 @@
 //! The CPU mirror of every buffer one GPU frame uses, by role (see `pipeline`).
 
 use crate::pipeline::Slot;
-use crate::shared::{GBufferEntry, Reservoir};
+use crate::shared::{GBufferEntry, PointLight, Reservoir, LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
 
 /// The CPU copy of every buffer the GPU frame uses, by role.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +16,8 @@ pub struct FrameState {
     pub b: Vec<Reservoir>,
     /// Linear HDR radiance, RGBA.
     pub image: Vec<[f32; 4]>,
+    /// This frame's light tiles (`presample_lights`), tile after tile.
+    pub light_tiles: Vec<PointLight>,
 }
 
 impl FrameState {
@@ -30,6 +32,7 @@ impl FrameState {
             a: vec![Reservoir::EMPTY; n],
             b: vec![Reservoir::EMPTY; n],
             image: vec![[0.0; 4]; n],
+            light_tiles: vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
         }
     }
     pub fn slot(&self, s: Slot) -> &[Reservoir] {
