@@ -1,14 +1,16 @@
 //! `cargo bench`: per-pass GPU times (timestamp queries; median and spread over 16 frames
 //! after 2 warm-up frames), the frame total and megapixels per second, biased and
 //! unbiased, for the seed scene at 800x600 (uniform light sampling) and the many-lights
-//! scene at 640x360 (power sampling), with the default settings otherwise; and the CPU
-//! twin's time for the same frames. Prints a table and writes it as CSV to
-//! target/bench/passes.csv.
+//! scene at 640x360 (power sampling, and power presampled into light tiles), with the
+//! default settings otherwise; and the CPU twin's time for the same frames. Prints a
+//! table and writes it as CSV to target/bench/passes.csv.
 //!
 //! Options (after `--`): `--frames N`; `--scene FILE` and `--size WxH` bench one scene;
-//! `--scaling` (as `cargo bench --bench passes -- --scaling`) instead measures how the frame time grows with the number of lights (64 to
-//! 1M, power sampling), of triangles (1k to 1M) and of pixels, and writes
-//! target/bench/scaling.csv and target/bench/scaling_*.png.
+//! `--scaling` (as `cargo bench --bench passes -- --scaling`) instead measures how the
+//! frame time and every pass grow with the number of lights (64 to 1M; power and
+//! presampled), of triangles (1k to 1M) and of pixels, and writes
+//! target/bench/scaling.csv and target/bench/scaling_*.png; `--axis lights|triangles|pixels`
+//! runs one of the three.
 
 use restir_gpu::{GpuContext, GpuRenderer};
 use restir_scene::{FrameState, LightSamplerKind, Pass, Settings};
@@ -222,13 +224,7 @@ fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
             ..Settings::default()
         };
         let (ms, passes) = time_frames(ctx, scene, &settings, size, frames);
-        let p = |n: Pass| {
-            passes
-                .iter()
-                .find(|(q, _)| *q == n)
-                .map(|x| x.1)
-                .unwrap_or(f64::NAN)
-        };
+        let p = |n: Pass| passes.iter().find(|(q, _)| *q == n).map(|x| x.1);
         let sampler = format!("{light_sampler:?}").to_lowercase();
         let mut line = format!(
             "{axis:<10} {count:>9}  {}x{}  {sampler:<10}  frame {ms:8.2} ms ",
@@ -238,9 +234,18 @@ fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
             "{axis},{count},{},{},{sampler},{ms:.3}",
             size.0, size.1
         ));
+        // A pass the schedule does not run gets "-" and an empty CSV cell.
         for n in Pass::ALL {
-            line.push_str(&format!(" {} {:.2}", n.name(), p(n)));
-            csv.push_str(&format!(",{:.3}", p(n)));
+            match p(n) {
+                Some(ms) => {
+                    line.push_str(&format!(" {} {ms:.2}", n.name()));
+                    csv.push_str(&format!(",{ms:.3}"));
+                }
+                None => {
+                    line.push_str(&format!(" {} -", n.name()));
+                    csv.push(',');
+                }
+            }
         }
         println!("{line}");
         csv.push('\n');

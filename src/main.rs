@@ -355,6 +355,8 @@ struct Memory {
     gbuffer_entry_bytes: usize,
     /// G-buffers (2), reservoirs (stored + 2 live), image.
     frame_buffers_mib: f64,
+    /// The light tiles of `--light-sampler presampled` (allocated whatever the sampler).
+    light_tiles_mib: f64,
 }
 
 fn main() -> ExitCode {
@@ -669,6 +671,10 @@ fn render(cli: RenderArgs) -> Result<()> {
             reservoir_bytes: res,
             gbuffer_entry_bytes: gb,
             frame_buffers_mib: n * (2 * gb + 3 * res + 16) as f64 / 1048576.0,
+            light_tiles_mib: (restir_scene::LIGHT_TILE_COUNT * restir_scene::LIGHT_TILE_SIZE)
+                as f64
+                * std::mem::size_of::<restir_scene::PointLight>() as f64
+                / 1048576.0,
         },
         exposure: scene.film.exposure,
         outputs,

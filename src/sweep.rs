@@ -258,7 +258,7 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
             hi = hi.max(p.2);
         }
     }
-    let targets: Vec<f64> = [1.0, 0.3, 0.1, 0.03, 0.01]
+    let targets: Vec<f64> = [1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.01]
         .into_iter()
         .filter(|t| *t >= lo && *t <= hi)
         .collect();
@@ -299,32 +299,34 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         }
         let _ = writeln!(s);
     }
-    let times: Vec<f64> = {
-        let all: Vec<f64> = cs.iter().flat_map(|(_, v)| v.iter().map(|p| p.1)).collect();
-        let (a, b) = all
-            .iter()
-            .fold((f64::MAX, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        [1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0]
-            .into_iter()
-            .filter(|t| *t >= a && *t <= b)
-            .collect()
-    };
-    let _ = writeln!(s, "\nEqual time: relMSE at a budget of ms per frame (log-log interpolation; - = outside the family's range)\n");
-    let _ = write!(s, "| method |");
-    for t in &times {
-        let _ = write!(s, " {t} ms |");
-    }
-    let _ = writeln!(s);
-    let _ = writeln!(s, "|---|{}", "---:|".repeat(times.len()));
-    for (family, _) in &cs {
-        let _ = write!(s, "| {family} |");
-        for &t in &times {
-            let v = interp(&pts(family), t)
-                .map(|v| format!("{v:.4}"))
-                .unwrap_or("-".into());
-            let _ = write!(s, " {v} |");
+    // Equal time at each ReSTIR run's own cost: ReSTIR's ms per frame hardly varies with
+    // C (its fixed passes dominate), so fixed budgets would rarely fall inside its range.
+    let _ = writeln!(
+        s,
+        "\nEqual time: each ReSTIR run's relMSE at frame {frames} against what RIS and MC reach in the same ms per frame \
+         (log-log interpolation; - = outside their range; ratio = baseline relMSE / ReSTIR relMSE)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| method | C | ms per frame | relMSE | RIS relMSE | ratio | MC relMSE | ratio |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
+    for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
+        let mut v = v.clone();
+        v.sort_by_key(|p| p.0);
+        for (c, ms, e, _) in v {
+            let at = |f: &str| interp(&pts(f), ms);
+            let cell = |b: Option<f64>| match b {
+                Some(b) => format!("{b:.4} | {:.1}x", b / e),
+                None => "- | -".into(),
+            };
+            let _ = writeln!(
+                s,
+                "| {family} | {c} | {ms:.1} | {e:.4} | {} | {} |",
+                cell(at("RIS")),
+                cell(at("MC"))
+            );
         }
-        let _ = writeln!(s);
     }
     s
 }
