@@ -8,6 +8,7 @@ use restir::render::{Backend, Renderer};
 use restir_eval::ErrorMetrics;
 use restir_scene::{Defect, LightSamplerKind, Mis, Pass, Scene, Settings};
 use std::collections::BTreeMap;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -424,6 +425,52 @@ fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
     }
 }
 
+/// Progress of a long command: a bar on a terminal; in a log (stderr not a terminal,
+/// where the bar would stay hidden) one line per step.
+struct Progress {
+    bar: ProgressBar,
+    what: &'static str,
+    len: usize,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    fn new(len: usize, what: &'static str) -> Self {
+        let bar = if std::io::stderr().is_terminal() {
+            ProgressBar::new(len as u64)
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template(&format!(
+                "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, eta {{eta}}"
+            ))
+            .unwrap(),
+        );
+        Progress {
+            bar,
+            what,
+            len,
+            start: std::time::Instant::now(),
+        }
+    }
+    fn set(&self, done: usize) {
+        if self.bar.is_hidden() {
+            eprintln!(
+                "{done}/{} {}, {:.0} s elapsed",
+                self.len,
+                self.what,
+                self.start.elapsed().as_secs_f64()
+            );
+        } else {
+            self.bar.set_position(done as u64);
+        }
+    }
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 fn sweep(args: SweepArgs) -> Result<()> {
     let (scene, settings) = prepare(&args.scene, &args.mode)?;
     let (width, height) = args.size.unwrap_or((
@@ -435,15 +482,11 @@ fn sweep(args: SweepArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
     let methods = restir::sweep::methods(&settings, args.frames);
-    let pb = ProgressBar::new(methods.len() as u64);
-    pb.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} methods, {elapsed} elapsed, eta {eta}")
-            .unwrap(),
-    );
+    let progress = Progress::new(methods.len(), "methods");
     let rows = restir::sweep::run(&mut renderer, &scene, &methods, (width, height), |k| {
-        pb.set_position(k as u64)
+        progress.set(k)
     })?;
-    pb.finish_and_clear();
+    progress.finish();
     restir::sweep::write(&rows, args.frames, &args.out)?;
     println!(
         "{} {}x{}, {} methods on {}",
@@ -472,11 +515,7 @@ fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
-    let pb = ProgressBar::new(args.runs as u64);
-    pb.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
-            .unwrap(),
-    );
+    let progress = Progress::new(args.runs as usize, "runs");
     let out = restir::verify::verify(
         &mut renderer,
         &scene,
@@ -484,9 +523,9 @@ fn verify(args: VerifyArgs) -> Result<ExitCode> {
         args.runs,
         args.frames,
         (width, height),
-        |r| pb.set_position(r as u64),
+        |r| progress.set(r as usize),
     )?;
-    pb.finish_and_clear();
+    progress.finish();
     let r = &out.report;
     println!(
         "{} {}x{}, {} runs x {} frames on {}",
