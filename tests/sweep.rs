@@ -91,3 +91,61 @@ fn ssim_is_one_for_identical_images_and_falls_with_noise() {
     let sn = restir_eval::ssim(&noisy, &img, 64, 48, 1.0);
     assert!(sn < 0.9, "SSIM of a noisy image {sn}");
 }
+
+/// The equal-error and equal-time arithmetic on made-up curves whose answers are known:
+/// MC with relMSE = 10 / ms, RIS from (10 ms, 0.8) to (100 ms, 0.2), and a ReSTIR run at
+/// 30 ms reaching 0.1 at its last frame.
+#[test]
+fn equal_error_and_equal_time_tables_compute_the_known_ratios() {
+    let row = |method: &str, family: &str, param: u32, frame: u32, ms: f64, rel_mse: f64| {
+        restir::sweep::Row {
+            method: method.into(),
+            family: family.into(),
+            param,
+            candidates: param,
+            spp: 1,
+            unbiased: true,
+            temporal: family.starts_with("ReSTIR"),
+            spatial: false,
+            mis: "OneOverZ".into(),
+            frame,
+            ms,
+            cumulative_ms: ms * frame as f64,
+            rel_mse,
+            mse: rel_mse,
+            ssim: 0.5,
+        }
+    };
+    let rows = vec![
+        row("MC 1 spp", "MC", 1, 1, 10.0, 1.0),
+        row("MC 4 spp", "MC", 4, 1, 40.0, 0.25),
+        row("RIS M=1", "RIS", 1, 1, 10.0, 0.8),
+        row("RIS M=10", "RIS", 10, 1, 100.0, 0.2),
+        row(
+            "ReSTIR unbiased temporal C=1",
+            "ReSTIR unbiased temporal",
+            1,
+            1,
+            30.0,
+            0.5,
+        ),
+        row(
+            "ReSTIR unbiased temporal C=1",
+            "ReSTIR unbiased temporal",
+            1,
+            2,
+            30.0,
+            0.1,
+        ),
+    ];
+    let t = restir::sweep::tables(&rows, 2);
+    // Targets 1, 0.5, 0.3, 0.2, 0.1: MC needs 10, 20, 33.3 ms and never reaches 0.2
+    // (0.25 at its slowest, 40 ms); RIS 10, 21.8, 51.0, 100 ms and never 0.1.
+    let restir_row = "| ReSTIR unbiased temporal | 30.0 | 0.3x | 0.3x | 30.0 | 0.7x | 0.7x | 30.0 | 1.1x | 1.7x \
+                      | 30.0 | >1.3x | 3.3x | 30.0 | >1.3x | >3.3x |";
+    assert!(t.contains(restir_row), "{t}");
+    // At 30 ms RIS reaches 0.8 * 0.25^log10(3) = 0.4129 and MC 1/3.
+    let equal_time =
+        "| ReSTIR unbiased temporal | 1 | 30.0 | 0.1000 | 0.4129 | 4.1x | 0.3333 | 3.3x |";
+    assert!(t.contains(equal_time), "{t}");
+}
