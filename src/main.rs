@@ -68,10 +68,11 @@ enum Command {
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
     Verify(VerifyArgs),
     /// Error against time over a grid of methods: plain Monte Carlo light sampling (1 to
-    /// 256 spp), RIS alone (M = 1 to 8192), ReSTIR biased and unbiased with spatial,
-    /// temporal or both reuse at C = 1, 10, 50, 100 candidates, and pairwise MIS. Writes
-    /// OUT/sweep.csv (every frame: time, relMSE, MSE, SSIM), OUT/sweep.md (equal-error
-    /// and equal-time tables) and PNG plots.
+    /// 256 spp), RIS alone (M = 1 to 8192, and M = C averaged over 1 to 64 frames), ReSTIR
+    /// biased and unbiased with spatial, temporal or both reuse at C = 1, 10, 50, 100
+    /// candidates, and pairwise MIS. Writes OUT/sweep.csv (every frame: time, relMSE, MSE,
+    /// SSIM), OUT/sweep.md (equal-error, same-candidate-count and equal-time tables) and
+    /// PNG plots.
     Sweep(SweepArgs),
     /// Write the many-lights scene (scenes/many_lights.toml has 4,096 lights) with any
     /// number of lights, for scaling runs, to standard output or --out.

@@ -42,6 +42,13 @@ pub struct Row {
 }
 
 pub const CANDIDATES: [u32; 4] = [1, 10, 50, 100];
+/// How many independent RIS frames the same-candidate-count baseline averages.
+pub const AVERAGED: [u32; 4] = [1, 4, 16, 64];
+
+/// The family of RIS with M = `c`, several frames averaged.
+pub fn averaged_family(c: u32) -> String {
+    format!("RIS M={c} averaged")
+}
 
 /// The default grid; `base` supplies the seed, radius and light sampler.
 pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
@@ -83,6 +90,23 @@ pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
             spp: 1,
             frames: 1,
         });
+    }
+    // RIS at each ReSTIR candidate count with K independent frames averaged (K times the
+    // cost, 1/K the variance): the baseline at the same candidate count.
+    for c in CANDIDATES {
+        for k in AVERAGED {
+            out.push(Method {
+                name: format!("RIS M={c} x{k} averaged"),
+                family: averaged_family(c),
+                param: k,
+                settings: Settings {
+                    candidates: c,
+                    ..ris.clone()
+                },
+                spp: k,
+                frames: 1,
+            });
+        }
     }
     for unbiased in [false, true] {
         for (reuse, temporal, spatial) in [
@@ -299,6 +323,31 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         }
         let _ = writeln!(s);
     }
+    let _ = writeln!(
+        s,
+        "\nSame candidate count: each ReSTIR run (C candidates, relMSE at frame {frames}) against RIS with M = C, \
+         K = {AVERAGED:?} independent frames averaged, the time K frames take to reach that relMSE \
+         (log-log interpolation; >Nx = 64 frames did not reach it)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| method | C | ms per frame | relMSE | RIS M=C averaged, ms | ratio |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+    for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
+        let mut v = v.clone();
+        v.sort_by_key(|p| p.0);
+        for (c, ms, e, _) in v {
+            let base = pts(&averaged_family(c));
+            let slowest = base.iter().map(|p| p.0).fold(0.0, f64::max);
+            let (t, ratio) = match time_to(&base, e) {
+                Some(t) => (format!("{t:.1}"), format!("{:.1}x", t / ms)),
+                None if slowest > 0.0 => ("-".into(), format!(">{:.1}x", slowest / ms)),
+                None => ("-".into(), "-".into()),
+            };
+            let _ = writeln!(s, "| {family} | {c} | {ms:.1} | {e:.4} | {t} | {ratio} |");
+        }
+    }
     // Equal time at each ReSTIR run's own cost: ReSTIR's ms per frame hardly varies with
     // C (its fixed passes dominate), so fixed budgets would rarely fall inside its range.
     let _ = writeln!(
@@ -371,6 +420,7 @@ pub fn write(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
         log_y: true,
         series: cs
             .iter()
+            .filter(|(f, _)| !f.ends_with("averaged"))
             .map(|(f, v)| {
                 let mut v = v.clone();
                 v.sort_by_key(|p| p.0);

@@ -94,7 +94,7 @@ fn ssim_is_one_for_identical_images_and_falls_with_noise() {
 
 /// The equal-error and equal-time arithmetic on made-up curves whose answers are known:
 /// MC with relMSE = 10 / ms, RIS from (10 ms, 0.8) to (100 ms, 0.2), and a ReSTIR run at
-/// 30 ms reaching 0.1 at its last frame.
+/// 30 ms reaching 0.1 at its last frame; RIS with M = 1 averaged over 1, 4, 16 frames.
 #[test]
 fn equal_error_and_equal_time_tables_compute_the_known_ratios() {
     let row = |method: &str, family: &str, param: u32, frame: u32, ms: f64, rel_mse: f64| {
@@ -121,6 +121,16 @@ fn equal_error_and_equal_time_tables_compute_the_known_ratios() {
         row("MC 4 spp", "MC", 4, 1, 40.0, 0.25),
         row("RIS M=1", "RIS", 1, 1, 10.0, 0.8),
         row("RIS M=10", "RIS", 10, 1, 100.0, 0.2),
+        row("RIS M=1 x1 averaged", "RIS M=1 averaged", 1, 1, 10.0, 0.8),
+        row("RIS M=1 x4 averaged", "RIS M=1 averaged", 4, 1, 40.0, 0.2),
+        row(
+            "RIS M=1 x16 averaged",
+            "RIS M=1 averaged",
+            16,
+            1,
+            160.0,
+            0.05,
+        ),
         row(
             "ReSTIR unbiased temporal C=1",
             "ReSTIR unbiased temporal",
@@ -148,4 +158,8 @@ fn equal_error_and_equal_time_tables_compute_the_known_ratios() {
     let equal_time =
         "| ReSTIR unbiased temporal | 1 | 30.0 | 0.1000 | 0.4129 | 4.1x | 0.3333 | 3.3x |";
     assert!(t.contains(equal_time), "{t}");
+    // RIS with M = 1, averaged: relMSE 0.1 halfway (in logs) from 4 frames (40 ms, 0.2) to
+    // 16 (160 ms, 0.05), at 80 ms.
+    let same_c = "| ReSTIR unbiased temporal | 1 | 30.0 | 0.1000 | 80.0 | 2.7x |";
+    assert!(t.contains(same_c), "{t}");
 }
