@@ -13,12 +13,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var color = vec3<f32>(0.0);
     if g.hit != 0u && r.light != NO_LIGHT {
         let f = unshadowed(g, lights[r.light]);
-        // Without biased unshadowed reuse, W > 0 implies visible (see mis_add).
-        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || !occluded(g, r.light)) {
+        // Without biased unshadowed reuse, W > 0 implies visible (see mis_add); with it,
+        // a ray where the combination could not tell.
+        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, r.light)) {
             color = f * r.w;
         } else {
             r.w = 0.0;
         }
+        r.visible = 1u;
     }
     image[i] = vec4<f32>(color, 1.0);
     stored[i] = r;

@@ -66,7 +66,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     if !UNBIASED {
-        reservoirs_out[i] = combine_biased(c);
+        // Known only where the sample is the pixel's own light.
+        reservoirs_out[i] = combine_biased(c, REUSE_VISIBILITY || sees(own, c.light));
         return;
     }
     var mis = Mis(0.0, 0.0, 0.0, false);

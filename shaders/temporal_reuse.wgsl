@@ -41,14 +41,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if have_prev {
         combine_add(&c, g, prev, 1u, rng_f32(key, 1u));
     }
+    let gp = gbuffer_previous[j];
+    let same = have_prev && same_surface(g, gp);
     if !UNBIASED {
-        reservoirs_out[i] = combine_biased(c);
+        // The sample is its own (or the same light), or comes from a bitwise identical
+        // previous surface that saw it: either way this surface sees it.
+        let known = REUSE_VISIBILITY || sees(cur, c.light) || (same && sees(prev, c.light));
+        reservoirs_out[i] = combine_biased(c, known);
         return;
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
-        let gp = gbuffer_previous[j];
-        let same = have_prev && same_surface(g, gp);
         mis_add(&mis, g, cur, 0u, c, same, prev);
         if have_prev {
             mis_add(&mis, gp, prev, 1u, c, same, cur);

@@ -10,7 +10,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.y * frame.width + id.x;
     let g = gbuffer_current[i];
     let r = reservoirs_out[i];
-    if g.hit != 0u && r.light != NO_LIGHT && r.w > 0.0 && occluded(g, r.light) {
-        reservoirs_out[i].w = 0.0;
+    if g.hit != 0u && r.light != NO_LIGHT {
+        if r.w > 0.0 && occluded(g, r.light) {
+            reservoirs_out[i].w = 0.0;
+        }
+        reservoirs_out[i].visible = 1u;
     }
 }

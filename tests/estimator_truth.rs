@@ -267,3 +267,69 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
         "uniformly filled tiles passed ({chi2:.1})"
     );
 }
+
+/// Biased shading skips its shadow ray where the reservoir is known to see its sample
+/// (`Reservoir::visible`). The skip must be exact: the same frames with every flag
+/// cleared before shading (a ray everywhere) give bit-identical images and stored
+/// reservoirs. With spatial reuse some rays remain, and flags set everywhere (no ray at
+/// all) change the image; on a still camera temporal reuse alone needs none. Run on the
+/// CPU twin; `tests/gpu_vs_cpu.rs` holds the GPU to it.
+#[test]
+fn biased_shading_skips_only_rays_whose_answer_is_known() {
+    let scene = scene("scenes/bias_edges.toml");
+    let (w, h) = (64, 48);
+    // The final state, and how many shaded reservoirs (W > 0) were flagged and not.
+    let run = |settings: &Settings, force: Option<u32>| {
+        let mut s = FrameState::new(w, h);
+        let (mut known, mut unknown) = (0usize, 0usize);
+        for f in 0..4 {
+            let u = settings.frame_uniforms(&scene, w, h, f);
+            s.begin_frame();
+            for d in settings.schedule() {
+                if d.pass == Pass::Shade {
+                    let input = s.slot_mut(d.input);
+                    for r in input.iter_mut().filter(|r| r.w > 0.0) {
+                        if r.visible == 1 {
+                            known += 1;
+                        } else {
+                            unknown += 1;
+                        }
+                        if let Some(v) = force {
+                            r.visible = v;
+                        }
+                    }
+                }
+                restir_cpu::run_dispatch(&scene, &u, &d, &mut s);
+            }
+        }
+        (s, known, unknown)
+    };
+    for (name, spatial) in [("temporal only", false), ("temporal + spatial", true)] {
+        let settings = Settings {
+            spatial,
+            spatial_radius: 4.0,
+            ..Settings::default()
+        };
+        let (skipping, known, unknown) = run(&settings, None);
+        let (tracing, _, _) = run(&settings, Some(0));
+        assert!(
+            skipping.image == tracing.image && skipping.stored == tracing.stored,
+            "{name}: skipping known rays changed the result"
+        );
+        assert!(
+            known * 2 > 4 * (w * h) as usize,
+            "{name}: only {known} rays skipped in 4 frames of {} pixels: the check is weak",
+            w * h
+        );
+        let (blind, _, _) = run(&settings, Some(1));
+        if spatial {
+            assert!(unknown > 0, "{name}: no ray left to trace");
+            assert!(
+                blind.image != tracing.image,
+                "{name}: shading without any ray gave the same image: nothing was tested"
+            );
+        } else {
+            assert_eq!(unknown, 0, "{name}: a still camera needs no shading ray");
+        }
+    }
+}

@@ -9,7 +9,8 @@ use restir_scene::*;
 const W: u32 = 160;
 const H: u32 = 120;
 
-/// Same light in at least 99.9% of pixels; where it is the same, W and M within 1e-4.
+/// Same light in at least 99.9% of pixels; where it is the same, W and M within 1e-4 and
+/// the same visibility flag.
 fn compare_reservoirs(what: &str, gpu: &[Reservoir], cpu: &[Reservoir]) {
     let n = gpu.len();
     let mut differ = 0;
@@ -19,6 +20,7 @@ fn compare_reservoirs(what: &str, gpu: &[Reservoir], cpu: &[Reservoir]) {
             differ += 1;
             continue;
         }
+        assert_eq!(g.visible, c.visible, "{what}: visibility flags differ");
         worst = worst.max(rel_diff(g.w, c.w)).max(rel_diff(g.m, c.m));
     }
     assert!(

@@ -361,13 +361,19 @@ fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: 
     }
 }
 
-// Biased 1/M weight (step 2).
-fn combine_biased(c: Combine) -> Reservoir {
+// Biased 1/M weight (step 2); `visible`: the pixel is known to see the selected sample.
+fn combine_biased(c: Combine, visible: bool) -> Reservoir {
     var w = 0.0;
     if c.light != NO_LIGHT {
         w = c.w_sum / (c.m_sum * c.p_sel);
     }
-    return Reservoir(c.light, w, c.m_sum, 0u);
+    return Reservoir(c.light, w, c.m_sum, select(0u, 1u, visible));
+}
+
+// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
+// that surface, or holding that same light, needs no shadow ray for it.
+fn sees(r: Reservoir, light: u32) -> bool {
+    return r.visible == 1u && r.w > 0.0 && r.light == light;
 }
 
 // The visibility-aware MIS sums of step 3.
@@ -412,7 +418,8 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
             w = c.w_sum / (acc.z * c.p_sel);
         }
     }
-    return Reservoir(c.light, w, c.m_sum, 0u);
+    // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
+    return Reservoir(c.light, w, c.m_sum, 1u);
 }
 
 // p'_i(y): a source surface's target with its own visibility, where `trace` says that it
@@ -492,5 +499,6 @@ fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, rand: f32) ->
     if c.light != NO_LIGHT {
         w = c.w_sum / c.p_sel;
     }
-    return Reservoir(c.light, w, c.m_sum, 0u);
+    // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
+    return Reservoir(c.light, w, c.m_sum, 1u);
 }

@@ -153,7 +153,7 @@ fn initial_ris_pixel(
         light,
         w,
         m: u.candidates as f32,
-        pad0: 0,
+        visible: 0,
     }
 }
 
@@ -161,10 +161,19 @@ fn initial_ris_pixel(
 pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
     res.par_iter_mut().enumerate().for_each(|(i, r)| {
         let g = &gbuf[i];
-        if g.hit != 0 && r.light != NO_LIGHT && r.w > 0.0 && occluded(scene, u, g, r.light) {
-            r.w = 0.0;
+        if g.hit != 0 && r.light != NO_LIGHT {
+            if r.w > 0.0 && occluded(scene, u, g, r.light) {
+                r.w = 0.0;
+            }
+            r.visible = 1;
         }
     });
+}
+
+/// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
+/// that surface, or holding that same light, needs no shadow ray for it.
+fn sees(r: &Reservoir, light: u32) -> bool {
+    r.visible == 1 && r.w > 0.0 && r.light == light
 }
 
 /// Streaming combination of reservoirs at pixel q (DESIGN.md section 3, step 1).
@@ -220,8 +229,8 @@ impl Combine {
             self.p_sel = p;
         }
     }
-    /// Biased 1/M weight (step 2).
-    fn biased(&self) -> Reservoir {
+    /// Biased 1/M weight (step 2); `visible`: the pixel is known to see the selected sample.
+    fn biased(&self, visible: bool) -> Reservoir {
         let w = if self.light != NO_LIGHT {
             self.w_sum / (self.m_sum * self.p_sel)
         } else {
@@ -231,7 +240,7 @@ impl Combine {
             light: self.light,
             w,
             m: self.m_sum,
-            pad0: 0,
+            visible: visible as u32,
         }
     }
 }
@@ -296,11 +305,12 @@ impl Mis {
                 w = c.w_sum / (self.z * c.p_sel);
             }
         }
+        // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
         Reservoir {
             light: c.light,
             w,
             m: c.m_sum,
-            pad0: 0,
+            visible: 1,
         }
     }
 }
@@ -404,11 +414,12 @@ impl Pairwise {
         } else {
             0.0
         };
+        // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
         Reservoir {
             light: self.c.light,
             w,
             m: self.c.m_sum,
-            pad0: 0,
+            visible: 1,
         }
     }
 }
@@ -466,13 +477,18 @@ pub fn temporal_reuse(
         if let Some((_, prev)) = prev_index {
             c.add(scene, u, g, &prev, 1, rng_f32(key, 1));
         }
+        let same = prev_index.is_some_and(|(j, _)| same_surface(g, &gbuf_prev[j]));
         if u.unbiased == 0 {
-            *o = c.biased();
+            // The sample is its own (or the same light), or comes from a bitwise identical
+            // previous surface that saw it: either way this surface sees it.
+            let known = u.reuse_visibility != 0
+                || sees(&cur, c.light)
+                || (same && prev_index.is_some_and(|(_, p)| sees(&p, c.light)));
+            *o = c.biased(known);
             return;
         }
         let mut mis = Mis::default();
         if c.light != NO_LIGHT {
-            let same = prev_index.is_some_and(|(j, _)| same_surface(g, &gbuf_prev[j]));
             let twin = |r| if same { Some(r) } else { None };
             mis.add(
                 scene,
@@ -559,7 +575,8 @@ pub fn spatial_reuse(
             }
         }
         if u.unbiased == 0 {
-            *o = c.biased();
+            // Known only where the sample is the pixel's own light.
+            *o = c.biased(u.reuse_visibility != 0 || sees(&input[i], c.light));
             return;
         }
         let mut mis = Mis::default();
@@ -595,13 +612,16 @@ pub fn shade(
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
                 let f = unshadowed(g, &scene.lights[r.light as usize]);
-                // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add).
-                let visible = u.shade_ray == 0 || !occluded(scene, u, g, r.light);
-                if luminance(f) > 0.0 && r.w > 0.0 && visible {
+                // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add);
+                // with it, a ray where the combination could not tell.
+                let shade = luminance(f) > 0.0 && r.w > 0.0;
+                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, u, g, r.light))
+                {
                     color = f * r.w;
                 } else {
                     r.w = 0.0;
                 }
+                r.visible = 1;
             }
             *px = [color.x, color.y, color.z, 1.0];
             *st = r;

@@ -199,7 +199,10 @@ gpu_struct! {
         pub w: f32 => "f32",
         /// Confidence: the number of candidates this reservoir stands for.
         pub m: f32 => "f32",
-        pub pad0: u32 => "u32",
+        /// 1 when this reservoir's own surface is known to see its sample (if W > 0):
+        /// traced, or carried over from a source that shares the surface or the light.
+        /// Biased shading traces its shadow ray only where it is 0.
+        pub visible: u32 => "u32",
     }
 }
 
@@ -208,7 +211,7 @@ impl Reservoir {
         light: NO_LIGHT,
         w: 0.0,
         m: 0.0,
-        pad0: 0,
+        visible: 0,
     };
 }
 
