@@ -48,10 +48,15 @@ fn agree(what: &str, gpu: &[[f32; 4]], cpu: &[[f32; 4]], frac: f64) {
 
 /// GPU against CPU over 4 unbiased frames, then verify on the GPU.
 fn hard_case(file: &str) {
+    let w = scene(file).film.width;
+    hard_case_with(file, &unbiased(w));
+}
+
+fn hard_case_with(file: &str, s: &Settings) {
     let ctx = gpu();
     let scene = scene(file);
     let (w, h) = (scene.film.width, scene.film.height);
-    let s = unbiased(w);
+    let s = s.clone();
     let cpu = cpu_frames(&scene, &s, w, h, 4);
     let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
     for f in 0..4 {
@@ -82,7 +87,15 @@ fn light_almost_touching_and_lights_far_away() {
 
 #[test]
 fn intensities_over_twelve_orders_of_magnitude() {
-    hard_case("scenes/hard/intensity_range.toml");
+    let file = "scenes/hard/intensity_range.toml";
+    hard_case(file);
+    // Power sampling through light tiles: pmfs down to 1e-12 of the total, and tiles
+    // that hold the weakest lights rarely or never.
+    let s = Settings {
+        light_sampler: LightSamplerKind::Presampled,
+        ..unbiased(scene(file).film.width)
+    };
+    hard_case_with(file, &s);
 }
 
 #[test]
