@@ -438,7 +438,7 @@ pub fn write(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
     ] {
         let series = cs
             .iter()
-            .filter(|(f, _)| f == "RIS" || f.ends_with("both"))
+            .filter(|(f, _)| f == "RIS" || f.ends_with("both") || f.ends_with("temporal"))
             .map(|(f, v)| {
                 let mut pts: Vec<(f64, f64)> = v
                     .iter()
