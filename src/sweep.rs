@@ -239,6 +239,20 @@ fn curves(rows: &[Row]) -> Vec<(String, Vec<(u32, f64, f64, f64)>)> {
     out
 }
 
+/// Every ReSTIR run as (family, C, ms per frame, relMSE), by family, then C.
+fn restir_runs(cs: &[(String, Vec<(u32, f64, f64, f64)>)]) -> Vec<(&str, u32, f64, f64)> {
+    let mut out = Vec::new();
+    for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
+        let mut v = v.clone();
+        v.sort_by_key(|p| p.0);
+        out.extend(
+            v.into_iter()
+                .map(|(c, ms, e, _)| (family.as_str(), c, ms, e)),
+        );
+    }
+    out
+}
+
 /// Log-log interpolation of y at x along points sorted by x; None outside their range.
 fn interp(points: &[(f64, f64)], x: f64) -> Option<f64> {
     points
@@ -334,19 +348,15 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         "| method | C | ms per frame | relMSE | RIS M=C averaged, ms | ratio |"
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
-    for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
-        let mut v = v.clone();
-        v.sort_by_key(|p| p.0);
-        for (c, ms, e, _) in v {
-            let base = pts(&averaged_family(c));
-            let slowest = base.iter().map(|p| p.0).fold(0.0, f64::max);
-            let (t, ratio) = match time_to(&base, e) {
-                Some(t) => (format!("{t:.1}"), format!("{:.1}x", t / ms)),
-                None if slowest > 0.0 => ("-".into(), format!(">{:.1}x", slowest / ms)),
-                None => ("-".into(), "-".into()),
-            };
-            let _ = writeln!(s, "| {family} | {c} | {ms:.1} | {e:.4} | {t} | {ratio} |");
-        }
+    for (family, c, ms, e) in restir_runs(&cs) {
+        let base = pts(&averaged_family(c));
+        let slowest = base.iter().map(|p| p.0).fold(0.0, f64::max);
+        let (t, ratio) = match time_to(&base, e) {
+            Some(t) => (format!("{t:.1}"), format!("{:.1}x", t / ms)),
+            None if slowest > 0.0 => ("-".into(), format!(">{:.1}x", slowest / ms)),
+            None => ("-".into(), "-".into()),
+        };
+        let _ = writeln!(s, "| {family} | {c} | {ms:.1} | {e:.4} | {t} | {ratio} |");
     }
     // Equal time at each ReSTIR run's own cost: ReSTIR's ms per frame hardly varies with
     // C (its fixed passes dominate), so fixed budgets would rarely fall inside its range.
@@ -360,22 +370,18 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         "| method | C | ms per frame | relMSE | RIS relMSE | ratio | MC relMSE | ratio |"
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
-    for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
-        let mut v = v.clone();
-        v.sort_by_key(|p| p.0);
-        for (c, ms, e, _) in v {
-            let at = |f: &str| interp(&pts(f), ms);
-            let cell = |b: Option<f64>| match b {
-                Some(b) => format!("{b:.4} | {:.1}x", b / e),
-                None => "- | -".into(),
-            };
-            let _ = writeln!(
-                s,
-                "| {family} | {c} | {ms:.1} | {e:.4} | {} | {} |",
-                cell(at("RIS")),
-                cell(at("MC"))
-            );
-        }
+    for (family, c, ms, e) in restir_runs(&cs) {
+        let at = |f: &str| interp(&pts(f), ms);
+        let cell = |b: Option<f64>| match b {
+            Some(b) => format!("{b:.4} | {:.1}x", b / e),
+            None => "- | -".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {family} | {c} | {ms:.1} | {e:.4} | {} | {} |",
+            cell(at("RIS")),
+            cell(at("MC"))
+        );
     }
     s
 }
