@@ -16,8 +16,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
-    let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
-    let tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
+    // The first entry of this block's light tile, when lights are presampled.
+    var tile = 0u;
+    if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
+        let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
+        tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
+    }
     let m = f32(frame.candidates);
     var w_sum = 0.0;
     var light = NO_LIGHT;

@@ -373,7 +373,7 @@ fn combine_biased(c: Combine, visible: bool) -> Reservoir {
 // Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
 // that surface, or holding that same light, needs no shadow ray for it.
 fn sees(r: Reservoir, light: u32) -> bool {
-    return r.visible == 1u && r.w > 0.0 && r.light == light;
+    return r.visible == 1u && holds(r, light);
 }
 
 // The visibility-aware MIS sums of step 3.

@@ -104,14 +104,13 @@ fn initial_ris_pixel(
         return Reservoir::EMPTY;
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
-    let block = rng_key(
-        x / LIGHT_TILE_BLOCK,
-        y / LIGHT_TILE_BLOCK,
-        u.frame,
-        PASS_ID_LIGHT_TILE,
-        u.seed,
-    );
-    let tile = &tiles[((rng_u32(block, 0) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE) as usize..];
+    // The light tile of this pixel's 8 x 8 block, when lights are presampled.
+    let tile = (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
+        let (bx, by) = (x / LIGHT_TILE_BLOCK, y / LIGHT_TILE_BLOCK);
+        let block = rng_key(bx, by, u.frame, PASS_ID_LIGHT_TILE, u.seed);
+        let first = (rng_u32(block, 0) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
+        &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
+    });
     let uniform = UniformLightSampler {
         count: u.light_count,
     };
@@ -129,7 +128,7 @@ fn initial_ris_pixel(
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
     for c in 0..u.candidates {
-        let (l, pmf, ph) = if u.light_sampler == LIGHT_SAMPLER_PRESAMPLED {
+        let (l, pmf, ph) = if let Some(tile) = tile {
             let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
             (e.index, e.pmf, luminance(unshadowed(g, e)))
         } else {
@@ -173,7 +172,7 @@ pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: 
 /// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
 /// that surface, or holding that same light, needs no shadow ray for it.
 fn sees(r: &Reservoir, light: u32) -> bool {
-    r.visible == 1 && r.w > 0.0 && r.light == light
+    r.visible == 1 && holds(r, light)
 }
 
 /// Streaming combination of reservoirs at pixel q (DESIGN.md section 3, step 1).
