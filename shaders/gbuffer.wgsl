@@ -1,5 +1,5 @@
-// Pass `gbuffer` (DESIGN.md section 2, pass 0): primary rays through the BVH, closest hit,
-// surface attributes for the resampling passes. Twin: restir_cpu::passes::gbuffer.
+// Pass `gbuffer` (docs/design.md section 2): primary rays through the BVH, closest hit,
+// surface attributes for the resampling passes. Twin: restir_cpu::gbuffer.
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

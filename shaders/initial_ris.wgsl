@@ -2,7 +2,7 @@
 // `candidates` lights drawn by the light sampler; target p_hat = unshadowed luminance.
 // Presampled lights (Wyman and Panteleev 2021, sec. 4.1): the 8 x 8 block of pixels of a
 // workgroup draws uniformly from one light tile, whose entries are drawn by power.
-// Twin: restir_cpu::passes::initial_ris.
+// Twin: restir_cpu::initial_ris.
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

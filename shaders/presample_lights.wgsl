@@ -3,7 +3,7 @@
 // LIGHT_TILE_SIZE lights, each entry an independent draw by power, copied whole. RIS then
 // reads a 32 KiB tile per 8 x 8 block instead of the scene's light list at random, which
 // at a million lights misses every cache. Every candidate is still distributed by power.
-// Twin: restir_cpu::passes::presample_lights.
+// Twin: restir_cpu::presample_lights.
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -1,6 +1,6 @@
-// Pass `shade` (DESIGN.md section 3, shading; Bitterli et al. 2020, sec. 3 eq. 6):
+// Pass `shade` (docs/design.md section 3, shading; Bitterli et al. 2020, sec. 3 eq. 6):
 // radiance f_q(y) * W with a final shadow ray; the reservoir kept for the next frame gets
-// W = 0 where its sample is occluded. Twin: restir_cpu::passes::shade.
+// W = 0 where its sample is occluded. Twin: restir_cpu::shade.
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

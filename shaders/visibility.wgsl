@@ -1,6 +1,6 @@
 // Pass `visibility` (Bitterli et al. 2020, sec. 4.3 and sec. 6): W := 0 where the selected
 // light is occluded, so that a reservoir only holds samples its own surface sees.
-// Twin: restir_cpu::passes::visibility.
+// Twin: restir_cpu::visibility.
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -1,8 +1,9 @@
 //! One renderer over the two backends: the WGSL passes (wgpu) or their CPU twin.
 
 use anyhow::Result;
+use restir_frame::{FrameState, Settings};
 use restir_gpu::{GpuContext, GpuRenderer};
-use restir_scene::{FrameState, Scene, Settings};
+use restir_scene::Scene;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -49,7 +50,7 @@ impl<'c> Renderer<'c> {
     /// Forgets all history (G-buffers, stored reservoirs), as before a first frame.
     pub fn reset(&mut self) -> Result<()> {
         match self {
-            Renderer::Gpu(g) => g.write_state(&FrameState::new(g.width, g.height)),
+            Renderer::Gpu(g) => g.reset(),
             Renderer::Cpu(s) => {
                 *s = FrameState::new(s.width, s.height);
                 Ok(())
@@ -88,14 +89,6 @@ impl<'c> Renderer<'c> {
         match self {
             Renderer::Gpu(g) => g.read_image(),
             Renderer::Cpu(s) => Ok(s.image.clone()),
-        }
-    }
-
-    /// Every buffer, as the CPU twin holds them.
-    pub fn state(&self) -> Result<FrameState> {
-        match self {
-            Renderer::Gpu(g) => g.read_state(),
-            Renderer::Cpu(s) => Ok(s.clone()),
         }
     }
 }

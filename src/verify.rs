@@ -6,7 +6,8 @@
 
 use crate::render::Renderer;
 use anyhow::{bail, Result};
-use restir_scene::{Scene, Settings};
+use restir_frame::Settings;
+use restir_scene::Scene;
 
 /// Side of the square tiles whose means give the tile z-scores.
 pub const TILE: u32 = 4;
@@ -90,7 +91,7 @@ pub fn verify(
         bail!("--runs must be at least 2 to estimate a variance");
     }
     let n = (w * h) as usize;
-    let u = settings.frame_uniforms(scene, w, h, 0);
+    let u = scene.frame_uniforms(&settings, w, h, 0);
     let reference = restir_cpu::reference(scene, &u);
     let lum_ref: Vec<f64> = reference.iter().map(restir_eval::luminance).collect();
     let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));

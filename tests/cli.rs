@@ -289,7 +289,7 @@ fn gpu_run_reports_per_pass_times() {
     let report = check_outputs(&out, 40, 30);
     assert_eq!(report["backend"], "gpu");
     let passes = report["median_pass_ms"].as_object().unwrap();
-    for p in restir_scene::Pass::ALL {
+    for p in restir_frame::Pass::ALL {
         assert!(passes.contains_key(p.name()), "no time for {}", p.name());
     }
 }

@@ -4,8 +4,8 @@
 
 mod common;
 use common::*;
-use restir_gpu::GpuRenderer;
-use restir_scene::*;
+use restir_gpu::{GpuRenderer, StateTransfer};
+use restir_frame::*;
 
 const W: u32 = 160;
 const H: u32 = 120;
@@ -16,7 +16,7 @@ const FRAMES: u32 = 4;
 fn energy_ratio(settings: &Settings) -> f64 {
     let ctx = gpu();
     let scene = scene("scenes/seed_checker.toml");
-    let u = settings.frame_uniforms(&scene, W, H, 0);
+    let u = scene.frame_uniforms(&settings, W, H, 0);
     let reference = restir_cpu::reference(&scene, &u);
     let mut g = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
     let mut sum = 0.0;

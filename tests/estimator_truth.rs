@@ -6,7 +6,8 @@
 mod common;
 use common::*;
 use restir_scene::lights::{alias_table, LightSampler, PowerLightSampler, UniformLightSampler};
-use restir_scene::rng::{rng_f32, rng_key, rng_u32};
+use restir_frame::rng::{rng_f32, rng_key, rng_u32};
+use restir_frame::*;
 use restir_scene::*;
 
 /// Pearson's chi-square statistic of `draws` samples against the claimed pmf (lights of
@@ -158,12 +159,12 @@ fn ris_pixel(scene: &Scene, px: u32, py: u32, m: u32, seeds: u32) -> (f64, f64, 
             seed,
             ..Settings::default()
         };
-        let u = s.frame_uniforms(scene, 16, 16, 0);
+        let u = scene.frame_uniforms(&s, 16, 16, 0);
         let mut st = FrameState::new(16, 16);
         for d in s.schedule() {
             restir_cpu::run_dispatch(scene, &u, &d, &mut st);
             if d.pass == Pass::InitialRis && st.a[i].light != NO_LIGHT {
-                let p_hat = restir_cpu::geom::target(scene, &st.gbuffer_current[i], st.a[i].light);
+                let p_hat = restir_cpu::geometry::target_fn(scene, &st.gbuffer_current[i], st.a[i].light);
                 sum_unshadowed += p_hat as f64 * st.a[i].w as f64;
             }
         }
@@ -244,8 +245,8 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
     let mut all = Vec::new();
     let mut tiles = vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize];
     for frame in 0..8 {
-        let u = settings.frame_uniforms(&scene, 8, 8, frame);
-        restir_cpu::passes::presample_lights(&scene, &u, &mut tiles);
+        let u = scene.frame_uniforms(&settings, 8, 8, frame);
+        restir_cpu::presample_lights(&scene, &u, &mut tiles);
         for e in &tiles {
             let l = scene.lights[e.index as usize];
             assert_eq!(*e, l, "a tile entry is not a copy of light {}", e.index);
@@ -283,7 +284,7 @@ fn biased_shading_skips_only_rays_whose_answer_is_known() {
         let mut s = FrameState::new(w, h);
         let (mut known, mut unknown) = (0usize, 0usize);
         for f in 0..4 {
-            let u = settings.frame_uniforms(&scene, w, h, f);
+            let u = scene.frame_uniforms(&settings, w, h, f);
             s.begin_frame();
             for d in settings.schedule() {
                 if d.pass == Pass::Shade {

@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use restir_gpu::GpuRenderer;
-use restir_scene::*;
+use restir_gpu::{GpuRenderer, StateTransfer};
+use restir_frame::*;
 
 const W: u32 = 160;
 const H: u32 = 120;
@@ -89,7 +89,7 @@ fn per_pass(scene_file: &str, settings: Settings) {
     let ctx = gpu();
     let scene = scene(scene_file);
     let mut state = cpu_frames(&scene, &settings, W, H, 2);
-    let u = settings.frame_uniforms(&scene, W, H, 2);
+    let u = scene.frame_uniforms(&settings, W, H, 2);
     state.begin_frame();
     let mut gpu = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
     let mut checked = Vec::new();

@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use restir::render::Renderer;
 use restir::verify::verify;
-use restir_gpu::GpuRenderer;
-use restir_scene::*;
+use restir_gpu::{GpuRenderer, StateTransfer};
+use restir_frame::*;
 
 fn unbiased(w: u32) -> Settings {
     Settings {
@@ -142,7 +142,7 @@ fn all_lights_behind_or_occluded_give_exact_zeros() {
     let ctx = gpu();
     let scene = scene("scenes/hard/occluded.toml");
     let (w, h) = (scene.film.width, scene.film.height);
-    let u = Settings::default().frame_uniforms(&scene, w, h, 0);
+    let u = scene.frame_uniforms(&Settings::default(), w, h, 0);
     assert!(
         restir_cpu::reference(&scene, &u)
             .iter()
@@ -184,11 +184,11 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
     ] {
         let scene = scene(file);
         let (w, h) = (scene.film.width, scene.film.height);
-        let u = Settings::default().frame_uniforms(&scene, w, h, 0);
+        let u = scene.frame_uniforms(&Settings::default(), w, h, 0);
         let r = restir_cpu::reference(&scene, &u);
         let (mut lit, mut behind) = (0, 0);
         for i in 0..(w * h) as usize {
-            let g = restir_cpu::passes::gbuffer_pixel(&scene, &u, i as u32 % w, i as u32 / w);
+            let g = restir_cpu::gbuffer_pixel(&scene, &u, i as u32 % w, i as u32 / w);
             if g.hit == 0 {
                 continue;
             }
@@ -200,7 +200,7 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
             let open: f32 = scene
                 .lights
                 .iter()
-                .map(|l| restir_cpu::geom::luminance(restir_cpu::geom::unshadowed(&g, l)))
+                .map(|l| restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&g, l)))
                 .sum();
             if (on_floor && x > 1.2 && y < 1.5) || (on_small_sphere && open > 0.0) {
                 assert!(

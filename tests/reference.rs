@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use restir_scene::*;
+use restir_frame::*;
 
 fn by_hand(x: f64, y: f64) -> [f64; 3] {
     hand_radiance(x, y, &[([0.0, 0.0, 5.0], [10.0; 3])])
@@ -12,7 +12,7 @@ fn by_hand(x: f64, y: f64) -> [f64; 3] {
 fn reference_matches_hand_computed_radiance() {
     let scene = scene_from(TINY);
     let (w, h) = (16, 16);
-    let u = Settings::default().frame_uniforms(&scene, w, h, 0);
+    let u = scene.frame_uniforms(&Settings::default(), w, h, 0);
     let img = restir_cpu::reference(&scene, &u);
     // Pixel (px, py) looks at world (-4 + (px + 0.5) / 2, 4 - (py + 0.5) / 2).
     let world = |px: u32, py: u32| {
@@ -79,7 +79,7 @@ fn reference_counts_every_light_and_its_shadow() {
             "color = [0.0, 1.0, 0.0]\nintensity = 5.0",
         );
     let (sa, sb, s2) = (scene_from(TINY), scene_from(&one_b), scene_from(&two));
-    let u = Settings::default().frame_uniforms(&s2, 16, 16, 0);
+    let u = s2.frame_uniforms(&Settings::default(), 16, 16, 0);
     let (ra, rb, r2) = (
         restir_cpu::reference(&sa, &u),
         restir_cpu::reference(&sb, &u),

@@ -2,6 +2,7 @@
 
 mod common;
 use common::*;
+use restir_frame::*;
 use restir_scene::*;
 
 #[test]
@@ -42,8 +43,8 @@ fn seed_scene_matches_design_section_9() {
         assert!((got - want).abs() <= 1e-4 * want);
     }
     // Pixel (x, y) looks down from (x + 0.5 - 400, 299.5 - y, 100).
-    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
-    let (o, d) = restir_cpu::geom::primary_ray(&u.camera, 800, 600, 0, 0);
+    let u = s.frame_uniforms(&Settings::default(), 800, 600, 0);
+    let (o, d) = restir_cpu::geometry::primary_ray(&u.camera, 800, 600, 0, 0);
     assert_eq!(o.to_array(), [-399.5, 299.5, 100.0]);
     assert_eq!(d.to_array(), [0.0, 0.0, -1.0]);
 }
@@ -51,7 +52,7 @@ fn seed_scene_matches_design_section_9() {
 #[test]
 fn seed_exposure_clips_under_one_percent_of_the_reference() {
     let s = scene("scenes/seed_checker.toml");
-    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
+    let u = s.frame_uniforms(&Settings::default(), 800, 600, 0);
     let r = restir_cpu::reference(&s, &u);
     let clipped = restir_eval::clipped_fraction(&r, s.film.exposure);
     assert!(
@@ -66,8 +67,8 @@ fn seed_exposure_clips_under_one_percent_of_the_reference() {
 #[test]
 fn checker_and_shadows_in_the_reference() {
     let s = scene("scenes/seed_checker.toml");
-    let u = Settings::default().frame_uniforms(&s, 800, 600, 0);
-    let g = |x, y| restir_cpu::passes::gbuffer_pixel(&s, &u, x, y);
+    let u = s.frame_uniforms(&Settings::default(), 800, 600, 0);
+    let g = |x, y| restir_cpu::gbuffer_pixel(&s, &u, x, y);
     // (25, 25): world (-374.5, 274.5): square cx = 0, cy = 11 (odd, no sphere): albedo 0.1.
     assert_eq!(g(25, 25).albedo, [0.1; 3]);
     // (75, 25): cx = 1, cy = 11: even, a sphere top.
@@ -82,7 +83,7 @@ fn checker_and_shadows_in_the_reference() {
         let unshadowed: f32 = s
             .lights
             .iter()
-            .map(|l| restir_cpu::geom::luminance(restir_cpu::geom::unshadowed(&e, l)))
+            .map(|l| restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&e, l)))
             .sum();
         if restir_eval::luminance(&r[i as usize]) < 0.999 * unshadowed as f64 {
             shadowed += 1;
@@ -99,17 +100,17 @@ fn perspective_camera_reprojects_every_hit_to_its_pixel() {
     let s = scene("scenes/seed_perspective.toml");
     assert_eq!(s.camera.projection, Projection::Perspective);
     let (w, h) = (s.film.width, s.film.height);
-    let u = Settings::default().frame_uniforms(&s, w, h, 0);
+    let u = s.frame_uniforms(&Settings::default(), w, h, 0);
     let (mut hits, mut sky, mut back) = (0, 0, 0);
     for y in 0..h {
         for x in 0..w {
-            let g = restir_cpu::passes::gbuffer_pixel(&s, &u, x, y);
+            let g = restir_cpu::gbuffer_pixel(&s, &u, x, y);
             if g.hit == 0 {
                 sky += 1;
                 continue;
             }
             hits += 1;
-            let p = restir_cpu::geom::project(&u.camera, w, h, glam::Vec3::from(g.position));
+            let p = restir_cpu::geometry::project(&u.camera, w, h, glam::Vec3::from(g.position));
             if let Some((px, py, depth)) = p {
                 if (px, py) == (x, y) && (depth - g.depth).abs() <= 1e-4 * g.depth {
                     back += 1;
@@ -140,7 +141,7 @@ fn many_lights_scene_is_the_generator_output() {
     let lum: Vec<f32> = s
         .lights
         .iter()
-        .map(|l| restir_cpu::geom::luminance(glam::Vec3::from(l.intensity)))
+        .map(|l| restir_cpu::geometry::luminance(glam::Vec3::from(l.intensity)))
         .collect();
     let (lo, hi) = lum
         .iter()

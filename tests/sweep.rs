@@ -41,7 +41,7 @@ fn sweep_writes_csv_tables_and_plots() {
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
-    let methods = restir::sweep::methods(&restir_scene::Settings::default(), 4);
+    let methods = restir::sweep::methods(&restir_frame::Settings::default(), 4);
     let expected: usize = methods.iter().map(|m| m.frames as usize).sum();
     assert_eq!(rows.len(), expected, "one row per method and frame");
     let rel = |method: &str, frame: &str| -> f64 {
@@ -79,12 +79,12 @@ fn ssim_is_one_for_identical_images_and_falls_with_noise() {
         .collect();
     let s = restir_eval::ssim(&img, &img, 64, 48, 1.0);
     assert!((s - 1.0).abs() < 1e-9, "{s}");
-    let key = restir_scene::rng::rng_key(1, 1, 1, 1, 1);
+    let key = restir_frame::rng::rng_key(1, 1, 1, 1, 1);
     let noisy: Vec<[f32; 4]> = img
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let n = restir_scene::rng::rng_f32(key, i as u32) - 0.5;
+            let n = restir_frame::rng::rng_f32(key, i as u32) - 0.5;
             [p[0] + 0.3 * n, p[1] + 0.3 * n, p[2] + 0.3 * n, 1.0]
         })
         .collect();

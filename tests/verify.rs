@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use restir::render::Renderer;
 use restir::verify::{verify, VerifyReport};
-use restir_scene::*;
+use restir_frame::*;
 
 const RUNS: u32 = 32;
 

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use restir_frame::*;
 use restir_scene::*;
 use std::path::{Path, PathBuf};
 

@@ -1,11 +1,13 @@
-//! The exact reference for point lights (DESIGN.md section 3): the sum over every light of
+//! The exact reference for point lights (docs/design.md section 3): the sum over every light of
 //! f_q(l) with a shadow ray. Deliberately brute force, like pbrt's Simple* integrators.
 
-use crate::geom::*;
-use crate::passes::gbuffer_pixel;
+use crate::gbuffer::gbuffer_pixel;
+use crate::geometry::*;
+use crate::traversal::occluded;
 use glam::Vec3;
 use rayon::prelude::*;
-use restir_scene::*;
+use restir_frame::*;
+use restir_scene::Scene;
 
 /// Linear RGBA radiance of every pixel, from the same primary hits as the renderer.
 pub fn reference(scene: &Scene, u: &FrameUniforms) -> Vec<[f32; 4]> {

@@ -5,7 +5,7 @@ pub mod plot;
 use anyhow::{Context, Result};
 use std::path::Path;
 
-use restir_scene::LUMINANCE;
+use restir_frame::LUMINANCE;
 
 pub fn luminance(p: &[f32; 4]) -> f64 {
     (p[0] * LUMINANCE[0] + p[1] * LUMINANCE[1] + p[2] * LUMINANCE[2]) as f64

@@ -1,43 +1,19 @@
 //! The scene file (TOML, documented in `docs/scene-format.md`) and its validation.
 //! Every error names the file, the field and the value; nothing here panics on input.
 
-use crate::shared::*;
+use crate::camera::{CameraSpec, Projection};
+use crate::error::{Ctx, SceneError};
+use crate::model::{Film, Scene};
+use restir_frame::*;
 use glam::Vec3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Largest coordinate accepted for geometry and lights: obvhs's builders fail on 1e20
 /// and squared distances must stay finite in f32.
 pub const MAX_COORD: f64 = 1e15;
 pub const MAX_IMAGE_SIDE: u32 = 16384;
-
-#[derive(Debug, Clone)]
-pub struct SceneError {
-    pub file: PathBuf,
-    pub field: String,
-    pub value: String,
-    pub reason: String,
-}
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.field.is_empty() {
-            write!(f, "{}: {}", self.file.display(), self.reason)
-        } else {
-            write!(
-                f,
-                "{}: field `{}` = {}: {}",
-                self.file.display(),
-                self.field,
-                self.value,
-                self.reason
-            )
-        }
-    }
-}
-impl std::error::Error for SceneError {}
 
 #[derive(Deserialize, Debug)]
 #[serde(deny_unknown_fields)]
@@ -63,13 +39,6 @@ struct FilmFile {
     width: i64,
     height: i64,
     exposure: f64,
-}
-
-#[derive(Deserialize, Debug, Clone, Copy, PartialEq)]
-#[serde(rename_all = "lowercase")]
-pub enum Projection {
-    Orthographic,
-    Perspective,
 }
 
 #[derive(Deserialize, Debug)]
@@ -128,127 +97,6 @@ struct LightFile {
     position: [f64; 3],
     color: [f64; 3],
     intensity: f64,
-}
-
-/// The validated camera as the file gave it; [`CameraSpec::build`] makes the GPU camera
-/// for one image size.
-#[derive(Debug, Clone, Copy)]
-pub struct CameraSpec {
-    pub projection: Projection,
-    pub position: Vec3,
-    pub look_at: Vec3,
-    pub up: Vec3,
-    /// Orthographic view width in world units, or perspective vertical field of view in degrees.
-    pub view_width: f32,
-    pub fov_y: f32,
-}
-
-impl CameraSpec {
-    pub fn build(&self, width: u32, height: u32) -> Camera {
-        let forward = (self.look_at - self.position).normalize();
-        let right = forward.cross(self.up).normalize();
-        let up = right.cross(forward);
-        let aspect = width as f32 / height as f32;
-        let (kind, half_w, half_h) = match self.projection {
-            Projection::Orthographic => (
-                CAMERA_ORTHOGRAPHIC,
-                self.view_width * 0.5,
-                self.view_width * 0.5 / aspect,
-            ),
-            Projection::Perspective => {
-                let t = (self.fov_y.to_radians() * 0.5).tan();
-                (CAMERA_PERSPECTIVE, t * aspect, t)
-            }
-        };
-        Camera {
-            position: self.position.into(),
-            kind,
-            right: right.into(),
-            half_w,
-            up: up.into(),
-            half_h,
-            forward: forward.into(),
-            pad0: 0,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-pub struct Film {
-    pub width: u32,
-    pub height: u32,
-    pub exposure: f32,
-}
-
-/// A validated scene with its BVH built and primitives in BVH leaf order.
-pub struct Scene {
-    pub path: PathBuf,
-    pub film: Film,
-    pub camera: CameraSpec,
-    pub materials: Vec<Material>,
-    pub primitives: Vec<Primitive>,
-    pub lights: Vec<PointLight>,
-    /// The power sampler's alias table over `lights` (weights: luminance of intensity).
-    pub light_table: Vec<AliasEntry>,
-    pub bvh: crate::bvh::Bvh,
-    /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
-    /// that shadow-ray offsets are relative to.
-    pub extent: f32,
-}
-
-struct Ctx<'a> {
-    file: &'a Path,
-}
-
-impl Ctx<'_> {
-    fn err(&self, field: impl Into<String>, value: impl fmt::Debug, reason: &str) -> SceneError {
-        SceneError {
-            file: self.file.to_path_buf(),
-            field: field.into(),
-            value: format!("{value:?}"),
-            reason: reason.to_string(),
-        }
-    }
-    fn finite(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
-        if !v.is_finite() {
-            return Err(self.err(field, v, "must be a finite number"));
-        }
-        if v.abs() > max {
-            return Err(self.err(field, v, &format!("magnitude must be at most {max:e}")));
-        }
-        Ok(v as f32)
-    }
-    fn vec3(&self, field: &str, v: [f64; 3], max: f64) -> Result<Vec3, SceneError> {
-        for (i, c) in v.iter().enumerate() {
-            if !c.is_finite() {
-                return Err(self.err(format!("{field}[{i}]"), c, "must be a finite number"));
-            }
-            if c.abs() > max {
-                return Err(self.err(
-                    format!("{field}[{i}]"),
-                    c,
-                    &format!("magnitude must be at most {max:e}"),
-                ));
-            }
-        }
-        Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
-    }
-    fn positive(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
-        let f = self.finite(field, v, max)?;
-        if v <= 0.0 || f <= 0.0 {
-            return Err(self.err(field, v, "must be positive"));
-        }
-        Ok(f)
-    }
-    fn albedo(&self, field: &str, v: [f64; 3]) -> Result<[f32; 3], SceneError> {
-        let a = self.vec3(field, v, 1.0)?;
-        for (i, c) in v.iter().enumerate() {
-            if *c < 0.0 {
-                return Err(self.err(format!("{field}[{i}]"), c, "albedo must lie in [0, 1]"));
-            }
-        }
-        Ok(a.into())
-    }
 }
 
 /// Reads, parses and validates a scene file.
@@ -524,7 +372,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         .map(|l| {
             l.intensity
                 .iter()
-                .zip(crate::LUMINANCE)
+                .zip(LUMINANCE)
                 .map(|(c, k)| (c * k) as f64)
                 .sum()
         })

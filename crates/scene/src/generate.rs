@@ -2,7 +2,7 @@
 //! `scenes/many_lights.toml` (4,096 lights; a test checks it equals this output) and its
 //! 64k and 1M versions for scaling runs share one layout (`restir gen-many-lights`).
 
-use crate::rng::{rng_f32, rng_key};
+use restir_frame::rng::{rng_f32, rng_key};
 use std::fmt::Write;
 
 /// Floor size in scene units (the camera sees exactly this, at 16:9).

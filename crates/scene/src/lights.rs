@@ -1,12 +1,12 @@
-//! Light selection for RIS (DESIGN.md section 5). Samplers come as a pair, `sample` and
-//! `pmf`, mirrored by `sample_light` and `light_pmf` in `shaders/shared/common.wgsl`;
-//! `tests/estimator_truth.rs` checks by chi-square that they agree.
+//! Light selection for RIS (docs/design.md section 5). Samplers come as a pair, `sample`
+//! and `pmf`, mirrored by `sample_light` and `light_pmf` in `shaders/shared/lights.wgsl`
+//! (CPU twin: `restir_cpu::lights`); the tests below check by chi-square that they agree.
 //!
 //! Both draw a bucket as `r mod N` from a 32-bit random number r: exact for N a power of
 //! two, and otherwise a relative pmf error below N / 2^32 (2.4e-4 at a million lights),
 //! where a 24-bit float would give 6% at a million (docs/numerics.md).
 
-use crate::shared::{AliasEntry, PointLight};
+use restir_frame::{AliasEntry, PointLight};
 
 /// The pmf of every light, and how to draw one: `sample(r, u)` with r a uniform u32 and
 /// u a uniform float in [0, 1) returns the light and its probability.

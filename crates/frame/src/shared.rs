@@ -1,7 +1,7 @@
 //! Plain-data types shared with WGSL. Each is defined once, here: the macro emits the
-//! Rust struct and the WGSL declaration that the shaders are assembled with, and the
-//! test `tests/layout.rs` checks through naga's layouter that every field sits at the
-//! same offset on both sides.
+//! Rust struct and the WGSL declaration that the shaders are assembled with, and a naga
+//! test (`restir-gpu`, `pipelines`) checks through naga's layouter that every field sits
+//! at the same offset on both sides.
 
 /// A struct mirrored in WGSL.
 pub trait GpuShared: bytemuck::Pod {
@@ -33,30 +33,7 @@ macro_rules! gpu_struct {
     };
 }
 
-/// `kind` of a [`Primitive`].
-pub const PRIM_SPHERE: u32 = 0;
-pub const PRIM_QUAD: u32 = 1;
-/// A triangle (`p` = first vertex, `u`, `v` = edges to the other two).
-pub const PRIM_TRIANGLE: u32 = 2;
-/// `light` of an empty reservoir.
-pub const NO_LIGHT: u32 = u32::MAX;
-pub const CAMERA_ORTHOGRAPHIC: u32 = 0;
-pub const CAMERA_PERSPECTIVE: u32 = 1;
-/// `mis` in [`FrameUniforms`]: the two unbiased combinations of DESIGN.md section 3.
-pub const MIS_ONE_OVER_Z: u32 = 0;
-pub const MIS_BALANCE: u32 = 1;
-pub const MIS_PAIRWISE: u32 = 2;
-pub const LIGHT_SAMPLER_UNIFORM: u32 = 0;
-pub const LIGHT_SAMPLER_POWER: u32 = 1;
-/// By power, presampled each frame into light tiles (pass `presample_lights`).
-pub const LIGHT_SAMPLER_PRESAMPLED: u32 = 2;
-/// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,
-/// `LIGHT_TILE_COUNT` tiles of `LIGHT_TILE_SIZE` lights drawn by power, copied whole so
-/// that RIS reads a 32 KiB tile instead of the scene's light list at random.
-pub const LIGHT_TILE_COUNT: u32 = 128;
-pub const LIGHT_TILE_SIZE: u32 = 1024;
-/// Pixels in 8 x 8 blocks (one workgroup) share a light tile.
-pub const LIGHT_TILE_BLOCK: u32 = 8;
+use crate::consts::NO_LIGHT;
 
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
@@ -131,7 +108,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// Everything that is constant for one frame (bind group 1, binding 0).
+    /// Everything that is constant for one frame (the resource table's `frame`).
     pub struct FrameUniforms {
         pub camera: Camera => "Camera",
         pub prev_camera: Camera => "Camera",
@@ -158,7 +135,7 @@ gpu_struct! {
         /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
         /// that the statistical checks can fail. The GPU refuses anything but 0.
         pub defect: u32 => "u32",
-        /// [`LIGHT_SAMPLER_UNIFORM`], [`LIGHT_SAMPLER_POWER`] or [`LIGHT_SAMPLER_PRESAMPLED`].
+        /// `LIGHT_SAMPLER_UNIFORM`, `LIGHT_SAMPLER_POWER` or `LIGHT_SAMPLER_PRESAMPLED`.
         pub light_sampler: u32 => "u32",
         pub pad0: u32 => "u32",
         pub pad1: u32 => "u32",
@@ -167,7 +144,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// Per-dispatch parameters (bind group 2, binding 0).
+    /// Per-dispatch parameters (the resource table's `pass_params`).
     pub struct PassUniforms {
         pub iteration: u32 => "u32",
         pub pad0: u32 => "u32",
@@ -193,7 +170,7 @@ gpu_struct! {
 gpu_struct! {
     /// A reservoir as stored in buffers (16 bytes); the live one in a pass also keeps w_sum.
     pub struct Reservoir {
-        /// Selected light, or [`NO_LIGHT`].
+        /// Selected light, or `NO_LIGHT`.
         pub light: u32 => "u32",
         /// Unbiased contribution weight W.
         pub w: f32 => "f32",
@@ -231,25 +208,3 @@ pub fn wgsl_structs() -> String {
     ]
     .join("\n")
 }
-
-/// The WGSL constants mirrored from this module.
-pub fn wgsl_consts() -> String {
-    use crate::rng::*;
-    format!(
-        "const PRIM_SPHERE: u32 = {PRIM_SPHERE}u;\nconst PRIM_QUAD: u32 = {PRIM_QUAD}u;\nconst PRIM_TRIANGLE: u32 = {PRIM_TRIANGLE}u;\n\
-         const NO_LIGHT: u32 = {NO_LIGHT}u;\nconst CAMERA_PERSPECTIVE: u32 = {CAMERA_PERSPECTIVE}u;\n\
-         const MIS_BALANCE: u32 = {MIS_BALANCE}u;\nconst MIS_PAIRWISE: u32 = {MIS_PAIRWISE}u;\nconst LIGHT_SAMPLER_UNIFORM: u32 = {LIGHT_SAMPLER_UNIFORM}u;\nconst LIGHT_SAMPLER_POWER: u32 = {LIGHT_SAMPLER_POWER}u;\n\
-         const LIGHT_SAMPLER_PRESAMPLED: u32 = {LIGHT_SAMPLER_PRESAMPLED}u;\nconst LIGHT_TILE_COUNT: u32 = {LIGHT_TILE_COUNT}u;\n\
-         const LIGHT_TILE_SIZE: u32 = {LIGHT_TILE_SIZE}u;\nconst LIGHT_TILE_BLOCK: u32 = {LIGHT_TILE_BLOCK}u;\n\
-         const BVH_STACK: u32 = {BVH_STACK}u;\n\
-         const PASS_ID_INITIAL_RIS: u32 = {PASS_ID_INITIAL_RIS}u;\nconst PASS_ID_PRESAMPLE_LIGHTS: u32 = {PASS_ID_PRESAMPLE_LIGHTS}u;\n\
-         const PASS_ID_TEMPORAL: u32 = {PASS_ID_TEMPORAL}u;\nconst PASS_ID_LIGHT_TILE: u32 = {PASS_ID_LIGHT_TILE}u;\n\
-         const PASS_ID_SPATIAL: u32 = {PASS_ID_SPATIAL}u;\n"
-    )
-}
-
-/// Most spatial neighbours per pixel and iteration (`--spatial-neighbors`): each costs a
-/// shadow ray in unbiased mode, so more than this is refused rather than run.
-pub const MAX_NEIGHBORS: u32 = 32;
-/// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
-pub const BVH_STACK: u32 = 64;

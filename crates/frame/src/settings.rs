@@ -1,81 +1,8 @@
-//! The passes of one frame, their order and their data flow, shared by the GPU and the
-//! CPU twin so that both run exactly the same schedule.
-//!
-//! Data flow of frame t (DESIGN.md section 2); `current`/`previous` G-buffers swap
-//! roles every frame, `stored` holds the reservoirs that shading kept for frame t + 1:
-//!
-//! ```text
-//! gbuffer          camera, BVH                       -> gbuffer.current
-//! presample_lights lights, alias table               -> light_tiles (presampled only)
-//! initial_ris      gbuffer.current, lights or tiles  -> A
-//! visibility       A, BVH                            -> A   (W := 0 where occluded)
-//! temporal_reuse   A, stored, gbuffer.previous       -> B
-//! spatial_reuse    B -> A -> B ... (n iterations)    -> the last written slot
-//! shade            last slot, gbuffer.current, BVH   -> image, stored
-//! ```
+//! Renderer settings: what the command line chooses, checked, and the mode fields of the
+//! frame uniforms that follow from them.
 
-use crate::file::Scene;
-use crate::shared::*;
-
-/// The passes. The name is the key everywhere: WGSL file, CPU twin, GPU label, bench row.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Pass {
-    Gbuffer,
-    PresampleLights,
-    InitialRis,
-    Visibility,
-    TemporalReuse,
-    SpatialReuse,
-    Shade,
-}
-
-impl Pass {
-    pub const ALL: [Pass; 7] = [
-        Pass::Gbuffer,
-        Pass::PresampleLights,
-        Pass::InitialRis,
-        Pass::Visibility,
-        Pass::TemporalReuse,
-        Pass::SpatialReuse,
-        Pass::Shade,
-    ];
-    pub fn name(self) -> &'static str {
-        match self {
-            Pass::Gbuffer => "gbuffer",
-            Pass::PresampleLights => "presample_lights",
-            Pass::InitialRis => "initial_ris",
-            Pass::Visibility => "visibility",
-            Pass::TemporalReuse => "temporal_reuse",
-            Pass::SpatialReuse => "spatial_reuse",
-            Pass::Shade => "shade",
-        }
-    }
-}
-
-/// The two live reservoir buffers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Slot {
-    A,
-    B,
-}
-
-impl Slot {
-    pub fn other(self) -> Slot {
-        match self {
-            Slot::A => Slot::B,
-            Slot::B => Slot::A,
-        }
-    }
-}
-
-/// One dispatch: a pass, its spatial iteration, and the reservoir slots it reads and writes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dispatch {
-    pub pass: Pass,
-    pub iteration: u32,
-    pub input: Slot,
-    pub output: Slot,
-}
+use crate::consts::*;
+use crate::shared::FrameUniforms;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -83,7 +10,7 @@ pub enum Mis {
     /// Z = the confidence of every reservoir whose source pixel can produce the sample.
     OneOverZ,
     /// Generalised balance heuristic over the source pixels' visible targets, applied to
-    /// the selected sample after selection (DESIGN.md section 3).
+    /// the selected sample after selection (docs/design.md section 3).
     Balance,
     /// Pairwise MIS: each reused reservoir weighed against the pixel's own, with the
     /// shadowed target at the pixel (docs/estimators.md).
@@ -179,57 +106,20 @@ impl Settings {
                 self.temporal_cap
             ));
         }
+        if self.spatial && self.spatial_iterations > MAX_SPATIAL_ITERATIONS {
+            return Err(format!(
+                "--spatial-iterations must be at most {MAX_SPATIAL_ITERATIONS}"
+            ));
+        }
         Ok(())
     }
 
-    /// The dispatches of one frame in order.
-    pub fn schedule(&self) -> Vec<Dispatch> {
-        let d = |pass, iteration, input, output| Dispatch {
-            pass,
-            iteration,
-            input,
-            output,
-        };
-        let mut out = vec![d(Pass::Gbuffer, 0, Slot::A, Slot::A)];
-        if self.light_sampler == LightSamplerKind::Presampled {
-            out.push(d(Pass::PresampleLights, 0, Slot::A, Slot::A));
-        }
-        out.push(d(Pass::InitialRis, 0, Slot::A, Slot::A));
-        out.push(d(Pass::Visibility, 0, Slot::A, Slot::A));
-        let mut cur = Slot::A;
-        if self.temporal {
-            out.push(d(Pass::TemporalReuse, 0, cur, cur.other()));
-            cur = cur.other();
-        }
-        if self.spatial {
-            for i in 0..self.spatial_iterations {
-                out.push(d(Pass::SpatialReuse, i, cur, cur.other()));
-                cur = cur.other();
-            }
-        }
-        out.push(d(Pass::Shade, 0, cur, cur));
-        out
-    }
-
-    /// The uniforms of frame `frame` (a static camera: the previous camera is the current one).
-    pub fn frame_uniforms(
-        &self,
-        scene: &Scene,
-        width: u32,
-        height: u32,
-        frame: u32,
-    ) -> FrameUniforms {
-        let camera = scene.camera.build(width, height);
+    /// The mode fields of the frame uniforms; the scene adds camera and counts
+    /// (`restir_scene::Scene::frame_uniforms`).
+    pub fn mode_uniforms(&self, extent: f32) -> FrameUniforms {
         FrameUniforms {
-            camera,
-            prev_camera: camera,
-            width,
-            height,
-            frame,
             seed: self.seed,
             candidates: self.candidates,
-            light_count: scene.lights.len() as u32,
-            node_count: scene.bvh.nodes.len() as u32,
             unbiased: self.unbiased as u32,
             mis: match self.mis {
                 Mis::OneOverZ => MIS_ONE_OVER_Z,
@@ -239,7 +129,7 @@ impl Settings {
             spatial_neighbors: self.spatial_neighbors,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
-            ray_offset: ray_offset(scene.extent),
+            ray_offset: ray_offset(extent),
             // Pairwise MIS always selects with the shadowed target (its own code path), so
             // it needs no flag of its own here.
             reuse_visibility: self.reuse_visibility as u32,

@@ -1,14 +1,11 @@
-//! Rays, intersections and shading terms, mirrored line for line in
-//! `shaders/shared/common.wgsl`.
+//! Rays, intersections, reprojection and shading terms: the twin of
+//! `shaders/shared/geometry.wgsl`, line for line.
 
-use glam::{Vec3, Vec3A};
-use restir_scene::*;
+use glam::Vec3;
+use restir_frame::*;
+use restir_scene::Scene;
 
 pub const INV_PI: f32 = std::f32::consts::FRAC_1_PI;
-/// Reuse is rejected when normals are more than 25 degrees apart (DESIGN.md section 3).
-pub const COS_NORMAL_THRESHOLD: f32 = 0.906_307_8;
-/// ... or view depths more than 10% apart.
-pub const DEPTH_THRESHOLD: f32 = 0.1;
 
 #[inline]
 pub fn v3(a: [f32; 3]) -> Vec3 {
@@ -19,9 +16,6 @@ pub fn v3(a: [f32; 3]) -> Vec3 {
 pub fn luminance(c: Vec3) -> f32 {
     c.dot(v3(LUMINANCE))
 }
-
-/// How far parallelogram and triangle edges are widened, in units of the edge.
-pub const EDGE_EPS: f32 = 1e-5;
 
 /// Distance along a unit direction to a sphere, or infinity; hits at t <= tmin are ignored.
 pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
@@ -96,35 +90,6 @@ pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     }
 }
 
-fn obvhs_ray(o: Vec3, d: Vec3, tmax: f32) -> obvhs::ray::Ray {
-    obvhs::ray::Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, tmax)
-}
-
-/// Closest hit: (primitive index, t).
-pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
-    let bvh = scene.bvh.bvh2.as_ref()?;
-    let mut hit = obvhs::ray::RayHit::none();
-    let prims = &scene.primitives;
-    if bvh.ray_traverse(obvhs_ray(o, d, f32::INFINITY), &mut hit, |_, id| {
-        hit_primitive(&prims[id], o, d, 0.0)
-    }) {
-        Some((hit.primitive_id as usize, hit.t))
-    } else {
-        None
-    }
-}
-
-/// Any hit with 0 < t < tmax.
-pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
-    let Some(bvh) = scene.bvh.bvh2.as_ref() else {
-        return false;
-    };
-    let prims = &scene.primitives;
-    !bvh.ray_traverse_miss(obvhs_ray(o, d, tmax), |_, id| {
-        hit_primitive(&prims[id], o, d, 0.0)
-    })
-}
-
 /// f_q(y) without visibility, RGB: (albedo / pi) * I * cos / d^2.
 pub fn unshadowed(g: &GBufferEntry, l: &PointLight) -> Vec3 {
     let to = v3(l.position) - v3(g.position);
@@ -140,23 +105,11 @@ pub fn unshadowed(g: &GBufferEntry, l: &PointLight) -> Vec3 {
 }
 
 /// The target function p_hat_q(y): the luminance of the unshadowed integrand.
-pub fn target(scene: &Scene, g: &GBufferEntry, light: u32) -> f32 {
+pub fn target_fn(scene: &Scene, g: &GBufferEntry, light: u32) -> f32 {
     if light == NO_LIGHT || g.hit == 0 {
         return 0.0;
     }
     luminance(unshadowed(g, &scene.lights[light as usize]))
-}
-
-/// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
-pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
-    let o = v3(g.position) + v3(g.normal) * u.ray_offset;
-    let to = v3(scene.lights[light as usize].position) - o;
-    let dist = to.length();
-    let tmax = dist - u.ray_offset;
-    if !(tmax > 0.0) {
-        return false;
-    }
-    any_hit(scene, o, to / dist, tmax)
 }
 
 pub fn primary_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> (Vec3, Vec3) {

@@ -1,0 +1,22 @@
+//! Pass `presample_lights` (Wyman and Panteleev 2021, sec. 4.1). Twin of
+//! `shaders/presample_lights.wgsl`.
+
+use crate::lights::sample_light;
+use rayon::prelude::*;
+use restir_frame::rng::*;
+use restir_frame::*;
+use restir_scene::Scene;
+
+/// Light presampling (Wyman and Panteleev 2021, sec. 4.1): every tile entry an
+/// independent draw by power, copied with its light's data and index.
+pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLight]) {
+    if u.light_count == 0 {
+        return;
+    }
+    tiles.par_iter_mut().enumerate().for_each(|(k, t)| {
+        let key = rng_key(k as u32, 0, u.frame, PASS_ID_PRESAMPLE_LIGHTS, u.seed);
+        let l = sample_light(scene, u, rng_u32(key, 0), rng_f32(key, 1));
+        *t = scene.lights[l as usize];
+        t.index = l;
+    });
+}

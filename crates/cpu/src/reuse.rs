@@ -1,0 +1,331 @@
+//! Combining reservoirs (docs/design.md section 3; Bitterli et al. 2020, sec. 4, Alg. 4-6),
+//! written once for temporal and spatial reuse: the twin of `shaders/shared/reuse.wgsl`.
+//! A pass lists its sources; [`reuse`] combines them in every MIS mode.
+
+use crate::geometry::target_fn;
+use crate::traversal::occluded;
+use restir_frame::*;
+use restir_scene::Scene;
+
+/// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
+/// that surface, or holding that same light, needs no shadow ray for it.
+pub fn sees(r: &Reservoir, light: u32) -> bool {
+    r.visible == 1 && holds(r, light)
+}
+
+/// Streaming combination of reservoirs at pixel q (docs/design.md section 3, step 1).
+#[derive(Clone, Copy, Default)]
+struct Combine {
+    w_sum: f32,
+    m_sum: f32,
+    light: u32,
+    /// Which input the selected sample came from.
+    source: u32,
+    p_sel: f32,
+}
+
+impl Combine {
+    fn new() -> Self {
+        Combine {
+            light: NO_LIGHT,
+            ..Default::default()
+        }
+    }
+    /// Adds reservoir `index` (0: the pixel's own). With reuse visibility the weight uses
+    /// the shadowed target; the pixel's own reservoir needs no ray, since every reservoir
+    /// with W > 0 then holds a sample its own surface sees.
+    fn add(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        gq: &GBufferEntry,
+        r: &Reservoir,
+        index: u32,
+        rand: f32,
+    ) {
+        self.m_sum += r.m;
+        if r.light == NO_LIGHT {
+            return;
+        }
+        let ph = target_fn(scene, gq, r.light);
+        let mut w = ph * r.w * r.m;
+        if u.defect == Defect::NoNeighborW as u32 && index != 0 {
+            w = ph * r.m;
+        }
+        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.light) {
+            w = 0.0;
+        }
+        self.stream(r.light, w, ph, index, rand);
+    }
+    /// Streaming weighted reservoir sampling of one candidate.
+    fn stream(&mut self, light: u32, w: f32, p: f32, index: u32, rand: f32) {
+        self.w_sum += w;
+        if w > 0.0 && rand * self.w_sum < w {
+            self.light = light;
+            self.source = index;
+            self.p_sel = p;
+        }
+    }
+    /// Biased 1/M weight (step 2); `visible`: the pixel is known to see the selected sample.
+    fn biased(&self, visible: bool) -> Reservoir {
+        let w = if self.light != NO_LIGHT {
+            self.w_sum / (self.m_sum * self.p_sel)
+        } else {
+            0.0
+        };
+        Reservoir {
+            light: self.light,
+            w,
+            m: self.m_sum,
+            visible: visible as u32,
+        }
+    }
+}
+
+/// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
+#[derive(Clone, Copy, Default)]
+struct Mis {
+    /// Sum of M_i over sources with p'_i(y) > 0.
+    z: f32,
+    /// Sum of M_i p'_i(y).
+    denom: f32,
+    /// p'_j(y) of the source the sample came from.
+    p_from: f32,
+    /// p'_q(y) > 0 at the pixel itself.
+    canonical_sees: bool,
+}
+
+impl Mis {
+    fn add(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        src: &GBufferEntry,
+        r: &Reservoir,
+        index: u32,
+        c: &Combine,
+        twin: Option<&Reservoir>,
+    ) {
+        let m = r.m;
+        // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
+        // (the visibility pass, this combination and shading keep that invariant), so a
+        // source that holds the selected light (the one it came from, at least) needs no
+        // shadow ray. With reuse visibility the selected sample is also known to be
+        // visible at the pixel itself (index 0). `twin` is the reservoir of a source with a
+        // bitwise identical surface (temporal reuse under a still camera): what it holds,
+        // this surface sees too.
+        let known = holds(r, c.light)
+            || (u.reuse_visibility != 0 && index == 0)
+            || twin.is_some_and(|t| holds(t, c.light));
+        let p = visible_target_if(scene, u, src, c.light, !known);
+        if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
+            self.z += m;
+        }
+        if p > 0.0 {
+            self.denom += m * p;
+        }
+        if index == c.source {
+            self.p_from = p;
+        }
+        if index == 0 {
+            self.canonical_sees = p > 0.0;
+        }
+    }
+    fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
+        let mut w = 0.0;
+        if c.light != NO_LIGHT && self.canonical_sees {
+            if u.mis == MIS_BALANCE {
+                if self.denom > 0.0 {
+                    w = c.w_sum * self.p_from / (c.p_sel * self.denom);
+                }
+            } else if self.z > 0.0 {
+                w = c.w_sum / (self.z * c.p_sel);
+            }
+        }
+        // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
+        Reservoir {
+            light: c.light,
+            w,
+            m: c.m_sum,
+            visible: 1,
+        }
+    }
+}
+
+/// p'_i(y): a source surface's target with its own visibility, where `trace` says that it
+/// is not known already.
+pub fn visible_target_if(
+    scene: &Scene,
+    u: &FrameUniforms,
+    src: &GBufferEntry,
+    light: u32,
+    trace: bool,
+) -> f32 {
+    let p = target_fn(scene, src, light);
+    if p > 0.0 && trace && occluded(scene, u, src, light) {
+        0.0
+    } else {
+        p
+    }
+}
+
+/// Bitwise equal position and normal: every shadow ray from one is the other's too.
+pub fn same_surface(a: &GBufferEntry, b: &GBufferEntry) -> bool {
+    let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    bits(a.position) == bits(b.position) && bits(a.normal) == bits(b.normal)
+}
+
+/// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
+/// invariant; for point lights a sample is its light).
+pub fn holds(r: &Reservoir, light: u32) -> bool {
+    r.light == light && r.w > 0.0
+}
+
+/// a / (a + b), 0 when both are 0.
+pub fn pair_share(a: f32, b: f32) -> f32 {
+    if a + b > 0.0 {
+        a / (a + b)
+    } else {
+        0.0
+    }
+}
+
+/// Pairwise MIS (Bitterli 2022, dissertation sec. 9.1; Lin et al. 2022): with k reused
+/// reservoirs i and the canonical c (the pixel's own), target t = p_hat_q * V_q and
+/// a_i = M_i p'_i, b = (M_c / k) t: m_i(x) = a_i / (a_i + b) / k for reused samples and
+/// m_c(x) = sum_i b / (a_i + b) / k for the canonical one; they sum to 1 for every x.
+/// A reservoir with W > 0 sees its sample (see Mis::add), so p'_i(y_i) needs no ray.
+struct Pairwise {
+    c: Combine,
+    k: f32,
+    m_canonical: f32,
+}
+
+impl Pairwise {
+    fn new(k: u32) -> Self {
+        Pairwise {
+            c: Combine::new(),
+            k: k as f32,
+            m_canonical: 0.0,
+        }
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn neighbor(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        gq: &GBufferEntry,
+        own: &Reservoir,
+        gi: &GBufferEntry,
+        ri: &Reservoir,
+        index: u32,
+        rand: f32,
+        same_surface: bool,
+    ) {
+        self.c.m_sum += ri.m;
+        let b_scale = own.m / self.k;
+        // On a bitwise identical surface each side sees what the other holds.
+        if ri.light != NO_LIGHT && ri.w > 0.0 {
+            let trace = !holds(own, ri.light) && !same_surface;
+            let t = visible_target_if(scene, u, gq, ri.light, trace);
+            let a = ri.m * target_fn(scene, gi, ri.light);
+            let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
+            self.c.stream(ri.light, w, t, index, rand);
+        }
+        if own.light != NO_LIGHT && own.w > 0.0 {
+            let trace = !holds(ri, own.light) && !same_surface;
+            let a = ri.m * visible_target_if(scene, u, gi, own.light, trace);
+            let b = b_scale * target_fn(scene, gq, own.light);
+            self.m_canonical += pair_share(b, a) / self.k;
+        }
+    }
+    fn finish(mut self, scene: &Scene, gq: &GBufferEntry, own: &Reservoir, rand: f32) -> Reservoir {
+        let m_c = if self.k > 0.0 { self.m_canonical } else { 1.0 };
+        self.c.m_sum += own.m;
+        if own.light != NO_LIGHT && own.w > 0.0 {
+            let t = target_fn(scene, gq, own.light);
+            self.c.stream(own.light, m_c * t * own.w, t, 0, rand);
+        }
+        let w = if self.c.light != NO_LIGHT {
+            self.c.w_sum / self.c.p_sel
+        } else {
+            0.0
+        };
+        // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
+        Reservoir {
+            light: self.c.light,
+            w,
+            m: self.c.m_sum,
+            visible: 1,
+        }
+    }
+}
+
+/// One reservoir offered to a combination, with the surface it was made at.
+#[derive(Clone, Copy)]
+pub struct Source {
+    /// False for a rejected neighbour (off screen, dissimilar surface): not combined.
+    pub valid: bool,
+    pub g: GBufferEntry,
+    pub r: Reservoir,
+    /// The random number that decides whether its sample is selected.
+    pub rand: f32,
+    /// Its surface is bitwise the receiver's: each sees what the other holds.
+    pub twin: bool,
+}
+
+/// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
+/// `source(n)` lists them: n = 0 is the pixel's own (canonical) reservoir, 1..count the
+/// reused ones; it is called again rather than kept, as the shader does.
+pub fn reuse(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gq: &GBufferEntry,
+    count: u32,
+    source: impl Fn(u32) -> Source,
+) -> Reservoir {
+    let own = source(0);
+    if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
+        let k = (1..count).filter(|&n| source(n).valid).count() as u32;
+        let mut pw = Pairwise::new(k);
+        for n in 1..count {
+            let s = source(n);
+            if s.valid {
+                pw.neighbor(scene, u, gq, &own.r, &s.g, &s.r, n, s.rand, s.twin);
+            }
+        }
+        return pw.finish(scene, gq, &own.r, own.rand);
+    }
+    let mut c = Combine::new();
+    c.add(scene, u, gq, &own.r, 0, own.rand);
+    // A source on the receiver's own surface (temporal reuse under a still camera).
+    let mut twin = None;
+    for n in 1..count {
+        let s = source(n);
+        if s.valid {
+            c.add(scene, u, gq, &s.r, n, s.rand);
+            if s.twin {
+                twin = Some(s.r);
+            }
+        }
+    }
+    if u.unbiased == 0 {
+        // Known where the sample is the pixel's own light, or comes from its twin surface
+        // that saw it.
+        let known = u.reuse_visibility != 0
+            || sees(&own.r, c.light)
+            || twin.is_some_and(|t| sees(&t, c.light));
+        return c.biased(known);
+    }
+    let mut mis = Mis::default();
+    if c.light != NO_LIGHT {
+        mis.add(scene, u, gq, &own.r, 0, &c, twin.as_ref());
+        for n in 1..count {
+            let s = source(n);
+            if s.valid {
+                mis.add(scene, u, &s.g, &s.r, n, &c, s.twin.then_some(&own.r));
+            }
+        }
+    }
+    mis.finish(u, &c)
+}

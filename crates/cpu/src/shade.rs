@@ -1,0 +1,45 @@
+//! Pass `shade` (docs/design.md section 3, shading; Bitterli et al. 2020, sec. 3 eq. 6).
+//! Twin of `shaders/shade.wgsl`.
+
+use crate::geometry::*;
+use crate::traversal::occluded;
+use glam::Vec3;
+use rayon::prelude::*;
+use restir_frame::*;
+use restir_scene::Scene;
+
+/// Shading: f_q(y) * W with a final shadow ray; the stored reservoir gets
+/// W = 0 where its sample is occluded, as the next frame's MIS requires.
+pub fn shade(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gbuf: &[GBufferEntry],
+    input: &[Reservoir],
+    image: &mut [[f32; 4]],
+    stored: &mut [Reservoir],
+) {
+    image
+        .par_iter_mut()
+        .zip(stored.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (px, st))| {
+            let g = &gbuf[i];
+            let mut r = input[i];
+            let mut color = Vec3::ZERO;
+            if g.hit != 0 && r.light != NO_LIGHT {
+                let f = unshadowed(g, &scene.lights[r.light as usize]);
+                // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add);
+                // with it, a ray where the combination could not tell.
+                let shade = luminance(f) > 0.0 && r.w > 0.0;
+                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, u, g, r.light))
+                {
+                    color = f * r.w;
+                } else {
+                    r.w = 0.0;
+                }
+                r.visible = 1;
+            }
+            *px = [color.x, color.y, color.z, 1.0];
+            *st = r;
+        });
+}

@@ -1,0 +1,49 @@
+//! BVH traversal and shadow rays: the twin of `shaders/shared/traversal.wgsl`. The WGSL is
+//! a port of obvhs's `Bvh2` traversal, which this file calls; its internals
+//! (`safe_inverse`, `aabb_t`, `intersect_leaf`) are obvhs's own here.
+
+use crate::geometry::{hit_primitive, v3};
+use glam::{Vec3, Vec3A};
+use restir_frame::*;
+use restir_scene::Scene;
+
+fn obvhs_ray(o: Vec3, d: Vec3, tmax: f32) -> obvhs::ray::Ray {
+    obvhs::ray::Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, tmax)
+}
+
+/// Closest hit: (primitive index, t).
+pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
+    let bvh = scene.bvh.bvh2.as_ref()?;
+    let mut hit = obvhs::ray::RayHit::none();
+    let prims = &scene.primitives;
+    if bvh.ray_traverse(obvhs_ray(o, d, f32::INFINITY), &mut hit, |_, id| {
+        hit_primitive(&prims[id], o, d, 0.0)
+    }) {
+        Some((hit.primitive_id as usize, hit.t))
+    } else {
+        None
+    }
+}
+
+/// Any hit with 0 < t < tmax.
+pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
+    let Some(bvh) = scene.bvh.bvh2.as_ref() else {
+        return false;
+    };
+    let prims = &scene.primitives;
+    !bvh.ray_traverse_miss(obvhs_ray(o, d, tmax), |_, id| {
+        hit_primitive(&prims[id], o, d, 0.0)
+    })
+}
+
+/// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
+pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
+    let o = v3(g.position) + v3(g.normal) * u.ray_offset;
+    let to = v3(scene.lights[light as usize].position) - o;
+    let dist = to.length();
+    let tmax = dist - u.ray_offset;
+    if !(tmax > 0.0) {
+        return false;
+    }
+    any_hit(scene, o, to / dist, tmax)
+}

@@ -1,0 +1,21 @@
+//! Pass `visibility` (Bitterli et al. 2020, sec. 4.3 and sec. 6). Twin of
+//! `shaders/visibility.wgsl`.
+
+use crate::traversal::occluded;
+use rayon::prelude::*;
+use restir_frame::*;
+use restir_scene::Scene;
+
+/// W := 0 where the selected light is occluded, so that a reservoir only holds samples its
+/// own surface sees.
+pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
+    res.par_iter_mut().enumerate().for_each(|(i, r)| {
+        let g = &gbuf[i];
+        if g.hit != 0 && r.light != NO_LIGHT {
+            if r.w > 0.0 && occluded(scene, u, g, r.light) {
+                r.w = 0.0;
+            }
+            r.visible = 1;
+        }
+    });
+}

@@ -1,0 +1,110 @@
+//! Constants that WGSL and Rust share. Each is defined once, here; [`wgsl_consts`] emits
+//! the WGSL declarations the shaders are assembled with, so nothing is kept in sync by hand.
+
+/// A value written as a WGSL literal of its own type.
+pub trait WgslLiteral {
+    fn wgsl(&self) -> String;
+}
+impl WgslLiteral for u32 {
+    fn wgsl(&self) -> String {
+        format!("{self}u")
+    }
+}
+impl WgslLiteral for f32 {
+    /// Rust's shortest round-trip form with the `f` suffix: WGSL parses it as this very f32.
+    fn wgsl(&self) -> String {
+        format!("{self:?}f")
+    }
+}
+impl WgslLiteral for [f32; 3] {
+    fn wgsl(&self) -> String {
+        format!(
+            "vec3<f32>({}, {}, {})",
+            self[0].wgsl(),
+            self[1].wgsl(),
+            self[2].wgsl()
+        )
+    }
+}
+
+/// Defines `pub const`s and a function that writes them as WGSL `const`s.
+macro_rules! shared_consts {
+    (fn $emit:ident; $( $(#[$m:meta])* $name:ident : $ty:ty => $wgsl:literal = $val:expr; )*) => {
+        $( $(#[$m])* pub const $name: $ty = $val; )*
+        /// The WGSL declarations of the constants above, with the same values.
+        pub fn $emit() -> String {
+            use $crate::consts::WgslLiteral;
+            let mut s = String::new();
+            $( s.push_str(&format!("const {}: {} = {};\n", stringify!($name), $wgsl, $name.wgsl())); )*
+            s
+        }
+    };
+}
+pub(crate) use shared_consts;
+
+shared_consts! {
+    fn wgsl_consts;
+    /// `kind` of a [`crate::Primitive`].
+    PRIM_SPHERE: u32 => "u32" = 0;
+    PRIM_QUAD: u32 => "u32" = 1;
+    /// A triangle (`p` = first vertex, `u`, `v` = edges to the other two).
+    PRIM_TRIANGLE: u32 => "u32" = 2;
+    /// `light` of an empty reservoir.
+    NO_LIGHT: u32 => "u32" = u32::MAX;
+    CAMERA_ORTHOGRAPHIC: u32 => "u32" = 0;
+    CAMERA_PERSPECTIVE: u32 => "u32" = 1;
+    /// `mis` in [`crate::FrameUniforms`]: the unbiased combinations (docs/design.md section 3).
+    MIS_ONE_OVER_Z: u32 => "u32" = 0;
+    MIS_BALANCE: u32 => "u32" = 1;
+    MIS_PAIRWISE: u32 => "u32" = 2;
+    LIGHT_SAMPLER_UNIFORM: u32 => "u32" = 0;
+    LIGHT_SAMPLER_POWER: u32 => "u32" = 1;
+    /// By power, presampled each frame into light tiles (pass `presample_lights`).
+    LIGHT_SAMPLER_PRESAMPLED: u32 => "u32" = 2;
+    /// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,
+    /// `LIGHT_TILE_COUNT` tiles of `LIGHT_TILE_SIZE` lights drawn by power, copied whole so
+    /// that RIS reads a 32 KiB tile instead of the scene's light list at random.
+    LIGHT_TILE_COUNT: u32 => "u32" = 128;
+    LIGHT_TILE_SIZE: u32 => "u32" = 1024;
+    /// Pixels in 8 x 8 blocks (one workgroup) share a light tile.
+    LIGHT_TILE_BLOCK: u32 => "u32" = 8;
+    /// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
+    BVH_STACK: u32 => "u32" = 64;
+    /// Reuse is rejected when normals are more than 25 degrees apart (docs/design.md section 3)...
+    COS_NORMAL_THRESHOLD: f32 => "f32" = 0.906_307_8;
+    /// ... or view depths more than 10% apart.
+    DEPTH_THRESHOLD: f32 => "f32" = 0.1;
+    /// How far parallelogram and triangle edges are widened, in units of the edge: shapes
+    /// that share an edge then overlap instead of letting a ray through the rounding gap
+    /// (docs/numerics.md).
+    EDGE_EPS: f32 => "f32" = 1e-5;
+    /// Rec. 709 luminance: the target function's scalar.
+    LUMINANCE: [f32; 3] => "vec3<f32>" = [0.2126, 0.7152, 0.0722];
+}
+
+/// Most spatial neighbours per pixel and iteration (`--spatial-neighbors`): each costs a
+/// shadow ray in unbiased mode, so more than this is refused rather than run.
+pub const MAX_NEIGHBORS: u32 = 32;
+/// Most spatial iterations a frame (`--spatial-iterations`; one small uniform buffer each).
+pub const MAX_SPATIAL_ITERATIONS: u32 = 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wgsl_literals_read_back_as_the_same_floats() {
+        for v in [COS_NORMAL_THRESHOLD, DEPTH_THRESHOLD, EDGE_EPS, 3e38, 1.0, LUMINANCE[1]] {
+            let s = v.wgsl();
+            let back: f32 = s.trim_end_matches('f').parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{s}");
+        }
+        let decls = wgsl_consts();
+        assert!(decls.contains("const NO_LIGHT: u32 = 4294967295u;\n"), "{decls}");
+        assert!(decls.contains("const COS_NORMAL_THRESHOLD: f32 = 0.9063078f;\n"), "{decls}");
+        assert!(
+            decls.contains("const LUMINANCE: vec3<f32> = vec3<f32>(0.2126f, 0.7152f, 0.0722f);\n"),
+            "{decls}"
+        );
+    }
+}

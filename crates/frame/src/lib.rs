@@ -1,0 +1,20 @@
+//! The frame contract that the WGSL passes and their CPU twin share (docs/design.md):
+//! the passes and the pass table, the resource table (every binding), the settings and
+//! the per-frame schedule, the structs and constants mirrored in WGSL, the CPU mirror of
+//! the frame's buffers and the counter-based RNG.
+
+pub mod consts;
+pub mod pass;
+pub mod resources;
+pub mod rng;
+pub mod schedule;
+pub mod settings;
+pub mod shared;
+pub mod state;
+
+pub use consts::*;
+pub use pass::{Grid, Pass, PassInfo, PASS_TABLE};
+pub use schedule::{Dispatch, Slot, MAX_DISPATCHES};
+pub use settings::{ray_offset, Defect, LightSamplerKind, Mis, Settings};
+pub use shared::*;
+pub use state::{FrameState, Role};

@@ -1,0 +1,183 @@
+//! The passes and the one pass table. The pass name is the key everywhere: the WGSL file
+//! `shaders/<name>.wgsl`, the CPU twin `restir_cpu::<name>` (in `crates/cpu/src/<name>.rs`),
+//! the GPU label `restir.<name>` and the bench row. Pipelines, bindings and the pass graph
+//! of docs/design.md are derived from this table and the resource table.
+
+/// The passes, in schedule order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pass {
+    Gbuffer,
+    PresampleLights,
+    InitialRis,
+    Visibility,
+    TemporalReuse,
+    SpatialReuse,
+    Shade,
+}
+
+/// What a pass's threads run over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grid {
+    /// One thread per pixel.
+    Pixels,
+    /// One thread per light-tile entry.
+    LightTiles,
+}
+
+/// One row of the pass table.
+pub struct PassInfo {
+    pub pass: Pass,
+    pub name: &'static str,
+    /// Workgroup size of the WGSL entry point `main` (a naga test checks it).
+    pub workgroup: [u32; 3],
+    pub grid: Grid,
+    /// Shared WGSL files (`shaders/shared/<stem>.wgsl`) the pass is assembled with, in order.
+    pub shared: &'static [&'static str],
+    /// Resource-table rows (WGSL names) the pass reads, and those it writes; a naga test
+    /// checks both lists against what the entry point really touches.
+    pub reads: &'static [&'static str],
+    pub writes: &'static [&'static str],
+}
+
+const PIXELS: [u32; 3] = [8, 8, 1];
+
+pub const PASS_TABLE: [PassInfo; 7] = [
+    PassInfo {
+        pass: Pass::Gbuffer,
+        name: "gbuffer",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["geometry", "traversal"],
+        reads: &["nodes", "primitives", "frame", "materials"],
+        writes: &["gbuffer_current"],
+    },
+    PassInfo {
+        pass: Pass::PresampleLights,
+        name: "presample_lights",
+        workgroup: [64, 1, 1],
+        grid: Grid::LightTiles,
+        shared: &["rng", "lights"],
+        reads: &["frame", "lights", "light_table"],
+        writes: &["light_tiles"],
+    },
+    PassInfo {
+        pass: Pass::InitialRis,
+        name: "initial_ris",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["rng", "lights", "geometry"],
+        reads: &["frame", "lights", "light_table", "gbuffer_current", "light_tiles"],
+        writes: &["reservoirs_out"],
+    },
+    PassInfo {
+        pass: Pass::Visibility,
+        name: "visibility",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["geometry", "traversal"],
+        reads: &["nodes", "primitives", "frame", "lights", "gbuffer_current", "reservoirs_out"],
+        writes: &["reservoirs_out"],
+    },
+    PassInfo {
+        pass: Pass::TemporalReuse,
+        name: "temporal_reuse",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["rng", "geometry", "traversal", "reuse"],
+        reads: &[
+            "nodes",
+            "primitives",
+            "frame",
+            "lights",
+            "gbuffer_current",
+            "gbuffer_previous",
+            "stored",
+            "reservoirs_in",
+        ],
+        writes: &["reservoirs_out"],
+    },
+    PassInfo {
+        pass: Pass::SpatialReuse,
+        name: "spatial_reuse",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["rng", "geometry", "traversal", "reuse"],
+        reads: &[
+            "nodes",
+            "primitives",
+            "frame",
+            "lights",
+            "gbuffer_current",
+            "pass_params",
+            "reservoirs_in",
+        ],
+        writes: &["reservoirs_out"],
+    },
+    PassInfo {
+        pass: Pass::Shade,
+        name: "shade",
+        workgroup: PIXELS,
+        grid: Grid::Pixels,
+        shared: &["geometry", "traversal"],
+        reads: &["nodes", "primitives", "frame", "lights", "gbuffer_current", "reservoirs_in"],
+        writes: &["image", "stored"],
+    },
+];
+
+impl Pass {
+    pub const ALL: [Pass; 7] = [
+        Pass::Gbuffer,
+        Pass::PresampleLights,
+        Pass::InitialRis,
+        Pass::Visibility,
+        Pass::TemporalReuse,
+        Pass::SpatialReuse,
+        Pass::Shade,
+    ];
+    pub fn info(self) -> &'static PassInfo {
+        &PASS_TABLE[self as usize]
+    }
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+    /// Whether the pass touches resource `name` (reads or writes it).
+    pub fn uses(self, name: &str) -> bool {
+        let i = self.info();
+        i.reads.contains(&name) || i.writes.contains(&name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_rows_are_in_enum_order_with_snake_case_names() {
+        for (k, p) in Pass::ALL.iter().enumerate() {
+            assert_eq!(PASS_TABLE[k].pass, *p, "row {k}");
+            let debug = format!("{p:?}");
+            let snake: String = debug
+                .chars()
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    let sep = (i > 0 && c.is_uppercase()).then_some('_');
+                    sep.into_iter().chain(c.to_lowercase())
+                })
+                .collect();
+            assert_eq!(p.name(), snake, "the name of {debug}");
+        }
+    }
+
+    #[test]
+    fn every_used_resource_is_in_the_resource_table() {
+        for i in &PASS_TABLE {
+            for r in i.reads.iter().chain(i.writes) {
+                assert!(
+                    crate::resources::RESOURCES.iter().any(|row| row.name == *r),
+                    "{}: `{r}` is not in the resource table",
+                    i.name
+                );
+            }
+        }
+    }
+}

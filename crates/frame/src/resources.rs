@@ -1,0 +1,273 @@
+//! The resource table: every buffer binding the passes see, once. The WGSL declarations,
+//! the GPU's bind-group layouts, buffers and bind groups, the size checks against the
+//! adapter's limits, the memory report and the storage-buffer count are derived from it.
+//! Bind groups go by change rate: 0 = the scene (uploaded once), 1 = the frame, 2 = one
+//! dispatch (docs/design.md section 5).
+
+use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
+use crate::pass::Pass;
+use crate::shared::*;
+use std::mem::size_of;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Uniform,
+    /// Read-only storage: no pass may write it (naga refuses a store).
+    Read,
+    ReadWrite,
+}
+
+/// How many elements a buffer holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Count {
+    /// One struct (uniforms).
+    One,
+    Pixels,
+    LightTiles,
+    Nodes,
+    Primitives,
+    Materials,
+    Lights,
+    LightTable,
+}
+
+/// The buffer a binding is bound to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backing {
+    /// A buffer of its own.
+    Own,
+    /// Two G-buffers swap roles every frame: `current` is the one the frame's parity
+    /// names, `previous` the other.
+    GbufferCurrent,
+    GbufferPrevious,
+    /// Two reservoir slots (A, B) ping-pong between dispatches: the dispatch names which
+    /// slot is read and which is written.
+    SlotIn,
+    SlotOut,
+    /// One small uniform buffer per spatial iteration.
+    PerIteration,
+}
+
+pub struct Resource {
+    /// The WGSL variable name.
+    pub name: &'static str,
+    pub group: u32,
+    pub binding: u32,
+    pub access: Access,
+    /// WGSL element type (the buffer is `array<ty>` unless `count` is `One`).
+    pub ty: &'static str,
+    pub elem_bytes: u64,
+    pub count: Count,
+    pub backing: Backing,
+}
+
+macro_rules! row {
+    ($name:literal, $g:literal, $b:literal, $access:ident, $ty:ty, $count:ident, $backing:ident) => {
+        Resource {
+            name: $name,
+            group: $g,
+            binding: $b,
+            access: Access::$access,
+            ty: <$ty as GpuShared>::WGSL_NAME,
+            elem_bytes: size_of::<$ty>() as u64,
+            count: Count::$count,
+            backing: Backing::$backing,
+        }
+    };
+}
+
+/// Linear HDR radiance, RGBA (`array<vec4<f32>>`).
+#[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub struct Rgba(pub [f32; 4]);
+impl GpuShared for Rgba {
+    const WGSL_NAME: &'static str = "vec4<f32>";
+    fn wgsl_decl() -> String {
+        String::new()
+    }
+    fn rust_fields() -> Vec<(&'static str, usize)> {
+        Vec::new()
+    }
+}
+
+pub const RESOURCES: [Resource; 14] = [
+    row!("nodes", 0, 0, Read, BvhNode, Nodes, Own),
+    row!("primitives", 0, 1, Read, Primitive, Primitives, Own),
+    row!("materials", 0, 2, Read, Material, Materials, Own),
+    row!("lights", 0, 3, Read, PointLight, Lights, Own),
+    row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own),
+    row!("frame", 1, 0, Uniform, FrameUniforms, One, Own),
+    row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent),
+    row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious),
+    // The reservoirs shading kept for the next frame's temporal reuse.
+    row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own),
+    row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own),
+    // This frame's light tiles (`presample_lights`), tile after tile.
+    row!("light_tiles", 1, 5, ReadWrite, PointLight, LightTiles, Own),
+    row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration),
+    row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn),
+    row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut),
+];
+
+/// The element counts a scene and an image size give.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sizes {
+    pub pixels: u64,
+    pub nodes: u64,
+    pub primitives: u64,
+    pub materials: u64,
+    pub lights: u64,
+    pub light_table: u64,
+}
+
+impl Resource {
+    pub fn elements(&self, s: &Sizes) -> u64 {
+        match self.count {
+            Count::One => 1,
+            Count::Pixels => s.pixels,
+            Count::LightTiles => (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64,
+            Count::Nodes => s.nodes,
+            Count::Primitives => s.primitives,
+            Count::Materials => s.materials,
+            Count::Lights => s.lights,
+            Count::LightTable => s.light_table,
+        }
+    }
+    /// Bytes of the buffer behind this binding; an empty array still gets one element,
+    /// since a binding cannot be empty.
+    pub fn bytes(&self, s: &Sizes) -> u64 {
+        self.elem_bytes * self.elements(s).max(1)
+    }
+    /// Data of the scene, uploaded once (group 0).
+    pub fn is_scene(&self) -> bool {
+        self.group == 0
+    }
+    /// The WGSL declaration.
+    pub fn wgsl(&self) -> String {
+        let space = match self.access {
+            Access::Uniform => "uniform".to_string(),
+            Access::Read => "storage, read".to_string(),
+            Access::ReadWrite => "storage, read_write".to_string(),
+        };
+        let ty = match self.count {
+            Count::One => self.ty.to_string(),
+            _ => format!("array<{}>", self.ty),
+        };
+        format!(
+            "@group({}) @binding({}) var<{space}> {}: {ty};\n",
+            self.group, self.binding, self.name
+        )
+    }
+}
+
+pub fn resource(name: &str) -> &'static Resource {
+    RESOURCES
+        .iter()
+        .find(|r| r.name == name)
+        .unwrap_or_else(|| panic!("no resource `{name}` in the table"))
+}
+
+/// The WGSL declarations of every binding.
+pub fn wgsl_bindings() -> String {
+    RESOURCES.iter().map(Resource::wgsl).collect()
+}
+
+/// Storage buffers one compute stage binds (the adapter must offer as many).
+pub fn storage_buffers_per_stage() -> u32 {
+    RESOURCES
+        .iter()
+        .filter(|r| r.access != Access::Uniform)
+        .count() as u32
+}
+
+/// Every buffer of the frame (groups 1 and 2, one per binding; per-iteration uniforms
+/// counted once) with its size in bytes: what `report.json` lists as memory.
+pub fn frame_memory(s: &Sizes) -> Vec<(&'static str, u64)> {
+    RESOURCES
+        .iter()
+        .filter(|r| !r.is_scene())
+        .map(|r| (r.name, r.bytes(s)))
+        .collect()
+}
+
+/// The pass graph of docs/design.md section 2: what each pass reads and writes.
+pub fn pass_graph() -> String {
+    let mut s = String::from("| pass | reads | writes |\n|---|---|---|\n");
+    for p in Pass::ALL {
+        let i = p.info();
+        let list = |v: &[&str]| {
+            v.iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        s.push_str(&format!(
+            "| `{}` | {} | {} |\n",
+            i.name,
+            list(i.reads),
+            list(i.writes)
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pass::PASS_TABLE;
+
+    #[test]
+    fn bindings_are_unique_and_dense_per_group() {
+        for g in 0..3 {
+            let mut b: Vec<u32> = RESOURCES
+                .iter()
+                .filter(|r| r.group == g)
+                .map(|r| r.binding)
+                .collect();
+            b.sort();
+            assert_eq!(b, (0..b.len() as u32).collect::<Vec<_>>(), "group {g}");
+        }
+        let mut names: Vec<_> = RESOURCES.iter().map(|r| r.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), RESOURCES.len());
+    }
+
+    #[test]
+    fn nothing_written_is_bound_read_only() {
+        for i in &PASS_TABLE {
+            for w in i.writes {
+                assert_eq!(
+                    resource(w).access,
+                    Access::ReadWrite,
+                    "{} writes `{w}`",
+                    i.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
+        let s = Sizes {
+            pixels: 100,
+            ..Default::default()
+        };
+        let total: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
+        let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 32;
+        let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
+        assert_eq!(total, 100 * (2 * 48 + 3 * 16 + 16) + tiles + uniforms);
+    }
+
+    #[test]
+    fn declarations_name_group_binding_access_and_type() {
+        assert_eq!(
+            resource("gbuffer_previous").wgsl(),
+            "@group(1) @binding(2) var<storage, read> gbuffer_previous: array<GBufferEntry>;\n"
+        );
+        assert_eq!(
+            resource("frame").wgsl(),
+            "@group(1) @binding(0) var<uniform> frame: FrameUniforms;\n"
+        );
+    }
+}

@@ -1,0 +1,124 @@
+//! The CPU mirror of every buffer one GPU frame uses, by role (the resource table's
+//! frame buffers).
+
+use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
+use crate::schedule::Slot;
+use crate::shared::{GBufferEntry, PointLight, Reservoir};
+
+/// Which GPU buffer a part of the state mirrors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// The buffer behind the resource-table row of this name.
+    Binding(&'static str),
+    /// A reservoir slot (bound as `reservoirs_in` or `reservoirs_out` per dispatch).
+    Slot(Slot),
+}
+
+/// The CPU copy of every buffer the GPU frame uses, by role.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameState {
+    pub width: u32,
+    pub height: u32,
+    pub gbuffer_current: Vec<GBufferEntry>,
+    pub gbuffer_previous: Vec<GBufferEntry>,
+    /// The reservoirs shading kept for the next frame's temporal reuse.
+    pub stored: Vec<Reservoir>,
+    pub a: Vec<Reservoir>,
+    pub b: Vec<Reservoir>,
+    /// Linear HDR radiance, RGBA.
+    pub image: Vec<[f32; 4]>,
+    /// This frame's light tiles (`presample_lights`), tile after tile.
+    pub light_tiles: Vec<PointLight>,
+}
+
+impl FrameState {
+    pub fn new(width: u32, height: u32) -> Self {
+        let n = (width * height) as usize;
+        FrameState {
+            width,
+            height,
+            gbuffer_current: vec![GBufferEntry::default(); n],
+            gbuffer_previous: vec![GBufferEntry::default(); n],
+            stored: vec![Reservoir::EMPTY; n],
+            a: vec![Reservoir::EMPTY; n],
+            b: vec![Reservoir::EMPTY; n],
+            image: vec![[0.0; 4]; n],
+            light_tiles: vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
+        }
+    }
+    pub fn slot(&self, s: Slot) -> &[Reservoir] {
+        match s {
+            Slot::A => &self.a,
+            Slot::B => &self.b,
+        }
+    }
+    /// The G-buffer just written becomes the previous one (start of every frame).
+    pub fn begin_frame(&mut self) {
+        std::mem::swap(&mut self.gbuffer_current, &mut self.gbuffer_previous);
+    }
+}
+
+impl FrameState {
+    /// Every buffer as bytes, with what it mirrors: the GPU's state transfer goes
+    /// through this list.
+    pub fn buffers(&self) -> [(Role, &[u8]); 7] {
+        use bytemuck::cast_slice as b;
+        [
+            (Role::Binding("gbuffer_current"), b(&self.gbuffer_current)),
+            (Role::Binding("gbuffer_previous"), b(&self.gbuffer_previous)),
+            (Role::Binding("stored"), b(&self.stored)),
+            (Role::Binding("image"), b(&self.image)),
+            (Role::Binding("light_tiles"), b(&self.light_tiles)),
+            (Role::Slot(Slot::A), b(&self.a)),
+            (Role::Slot(Slot::B), b(&self.b)),
+        ]
+    }
+    /// The same list, writable.
+    pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 7] {
+        use bytemuck::cast_slice_mut as b;
+        [
+            (Role::Binding("gbuffer_current"), b(&mut self.gbuffer_current)),
+            (Role::Binding("gbuffer_previous"), b(&mut self.gbuffer_previous)),
+            (Role::Binding("stored"), b(&mut self.stored)),
+            (Role::Binding("image"), b(&mut self.image)),
+            (Role::Binding("light_tiles"), b(&mut self.light_tiles)),
+            (Role::Slot(Slot::A), b(&mut self.a)),
+            (Role::Slot(Slot::B), b(&mut self.b)),
+        ]
+    }
+    pub fn slot_mut(&mut self, s: Slot) -> &mut Vec<Reservoir> {
+        match s {
+            Slot::A => &mut self.a,
+            Slot::B => &mut self.b,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::resources::*;
+
+    #[test]
+    fn the_state_mirrors_every_frame_storage_buffer_at_its_size() {
+        let st = FrameState::new(5, 3);
+        let sizes = Sizes {
+            pixels: 15,
+            ..Default::default()
+        };
+        let bufs = st.buffers();
+        for r in RESOURCES.iter().filter(|r| !r.is_scene() && r.access != Access::Uniform) {
+            let len = match r.backing {
+                Backing::SlotIn | Backing::SlotOut => bufs
+                    .iter()
+                    .find(|(role, _)| *role == Role::Slot(Slot::A))
+                    .map(|(_, b)| b.len()),
+                _ => bufs
+                    .iter()
+                    .find(|(role, _)| *role == Role::Binding(r.name))
+                    .map(|(_, b)| b.len()),
+            };
+            assert_eq!(len, Some(r.bytes(&sizes) as usize), "{}", r.name);
+        }
+    }
+}

@@ -1,0 +1,127 @@
+//! The device: one context built once, and device errors as messages instead of panics.
+
+use anyhow::{anyhow, bail, Context, Result};
+use std::sync::{Arc, Mutex};
+
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    pub limits: wgpu::Limits,
+    pub timestamps: bool,
+    /// The first error no scope caught (wgpu's default handler would panic).
+    uncaptured: Arc<Mutex<Option<String>>>,
+}
+
+/// How to get a Vulkan driver on a machine without a GPU.
+pub const INSTALL_HINT: &str =
+    "install a Vulkan driver; without a GPU, Mesa's lavapipe works: apt-get install -y mesa-vulkan-drivers";
+
+/// A wgpu error on one line: its sources joined, labels included.
+pub fn one_line(e: &wgpu::Error) -> String {
+    let mut parts = vec![e.to_string()];
+    let mut src = std::error::Error::source(e);
+    while let Some(s) = src {
+        parts.push(s.to_string());
+        src = s.source();
+    }
+    let text = parts.join(": ");
+    let words: Vec<&str> = text.split_whitespace().collect();
+    words.join(" ")
+}
+
+impl GpuContext {
+    /// The first high-performance adapter on Vulkan, Metal or DX12 (not GL: it has no
+    /// storage buffers in every stage we need).
+    pub fn new() -> Result<Self> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| anyhow!("no GPU adapter found ({e}); {INSTALL_HINT}"))?;
+        let info = adapter.get_info();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let limits = adapter.limits();
+        let needed = restir_frame::resources::storage_buffers_per_stage();
+        if limits.max_storage_buffers_per_shader_stage < needed {
+            bail!(
+                "adapter {} offers {} storage buffers per shader stage; the passes need {needed}",
+                info.name,
+                limits.max_storage_buffers_per_shader_stage
+            );
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("restir"),
+            required_features: if timestamps {
+                wgpu::Features::TIMESTAMP_QUERY
+            } else {
+                wgpu::Features::empty()
+            },
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .with_context(|| format!("cannot open device {}", info.name))?;
+        let uncaptured = Arc::new(Mutex::new(None));
+        let slot = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
+            s.get_or_insert_with(|| one_line(&e));
+        }));
+        Ok(GpuContext {
+            device,
+            queue,
+            info,
+            limits,
+            timestamps,
+            uncaptured,
+        })
+    }
+
+    pub fn adapter_description(&self) -> String {
+        format!(
+            "{} ({:?}, {:?}, driver {} {})",
+            self.info.name, self.info.backend, self.info.device_type, self.info.driver, self.info.driver_info
+        )
+    }
+
+    /// Runs `f` inside error scopes for validation, out-of-memory and internal errors;
+    /// an error becomes one line that says what was being done (`what`) and wgpu's
+    /// message, which names the resource by its label.
+    pub fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        let errors = [
+            pollster::block_on(validation.pop()),
+            pollster::block_on(internal.pop()),
+            pollster::block_on(oom.pop()),
+        ];
+        if let Some(e) = errors.into_iter().flatten().next() {
+            bail!("GPU error while {what}: {}", one_line(&e));
+        }
+        self.take_uncaptured(what)?;
+        Ok(value)
+    }
+
+    /// Fails if the device reported an error that no scope caught.
+    pub fn take_uncaptured(&self, what: &str) -> Result<()> {
+        let e = self
+            .uncaptured
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        match e {
+            Some(e) => bail!("GPU error while {what}: {e}"),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,181 @@
+//! The renderer: buffers and pipelines from the tables, and one submission per run of
+//! dispatches, with a timestamp pair around each.
+
+use crate::pipelines::{Mode, Pipelines};
+use crate::resources::{self, Buffers};
+use crate::timing::{self, Queries, Timings};
+use crate::{label, GpuContext};
+use anyhow::{bail, Result};
+use restir_frame::*;
+use restir_scene::Scene;
+use std::collections::HashMap;
+
+pub struct GpuRenderer<'c> {
+    pub(crate) ctx: &'c GpuContext,
+    pub width: u32,
+    pub height: u32,
+    pub(crate) buffers: Buffers,
+    pipelines: Pipelines,
+    layouts: [wgpu::BindGroupLayout; 3],
+    scene_group: wgpu::BindGroup,
+    frame_groups: [wgpu::BindGroup; 2],
+    pass_groups: HashMap<(Slot, Slot, u32), wgpu::BindGroup>,
+    queries: Option<Queries>,
+    /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
+    pub(crate) parity: usize,
+}
+
+/// A dispatch that only names a parity-independent binding set (groups 0 and 1).
+pub(crate) const ANY: Dispatch = Dispatch {
+    pass: Pass::Gbuffer,
+    iteration: 0,
+    input: Slot::A,
+    output: Slot::B,
+};
+
+impl<'c> GpuRenderer<'c> {
+    pub fn new(ctx: &'c GpuContext, scene: &Scene, width: u32, height: u32) -> Result<Self> {
+        let sizes = resources::sizes(scene, width, height);
+        resources::check_limits(ctx, scene, &sizes)?;
+        let device = &ctx.device;
+        let (buffers, layouts, pipeline_layout) = ctx.checked("allocating the buffers", || {
+            let buffers = Buffers::new(ctx, scene, &sizes);
+            let layouts = [0, 1, 2].map(|g| resources::layout(device, g));
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("restir"),
+                bind_group_layouts: &[Some(&layouts[0]), Some(&layouts[1]), Some(&layouts[2])],
+                immediate_size: 0,
+            });
+            (buffers, layouts, pipeline_layout)
+        })?;
+        let buffers = buffers?;
+        let pipelines = Pipelines::new(ctx, pipeline_layout)?;
+        let (scene_group, frame_groups, pass_groups) = ctx.checked("binding the buffers", || {
+            let group = |g: u32, parity: usize, d: &Dispatch| {
+                resources::bind_group(device, &layouts[g as usize], &buffers, g, parity, d)
+            };
+            let mut pass_groups = HashMap::new();
+            for iteration in 0..MAX_SPATIAL_ITERATIONS {
+                for (input, output) in [(Slot::A, Slot::B), (Slot::B, Slot::A)] {
+                    let d = Dispatch {
+                        iteration,
+                        input,
+                        output,
+                        ..ANY
+                    };
+                    pass_groups.insert((input, output, iteration), group(2, 0, &d));
+                }
+            }
+            (group(0, 0, &ANY), [0, 1].map(|p| group(1, p, &ANY)), pass_groups)
+        })?;
+        Ok(GpuRenderer {
+            ctx,
+            width,
+            height,
+            buffers,
+            pipelines,
+            layouts,
+            scene_group,
+            frame_groups,
+            pass_groups,
+            queries: ctx.timestamps.then(|| Queries::new(device)),
+            parity: 0,
+        })
+    }
+
+    /// The G-buffer just written becomes the previous one.
+    pub fn begin_frame(&mut self) {
+        self.parity = 1 - self.parity;
+    }
+
+    /// The layout of bind group `group` (0 scene, 1 frame, 2 dispatch).
+    pub fn layout(&self, group: u32) -> &wgpu::BindGroupLayout {
+        &self.layouts[group as usize]
+    }
+
+    /// Runs `dispatches` with uniforms `u` in one submission and waits for them.
+    pub fn run(&mut self, u: &FrameUniforms, dispatches: &[Dispatch]) -> Result<Timings> {
+        if dispatches.len() as u32 > MAX_DISPATCHES {
+            bail!("{} dispatches in one frame; at most {MAX_DISPATCHES}", dispatches.len());
+        }
+        if u.defect != 0 {
+            bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
+        }
+        let mode = Mode::of(u);
+        for d in dispatches {
+            self.pipelines.get(self.ctx, d.pass, mode)?;
+        }
+        let names: Vec<&str> = dispatches.iter().map(|d| d.pass.name()).collect();
+        let what = format!("running passes {}", names.join(", "));
+        let ctx = self.ctx;
+        ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode))??;
+        let Some(q) = &self.queries else {
+            self.wait()?;
+            return Ok(Timings::default());
+        };
+        let ticks: Vec<u64> = self.map_read(&q.readback, dispatches.len() as u64 * 16)?;
+        let period = self.ctx.queue.get_timestamp_period() as f64;
+        Ok(timing::timings(&ticks, period, dispatches))
+    }
+
+    fn encode_and_submit(&mut self, u: &FrameUniforms, dispatches: &[Dispatch], mode: Mode) -> Result<()> {
+        let device = &self.ctx.device;
+        self.ctx
+            .queue
+            .write_buffer(&self.buffers.own["frame"], 0, bytemuck::bytes_of(u));
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("restir.frame"),
+        });
+        for (k, d) in dispatches.iter().enumerate() {
+            if d.iteration >= MAX_SPATIAL_ITERATIONS {
+                bail!(
+                    "spatial iteration {} beyond the supported {MAX_SPATIAL_ITERATIONS}",
+                    d.iteration
+                );
+            }
+            // Passes that touch one slot bind the other one on the unused side, so that no
+            // buffer is bound twice as writable storage.
+            let (input, output) = match (d.pass.uses("reservoirs_in"), d.pass.uses("reservoirs_out")) {
+                (true, true) => (d.input, d.output),
+                (true, false) => (d.input, d.input.other()),
+                _ => (d.output.other(), d.output),
+            };
+            if input == output {
+                bail!("pass {} reads and writes reservoir slot {input:?}", d.pass.name());
+            }
+            let label = label(d.pass);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(&label),
+                timestamp_writes: self.queries.as_ref().map(|q| q.writes(k)),
+            });
+            pass.set_pipeline(self.pipelines.get(self.ctx, d.pass, mode)?);
+            pass.set_bind_group(0, &self.scene_group, &[]);
+            pass.set_bind_group(1, &self.frame_groups[self.parity], &[]);
+            pass.set_bind_group(2, &self.pass_groups[&(input, output, d.iteration)], &[]);
+            let info = d.pass.info();
+            let (gx, gy) = match info.grid {
+                Grid::Pixels => (
+                    self.width.div_ceil(info.workgroup[0]),
+                    self.height.div_ceil(info.workgroup[1]),
+                ),
+                Grid::LightTiles => (
+                    (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE).div_ceil(info.workgroup[0]),
+                    1,
+                ),
+            };
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        if let Some(q) = &self.queries {
+            q.resolve(&mut enc, dispatches.len() as u32 * 2);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    /// One whole frame of the schedule.
+    pub fn render_frame(&mut self, scene: &Scene, settings: &Settings, frame: u32) -> Result<Timings> {
+        let u = scene.frame_uniforms(settings, self.width, self.height, frame);
+        self.begin_frame();
+        self.run(&u, &settings.schedule())
+    }
+}

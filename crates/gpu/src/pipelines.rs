@@ -1,0 +1,161 @@
+//! Shader assembly and the pipeline cache. A pass's WGSL module is: the constants, structs
+//! and bindings generated from Rust (`restir-frame`), the override constants of [`Mode`],
+//! the shared files the pass table lists, then `shaders/<pass name>.wgsl`.
+
+use anyhow::Result;
+use restir_frame::*;
+use std::collections::HashMap;
+
+macro_rules! wgsl_files {
+    ($fn_name:ident, $dir:literal, [$($stem:ident),* $(,)?]) => {
+        /// The WGSL file of this stem, compiled in.
+        pub fn $fn_name(stem: &str) -> Option<&'static str> {
+            match stem {
+                $(stringify!($stem) => Some(include_str!(concat!(
+                    env!("CARGO_MANIFEST_DIR"), "/../../shaders/", $dir, stringify!($stem), ".wgsl"
+                ))),)*
+                _ => None,
+            }
+        }
+    };
+}
+
+// The pass files are found by pass name (`Pass::name`), the shared ones by the stems the
+// pass table lists; a test checks that every file under shaders/ is reachable this way.
+wgsl_files!(
+    pass_file,
+    "",
+    [gbuffer, presample_lights, initial_ris, visibility, temporal_reuse, spatial_reuse, shade]
+);
+wgsl_files!(shared_file, "shared/", [rng, lights, geometry, traversal, reuse]);
+
+/// The WGSL source of a pass's own file.
+pub fn pass_source(pass: Pass) -> &'static str {
+    pass_file(pass.name()).expect("every pass has shaders/<name>.wgsl")
+}
+
+/// The whole WGSL module of a pass.
+pub fn shader_source(pass: Pass) -> String {
+    let mut s = String::new();
+    s.push_str(&wgsl_consts());
+    s.push_str(&rng::wgsl_rng_consts());
+    s.push('\n');
+    s.push_str(&wgsl_structs());
+    s.push('\n');
+    s.push_str(&resources::wgsl_bindings());
+    s.push('\n');
+    s.push_str(&Mode::wgsl_overrides());
+    for stem in pass.info().shared {
+        s.push('\n');
+        s.push_str(shared_file(stem).expect("the pass table names existing shared files"));
+    }
+    s.push('\n');
+    s.push_str(pass_source(pass));
+    s
+}
+
+/// The mode fields of [`FrameUniforms`] that pipelines are specialised on: WGSL
+/// `override` constants of the same names in upper case, so that a SIMD back end such as
+/// lavapipe compiles only the branches a mode uses (an untaken branch that holds a
+/// shadow ray still costs it time).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Mode {
+    pub unbiased: bool,
+    pub mis: u32,
+    pub reuse_visibility: bool,
+    pub shade_ray: bool,
+    pub light_sampler: u32,
+}
+
+impl Mode {
+    pub fn of(u: &FrameUniforms) -> Mode {
+        Mode {
+            unbiased: u.unbiased != 0,
+            mis: u.mis,
+            reuse_visibility: u.reuse_visibility != 0,
+            shade_ray: u.shade_ray != 0,
+            light_sampler: u.light_sampler,
+        }
+    }
+    /// (WGSL name, WGSL type, value) of every override.
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 5] {
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        [
+            ("UNBIASED", "bool", b(self.unbiased)),
+            ("MIS", "u32", self.mis as f64),
+            ("REUSE_VISIBILITY", "bool", b(self.reuse_visibility)),
+            ("SHADE_RAY", "bool", b(self.shade_ray)),
+            ("LIGHT_SAMPLER", "u32", self.light_sampler as f64),
+        ]
+    }
+    /// The override declarations; their defaults are the default settings' mode.
+    pub fn wgsl_overrides() -> String {
+        let default = Mode::of(&Settings::default().mode_uniforms(1.0));
+        let mut s = String::new();
+        for (name, ty, v) in default.overrides() {
+            let lit = match ty {
+                "bool" => (v != 0.0).to_string(),
+                _ => format!("{}u", v as u32),
+            };
+            s.push_str(&format!("override {name}: {ty} = {lit};\n"));
+        }
+        s
+    }
+}
+
+/// Shader modules, built once, and pipelines per (pass, mode), built on first use.
+pub struct Pipelines {
+    layout: wgpu::PipelineLayout,
+    modules: HashMap<Pass, wgpu::ShaderModule>,
+    cache: HashMap<(Pass, Mode), wgpu::ComputePipeline>,
+}
+
+impl Pipelines {
+    pub fn new(ctx: &crate::GpuContext, layout: wgpu::PipelineLayout) -> Result<Self> {
+        let mut modules = HashMap::new();
+        for p in Pass::ALL {
+            let module = ctx.checked(&format!("compiling the shader of pass {}", p.name()), || {
+                ctx.device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(&crate::label(p)),
+                        source: wgpu::ShaderSource::Wgsl(shader_source(p).into()),
+                    })
+            })?;
+            modules.insert(p, module);
+        }
+        Ok(Pipelines {
+            layout,
+            modules,
+            cache: HashMap::new(),
+        })
+    }
+
+    pub fn get(
+        &mut self,
+        ctx: &crate::GpuContext,
+        pass: Pass,
+        mode: Mode,
+    ) -> Result<&wgpu::ComputePipeline> {
+        if !self.cache.contains_key(&(pass, mode)) {
+            let constants: Vec<(&str, f64)> =
+                mode.overrides().iter().map(|(n, _, v)| (*n, *v)).collect();
+            let what = format!("building the pipeline of pass {} ({mode:?})", pass.name());
+            let pipeline = ctx.checked(&what, || {
+                ctx.device
+                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(&crate::label(pass)),
+                        layout: Some(&self.layout),
+                        module: &self.modules[&pass],
+                        entry_point: Some("main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    })
+            })?;
+            self.cache.insert((pass, mode), pipeline);
+        }
+        Ok(&self.cache[&(pass, mode)])
+    }
+}

@@ -1,0 +1,232 @@
+//! Buffers, bind-group layouts and bind groups, all derived from the resource table
+//! (`restir_frame::resources`): no binding is listed a second time here.
+
+use crate::GpuContext;
+use anyhow::{bail, Result};
+use restir_frame::resources::{Access, Backing, Resource, Sizes, RESOURCES};
+use restir_frame::*;
+use restir_scene::Scene;
+use std::collections::HashMap;
+use wgpu::util::DeviceExt;
+
+/// Every buffer of one renderer.
+pub struct Buffers {
+    /// Rows backed by a buffer of their own, by row name.
+    pub own: HashMap<&'static str, wgpu::Buffer>,
+    /// The two G-buffers; `gbuffers[parity]` is the current one.
+    pub gbuffers: [wgpu::Buffer; 2],
+    /// Reservoir slots A and B.
+    pub slots: [wgpu::Buffer; 2],
+    /// The pass uniforms of each spatial iteration.
+    pub per_iteration: Vec<wgpu::Buffer>,
+}
+
+/// The element counts of a scene at an image size.
+pub fn sizes(scene: &Scene, width: u32, height: u32) -> Sizes {
+    Sizes {
+        pixels: width as u64 * height as u64,
+        nodes: scene.bvh.nodes.len() as u64,
+        primitives: scene.primitives.len() as u64,
+        materials: scene.materials.len() as u64,
+        lights: scene.lights.len() as u64,
+        light_table: scene.light_table.len() as u64,
+    }
+}
+
+/// Refuses, before anything is allocated, a buffer larger than the adapter can bind.
+pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
+    for r in &RESOURCES {
+        let (binding_max, kind) = match r.access {
+            Access::Uniform => (ctx.limits.max_uniform_buffer_binding_size as u64, "uniform"),
+            _ => (ctx.limits.max_storage_buffer_binding_size as u64, "storage"),
+        };
+        let max = binding_max.min(ctx.limits.max_buffer_size);
+        let bytes = r.bytes(s);
+        if bytes > max {
+            bail!(
+                "the {} buffer `{}` of {} needs {:.1} MiB in one {kind} binding; adapter {} allows {:.1} MiB (try a smaller --size or scene)",
+                describe(r),
+                r.name,
+                scene.path.display(),
+                bytes as f64 / 1048576.0,
+                ctx.info.name,
+                max as f64 / 1048576.0
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A few words on what a buffer holds, for messages.
+fn describe(r: &Resource) -> &'static str {
+    match r.name {
+        "nodes" => "BVH",
+        "primitives" => "primitive list",
+        "materials" => "material list",
+        "lights" => "light list",
+        "light_table" => "light table",
+        "gbuffer_current" | "gbuffer_previous" => "G-buffer",
+        "image" => "image",
+        "light_tiles" => "light-tile",
+        _ => "reservoir",
+    }
+}
+
+fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
+    bytemuck::cast_slice(v)
+}
+
+/// The scene's data for a scene row, or None for a frame row.
+fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
+    Some(match r.name {
+        "nodes" => bytes_of(&scene.bvh.nodes),
+        "primitives" => bytes_of(&scene.primitives),
+        "materials" => bytes_of(&scene.materials),
+        "lights" => bytes_of(&scene.lights),
+        "light_table" => bytes_of(&scene.light_table),
+        _ => return None,
+    })
+}
+
+impl Buffers {
+    pub fn new(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<Buffers> {
+        let device = &ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let frame_storage = storage | wgpu::BufferUsages::COPY_SRC;
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let create = |label: String, r: &Resource, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&label),
+                size: r.bytes(s),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let mut own = HashMap::new();
+        let (mut gbuffers, mut slots, mut per_iteration) = (Vec::new(), Vec::new(), Vec::new());
+        for r in &RESOURCES {
+            let label = format!("restir.{}", r.name);
+            match (r.backing, scene_data(scene, r)) {
+                (Backing::Own, Some(data)) => {
+                    // A binding cannot be empty: an empty list gets one zeroed element.
+                    let zero = vec![0u8; r.elem_bytes as usize];
+                    let contents = if data.is_empty() { &zero[..] } else { data };
+                    let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(&label),
+                        contents,
+                        usage: storage,
+                    });
+                    own.insert(r.name, b);
+                }
+                (Backing::Own, None) => {
+                    let usage = if r.access == Access::Uniform { uniform } else { frame_storage };
+                    own.insert(r.name, create(label, r, usage));
+                }
+                (Backing::GbufferCurrent, _) => {
+                    for k in 0..2 {
+                        gbuffers.push(create(format!("restir.gbuffer{k}"), r, frame_storage));
+                    }
+                }
+                (Backing::SlotIn, _) => {
+                    for k in ["a", "b"] {
+                        slots.push(create(format!("restir.reservoirs_{k}"), r, frame_storage));
+                    }
+                }
+                (Backing::PerIteration, _) => {
+                    for it in 0..MAX_SPATIAL_ITERATIONS {
+                        let params = PassUniforms {
+                            iteration: it,
+                            ..Default::default()
+                        };
+                        let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                            label: Some(&label),
+                            contents: bytemuck::bytes_of(&params),
+                            usage: wgpu::BufferUsages::UNIFORM,
+                        });
+                        per_iteration.push(b);
+                    }
+                }
+                // The partners of the pairs above.
+                (Backing::GbufferPrevious | Backing::SlotOut, _) => {}
+            }
+        }
+        let pair = |v: Vec<wgpu::Buffer>| -> [wgpu::Buffer; 2] {
+            v.try_into().unwrap_or_else(|_| panic!("the table has both halves of each pair"))
+        };
+        Ok(Buffers {
+            own,
+            gbuffers: pair(gbuffers),
+            slots: pair(slots),
+            per_iteration,
+        })
+    }
+
+    /// The buffer behind row `r` for one dispatch.
+    pub fn resolve(&self, r: &Resource, parity: usize, d: &Dispatch) -> &wgpu::Buffer {
+        match r.backing {
+            Backing::Own => &self.own[r.name],
+            Backing::GbufferCurrent => &self.gbuffers[parity],
+            Backing::GbufferPrevious => &self.gbuffers[1 - parity],
+            Backing::SlotIn => &self.slots[slot_index(d.input)],
+            Backing::SlotOut => &self.slots[slot_index(d.output)],
+            Backing::PerIteration => &self.per_iteration[d.iteration as usize],
+        }
+    }
+}
+
+pub fn slot_index(s: Slot) -> usize {
+    match s {
+        Slot::A => 0,
+        Slot::B => 1,
+    }
+}
+
+/// The layout of bind group `group`, from the table.
+pub fn layout(device: &wgpu::Device, group: u32) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = RESOURCES
+        .iter()
+        .filter(|r| r.group == group)
+        .map(|r| wgpu::BindGroupLayoutEntry {
+            binding: r.binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match r.access {
+                    Access::Uniform => wgpu::BufferBindingType::Uniform,
+                    Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(&format!("restir.group{group}")),
+        entries: &entries,
+    })
+}
+
+/// Bind group `group` with each row's buffer for dispatch `d` at frame parity `parity`.
+pub fn bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &Buffers,
+    group: u32,
+    parity: usize,
+    d: &Dispatch,
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = RESOURCES
+        .iter()
+        .filter(|r| r.group == group)
+        .map(|r| wgpu::BindGroupEntry {
+            binding: r.binding,
+            resource: buffers.resolve(r, parity, d).as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(&format!("restir.group{group}")),
+        layout,
+        entries: &entries,
+    })
+}

@@ -1,0 +1,86 @@
+//! Scene-file errors: each names the file, the field and the value.
+
+use glam::Vec3;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone)]
+pub struct SceneError {
+    pub file: PathBuf,
+    pub field: String,
+    pub value: String,
+    pub reason: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.reason)
+        } else {
+            write!(
+                f,
+                "{}: field `{}` = {}: {}",
+                self.file.display(),
+                self.field,
+                self.value,
+                self.reason
+            )
+        }
+    }
+}
+impl std::error::Error for SceneError {}
+
+pub(crate) struct Ctx<'a> {
+    pub file: &'a Path,
+}
+
+impl Ctx<'_> {
+    pub fn err(&self, field: impl Into<String>, value: impl fmt::Debug, reason: &str) -> SceneError {
+        SceneError {
+            file: self.file.to_path_buf(),
+            field: field.into(),
+            value: format!("{value:?}"),
+            reason: reason.to_string(),
+        }
+    }
+    pub fn finite(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
+        if !v.is_finite() {
+            return Err(self.err(field, v, "must be a finite number"));
+        }
+        if v.abs() > max {
+            return Err(self.err(field, v, &format!("magnitude must be at most {max:e}")));
+        }
+        Ok(v as f32)
+    }
+    pub fn vec3(&self, field: &str, v: [f64; 3], max: f64) -> Result<Vec3, SceneError> {
+        for (i, c) in v.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(self.err(format!("{field}[{i}]"), c, "must be a finite number"));
+            }
+            if c.abs() > max {
+                return Err(self.err(
+                    format!("{field}[{i}]"),
+                    c,
+                    &format!("magnitude must be at most {max:e}"),
+                ));
+            }
+        }
+        Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+    }
+    pub fn positive(&self, field: &str, v: f64, max: f64) -> Result<f32, SceneError> {
+        let f = self.finite(field, v, max)?;
+        if v <= 0.0 || f <= 0.0 {
+            return Err(self.err(field, v, "must be positive"));
+        }
+        Ok(f)
+    }
+    pub fn albedo(&self, field: &str, v: [f64; 3]) -> Result<[f32; 3], SceneError> {
+        let a = self.vec3(field, v, 1.0)?;
+        for (i, c) in v.iter().enumerate() {
+            if *c < 0.0 {
+                return Err(self.err(format!("{field}[{i}]"), c, "albedo must lie in [0, 1]"));
+            }
+        }
+        Ok(a.into())
+    }
+}

@@ -1,0 +1,28 @@
+//! A validated scene, ready to render.
+
+use crate::camera::CameraSpec;
+use restir_frame::{AliasEntry, Material, PointLight, Primitive};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub exposure: f32,
+}
+
+/// A validated scene with its BVH built and primitives in BVH leaf order.
+pub struct Scene {
+    pub path: PathBuf,
+    pub film: Film,
+    pub camera: CameraSpec,
+    pub materials: Vec<Material>,
+    pub primitives: Vec<Primitive>,
+    pub lights: Vec<PointLight>,
+    /// The power sampler's alias table over `lights` (weights: luminance of intensity).
+    pub light_table: Vec<AliasEntry>,
+    pub bvh: crate::bvh::Bvh,
+    /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
+    /// that shadow-ray offsets are relative to.
+    pub extent: f32,
+}

@@ -1,0 +1,125 @@
+// Rays, intersections, reprojection and the shading terms. Twin: crates/cpu/src/geometry.rs.
+
+const PI: f32 = 3.14159265358979;
+const INV_PI: f32 = 0.318309886183791;
+const T_INF: f32 = 3.0e38;
+
+fn luminance(c: vec3<f32>) -> f32 {
+    return dot(c, LUMINANCE);
+}
+
+fn hit_sphere(c: vec3<f32>, r: f32, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
+    let oc = o - c;
+    let b = dot(oc, d);
+    let qc = oc - d * b;
+    let h = r * r - dot(qc, qc);
+    if h < 0.0 {
+        return T_INF;
+    }
+    let s = sqrt(h);
+    let t0 = -b - s;
+    if t0 > tmin {
+        return t0;
+    }
+    let t1 = -b + s;
+    if t1 > tmin {
+        return t1;
+    }
+    return T_INF;
+}
+
+// (t, a, b): distance to a parallelogram (or with `triangle` the triangle p, p + u, p + v)
+// and the coordinates along the two edges. Zero-area shapes are never hit.
+fn hit_quad(p: vec3<f32>, u: vec3<f32>, v: vec3<f32>, o: vec3<f32>, d: vec3<f32>, tmin: f32, triangle: bool) -> vec3<f32> {
+    let miss = vec3<f32>(T_INF, 0.0, 0.0);
+    let n = cross(u, v);
+    let denom = dot(n, d);
+    if denom == 0.0 {
+        return miss;
+    }
+    let t = dot(n, p - o) / denom;
+    if !(t > tmin) {
+        return miss;
+    }
+    let h = o + d * t - p;
+    let nn = dot(n, n);
+    let a = dot(n, cross(h, v)) / nn;
+    let b = dot(n, cross(u, h)) / nn;
+    // Edges widened by EDGE_EPS of the shape's own size (restir_cpu::geometry::hit_quad).
+    let lo = -EDGE_EPS;
+    let hi = 1.0 + EDGE_EPS;
+    if !(a >= lo && a <= hi && b >= lo && b <= hi) || (triangle && a + b > hi) {
+        return miss;
+    }
+    return vec3<f32>(t, a, b);
+}
+
+fn hit_primitive(p: Primitive, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
+    if p.kind == PRIM_SPHERE {
+        return hit_sphere(p.p, p.radius, o, d, tmin);
+    }
+    return hit_quad(p.p, p.u, p.v, o, d, tmin, p.kind == PRIM_TRIANGLE).x;
+}
+
+fn unshadowed(g: GBufferEntry, l: PointLight) -> vec3<f32> {
+    let to = l.position - g.position;
+    let d2 = dot(to, to);
+    if !(d2 > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let cos_theta = dot(g.normal, to) / sqrt(d2);
+    if !(cos_theta > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    return g.albedo * INV_PI * l.intensity * (cos_theta / d2);
+}
+
+fn target_fn(g: GBufferEntry, light: u32) -> f32 {
+    if light == NO_LIGHT || g.hit == 0u {
+        return 0.0;
+    }
+    return luminance(unshadowed(g, lights[light]));
+}
+
+struct Ray {
+    o: vec3<f32>,
+    d: vec3<f32>,
+}
+
+fn primary_ray(c: Camera, w: u32, h: u32, x: u32, y: u32) -> Ray {
+    let sx = ((f32(x) + 0.5) / f32(w)) * 2.0 - 1.0;
+    let sy = 1.0 - ((f32(y) + 0.5) / f32(h)) * 2.0;
+    let offset = c.right * (sx * c.half_w) + c.up * (sy * c.half_h);
+    if c.kind == CAMERA_PERSPECTIVE {
+        return Ray(c.position, normalize(c.forward + offset));
+    }
+    return Ray(c.position + offset, c.forward);
+}
+
+// (pixel x, pixel y, depth, valid).
+fn project(c: Camera, w: u32, h: u32, p: vec3<f32>) -> vec4<f32> {
+    let l = p - c.position;
+    let lx = dot(l, c.right);
+    let ly = dot(l, c.up);
+    let lz = dot(l, c.forward);
+    var sx = lx / c.half_w;
+    var sy = ly / c.half_h;
+    if c.kind == CAMERA_PERSPECTIVE {
+        if !(lz > 0.0) {
+            return vec4<f32>(0.0);
+        }
+        sx = lx / (lz * c.half_w);
+        sy = ly / (lz * c.half_h);
+    }
+    let fx = (sx + 1.0) * 0.5 * f32(w);
+    let fy = (1.0 - sy) * 0.5 * f32(h);
+    if !(fx >= 0.0 && fx < f32(w) && fy >= 0.0 && fy < f32(h)) {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(floor(fx), floor(fy), lz, 1.0);
+}
+
+fn similar(g: GBufferEntry, other: GBufferEntry, depth: f32) -> bool {
+    return other.hit != 0u && dot(g.normal, other.normal) >= COS_NORMAL_THRESHOLD
+        && abs(other.depth - depth) <= DEPTH_THRESHOLD * abs(depth);
+}

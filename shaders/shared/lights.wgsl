@@ -1,0 +1,21 @@
+// Light sampling: the source pdf of RIS (docs/design.md section 3).
+// Twin: crates/cpu/src/lights.rs.
+
+// The light samplers of restir_scene::lights: uniform, or by power through the alias
+// table (each light holds its pmf); presampled tiles are drawn by power too. A bucket is
+// r mod N of a 32-bit random number.
+fn sample_light(r: u32, u: f32) -> u32 {
+    let i = r % frame.light_count;
+    if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
+        let e = light_table[i];
+        return select(e.other, i, u < e.threshold);
+    }
+    return i;
+}
+
+fn light_pmf(l: u32) -> f32 {
+    if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
+        return lights[l].pmf;
+    }
+    return 1.0 / f32(frame.light_count);
+}

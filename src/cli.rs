@@ -1,0 +1,344 @@
+//! The command line: its options, what they mean, and the checks on them that run
+//! before anything is written.
+
+use crate::report::UsageError;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use restir::render::Backend;
+use restir_frame::{Defect, LightSamplerKind, Mis, Settings};
+use restir_scene::Scene;
+use anyhow::Result;
+use std::path::{Path, PathBuf};
+
+pub const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MisArg {
+    /// Z = the confidence of every reservoir whose pixel sees the sample.
+    OneOverZ,
+    /// Generalised balance heuristic over the source pixels' visible targets, applied
+    /// to the selected sample.
+    Balance,
+    /// Pairwise MIS against the pixel's own reservoir, with the shadowed target (two
+    /// shadow rays per reused reservoir).
+    Pairwise,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum LightSamplerArg {
+    /// Every light equally likely.
+    Uniform,
+    /// In proportion to power, through an alias table.
+    Power,
+    /// By power, presampled each frame into 128 tiles of 1024 lights; each 8x8 pixel
+    /// block draws from one tile (coherent reads: use it for many lights).
+    Presampled,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum DefectArg {
+    /// Reuse weights without the reused reservoir's W.
+    NoNeighborW,
+    /// Z counts every reservoir's confidence, visible or not.
+    ZWithoutVisibility,
+}
+
+/// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
+/// temporal and spatial reuse, shading. Writes the last frame as OUT/final.png (sRGB),
+/// OUT/final.exr (linear float RGB) and OUT/report.json (settings, adapter, GPU times
+/// per pass and frame, error against the exact reference when asked for).
+#[derive(Parser, Debug)]
+#[command(name = "restir", version, about, long_about = None, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Check unbiasedness statistically: render K independent sequences of F frames and
+    /// compare the per-pixel mean of the last frame with the exact reference. Writes
+    /// OUT/verify.json, OUT/verify_error.png (mean - reference in false colour: red above,
+    /// blue below, full at 25%), OUT/verify_z.png (the same as z-scores, full at 5) and
+    /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.
+    Verify(VerifyArgs),
+    /// Error against time over a grid of methods: plain Monte Carlo light sampling (1 to
+    /// 256 spp), RIS alone (M = 1 to 8192, and M = C averaged over 1 to 64 frames), ReSTIR
+    /// biased and unbiased with spatial, temporal or both reuse at C = 1, 10, 50, 100
+    /// candidates, and pairwise MIS. Writes OUT/sweep.csv (every frame: time, relMSE, MSE,
+    /// SSIM), OUT/sweep.md (equal-error, same-candidate-count and equal-time tables) and
+    /// PNG plots.
+    Sweep(SweepArgs),
+    /// Write the many-lights scene (scenes/many_lights.toml has 4,096 lights) with any
+    /// number of lights, for scaling runs, to standard output or --out.
+    GenManyLights {
+        /// Number of point lights.
+        #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=16_777_216))]
+        count: u32,
+        /// File to write (standard output when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Scene file (TOML, see docs/scene-format.md).
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Number of frames to render; the last one is written.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Image size WxH, overriding the scene's film.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Compute the exact reference (sum over all lights with shadow rays), write it as
+    /// OUT/reference.exr (and .png) and report every frame's error against it.
+    #[arg(long)]
+    pub reference: bool,
+    #[command(flatten)]
+    pub mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    /// Scene file (TOML, see docs/scene-format.md).
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Independent sequences (seeds --seed, --seed + 1, ...).
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..))]
+    pub runs: u32,
+    /// Frames per sequence; the last one is compared.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Image size WxH, overriding the scene's film.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Scene file (TOML, see docs/scene-format.md).
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Image size WxH [default: a quarter of the scene's film on each side].
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Frames per ReSTIR run.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ModeArgs {
+    /// RIS candidates per pixel per frame (M).
+    #[arg(long, default_value_t = 32)]
+    pub candidates: u32,
+    /// Neighbours combined per spatial iteration (k).
+    #[arg(long, default_value_t = 5)]
+    pub spatial_neighbors: u32,
+    /// Spatial reuse iterations (n), ping-ponging reservoir buffers.
+    #[arg(long, default_value_t = 1)]
+    pub spatial_iterations: u32,
+    /// Radius of the disk that spatial neighbours are drawn from, in pixels.
+    #[arg(long, default_value_t = 30.0)]
+    pub spatial_radius: f32,
+    /// Cap on the previous frame's confidence, as a multiple of the current one.
+    #[arg(long, default_value_t = 20.0)]
+    pub temporal_cap: f32,
+    /// Disable temporal reuse.
+    #[arg(long)]
+    pub no_temporal: bool,
+    /// Disable spatial reuse.
+    #[arg(long)]
+    pub no_spatial: bool,
+    /// RIS only: no temporal and no spatial reuse.
+    #[arg(long)]
+    pub ris_only: bool,
+    /// Biased 1/M combination of reservoirs (the default).
+    #[arg(long, conflicts_with = "unbiased")]
+    pub biased: bool,
+    /// Unbiased, visibility-aware combination (a shadow ray per combined reservoir).
+    #[arg(long)]
+    pub unbiased: bool,
+    /// MIS weights of the unbiased combination.
+    #[arg(long, value_enum, default_value = "one-over-z")]
+    pub mis: MisArg,
+    /// Select reused samples with the shadowed target p_hat * V at the receiving pixel
+    /// (one shadow ray per reused candidate) instead of the unshadowed p_hat of DESIGN.md.
+    #[arg(long)]
+    pub reuse_visibility: bool,
+    /// Seed of the counter-based random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Where the passes run [default: gpu, falling back to cpu when no Vulkan driver is found].
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
+    /// How RIS draws candidate lights (the source pdf).
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub light_sampler: LightSamplerArg,
+    /// A deliberately broken estimator (CPU twin only), to see the checks fail.
+    #[arg(long, value_enum, hide = true)]
+    pub defect: Option<DefectArg>,
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, got `{s}`"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{v}` in `{s}` is not a positive integer"))
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    if w == 0
+        || h == 0
+        || w > restir_scene::file::MAX_IMAGE_SIDE
+        || h > restir_scene::file::MAX_IMAGE_SIDE
+    {
+        return Err(format!(
+            "each side of `{s}` must be between 1 and {}",
+            restir_scene::file::MAX_IMAGE_SIDE
+        ));
+    }
+    Ok((w, h))
+}
+
+impl ModeArgs {
+    pub fn settings(&self) -> Settings {
+        Settings {
+            candidates: self.candidates,
+            spatial_neighbors: self.spatial_neighbors,
+            spatial_iterations: self.spatial_iterations,
+            spatial_radius: self.spatial_radius,
+            temporal_cap: self.temporal_cap,
+            temporal: !(self.no_temporal || self.ris_only),
+            spatial: !(self.no_spatial || self.ris_only),
+            unbiased: self.unbiased,
+            mis: match self.mis {
+                MisArg::OneOverZ => Mis::OneOverZ,
+                MisArg::Balance => Mis::Balance,
+                MisArg::Pairwise => Mis::Pairwise,
+            },
+            reuse_visibility: self.reuse_visibility,
+            seed: self.seed,
+            light_sampler: match self.light_sampler {
+                LightSamplerArg::Uniform => LightSamplerKind::Uniform,
+                LightSamplerArg::Power => LightSamplerKind::Power,
+                LightSamplerArg::Presampled => LightSamplerKind::Presampled,
+            },
+            defect: match self.defect {
+                None => Defect::None,
+                Some(DefectArg::NoNeighborW) => Defect::NoNeighborW,
+                Some(DefectArg::ZWithoutVisibility) => Defect::ZWithoutVisibility,
+            },
+        }
+    }
+
+    pub fn gpu(&self) -> Result<Option<restir_gpu::GpuContext>> {
+        Ok(match self.backend {
+            Some(Backend::Cpu) => None,
+            Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
+            None => match restir_gpu::GpuContext::new() {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    eprintln!("notice: no GPU adapter ({e:#}); falling back to --backend cpu");
+                    None
+                }
+            },
+        })
+    }
+}
+
+/// Loads the scene and checks the settings: everything that can fail on user input,
+/// before anything is written.
+pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
+    let scene = restir_scene::load_scene(&resolve_scene(scene))?;
+    let settings = mode.settings();
+    settings.validate().map_err(UsageError)?;
+    if settings.defect != Defect::None && mode.backend != Some(Backend::Cpu) {
+        return Err(
+            UsageError("--defect exists in the CPU twin only: add --backend cpu".into()).into(),
+        );
+    }
+    if scene.primitives.is_empty() {
+        eprintln!(
+            "notice: {} has no geometry: the image is black",
+            scene.path.display()
+        );
+    } else if scene.lights.is_empty() {
+        eprintln!(
+            "notice: {} has no lights: the image is black",
+            scene.path.display()
+        );
+    }
+    Ok((scene, settings))
+}
+
+/// Finds the scene: as given, or (for the default) beside this program's sources.
+pub fn resolve_scene(p: &Path) -> PathBuf {
+    if !p.exists() && p == Path::new(DEFAULT_SCENE) {
+        let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE);
+        if beside.exists() {
+            return beside;
+        }
+    }
+    p.to_path_buf()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every option and subcommand of `--help` says what it does: clap prints an option
+    /// without a doc comment with no text at all.
+    #[test]
+    fn every_option_and_subcommand_has_help_text() {
+        fn check(cmd: &clap::Command, path: &str, seen: &mut usize) {
+            for a in cmd.get_arguments() {
+                if a.is_hide_set() || a.get_id() == "help" || a.get_id() == "version" {
+                    continue;
+                }
+                let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+                assert!(help.len() > 10, "{path} --{}: no help text", a.get_id());
+                *seen += 1;
+            }
+            for sub in cmd.get_subcommands() {
+                if sub.get_name() == "help" {
+                    continue;
+                }
+                let about = sub.get_about().map(|h| h.to_string()).unwrap_or_default();
+                assert!(about.len() > 10, "{path} {}: no help text", sub.get_name());
+                check(sub, &format!("{path} {}", sub.get_name()), seen);
+            }
+        }
+        let mut seen = 0;
+        check(&Cli::command(), "restir", &mut seen);
+        assert!(seen > 40, "only {seen} options found: the walk misses some");
+    }
+
+    #[test]
+    fn sizes_parse_and_out_of_range_ones_are_refused() {
+        assert_eq!(parse_size("640x360"), Ok((640, 360)));
+        assert_eq!(parse_size("8X2"), Ok((8, 2)));
+        for bad in ["0x10", "10", "ax3", "16385x1", "-1x4"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! `restir` (no subcommand): render frames, write the image, the reference and the report.
+
+use crate::cli::{prepare, RenderArgs};
+use crate::report::*;
+use anyhow::{Context, Result};
+use crate::progress::Progress;
+use restir::render::Renderer;
+use restir_frame::Pass;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+pub fn render(cli: RenderArgs) -> Result<()> {
+    let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
+    let scene_path = scene.path.clone();
+    let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
+    let ctx = cli.mode.gpu()?;
+    let adapter = adapter_of(&ctx);
+    let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
+    let backend = renderer.backend();
+    std::fs::create_dir_all(&cli.out)
+        .with_context(|| format!("cannot create output folder {}", cli.out.display()))?;
+    let mut outputs = Vec::new();
+
+    let reference = if cli.reference {
+        let t = Instant::now();
+        let u = scene.frame_uniforms(&settings, width, height, 0);
+        let r = restir_cpu::reference(&scene, &u);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let path = cli.out.join("reference.exr");
+        restir_eval::write_exr(&path, width, height, &r)?;
+        outputs.push(path.display().to_string());
+        let png = cli.out.join("reference.png");
+        restir_eval::write_png(&png, width, height, &r, scene.film.exposure)?;
+        outputs.push(png.display().to_string());
+        eprintln!(
+            "reference: {} lights x {} pixels in {:.0} ms -> {}",
+            scene.lights.len(),
+            width * height,
+            ms,
+            path.display()
+        );
+        Some((r, ms))
+    } else {
+        None
+    };
+
+    let progress = Progress::new(cli.frames as usize, "frames").without_log_lines();
+    let mut per_frame = Vec::new();
+    let mut image = Vec::new();
+    for frame in 0..cli.frames {
+        let last = frame + 1 == cli.frames;
+        let ft = renderer.frame(&scene, &settings, frame)?;
+        let (ms, passes_ms) = (ft.ms, ft.passes_ms);
+        if last || reference.is_some() {
+            image = renderer.image()?;
+        }
+        let error = reference
+            .as_ref()
+            .map(|(r, _)| restir_eval::error_metrics(&image, r));
+        progress.println(&match &error {
+            Some(e) => format!(
+                "frame {:>4}  {:>9.2} ms  relMSE {:.5}  energy {:.4}",
+                frame + 1,
+                ms,
+                e.rel_mse,
+                e.energy_ratio
+            ),
+            None => format!("frame {:>4}  {:>9.2} ms", frame + 1, ms),
+        });
+        progress.set(frame as usize + 1);
+        per_frame.push(FrameReport {
+            frame: frame + 1,
+            ms,
+            passes_ms,
+            error,
+        });
+    }
+    progress.finish();
+    if !restir_eval::all_finite(&image) {
+        eprintln!("warning: the image holds NaN or Inf values");
+    }
+
+    let png = cli.out.join("final.png");
+    let exr = cli.out.join("final.exr");
+    restir_eval::write_png(&png, width, height, &image, scene.film.exposure)?;
+    restir_eval::write_exr(&exr, width, height, &image)?;
+    outputs.push(png.display().to_string());
+    outputs.push(exr.display().to_string());
+
+    // Medians over frames after the first (which pays for pipeline warm-up).
+    let steady: Vec<&FrameReport> = per_frame
+        .iter()
+        .skip(if per_frame.len() > 1 { 1 } else { 0 })
+        .collect();
+    let median_frame_ms = restir_eval::median(&mut steady.iter().map(|f| f.ms).collect::<Vec<_>>());
+    let mut median_pass_ms = BTreeMap::new();
+    for p in Pass::ALL {
+        let mut v: Vec<f64> = steady
+            .iter()
+            .filter_map(|f| f.passes_ms.get(p.name()).copied())
+            .collect();
+        if !v.is_empty() {
+            median_pass_ms.insert(p.name(), restir_eval::median(&mut v));
+        }
+    }
+    let report = Report {
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        scene: scene_path.display().to_string(),
+        width,
+        height,
+        frames: cli.frames,
+        settings,
+        backend,
+        adapter,
+        timing_source: match &ctx {
+            Some(c) if c.timestamps => "GPU timestamp queries",
+            _ => "wall clock",
+        },
+        median_frame_ms,
+        median_pass_ms,
+        reference: reference.as_ref().map(|(r, ms)| ReferenceReport {
+            file: cli.out.join("reference.exr").display().to_string(),
+            ms: *ms,
+            clipped_fraction: restir_eval::clipped_fraction(r, scene.film.exposure),
+            first_frame: per_frame.first().and_then(|f| f.error),
+            last_frame: per_frame.last().and_then(|f| f.error),
+        }),
+        per_frame,
+        memory: Memory::of(width, height),
+        exposure: scene.film.exposure,
+        outputs,
+    };
+    write_json(&cli.out.join("report.json"), &report)?;
+    println!(
+        "{} {}x{}, {} frames, median {:.2} ms/frame on {} -> {}",
+        scene_path.display(),
+        width,
+        height,
+        cli.frames,
+        median_frame_ms,
+        report.adapter,
+        cli.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! `restir verify`: the statistical unbiasedness check.
+
+use crate::cli::{prepare, VerifyArgs};
+use crate::progress::Progress;
+use crate::report::{adapter_of, write_json};
+use anyhow::{Context, Result};
+use restir::render::Renderer;
+use std::process::ExitCode;
+
+pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
+    let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
+    let ctx = args.mode.gpu()?;
+    let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    let progress = Progress::new(args.runs as usize, "runs");
+    let out = restir::verify::verify(
+        &mut renderer,
+        &scene,
+        &settings,
+        args.runs,
+        args.frames,
+        (width, height),
+        |r| progress.set(r as usize),
+    )?;
+    progress.finish();
+    let r = &out.report;
+    println!(
+        "{} {}x{}, {} runs x {} frames on {}",
+        r.scene,
+        width,
+        height,
+        r.runs,
+        r.frames,
+        adapter_of(&ctx)
+    );
+    println!(
+        "energy ratio     {:.5} +- {:.5} (99.9%: {:.5} .. {:.5})",
+        r.energy_ratio, r.energy_ratio_se, r.energy_ratio_ci999[0], r.energy_ratio_ci999[1]
+    );
+    println!(
+        "pixel z-scores   |z| > 3: {:.4}% (normal: {:.4}%), |z| > 4: {:.4}% (normal: {:.4}%) over {} pixels",
+        100.0 * r.z_above_3, 100.0 * r.normal_above_3, 100.0 * r.z_above_4, 100.0 * r.normal_above_4, r.z_pixels
+    );
+    println!(
+        "zero variance    {} pixels equal to the reference, {} not",
+        r.zero_variance_exact, r.zero_variance_mismatch
+    );
+    println!(
+        "tile z-scores    |z| > 4: {:.2}% of {} tiles, mean z {:.3}, max |z| {:.2}",
+        100.0 * r.tile_z_above_4,
+        r.tiles,
+        r.tile_z_mean,
+        r.tile_z_max_abs
+    );
+    println!("relMSE of mean   {:.6}", r.rel_mse_of_mean);
+    println!("rule: {}", r.rule);
+    for reason in &r.reasons {
+        println!("  - {reason}");
+    }
+    println!("verdict: {}", r.verdict);
+    write_json(&args.out.join("verify.json"), &out.report)?;
+    restir_eval::write_rgb8_png(
+        &args.out.join("verify_error.png"),
+        width,
+        height,
+        &restir::verify::error_image(&out),
+    )?;
+    restir_eval::write_rgb8_png(
+        &args.out.join("verify_z.png"),
+        width,
+        height,
+        &restir::verify::z_image(&out),
+    )?;
+    restir_eval::write_exr(&args.out.join("verify_mean.exr"), width, height, &out.mean)?;
+    Ok(if r.verdict == "PASS" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}

@@ -1,0 +1,215 @@
+//! `restir sweep`: error against time over a grid of methods (docs/design.md
+//! section 7): plain Monte Carlo light sampling, RIS alone, ReSTIR biased and unbiased
+//! with spatial, temporal or both, each at several candidate counts; every frame's time
+//! (GPU timestamps) and error against the exact reference.
+
+use crate::render::Renderer;
+use anyhow::Result;
+use restir_frame::{Mis, Settings};
+use restir_scene::Scene;
+
+mod tables;
+pub use tables::{tables, write};
+
+#[derive(Clone, Debug)]
+pub struct Method {
+    pub name: String,
+    /// The curve it belongs to; `param` is its position on it.
+    pub family: String,
+    pub param: u32,
+    pub settings: Settings,
+    /// Independent one-candidate samples averaged per frame (plain Monte Carlo), else 1.
+    pub spp: u32,
+    pub frames: u32,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    pub method: String,
+    pub family: String,
+    pub param: u32,
+    pub candidates: u32,
+    pub spp: u32,
+    pub unbiased: bool,
+    pub temporal: bool,
+    pub spatial: bool,
+    pub mis: String,
+    pub frame: u32,
+    pub ms: f64,
+    pub cumulative_ms: f64,
+    pub rel_mse: f64,
+    pub mse: f64,
+    pub ssim: f64,
+}
+
+pub const CANDIDATES: [u32; 4] = [1, 10, 50, 100];
+/// How many independent RIS frames the same-candidate-count baseline averages.
+pub const AVERAGED: [u32; 4] = [1, 4, 16, 64];
+
+/// The family of RIS with M = `c`, several frames averaged.
+pub fn averaged_family(c: u32) -> String {
+    format!("RIS M={c} averaged")
+}
+
+/// The default grid; `base` supplies the seed, radius and light sampler.
+pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let ris = Settings {
+        temporal: false,
+        spatial: false,
+        unbiased: true,
+        ..base.clone()
+    };
+    let mut out = Vec::new();
+    for spp in [1, 4, 16, 64, 256] {
+        let s = Settings {
+            candidates: 1,
+            ..ris.clone()
+        };
+        out.push(Method {
+            name: format!("MC {spp} spp"),
+            family: "MC".into(),
+            param: spp,
+            settings: s,
+            spp,
+            frames: 1,
+        });
+    }
+    // Up to 8192 candidates, so that RIS's time to an error ReSTIR reaches is measured, not
+    // extrapolated.
+    for m in [
+        1, 4, 10, 16, 32, 50, 64, 100, 128, 256, 512, 1024, 2048, 4096, 8192,
+    ] {
+        let s = Settings {
+            candidates: m,
+            ..ris.clone()
+        };
+        out.push(Method {
+            name: format!("RIS M={m}"),
+            family: "RIS".into(),
+            param: m,
+            settings: s,
+            spp: 1,
+            frames: 1,
+        });
+    }
+    // RIS at each ReSTIR candidate count with K independent frames averaged (K times the
+    // cost, 1/K the variance): the baseline at the same candidate count.
+    for c in CANDIDATES {
+        for k in AVERAGED {
+            out.push(Method {
+                name: format!("RIS M={c} x{k} averaged"),
+                family: averaged_family(c),
+                param: k,
+                settings: Settings {
+                    candidates: c,
+                    ..ris.clone()
+                },
+                spp: k,
+                frames: 1,
+            });
+        }
+    }
+    for unbiased in [false, true] {
+        for (reuse, temporal, spatial) in [
+            ("spatial", false, true),
+            ("temporal", true, false),
+            ("both", true, true),
+        ] {
+            for c in CANDIDATES {
+                let mode = if unbiased { "unbiased" } else { "biased" };
+                let s = Settings {
+                    candidates: c,
+                    temporal,
+                    spatial,
+                    unbiased,
+                    ..base.clone()
+                };
+                out.push(Method {
+                    name: format!("ReSTIR {mode} {reuse} C={c}"),
+                    family: format!("ReSTIR {mode} {reuse}"),
+                    param: c,
+                    settings: s,
+                    spp: 1,
+                    frames,
+                });
+            }
+        }
+    }
+    for c in CANDIDATES {
+        let s = Settings {
+            candidates: c,
+            unbiased: true,
+            mis: Mis::Pairwise,
+            ..base.clone()
+        };
+        let (family, name) = (
+            "ReSTIR pairwise both".to_string(),
+            format!("ReSTIR pairwise both C={c}"),
+        );
+        out.push(Method {
+            name,
+            family,
+            param: c,
+            settings: s,
+            spp: 1,
+            frames,
+        });
+    }
+    out
+}
+
+/// Runs every method from a fresh history; `progress` gets the number done.
+pub fn run(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    methods: &[Method],
+    (w, h): (u32, u32),
+    mut progress: impl FnMut(usize),
+) -> Result<Vec<Row>> {
+    let u = scene.frame_uniforms(&methods[0].settings, w, h, 0);
+    let reference = restir_cpu::reference(scene, &u);
+    let mut rows = Vec::new();
+    for (k, m) in methods.iter().enumerate() {
+        // One throwaway frame first: the first use of a mode builds its pipelines.
+        renderer.reset()?;
+        renderer.frame(scene, &m.settings, 0)?;
+        renderer.reset()?;
+        let mut cumulative = 0.0;
+        for f in 0..m.frames {
+            let (mut ms, mut acc) = (0.0, vec![[0.0f32; 4]; (w * h) as usize]);
+            for s in 0..m.spp {
+                let settings = Settings {
+                    seed: m.settings.seed.wrapping_add(s * 7919),
+                    ..m.settings.clone()
+                };
+                ms += renderer.frame(scene, &settings, f)?.ms;
+                for (a, p) in acc.iter_mut().zip(renderer.image()?) {
+                    for c in 0..4 {
+                        a[c] += p[c] / m.spp as f32;
+                    }
+                }
+            }
+            cumulative += ms;
+            let e = restir_eval::error_metrics(&acc, &reference);
+            rows.push(Row {
+                method: m.name.clone(),
+                family: m.family.clone(),
+                param: m.param,
+                candidates: m.settings.candidates,
+                spp: m.spp,
+                unbiased: m.settings.unbiased,
+                temporal: m.settings.temporal,
+                spatial: m.settings.spatial,
+                mis: format!("{:?}", m.settings.mis),
+                frame: f + 1,
+                ms,
+                cumulative_ms: cumulative,
+                rel_mse: e.rel_mse,
+                mse: e.mse,
+                ssim: restir_eval::ssim(&acc, &reference, w, h, scene.film.exposure),
+            });
+        }
+        progress(k + 1);
+    }
+    Ok(rows)
+}
