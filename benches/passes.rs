@@ -12,8 +12,8 @@
 //! target/bench/scaling.csv and target/bench/scaling_*.png; `--axis lights|triangles|pixels`
 //! runs one of the three.
 
-use restir_gpu::{GpuContext, GpuRenderer, StateTransfer};
 use restir_frame::{FrameState, LightSamplerKind, Pass, Settings};
+use restir_gpu::{GpuContext, GpuRenderer};
 use std::time::Instant;
 
 fn stats(v: &mut [f64]) -> (f64, f64, f64) {

@@ -28,16 +28,5 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= frame.width || id.y >= frame.height {
-        return;
-    }
-    let i = id.y * frame.width + id.x;
-    let g = gbuffer_current[i];
-    let cur = reservoirs_in[i];
-    if g.hit == 0u {
-        reservoirs_out[i] = cur;
-        return;
-    }
-    let key = rng_key(id.x, id.y, frame.frame, PASS_ID_TEMPORAL, frame.seed);
-    reservoirs_out[i] = reuse(Receiver(id.xy, g, key, cur), 2u);
+    reuse_pixel(id, PASS_ID_TEMPORAL, 2u);
 }

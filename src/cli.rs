@@ -2,11 +2,11 @@
 //! before anything is written.
 
 use crate::report::UsageError;
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use restir::render::Backend;
 use restir_frame::{Defect, LightSamplerKind, Mis, Settings};
 use restir_scene::Scene;
-use anyhow::Result;
 use std::path::{Path, PathBuf};
 
 pub const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
@@ -179,7 +179,7 @@ pub struct ModeArgs {
     #[arg(long, value_enum, default_value = "one-over-z")]
     pub mis: MisArg,
     /// Select reused samples with the shadowed target p_hat * V at the receiving pixel
-    /// (one shadow ray per reused candidate) instead of the unshadowed p_hat of DESIGN.md.
+    /// (one shadow ray per reused candidate) instead of the unshadowed p_hat (docs/estimators.md).
     #[arg(long)]
     pub reuse_visibility: bool,
     /// Seed of the counter-based random numbers.

@@ -92,7 +92,6 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     })
 }
 
-
 pub fn adapter_of(ctx: &Option<restir_gpu::GpuContext>) -> String {
     match ctx {
         Some(c) => c.adapter_description(),

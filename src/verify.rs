@@ -1,4 +1,4 @@
-//! `restir verify`: a statistical unbiasedness check (DESIGN.md section 6, item 3).
+//! `restir verify`: a statistical unbiasedness check (docs/design.md section 6).
 //!
 //! K independent sequences (seeds seed, seed + 1, ...) of F frames each; the per-pixel
 //! mean of the last frame's luminance is compared with the exact reference. The verdict

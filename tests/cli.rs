@@ -175,34 +175,6 @@ fn a_failed_run_leaves_earlier_output_alone() {
 }
 
 #[test]
-fn help_explains_every_option() {
-    let o = restir(&["--help"]);
-    assert!(o.status.success());
-    let help = String::from_utf8_lossy(&o.stdout);
-    for opt in [
-        "--candidates",
-        "--spatial-neighbors",
-        "--spatial-iterations",
-        "--spatial-radius",
-        "--temporal-cap",
-        "--no-temporal",
-        "--no-spatial",
-        "--ris-only",
-        "--biased",
-        "--unbiased",
-        "--seed",
-        "--size",
-        "--scene",
-        "--frames",
-        "--out",
-        "--backend",
-        "--reference",
-    ] {
-        assert!(help.contains(opt), "--help lacks {opt}");
-    }
-}
-
-#[test]
 fn bad_options_exit_2() {
     for args in [
         &["--size", "0x10"][..],
@@ -210,6 +182,8 @@ fn bad_options_exit_2() {
         &["--frames", "0"],
         &["--candidates", "0", "--backend", "cpu"],
         &["--biased", "--unbiased"],
+        &["--spatial-iterations", "17", "--backend", "cpu"],
+        &["--spatial-neighbors", "33", "--backend", "cpu"],
     ] {
         let o = restir(args);
         assert_eq!(

@@ -1,129 +1,18 @@
-//! Small exact checks of the estimator's parts: the light sampler's `sample` and `pmf`
-//! agree (chi-square), and RIS alone on one pixel averages to that pixel's radiance
-//! computed by hand. Each check is also run on a deliberately wrong variant, to show
-//! that it can fail.
+//! Small exact checks of the estimator's parts: RIS alone on one pixel averages to that
+//! pixel's radiance computed by hand, presampled light tiles hold lights distributed by
+//! power, biased shading skips only rays whose answer is known. Each check is also run on
+//! a deliberately wrong variant, to show that it can fail. (The light samplers' own
+//! chi-square tests are beside them, in `restir_scene::lights`.)
 
 mod common;
 use common::*;
-use restir_scene::lights::{alias_table, LightSampler, PowerLightSampler, UniformLightSampler};
-use restir_frame::rng::{rng_f32, rng_key, rng_u32};
 use restir_frame::*;
 use restir_scene::*;
-
-/// Pearson's chi-square statistic of `draws` samples against the claimed pmf (lights of
-/// probability 0 must never be drawn).
-fn chi_square(n: u32, draws: u32, sampler: &dyn LightSampler) -> f64 {
-    let mut counts = vec![0u64; n as usize];
-    let key = rng_key(1, 2, 3, 4, 5);
-    for i in 0..draws {
-        let (l, p) = sampler.sample(rng_u32(key, 2 * i), rng_f32(key, 2 * i + 1));
-        assert_eq!(
-            p,
-            sampler.pmf(l),
-            "sample() returns a pmf that pmf() does not"
-        );
-        assert!(p > 0.0, "light {l} of probability 0 was drawn");
-        counts[l as usize] += 1;
-    }
-    let total: f64 = (0..n).map(|l| sampler.pmf(l) as f64).sum();
-    assert!((total - 1.0).abs() < 1e-4, "pmf sums to {total}");
-    counts
-        .iter()
-        .enumerate()
-        .filter(|(l, _)| sampler.pmf(*l as u32) > 0.0)
-        .map(|(l, &c)| {
-            let e = draws as f64 * sampler.pmf(l as u32) as f64;
-            (c as f64 - e).powi(2) / e
-        })
-        .sum()
-}
 
 /// The chi-square quantile at 1 - 1e-3 (Wilson-Hilferty).
 fn chi_square_critical(dof: f64) -> f64 {
     let z = 3.090;
     dof * (1.0 - 2.0 / (9.0 * dof) + z * (2.0 / (9.0 * dof)).sqrt()).powi(3)
-}
-
-/// Claims the pmf of the sampler it wraps but draws bucket 0 for one number in 64.
-struct Skewed<'a>(&'a dyn LightSampler);
-impl LightSampler for Skewed<'_> {
-    fn sample(&self, r: u32, u: f32) -> (u32, f32) {
-        self.0.sample(if r % 64 == 0 { 0 } else { r }, u)
-    }
-    fn pmf(&self, l: u32) -> f32 {
-        self.0.pmf(l)
-    }
-}
-
-#[test]
-fn uniform_light_sampler_sample_and_pmf_agree() {
-    for n in [1u32, 2, 7, 1000] {
-        let s = UniformLightSampler { count: n };
-        let chi2 = chi_square(n, 200 * n.max(50), &s);
-        let crit = if n > 1 {
-            chi_square_critical((n - 1) as f64)
-        } else {
-            0.0
-        };
-        assert!(
-            chi2 <= crit,
-            "{n} lights: chi-square {chi2:.1} above {crit:.1}"
-        );
-    }
-    // The check has power: a sampler that favours low indices but claims to be uniform.
-    let s = UniformLightSampler { count: 7 };
-    let chi2 = chi_square(7, 14000, &Skewed(&s));
-    assert!(
-        chi2 > chi_square_critical(6.0),
-        "a skewed sampler passed ({chi2:.1})"
-    );
-}
-
-#[test]
-fn power_light_sampler_sample_and_pmf_agree() {
-    // Weights over six orders of magnitude, with zeros, and the many-lights scene's own.
-    let key = rng_key(9, 8, 7, 6, 5);
-    let mut weights: Vec<f64> = (0..500)
-        .map(|i| 10f64.powf(6.0 * rng_f32(key, i) as f64))
-        .collect();
-    weights[3] = 0.0;
-    weights[77] = 0.0;
-    let scene = scene("scenes/many_lights.toml");
-    let (table, pmf) = alias_table(&weights);
-    let random_lights: Vec<PointLight> = pmf
-        .iter()
-        .map(|&pmf| PointLight {
-            pmf,
-            ..Default::default()
-        })
-        .collect();
-    for (name, table, lights) in [
-        ("random", &table, &random_lights),
-        ("many_lights", &scene.light_table, &scene.lights),
-    ] {
-        let s = PowerLightSampler { table, lights };
-        let n = table.len() as u32;
-        let dof = (0..n).filter(|&l| s.pmf(l) > 0.0).count() as f64 - 1.0;
-        let chi2 = chi_square(n, 400 * n, &s);
-        assert!(
-            chi2 <= chi_square_critical(dof),
-            "{name}: chi-square {chi2:.1} above {:.1}",
-            chi_square_critical(dof)
-        );
-        let chi2 = chi_square(n, 400 * n, &Skewed(&s));
-        assert!(
-            chi2 > chi_square_critical(dof),
-            "{name}: a skewed sampler passed ({chi2:.1})"
-        );
-    }
-    // The pmf is the power share.
-    let total: f64 = weights.iter().sum();
-    for (l, w) in weights.iter().enumerate() {
-        assert!(
-            (pmf[l] as f64 - w / total).abs() <= 1e-6 * (w / total) + 1e-12,
-            "light {l}"
-        );
-    }
 }
 
 /// Three lights over TINY: one overhead that the sphere hides from the chosen floor
@@ -164,7 +53,8 @@ fn ris_pixel(scene: &Scene, px: u32, py: u32, m: u32, seeds: u32) -> (f64, f64, 
         for d in s.schedule() {
             restir_cpu::run_dispatch(scene, &u, &d, &mut st);
             if d.pass == Pass::InitialRis && st.a[i].light != NO_LIGHT {
-                let p_hat = restir_cpu::geometry::target_fn(scene, &st.gbuffer_current[i], st.a[i].light);
+                let p_hat =
+                    restir_cpu::geometry::target_fn(scene, &st.gbuffer_current[i], st.a[i].light);
                 sum_unshadowed += p_hat as f64 * st.a[i].w as f64;
             }
         }

@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use restir_gpu::{GpuRenderer, StateTransfer};
 use restir_frame::*;
+use restir_gpu::{GpuRenderer, StateTransfer};
 
 const W: u32 = 160;
 const H: u32 = 120;

@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use restir::render::Renderer;
 use restir::verify::verify;
-use restir_gpu::{GpuRenderer, StateTransfer};
 use restir_frame::*;
+use restir_gpu::{GpuRenderer, StateTransfer};
 
 fn unbiased(w: u32) -> Settings {
     Settings {

@@ -1,4 +1,4 @@
-//! The seed scene as DESIGN.md section 9 describes it, and its exposure.
+//! The seed scene as docs/design.md section 9 describes it, and its exposure.
 
 mod common;
 use common::*;

@@ -1,9 +1,9 @@
 //! `restir` (no subcommand): render frames, write the image, the reference and the report.
 
 use crate::cli::{prepare, RenderArgs};
+use crate::progress::Progress;
 use crate::report::*;
 use anyhow::{Context, Result};
-use crate::progress::Progress;
 use restir::render::Renderer;
 use restir_frame::Pass;
 use std::collections::BTreeMap;

@@ -170,3 +170,79 @@ pub fn checker_albedo(m: &Material, coord: Vec3) -> [f32; 3] {
         m.albedo
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quad_and_triangle_edges_are_widened_by_edge_eps_and_no_more() {
+        let (p, u, v) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+        let down = Vec3::new(0.0, 0.0, -1.0);
+        let at =
+            |x: f32, y: f32, tri: bool| hit_quad(p, u, v, Vec3::new(x, y, 1.0), down, 0.0, tri).0;
+        assert_eq!(at(0.5, 0.5, false), 1.0);
+        assert_eq!(at(1.0 + 0.5 * EDGE_EPS, 0.5, false), 1.0);
+        assert!(at(1.0 + 3.0 * EDGE_EPS, 0.5, false).is_infinite());
+        assert!(at(-3.0 * EDGE_EPS, 0.5, false).is_infinite());
+        assert_eq!(at(0.5, 0.5 + 0.4 * EDGE_EPS, true), 1.0);
+        assert!(at(0.5, 0.5 + 3.0 * EDGE_EPS, true).is_infinite());
+        // A ray in the quad's plane, and one from behind its start, never hit.
+        assert!(
+            hit_quad(p, u, v, Vec3::new(0.5, 0.5, 0.0), Vec3::X, 0.0, false)
+                .0
+                .is_infinite()
+        );
+        assert!(
+            hit_quad(p, u, v, Vec3::new(0.5, 0.5, -1.0), down, 0.0, false)
+                .0
+                .is_infinite()
+        );
+    }
+
+    #[test]
+    fn a_small_far_sphere_keeps_its_precision() {
+        // The closest-approach form: a 1e-3 sphere at 1e4 is hit at 1e4 - 1e-3 to f32 precision.
+        let t = hit_sphere(
+            Vec3::new(0.0, 0.0, -1e4),
+            1e-3,
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.0, -1.0),
+            0.0,
+        );
+        assert!((t - (1e4 - 1e-3)).abs() <= 2e-3, "t = {t}");
+        assert!(hit_sphere(
+            Vec3::new(0.0, 2e-3, -1e4),
+            1e-3,
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.0, -1.0),
+            0.0
+        )
+        .is_infinite());
+    }
+
+    #[test]
+    fn every_pixel_centre_projects_back_to_its_pixel() {
+        for kind in [CAMERA_ORTHOGRAPHIC, CAMERA_PERSPECTIVE] {
+            let c = Camera {
+                position: [1.0, 2.0, 3.0],
+                kind,
+                right: [1.0, 0.0, 0.0],
+                half_w: 0.7,
+                up: [0.0, 0.0, 1.0],
+                half_h: 0.4,
+                forward: [0.0, 1.0, 0.0],
+                pad0: 0,
+            };
+            let (w, h) = (37, 21);
+            for y in 0..h {
+                for x in 0..w {
+                    let (o, d) = primary_ray(&c, w, h, x, y);
+                    let (px, py, depth) = project(&c, w, h, o + d * 5.0).expect("on screen");
+                    assert_eq!((px, py), (x, y), "kind {kind}");
+                    assert!(depth > 0.0);
+                }
+            }
+        }
+    }
+}

@@ -75,3 +75,10 @@ fn initial_ris_pixel(
         visible: 0,
     }
 }
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    let mut out = std::mem::take(s.slot_mut(d.output));
+    initial_ris(scene, u, &s.gbuffer_current, &s.light_tiles, &mut out);
+    *s.slot_mut(d.output) = out;
+}

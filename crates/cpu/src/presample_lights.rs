@@ -20,3 +20,8 @@ pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLigh
         t.index = l;
     });
 }
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, s: &mut FrameState) {
+    presample_lights(scene, u, &mut s.light_tiles);
+}

@@ -4,6 +4,7 @@
 
 use crate::geometry::target_fn;
 use crate::traversal::occluded;
+use restir_frame::rng::rng_key;
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -329,3 +330,46 @@ pub fn reuse(
     }
     mis.finish(u, &c)
 }
+
+/// The pixel that receives a combination.
+pub struct Receiver {
+    pub x: u32,
+    pub y: u32,
+    pub g: GBufferEntry,
+    pub key: u32,
+    pub own: Reservoir,
+}
+
+/// The whole of a reuse pass at pixel i: a sky pixel keeps its reservoir, any other
+/// combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
+/// `pass_id`.
+#[allow(clippy::too_many_arguments)]
+pub fn reuse_pixel(
+    scene: &Scene,
+    u: &FrameUniforms,
+    i: usize,
+    gbuf: &[GBufferEntry],
+    input: &[Reservoir],
+    pass_id: u32,
+    count: u32,
+    source: impl Fn(&Receiver, u32) -> Source,
+) -> Reservoir {
+    let (x, y) = (i as u32 % u.width, i as u32 / u.width);
+    let g = gbuf[i];
+    let own = input[i];
+    if g.hit == 0 {
+        return own;
+    }
+    let q = Receiver {
+        x,
+        y,
+        g,
+        key: rng_key(x, y, u.frame, pass_id, u.seed),
+        own,
+    };
+    reuse(scene, u, &g, count, |n| source(&q, n))
+}
+
+#[cfg(test)]
+#[path = "reuse_tests.rs"]
+mod tests;

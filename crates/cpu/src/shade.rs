@@ -43,3 +43,9 @@ pub fn shade(
             *st = r;
         });
 }
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    let input = s.slot(d.input).to_vec();
+    shade(scene, u, &s.gbuffer_current, &input, &mut s.image, &mut s.stored);
+}

@@ -2,8 +2,7 @@
 //! `shaders/spatial_reuse.wgsl`.
 
 use crate::geometry::similar;
-use crate::pixel;
-use crate::reuse::{reuse, Source};
+use crate::reuse::{reuse_pixel, Receiver, Source};
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
@@ -29,42 +28,43 @@ pub fn spatial_reuse(
     input: &[Reservoir],
     out: &mut [Reservoir],
 ) {
-    out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let (x, y) = pixel(u, i);
-        let g = &gbuf[i];
-        if g.hit == 0 {
-            *o = input[i];
-            return;
-        }
-        let key = rng_key(x, y, u.frame, PASS_ID_SPATIAL + iteration, u.seed);
-        let k = u.spatial_neighbors;
-        // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it
-        // lies on screen, is not the pixel itself and passes the similarity test.
-        let source = |n: u32| {
-            let mut s = Source {
-                valid: n == 0,
-                g: *g,
-                r: input[i],
-                rand: rng_f32(key, 2 * k + n),
-                twin: false,
-            };
-            if n == 0 {
-                return s;
-            }
-            let (dx, dy) = neighbor_offset(key, n - 1, u.spatial_radius);
-            let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-            let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
-            if (dx == 0 && dy == 0) || outside {
-                return s;
-            }
-            let j = (ny as u32 * u.width + nx as u32) as usize;
-            if similar(g, &gbuf[j], g.depth) {
-                s.valid = true;
-                s.g = gbuf[j];
-                s.r = input[j];
-            }
-            s
+    let k = u.spatial_neighbors;
+    // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it
+    // lies on screen, is not the pixel itself and passes the similarity test.
+    let source = |q: &Receiver, n: u32| {
+        let mut s = Source {
+            valid: n == 0,
+            g: q.g,
+            r: q.own,
+            rand: rng_f32(q.key, 2 * k + n),
+            twin: false,
         };
-        *o = reuse(scene, u, g, k + 1, source);
+        if n == 0 {
+            return s;
+        }
+        let (dx, dy) = neighbor_offset(q.key, n - 1, u.spatial_radius);
+        let (nx, ny) = (q.x as i32 + dx, q.y as i32 + dy);
+        let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
+        if (dx == 0 && dy == 0) || outside {
+            return s;
+        }
+        let j = (ny as u32 * u.width + nx as u32) as usize;
+        if similar(&q.g, &gbuf[j], q.g.depth) {
+            s.valid = true;
+            s.g = gbuf[j];
+            s.r = input[j];
+        }
+        s
+    };
+    let pass_id = PASS_ID_SPATIAL + iteration;
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, k + 1, source);
     });
+}
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    let mut out = std::mem::take(s.slot_mut(d.output));
+    spatial_reuse(scene, u, d.iteration, &s.gbuffer_current, s.slot(d.input), &mut out);
+    *s.slot_mut(d.output) = out;
 }

@@ -2,8 +2,7 @@
 //! Twin of `shaders/temporal_reuse.wgsl`.
 
 use crate::geometry::{project, similar, v3};
-use crate::pixel;
-use crate::reuse::{reuse, same_surface, Source};
+use crate::reuse::{reuse_pixel, same_surface, Receiver, Source};
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
@@ -19,42 +18,42 @@ pub fn temporal_reuse(
     input: &[Reservoir],
     out: &mut [Reservoir],
 ) {
-    out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let (x, y) = pixel(u, i);
-        let g = &gbuf[i];
-        let cur = input[i];
-        if g.hit == 0 {
-            *o = cur;
-            return;
-        }
-        let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
-        // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
-        // its confidence capped at `temporal_cap` times the pixel's own.
-        let source = |n: u32| {
-            let mut s = Source {
-                valid: true,
-                g: *g,
-                r: cur,
-                rand: rng_f32(key, 0),
-                twin: false,
-            };
-            if n == 0 {
-                return s;
-            }
-            s.valid = false;
-            s.rand = rng_f32(key, 1);
-            if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(g.position)) {
-                let j = (py * u.width + px) as usize;
-                if similar(g, &gbuf_prev[j], depth) {
-                    s.valid = true;
-                    s.g = gbuf_prev[j];
-                    s.r = stored[j];
-                    s.r.m = s.r.m.min(u.temporal_cap * cur.m);
-                    s.twin = same_surface(g, &gbuf_prev[j]);
-                }
-            }
-            s
+    // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
+    // its confidence capped at `temporal_cap` times the pixel's own.
+    let source = |q: &Receiver, n: u32| {
+        let mut s = Source {
+            valid: true,
+            g: q.g,
+            r: q.own,
+            rand: rng_f32(q.key, 0),
+            twin: false,
         };
-        *o = reuse(scene, u, g, 2, source);
+        if n == 0 {
+            return s;
+        }
+        s.valid = false;
+        s.rand = rng_f32(q.key, 1);
+        if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(q.g.position)) {
+            let j = (py * u.width + px) as usize;
+            if similar(&q.g, &gbuf_prev[j], depth) {
+                s.valid = true;
+                s.g = gbuf_prev[j];
+                s.r = stored[j];
+                s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
+                s.twin = same_surface(&q.g, &gbuf_prev[j]);
+            }
+        }
+        s
+    };
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, source);
     });
+}
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    let mut out = std::mem::take(s.slot_mut(d.output));
+    let (g, gp) = (&s.gbuffer_current, &s.gbuffer_previous);
+    temporal_reuse(scene, u, g, gp, &s.stored, s.slot(d.input), &mut out);
+    *s.slot_mut(d.output) = out;
 }

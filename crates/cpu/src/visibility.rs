@@ -19,3 +19,10 @@ pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: 
         }
     });
 }
+
+/// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+    let mut out = std::mem::take(s.slot_mut(d.output));
+    visibility(scene, u, &s.gbuffer_current, &mut out);
+    *s.slot_mut(d.output) = out;
+}

@@ -94,14 +94,27 @@ mod tests {
 
     #[test]
     fn wgsl_literals_read_back_as_the_same_floats() {
-        for v in [COS_NORMAL_THRESHOLD, DEPTH_THRESHOLD, EDGE_EPS, 3e38, 1.0, LUMINANCE[1]] {
+        for v in [
+            COS_NORMAL_THRESHOLD,
+            DEPTH_THRESHOLD,
+            EDGE_EPS,
+            3e38,
+            1.0,
+            LUMINANCE[1],
+        ] {
             let s = v.wgsl();
             let back: f32 = s.trim_end_matches('f').parse().unwrap();
             assert_eq!(back.to_bits(), v.to_bits(), "{s}");
         }
         let decls = wgsl_consts();
-        assert!(decls.contains("const NO_LIGHT: u32 = 4294967295u;\n"), "{decls}");
-        assert!(decls.contains("const COS_NORMAL_THRESHOLD: f32 = 0.9063078f;\n"), "{decls}");
+        assert!(
+            decls.contains("const NO_LIGHT: u32 = 4294967295u;\n"),
+            "{decls}"
+        );
+        assert!(
+            decls.contains("const COS_NORMAL_THRESHOLD: f32 = 0.9063078f;\n"),
+            "{decls}"
+        );
         assert!(
             decls.contains("const LUMINANCE: vec3<f32> = vec3<f32>(0.2126f, 0.7152f, 0.0722f);\n"),
             "{decls}"

@@ -97,16 +97,48 @@ pub const RESOURCES: [Resource; 14] = [
     row!("lights", 0, 3, Read, PointLight, Lights, Own),
     row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own),
-    row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent),
-    row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious),
+    row!(
+        "gbuffer_current",
+        1,
+        1,
+        ReadWrite,
+        GBufferEntry,
+        Pixels,
+        GbufferCurrent
+    ),
+    row!(
+        "gbuffer_previous",
+        1,
+        2,
+        Read,
+        GBufferEntry,
+        Pixels,
+        GbufferPrevious
+    ),
     // The reservoirs shading kept for the next frame's temporal reuse.
     row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own),
     row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own),
     // This frame's light tiles (`presample_lights`), tile after tile.
     row!("light_tiles", 1, 5, ReadWrite, PointLight, LightTiles, Own),
-    row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration),
+    row!(
+        "pass_params",
+        2,
+        0,
+        Uniform,
+        PassUniforms,
+        One,
+        PerIteration
+    ),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn),
-    row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut),
+    row!(
+        "reservoirs_out",
+        2,
+        2,
+        ReadWrite,
+        Reservoir,
+        Pixels,
+        SlotOut
+    ),
 ];
 
 /// The element counts a scene and an image size give.

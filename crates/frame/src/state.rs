@@ -77,8 +77,14 @@ impl FrameState {
     pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 7] {
         use bytemuck::cast_slice_mut as b;
         [
-            (Role::Binding("gbuffer_current"), b(&mut self.gbuffer_current)),
-            (Role::Binding("gbuffer_previous"), b(&mut self.gbuffer_previous)),
+            (
+                Role::Binding("gbuffer_current"),
+                b(&mut self.gbuffer_current),
+            ),
+            (
+                Role::Binding("gbuffer_previous"),
+                b(&mut self.gbuffer_previous),
+            ),
             (Role::Binding("stored"), b(&mut self.stored)),
             (Role::Binding("image"), b(&mut self.image)),
             (Role::Binding("light_tiles"), b(&mut self.light_tiles)),
@@ -107,7 +113,10 @@ mod tests {
             ..Default::default()
         };
         let bufs = st.buffers();
-        for r in RESOURCES.iter().filter(|r| !r.is_scene() && r.access != Access::Uniform) {
+        for r in RESOURCES
+            .iter()
+            .filter(|r| !r.is_scene() && r.access != Access::Uniform)
+        {
             let len = match r.backing {
                 Backing::SlotIn | Backing::SlotOut => bufs
                     .iter()

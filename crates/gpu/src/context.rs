@@ -88,7 +88,11 @@ impl GpuContext {
     pub fn adapter_description(&self) -> String {
         format!(
             "{} ({:?}, {:?}, driver {} {})",
-            self.info.name, self.info.backend, self.info.device_type, self.info.driver, self.info.driver_info
+            self.info.name,
+            self.info.backend,
+            self.info.device_type,
+            self.info.driver,
+            self.info.driver_info
         )
     }
 
@@ -123,5 +127,58 @@ impl GpuContext {
             Some(e) => bail!("GPU error while {what}: {e}"),
             None => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx() -> GpuContext {
+        GpuContext::new().unwrap_or_else(|e| {
+            panic!("this test needs a Vulkan adapter and found none: {e:#}\n{INSTALL_HINT}")
+        })
+    }
+
+    /// A buffer that is both mappable for reading and storage is invalid without a
+    /// feature we never ask for.
+    fn invalid_buffer(ctx: &GpuContext) -> wgpu::Buffer {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("restir.test_invalid"),
+            size: 64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        })
+    }
+
+    #[test]
+    fn a_device_error_is_one_line_naming_the_step_and_the_buffer() {
+        let ctx = ctx();
+        let err = ctx
+            .checked("allocating the test buffer", || invalid_buffer(&ctx))
+            .err()
+            .expect("an invalid buffer must fail");
+        let msg = format!("{err:#}");
+        assert!(!msg.contains('\n'), "not one line: {msg}");
+        assert!(msg.contains("allocating the test buffer"), "{msg}");
+        assert!(msg.contains("restir.test_invalid"), "{msg}");
+        // A valid step afterwards is not blamed for it.
+        ctx.checked("nothing", || ()).unwrap();
+    }
+
+    #[test]
+    fn an_error_outside_any_scope_is_reported_by_the_next_step() {
+        let ctx = ctx();
+        let _ = invalid_buffer(&ctx);
+        let err = ctx
+            .checked("the next step", || ())
+            .err()
+            .expect("must fail");
+        let msg = format!("{err:#}");
+        assert!(
+            msg.contains("the next step") && msg.contains("restir.test_invalid"),
+            "{msg}"
+        );
+        ctx.take_uncaptured("again").unwrap();
     }
 }

@@ -50,24 +50,29 @@ impl<'c> GpuRenderer<'c> {
         })?;
         let buffers = buffers?;
         let pipelines = Pipelines::new(ctx, pipeline_layout)?;
-        let (scene_group, frame_groups, pass_groups) = ctx.checked("binding the buffers", || {
-            let group = |g: u32, parity: usize, d: &Dispatch| {
-                resources::bind_group(device, &layouts[g as usize], &buffers, g, parity, d)
-            };
-            let mut pass_groups = HashMap::new();
-            for iteration in 0..MAX_SPATIAL_ITERATIONS {
-                for (input, output) in [(Slot::A, Slot::B), (Slot::B, Slot::A)] {
-                    let d = Dispatch {
-                        iteration,
-                        input,
-                        output,
-                        ..ANY
-                    };
-                    pass_groups.insert((input, output, iteration), group(2, 0, &d));
+        let (scene_group, frame_groups, pass_groups) =
+            ctx.checked("binding the buffers", || {
+                let group = |g: u32, parity: usize, d: &Dispatch| {
+                    resources::bind_group(device, &layouts[g as usize], &buffers, g, parity, d)
+                };
+                let mut pass_groups = HashMap::new();
+                for iteration in 0..MAX_SPATIAL_ITERATIONS {
+                    for (input, output) in [(Slot::A, Slot::B), (Slot::B, Slot::A)] {
+                        let d = Dispatch {
+                            iteration,
+                            input,
+                            output,
+                            ..ANY
+                        };
+                        pass_groups.insert((input, output, iteration), group(2, 0, &d));
+                    }
                 }
-            }
-            (group(0, 0, &ANY), [0, 1].map(|p| group(1, p, &ANY)), pass_groups)
-        })?;
+                (
+                    group(0, 0, &ANY),
+                    [0, 1].map(|p| group(1, p, &ANY)),
+                    pass_groups,
+                )
+            })?;
         Ok(GpuRenderer {
             ctx,
             width,
@@ -96,7 +101,10 @@ impl<'c> GpuRenderer<'c> {
     /// Runs `dispatches` with uniforms `u` in one submission and waits for them.
     pub fn run(&mut self, u: &FrameUniforms, dispatches: &[Dispatch]) -> Result<Timings> {
         if dispatches.len() as u32 > MAX_DISPATCHES {
-            bail!("{} dispatches in one frame; at most {MAX_DISPATCHES}", dispatches.len());
+            bail!(
+                "{} dispatches in one frame; at most {MAX_DISPATCHES}",
+                dispatches.len()
+            );
         }
         if u.defect != 0 {
             bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
@@ -118,7 +126,12 @@ impl<'c> GpuRenderer<'c> {
         Ok(timing::timings(&ticks, period, dispatches))
     }
 
-    fn encode_and_submit(&mut self, u: &FrameUniforms, dispatches: &[Dispatch], mode: Mode) -> Result<()> {
+    fn encode_and_submit(
+        &mut self,
+        u: &FrameUniforms,
+        dispatches: &[Dispatch],
+        mode: Mode,
+    ) -> Result<()> {
         let device = &self.ctx.device;
         self.ctx
             .queue
@@ -135,13 +148,17 @@ impl<'c> GpuRenderer<'c> {
             }
             // Passes that touch one slot bind the other one on the unused side, so that no
             // buffer is bound twice as writable storage.
-            let (input, output) = match (d.pass.uses("reservoirs_in"), d.pass.uses("reservoirs_out")) {
-                (true, true) => (d.input, d.output),
-                (true, false) => (d.input, d.input.other()),
-                _ => (d.output.other(), d.output),
-            };
+            let (input, output) =
+                match (d.pass.uses("reservoirs_in"), d.pass.uses("reservoirs_out")) {
+                    (true, true) => (d.input, d.output),
+                    (true, false) => (d.input, d.input.other()),
+                    _ => (d.output.other(), d.output),
+                };
             if input == output {
-                bail!("pass {} reads and writes reservoir slot {input:?}", d.pass.name());
+                bail!(
+                    "pass {} reads and writes reservoir slot {input:?}",
+                    d.pass.name()
+                );
             }
             let label = label(d.pass);
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -173,7 +190,12 @@ impl<'c> GpuRenderer<'c> {
     }
 
     /// One whole frame of the schedule.
-    pub fn render_frame(&mut self, scene: &Scene, settings: &Settings, frame: u32) -> Result<Timings> {
+    pub fn render_frame(
+        &mut self,
+        scene: &Scene,
+        settings: &Settings,
+        frame: u32,
+    ) -> Result<Timings> {
         let u = scene.frame_uniforms(settings, self.width, self.height, frame);
         self.begin_frame();
         self.run(&u, &settings.schedule())

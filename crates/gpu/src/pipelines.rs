@@ -6,28 +6,10 @@ use anyhow::Result;
 use restir_frame::*;
 use std::collections::HashMap;
 
-macro_rules! wgsl_files {
-    ($fn_name:ident, $dir:literal, [$($stem:ident),* $(,)?]) => {
-        /// The WGSL file of this stem, compiled in.
-        pub fn $fn_name(stem: &str) -> Option<&'static str> {
-            match stem {
-                $(stringify!($stem) => Some(include_str!(concat!(
-                    env!("CARGO_MANIFEST_DIR"), "/../../shaders/", $dir, stringify!($stem), ".wgsl"
-                ))),)*
-                _ => None,
-            }
-        }
-    };
-}
-
-// The pass files are found by pass name (`Pass::name`), the shared ones by the stems the
-// pass table lists; a test checks that every file under shaders/ is reachable this way.
-wgsl_files!(
-    pass_file,
-    "",
-    [gbuffer, presample_lights, initial_ris, visibility, temporal_reuse, spatial_reuse, shade]
-);
-wgsl_files!(shared_file, "shared/", [rng, lights, geometry, traversal, reuse]);
+// `pass_file` and `shared_file`: the WGSL files of the pass table, compiled in by
+// build.rs (a pass without its file does not build). A test checks that every file under
+// shaders/ is reachable this way.
+include!(concat!(env!("OUT_DIR"), "/shader_files.rs"));
 
 /// The WGSL source of a pass's own file.
 pub fn pass_source(pass: Pass) -> &'static str {
@@ -114,13 +96,16 @@ impl Pipelines {
     pub fn new(ctx: &crate::GpuContext, layout: wgpu::PipelineLayout) -> Result<Self> {
         let mut modules = HashMap::new();
         for p in Pass::ALL {
-            let module = ctx.checked(&format!("compiling the shader of pass {}", p.name()), || {
-                ctx.device
-                    .create_shader_module(wgpu::ShaderModuleDescriptor {
-                        label: Some(&crate::label(p)),
-                        source: wgpu::ShaderSource::Wgsl(shader_source(p).into()),
-                    })
-            })?;
+            let module = ctx.checked(
+                &format!("compiling the shader of pass {}", p.name()),
+                || {
+                    ctx.device
+                        .create_shader_module(wgpu::ShaderModuleDescriptor {
+                            label: Some(&crate::label(p)),
+                            source: wgpu::ShaderSource::Wgsl(shader_source(p).into()),
+                        })
+                },
+            )?;
             modules.insert(p, module);
         }
         Ok(Pipelines {
@@ -159,3 +144,7 @@ impl Pipelines {
         Ok(&self.cache[&(pass, mode)])
     }
 }
+
+#[cfg(test)]
+#[path = "pipelines_tests.rs"]
+mod tests;

@@ -119,7 +119,11 @@ impl Buffers {
                     own.insert(r.name, b);
                 }
                 (Backing::Own, None) => {
-                    let usage = if r.access == Access::Uniform { uniform } else { frame_storage };
+                    let usage = if r.access == Access::Uniform {
+                        uniform
+                    } else {
+                        frame_storage
+                    };
                     own.insert(r.name, create(label, r, usage));
                 }
                 (Backing::GbufferCurrent, _) => {
@@ -151,7 +155,8 @@ impl Buffers {
             }
         }
         let pair = |v: Vec<wgpu::Buffer>| -> [wgpu::Buffer; 2] {
-            v.try_into().unwrap_or_else(|_| panic!("the table has both halves of each pair"))
+            v.try_into()
+                .unwrap_or_else(|_| panic!("the table has both halves of each pair"))
         };
         Ok(Buffers {
             own,

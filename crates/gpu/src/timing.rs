@@ -123,10 +123,17 @@ mod tests {
             d(Pass::SpatialReuse, 1),
         ];
         // Period 2 ns: 1e6 ticks are 2 ms.
-        let t = timings(&[0, 1_000_000, 1_000_000, 1_500_000, 2_000_000, 4_000_000], 2.0, &ds);
+        let t = timings(
+            &[0, 1_000_000, 1_000_000, 1_500_000, 2_000_000, 4_000_000],
+            2.0,
+            &ds,
+        );
         let ms: Vec<f64> = t.dispatches.iter().map(|d| d.ms).collect();
         assert_eq!(ms, [2.0, 1.0, 4.0]);
         assert_eq!(t.total_ms, Some(8.0));
-        assert_eq!(t.per_pass(), [(Pass::Gbuffer, 2.0), (Pass::SpatialReuse, 5.0)]);
+        assert_eq!(
+            t.per_pass(),
+            [(Pass::Gbuffer, 2.0), (Pass::SpatialReuse, 5.0)]
+        );
     }
 }

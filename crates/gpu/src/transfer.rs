@@ -16,7 +16,11 @@ impl GpuRenderer<'_> {
         Ok(())
     }
 
-    pub(crate) fn map_read<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<T>> {
+    pub(crate) fn map_read<T: bytemuck::Pod>(
+        &self,
+        buffer: &wgpu::Buffer,
+        size: u64,
+    ) -> Result<Vec<T>> {
         let slice = buffer.slice(0..size);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -60,16 +64,27 @@ impl GpuRenderer<'_> {
     fn state_buffer(&self, role: Role) -> &wgpu::Buffer {
         match role {
             Role::Slot(s) => &self.buffers.slots[slot_index(s)],
-            Role::Binding(name) => self.buffers.resolve(resource(name), self.parity, &crate::encode::ANY),
+            Role::Binding(name) => {
+                self.buffers
+                    .resolve(resource(name), self.parity, &crate::encode::ANY)
+            }
         }
     }
 
     fn upload(&self, s: &FrameState) -> Result<()> {
         if (s.width, s.height) != (self.width, self.height) {
-            bail!("state is {}x{}, renderer {}x{}", s.width, s.height, self.width, self.height);
+            bail!(
+                "state is {}x{}, renderer {}x{}",
+                s.width,
+                s.height,
+                self.width,
+                self.height
+            );
         }
         for (role, bytes) in s.buffers() {
-            self.ctx.queue.write_buffer(self.state_buffer(role), 0, bytes);
+            self.ctx
+                .queue
+                .write_buffer(self.state_buffer(role), 0, bytes);
         }
         self.ctx.queue.submit([]);
         self.wait()

@@ -1,10 +1,10 @@
 //! The BVH: built on the host by obvhs (BVH2), traversed on the CPU through obvhs and in
-//! WGSL (`shaders/shared/common.wgsl`) by a port of obvhs's stack traversal.
+//! WGSL (`shaders/shared/traversal.wgsl`) by a port of obvhs's stack traversal.
 
-use restir_frame::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
+use restir_frame::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
 
 pub struct Bvh {
     /// None for a scene without geometry.

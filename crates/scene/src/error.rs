@@ -35,7 +35,12 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    pub fn err(&self, field: impl Into<String>, value: impl fmt::Debug, reason: &str) -> SceneError {
+    pub fn err(
+        &self,
+        field: impl Into<String>,
+        value: impl fmt::Debug,
+        reason: &str,
+    ) -> SceneError {
         SceneError {
             file: self.file.to_path_buf(),
             field: field.into(),

@@ -4,8 +4,8 @@
 use crate::camera::{CameraSpec, Projection};
 use crate::error::{Ctx, SceneError};
 use crate::model::{Film, Scene};
-use restir_frame::*;
 use glam::Vec3;
+use restir_frame::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -1,0 +1,126 @@
+//! Unit tests of `reuse`: known answers in every MIS mode, and a defect they catch.
+
+use super::*;
+use restir_frame::Mis as MisMode;
+
+/// A floor z = 0 under one light at height 2.
+const FLOOR: &str = r#"
+[film]
+width = 4
+height = 4
+exposure = 1.0
+[camera]
+projection = "orthographic"
+position = [0.0, 0.0, 5.0]
+look_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+view_width = 4.0
+[materials.m]
+albedo = [0.5, 0.5, 0.5]
+[[quads]]
+origin = [-2.0, -2.0, 0.0]
+edge_u = [4.0, 0.0, 0.0]
+edge_v = [0.0, 4.0, 0.0]
+material = "m"
+[[lights]]
+position = [0.5, 0.0, 2.0]
+color = [1.0, 1.0, 1.0]
+intensity = 3.0
+"#;
+
+fn setup(unbiased: bool, mis: MisMode) -> (Scene, FrameUniforms, GBufferEntry) {
+    let scene = restir_scene::parse_scene(std::path::Path::new("floor.toml"), FLOOR).unwrap();
+    let s = Settings {
+        unbiased,
+        mis,
+        ..Settings::default()
+    };
+    let u = scene.frame_uniforms(&s, 4, 4, 0);
+    let g = GBufferEntry {
+        position: [0.0, 0.0, 0.0],
+        depth: 5.0,
+        normal: [0.0, 0.0, 1.0],
+        hit: 1,
+        albedo: [0.5, 0.5, 0.5],
+        pad0: 0,
+    };
+    (scene, u, g)
+}
+
+const MODES: [(bool, MisMode); 4] = [
+    (false, MisMode::OneOverZ),
+    (true, MisMode::OneOverZ),
+    (true, MisMode::Balance),
+    (true, MisMode::Pairwise),
+];
+
+fn source(g: GBufferEntry, r: Reservoir, valid: bool, twin: bool) -> Source {
+    Source {
+        valid,
+        g,
+        r,
+        rand: 0.5,
+        twin,
+    }
+}
+
+#[test]
+fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
+    let r = Reservoir {
+        light: 0,
+        w: 0.37,
+        m: 5.0,
+        visible: 1,
+    };
+    for (unbiased, mis) in MODES {
+        let (scene, u, g) = setup(unbiased, mis);
+        for count in [1, 4] {
+            let out = reuse(&scene, &u, &g, count, |n| source(g, r, n == 0, false));
+            assert_eq!((out.light, out.m), (0, 5.0), "{mis:?} unbiased={unbiased}");
+            assert!(
+                (out.w - 0.37).abs() <= 1e-6,
+                "{mis:?} unbiased={unbiased}: W {}",
+                out.w
+            );
+        }
+    }
+}
+
+/// Two copies of one reservoir on one surface: every weighting must give back its W
+/// with twice its confidence (1/Z: Z = 2M; balance: two equal shares; pairwise: the
+/// canonical and the reused copy each get 1/2).
+#[test]
+fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
+    let r = Reservoir {
+        light: 0,
+        w: 0.8,
+        m: 3.0,
+        visible: 1,
+    };
+    for (unbiased, mis) in MODES {
+        let (scene, u, g) = setup(unbiased, mis);
+        let out = reuse(&scene, &u, &g, 2, |_| source(g, r, true, true));
+        assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
+        assert!(
+            (out.w - 0.8).abs() <= 1e-6,
+            "{mis:?} unbiased={unbiased}: W {}",
+            out.w
+        );
+    }
+}
+
+/// The seed implementation's bug (reuse weights without the neighbour's W) changes
+/// the answer of the case above: the check has power.
+#[test]
+fn the_no_neighbor_w_defect_changes_the_combined_weight() {
+    let r = Reservoir {
+        light: 0,
+        w: 0.8,
+        m: 3.0,
+        visible: 1,
+    };
+    let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
+    u.defect = Defect::NoNeighborW as u32;
+    let out = reuse(&scene, &u, &g, 2, |_| source(g, r, true, true));
+    assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
+}
