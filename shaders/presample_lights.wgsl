@@ -12,7 +12,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(k, 0u, frame.frame, PASS_ID_PRESAMPLE_LIGHTS, frame.seed);
-    let l = sample_light(rng_u32(key, 0u), rng_f32(key, 1u));
+    let l = sample_light(rng_u32(key, 0u), rng_u32(key, 1u));
     var e = lights[l];
     e.index = l;
     light_tiles[k] = e;

@@ -12,7 +12,7 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
 // on screen, is not the pixel itself and passes the similarity test.
 fn reuse_source(q: Receiver, n: u32) -> Source {
     let k = frame.spatial_neighbors;
-    var s = Source(n == 0u, q.g, q.own, rng_f32(q.key, 2u * k + n), false);
+    var s = Source(n == 0u, q.g, q.own, 2u * k + n, false);
     if n == 0u {
         return s;
     }

@@ -5,12 +5,12 @@
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
 // confidence capped at `temporal_cap` times the pixel's own.
 fn reuse_source(q: Receiver, n: u32) -> Source {
-    var s = Source(true, q.g, q.own, rng_f32(q.key, 0u), false);
+    var s = Source(true, q.g, q.own, 0u, false);
     if n == 0u {
         return s;
     }
     s.valid = false;
-    s.rand = rng_f32(q.key, 1u);
+    s.draw = 1u;
     let pr = project(frame.prev_camera, frame.width, frame.height, q.g.position);
     if pr.w > 0.0 {
         let j = u32(pr.y) * frame.width + u32(pr.x);

@@ -145,7 +145,8 @@ pub struct SweepArgs {
 
 #[derive(Args, Debug)]
 pub struct ModeArgs {
-    /// RIS candidates per pixel per frame (M).
+    /// RIS candidates per pixel per frame (M): 1 to 16777216 (2^24: M is counted in f32);
+    /// on lavapipe at most 32768 (it stops a shader after 65535 loop iterations).
     #[arg(long, default_value_t = 32)]
     pub candidates: u32,
     /// Neighbours combined per spatial iteration (k).
@@ -191,6 +192,10 @@ pub struct ModeArgs {
     /// How RIS draws candidate lights (the source pdf).
     #[arg(long, value_enum, default_value = "uniform")]
     pub light_sampler: LightSamplerArg,
+    /// Most host memory a run may need, e.g. 8G or 512M (estimated before allocating)
+    /// [default: 3/4 of this machine's RAM].
+    #[arg(long, value_parser = crate::limits::parse_bytes)]
+    pub max_memory: Option<u64>,
     /// A deliberately broken estimator (CPU twin only), to see the checks fail.
     #[arg(long, value_enum, hide = true)]
     pub defect: Option<DefectArg>,
@@ -250,8 +255,10 @@ impl ModeArgs {
         }
     }
 
+    /// The GPU context the options ask for, refusing a candidate count the adapter cannot
+    /// run (lavapipe: at most 32768).
     pub fn gpu(&self) -> Result<Option<restir_gpu::GpuContext>> {
-        Ok(match self.backend {
+        let ctx = match self.backend {
             Some(Backend::Cpu) => None,
             Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
             None => match restir_gpu::GpuContext::new() {
@@ -261,7 +268,20 @@ impl ModeArgs {
                     None
                 }
             },
-        })
+        };
+        if let Some(c) = &ctx {
+            if self.candidates > c.max_candidates() {
+                return Err(UsageError(format!(
+                    "--candidates {} exceeds the {} that {} runs correctly (lavapipe stops a shader after 65535 loop iterations); use --backend cpu (up to {}) or fewer",
+                    self.candidates,
+                    c.max_candidates(),
+                    c.info.name,
+                    restir_frame::MAX_CANDIDATES
+                ))
+                .into());
+            }
+        }
+        Ok(ctx)
     }
 }
 

@@ -3,6 +3,8 @@
 
 mod cli;
 mod commands;
+mod limits;
+mod output;
 mod progress;
 mod report;
 

@@ -184,6 +184,7 @@ fn bad_options_exit_2() {
         &["--biased", "--unbiased"],
         &["--spatial-iterations", "17", "--backend", "cpu"],
         &["--spatial-neighbors", "33", "--backend", "cpu"],
+        &["--candidates", "16777217", "--backend", "cpu"],
     ] {
         let o = restir(args);
         assert_eq!(
@@ -348,4 +349,39 @@ fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
     );
     assert!(!err.contains("panicked"), "{err}");
     assert!(!out.join("final.png").exists());
+}
+
+/// Lavapipe stops a shader after 65535 loop iterations: more candidates than it can run
+/// are refused before anything is written (exit 2); another adapter runs them.
+#[test]
+fn candidates_beyond_the_adapter_limit_are_refused_with_exit_2() {
+    let out = tmp("lavapipe_candidates");
+    let o = restir(&[
+        "--candidates",
+        "32769",
+        "--backend",
+        "gpu",
+        "--size",
+        "1x1",
+        "--ris-only",
+        "--frames",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lavapipe = restir_gpu::GpuContext::new()
+        .expect("a Vulkan adapter")
+        .max_candidates()
+        < 32769;
+    if lavapipe {
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("65535 loop iterations") && err.contains("--backend cpu"),
+            "{err}"
+        );
+        assert!(!out.join("report.json").exists());
+    } else {
+        assert!(o.status.success(), "{err}");
+    }
 }

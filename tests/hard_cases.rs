@@ -284,3 +284,67 @@ fn empty_scene_and_no_lights_render_black_with_a_notice() {
         );
     }
 }
+
+/// GPU against CPU over 4 frames, finite everywhere (no verify: the case's rare samples
+/// carry its energy, beyond what a test's runs can see).
+fn finite_and_agree(file: &str, s: &Settings) {
+    let ctx = gpu();
+    let scene = scene(file);
+    let (w, h) = (scene.film.width, scene.film.height);
+    let cpu = cpu_frames(&scene, s, w, h, 4);
+    let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
+    for f in 0..4 {
+        g.render_frame(&scene, s, f).unwrap();
+    }
+    let got = g.read_state().unwrap();
+    finite_state(&format!("{file} (GPU)"), &got);
+    finite_state(&format!("{file} (CPU)"), &cpu);
+    agree(&format!("{file}: 4 frames"), &got.image, &cpu.image, 0.99);
+}
+
+/// The alias threshold of 1.3e-8 (its exact sampling probability is checked in
+/// `restir_scene::lights`): no NaN or Inf with power and presampled lights, GPU = CPU.
+#[test]
+fn power_sampling_with_an_alias_threshold_far_below_two_to_the_minus_24() {
+    let file = "scenes/hard/alias_small_threshold.toml";
+    for light_sampler in [LightSamplerKind::Power, LightSamplerKind::Presampled] {
+        let s = Settings {
+            light_sampler,
+            ..unbiased(scene(file).film.width)
+        };
+        finite_and_agree(file, &s);
+    }
+}
+
+/// One pixel, three equal lights: the RIS estimate is the weight sum, so a lost or
+/// swallowed candidate shows as missing energy. Before blocked sums and the loop limit:
+/// lavapipe 0.656 at 100000 candidates, the CPU twin 0.951 at 2^24.
+#[test]
+fn very_many_candidates_keep_the_reference_energy_on_both_backends() {
+    let file = "scenes/hard/many_candidates.toml";
+    let scene = scene(file);
+    let reference = mean_luminance(&restir_cpu::reference(
+        &scene,
+        &scene.frame_uniforms(&Settings::default(), 1, 1, 0),
+    ));
+    let ris = |candidates| Settings {
+        candidates,
+        temporal: false,
+        spatial: false,
+        ..Settings::default()
+    };
+    for m in [1 << 15, 100_000, 1 << 24] {
+        let e = mean_luminance(&cpu_frames(&scene, &ris(m), 1, 1, 1).image) / reference;
+        assert!((e - 1.0).abs() < 3e-4, "CPU, {m} candidates: energy {e}");
+    }
+    let ctx = gpu();
+    let mut g = GpuRenderer::new(&ctx, &scene, 1, 1).unwrap();
+    let m = ctx.max_candidates().min(MAX_CANDIDATES);
+    g.render_frame(&scene, &ris(m), 0).unwrap();
+    let e = mean_luminance(&g.read_image().unwrap()) / reference;
+    assert!((e - 1.0).abs() < 3e-4, "GPU, {m} candidates: energy {e}");
+    if m < MAX_CANDIDATES {
+        let err = g.render_frame(&scene, &ris(m + 1), 1).unwrap_err();
+        assert!(format!("{err}").contains("loop iterations"), "{err}");
+    }
+}

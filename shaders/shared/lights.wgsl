@@ -3,12 +3,12 @@
 
 // The light samplers of restir_scene::lights: uniform, or by power through the alias
 // table (each light holds its pmf); presampled tiles are drawn by power too. A bucket is
-// r mod N of a 32-bit random number.
-fn sample_light(r: u32, u: f32) -> u32 {
+// r mod N of a 32-bit random number, kept when the 32-bit coin is below its threshold.
+fn sample_light(r: u32, coin: u32) -> u32 {
     let i = r % frame.light_count;
     if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
         let e = light_table[i];
-        return select(e.other, i, u < e.threshold);
+        return select(e.other, i, coin < e.threshold);
     }
     return i;
 }
@@ -17,5 +17,5 @@ fn light_pmf(l: u32) -> f32 {
     if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
         return lights[l].pmf;
     }
-    return 1.0 / f32(frame.light_count);
+    return bucket_pmf(l, frame.light_count);
 }

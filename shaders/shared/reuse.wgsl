@@ -8,16 +8,18 @@ struct Combine {
     light: u32,
     source: u32,
     p_sel: f32,
+    // The receiver's random key: draw i of it decides candidate i's selection.
+    key: u32,
 }
 
-fn combine_new() -> Combine {
-    return Combine(0.0, 0.0, NO_LIGHT, 0u, 0.0);
+fn combine_new(key: u32) -> Combine {
+    return Combine(0.0, 0.0, NO_LIGHT, 0u, 0.0, key);
 }
 
 // Adds reservoir `index` (0: the pixel's own). With reuse visibility the weight uses the
 // shadowed target; the pixel's own reservoir needs no ray, since every reservoir with
 // W > 0 then holds a sample its own surface sees.
-fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index: u32, rand: f32) {
+fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index: u32, draw: u32) {
     (*c).m_sum += r.m;
     if r.light == NO_LIGHT {
         return;
@@ -27,13 +29,15 @@ fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index:
     if REUSE_VISIBILITY && index != 0u && w > 0.0 && occluded(gq, r.light) {
         w = 0.0;
     }
-    combine_stream(c, r.light, w, ph, index, rand);
+    combine_stream(c, r.light, w, ph, index, draw);
 }
 
-// Streaming weighted reservoir sampling of one candidate.
-fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: u32, rand: f32) {
+// Streaming weighted reservoir sampling of one candidate, kept with probability
+// w / w_sum exactly.
+fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: u32, draw: u32) {
+    let before = (*c).w_sum;
     (*c).w_sum += w;
-    if w > 0.0 && rand * (*c).w_sum < w {
+    if w > 0.0 && replaces(w, before, (*c).w_sum, (*c).key, draw) {
         (*c).light = light;
         (*c).source = index;
         (*c).p_sel = p;
@@ -139,12 +143,12 @@ struct Pairwise {
     m_canonical: f32,
 }
 
-fn pairwise_new(k: u32) -> Pairwise {
-    return Pairwise(combine_new(), f32(k), 0.0);
+fn pairwise_new(k: u32, key: u32) -> Pairwise {
+    return Pairwise(combine_new(key), f32(k), 0.0);
 }
 
 fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservoir, gi: GBufferEntry,
-                     ri: Reservoir, index: u32, rand: f32, same_surface: bool) {
+                     ri: Reservoir, index: u32, draw: u32, same_surface: bool) {
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
     // On a bitwise identical surface each side sees what the other holds.
@@ -153,7 +157,7 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
         let a = ri.m * target_fn(gi, ri.light);
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
-        combine_stream(&c, ri.light, w, t, index, rand);
+        combine_stream(&c, ri.light, w, t, index, draw);
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
@@ -163,7 +167,7 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
     }
 }
 
-fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, rand: f32) -> Reservoir {
+fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, draw: u32) -> Reservoir {
     var c = pw.c;
     var m_c = 1.0;
     if pw.k > 0.0 {
@@ -172,7 +176,7 @@ fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, rand: f32) ->
     c.m_sum += own.m;
     if own.light != NO_LIGHT && own.w > 0.0 {
         let t = target_fn(gq, own.light);
-        combine_stream(&c, own.light, m_c * t * own.w, t, 0u, rand);
+        combine_stream(&c, own.light, m_c * t * own.w, t, 0u, draw);
     }
     var w = 0.0;
     if c.light != NO_LIGHT {
@@ -188,8 +192,8 @@ struct Source {
     valid: bool,
     g: GBufferEntry,
     r: Reservoir,
-    // The random number that decides whether its sample is selected.
-    rand: f32,
+    // The draw of the receiver's key that decides whether its sample is selected.
+    draw: u32,
     // Its surface is bitwise the receiver's: each sees what the other holds.
     twin: bool,
 }
@@ -215,24 +219,24 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 k += 1u;
             }
         }
-        var pw = pairwise_new(k);
+        var pw = pairwise_new(k, q.key);
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
             if s.valid {
-                pairwise_neighbor(&pw, q.g, own.r, s.g, s.r, n, s.rand, s.twin);
+                pairwise_neighbor(&pw, q.g, own.r, s.g, s.r, n, s.draw, s.twin);
             }
         }
-        return pairwise_finish(pw, q.g, own.r, own.rand);
+        return pairwise_finish(pw, q.g, own.r, own.draw);
     }
-    var c = combine_new();
-    combine_add(&c, q.g, own.r, 0u, own.rand);
+    var c = combine_new(q.key);
+    combine_add(&c, q.g, own.r, 0u, own.draw);
     // A source on the receiver's own surface (temporal reuse under a still camera).
     var has_twin = false;
     var twin = own.r;
     for (var n = 1u; n < count; n++) {
         let s = reuse_source(q, n);
         if s.valid {
-            combine_add(&c, q.g, s.r, n, s.rand);
+            combine_add(&c, q.g, s.r, n, s.draw);
             if s.twin {
                 has_twin = true;
                 twin = s.r;

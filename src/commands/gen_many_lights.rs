@@ -1,18 +1,38 @@
 //! `restir gen-many-lights`: the many-lights scene with any number of lights.
 
-use anyhow::{Context, Result};
+use crate::report::UsageError;
+use anyhow::{bail, Context, Result};
+use std::io::Write;
 use std::path::PathBuf;
 
 pub fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
+    if let Some(p) = &out {
+        // Never replace a device, a folder or a pipe with a text file.
+        if p.exists() && !p.is_file() {
+            return Err(UsageError(format!(
+                "--out {}: exists and is not a regular file",
+                p.display()
+            ))
+            .into());
+        }
+    }
     let text = restir_scene::generate::many_lights(count);
     match out {
         Some(p) => restir_eval::write_atomic(&p, |tmp| {
             std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))
         }),
         None => {
-            use std::io::Write;
-            std::io::stdout().write_all(text.as_bytes())?;
-            Ok(())
+            use std::os::fd::AsFd;
+            let stdout = std::io::stdout();
+            // Rust treats writes to a closed standard output as successful; a scene that
+            // went nowhere is an error.
+            if stdout.as_fd().try_clone_to_owned().is_err() {
+                bail!("standard output is closed: nothing written (use --out FILE)");
+            }
+            let mut lock = stdout.lock();
+            lock.write_all(text.as_bytes())
+                .and_then(|_| lock.flush())
+                .context("cannot write the scene to standard output")
         }
     }
 }

@@ -1,9 +1,10 @@
 //! `restir` (no subcommand): render frames, write the image, the reference and the report.
 
 use crate::cli::{prepare, RenderArgs};
+use crate::output::Staged;
 use crate::progress::Progress;
 use crate::report::*;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use restir::render::Renderer;
 use restir_frame::Pass;
 use std::collections::BTreeMap;
@@ -11,14 +12,14 @@ use std::time::Instant;
 
 pub fn render(cli: RenderArgs) -> Result<()> {
     let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
+    let out = Staged::begin(&cli.out)?;
     let scene_path = scene.path.clone();
     let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
+    crate::limits::check(&scene, (width, height), 64, cli.mode.max_memory)?;
     let ctx = cli.mode.gpu()?;
     let adapter = adapter_of(&ctx);
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let backend = renderer.backend();
-    std::fs::create_dir_all(&cli.out)
-        .with_context(|| format!("cannot create output folder {}", cli.out.display()))?;
     let mut outputs = Vec::new();
 
     let reference = if cli.reference {
@@ -26,12 +27,17 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         let u = scene.frame_uniforms(&settings, width, height, 0);
         let r = restir_cpu::reference(&scene, &u);
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        let path = cli.out.join("reference.exr");
-        restir_eval::write_exr(&path, width, height, &r)?;
+        restir_eval::write_exr(&out.path("reference.exr"), width, height, &r)?;
+        restir_eval::write_png(
+            &out.path("reference.png"),
+            width,
+            height,
+            &r,
+            scene.film.exposure,
+        )?;
+        let path = out.final_path("reference.exr");
         outputs.push(path.display().to_string());
-        let png = cli.out.join("reference.png");
-        restir_eval::write_png(&png, width, height, &r, scene.film.exposure)?;
-        outputs.push(png.display().to_string());
+        outputs.push(out.final_path("reference.png").display().to_string());
         eprintln!(
             "reference: {} lights x {} pixels in {:.0} ms -> {}",
             scene.lights.len(),
@@ -80,12 +86,16 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         eprintln!("warning: the image holds NaN or Inf values");
     }
 
-    let png = cli.out.join("final.png");
-    let exr = cli.out.join("final.exr");
-    restir_eval::write_png(&png, width, height, &image, scene.film.exposure)?;
-    restir_eval::write_exr(&exr, width, height, &image)?;
-    outputs.push(png.display().to_string());
-    outputs.push(exr.display().to_string());
+    restir_eval::write_png(
+        &out.path("final.png"),
+        width,
+        height,
+        &image,
+        scene.film.exposure,
+    )?;
+    restir_eval::write_exr(&out.path("final.exr"), width, height, &image)?;
+    outputs.push(out.final_path("final.png").display().to_string());
+    outputs.push(out.final_path("final.exr").display().to_string());
 
     // Medians over frames after the first (which pays for pipeline warm-up).
     let steady: Vec<&FrameReport> = per_frame
@@ -119,7 +129,7 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         median_frame_ms,
         median_pass_ms,
         reference: reference.as_ref().map(|(r, ms)| ReferenceReport {
-            file: cli.out.join("reference.exr").display().to_string(),
+            file: out.final_path("reference.exr").display().to_string(),
             ms: *ms,
             clipped_fraction: restir_eval::clipped_fraction(r, scene.film.exposure),
             first_frame: per_frame.first().and_then(|f| f.error),
@@ -130,7 +140,8 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         exposure: scene.film.exposure,
         outputs,
     };
-    write_json(&cli.out.join("report.json"), &report)?;
+    write_json(&out.path("report.json"), &report)?;
+    out.commit()?;
     println!(
         "{} {}x{}, {} frames, median {:.2} ms/frame on {} -> {}",
         scene_path.display(),

@@ -1,19 +1,20 @@
 //! `restir verify`: the statistical unbiasedness check.
 
 use crate::cli::{prepare, VerifyArgs};
+use crate::output::Staged;
 use crate::progress::Progress;
 use crate::report::{adapter_of, write_json};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use restir::render::Renderer;
 use std::process::ExitCode;
 
 pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let staged = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
+    crate::limits::check(&scene, (width, height), 160, args.mode.max_memory)?;
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
     let progress = Progress::new(args.runs as usize, "runs");
     let out = restir::verify::verify(
         &mut renderer,
@@ -60,20 +61,21 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         println!("  - {reason}");
     }
     println!("verdict: {}", r.verdict);
-    write_json(&args.out.join("verify.json"), &out.report)?;
+    write_json(&staged.path("verify.json"), &out.report)?;
     restir_eval::write_rgb8_png(
-        &args.out.join("verify_error.png"),
+        &staged.path("verify_error.png"),
         width,
         height,
         &restir::verify::error_image(&out),
     )?;
     restir_eval::write_rgb8_png(
-        &args.out.join("verify_z.png"),
+        &staged.path("verify_z.png"),
         width,
         height,
         &restir::verify::z_image(&out),
     )?;
-    restir_eval::write_exr(&args.out.join("verify_mean.exr"), width, height, &out.mean)?;
+    restir_eval::write_exr(&staged.path("verify_mean.exr"), width, height, &out.mean)?;
+    staged.commit()?;
     Ok(if r.verdict == "PASS" {
         ExitCode::SUCCESS
     } else {

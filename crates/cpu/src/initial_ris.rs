@@ -44,24 +44,33 @@ fn initial_ris_pixel(
         &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
     });
     let m = u.candidates as f32;
+    // In blocks of RIS_BLOCK, as the shader must for lavapipe's loop limit; the block
+    // sums keep small weights that one f32 running sum would swallow.
+    let mut w_total = 0.0f32;
     let mut w_sum = 0.0f32;
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
-    for c in 0..u.candidates {
-        let (l, pmf, ph) = if let Some(tile) = tile {
-            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-            (e.index, e.pmf, luminance(unshadowed(g, e)))
-        } else {
-            let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_f32(key, 3 * c + 1));
-            (l, light_pmf(scene, u, l), target_fn(scene, g, l))
-        };
-        // w_i = p_hat / (M p_src).
-        let w = ph / (m * pmf);
-        w_sum += w;
-        if w > 0.0 && rng_f32(key, 3 * c + 2) * w_sum < w {
-            light = l;
-            p_sel = ph;
+    for first in (0..u.candidates).step_by(RIS_BLOCK as usize) {
+        let mut w_block = 0.0f32;
+        for c in first..u.candidates.min(first + RIS_BLOCK) {
+            let (l, pmf, ph) = if let Some(tile) = tile {
+                let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+                (e.index, e.pmf, luminance(unshadowed(g, e)))
+            } else {
+                let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+                (l, light_pmf(scene, u, l), target_fn(scene, g, l))
+            };
+            // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+            let w = ph / (m * pmf);
+            let before = w_sum;
+            w_block += w;
+            w_sum = w_total + w_block;
+            if w > 0.0 && replaces(w, before, w_sum, key, 3 * c + 2) {
+                light = l;
+                p_sel = ph;
+            }
         }
+        w_total += w_block;
     }
     let w = if light != NO_LIGHT {
         w_sum / p_sel
@@ -81,4 +90,79 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let mut out = std::mem::take(s.slot_mut(d.output));
     initial_ris(scene, u, &s.gbuffer_current, &s.light_tiles, &mut out);
     *s.slot_mut(d.output) = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::traversal::occluded;
+
+    /// The probability that `rng::replaces` replaces (exact, by `bernoulli`'s test).
+    fn exact(w: f32, before: f32, sum: f32) -> f64 {
+        if w <= before {
+            (w / sum) as f64
+        } else {
+            1.0 - (before / sum) as f64
+        }
+    }
+    /// A trial of w / sum alone, exact, whose complement cannot hold 1 - 1e-8.
+    fn w_over_sum(w: f32, _before: f32, sum: f32) -> f64 {
+        (w / sum) as f64
+    }
+    /// The rule it replaced: u sum < w for u = k 2^-24, k = 0 .. 2^24.
+    fn old_24_bit(w: f32, _before: f32, sum: f32) -> f64 {
+        let (mut lo, mut hi) = (0u32, 1u32 << 24);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if (mid as f32 * (1.0 / 16777216.0)) * sum < w {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo as f64 / 16777216.0
+    }
+
+    /// The expected estimate of RIS with two candidates at the hard case's pixel, over
+    /// the four ordered pairs of lights and the selection probabilities of `rule`, with
+    /// the sums and weights in the f32 arithmetic of `initial_ris`; relative to the exact
+    /// reference.
+    fn expected_over_reference(rule: fn(f32, f32, f32) -> f64) -> f64 {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/hard/tiny_weight.toml");
+        let scene = restir_scene::load_scene(&path).unwrap();
+        let s = Settings {
+            candidates: 2,
+            temporal: false,
+            spatial: false,
+            ..Settings::default()
+        };
+        let u = scene.frame_uniforms(&s, 1, 1, 0);
+        let g = crate::gbuffer_pixel(&scene, &u, 0, 0);
+        let p = |l: u32| target_fn(&scene, &g, l);
+        let v = |l: u32| if occluded(&scene, &u, &g, l) { 0.0 } else { 1.0 };
+        assert_eq!((v(0), v(1)), (0.0, 1.0), "the bright light is blocked, the faint one not");
+        assert!((p(1) / p(0) - 1e-8).abs() < 1e-12, "target ratio {}", p(1) / p(0));
+        let mut e = 0.0;
+        for (l0, l1) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let w = |l: u32| p(l) / (2.0 * light_pmf(&scene, &u, l));
+            let (w0, w1) = (w(l0), w(l1));
+            let sum = w0 + w1;
+            let r = rule(w1, w0, sum);
+            let prob = (light_pmf(&scene, &u, l0) * light_pmf(&scene, &u, l1)) as f64;
+            // The estimate is f(y) V(y) W = p_hat(y) V(y) sum / p_hat(y) for white light.
+            e += prob * (r * v(l1) + (1.0 - r) * v(l0)) * sum as f64;
+        }
+        e / p(1) as f64
+    }
+
+    #[test]
+    fn two_candidates_1e8_apart_are_selected_without_bias() {
+        let e = expected_over_reference(exact);
+        assert!((e - 1.0).abs() < 1e-6, "expected estimate / reference = {e}");
+        // Each half of the fix matters: the rules before it give 1.99 and 0.75.
+        let old = expected_over_reference(old_24_bit);
+        assert!((old - 1.99).abs() < 0.01, "the 24-bit rule: {old}");
+        let half = expected_over_reference(w_over_sum);
+        assert!((half - 0.75).abs() < 0.01, "w / sum alone: {half}");
+    }
 }

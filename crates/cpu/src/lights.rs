@@ -5,13 +5,13 @@ use restir_frame::*;
 use restir_scene::lights::{LightSampler, PowerLightSampler, UniformLightSampler};
 use restir_scene::Scene;
 
-/// The light drawn from a 32-bit random number `r` and a float `u` in [0, 1); presampled
-/// tiles are filled by power too.
-pub fn sample_light(scene: &Scene, f: &FrameUniforms, r: u32, u: f32) -> u32 {
+/// The light drawn from a 32-bit random number `r` and a 32-bit coin; presampled tiles
+/// are filled by power too.
+pub fn sample_light(scene: &Scene, f: &FrameUniforms, r: u32, coin: u32) -> u32 {
     if f.light_sampler != LIGHT_SAMPLER_UNIFORM {
-        power(scene).sample(r, u).0
+        power(scene).sample(r, coin).0
     } else {
-        uniform(f).sample(r, u).0
+        uniform(f).sample(r, coin).0
     }
 }
 

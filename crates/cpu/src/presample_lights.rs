@@ -15,7 +15,7 @@ pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLigh
     }
     tiles.par_iter_mut().enumerate().for_each(|(k, t)| {
         let key = rng_key(k as u32, 0, u.frame, PASS_ID_PRESAMPLE_LIGHTS, u.seed);
-        let l = sample_light(scene, u, rng_u32(key, 0), rng_f32(key, 1));
+        let l = sample_light(scene, u, rng_u32(key, 0), rng_u32(key, 1));
         *t = scene.lights[l as usize];
         t.index = l;
     });

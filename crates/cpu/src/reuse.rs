@@ -4,7 +4,7 @@
 
 use crate::geometry::target_fn;
 use crate::traversal::occluded;
-use restir_frame::rng::rng_key;
+use restir_frame::rng::{replaces, rng_key};
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -23,12 +23,15 @@ struct Combine {
     /// Which input the selected sample came from.
     source: u32,
     p_sel: f32,
+    /// The receiver's random key: draw i of it decides candidate i's selection.
+    key: u32,
 }
 
 impl Combine {
-    fn new() -> Self {
+    fn new(key: u32) -> Self {
         Combine {
             light: NO_LIGHT,
+            key,
             ..Default::default()
         }
     }
@@ -42,7 +45,7 @@ impl Combine {
         gq: &GBufferEntry,
         r: &Reservoir,
         index: u32,
-        rand: f32,
+        draw: u32,
     ) {
         self.m_sum += r.m;
         if r.light == NO_LIGHT {
@@ -56,12 +59,14 @@ impl Combine {
         if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.light) {
             w = 0.0;
         }
-        self.stream(r.light, w, ph, index, rand);
+        self.stream(r.light, w, ph, index, draw);
     }
-    /// Streaming weighted reservoir sampling of one candidate.
-    fn stream(&mut self, light: u32, w: f32, p: f32, index: u32, rand: f32) {
+    /// Streaming weighted reservoir sampling of one candidate, kept with probability
+    /// w / w_sum exactly.
+    fn stream(&mut self, light: u32, w: f32, p: f32, index: u32, draw: u32) {
+        let before = self.w_sum;
         self.w_sum += w;
-        if w > 0.0 && rand * self.w_sum < w {
+        if w > 0.0 && replaces(w, before, self.w_sum, self.key, draw) {
             self.light = light;
             self.source = index;
             self.p_sel = p;
@@ -203,9 +208,9 @@ struct Pairwise {
 }
 
 impl Pairwise {
-    fn new(k: u32) -> Self {
+    fn new(k: u32, key: u32) -> Self {
         Pairwise {
-            c: Combine::new(),
+            c: Combine::new(key),
             k: k as f32,
             m_canonical: 0.0,
         }
@@ -220,7 +225,7 @@ impl Pairwise {
         gi: &GBufferEntry,
         ri: &Reservoir,
         index: u32,
-        rand: f32,
+        draw: u32,
         same_surface: bool,
     ) {
         self.c.m_sum += ri.m;
@@ -231,7 +236,7 @@ impl Pairwise {
             let t = visible_target_if(scene, u, gq, ri.light, trace);
             let a = ri.m * target_fn(scene, gi, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
-            self.c.stream(ri.light, w, t, index, rand);
+            self.c.stream(ri.light, w, t, index, draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
             let trace = !holds(ri, own.light) && !same_surface;
@@ -240,12 +245,12 @@ impl Pairwise {
             self.m_canonical += pair_share(b, a) / self.k;
         }
     }
-    fn finish(mut self, scene: &Scene, gq: &GBufferEntry, own: &Reservoir, rand: f32) -> Reservoir {
+    fn finish(mut self, scene: &Scene, gq: &GBufferEntry, own: &Reservoir, draw: u32) -> Reservoir {
         let m_c = if self.k > 0.0 { self.m_canonical } else { 1.0 };
         self.c.m_sum += own.m;
         if own.light != NO_LIGHT && own.w > 0.0 {
             let t = target_fn(scene, gq, own.light);
-            self.c.stream(own.light, m_c * t * own.w, t, 0, rand);
+            self.c.stream(own.light, m_c * t * own.w, t, 0, draw);
         }
         let w = if self.c.light != NO_LIGHT {
             self.c.w_sum / self.c.p_sel
@@ -269,8 +274,8 @@ pub struct Source {
     pub valid: bool,
     pub g: GBufferEntry,
     pub r: Reservoir,
-    /// The random number that decides whether its sample is selected.
-    pub rand: f32,
+    /// The draw of the receiver's key that decides whether its sample is selected.
+    pub draw: u32,
     /// Its surface is bitwise the receiver's: each sees what the other holds.
     pub twin: bool,
 }
@@ -282,29 +287,30 @@ pub fn reuse(
     scene: &Scene,
     u: &FrameUniforms,
     gq: &GBufferEntry,
+    key: u32,
     count: u32,
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
         let k = (1..count).filter(|&n| source(n).valid).count() as u32;
-        let mut pw = Pairwise::new(k);
+        let mut pw = Pairwise::new(k, key);
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                pw.neighbor(scene, u, gq, &own.r, &s.g, &s.r, n, s.rand, s.twin);
+                pw.neighbor(scene, u, gq, &own.r, &s.g, &s.r, n, s.draw, s.twin);
             }
         }
-        return pw.finish(scene, gq, &own.r, own.rand);
+        return pw.finish(scene, gq, &own.r, own.draw);
     }
-    let mut c = Combine::new();
-    c.add(scene, u, gq, &own.r, 0, own.rand);
+    let mut c = Combine::new(key);
+    c.add(scene, u, gq, &own.r, 0, own.draw);
     // A source on the receiver's own surface (temporal reuse under a still camera).
     let mut twin = None;
     for n in 1..count {
         let s = source(n);
         if s.valid {
-            c.add(scene, u, gq, &s.r, n, s.rand);
+            c.add(scene, u, gq, &s.r, n, s.draw);
             if s.twin {
                 twin = Some(s.r);
             }
@@ -367,7 +373,7 @@ pub fn reuse_pixel(
         key: rng_key(x, y, u.frame, pass_id, u.seed),
         own,
     };
-    reuse(scene, u, &g, count, |n| source(&q, n))
+    reuse(scene, u, &g, q.key, count, |n| source(&q, n))
 }
 
 #[cfg(test)]

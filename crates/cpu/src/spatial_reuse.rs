@@ -36,7 +36,7 @@ pub fn spatial_reuse(
             valid: n == 0,
             g: q.g,
             r: q.own,
-            rand: rng_f32(q.key, 2 * k + n),
+            draw: 2 * k + n,
             twin: false,
         };
         if n == 0 {

@@ -25,14 +25,14 @@ pub fn temporal_reuse(
             valid: true,
             g: q.g,
             r: q.own,
-            rand: rng_f32(q.key, 0),
+            draw: 0,
             twin: false,
         };
         if n == 0 {
             return s;
         }
         s.valid = false;
-        s.rand = rng_f32(q.key, 1);
+        s.draw = 1;
         if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(q.g.position)) {
             let j = (py * u.width + px) as usize;
             if similar(&q.g, &gbuf_prev[j], depth) {

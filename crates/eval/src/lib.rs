@@ -14,6 +14,12 @@ pub fn luminance(p: &[f32; 4]) -> f64 {
 /// Writes `bytes` through a temporary file in the same folder and a rename, so that a
 /// failed or interrupted run never leaves a partial file in place of a good one.
 pub fn write_atomic(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    if path.exists() && !path.is_file() {
+        anyhow::bail!(
+            "refusing to replace {}: it is not a regular file",
+            path.display()
+        );
+    }
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     // The extension stays last: some writers pick the format from it.

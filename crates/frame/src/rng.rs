@@ -42,6 +42,79 @@ pub fn rng_f32(key: u32, i: u32) -> f32 {
     (rng_u32(key, i) >> 8) as f32 * (1.0 / 16777216.0)
 }
 
+/// True with probability `p` exactly (for an f32 p in [0, 1]): whether a uniform real U in
+/// [0, 1) lies below p, with U's binary digits drawn 32 at a time only as far as p's own
+/// digits reach. p = m 2^-k with a 24-bit integer m, so U < p exactly when U's first
+/// k - 24 bits are 0 and its next 24 bits, as an integer, are below m. The first word is
+/// draw `i` of `key`; the rare further ones (only when U starts with 8 or more zero bits
+/// and p is that small) come from a key of their own. A 24-bit float compared with p
+/// would keep a candidate of weight 1e-8 of the sum with probability 2^-24 instead.
+pub fn bernoulli(p: f32, key: u32, i: u32) -> bool {
+    if !(p > 0.0) {
+        return false;
+    }
+    if p >= 1.0 {
+        return true;
+    }
+    let bits = p.to_bits();
+    let e = (bits >> 23) & 0xff;
+    let (m, k) = if e == 0 {
+        (bits & 0x7f_ffff, 149)
+    } else {
+        ((bits & 0x7f_ffff) | 0x80_0000, 150 - e)
+    };
+    let mut zeros = k - 24;
+    let more = pcg_hash(key ^ i);
+    let mut j = 0;
+    let mut word = rng_u32(key, i);
+    while zeros >= 32 {
+        if word != 0 {
+            return false;
+        }
+        zeros -= 32;
+        j += 1;
+        word = rng_u32(more, j);
+    }
+    if zeros > 0 && (word >> (32 - zeros)) != 0 {
+        return false;
+    }
+    let avail = 32 - zeros;
+    let low = if avail >= 24 {
+        (word >> (avail - 24)) & 0xff_ffff
+    } else {
+        j += 1;
+        let next = rng_u32(more, j);
+        ((word << (24 - avail)) | (next >> (8 + avail))) & 0xff_ffff
+    };
+    low < m
+}
+
+/// The streaming reservoir step: whether a new candidate of weight `w` replaces the one
+/// kept from candidates of total weight `before` (`sum` = before + w, rounded), which must
+/// happen with probability w / sum. The smaller of w / sum and before / sum is the one
+/// trialled, since an f32 near 1 cannot hold 1 - 1e-8: a kept candidate of 1e-8 of the
+/// weight survives a heavy newcomer with its probability, not with 0.
+pub fn replaces(w: f32, before: f32, sum: f32, key: u32, i: u32) -> bool {
+    if w <= before {
+        bernoulli(w / sum, key, i)
+    } else {
+        !bernoulli(before / sum, key, i)
+    }
+}
+
+/// The probability that `r % n` is `l` for a uniform 32-bit r: floor(2^32 / n) / 2^32, or
+/// one 2^-32 more for the first 2^32 mod n values of l.
+pub fn bucket_pmf(l: u32, n: u32) -> f32 {
+    let r0 = u32::MAX % n;
+    let mut q = (u32::MAX / n) as f32;
+    let mut rem = r0.wrapping_add(1);
+    if rem == n {
+        q += 1.0;
+        rem = 0;
+    }
+    (q + if l < rem { 1.0 } else { 0.0 }) * (1.0 / 4294967296.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,5 +135,92 @@ mod tests {
         assert!((mean - 0.5).abs() < 0.005, "mean {mean}");
         // u32::MAX >> 8 is the largest draw: 1 - 2^-24, not 1.
         assert!(((u32::MAX >> 8) as f32 * (1.0 / 16777216.0)) < 1.0);
+    }
+
+    /// U < p decided exactly from U's first 64 bits (enough for p >= 2^-40): compare the
+    /// integer U64 with p 2^64, which is m 2^(64 - k).
+    fn exact_below(p: f32, key: u32, i: u32) -> Option<bool> {
+        let bits = p.to_bits();
+        let e = (bits >> 23) & 0xff;
+        let (m, k) = ((bits & 0x7f_ffff) | 0x80_0000, 150 - e);
+        if k > 64 {
+            return None;
+        }
+        let more = pcg_hash(key ^ i);
+        let (w0, w1) = (rng_u32(key, i) as u128, rng_u32(more, 1) as u128);
+        let u = (w0 << 32) | w1;
+        let bound = (m as u128) << (64 - k);
+        Some(u < bound)
+    }
+
+    /// The Bernoulli draw agrees with the exact comparison U < p for every p down to
+    /// 2^-40 (and the 24-bit comparison it replaces does not), and its frequency is p.
+    #[test]
+    fn bernoulli_is_an_exact_comparison_with_p() {
+        let key = rng_key(7, 7, 7, 7, 7);
+        let mut checked = 0;
+        for t in 0..4000u32 {
+            // p from 1 down to 2^-40, log-uniform, and words that start with zeros.
+            let p = 2f32.powf(-40.0 * rng_f32(key, 2 * t));
+            for i in [t, t + 100_000] {
+                let Some(exact) = exact_below(p, key, i) else {
+                    continue;
+                };
+                assert_eq!(bernoulli(p, key, i), exact, "p = {p:e}, draw {i}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 7000);
+        // A forced first word of 0 (U below 2^-32) must still compare the next word.
+        let mut found = false;
+        for i in 0..u32::MAX {
+            if rng_u32(key, i) >> 20 == 0 {
+                let p = 2f32.powi(-12) * 1.5;
+                assert_eq!(bernoulli(p, key, i), exact_below(p, key, i).unwrap());
+                found = true;
+                break;
+            }
+        }
+        assert!(found);
+        // The 24-bit rule it replaces fails the same check: a first word below 2^8 makes
+        // u = 0 < p for every p, though U < 1e-9 only for a word of 4 or less.
+        let old = |p: f32, i: u32| ((rng_u32(key, i) >> 8) as f32 * (1.0 / 16777216.0)) < p;
+        let i = (0..u32::MAX)
+            .find(|&i| (5..256).contains(&rng_u32(key, i)))
+            .unwrap();
+        assert!(old(1e-9, i) && !bernoulli(1e-9, key, i));
+        assert_eq!(exact_below(1e-9, key, i), Some(false));
+        // The frequency test: p = 0.3, 1e-3, and the 24-bit rule's failure at 1e-8 shown
+        // by its own arithmetic: u = k 2^-24 < 1e-8 holds for k = 0, probability 6e-8.
+        for p in [0.3f32, 1e-3] {
+            let n = 400_000;
+            let hits = (0..n).filter(|&i| bernoulli(p, key, i)).count() as f64;
+            let sd = (n as f64 * p as f64 * (1.0 - p as f64)).sqrt();
+            assert!(
+                (hits - n as f64 * p as f64).abs() < 5.0 * sd,
+                "p = {p}: {hits} of {n}"
+            );
+        }
+        assert!(!bernoulli(0.0, key, 0) && bernoulli(1.0, key, 0));
+    }
+
+    #[test]
+    fn bucket_probabilities_of_r_mod_n_sum_to_one_and_are_exact() {
+        for n in [1u32, 2, 3, 7, 4096, 1_000_000, 16_777_216, u32::MAX] {
+            let q = (1u64 << 32) / n as u64;
+            let rem = (1u64 << 32) % n as u64;
+            for l in [0, rem.saturating_sub(1) as u32, rem as u32, n - 1] {
+                if l >= n {
+                    continue;
+                }
+                let exact = (q + u64::from(u64::from(l) < rem)) as f64 / 4294967296.0;
+                let got = bucket_pmf(l, n) as f64;
+                assert!(
+                    (got - exact).abs() <= 1e-7 * exact,
+                    "n {n} l {l}: {got} vs {exact}"
+                );
+            }
+        }
+        assert_eq!(bucket_pmf(0, 1), 1.0);
     }
 }

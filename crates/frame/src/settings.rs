@@ -86,8 +86,11 @@ impl Default for Settings {
 impl Settings {
     /// Checks ranges the renderer relies on; the message names the option.
     pub fn validate(&self) -> Result<(), String> {
-        if self.candidates == 0 {
-            return Err("--candidates must be at least 1".into());
+        if self.candidates == 0 || self.candidates > MAX_CANDIDATES {
+            return Err(format!(
+                "--candidates must be between 1 and {MAX_CANDIDATES} (the confidence M is counted in f32, exact to 2^24), got {}",
+                self.candidates
+            ));
         }
         if self.spatial_neighbors > MAX_NEIGHBORS {
             return Err(format!(

@@ -74,10 +74,11 @@ gpu_struct! {
 
 gpu_struct! {
     /// One bucket of the power sampler's alias table (`lights::alias_table`): keep the
-    /// bucket's light when u < threshold, else take `other`. 8 bytes: at a million lights
-    /// the table is read at random, once per candidate.
+    /// bucket's light when a uniform 32-bit coin is below `threshold`, else take `other`,
+    /// so that the bucket keeps it with probability exactly threshold / 2^32. 8 bytes: at
+    /// a million lights the table is read at random, once per candidate.
     pub struct AliasEntry {
-        pub threshold: f32 => "f32",
+        pub threshold: u32 => "u32",
         pub other: u32 => "u32",
     }
 }

@@ -17,6 +17,9 @@ pub struct GpuContext {
 pub const INSTALL_HINT: &str =
     "install a Vulkan driver; without a GPU, Mesa's lavapipe works: apt-get install -y mesa-vulkan-drivers";
 
+/// Most RIS candidates on lavapipe: half its loop limit, the rest left to the other loops.
+pub const LAVAPIPE_MAX_CANDIDATES: u32 = 1 << 15;
+
 /// A wgpu error on one line: its sources joined, labels included.
 pub fn one_line(e: &wgpu::Error) -> String {
     let mut parts = vec![e.to_string()];
@@ -83,6 +86,18 @@ impl GpuContext {
             timestamps,
             uncaptured,
         })
+    }
+
+    /// Most RIS candidates per pixel this adapter runs correctly. Lavapipe (llvmpipe) ends
+    /// a shader invocation after 65535 loop iterations in all (Mesa's
+    /// LP_MAX_TGSI_LOOP_ITERATIONS: one counter for every loop, never reset), and RIS
+    /// iterates once a candidate; other drivers have no such limit.
+    pub fn max_candidates(&self) -> u32 {
+        if self.info.driver.contains("llvmpipe") || self.info.name.contains("llvmpipe") {
+            LAVAPIPE_MAX_CANDIDATES
+        } else {
+            restir_frame::MAX_CANDIDATES
+        }
     }
 
     pub fn adapter_description(&self) -> String {

@@ -8,7 +8,7 @@ mod resources;
 pub mod timing;
 pub mod transfer;
 
-pub use context::{one_line, GpuContext, INSTALL_HINT};
+pub use context::{one_line, GpuContext, INSTALL_HINT, LAVAPIPE_MAX_CANDIDATES};
 pub use encode::GpuRenderer;
 pub use pipelines::{shader_source, Mode};
 pub use timing::{DispatchTime, Timings};

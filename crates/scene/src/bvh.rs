@@ -43,6 +43,25 @@ pub fn primitive_aabb(p: &Primitive) -> Aabb {
     }
 }
 
+/// Most primitives that may share one bounding box: obvhs cannot split such a set, and
+/// builds a tree as deep as it is large (20,000 coincident spheres took 13 s and gave
+/// 19,995 levels).
+pub const MAX_COINCIDENT: usize = 32;
+
+/// The first primitive of the largest set sharing one bounding box, and the set's size,
+/// when it is larger than `MAX_COINCIDENT`.
+pub fn crowded(prims: &[Primitive]) -> Option<(usize, usize)> {
+    let mut sets: std::collections::HashMap<[u32; 6], (usize, usize)> = Default::default();
+    for (i, p) in prims.iter().enumerate() {
+        let b = primitive_aabb(p);
+        let key = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z].map(f32::to_bits);
+        sets.entry(key).or_insert((i, 0)).1 += 1;
+    }
+    sets.into_values()
+        .filter(|&(_, n)| n > MAX_COINCIDENT)
+        .max_by_key(|&(first, n)| (n, std::cmp::Reverse(first)))
+}
+
 impl Bvh {
     /// Builds the BVH and returns the primitives reordered into leaf order.
     pub fn build(prims: Vec<Primitive>) -> Result<(Bvh, Vec<Primitive>), String> {

@@ -12,19 +12,25 @@ pub struct SceneError {
     pub reason: String,
 }
 
+/// `s` cut to at most `max` characters, saying how long it was: a message never echoes
+/// a whole 50 MB value.
+pub fn cut(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(max).collect();
+    format!("{head}... ({} bytes)", s.len())
+}
+
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let file = cut(&self.file.display().to_string(), 80);
+        let reason = cut(&self.reason, 160);
         if self.field.is_empty() {
-            write!(f, "{}: {}", self.file.display(), self.reason)
+            write!(f, "{file}: {reason}")
         } else {
-            write!(
-                f,
-                "{}: field `{}` = {}: {}",
-                self.file.display(),
-                self.field,
-                self.value,
-                self.reason
-            )
+            let (field, value) = (cut(&self.field, 40), cut(&self.value, 40));
+            write!(f, "{file}: field `{field}` = {value}: {reason}")
         }
     }
 }
@@ -57,7 +63,8 @@ impl Ctx<'_> {
         }
         Ok(v as f32)
     }
-    pub fn vec3(&self, field: &str, v: [f64; 3], max: f64) -> Result<Vec3, SceneError> {
+    pub fn vec3(&self, field: &str, v: impl Into<[f64; 3]>, max: f64) -> Result<Vec3, SceneError> {
+        let v: [f64; 3] = v.into();
         for (i, c) in v.iter().enumerate() {
             if !c.is_finite() {
                 return Err(self.err(format!("{field}[{i}]"), c, "must be a finite number"));
@@ -79,13 +86,13 @@ impl Ctx<'_> {
         }
         Ok(f)
     }
-    pub fn albedo(&self, field: &str, v: [f64; 3]) -> Result<[f32; 3], SceneError> {
-        let a = self.vec3(field, v, 1.0)?;
+    pub fn albedo(&self, field: &str, v: impl Into<[f64; 3]>) -> Result<[f32; 3], SceneError> {
+        let v: [f64; 3] = v.into();
         for (i, c) in v.iter().enumerate() {
-            if *c < 0.0 {
+            if !(c.is_finite() && (0.0..=1.0).contains(c)) {
                 return Err(self.err(format!("{field}[{i}]"), c, "albedo must lie in [0, 1]"));
             }
         }
-        Ok(a.into())
+        Ok(v.map(|c| c as f32))
     }
 }

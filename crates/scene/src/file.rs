@@ -3,10 +3,10 @@
 
 use crate::camera::{CameraSpec, Projection};
 use crate::error::{Ctx, SceneError};
+use crate::format::*;
 use crate::model::{Film, Scene};
 use glam::Vec3;
 use restir_frame::*;
-use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -14,98 +14,36 @@ use std::path::Path;
 /// and squared distances must stay finite in f32.
 pub const MAX_COORD: f64 = 1e15;
 pub const MAX_IMAGE_SIDE: u32 = 16384;
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct SceneFile {
-    light_scale: Option<f64>,
-    film: FilmFile,
-    camera: CameraFile,
-    #[serde(default)]
-    materials: BTreeMap<String, MaterialFile>,
-    #[serde(default)]
-    spheres: Vec<SphereFile>,
-    #[serde(default)]
-    quads: Vec<QuadFile>,
-    #[serde(default)]
-    meshes: Vec<MeshFile>,
-    #[serde(default)]
-    lights: Vec<LightFile>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct FilmFile {
-    width: i64,
-    height: i64,
-    exposure: f64,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct CameraFile {
-    projection: Projection,
-    position: [f64; 3],
-    look_at: [f64; 3],
-    up: [f64; 3],
-    view_width: Option<f64>,
-    fov_y: Option<f64>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct MaterialFile {
-    albedo: [f64; 3],
-    checker: Option<CheckerFile>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct CheckerFile {
-    albedo: [f64; 3],
-    size: f64,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct SphereFile {
-    center: [f64; 3],
-    radius: f64,
-    material: String,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct QuadFile {
-    origin: [f64; 3],
-    edge_u: [f64; 3],
-    edge_v: [f64; 3],
-    material: String,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct MeshFile {
-    positions: Vec<[f64; 3]>,
-    triangles: Vec<[i64; 3]>,
-    material: String,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct LightFile {
-    position: [f64; 3],
-    color: [f64; 3],
-    intensity: f64,
-}
+/// Largest scene file read (bytes).
+pub const MAX_SCENE_BYTES: u64 = 256 << 20;
 
 /// Reads, parses and validates a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+    use std::io::Read;
+    let fail = |reason: String| SceneError {
         file: path.to_path_buf(),
         field: String::new(),
         value: String::new(),
-        reason: format!("cannot read the scene file: {e}"),
+        reason,
+    };
+    let file =
+        std::fs::File::open(path).map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
+    // Read at most one byte past the limit: a device such as /dev/zero has no length.
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
+    if bytes.len() as u64 > MAX_SCENE_BYTES {
+        return Err(fail(format!(
+            "scene files are limited to {} MiB (parsing takes about 20 times the file's size in memory; 1M lights are 120 MiB)",
+            MAX_SCENE_BYTES >> 20
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        fail(format!(
+            "the scene file is not UTF-8 text (byte {})",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     parse_scene(path, &text)
 }
@@ -116,7 +54,7 @@ pub fn parse_scene(path: &Path, text: &str) -> Result<Scene, SceneError> {
         let mut reason = e.message().trim().to_string();
         if let Some(span) = e.span() {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            let snippet = text.lines().nth(line - 1).unwrap_or("").trim();
+            let snippet = crate::error::cut(text.lines().nth(line - 1).unwrap_or("").trim(), 60);
             reason = format!("line {line}: {reason} (in `{snippet}`)");
         }
         SceneError {
@@ -272,7 +210,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
             return Err(c.err(
                 format!("{field}.edge_v"),
                 q.edge_v,
-                "edge_u and edge_v must span a parallelogram of non-zero, finite area",
+                "edge_u and edge_v must span a parallelogram of non-zero area whose squared area is finite in f32 (below 3e38)",
             ));
         }
         let o = c.vec3(&format!("{field}.origin"), q.origin, MAX_COORD)?;
@@ -360,6 +298,30 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         });
     }
 
+    if let Some((first, count)) = crate::bvh::crowded(&prims) {
+        let n = (f.spheres.len(), f.quads.len());
+        let field = if first < n.0 {
+            format!("spheres[{first}]")
+        } else if first < n.0 + n.1 {
+            format!("quads[{}]", first - n.0)
+        } else {
+            let mut t = first - n.0 - n.1;
+            let mut m = 0;
+            while t >= f.meshes[m].triangles.len() {
+                t -= f.meshes[m].triangles.len();
+                m += 1;
+            }
+            format!("meshes[{m}].triangles[{t}]")
+        };
+        return Err(c.err(
+            field,
+            count,
+            &format!(
+                "{count} primitives share this one's bounding box; a BVH cannot separate them (at most {} may)",
+                crate::bvh::MAX_COINCIDENT
+            ),
+        ));
+    }
     let (bvh, primitives) = crate::bvh::Bvh::build(prims).map_err(|reason| SceneError {
         file: path.to_path_buf(),
         field: String::new(),

@@ -6,6 +6,7 @@ pub mod bvh;
 pub mod camera;
 pub mod error;
 pub mod file;
+mod format;
 pub mod generate;
 pub mod lights;
 pub mod model;

@@ -1,0 +1,160 @@
+//! The scene file's TOML shape, as serde reads it; `file` validates it.
+
+use crate::camera::Projection;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// Exactly three numbers: TOML arrays of any other length are refused, not cut.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(try_from = "Vec<f64>", expecting = "an array of three numbers")]
+pub(crate) struct F3(pub [f64; 3]);
+impl TryFrom<Vec<f64>> for F3 {
+    type Error = String;
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        <[f64; 3]>::try_from(v.as_slice())
+            .map(F3)
+            .map_err(|_| format!("expected an array of exactly 3 numbers, got {}", v.len()))
+    }
+}
+
+impl From<F3> for [f64; 3] {
+    fn from(v: F3) -> Self {
+        v.0
+    }
+}
+impl std::ops::Deref for F3 {
+    type Target = [f64; 3];
+    fn deref(&self) -> &[f64; 3] {
+        &self.0
+    }
+}
+
+/// Exactly three integers (a triangle's vertex indices).
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(try_from = "Vec<i64>", expecting = "an array of three vertex indices")]
+pub(crate) struct I3(pub [i64; 3]);
+impl TryFrom<Vec<i64>> for I3 {
+    type Error = String;
+    fn try_from(v: Vec<i64>) -> Result<Self, String> {
+        <[i64; 3]>::try_from(v.as_slice()).map(I3).map_err(|_| {
+            format!(
+                "expected an array of exactly 3 vertex indices, got {}",
+                v.len()
+            )
+        })
+    }
+}
+impl std::ops::Deref for I3 {
+    type Target = [i64; 3];
+    fn deref(&self) -> &[i64; 3] {
+        &self.0
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a scene (film, camera, materials, spheres, quads, meshes, lights)"
+)]
+pub(crate) struct SceneFile {
+    pub light_scale: Option<f64>,
+    pub film: FilmFile,
+    pub camera: CameraFile,
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialFile>,
+    #[serde(default)]
+    pub spheres: Vec<SphereFile>,
+    #[serde(default)]
+    pub quads: Vec<QuadFile>,
+    #[serde(default)]
+    pub meshes: Vec<MeshFile>,
+    #[serde(default)]
+    pub lights: Vec<LightFile>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a film table (width, height, exposure)"
+)]
+pub(crate) struct FilmFile {
+    pub width: i64,
+    pub height: i64,
+    pub exposure: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a camera table (projection, position, look_at, up, view_width or fov_y)"
+)]
+pub(crate) struct CameraFile {
+    pub projection: Projection,
+    pub position: F3,
+    pub look_at: F3,
+    pub up: F3,
+    pub view_width: Option<f64>,
+    pub fov_y: Option<f64>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a material table (albedo, optional checker)"
+)]
+pub(crate) struct MaterialFile {
+    pub albedo: F3,
+    pub checker: Option<CheckerFile>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, expecting = "a checker table (albedo, size)")]
+pub(crate) struct CheckerFile {
+    pub albedo: F3,
+    pub size: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a sphere table (center, radius, material)"
+)]
+pub(crate) struct SphereFile {
+    pub center: F3,
+    pub radius: f64,
+    pub material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a quad table (origin, edge_u, edge_v, material)"
+)]
+pub(crate) struct QuadFile {
+    pub origin: F3,
+    pub edge_u: F3,
+    pub edge_v: F3,
+    pub material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a mesh table (positions, triangles, material)"
+)]
+pub(crate) struct MeshFile {
+    pub positions: Vec<F3>,
+    pub triangles: Vec<I3>,
+    pub material: String,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a light table (position, color, intensity)"
+)]
+pub(crate) struct LightFile {
+    pub position: F3,
+    pub color: F3,
+    pub intensity: f64,
+}
