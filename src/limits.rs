@@ -3,7 +3,7 @@
 
 use crate::report::UsageError;
 use anyhow::Result;
-use restir_frame::resources::{frame_memory, Sizes, RESOURCES};
+use restir_frame::resources::{frame_memory, RESOURCES};
 use restir_scene::Scene;
 
 /// A byte count such as `512M`, `8G` or `1000000` (suffixes K, M, G, T: powers of 1024).
@@ -43,14 +43,7 @@ pub fn default_max_memory() -> u64 {
 /// `images_per_pixel` bytes a pixel for the images the command keeps (reference, mean,
 /// error images).
 pub fn estimate(scene: &Scene, width: u32, height: u32, images_per_pixel: u64) -> u64 {
-    let s = Sizes {
-        pixels: width as u64 * height as u64,
-        nodes: scene.bvh.nodes.len() as u64,
-        primitives: scene.primitives.len() as u64,
-        materials: scene.materials.len() as u64,
-        lights: scene.lights.len() as u64,
-        light_table: scene.light_table.len() as u64,
-    };
+    let s = scene.sizes(width, height);
     let frame: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
     let scene_bytes: u64 = RESOURCES
         .iter()

@@ -13,8 +13,33 @@ use cli::{Cli, Command};
 use report::UsageError;
 use std::process::ExitCode;
 
+/// A command-line error on one line (clap's own spans several): its first line, and the
+/// possible values or the suggestion where it gives them.
+fn usage_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut parts: Vec<&str> = Vec::new();
+    for l in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if parts.is_empty() || l.starts_with("[possible values") || l.starts_with("tip:") {
+            parts.push(l);
+        }
+    }
+    let line = parts.join(" ");
+    restir_scene::error::cut(&line, 280)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            eprintln!("{}", usage_line(&e));
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+    };
     let result = match cli.command {
         Some(Command::Verify(args)) => commands::verify::verify(args),
         Some(Command::Sweep(args)) => commands::sweep::sweep(args).map(|()| ExitCode::SUCCESS),

@@ -1,7 +1,7 @@
 //! `restir gen-many-lights`: the many-lights scene with any number of lights.
 
 use crate::report::UsageError;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -22,14 +22,9 @@ pub fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
             std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))
         }),
         None => {
-            use std::os::fd::AsFd;
-            let stdout = std::io::stdout();
-            // Rust treats writes to a closed standard output as successful; a scene that
-            // went nowhere is an error.
-            if stdout.as_fd().try_clone_to_owned().is_err() {
-                bail!("standard output is closed: nothing written (use --out FILE)");
-            }
-            let mut lock = stdout.lock();
+            // A failed write (a full disk, a closed pipe) is an error, never a silent
+            // success.
+            let mut lock = std::io::stdout().lock();
             lock.write_all(text.as_bytes())
                 .and_then(|_| lock.flush())
                 .context("cannot write the scene to standard output")

@@ -35,7 +35,7 @@ pub(crate) const ANY: Dispatch = Dispatch {
 
 impl<'c> GpuRenderer<'c> {
     pub fn new(ctx: &'c GpuContext, scene: &Scene, width: u32, height: u32) -> Result<Self> {
-        let sizes = resources::sizes(scene, width, height);
+        let sizes = scene.sizes(width, height);
         resources::check_limits(ctx, scene, &sizes)?;
         let device = &ctx.device;
         let (buffers, layouts, pipeline_layout) = ctx.checked("allocating the buffers", || {

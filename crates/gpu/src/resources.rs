@@ -21,18 +21,6 @@ pub struct Buffers {
     pub per_iteration: Vec<wgpu::Buffer>,
 }
 
-/// The element counts of a scene at an image size.
-pub fn sizes(scene: &Scene, width: u32, height: u32) -> Sizes {
-    Sizes {
-        pixels: width as u64 * height as u64,
-        nodes: scene.bvh.nodes.len() as u64,
-        primitives: scene.primitives.len() as u64,
-        materials: scene.materials.len() as u64,
-        lights: scene.lights.len() as u64,
-        light_table: scene.light_table.len() as u64,
-    }
-}
-
 /// Refuses, before anything is allocated, a buffer larger than the adapter can bind.
 pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
     for r in &RESOURCES {

@@ -35,7 +35,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         .map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
     if bytes.len() as u64 > MAX_SCENE_BYTES {
         return Err(fail(format!(
-            "scene files are limited to {} MiB (parsing takes about 20 times the file's size in memory; 1M lights are 120 MiB)",
+            "scene files are limited to {} MiB (parsing takes about 26 times the file's size in memory: 1M lights are 109 MiB and take 2.8 GB)",
             MAX_SCENE_BYTES >> 20
         )));
     }
@@ -51,9 +51,27 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
 /// Parses and validates scene text; `path` is only used in messages.
 pub fn parse_scene(path: &Path, text: &str) -> Result<Scene, SceneError> {
     let file: SceneFile = toml::from_str(text).map_err(|e| {
-        let mut reason = e.message().trim().to_string();
+        // toml's message may span lines: one line here.
+        let lines: Vec<&str> = e
+            .message()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        let mut reason = lines.join(": ");
         if let Some(span) = e.span() {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            let mut line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            // An unclosed array is reported where the parser gave up, a line late: name
+            // the line that opened it.
+            if reason.contains("expected `]`") {
+                let all: Vec<&str> = text.lines().collect();
+                if let Some(k) = (0..line.min(all.len()))
+                    .rev()
+                    .find(|&k| all[k].matches('[').count() > all[k].matches(']').count())
+                {
+                    line = k + 1;
+                }
+            }
             let snippet = crate::error::cut(text.lines().nth(line - 1).unwrap_or("").trim(), 60);
             reason = format!("line {line}: {reason} (in `{snippet}`)");
         }

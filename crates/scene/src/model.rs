@@ -26,3 +26,17 @@ pub struct Scene {
     /// that shadow-ray offsets are relative to.
     pub extent: f32,
 }
+
+impl Scene {
+    /// The element counts of the resource table for this scene at an image size.
+    pub fn sizes(&self, width: u32, height: u32) -> restir_frame::resources::Sizes {
+        restir_frame::resources::Sizes {
+            pixels: width as u64 * height as u64,
+            nodes: self.bvh.nodes.len() as u64,
+            primitives: self.primitives.len() as u64,
+            materials: self.materials.len() as u64,
+            lights: self.lights.len() as u64,
+            light_table: self.light_table.len() as u64,
+        }
+    }
+}
