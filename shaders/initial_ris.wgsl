@@ -23,40 +23,40 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
     let m = f32(frame.candidates);
-    // Candidates in blocks of RIS_BLOCK: lavapipe ends any loop after 65535 iterations,
-    // and a block sum keeps small weights that one f32 running sum would swallow.
+    // Weights are summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
+    // running sum would swallow the weights of later candidates at large M.
     var w_total = 0.0;
+    var w_block = 0.0;
     var w_sum = 0.0;
     var light = NO_LIGHT;
     var p_sel = 0.0;
-    for (var first = 0u; first < frame.candidates; first += RIS_BLOCK) {
-        var w_block = 0.0;
-        let end = min(frame.candidates, first + RIS_BLOCK);
-        for (var c = first; c < end; c++) {
-            var l: u32;
-            var pmf: f32;
-            var ph: f32;
-            if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
-                let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
-                l = e.index;
-                pmf = e.pmf;
-                ph = luminance(unshadowed(g, e));
-            } else {
-                l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-                pmf = light_pmf(l);
-                ph = target_fn(g, l);
-            }
-            // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-            let w = ph / (m * pmf);
-            let before = w_sum;
-            w_block += w;
-            w_sum = w_total + w_block;
-            if w > 0.0 && replaces(w, before, w_sum, key, 3u * c + 2u) {
-                light = l;
-                p_sel = ph;
-            }
+    for (var c = 0u; c < frame.candidates; c++) {
+        var l: u32;
+        var pmf: f32;
+        var ph: f32;
+        if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
+            let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
+            l = e.index;
+            pmf = e.pmf;
+            ph = luminance(unshadowed(g, e));
+        } else {
+            l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
+            pmf = light_pmf(l);
+            ph = target_fn(g, l);
         }
-        w_total += w_block;
+        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+        let w = ph / (m * pmf);
+        let before = w_sum;
+        w_block += w;
+        w_sum = w_total + w_block;
+        if w > 0.0 && replaces(w, before, w_sum, key, 3u * c + 2u) {
+            light = l;
+            p_sel = ph;
+        }
+        if (c & (RIS_BLOCK - 1u)) == RIS_BLOCK - 1u {
+            w_total = w_sum;
+            w_block = 0.0;
+        }
     }
     var big_w = 0.0;
     if light != NO_LIGHT {

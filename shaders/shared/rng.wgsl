@@ -25,35 +25,35 @@ fn rng_f32(key: u32, i: u32) -> f32 {
 
 // True with probability p exactly: a uniform real U below p, its bits drawn 32 at a time
 // only as far as p's own digits reach (restir_frame::rng::bernoulli has the argument).
+// p = m 2^-(zeros + 24): for zeros <= 8 the first word decides in one comparison.
 fn bernoulli(p: f32, key: u32, i: u32) -> bool {
-    if !(p > 0.0) {
-        return false;
-    }
-    if p >= 1.0 {
-        return true;
-    }
     let bits = bitcast<u32>(p);
     let e = (bits >> 23u) & 0xffu;
-    var m = bits & 0x7fffffu;
-    var k = 149u;
-    if e != 0u {
-        m = m | 0x800000u;
-        k = 150u - e;
+    let m = (bits & 0x7fffffu) | select(0u, 0x800000u, e != 0u);
+    let zeros = select(125u, 126u - min(e, 126u), e != 0u);
+    let word = rng_u32(key, i);
+    var below = (word >> (8u - min(zeros, 8u))) < m;
+    if zeros > 8u && p > 0.0 {
+        below = bernoulli_tail(m, zeros, word, key, i);
     }
-    var zeros = k - 24u;
-    let more = pcg_hash(key ^ i);
+    return p >= 1.0 || (p > 0.0 && below);
+}
+
+// U < m 2^-(zeros + 24) for zeros > 8, given U's first word: its leading zeros must be
+// zero bits of U (whole further words of them at most three times: zeros < 126), then
+// 24 bits below m. Unrolled, not a loop: lavapipe ends an invocation after 65535 loop
+// iterations in all. Further words come from the key pcg_hash(key ^ i).
+fn bernoulli_tail(m: u32, zeros_in: u32, first: u32, key: u32, i: u32) -> bool {
+    var zeros = zeros_in;
+    var word = first;
     var j = 0u;
-    var word = rng_u32(key, i);
-    // Whole words of leading zeros: at most three (zeros < 126). Unrolled, not a loop:
-    // lavapipe ends an invocation after 65535 loop iterations in all, and RIS calls this
-    // once a candidate.
     if zeros >= 32u {
         if word != 0u {
             return false;
         }
         zeros -= 32u;
         j = 1u;
-        word = rng_u32(more, 1u);
+        word = rng_u32(pcg_hash(key ^ i), 1u);
     }
     if zeros >= 32u {
         if word != 0u {
@@ -61,7 +61,7 @@ fn bernoulli(p: f32, key: u32, i: u32) -> bool {
         }
         zeros -= 32u;
         j = 2u;
-        word = rng_u32(more, 2u);
+        word = rng_u32(pcg_hash(key ^ i), 2u);
     }
     if zeros >= 32u {
         if word != 0u {
@@ -69,41 +69,23 @@ fn bernoulli(p: f32, key: u32, i: u32) -> bool {
         }
         zeros -= 32u;
         j = 3u;
-        word = rng_u32(more, 3u);
+        word = rng_u32(pcg_hash(key ^ i), 3u);
     }
-    if zeros > 0u && (word >> (32u - zeros)) != 0u {
+    if zeros <= 8u {
+        return (word >> (8u - zeros)) < m;
+    }
+    if (word >> (32u - zeros)) != 0u {
         return false;
     }
-    let avail = 32u - zeros;
-    var low: u32;
-    if avail >= 24u {
-        low = (word >> (avail - 24u)) & 0xffffffu;
-    } else {
-        j += 1u;
-        let next = rng_u32(more, j);
-        low = ((word << (24u - avail)) | (next >> (8u + avail))) & 0xffffffu;
-    }
-    return low < m;
+    let next = rng_u32(pcg_hash(key ^ i), j + 1u);
+    return ((word << (zeros - 8u)) | (next >> (40u - zeros))) < m;
 }
 
 // The streaming reservoir step: whether a candidate of weight w replaces the one kept from
 // candidates of total weight `before` (sum = before + w), with probability w / sum; the
 // smaller of w / sum and before / sum is trialled (restir_frame::rng::replaces).
 fn replaces(w: f32, before: f32, sum: f32, key: u32, i: u32) -> bool {
-    if w <= before {
-        return bernoulli(w / sum, key, i);
-    }
-    return !bernoulli(before / sum, key, i);
-}
-
-// The probability that r % n is l for a uniform 32-bit r.
-fn bucket_pmf(l: u32, n: u32) -> f32 {
-    let r0 = 0xffffffffu % n;
-    var q = f32(0xffffffffu / n);
-    var rem = r0 + 1u;
-    if rem == n {
-        q += 1.0;
-        rem = 0u;
-    }
-    return (q + select(0.0, 1.0, l < rem)) * (1.0 / 4294967296.0);
+    let small = w <= before;
+    let b = bernoulli(select(before, w, small) / sum, key, i);
+    return b == small;
 }

@@ -44,33 +44,32 @@ fn initial_ris_pixel(
         &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
     });
     let m = u.candidates as f32;
-    // In blocks of RIS_BLOCK, as the shader must for lavapipe's loop limit; the block
-    // sums keep small weights that one f32 running sum would swallow.
-    let mut w_total = 0.0f32;
-    let mut w_sum = 0.0f32;
+    // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
+    // running sum would swallow the weights of later candidates at large M.
+    let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
     let mut light = NO_LIGHT;
     let mut p_sel = 0.0f32;
-    for first in (0..u.candidates).step_by(RIS_BLOCK as usize) {
-        let mut w_block = 0.0f32;
-        for c in first..u.candidates.min(first + RIS_BLOCK) {
-            let (l, pmf, ph) = if let Some(tile) = tile {
-                let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-                (e.index, e.pmf, luminance(unshadowed(g, e)))
-            } else {
-                let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-                (l, light_pmf(scene, u, l), target_fn(scene, g, l))
-            };
-            // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-            let w = ph / (m * pmf);
-            let before = w_sum;
-            w_block += w;
-            w_sum = w_total + w_block;
-            if w > 0.0 && replaces(w, before, w_sum, key, 3 * c + 2) {
-                light = l;
-                p_sel = ph;
-            }
+    for c in 0..u.candidates {
+        let (l, pmf, ph) = if let Some(tile) = tile {
+            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+            (e.index, e.pmf, luminance(unshadowed(g, e)))
+        } else {
+            let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+            (l, light_pmf(scene, u, l), target_fn(scene, g, l))
+        };
+        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+        let w = ph / (m * pmf);
+        let before = w_sum;
+        w_block += w;
+        w_sum = w_total + w_block;
+        if w > 0.0 && replaces(w, before, w_sum, key, 3 * c + 2) {
+            light = l;
+            p_sel = ph;
         }
-        w_total += w_block;
+        if c & (RIS_BLOCK - 1) == RIS_BLOCK - 1 {
+            w_total = w_sum;
+            w_block = 0.0;
+        }
     }
     let w = if light != NO_LIGHT {
         w_sum / p_sel

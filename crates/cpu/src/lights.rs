@@ -20,7 +20,8 @@ pub fn light_pmf(scene: &Scene, f: &FrameUniforms, l: u32) -> f32 {
     if f.light_sampler != LIGHT_SAMPLER_UNIFORM {
         power(scene).pmf(l)
     } else {
-        uniform(f).pmf(l)
+        // `UniformLightSampler::pmf` from the frame's bucket counts, as the shader reads it.
+        restir_frame::rng::counts_pmf(l, f.bucket_floor, f.bucket_extra)
     }
 }
 

@@ -68,8 +68,9 @@ shared_consts! {
     LIGHT_TILE_SIZE: u32 => "u32" = 1024;
     /// Pixels in 8 x 8 blocks (one workgroup) share a light tile.
     LIGHT_TILE_BLOCK: u32 => "u32" = 8;
-    /// RIS candidates are streamed in blocks of this many: a WGSL loop on lavapipe ends
-    /// after 65535 iterations, and per-block sums keep the running weight sum accurate.
+    /// RIS sums candidate weights in blocks of this many (a power of two), and the block
+    /// sums into a total, so that at 2^24 candidates no weight falls below half an ulp
+    /// of the sum it joins.
     RIS_BLOCK: u32 => "u32" = 4096;
     /// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
     BVH_STACK: u32 => "u32" = 64;
@@ -86,8 +87,7 @@ shared_consts! {
 }
 
 /// Most RIS candidates a pixel and frame (`--candidates`): the confidence M is an f32,
-/// exact for integers up to 2^24, and RIS_BLOCK^2 = 2^24 keeps both loops of
-/// `initial_ris` under lavapipe's 65535 iterations.
+/// exact for integers up to 2^24 (lavapipe allows fewer: `restir_gpu::LAVAPIPE_MAX_CANDIDATES`).
 pub const MAX_CANDIDATES: u32 = 1 << 24;
 /// Most spatial neighbours per pixel and iteration (`--spatial-neighbors`): each costs a
 /// shadow ray in unbiased mode, so more than this is refused rather than run.

@@ -50,43 +50,43 @@ pub fn rng_f32(key: u32, i: u32) -> f32 {
 /// and p is that small) come from a key of their own. A 24-bit float compared with p
 /// would keep a candidate of weight 1e-8 of the sum with probability 2^-24 instead.
 pub fn bernoulli(p: f32, key: u32, i: u32) -> bool {
-    if !(p > 0.0) {
-        return false;
-    }
-    if p >= 1.0 {
-        return true;
-    }
     let bits = p.to_bits();
     let e = (bits >> 23) & 0xff;
-    let (m, k) = if e == 0 {
-        (bits & 0x7f_ffff, 149)
-    } else {
-        ((bits & 0x7f_ffff) | 0x80_0000, 150 - e)
-    };
-    let mut zeros = k - 24;
-    let more = pcg_hash(key ^ i);
+    let m = (bits & 0x7f_ffff) | if e != 0 { 0x80_0000 } else { 0 };
+    // p = m 2^-(zeros + 24); p < 1 has e <= 126.
+    let zeros = if e != 0 { 126 - e.min(126) } else { 125 };
+    let word = rng_u32(key, i);
+    // For zeros <= 8 the first word holds U's zeros + 24 leading bits: one comparison.
+    let mut below = (word >> (8 - zeros.min(8))) < m;
+    if zeros > 8 && p > 0.0 {
+        below = bernoulli_tail(m, zeros, word, key, i);
+    }
+    p >= 1.0 || (p > 0.0 && below)
+}
+
+/// U < m 2^-(zeros + 24) for zeros > 8, given U's first word: whole further words of zero
+/// bits (at most three: zeros < 126), then 24 bits below m. Further words come from the
+/// key `pcg_hash(key ^ i)`, hashed only when needed.
+fn bernoulli_tail(m: u32, mut zeros: u32, first: u32, key: u32, i: u32) -> bool {
+    let more = || pcg_hash(key ^ i);
+    let mut word = first;
     let mut j = 0;
-    let mut word = rng_u32(key, i);
     while zeros >= 32 {
         if word != 0 {
             return false;
         }
         zeros -= 32;
         j += 1;
-        word = rng_u32(more, j);
+        word = rng_u32(more(), j);
     }
-    if zeros > 0 && (word >> (32 - zeros)) != 0 {
+    if zeros <= 8 {
+        return (word >> (8 - zeros)) < m;
+    }
+    if (word >> (32 - zeros)) != 0 {
         return false;
     }
-    let avail = 32 - zeros;
-    let low = if avail >= 24 {
-        (word >> (avail - 24)) & 0xff_ffff
-    } else {
-        j += 1;
-        let next = rng_u32(more, j);
-        ((word << (24 - avail)) | (next >> (8 + avail))) & 0xff_ffff
-    };
-    low < m
+    let next = rng_u32(more(), j + 1);
+    ((word << (zeros - 8)) | (next >> (40 - zeros))) < m
 }
 
 /// The streaming reservoir step: whether a new candidate of weight `w` replaces the one
@@ -95,23 +95,33 @@ pub fn bernoulli(p: f32, key: u32, i: u32) -> bool {
 /// trialled, since an f32 near 1 cannot hold 1 - 1e-8: a kept candidate of 1e-8 of the
 /// weight survives a heavy newcomer with its probability, not with 0.
 pub fn replaces(w: f32, before: f32, sum: f32, key: u32, i: u32) -> bool {
-    if w <= before {
-        bernoulli(w / sum, key, i)
-    } else {
-        !bernoulli(before / sum, key, i)
+    let small = w <= before;
+    let b = bernoulli(if small { w } else { before } / sum, key, i);
+    b == small
+}
+
+/// How `r % n` spreads a uniform 32-bit r over n buckets: (floor(2^32 / n) as an f32, and
+/// 2^32 mod n, the number of buckets that get one value more).
+pub fn bucket_counts(n: u32) -> (f32, u32) {
+    let n = n.max(1);
+    let mut q = (u32::MAX / n) as f32;
+    let mut rem = (u32::MAX % n).wrapping_add(1);
+    if rem == n {
+        q += 1.0;
+        rem = 0;
     }
+    (q, rem)
 }
 
 /// The probability that `r % n` is `l` for a uniform 32-bit r: floor(2^32 / n) / 2^32, or
 /// one 2^-32 more for the first 2^32 mod n values of l.
 pub fn bucket_pmf(l: u32, n: u32) -> f32 {
-    let r0 = u32::MAX % n;
-    let mut q = (u32::MAX / n) as f32;
-    let mut rem = r0.wrapping_add(1);
-    if rem == n {
-        q += 1.0;
-        rem = 0;
-    }
+    let (q, rem) = bucket_counts(n);
+    counts_pmf(l, q, rem)
+}
+
+/// The same from `bucket_counts` (which the frame uniforms carry).
+pub fn counts_pmf(l: u32, q: f32, rem: u32) -> f32 {
     (q + if l < rem { 1.0 } else { 0.0 }) * (1.0 / 4294967296.0)
 }
 

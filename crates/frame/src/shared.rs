@@ -138,9 +138,11 @@ gpu_struct! {
         pub defect: u32 => "u32",
         /// `LIGHT_SAMPLER_UNIFORM`, `LIGHT_SAMPLER_POWER` or `LIGHT_SAMPLER_PRESAMPLED`.
         pub light_sampler: u32 => "u32",
+        /// `rng::bucket_counts(light_count)`: floor(2^32 / N) and 2^32 mod N, so that the
+        /// uniform pmf of a light costs no integer division per candidate.
+        pub bucket_floor: f32 => "f32",
+        pub bucket_extra: u32 => "u32",
         pub pad0: u32 => "u32",
-        pub pad1: u32 => "u32",
-        pub pad2: u32 => "u32",
     }
 }
 

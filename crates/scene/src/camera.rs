@@ -66,7 +66,11 @@ impl Scene {
         frame: u32,
     ) -> FrameUniforms {
         let camera = self.camera.build(width, height);
+        let (bucket_floor, bucket_extra) =
+            restir_frame::rng::bucket_counts(self.lights.len() as u32);
         FrameUniforms {
+            bucket_floor,
+            bucket_extra,
             camera,
             prev_camera: camera,
             width,
