@@ -40,6 +40,10 @@ pub enum DefectArg {
     NoNeighborW,
     /// Z counts every reservoir's confidence, visible or not.
     ZWithoutVisibility,
+    /// The image scaled by 1.005 (a uniform 0.5% bias).
+    ScaleImage,
+    /// The top-left block (a quarter of each side) scaled by 1.05 (a local 5% bias).
+    ScaleRegion,
 }
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
@@ -251,6 +255,8 @@ impl ModeArgs {
                 None => Defect::None,
                 Some(DefectArg::NoNeighborW) => Defect::NoNeighborW,
                 Some(DefectArg::ZWithoutVisibility) => Defect::ZWithoutVisibility,
+                Some(DefectArg::ScaleImage) => Defect::ScaleImage,
+                Some(DefectArg::ScaleRegion) => Defect::ScaleRegion,
             },
         }
     }

@@ -53,6 +53,12 @@ fn hard_case(file: &str) {
 }
 
 fn hard_case_with(file: &str, s: &Settings) {
+    hard_case_runs(file, s, 32, false);
+}
+
+/// GPU against CPU over 4 frames, then verify with `runs` runs (on the CPU twin when
+/// `on_cpu`: heavy-tailed cases need many runs, which the twin renders faster).
+fn hard_case_runs(file: &str, s: &Settings, runs: u32, on_cpu: bool) {
     let ctx = gpu();
     let scene = scene(file);
     let (w, h) = (scene.film.width, scene.film.height);
@@ -66,8 +72,8 @@ fn hard_case_with(file: &str, s: &Settings) {
     finite_state(&format!("{file} (GPU)"), &got);
     finite_state(&format!("{file} (CPU)"), &cpu);
     agree(&format!("{file}: 4 frames"), &got.image, &cpu.image, 0.99);
-    let mut r = Renderer::new(Some(&ctx), &scene, w, h).unwrap();
-    let rep = verify(&mut r, &scene, &s, 32, 4, (w, h), |_| {})
+    let mut r = Renderer::new((!on_cpu).then_some(&ctx), &scene, w, h).unwrap();
+    let rep = verify(&mut r, &scene, &s, runs, 4, (w, h), |_| {})
         .unwrap()
         .report;
     eprintln!(
@@ -90,12 +96,14 @@ fn intensities_over_twelve_orders_of_magnitude() {
     let file = "scenes/hard/intensity_range.toml";
     hard_case(file);
     // Power sampling through light tiles: pmfs down to 1e-12 of the total, and tiles
-    // that hold the weakest lights rarely or never.
+    // that hold the weakest lights rarely or never. Its R and B tiles are heavy-tailed
+    // (coloured lights drawn rarely): at 128 runs 3 of 108 tiles still show |z| > 4, at
+    // 256 none.
     let s = Settings {
         light_sampler: LightSamplerKind::Presampled,
         ..unbiased(scene(file).film.width)
     };
-    hard_case_with(file, &s);
+    hard_case_runs(file, &s, 256, true);
 }
 
 #[test]

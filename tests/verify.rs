@@ -208,3 +208,43 @@ fn broken_estimators_fail() {
         assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
     }
 }
+
+/// The rule's stated power, and that it has it: on the seed scene at 96x72 with 128 runs
+/// of 2 frames the rule detects a 0.5% bias of the whole image and a 5% bias of one block
+/// (it says so itself), and it fails both when they are put in (CPU twin defects that
+/// scale the image by 1.005 and the top-left block by 1.05); the unbroken estimator passes.
+#[test]
+fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
+    let s = Settings {
+        unbiased: true,
+        spatial_radius: 4.0,
+        ..Settings::default()
+    };
+    let file = "scenes/seed_checker.toml";
+    let rep = run_k(None, file, (96, 72), &s, 2, 128);
+    assert_eq!(rep.verdict, "PASS", "{:?}", rep.reasons);
+    assert!(
+        rep.detectable_uniform_bias < 0.005,
+        "uniform power {}",
+        rep.detectable_uniform_bias
+    );
+    assert!(
+        rep.detectable_block_bias < 0.05,
+        "block power {}",
+        rep.detectable_block_bias
+    );
+    for defect in [Defect::ScaleImage, Defect::ScaleRegion] {
+        let rep = run_k(
+            None,
+            file,
+            (96, 72),
+            &Settings {
+                defect,
+                ..s.clone()
+            },
+            2,
+            128,
+        );
+        assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
+    }
+}

@@ -45,8 +45,21 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         100.0 * r.z_above_3, 100.0 * r.normal_above_3, 100.0 * r.z_above_4, 100.0 * r.normal_above_4, r.z_pixels
     );
     println!(
-        "zero variance    {} pixels equal to the reference, {} not",
-        r.zero_variance_exact, r.zero_variance_mismatch
+        "energy R, G, B   {:.5} +- {:.5}, {:.5} +- {:.5}, {:.5} +- {:.5}",
+        r.energy_ratio_rgb[0],
+        r.energy_ratio_se_rgb[0],
+        r.energy_ratio_rgb[1],
+        r.energy_ratio_se_rgb[1],
+        r.energy_ratio_rgb[2],
+        r.energy_ratio_se_rgb[2]
+    );
+    println!(
+        "zero variance    {} pixels equal to the reference, {} not ({} unlit in every run, {:.3}% of the energy)",
+        r.zero_variance_exact, r.zero_variance_mismatch, r.unlit_pixels, 100.0 * r.unlit_energy_share
+    );
+    println!(
+        "block z-scores   max |z| {:.2} over 16 blocks x 4 channels",
+        r.block_z_max_abs
     );
     println!(
         "tile z-scores    |z| > 4: {:.2}% of {} tiles, mean z {:.3}, max |z| {:.2}",
@@ -56,6 +69,11 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         r.tile_z_max_abs
     );
     println!("relMSE of mean   {:.6}", r.rel_mse_of_mean);
+    println!(
+        "power            detects with 99% probability a uniform bias of {:.3}% and one of {:.2}% in one block (1/16 of the image, median block)",
+        100.0 * r.detectable_uniform_bias,
+        100.0 * r.detectable_block_bias
+    );
     println!("rule: {}", r.rule);
     for reason in &r.reasons {
         println!("  - {reason}");

@@ -39,6 +39,7 @@ pub fn shade(
                 }
                 r.visible = 1;
             }
+            color *= defect_scale(u, i);
             *px = [color.x, color.y, color.z, 1.0];
             *st = r;
         });
@@ -48,4 +49,16 @@ pub fn shade(
 pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let input = s.slot(d.input).to_vec();
     shade(scene, u, &s.gbuffer_current, &input, &mut s.image, &mut s.stored);
+}
+
+/// The deliberate biases of `Defect::ScaleImage` and `Defect::ScaleRegion` (the CPU twin
+/// only), which `restir verify` must detect.
+fn defect_scale(u: &FrameUniforms, i: usize) -> f32 {
+    let (x, y) = (i as u32 % u.width, i as u32 / u.width);
+    let in_region = x < u.width.div_ceil(4) && y < u.height.div_ceil(4);
+    match u.defect {
+        d if d == Defect::ScaleImage as u32 => 1.005,
+        d if d == Defect::ScaleRegion as u32 && in_region => 1.05,
+        _ => 1.0,
+    }
 }

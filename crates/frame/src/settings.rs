@@ -27,6 +27,11 @@ pub enum Defect {
     NoNeighborW = 1,
     /// Z counts every reservoir's confidence, visible or not.
     ZWithoutVisibility = 2,
+    /// The shaded image scaled by 1.005: a uniform bias of 0.5%.
+    ScaleImage = 3,
+    /// The top-left block (a quarter of the width and of the height) scaled by 1.05: a
+    /// local bias of 5%.
+    ScaleRegion = 4,
 }
 
 /// How RIS draws its candidate lights (the source pdf; `lights`).

@@ -16,7 +16,6 @@ pub struct GpuRenderer<'c> {
     pub height: u32,
     pub(crate) buffers: Buffers,
     pipelines: Pipelines,
-    layouts: [wgpu::BindGroupLayout; 3],
     scene_group: wgpu::BindGroup,
     frame_groups: [wgpu::BindGroup; 2],
     pass_groups: HashMap<(Slot, Slot, u32), wgpu::BindGroup>,
@@ -79,7 +78,6 @@ impl<'c> GpuRenderer<'c> {
             height,
             buffers,
             pipelines,
-            layouts,
             scene_group,
             frame_groups,
             pass_groups,
@@ -91,11 +89,6 @@ impl<'c> GpuRenderer<'c> {
     /// The G-buffer just written becomes the previous one.
     pub fn begin_frame(&mut self) {
         self.parity = 1 - self.parity;
-    }
-
-    /// The layout of bind group `group` (0 scene, 1 frame, 2 dispatch).
-    pub fn layout(&self, group: u32) -> &wgpu::BindGroupLayout {
-        &self.layouts[group as usize]
     }
 
     /// Runs `dispatches` with uniforms `u` in one submission and waits for them.

@@ -1,0 +1,93 @@
+//! The verdict of `restir verify`, and its power: the smallest uniform and local biases
+//! the rule detects with 99% probability at the run's own standard errors.
+
+/// Differences below this fraction of the reference are float rounding (sums in another
+/// order, f32 against the reference's f64), not bias: it is added in quadrature to every
+/// standard error, so that a noiseless region cannot produce a huge z from rounding.
+pub const ROUNDING: f64 = 1e-5;
+/// Slack on the energy ratio beyond its standard errors (rounding of the image sums).
+pub const ENERGY_SLACK: f64 = 1e-4;
+/// |z| above which one of the 16 blocks fails (with 4 channels, 64 tests: a normal
+/// distribution exceeds it somewhere with probability 4e-4).
+pub const BLOCK_Z: f64 = 4.5;
+/// |z| above which a 4x4 tile counts, and the share of tiles (or the count, if larger)
+/// that may.
+pub const TILE_Z: f64 = 4.0;
+pub const TILE_SHARE: f64 = 0.01;
+pub const TILE_COUNT: usize = 2;
+/// Pixels that no run lit while the reference does (a light no run sampled: with few runs
+/// and rare lights there are many, but they hold little energy) may hold at most this
+/// share of the reference energy.
+pub const UNLIT_SHARE: f64 = 0.01;
+/// The one-sided normal quantile of 99% power.
+pub const Z_POWER: f64 = 2.326;
+
+pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each of R, G, B: |energy ratio - 1| <= 4 standard \
+errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
+4x4-pixel tiles (or 2, if more) have |z| > 4; (5) no pixel renders one value in every run that differs from the reference, \
+except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
+energy. z = (mean - reference) / hypot(standard error, 1e-5 reference).";
+
+/// Mean and standard error of K samples given their sum and sum of squares.
+pub fn stats(sum: f64, sum2: f64, k: f64) -> (f64, f64) {
+    let mean = sum / k;
+    let var = ((sum2 - k * mean * mean) / (k - 1.0)).max(0.0);
+    (mean, (var / k).sqrt())
+}
+
+/// z of a mean against its reference, rounding included.
+pub fn z_score(mean: f64, se: f64, reference: f64) -> f64 {
+    let d = mean - reference;
+    let s = se.hypot(ROUNDING * reference.abs());
+    if s > 0.0 {
+        d / s
+    } else if d.abs() <= 1e-30 {
+        0.0
+    } else {
+        f64::INFINITY.copysign(d)
+    }
+}
+
+/// The smallest relative bias of the whole image (every channel scaled alike) that (2)
+/// detects with 99% probability: in the channel with the smallest standard error.
+pub fn uniform_power(ratio_se: &[f64]) -> f64 {
+    ratio_se
+        .iter()
+        .filter(|se| se.is_finite())
+        .map(|se| (4.0 + Z_POWER) * se + ENERGY_SLACK)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The smallest relative bias of one block that (3) detects with 99% probability, for
+/// the median block (relative standard errors of the blocks).
+pub fn block_power(rel_se: &[f64]) -> f64 {
+    let mut v: Vec<f64> = rel_se.iter().copied().filter(|v| v.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    (BLOCK_Z + Z_POWER) * v[v.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_is_the_threshold_plus_the_99_percent_quantile() {
+        // A bias of exactly the reported size sits Z_POWER standard errors beyond the
+        // threshold: it is detected unless the noise pulls it back by more, 1% of the time.
+        let se = 0.001;
+        let b = uniform_power(&[2.0 * se, se, f64::NAN]);
+        assert!(((b - ENERGY_SLACK) / se - (4.0 + Z_POWER)).abs() < 1e-9);
+        assert_eq!(
+            block_power(&[0.01, f64::NAN, 0.03, 0.02]),
+            (BLOCK_Z + Z_POWER) * 0.02
+        );
+        assert_eq!(z_score(1.0, 0.0, 1.0), 0.0);
+        assert!(
+            z_score(1.1, 0.0, 1.0) > 1e3,
+            "a noiseless mismatch has a huge z"
+        );
+    }
+}
