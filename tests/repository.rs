@@ -41,7 +41,9 @@ fn no_source_file_is_over_400_lines() {
 #[test]
 fn nothing_cites_a_design_document_outside_the_repository() {
     let mut all = sources();
-    files(&repo().join("docs"), &mut all);
+    for d in ["docs", "scenes", "scripts"] {
+        files(&repo().join(d), &mut all);
+    }
     all.push(repo().join("README.md"));
     for p in all
         .iter()
