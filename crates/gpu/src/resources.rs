@@ -56,6 +56,7 @@ fn describe(r: &Resource) -> &'static str {
         "gbuffer_current" | "gbuffer_previous" => "G-buffer",
         "image" => "image",
         "light_tiles" => "light-tile",
+        "frame" | "pass_params" => "uniform",
         _ => "reservoir",
     }
 }
