@@ -276,16 +276,7 @@ impl ModeArgs {
             },
         };
         if let Some(c) = &ctx {
-            if self.candidates > c.max_candidates() {
-                return Err(UsageError(format!(
-                    "--candidates {} exceeds the {} that {} runs correctly (lavapipe stops a shader after 65535 loop iterations); use --backend cpu (up to {}) or fewer",
-                    self.candidates,
-                    c.max_candidates(),
-                    c.info.name,
-                    restir_frame::MAX_CANDIDATES
-                ))
-                .into());
-            }
+            c.check_candidates(self.candidates).map_err(UsageError)?;
         }
         Ok(ctx)
     }

@@ -25,6 +25,13 @@ pub fn parse_bytes(s: &str) -> Result<u64, String> {
     Ok((n * mul as f64) as u64)
 }
 
+/// Host bytes a pixel for the images `restir` (render, sweep) keeps beside the frame
+/// buffers: the reference and the read-back image, f32 RGBA, and the error metrics' f64s.
+pub const RENDER_IMAGE_BYTES: u64 = 64;
+/// ... and `restir verify`: per-pixel sums and squares, first values, RGB sums and the
+/// reference in four channels (f64), a run's values and the region indices.
+pub const VERIFY_IMAGE_BYTES: u64 = 224;
+
 /// This machine's RAM (MemTotal of /proc/meminfo), if known.
 pub fn machine_ram() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;

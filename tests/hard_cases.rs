@@ -325,7 +325,8 @@ fn power_sampling_with_an_alias_threshold_far_below_two_to_the_minus_24() {
 }
 
 /// One pixel, three equal lights: the RIS estimate is the weight sum, so a lost or
-/// swallowed candidate shows as missing energy. Before blocked sums and the loop limit:
+/// swallowed candidate shows as missing energy (measured: at most 7.6e-5 from 1; one
+/// lost block of 4096 at 2^24 candidates would be 2.4e-4). Before blocked sums and the loop limit:
 /// lavapipe 0.656 at 100000 candidates, the CPU twin 0.951 at 2^24.
 #[test]
 fn very_many_candidates_keep_the_reference_energy_on_both_backends() {
@@ -343,14 +344,14 @@ fn very_many_candidates_keep_the_reference_energy_on_both_backends() {
     };
     for m in [1 << 15, 100_000, 1 << 24] {
         let e = mean_luminance(&cpu_frames(&scene, &ris(m), 1, 1, 1).image) / reference;
-        assert!((e - 1.0).abs() < 3e-4, "CPU, {m} candidates: energy {e}");
+        assert!((e - 1.0).abs() < 1.5e-4, "CPU, {m} candidates: energy {e}");
     }
     let ctx = gpu();
     let mut g = GpuRenderer::new(&ctx, &scene, 1, 1).unwrap();
     let m = ctx.max_candidates().min(MAX_CANDIDATES);
     g.render_frame(&scene, &ris(m), 0).unwrap();
     let e = mean_luminance(&g.read_image().unwrap()) / reference;
-    assert!((e - 1.0).abs() < 3e-4, "GPU, {m} candidates: energy {e}");
+    assert!((e - 1.0).abs() < 1.5e-4, "GPU, {m} candidates: energy {e}");
     if m < MAX_CANDIDATES {
         let err = g.render_frame(&scene, &ris(m + 1), 1).unwrap_err();
         assert!(format!("{err}").contains("loop iterations"), "{err}");

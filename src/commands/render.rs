@@ -15,7 +15,12 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     let out = Staged::begin(&cli.out)?;
     let scene_path = scene.path.clone();
     let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
-    crate::limits::check(&scene, (width, height), 64, cli.mode.max_memory)?;
+    crate::limits::check(
+        &scene,
+        (width, height),
+        crate::limits::RENDER_IMAGE_BYTES,
+        cli.mode.max_memory,
+    )?;
     let ctx = cli.mode.gpu()?;
     let adapter = adapter_of(&ctx);
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;

@@ -51,6 +51,8 @@ pub enum Backing {
 pub struct Resource {
     /// The WGSL variable name.
     pub name: &'static str,
+    /// What it holds, in a few words, for messages.
+    pub what: &'static str,
     pub group: u32,
     pub binding: u32,
     pub access: Access,
@@ -62,9 +64,10 @@ pub struct Resource {
 }
 
 macro_rules! row {
-    ($name:literal, $g:literal, $b:literal, $access:ident, $ty:ty, $count:ident, $backing:ident) => {
+    ($name:literal, $g:literal, $b:literal, $access:ident, $ty:ty, $count:ident, $backing:ident, $what:literal) => {
         Resource {
             name: $name,
+            what: $what,
             group: $g,
             binding: $b,
             access: Access::$access,
@@ -90,55 +93,25 @@ impl GpuShared for Rgba {
     }
 }
 
+// One row per line: the table reads as a table.
+#[rustfmt::skip]
 pub const RESOURCES: [Resource; 14] = [
-    row!("nodes", 0, 0, Read, BvhNode, Nodes, Own),
-    row!("primitives", 0, 1, Read, Primitive, Primitives, Own),
-    row!("materials", 0, 2, Read, Material, Materials, Own),
-    row!("lights", 0, 3, Read, PointLight, Lights, Own),
-    row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own),
-    row!("frame", 1, 0, Uniform, FrameUniforms, One, Own),
-    row!(
-        "gbuffer_current",
-        1,
-        1,
-        ReadWrite,
-        GBufferEntry,
-        Pixels,
-        GbufferCurrent
-    ),
-    row!(
-        "gbuffer_previous",
-        1,
-        2,
-        Read,
-        GBufferEntry,
-        Pixels,
-        GbufferPrevious
-    ),
+    row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
+    row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
+    row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
+    row!("lights", 0, 3, Read, PointLight, Lights, Own, "light list"),
+    row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own, "light table"),
+    row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
+    row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
+    row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious, "G-buffer"),
     // The reservoirs shading kept for the next frame's temporal reuse.
-    row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own),
-    row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own),
+    row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own, "stored reservoir"),
+    row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own, "image"),
     // This frame's light tiles (`presample_lights`), tile after tile.
-    row!("light_tiles", 1, 5, ReadWrite, PointLight, LightTiles, Own),
-    row!(
-        "pass_params",
-        2,
-        0,
-        Uniform,
-        PassUniforms,
-        One,
-        PerIteration
-    ),
-    row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn),
-    row!(
-        "reservoirs_out",
-        2,
-        2,
-        ReadWrite,
-        Reservoir,
-        Pixels,
-        SlotOut
-    ),
+    row!("light_tiles", 1, 5, ReadWrite, PointLight, LightTiles, Own, "light-tile"),
+    row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
+    row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
+    row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),
 ];
 
 /// The element counts a scene and an image size give.

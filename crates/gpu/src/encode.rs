@@ -102,14 +102,9 @@ impl<'c> GpuRenderer<'c> {
         if u.defect != 0 {
             bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
         }
-        if u.candidates > self.ctx.max_candidates() {
-            bail!(
-                "{} RIS candidates exceed the {} that adapter {} runs correctly (lavapipe stops a shader after 65535 loop iterations): use --backend cpu or fewer candidates",
-                u.candidates,
-                self.ctx.max_candidates(),
-                self.ctx.info.name
-            );
-        }
+        self.ctx
+            .check_candidates(u.candidates)
+            .map_err(anyhow::Error::msg)?;
         let mode = Mode::of(u);
         for d in dispatches {
             self.pipelines.get(self.ctx, d.pass, mode)?;

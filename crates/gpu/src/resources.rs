@@ -33,7 +33,7 @@ pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
         if bytes > max {
             bail!(
                 "the {} buffer `{}` of {} needs {:.1} MiB in one {kind} binding; adapter {} allows {:.1} MiB (try a smaller --size or scene)",
-                describe(r),
+                r.what,
                 r.name,
                 scene.path.display(),
                 bytes as f64 / 1048576.0,
@@ -43,22 +43,6 @@ pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// A few words on what a buffer holds, for messages.
-fn describe(r: &Resource) -> &'static str {
-    match r.name {
-        "nodes" => "BVH",
-        "primitives" => "primitive list",
-        "materials" => "material list",
-        "lights" => "light list",
-        "light_table" => "light table",
-        "gbuffer_current" | "gbuffer_previous" => "G-buffer",
-        "image" => "image",
-        "light_tiles" => "light-tile",
-        "frame" | "pass_params" => "uniform",
-        _ => "reservoir",
-    }
 }
 
 fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
