@@ -116,7 +116,11 @@ fn structural() -> Vec<(String, String)> {
         ),
         (TINY[..TINY.len() / 2].to_string(), "line".into()),
         (String::new(), "film".into()),
-        ("\u{0}\u{1}garbage\u{ff}".to_string(), "line".into()),
+        (
+            "\u{0}\u{1}garbage\u{ff}".to_string(),
+            "NUL byte at byte 0".into(),
+        ),
+        ("\u{1}garbage\u{ff}".to_string(), "line".into()),
         (
             TINY.replace(
                 "material = \"grey\"",
@@ -310,9 +314,9 @@ fn bad_flag_combinations_are_refused_cleanly() {
 fn devices_are_neither_read_without_end_nor_replaced() {
     let (_dir, out) = folder("devices");
     let o = out.to_str().unwrap();
-    // /dev/zero has no end: read up to the size limit, then refused.
+    // /dev/zero has no end: its first NUL byte stops the read.
     let r = run(&["--scene", "/dev/zero", "--backend", "cpu", "--out", o]);
-    refused("--scene /dev/zero", &r, "limited to 256 MiB", &out);
+    refused("--scene /dev/zero", &r, "a NUL byte at byte 0", &out);
     // A device as the output file is refused, and stays a device.
     use std::os::unix::fs::FileTypeExt;
     let r = run(&["gen-many-lights", "--count", "4", "--out", "/dev/full"]);

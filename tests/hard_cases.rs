@@ -1,90 +1,15 @@
 //! The numerical hard cases of scenes/hard/ (each file states what it tests and what the
 //! right answer is): no NaN or Inf in the image or the reservoirs, the unbiased energy of
-//! the reference within the verify rule, and the GPU equal to the CPU twin.
+//! the reference within the verify rule, and the GPU equal to the CPU twin. The cases of
+//! exact sampling and float limits are in tests/hard_numerics.rs.
 
 mod common;
+use common::hard::*;
 use common::*;
 use restir::render::Renderer;
 use restir::verify::verify;
 use restir_frame::*;
 use restir_gpu::{GpuRenderer, StateTransfer};
-
-fn unbiased(w: u32) -> Settings {
-    Settings {
-        unbiased: true,
-        spatial_radius: (30.0 * w as f32 / 800.0).max(3.0),
-        ..Settings::default()
-    }
-}
-
-fn finite_state(what: &str, s: &FrameState) {
-    assert!(
-        restir_eval::all_finite(&s.image),
-        "{what}: NaN or Inf in the image"
-    );
-    for r in s.a.iter().chain(&s.b).chain(&s.stored) {
-        assert!(
-            r.w.is_finite() && r.w >= 0.0 && r.m.is_finite() && r.m >= 0.0,
-            "{what}: bad reservoir {r:?}"
-        );
-    }
-}
-
-/// At least `frac` of the pixels of the GPU image within 1e-3 of the CPU twin's.
-fn agree(what: &str, gpu: &[[f32; 4]], cpu: &[[f32; 4]], frac: f64) {
-    let close = gpu
-        .iter()
-        .zip(cpu)
-        .filter(|(a, b)| {
-            (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-3 * a[k].abs().max(b[k].abs()) + 1e-30)
-        })
-        .count();
-    assert!(
-        close as f64 >= frac * gpu.len() as f64,
-        "{what}: GPU and CPU agree on {close} of {} pixels",
-        gpu.len()
-    );
-}
-
-/// GPU against CPU over 4 unbiased frames, then verify on the GPU.
-fn hard_case(file: &str) {
-    let w = scene(file).film.width;
-    hard_case_with(file, &unbiased(w));
-}
-
-fn hard_case_with(file: &str, s: &Settings) {
-    hard_case_runs(file, s, 32, false);
-}
-
-/// GPU against CPU over 4 frames, then verify with `runs` runs (on the CPU twin when
-/// `on_cpu`: heavy-tailed cases need many runs, which the twin renders faster).
-fn hard_case_runs(file: &str, s: &Settings, runs: u32, on_cpu: bool) {
-    let ctx = gpu();
-    let scene = scene(file);
-    let (w, h) = (scene.film.width, scene.film.height);
-    let s = s.clone();
-    let cpu = cpu_frames(&scene, &s, w, h, 4);
-    let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
-    for f in 0..4 {
-        g.render_frame(&scene, &s, f).unwrap();
-    }
-    let got = g.read_state().unwrap();
-    finite_state(&format!("{file} (GPU)"), &got);
-    finite_state(&format!("{file} (CPU)"), &cpu);
-    agree(&format!("{file}: 4 frames"), &got.image, &cpu.image, 0.99);
-    let mut r = Renderer::new((!on_cpu).then_some(&ctx), &scene, w, h).unwrap();
-    let rep = verify(&mut r, &scene, &s, runs, 4, (w, h), |_| {})
-        .unwrap()
-        .report;
-    eprintln!(
-        "{file}: energy {:.5} +- {:.5}, tiles {:.2}% -> {}",
-        rep.energy_ratio,
-        rep.energy_ratio_se,
-        100.0 * rep.tile_z_above_4,
-        rep.verdict
-    );
-    assert_eq!(rep.verdict, "PASS", "{file}: {:?}", rep.reasons);
-}
 
 #[test]
 fn light_almost_touching_and_lights_far_away() {
@@ -208,7 +133,13 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
             let open: f32 = scene
                 .lights
                 .iter()
-                .map(|l| restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&g, l)))
+                .map(|l| {
+                    restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
+                        &g,
+                        l,
+                        u.ray_offset,
+                    ))
+                })
                 .sum();
             if (on_floor && x > 1.2 && y < 1.5) || (on_small_sphere && open > 0.0) {
                 assert!(
@@ -290,70 +221,5 @@ fn empty_scene_and_no_lights_render_black_with_a_notice() {
             px.iter().all(|p| p[..3] == [0.0; 3]),
             "{file}: the image is not black"
         );
-    }
-}
-
-/// GPU against CPU over 4 frames, finite everywhere (no verify: the case's rare samples
-/// carry its energy, beyond what a test's runs can see).
-fn finite_and_agree(file: &str, s: &Settings) {
-    let ctx = gpu();
-    let scene = scene(file);
-    let (w, h) = (scene.film.width, scene.film.height);
-    let cpu = cpu_frames(&scene, s, w, h, 4);
-    let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();
-    for f in 0..4 {
-        g.render_frame(&scene, s, f).unwrap();
-    }
-    let got = g.read_state().unwrap();
-    finite_state(&format!("{file} (GPU)"), &got);
-    finite_state(&format!("{file} (CPU)"), &cpu);
-    agree(&format!("{file}: 4 frames"), &got.image, &cpu.image, 0.99);
-}
-
-/// The alias threshold of 1.3e-8 (its exact sampling probability is checked in
-/// `restir_scene::lights`): no NaN or Inf with power and presampled lights, GPU = CPU.
-#[test]
-fn power_sampling_with_an_alias_threshold_far_below_two_to_the_minus_24() {
-    let file = "scenes/hard/alias_small_threshold.toml";
-    for light_sampler in [LightSamplerKind::Power, LightSamplerKind::Presampled] {
-        let s = Settings {
-            light_sampler,
-            ..unbiased(scene(file).film.width)
-        };
-        finite_and_agree(file, &s);
-    }
-}
-
-/// One pixel, three equal lights: the RIS estimate is the weight sum, so a lost or
-/// swallowed candidate shows as missing energy (measured: at most 7.6e-5 from 1; one
-/// lost block of 4096 at 2^24 candidates would be 2.4e-4). Before blocked sums and the loop limit:
-/// lavapipe 0.656 at 100000 candidates, the CPU twin 0.951 at 2^24.
-#[test]
-fn very_many_candidates_keep_the_reference_energy_on_both_backends() {
-    let file = "scenes/hard/many_candidates.toml";
-    let scene = scene(file);
-    let reference = mean_luminance(&restir_cpu::reference(
-        &scene,
-        &scene.frame_uniforms(&Settings::default(), 1, 1, 0),
-    ));
-    let ris = |candidates| Settings {
-        candidates,
-        temporal: false,
-        spatial: false,
-        ..Settings::default()
-    };
-    for m in [1 << 15, 100_000, 1 << 24] {
-        let e = mean_luminance(&cpu_frames(&scene, &ris(m), 1, 1, 1).image) / reference;
-        assert!((e - 1.0).abs() < 1.5e-4, "CPU, {m} candidates: energy {e}");
-    }
-    let ctx = gpu();
-    let mut g = GpuRenderer::new(&ctx, &scene, 1, 1).unwrap();
-    let m = ctx.max_candidates().min(MAX_CANDIDATES);
-    g.render_frame(&scene, &ris(m), 0).unwrap();
-    let e = mean_luminance(&g.read_image().unwrap()) / reference;
-    assert!((e - 1.0).abs() < 1.5e-4, "GPU, {m} candidates: energy {e}");
-    if m < MAX_CANDIDATES {
-        let err = g.render_frame(&scene, &ris(m + 1), 1).unwrap_err();
-        assert!(format!("{err}").contains("loop iterations"), "{err}");
     }
 }

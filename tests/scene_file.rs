@@ -69,10 +69,13 @@ fn checker_and_shadows_in_the_reference() {
     let s = scene("scenes/seed_checker.toml");
     let u = s.frame_uniforms(&Settings::default(), 800, 600, 0);
     let g = |x, y| restir_cpu::gbuffer_pixel(&s, &u, x, y);
-    // (25, 25): world (-374.5, 274.5): square cx = 0, cy = 11 (odd, no sphere): albedo 0.1.
-    assert_eq!(g(25, 25).albedo, [0.1; 3]);
+    // (25, 25): world (-374.5, 274.5): square cx = 0, cy = 11 (odd, no sphere): albedo 0.9.
+    assert_eq!(g(25, 25).albedo, [0.9; 3]);
     // (75, 25): cx = 1, cy = 11: even, a sphere top.
     assert_eq!(g(75, 25).albedo, [0.95; 3]);
+    // (51, 1): the corner of that square, beside the sphere: as in the seed, spheres sit on
+    // the dark squares.
+    assert_eq!(g(51, 1).albedo, [0.1; 3]);
     assert!((g(75, 25).position[2] - (22.0 + (22.0f32 * 22.0 - 0.5).sqrt())).abs() < 1e-3);
     // Every plane pixel of the reference is lit by at least one light or shadowed by all;
     // somewhere shadows must remove light compared with the unshadowed sum.
@@ -83,7 +86,13 @@ fn checker_and_shadows_in_the_reference() {
         let unshadowed: f32 = s
             .lights
             .iter()
-            .map(|l| restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&e, l)))
+            .map(|l| {
+                restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
+                    &e,
+                    l,
+                    u.ray_offset,
+                ))
+            })
             .sum();
         if restir_eval::luminance(&r[i as usize]) < 0.999 * unshadowed as f64 {
             shadowed += 1;

@@ -221,7 +221,8 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
         ..Settings::default()
     };
     let file = "scenes/seed_checker.toml";
-    let rep = run_k(None, file, (96, 72), &s, 2, 128);
+    // 176 runs: the seed scene's power is 0.539% at 128 (README), 0.46% here.
+    let rep = run_k(None, file, (96, 72), &s, 2, 176);
     assert_eq!(rep.verdict, "PASS", "{:?}", rep.reasons);
     assert!(
         rep.detectable_uniform_bias < 0.005,
@@ -243,7 +244,7 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
                 ..s.clone()
             },
             2,
-            128,
+            176,
         );
         assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
     }

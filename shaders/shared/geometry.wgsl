@@ -71,7 +71,9 @@ fn unshadowed(g: GBufferEntry, l: PointLight) -> vec3<f32> {
     if !(cos_theta > 0.0) {
         return vec3<f32>(0.0);
     }
-    return g.albedo * INV_PI * l.intensity * (cos_theta / d2);
+    // Within the shadow-ray offset of a light the falloff is held at 1 / eps^2
+    // (docs/numerics.md): it bounds every weight.
+    return g.albedo * INV_PI * l.intensity * (cos_theta / max(d2, frame.ray_offset * frame.ray_offset));
 }
 
 fn target_fn(g: GBufferEntry, light: u32) -> f32 {

@@ -95,7 +95,9 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
     if c.light != NO_LIGHT && acc.canonical_sees {
         if MIS == MIS_BALANCE {
             if acc.denom > 0.0 {
-                w = c.w_sum * acc.p_from / (c.p_sel * acc.denom);
+                // Two ratios of like quantities: w_sum * p_from overflowed f32 next to a
+                // light touching the floor (touching_light.toml).
+                w = (c.w_sum / c.p_sel) * (acc.p_from / acc.denom);
             }
         } else if acc.z > 0.0 {
             w = c.w_sum / (acc.z * c.p_sel);

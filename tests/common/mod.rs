@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod hard;
+
 use restir_frame::*;
 use restir_scene::*;
 use std::path::{Path, PathBuf};

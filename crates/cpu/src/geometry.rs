@@ -91,7 +91,9 @@ pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
 }
 
 /// f_q(y) without visibility, RGB: (albedo / pi) * I * cos / d^2.
-pub fn unshadowed(g: &GBufferEntry, l: &PointLight) -> Vec3 {
+/// `eps` is the shadow-ray offset: within it of a light, the falloff is held at 1 / eps^2
+/// (docs/numerics.md), which bounds every weight.
+pub fn unshadowed(g: &GBufferEntry, l: &PointLight, eps: f32) -> Vec3 {
     let to = v3(l.position) - v3(g.position);
     let d2 = to.dot(to);
     if !(d2 > 0.0) {
@@ -101,7 +103,7 @@ pub fn unshadowed(g: &GBufferEntry, l: &PointLight) -> Vec3 {
     if !(cos > 0.0) {
         return Vec3::ZERO;
     }
-    v3(g.albedo) * INV_PI * v3(l.intensity) * (cos / d2)
+    v3(g.albedo) * INV_PI * v3(l.intensity) * (cos / d2.max(eps * eps))
 }
 
 /// The target function p_hat_q(y): the luminance of the unshadowed integrand.
@@ -109,7 +111,11 @@ pub fn target_fn(scene: &Scene, g: &GBufferEntry, light: u32) -> f32 {
     if light == NO_LIGHT || g.hit == 0 {
         return 0.0;
     }
-    luminance(unshadowed(g, &scene.lights[light as usize]))
+    luminance(unshadowed(
+        g,
+        &scene.lights[light as usize],
+        scene.ray_offset(),
+    ))
 }
 
 pub fn primary_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> (Vec3, Vec3) {

@@ -52,7 +52,7 @@ fn initial_ris_pixel(
     for c in 0..u.candidates {
         let (l, pmf, ph) = if let Some(tile) = tile {
             let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-            (e.index, e.pmf, luminance(unshadowed(g, e)))
+            (e.index, e.pmf, luminance(unshadowed(g, e, u.ray_offset)))
         } else {
             let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
             (l, light_pmf(scene, u, l), target_fn(scene, g, l))

@@ -28,7 +28,7 @@ pub fn reference_pixel(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry) -> Ve
     // Summed in f64 so that intensities over many orders of magnitude keep their small terms.
     let mut sum = glam::DVec3::ZERO;
     for (l, light) in scene.lights.iter().enumerate() {
-        let f = unshadowed(g, light);
+        let f = unshadowed(g, light, u.ray_offset);
         if luminance(f) > 0.0 && !occluded(scene, u, g, l as u32) {
             sum += f.as_dvec3();
         }

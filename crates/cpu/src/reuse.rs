@@ -142,7 +142,9 @@ impl Mis {
         if c.light != NO_LIGHT && self.canonical_sees {
             if u.mis == MIS_BALANCE {
                 if self.denom > 0.0 {
-                    w = c.w_sum * self.p_from / (c.p_sel * self.denom);
+                    // Two ratios of like quantities: w_sum * p_from overflowed f32 next to
+                    // a light touching the floor (touching_light.toml).
+                    w = (c.w_sum / c.p_sel) * (self.p_from / self.denom);
                 }
             } else if self.z > 0.0 {
                 w = c.w_sum / (self.z * c.p_sel);

@@ -27,7 +27,7 @@ pub fn shade(
             let mut r = input[i];
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
-                let f = unshadowed(g, &scene.lights[r.light as usize]);
+                let f = unshadowed(g, &scene.lights[r.light as usize], u.ray_offset);
                 // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add);
                 // with it, a ray where the combination could not tell.
                 let shade = luminance(f) > 0.0 && r.w > 0.0;

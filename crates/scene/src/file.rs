@@ -14,78 +14,7 @@ use std::path::Path;
 /// and squared distances must stay finite in f32.
 pub const MAX_COORD: f64 = 1e15;
 pub const MAX_IMAGE_SIDE: u32 = 16384;
-/// Largest scene file read (bytes).
-pub const MAX_SCENE_BYTES: u64 = 256 << 20;
-
-/// Reads, parses and validates a scene file.
-pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
-    use std::io::Read;
-    let fail = |reason: String| SceneError {
-        file: path.to_path_buf(),
-        field: String::new(),
-        value: String::new(),
-        reason,
-    };
-    let file =
-        std::fs::File::open(path).map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
-    // Read at most one byte past the limit: a device such as /dev/zero has no length.
-    let mut bytes = Vec::new();
-    file.take(MAX_SCENE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
-    if bytes.len() as u64 > MAX_SCENE_BYTES {
-        return Err(fail(format!(
-            "scene files are limited to {} MiB (parsing takes about 26 times the file's size in memory: 1M lights are 109 MiB and take 2.8 GB)",
-            MAX_SCENE_BYTES >> 20
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        fail(format!(
-            "the scene file is not UTF-8 text (byte {})",
-            e.utf8_error().valid_up_to()
-        ))
-    })?;
-    parse_scene(path, &text)
-}
-
-/// Parses and validates scene text; `path` is only used in messages.
-pub fn parse_scene(path: &Path, text: &str) -> Result<Scene, SceneError> {
-    let file: SceneFile = toml::from_str(text).map_err(|e| {
-        // toml's message may span lines: one line here.
-        let lines: Vec<&str> = e
-            .message()
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty())
-            .collect();
-        let mut reason = lines.join(": ");
-        if let Some(span) = e.span() {
-            let mut line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            // An unclosed array is reported where the parser gave up, a line late: name
-            // the line that opened it.
-            if reason.contains("expected `]`") {
-                let all: Vec<&str> = text.lines().collect();
-                if let Some(k) = (0..line.min(all.len()))
-                    .rev()
-                    .find(|&k| all[k].matches('[').count() > all[k].matches(']').count())
-                {
-                    line = k + 1;
-                }
-            }
-            let snippet = crate::error::cut(text.lines().nth(line - 1).unwrap_or("").trim(), 60);
-            reason = format!("line {line}: {reason} (in `{snippet}`)");
-        }
-        SceneError {
-            file: path.to_path_buf(),
-            field: String::new(),
-            value: String::new(),
-            reason,
-        }
-    })?;
-    validate(path, file)
-}
-
-fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
+pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
     let c = Ctx { file: path };
     let light_scale = match f.light_scale {
         Some(s) => c.positive("light_scale", s, 1e30)?,
@@ -357,6 +286,7 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
                 .sum()
         })
         .collect();
+    weights_stay_finite(&c, &f, &power, extent)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     let mut lights = lights;
     for (l, p) in lights.iter_mut().zip(pmf) {
@@ -373,4 +303,37 @@ fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         bvh,
         extent,
     })
+}
+
+/// Refuses lights so bright that a sum of candidate weights could overflow f32. Within
+/// the shadow-ray offset eps the falloff is held at 1 / eps^2, so a target is at most
+/// L / (pi eps^2) for a light of luminance L (albedo <= 1), and a weight target / pmf at
+/// most N L_max / (pi eps^2) (uniform pmf 1/N; power pmf L / P gives P / (pi eps^2), no
+/// more). MAX_CANDIDATES of them must stay below f32::MAX / 16 (docs/numerics.md).
+fn weights_stay_finite(
+    c: &Ctx,
+    f: &SceneFile,
+    power: &[f64],
+    extent: f32,
+) -> Result<(), SceneError> {
+    let Some((i, &brightest)) = power.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
+        return Ok(());
+    };
+    let eps = ray_offset(extent) as f64;
+    let per_luminance =
+        power.len() as f64 * MAX_CANDIDATES as f64 / (std::f64::consts::PI * eps * eps);
+    let limit = f32::MAX as f64 / 16.0;
+    if brightest * per_luminance <= limit {
+        return Ok(());
+    }
+    let allowed = f.lights[i].intensity * limit / (brightest * per_luminance);
+    Err(c.err(
+        format!("lights[{i}].intensity"),
+        f.lights[i].intensity,
+        &format!(
+            "too bright for f32 weights (docs/numerics.md): at most {allowed:.3e} with {} lights and shadow-ray offset {eps:.2e}; weight sums could reach {:.1e}",
+            power.len(),
+            brightest * per_luminance
+        ),
+    ))
 }

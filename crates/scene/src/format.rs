@@ -158,3 +158,10 @@ pub(crate) struct LightFile {
     pub color: F3,
     pub intensity: f64,
 }
+
+/// One `[[lights]]` table parsed on its own (`split`).
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, expecting = "a light table")]
+pub(crate) struct OneLight {
+    pub lights: Vec<LightFile>,
+}

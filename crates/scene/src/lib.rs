@@ -10,8 +10,10 @@ mod format;
 pub mod generate;
 pub mod lights;
 pub mod model;
+pub mod read;
+mod split;
 
 pub use camera::{CameraSpec, Projection};
 pub use error::SceneError;
-pub use file::{load_scene, parse_scene};
 pub use model::{Film, Scene};
+pub use read::{load_scene, parse_scene};

@@ -28,6 +28,11 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Shadow rays start this far off the surface (`FrameUniforms::ray_offset`).
+    pub fn ray_offset(&self) -> f32 {
+        restir_frame::ray_offset(self.extent)
+    }
+
     /// The element counts of the resource table for this scene at an image size.
     pub fn sizes(&self, width: u32, height: u32) -> restir_frame::resources::Sizes {
         restir_frame::resources::Sizes {
