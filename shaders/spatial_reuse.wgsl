@@ -10,6 +10,11 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
 
 // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it lies
 // on screen, is not the pixel itself and passes the similarity test.
+// Every source is of this frame.
+fn source_light(n: u32, light: u32) -> SourceLight {
+    return SourceLight(true, lights[light]);
+}
+
 fn reuse_source(q: Receiver, n: u32) -> Source {
     let k = frame.spatial_neighbors;
     var s = Source(n == 0u, q.g, q.own, 2u * k + n, false);

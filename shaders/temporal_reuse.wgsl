@@ -2,6 +2,31 @@
 // combine the pixel's reservoir with the previous frame's at the reprojected pixel
 // (shared/reuse.wgsl, every MIS mode). Twin: restir_cpu::temporal_reuse.
 
+// The previous frame's reservoir with its light index translated into this frame's list;
+// a reservoir whose light is gone keeps its confidence M and holds nothing.
+fn translated(r: Reservoir) -> Reservoir {
+    var t = r;
+    if t.light != NO_LIGHT {
+        t.light = light_links[t.light].to_current;
+        if t.light == NO_LIGHT {
+            t.w = 0.0;
+        }
+    }
+    return t;
+}
+
+// Source 1's targets are the previous frame's: its lights, through the translation.
+fn source_light(n: u32, light: u32) -> SourceLight {
+    if n == 0u {
+        return SourceLight(true, lights[light]);
+    }
+    let k = light_links[light].to_previous;
+    if k == NO_LIGHT {
+        return SourceLight(false, lights_previous[0]);
+    }
+    return SourceLight(true, lights_previous[k]);
+}
+
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
 // confidence capped at `temporal_cap` times the pixel's own.
 fn reuse_source(q: Receiver, n: u32) -> Source {
@@ -18,9 +43,10 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
         if similar(q.g, gp, pr.z) {
             s.valid = true;
             s.g = gp;
-            s.r = stored[j];
+            s.r = translated(stored[j]);
             s.r.m = min(s.r.m, frame.temporal_cap * q.own.m);
-            s.twin = same_surface(q.g, gp);
+            // A surface bitwise last frame's sees what it saw only if nothing moved.
+            s.twin = frame.scene_unchanged != 0u && same_surface(q.g, gp);
         }
     }
     return s;

@@ -44,6 +44,10 @@ pub enum DefectArg {
     ScaleImage,
     /// The top-left block (a quarter of each side) scaled by 1.05 (a local 5% bias).
     ScaleRegion,
+    /// Temporal reuse evaluates the previous target at the current surface and lights.
+    PrevTargetAtCurrent,
+    /// Temporal reuse without light-id translation between frames.
+    NoLightTranslation,
 }
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
@@ -91,7 +95,8 @@ pub struct RenderArgs {
     /// Scene file (TOML, see docs/scene-format.md).
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
-    /// Number of frames to render; the last one is written.
+    /// Number of frames to render; the last one is written (an animated scene also writes
+    /// every frame as OUT/frames/NNNN.png). Past an animation's end its last frame holds.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Image size WxH, overriding the scene's film.
@@ -101,7 +106,8 @@ pub struct RenderArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Compute the exact reference (sum over all lights with shadow rays), write it as
-    /// OUT/reference.exr (and .png) and report every frame's error against it.
+    /// OUT/reference.exr (and .png) and report every frame's error against it (an
+    /// animated scene: against each frame's own reference).
     #[arg(long)]
     pub reference: bool,
     #[command(flatten)]
@@ -116,7 +122,8 @@ pub struct VerifyArgs {
     /// Independent sequences (seeds --seed, --seed + 1, ...).
     #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..))]
     pub runs: u32,
-    /// Frames per sequence; the last one is compared.
+    /// Frames per sequence; the last one is compared (an animated scene: every one, each
+    /// against its own reference).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Image size WxH, overriding the scene's film.
@@ -257,6 +264,8 @@ impl ModeArgs {
                 Some(DefectArg::ZWithoutVisibility) => Defect::ZWithoutVisibility,
                 Some(DefectArg::ScaleImage) => Defect::ScaleImage,
                 Some(DefectArg::ScaleRegion) => Defect::ScaleRegion,
+                Some(DefectArg::PrevTargetAtCurrent) => Defect::PrevTargetAtCurrent,
+                Some(DefectArg::NoLightTranslation) => Defect::NoLightTranslation,
             },
         }
     }

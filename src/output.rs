@@ -55,6 +55,11 @@ impl Staged {
         for e in std::fs::read_dir(&self.staging)? {
             let e = e?;
             let to = self.target.join(e.file_name());
+            // A folder (OUT/frames) replaces the previous run's whole, not file by file.
+            if e.file_type()?.is_dir() && to.is_dir() {
+                std::fs::remove_dir_all(&to)
+                    .with_context(|| format!("cannot replace {}", to.display()))?;
+            }
             std::fs::rename(e.path(), &to)
                 .with_context(|| format!("cannot move {} into place", to.display()))?;
         }

@@ -86,12 +86,20 @@ fn compare_images(what: &str, gpu: &[[f32; 4]], cpu: &[[f32; 4]], frac_exact: f6
 
 /// Every dispatch of frame 2 (after two frames of history), from the CPU twin's state.
 fn per_pass(scene_file: &str, settings: Settings) {
+    per_pass_at(scene_file, settings, 2);
+}
+
+/// Frame `frame`, pass by pass, from the CPU twin's state after the frames before it (an
+/// animated scene: that frame of its animation).
+fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
     let ctx = gpu();
-    let scene = scene(scene_file);
-    let mut state = cpu_frames(&scene, &settings, W, H, 2);
-    let u = scene.frame_uniforms(&settings, W, H, 2);
+    let loaded = scene(scene_file);
+    let mut state = cpu_frames(&loaded, &settings, W, H, frame);
+    let scene = loaded.at(frame);
+    let u = scene.frame_uniforms(&settings, W, H, frame);
     state.begin_frame();
-    let mut gpu = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
+    let mut gpu = GpuRenderer::new(&ctx, &loaded, W, H).unwrap();
+    gpu.set_frame(&scene);
     let mut checked = Vec::new();
     for d in settings.schedule() {
         gpu.write_state(&state).unwrap();
@@ -134,6 +142,29 @@ fn per_pass(scene_file: &str, settings: Settings) {
             "{} was not compared",
             p.name()
         );
+    }
+}
+
+/// Moving frames: the camera moved (reprojection), lights moved, appeared, vanished and
+/// were reordered (light-id translation, the previous frame's targets).
+#[test]
+fn per_pass_on_moving_frames_matches_cpu_twin() {
+    for (file, frame) in [
+        ("scenes/moving_camera.toml", 7),
+        ("scenes/moving_lights.toml", 5),
+        ("scenes/moving_lights.toml", 9),
+    ] {
+        for mis in [Mis::OneOverZ, Mis::Pairwise] {
+            per_pass_at(
+                file,
+                Settings {
+                    mis,
+                    ..scaled_settings(W, true)
+                },
+                frame,
+            );
+        }
+        per_pass_at(file, scaled_settings(W, false), frame);
     }
 }
 

@@ -77,7 +77,7 @@ fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
     // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
     // surface (temporal reuse under a still camera): what it holds, this surface sees too.
     let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u) || (has_twin && holds(twin, c.light));
-    let p = visible_target_if(src, c.light, !known);
+    let p = visible_target_if(src, index, c.light, !known);
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -107,11 +107,32 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
     return Reservoir(c.light, w, c.m_sum, 1u);
 }
 
-// p'_i(y): a source surface's target with its own visibility, where `trace` says that it
-// is not known already.
-fn visible_target_if(src: GBufferEntry, light: u32, trace: bool) -> f32 {
-    let p = target_fn(src, light);
-    if p > 0.0 && trace && occluded(src, light) {
+// Light `light` (an index into this frame's list) as source n's frame saw it, and whether
+// it existed then. The pass that includes this file defines
+// `fn source_light(n: u32, light: u32) -> SourceLight` beside `reuse_source`.
+struct SourceLight {
+    present: bool,
+    light: PointLight,
+}
+
+// p_i(y): source n's target at its surface src, in the source's own frame.
+fn source_target(src: GBufferEntry, n: u32, light: u32) -> f32 {
+    let sl = source_light(n, light);
+    if !sl.present {
+        return 0.0;
+    }
+    return luminance(unshadowed(src, sl.light));
+}
+
+// p'_i(y): source n's target with its own visibility, both in its own frame, where
+// `trace` says that it is not known already.
+fn visible_target_if(src: GBufferEntry, n: u32, light: u32, trace: bool) -> f32 {
+    let sl = source_light(n, light);
+    if !sl.present {
+        return 0.0;
+    }
+    let p = luminance(unshadowed(src, sl.light));
+    if p > 0.0 && trace && occluded_from(src, sl.light.position) {
         return 0.0;
     }
     return p;
@@ -155,15 +176,15 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
     let b_scale = own.m / (*pw).k;
     // On a bitwise identical surface each side sees what the other holds.
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = visible_target_if(gq, ri.light, !holds(own, ri.light) && !same_surface);
-        let a = ri.m * target_fn(gi, ri.light);
+        let t = visible_target_if(gq, 0u, ri.light, !holds(own, ri.light) && !same_surface);
+        let a = ri.m * source_target(gi, index, ri.light);
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
         combine_stream(&c, ri.light, w, t, index, draw);
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let a = ri.m * visible_target_if(gi, own.light, !holds(ri, own.light) && !same_surface);
+        let a = ri.m * visible_target_if(gi, index, own.light, !holds(ri, own.light) && !same_surface);
         let b = b_scale * target_fn(gq, own.light);
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }

@@ -115,8 +115,13 @@ fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
 }
 
 fn occluded(g: GBufferEntry, light: u32) -> bool {
+    return occluded_from(g, lights[light].position);
+}
+
+// Whether geometry blocks the segment from surface g to a light at `light_position`.
+fn occluded_from(g: GBufferEntry, light_position: vec3<f32>) -> bool {
     let o = g.position + g.normal * frame.ray_offset;
-    let to = lights[light].position - o;
+    let to = light_position - o;
     let dist = length(to);
     let tmax = dist - frame.ray_offset;
     if !(tmax > 0.0) {

@@ -27,10 +27,14 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     let backend = renderer.backend();
     let mut outputs = Vec::new();
 
+    let animated = scene.animation.is_some();
+    let reference_at = |f: u32| {
+        let at = scene.at(f);
+        restir_cpu::reference(&at, &at.frame_uniforms(&settings, width, height, f))
+    };
     let reference = if cli.reference {
         let t = Instant::now();
-        let u = scene.frame_uniforms(&settings, width, height, 0);
-        let r = restir_cpu::reference(&scene, &u);
+        let r = reference_at(cli.frames - 1);
         let ms = t.elapsed().as_secs_f64() * 1e3;
         restir_eval::write_exr(&out.path("reference.exr"), width, height, &r)?;
         restir_eval::write_png(
@@ -44,7 +48,12 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         outputs.push(path.display().to_string());
         outputs.push(out.final_path("reference.png").display().to_string());
         eprintln!(
-            "reference: {} lights x {} pixels in {:.0} ms -> {}",
+            "reference{}: {} lights x {} pixels in {:.0} ms -> {}",
+            if animated {
+                " (last frame; every frame's is computed for its error)"
+            } else {
+                ""
+            },
             scene.lights.len(),
             width * height,
             ms,
@@ -58,16 +67,24 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     let progress = Progress::new(cli.frames as usize, "frames").without_log_lines();
     let mut per_frame = Vec::new();
     let mut image = Vec::new();
+    if animated {
+        std::fs::create_dir_all(out.path("frames"))?;
+    }
     for frame in 0..cli.frames {
         let last = frame + 1 == cli.frames;
         let ft = renderer.frame(&scene, &settings, frame)?;
         let (ms, passes_ms) = (ft.ms, ft.passes_ms);
-        if last || reference.is_some() {
+        if last || reference.is_some() || animated {
             image = renderer.image()?;
         }
-        let error = reference
-            .as_ref()
-            .map(|(r, _)| restir_eval::error_metrics(&image, r));
+        if animated {
+            let name = format!("frames/{:04}.png", frame + 1);
+            restir_eval::write_png(&out.path(&name), width, height, &image, scene.film.exposure)?;
+        }
+        let error = reference.as_ref().map(|(r, _)| match animated && !last {
+            true => restir_eval::error_metrics(&image, &reference_at(frame)),
+            false => restir_eval::error_metrics(&image, r),
+        });
         progress.println(&match &error {
             Some(e) => format!(
                 "frame {:>4}  {:>9.2} ms  relMSE {:.5}  energy {:.4}",

@@ -21,26 +21,60 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let progress = Progress::new(args.runs as usize, "runs");
-    let out = restir::verify::verify(
+    // An animation is checked at every frame, each against its own reference.
+    let animated = scene.animation.is_some();
+    let check: Vec<u32> = match animated {
+        true => (0..args.frames).collect(),
+        false => vec![args.frames - 1],
+    };
+    let outs = restir::verify::verify_frames(
         &mut renderer,
         &scene,
         &settings,
         args.runs,
         args.frames,
         (width, height),
+        &check,
         |r| progress.set(r as usize),
     )?;
     progress.finish();
-    let r = &out.report;
     println!(
         "{} {}x{}, {} runs x {} frames on {}",
-        r.scene,
+        scene.path.display(),
         width,
         height,
-        r.runs,
-        r.frames,
+        args.runs,
+        args.frames,
         adapter_of(&ctx)
     );
+    let failing: Vec<u32> = outs
+        .iter()
+        .filter(|o| o.report.verdict != "PASS")
+        .map(|o| o.report.frames)
+        .collect();
+    if animated {
+        for o in &outs {
+            let r = &o.report;
+            println!(
+                "frame {:>4}  energy {:.5} +- {:.5}  block max |z| {:5.2}  tiles |z| > 4: {:5.2}%  {}",
+                r.frames,
+                r.energy_ratio,
+                r.energy_ratio_se,
+                r.block_z_max_abs,
+                100.0 * r.tile_z_above_4,
+                r.verdict
+            );
+        }
+    }
+    // The details of the first failing frame, or of the last.
+    let out = outs
+        .iter()
+        .find(|o| o.report.verdict != "PASS")
+        .unwrap_or(outs.last().expect("one frame is checked"));
+    let r = &out.report;
+    if animated {
+        println!("frame {} in detail:", r.frames);
+    }
     println!(
         "energy ratio     {:.5} +- {:.5} (99.9%: {:.5} .. {:.5})",
         r.energy_ratio, r.energy_ratio_se, r.energy_ratio_ci999[0], r.energy_ratio_ci999[1]
@@ -83,8 +117,27 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     for reason in &r.reasons {
         println!("  - {reason}");
     }
-    println!("verdict: {}", r.verdict);
-    write_json(&staged.path("verify.json"), &out.report)?;
+    let verdict = if failing.is_empty() { "PASS" } else { "FAIL" };
+    if animated {
+        println!(
+            "verdict: {verdict} ({} of {} frames fail{})",
+            failing.len(),
+            outs.len(),
+            if failing.is_empty() {
+                String::new()
+            } else {
+                format!(": {failing:?}")
+            }
+        );
+        let reports: Vec<&restir::verify::VerifyReport> = outs.iter().map(|o| &o.report).collect();
+        write_json(
+            &staged.path("verify.json"),
+            &serde_json::json!({ "verdict": verdict, "failing_frames": failing, "per_frame": reports }),
+        )?;
+    } else {
+        println!("verdict: {verdict}");
+        write_json(&staged.path("verify.json"), &out.report)?;
+    }
     restir_eval::write_rgb8_png(
         &staged.path("verify_error.png"),
         width,
@@ -99,7 +152,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     )?;
     restir_eval::write_exr(&staged.path("verify_mean.exr"), width, height, &out.mean)?;
     staged.commit()?;
-    Ok(if r.verdict == "PASS" {
+    Ok(if verdict == "PASS" {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)

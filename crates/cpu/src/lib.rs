@@ -24,7 +24,9 @@ fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
 }
 
 /// One whole frame: swap G-buffers, then run the schedule.
+/// Frame `frame` of the scene's animation (a still scene: any frame).
 pub fn render_frame(scene: &Scene, settings: &Settings, frame: u32, s: &mut FrameState) {
+    let scene = &*scene.at(frame);
     let u = scene.frame_uniforms(settings, s.width, s.height, frame);
     s.begin_frame();
     for d in settings.schedule() {

@@ -2,8 +2,8 @@
 //! written once for temporal and spatial reuse: the twin of `shaders/shared/reuse.wgsl`.
 //! A pass lists its sources; [`reuse`] combines them in every MIS mode.
 
-use crate::geometry::target_fn;
-use crate::traversal::occluded;
+use crate::geometry::{luminance, target_fn, unshadowed, v3};
+use crate::traversal::{occluded, occluded_from};
 use restir_frame::rng::{replaces, rng_key};
 use restir_frame::*;
 use restir_scene::Scene;
@@ -102,11 +102,13 @@ struct Mis {
 }
 
 impl Mis {
+    #[allow(clippy::too_many_arguments)]
     fn add(
         &mut self,
         scene: &Scene,
         u: &FrameUniforms,
         src: &GBufferEntry,
+        previous: bool,
         r: &Reservoir,
         index: u32,
         c: &Combine,
@@ -123,7 +125,7 @@ impl Mis {
         let known = holds(r, c.light)
             || (u.reuse_visibility != 0 && index == 0)
             || twin.is_some_and(|t| holds(t, c.light));
-        let p = visible_target_if(scene, u, src, c.light, !known);
+        let p = visible_target_if(scene, u, src, previous, c.light, !known);
         if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
         }
@@ -160,17 +162,44 @@ impl Mis {
     }
 }
 
-/// p'_i(y): a source surface's target with its own visibility, where `trace` says that it
-/// is not known already.
+/// Light `light` (an index into this frame's list) as a source's frame saw it: for a
+/// source of the previous frame (temporal reuse) the previous frame's copy, through the
+/// light-id translation; None where the light did not exist then.
+pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&PointLight> {
+    if !previous {
+        return Some(&scene.lights[light as usize]);
+    }
+    let k = scene.light_links[light as usize].to_previous;
+    (k != NO_LIGHT).then(|| &scene.prev_lights[k as usize])
+}
+
+/// p_i(y): a source surface's target in the source's own frame (`source_light`).
+pub fn source_target(
+    scene: &Scene,
+    u: &FrameUniforms,
+    src: &GBufferEntry,
+    previous: bool,
+    light: u32,
+) -> f32 {
+    source_light(scene, previous, light)
+        .map_or(0.0, |l| luminance(unshadowed(src, l, u.ray_offset)))
+}
+
+/// p'_i(y): a source surface's target with its own visibility, both in its own frame,
+/// where `trace` says that it is not known already.
 pub fn visible_target_if(
     scene: &Scene,
     u: &FrameUniforms,
     src: &GBufferEntry,
+    previous: bool,
     light: u32,
     trace: bool,
 ) -> f32 {
-    let p = target_fn(scene, src, light);
-    if p > 0.0 && trace && occluded(scene, u, src, light) {
+    let Some(l) = source_light(scene, previous, light) else {
+        return 0.0;
+    };
+    let p = luminance(unshadowed(src, l, u.ray_offset));
+    if p > 0.0 && trace && occluded_from(scene, u, src, v3(l.position)) {
         0.0
     } else {
         p
@@ -225,6 +254,7 @@ impl Pairwise {
         gq: &GBufferEntry,
         own: &Reservoir,
         gi: &GBufferEntry,
+        previous: bool,
         ri: &Reservoir,
         index: u32,
         draw: u32,
@@ -235,14 +265,14 @@ impl Pairwise {
         // On a bitwise identical surface each side sees what the other holds.
         if ri.light != NO_LIGHT && ri.w > 0.0 {
             let trace = !holds(own, ri.light) && !same_surface;
-            let t = visible_target_if(scene, u, gq, ri.light, trace);
-            let a = ri.m * target_fn(scene, gi, ri.light);
+            let t = visible_target_if(scene, u, gq, false, ri.light, trace);
+            let a = ri.m * source_target(scene, u, gi, previous, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.light, w, t, index, draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
             let trace = !holds(ri, own.light) && !same_surface;
-            let a = ri.m * visible_target_if(scene, u, gi, own.light, trace);
+            let a = ri.m * visible_target_if(scene, u, gi, previous, own.light, trace);
             let b = b_scale * target_fn(scene, gq, own.light);
             self.m_canonical += pair_share(b, a) / self.k;
         }
@@ -275,6 +305,9 @@ pub struct Source {
     /// False for a rejected neighbour (off screen, dissimilar surface): not combined.
     pub valid: bool,
     pub g: GBufferEntry,
+    /// `g` and `r` are the previous frame's (temporal reuse): the source's targets and
+    /// shadow rays use the previous frame's lights.
+    pub previous: bool,
     pub r: Reservoir,
     /// The draw of the receiver's key that decides whether its sample is selected.
     pub draw: u32,
@@ -300,7 +333,9 @@ pub fn reuse(
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                pw.neighbor(scene, u, gq, &own.r, &s.g, &s.r, n, s.draw, s.twin);
+                pw.neighbor(
+                    scene, u, gq, &own.r, &s.g, s.previous, &s.r, n, s.draw, s.twin,
+                );
             }
         }
         return pw.finish(scene, gq, &own.r, own.draw);
@@ -328,11 +363,20 @@ pub fn reuse(
     }
     let mut mis = Mis::default();
     if c.light != NO_LIGHT {
-        mis.add(scene, u, gq, &own.r, 0, &c, twin.as_ref());
+        mis.add(scene, u, gq, false, &own.r, 0, &c, twin.as_ref());
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                mis.add(scene, u, &s.g, &s.r, n, &c, s.twin.then_some(&own.r));
+                mis.add(
+                    scene,
+                    u,
+                    &s.g,
+                    s.previous,
+                    &s.r,
+                    n,
+                    &c,
+                    s.twin.then_some(&own.r),
+                );
             }
         }
     }

@@ -58,6 +58,7 @@ fn source(g: GBufferEntry, r: Reservoir, valid: bool, twin: bool) -> Source {
     Source {
         valid,
         g,
+        previous: false,
         r,
         draw: 1,
         twin,

@@ -35,6 +35,7 @@ pub fn spatial_reuse(
         let mut s = Source {
             valid: n == 0,
             g: q.g,
+            previous: false,
             r: q.own,
             draw: 2 * k + n,
             twin: false,

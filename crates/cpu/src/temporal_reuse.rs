@@ -8,6 +8,25 @@ use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
 
+/// The previous frame's reservoir with its light index translated into this frame's
+/// list; a reservoir whose light is gone keeps its confidence M and holds nothing.
+pub fn translated(scene: &Scene, u: &FrameUniforms, r: Reservoir) -> Reservoir {
+    let mut r = r;
+    if r.light == NO_LIGHT {
+        return r;
+    }
+    r.light = if u.defect == Defect::NoLightTranslation as u32 {
+        // The previous index read as a current one (and past the list's end, as none).
+        if r.light < u.light_count { r.light } else { NO_LIGHT }
+    } else {
+        scene.light_links[r.light as usize].to_current
+    };
+    if r.light == NO_LIGHT {
+        r.w = 0.0;
+    }
+    r
+}
+
 /// Combine the pixel's reservoir with the previous frame's at the reprojected pixel.
 pub fn temporal_reuse(
     scene: &Scene,
@@ -24,6 +43,7 @@ pub fn temporal_reuse(
         let mut s = Source {
             valid: true,
             g: q.g,
+            previous: false,
             r: q.own,
             draw: 0,
             twin: false,
@@ -37,10 +57,16 @@ pub fn temporal_reuse(
             let j = (py * u.width + px) as usize;
             if similar(&q.g, &gbuf_prev[j], depth) {
                 s.valid = true;
+                // The reservoir's targets are the previous frame's: its surface, lights.
                 s.g = gbuf_prev[j];
-                s.r = stored[j];
+                s.previous = true;
+                if u.defect == Defect::PrevTargetAtCurrent as u32 {
+                    (s.g, s.previous) = (q.g, false);
+                }
+                s.r = translated(scene, u, stored[j]);
                 s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
-                s.twin = same_surface(&q.g, &gbuf_prev[j]);
+                // A surface bitwise last frame's sees what it saw only if nothing moved.
+                s.twin = u.scene_unchanged != 0 && same_surface(&q.g, &gbuf_prev[j]);
             }
         }
         s

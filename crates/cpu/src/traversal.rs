@@ -38,8 +38,18 @@ pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
 
 /// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
 pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
+    occluded_from(scene, u, g, v3(scene.lights[light as usize].position))
+}
+
+/// Whether geometry blocks the segment from surface `g` to a light at `light_position`.
+pub fn occluded_from(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: &GBufferEntry,
+    light_position: Vec3,
+) -> bool {
     let o = v3(g.position) + v3(g.normal) * u.ray_offset;
-    let to = v3(scene.lights[light as usize].position) - o;
+    let to = light_position - o;
     let dist = to.length();
     let tmax = dist - u.ray_offset;
     if !(tmax > 0.0) {

@@ -106,6 +106,8 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "primitives",
             "frame",
             "lights",
+            "lights_previous",
+            "light_links",
             "gbuffer_current",
             "gbuffer_previous",
             "stored",

@@ -95,12 +95,15 @@ impl GpuShared for Rgba {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 14] = [
+pub const RESOURCES: [Resource; 16] = [
     row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
     row!("lights", 0, 3, Read, PointLight, Lights, Own, "light list"),
     row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own, "light table"),
+    // The previous frame's lights, where temporal reuse evaluates the previous target.
+    row!("lights_previous", 0, 5, Read, PointLight, Lights, Own, "previous light list"),
+    row!("light_links", 0, 6, Read, LightLink, Lights, Own, "light-id translation"),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
     row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
     row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious, "G-buffer"),

@@ -32,6 +32,12 @@ pub enum Defect {
     /// The top-left block (a quarter of the width and of the height) scaled by 1.05: a
     /// local bias of 5%.
     ScaleRegion = 4,
+    /// Temporal reuse evaluates the previous reservoir's target at the current surface
+    /// with the current lights, not where and when the reservoir was made.
+    PrevTargetAtCurrent = 5,
+    /// Temporal reuse reads the previous reservoir's light index as an index into this
+    /// frame's light list.
+    NoLightTranslation = 6,
 }
 
 /// How RIS draws its candidate lights (the source pdf; `lights`).

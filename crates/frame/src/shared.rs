@@ -73,6 +73,17 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// Light-id translation between the previous frame's light list and this one's (lists
+    /// change length and order when lights appear, vanish or are reordered). Entry i
+    /// holds where the previous list's light i is now, and where this list's light i was;
+    /// `NO_LIGHT` for a light that is gone, or new.
+    pub struct LightLink {
+        pub to_current: u32 => "u32",
+        pub to_previous: u32 => "u32",
+    }
+}
+
+gpu_struct! {
     /// One bucket of the power sampler's alias table (`lights::alias_table`): keep the
     /// bucket's light when a uniform 32-bit coin is below `threshold`, else take `other`,
     /// so that the bucket keeps it with probability exactly threshold / 2^32. 8 bytes: at
@@ -142,7 +153,9 @@ gpu_struct! {
         /// uniform pmf of a light costs no integer division per candidate.
         pub bucket_floor: f32 => "f32",
         pub bucket_extra: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// 1 when lights and geometry are bitwise those of the previous frame, so that a
+        /// surface bitwise equal to last frame's sees what it saw (the `twin` shortcut).
+        pub scene_unchanged: u32 => "u32",
     }
 }
 
@@ -202,6 +215,7 @@ pub fn wgsl_structs() -> String {
         Material::wgsl_decl(),
         PointLight::wgsl_decl(),
         AliasEntry::wgsl_decl(),
+        LightLink::wgsl_decl(),
         BvhNode::wgsl_decl(),
         Camera::wgsl_decl(),
         FrameUniforms::wgsl_decl(),

@@ -86,6 +86,14 @@ impl<'c> GpuRenderer<'c> {
         })
     }
 
+    /// Uploads the lights and light-id translation of `scene`, one frame of an animation
+    /// (`Scene::at`); a still scene's are uploaded once, at creation.
+    pub fn set_frame(&mut self, scene: &Scene) {
+        if scene.animation.is_some() {
+            self.buffers.upload_frame(self.ctx, scene);
+        }
+    }
+
     /// The G-buffer just written becomes the previous one.
     pub fn begin_frame(&mut self) {
         self.parity = 1 - self.parity;
@@ -192,6 +200,8 @@ impl<'c> GpuRenderer<'c> {
         settings: &Settings,
         frame: u32,
     ) -> Result<Timings> {
+        let scene = &*scene.at(frame);
+        self.set_frame(scene);
         let u = scene.frame_uniforms(settings, self.width, self.height, frame);
         self.begin_frame();
         self.run(&u, &settings.schedule())

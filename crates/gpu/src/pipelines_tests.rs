@@ -147,6 +147,7 @@ fn shared_structs_match_naga_layout() {
     check::<Material>(&m, &layouter);
     check::<PointLight>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);
+    check::<LightLink>(&m, &layouter);
     check::<BvhNode>(&m, &layouter);
     check::<Camera>(&m, &layouter);
     check::<FrameUniforms>(&m, &layouter);
@@ -201,7 +202,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 5] = [
+const TWIN_ALIASES: [(&str, &[&str]); 6] = [
     // obvhs's traversal is the CPU twin; the WGSL is a port of it.
     ("trace", &["closest_hit", "any_hit"]),
     ("safe_inverse", &[]),
@@ -209,6 +210,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 5] = [
     ("intersect_leaf", &[]),
     // The passes' source lists are closures named `source` in the Rust twins.
     ("reuse_source", &[]),
+    // The Rust sources say whether they are the previous frame's (`Source::previous`), and
+    // `reuse::source_light` takes that instead of the source's number.
+    ("source_light", &[]),
 ];
 
 /// The top-level functions of a WGSL text that have no twin in the Rust text: `fn name`,

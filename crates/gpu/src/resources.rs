@@ -49,6 +49,20 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
     bytemuck::cast_slice(v)
 }
 
+/// The scene rows that change between the frames of an animation.
+pub const ANIMATED_ROWS: [&str; 4] = ["lights", "light_table", "lights_previous", "light_links"];
+
+impl Buffers {
+    /// Writes frame f's lights and light-id translation (`scene` is `Scene::at(f)`).
+    pub fn upload_frame(&self, ctx: &GpuContext, scene: &Scene) {
+        for r in RESOURCES.iter().filter(|r| ANIMATED_ROWS.contains(&r.name)) {
+            if let Some(data) = scene_data(scene, r) {
+                ctx.queue.write_buffer(&self.own[r.name], 0, data);
+            }
+        }
+    }
+}
+
 /// The scene's data for a scene row, or None for a frame row.
 fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
     Some(match r.name {
@@ -57,6 +71,8 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "materials" => bytes_of(&scene.materials),
         "lights" => bytes_of(&scene.lights),
         "light_table" => bytes_of(&scene.light_table),
+        "lights_previous" => bytes_of(&scene.prev_lights),
+        "light_links" => bytes_of(&scene.light_links),
         _ => return None,
     })
 }
@@ -81,14 +97,15 @@ impl Buffers {
             let label = format!("restir.{}", r.name);
             match (r.backing, scene_data(scene, r)) {
                 (Backing::Own, Some(data)) => {
-                    // A binding cannot be empty: an empty list gets one zeroed element.
-                    let zero = vec![0u8; r.elem_bytes as usize];
-                    let contents = if data.is_empty() { &zero[..] } else { data };
-                    let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    // Sized for the largest frame of an animation (`Sizes`); a binding
+                    // cannot be empty: an empty list gets one zeroed element.
+                    let b = device.create_buffer(&wgpu::BufferDescriptor {
                         label: Some(&label),
-                        contents,
+                        size: r.bytes(s).max(r.elem_bytes).max(data.len() as u64),
                         usage: storage,
+                        mapped_at_creation: false,
                     });
+                    ctx.queue.write_buffer(&b, 0, data);
                     own.insert(r.name, b);
                 }
                 (Backing::Own, None) => {

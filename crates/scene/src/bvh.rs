@@ -6,6 +6,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use restir_frame::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
 
+#[derive(Clone)]
 pub struct Bvh {
     /// None for a scene without geometry.
     pub bvh2: Option<Bvh2>,

@@ -56,8 +56,8 @@ impl CameraSpec {
 }
 
 impl Scene {
-    /// The uniforms of frame `frame`: the settings' mode fields, this scene's camera and
-    /// counts (a still camera: the previous camera is the current one).
+    /// The uniforms of frame `frame`: the settings' mode fields, this scene's camera, its
+    /// previous camera and counts. `self` is the scene at that frame (`Scene::at`).
     pub fn frame_uniforms(
         &self,
         settings: &Settings,
@@ -72,7 +72,8 @@ impl Scene {
             bucket_floor,
             bucket_extra,
             camera,
-            prev_camera: camera,
+            prev_camera: self.prev_camera.build(width, height),
+            scene_unchanged: self.unchanged as u32,
             width,
             height,
             frame,

@@ -276,32 +276,60 @@ pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         reason,
     })?;
     let extent = bvh.extent();
-    let power: Vec<f64> = lights
-        .iter()
-        .map(|l| {
-            l.intensity
-                .iter()
-                .zip(LUMINANCE)
-                .map(|(c, k)| (c * k) as f64)
-                .sum()
-        })
-        .collect();
-    weights_stay_finite(&c, &f, &power, extent)?;
+    let power = crate::animation::light_power(&lights);
+    let animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
+    // The bound must hold at every frame: each light at the largest colour and intensity
+    // of its keys.
+    let bound_power: Vec<f64> = match &animation {
+        None => power.clone(),
+        Some(a) => a
+            .lights
+            .iter()
+            .map(|t| {
+                let i = t
+                    .tracks_intensity
+                    .0
+                    .iter()
+                    .fold(t.intensity, |m, k| m.max(k.1));
+                let col = t.tracks_color.0.iter().fold(t.color, |m, k| m.max(k.1));
+                (col * i * light_scale).dot(glam::Vec3::from(LUMINANCE)) as f64
+            })
+            .collect(),
+    };
+    weights_stay_finite(&c, &f, &bound_power, extent)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     let mut lights = lights;
     for (l, p) in lights.iter_mut().zip(pmf) {
         l.pmf = p;
     }
-    Ok(Scene {
+    let n = lights.len();
+    let scene = Scene {
         path: path.to_path_buf(),
         film,
         camera,
         materials,
         primitives,
+        prev_lights: lights.clone(),
         lights,
         light_table,
         bvh,
         extent,
+        frame: 0,
+        prev_camera: camera,
+        light_links: (0..n.max(1) as u32)
+            .map(|k| LightLink {
+                to_current: if (k as usize) < n { k } else { NO_LIGHT },
+                to_previous: if (k as usize) < n { k } else { NO_LIGHT },
+            })
+            .collect(),
+        unchanged: true,
+        max_lights: n,
+        base_camera: camera,
+        animation: animation.map(std::sync::Arc::new),
+    };
+    Ok(match scene.animation {
+        Some(_) => scene.at(0).into_owned(),
+        None => scene,
     })
 }
 

@@ -54,10 +54,11 @@ impl std::ops::Deref for I3 {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a scene (film, camera, materials, spheres, quads, meshes, lights)"
+    expecting = "a scene (film, camera, materials, spheres, quads, meshes, lights, animation)"
 )]
 pub(crate) struct SceneFile {
     pub light_scale: Option<f64>,
+    pub animation: Option<AnimationFile>,
     pub film: FilmFile,
     pub camera: CameraFile,
     #[serde(default)]
@@ -95,6 +96,45 @@ pub(crate) struct CameraFile {
     pub up: F3,
     pub view_width: Option<f64>,
     pub fov_y: Option<f64>,
+    #[serde(default)]
+    pub keys: Vec<CameraKeyFile>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an animation table (frames, optional shuffle_lights)"
+)]
+pub(crate) struct AnimationFile {
+    pub frames: i64,
+    #[serde(default)]
+    pub shuffle_lights: bool,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a camera key (frame and any of position, look_at, up, view_width, fov_y)"
+)]
+pub(crate) struct CameraKeyFile {
+    pub frame: i64,
+    pub position: Option<F3>,
+    pub look_at: Option<F3>,
+    pub up: Option<F3>,
+    pub view_width: Option<f64>,
+    pub fov_y: Option<f64>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a light key (frame and any of position, color, intensity)"
+)]
+pub(crate) struct LightKeyFile {
+    pub frame: i64,
+    pub position: Option<F3>,
+    pub color: Option<F3>,
+    pub intensity: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -151,12 +191,16 @@ pub(crate) struct MeshFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a light table (position, color, intensity)"
+    expecting = "a light table (position, color, intensity, optional keys and present)"
 )]
 pub(crate) struct LightFile {
     pub position: F3,
     pub color: F3,
     pub intensity: f64,
+    #[serde(default)]
+    pub keys: Vec<LightKeyFile>,
+    /// Inclusive frame ranges [first, last] in which the light exists.
+    pub present: Option<Vec<Vec<i64>>>,
 }
 
 /// One `[[lights]]` table parsed on its own (`split`).

@@ -2,12 +2,14 @@
 //! light-sampling tables. The frame contract (shared structs, passes, settings) is in
 //! `restir-frame`.
 
+pub mod animation;
 pub mod bvh;
 pub mod camera;
 pub mod error;
 pub mod file;
 mod format;
 pub mod generate;
+mod keys;
 pub mod lights;
 pub mod model;
 pub mod read;

@@ -1,8 +1,9 @@
 //! A validated scene, ready to render.
 
 use crate::camera::CameraSpec;
-use restir_frame::{AliasEntry, Material, PointLight, Primitive};
+use restir_frame::{AliasEntry, LightLink, Material, PointLight, Primitive};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Film {
@@ -11,7 +12,9 @@ pub struct Film {
     pub exposure: f32,
 }
 
-/// A validated scene with its BVH built and primitives in BVH leaf order.
+/// A validated scene with its BVH built and primitives in BVH leaf order, at one frame
+/// of its animation (`Scene::at`; frame 0 as loaded).
+#[derive(Clone)]
 pub struct Scene {
     pub path: PathBuf,
     pub film: Film,
@@ -25,6 +28,20 @@ pub struct Scene {
     /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
     /// that shadow-ray offsets are relative to.
     pub extent: f32,
+    /// The frame this is, and the previous frame's camera and lights (a still scene's
+    /// are its own).
+    pub frame: u32,
+    pub prev_camera: CameraSpec,
+    pub prev_lights: Vec<PointLight>,
+    /// Light-id translation between `prev_lights` and `lights` (`max_lights` entries).
+    pub light_links: Vec<LightLink>,
+    /// Lights and geometry bitwise those of the previous frame.
+    pub unchanged: bool,
+    /// The longest light list of any frame: what buffers are sized for.
+    pub max_lights: usize,
+    /// The camera as the file gives it, before its keys.
+    pub base_camera: CameraSpec,
+    pub animation: Option<Arc<crate::animation::Animation>>,
 }
 
 impl Scene {
@@ -40,8 +57,8 @@ impl Scene {
             nodes: self.bvh.nodes.len() as u64,
             primitives: self.primitives.len() as u64,
             materials: self.materials.len() as u64,
-            lights: self.lights.len() as u64,
-            light_table: self.light_table.len() as u64,
+            lights: self.max_lights as u64,
+            light_table: self.max_lights as u64,
         }
     }
 }

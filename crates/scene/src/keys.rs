@@ -1,0 +1,206 @@
+//! The scene file's animation checked (every error names the field and the value) and
+//! turned into tracks (`animation`).
+
+use crate::animation::*;
+use crate::camera::{CameraSpec, Projection};
+use crate::error::{Ctx, SceneError};
+use crate::file::MAX_COORD;
+use crate::format::*;
+use glam::Vec3;
+
+pub(crate) fn validate_animation(
+    c: &Ctx,
+    f: &SceneFile,
+    camera: &CameraSpec,
+    light_scale: f32,
+) -> Result<Option<Animation>, SceneError> {
+    let Some(a) = &f.animation else {
+        let keyed = f
+            .lights
+            .iter()
+            .position(|l| !l.keys.is_empty() || l.present.is_some());
+        let field = match keyed {
+            _ if !f.camera.keys.is_empty() => "camera.keys".to_string(),
+            Some(i) if f.lights[i].keys.is_empty() => format!("lights[{i}].present"),
+            Some(i) => format!("lights[{i}].keys"),
+            None => return Ok(None),
+        };
+        return Err(c.err(
+            field,
+            "given",
+            "keys and present need an [animation] table with its frame count",
+        ));
+    };
+    if a.frames < 1 || a.frames > MAX_ANIMATION_FRAMES as i64 {
+        return Err(c.err(
+            "animation.frames",
+            a.frames,
+            &format!("must lie between 1 and {MAX_ANIMATION_FRAMES}"),
+        ));
+    }
+    let frames = a.frames as u32;
+    let frame_of = |field: String, v: i64, after: Option<u32>| -> Result<u32, SceneError> {
+        if v < 0 || v >= frames as i64 {
+            return Err(c.err(
+                field,
+                v,
+                &format!(
+                    "must lie in 0..={} (animation.frames = {frames})",
+                    frames - 1
+                ),
+            ));
+        }
+        if after.is_some_and(|p| v as u32 <= p) {
+            return Err(c.err(
+                field,
+                v,
+                "keys must come in increasing frame order, each frame once",
+            ));
+        }
+        Ok(v as u32)
+    };
+
+    let mut ct = CameraTracks::default();
+    let mut last = None;
+    for (k, key) in f.camera.keys.iter().enumerate() {
+        let field = format!("camera.keys[{k}]");
+        let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
+        last = Some(fr);
+        let v3 = |name: &str, v: Option<F3>| -> Result<Option<Vec3>, SceneError> {
+            v.map(|v| c.vec3(&format!("{field}.{name}"), v, MAX_COORD))
+                .transpose()
+        };
+        if let Some(p) = v3("position", key.position)? {
+            ct.position.0.push((fr, p));
+        }
+        if let Some(p) = v3("look_at", key.look_at)? {
+            ct.look_at.0.push((fr, p));
+        }
+        if let Some(p) = v3("up", key.up)? {
+            ct.up.0.push((fr, p));
+        }
+        let ortho = camera.projection == Projection::Orthographic;
+        if let Some(w) = key.view_width {
+            if !ortho {
+                return Err(c.err(
+                    format!("{field}.view_width"),
+                    w,
+                    "only an orthographic camera has view_width",
+                ));
+            }
+            let w = c.positive(&format!("{field}.view_width"), w, MAX_COORD)?;
+            ct.view_width.0.push((fr, w));
+        }
+        if let Some(v) = key.fov_y {
+            let name = format!("{field}.fov_y");
+            if ortho {
+                return Err(c.err(name, v, "only a perspective camera has fov_y"));
+            }
+            let fov = c.positive(&name, v, 1e30)?;
+            if v >= 180.0 {
+                return Err(c.err(name, v, "must lie strictly between 0 and 180 degrees"));
+            }
+            ct.fov_y.0.push((fr, fov));
+        }
+    }
+
+    let mut lights = Vec::with_capacity(f.lights.len());
+    for (i, l) in f.lights.iter().enumerate() {
+        let field = format!("lights[{i}]");
+        let mut t = LightTracks {
+            position: c.vec3(&format!("{field}.position"), l.position, MAX_COORD)?,
+            color: c.vec3(&format!("{field}.color"), l.color, 1e30)?,
+            intensity: l.intensity as f32,
+            tracks_position: Track::default(),
+            tracks_color: Track::default(),
+            tracks_intensity: Track::default(),
+            present: Vec::new(),
+        };
+        let mut last = None;
+        for (k, key) in l.keys.iter().enumerate() {
+            let field = format!("{field}.keys[{k}]");
+            let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
+            last = Some(fr);
+            if let Some(p) = key.position {
+                let p = c.vec3(&format!("{field}.position"), p, MAX_COORD)?;
+                t.tracks_position.0.push((fr, p));
+            }
+            if let Some(col) = key.color {
+                let v = c.vec3(&format!("{field}.color"), col, 1e30)?;
+                if let Some(k) = (0..3).find(|&k| v[k] < 0.0) {
+                    return Err(c.err(
+                        format!("{field}.color[{k}]"),
+                        col[k],
+                        "must not be negative",
+                    ));
+                }
+                t.tracks_color.0.push((fr, v));
+            }
+            if let Some(v) = key.intensity {
+                let name = format!("{field}.intensity");
+                let x = c.finite(&name, v, 1e30)?;
+                if v < 0.0 {
+                    return Err(c.err(name, v, "must not be negative"));
+                }
+                t.tracks_intensity.0.push((fr, x));
+            }
+            let colour = t.tracks_color.0.last().map_or(t.color, |k| k.1);
+            let rgb =
+                colour * t.tracks_intensity.0.last().map_or(t.intensity, |k| k.1) * light_scale;
+            if !rgb.is_finite() {
+                return Err(c.err(
+                    field,
+                    "colour * intensity",
+                    "colour * intensity * light_scale overflows f32",
+                ));
+            }
+        }
+        if let Some(ranges) = &l.present {
+            let mut after: Option<u32> = None;
+            for (k, r) in ranges.iter().enumerate() {
+                let name = format!("{field}.present[{k}]");
+                let &[a, b] = r.as_slice() else {
+                    return Err(c.err(name, r, "a range is [first, last]: two frame numbers"));
+                };
+                let a = frame_of(name.clone(), a, after)?;
+                let b = frame_of(name.clone(), b, None)?;
+                if b < a {
+                    return Err(c.err(name, r, "the last frame comes before the first"));
+                }
+                after = Some(b);
+                t.present.push((a, b));
+            }
+            if t.present.is_empty() {
+                return Err(c.err(
+                    format!("{field}.present"),
+                    "[]",
+                    "a light present in no frame",
+                ));
+            }
+        }
+        lights.push(t);
+    }
+    let anim = Animation {
+        frames,
+        shuffle_lights: a.shuffle_lights,
+        camera: ct,
+        light_scale,
+        lights,
+    };
+    for fr in 0..frames {
+        let cam = anim.camera_at(camera, fr);
+        let forward = cam.look_at - cam.position;
+        let at = format!("frame {fr}");
+        if !(forward.length_squared() > 0.0 && forward.length_squared().is_finite()) {
+            return Err(c.err("camera.keys", at, "the camera's position meets its look_at"));
+        }
+        if forward.normalize().cross(cam.up).length_squared() < 1e-12 {
+            return Err(c.err(
+                "camera.keys",
+                at,
+                "up is zero or parallel to the view direction",
+            ));
+        }
+    }
+    Ok(Some(anim))
+}

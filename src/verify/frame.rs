@@ -1,0 +1,295 @@
+//! One checked frame of `restir verify`: the runs' images of that frame accumulated
+//! against its exact reference, then the rule applied.
+
+use super::regions::{channels, Regions, CHANNELS};
+use super::rule::*;
+use super::*;
+
+pub(super) struct FrameCheck {
+    w: u32,
+    h: u32,
+    reference: Vec<[f32; 4]>,
+    ref_ch: Vec<[f64; CHANNELS]>,
+    lum_ref: Vec<f64>,
+    image: Regions,
+    blocks: Regions,
+    tiles: Regions,
+    sum: Vec<f64>,
+    sum2: Vec<f64>,
+    first: Vec<[f64; CHANNELS]>,
+    all_equal: Vec<bool>,
+    rgb_sum: Vec<[f64; 3]>,
+    non_finite: Vec<bool>,
+}
+
+impl FrameCheck {
+    pub fn new(reference: Vec<[f32; 4]>, w: u32, h: u32) -> Self {
+        let n = (w * h) as usize;
+        let ref_ch: Vec<[f64; CHANNELS]> = reference.iter().map(channels).collect();
+        let lum_ref: Vec<f64> = ref_ch.iter().map(|c| c[0]).collect();
+        let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
+        let (bw, bh) = (w.div_ceil(BLOCKS), h.div_ceil(BLOCKS));
+        let pixel = |i: usize| (i as u32 % w, i as u32 / w);
+        let region = |f: &dyn Fn(u32, u32) -> u32| {
+            (0..n)
+                .map(|i| {
+                    let (x, y) = pixel(i);
+                    f(x, y) as usize
+                })
+                .collect()
+        };
+        let image = Regions::new(vec![0; n], 1, &ref_ch);
+        let blocks = Regions::new(
+            region(&|x, y| y / bh * BLOCKS + x / bw),
+            (BLOCKS * BLOCKS) as usize,
+            &ref_ch,
+        );
+        let tiles = Regions::new(
+            region(&|x, y| y / TILE * tw + x / TILE),
+            (tw * th) as usize,
+            &ref_ch,
+        );
+        let (sum, sum2) = (vec![0.0f64; n], vec![0.0f64; n]);
+        let first = vec![[0.0f64; CHANNELS]; n];
+        let all_equal = vec![true; n];
+        let rgb_sum = vec![[0.0f64; 3]; n];
+        let non_finite = vec![false; n];
+        FrameCheck {
+            w,
+            h,
+            reference,
+            ref_ch,
+            lum_ref,
+            image,
+            blocks,
+            tiles,
+            sum,
+            sum2,
+            first,
+            all_equal,
+            rgb_sum,
+            non_finite,
+        }
+    }
+
+    pub fn add_run(&mut self, r: u32, img: &[[f32; 4]]) {
+        let n = self.sum.len();
+        let mut values = vec![[0.0f64; CHANNELS]; n];
+        for (i, p) in img.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                self.non_finite[i] = true;
+                continue;
+            }
+            let v = channels(p);
+            self.sum[i] += v[0];
+            self.sum2[i] += v[0] * v[0];
+            if r == 0 {
+                self.first[i] = v;
+            } else if v != self.first[i] {
+                self.all_equal[i] = false;
+            }
+            for c in 0..3 {
+                self.rgb_sum[i][c] += p[c] as f64;
+            }
+            values[i] = v;
+        }
+        self.image.add_run(&values);
+        self.blocks.add_run(&values);
+        self.tiles.add_run(&values);
+    }
+
+    pub fn finish(self, runs: u32) -> VerifyOutput {
+        let FrameCheck {
+            w,
+            h,
+            reference,
+            ref_ch,
+            lum_ref,
+            image,
+            blocks,
+            tiles,
+            sum,
+            sum2,
+            first,
+            all_equal,
+            rgb_sum,
+            non_finite,
+        } = self;
+        let n = sum.len();
+        let k = runs as f64;
+        let mut z = vec![0.0f32; n];
+        let mut mismatch = vec![false; n];
+        let (mut zv_exact, mut zv_mismatch, mut z_pixels, mut above3, mut above4) = (0, 0, 0, 0, 0);
+        let (mut unlit, mut unlit_energy, mut constant_wrong) = (0usize, 0.0f64, 0usize);
+        let close = |a: f64, b: f64| (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + 1e-30;
+        for i in 0..n {
+            if non_finite[i] {
+                continue;
+            }
+            let (mean, se) = stats(sum[i], sum2[i], k);
+            if all_equal[i] || se == 0.0 {
+                // No variance to scale by: equal to the reference within float rounding, or not.
+                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c])) {
+                    zv_exact += 1;
+                } else {
+                    zv_mismatch += 1;
+                    mismatch[i] = true;
+                    if first[i].iter().all(|&v| v == 0.0) {
+                        unlit += 1;
+                        unlit_energy += lum_ref[i];
+                    } else {
+                        constant_wrong += 1;
+                    }
+                }
+                continue;
+            }
+            let zi = z_score(mean, se, lum_ref[i]);
+            z[i] = zi as f32;
+            z_pixels += 1;
+            above3 += (zi.abs() > 3.0) as usize;
+            above4 += (zi.abs() > 4.0) as usize;
+        }
+        let e_ref: f64 = lum_ref.iter().sum();
+        let unlit_energy_share = if e_ref > 0.0 {
+            unlit_energy / e_ref
+        } else {
+            0.0
+        };
+        // Energy ratios per channel: the image region's mean over the reference's.
+        let whole = image.z(k)[0];
+        let ratio = |c: usize| {
+            let (mean, _) = stats(image.sum[0][c], image.sum2[0][c], k);
+            mean / image.reference[0][c]
+        };
+        let ratios: [f64; CHANNELS] = std::array::from_fn(ratio);
+        let ratio_se: [f64; CHANNELS] = std::array::from_fn(|c| whole[c].1);
+        let block_z = blocks.z(k);
+        let block_z_max = block_z
+            .iter()
+            .flatten()
+            .map(|(z, _)| z.abs())
+            .fold(0.0, f64::max);
+        let tile_z = tiles.z(k);
+        let ntiles = tile_z.len();
+        let tile_above: [usize; CHANNELS] =
+            std::array::from_fn(|c| tile_z.iter().filter(|t| t[c].0.abs() > TILE_Z).count());
+        let tile_frac = tile_above
+            .iter()
+            .map(|&a| a as f64 / ntiles.max(1) as f64)
+            .fold(0.0, f64::max);
+        let finite_tiles: Vec<f64> = tile_z
+            .iter()
+            .map(|t| t[0].0)
+            .filter(|z| z.is_finite())
+            .collect();
+        let t_max = tile_z.iter().map(|t| t[0].0.abs()).fold(0.0, f64::max);
+        let mean_img: Vec<[f32; 4]> = rgb_sum
+            .iter()
+            .map(|c| [(c[0] / k) as f32, (c[1] / k) as f32, (c[2] / k) as f32, 1.0])
+            .collect();
+        let rel_mse = restir_eval::error_metrics(&mean_img, &reference).rel_mse;
+        let non_finite_pixels = non_finite.iter().filter(|&&b| b).count();
+
+        let names = ["luminance", "R", "G", "B"];
+        let mut reasons = Vec::new();
+        if non_finite_pixels > 0 {
+            reasons.push(format!("{non_finite_pixels} pixels hold NaN or Inf"));
+        }
+        for c in 0..CHANNELS {
+            let r = image.reference[0][c];
+            if r > 0.0 && !((ratios[c] - 1.0).abs() <= 4.0 * ratio_se[c] + ENERGY_SLACK) {
+                reasons.push(format!(
+                    "{} energy ratio {:.5} is {:.1} standard errors from 1",
+                    names[c],
+                    ratios[c],
+                    (ratios[c] - 1.0) / ratio_se[c]
+                ));
+            }
+            if r == 0.0 && image.sum[0][c] != 0.0 {
+                reasons.push(format!(
+                    "the reference's {} is black but the mean is not",
+                    names[c]
+                ));
+            }
+            if tile_above[c] > TILE_COUNT && tile_above[c] as f64 > TILE_SHARE * ntiles as f64 {
+                reasons.push(format!(
+                    "{} tiles of {ntiles} have |z| > {TILE_Z} in {}",
+                    tile_above[c], names[c]
+                ));
+            }
+        }
+        for (b, zb) in block_z.iter().enumerate() {
+            if let Some(c) = (0..CHANNELS).find(|&c| zb[c].0.abs() > BLOCK_Z) {
+                reasons.push(format!(
+                    "block ({}, {}) has z = {:.1} in {}",
+                    b as u32 % BLOCKS,
+                    b as u32 / BLOCKS,
+                    zb[c].0,
+                    names[c]
+                ));
+            }
+        }
+        if constant_wrong > 0 {
+            reasons.push(format!(
+                "{constant_wrong} pixels render one value in every run that differs from the reference"
+            ));
+        }
+        if unlit_energy_share > UNLIT_SHARE {
+            reasons.push(format!(
+                "{unlit} pixels ({:.2}% of the energy) stay black in every run",
+                100.0 * unlit_energy_share
+            ));
+        }
+        let block_rel_se: Vec<f64> = block_z
+            .iter()
+            .flat_map(|b| b.iter().map(|(_, s)| *s))
+            .collect();
+        let verdict = if reasons.is_empty() { "PASS" } else { "FAIL" };
+        let report = VerifyReport {
+            scene: String::new(),
+            width: w,
+            height: h,
+            runs,
+            frames: 0,
+            settings: Settings::default(),
+            backend: crate::render::Backend::Cpu,
+            energy_ratio: ratios[0],
+            energy_ratio_se: ratio_se[0],
+            energy_ratio_rgb: [ratios[1], ratios[2], ratios[3]],
+            energy_ratio_se_rgb: [ratio_se[1], ratio_se[2], ratio_se[3]],
+            energy_ratio_ci999: [
+                ratios[0] - 3.29 * ratio_se[0],
+                ratios[0] + 3.29 * ratio_se[0],
+            ],
+            block_z_max_abs: block_z_max,
+            detectable_uniform_bias: uniform_power(&ratio_se),
+            detectable_block_bias: block_power(&block_rel_se),
+            unlit_pixels: unlit,
+            unlit_energy_share,
+            pixels: n,
+            zero_variance_exact: zv_exact,
+            zero_variance_mismatch: zv_mismatch,
+            z_pixels,
+            z_above_3: above3 as f64 / z_pixels.max(1) as f64,
+            z_above_4: above4 as f64 / z_pixels.max(1) as f64,
+            normal_above_3: NORMAL_ABOVE_3,
+            normal_above_4: NORMAL_ABOVE_4,
+            tiles: ntiles,
+            tile_z_above_4: tile_frac,
+            tile_z_mean: finite_tiles.iter().sum::<f64>() / finite_tiles.len().max(1) as f64,
+            tile_z_max_abs: t_max,
+            rel_mse_of_mean: rel_mse,
+            non_finite_pixels,
+            verdict: verdict.into(),
+            rule: RULE,
+            reasons,
+        };
+        VerifyOutput {
+            report,
+            reference: lum_ref,
+            z,
+            zero_variance_mismatch: mismatch,
+            mean: mean_img,
+        }
+    }
+}

@@ -1,0 +1,199 @@
+//! ReSTIR in motion: every frame of the moving scenes against its own exact reference
+//! (restir verify's rule at every frame), the defects that motion exposes, and the light
+//! list's order not mattering.
+
+mod common;
+use common::*;
+use restir::render::Renderer;
+use restir::verify::verify_frames;
+use restir_frame::*;
+
+// Small images and many runs: the tile rule is applied at 16 frames, and 1/Z's heavy tails
+// put 3 of 192 tiles past |z| = 4 now and then at 64x48 with 192 runs (and pass at 512).
+const SIZE: (u32, u32) = (32, 24);
+
+/// Verdicts of every frame of `frames`, on the CPU twin (many runs of whole sequences).
+fn verdicts(file: &str, s: &Settings, runs: u32, frames: u32) -> Vec<String> {
+    verdicts_of(&scene(file), file, s, runs, frames)
+}
+
+fn verdicts_of(
+    scene: &restir_scene::Scene,
+    file: &str,
+    s: &Settings,
+    runs: u32,
+    frames: u32,
+) -> Vec<String> {
+    let mut r = Renderer::new(None, scene, SIZE.0, SIZE.1).unwrap();
+    let all: Vec<u32> = (0..frames).collect();
+    verify_frames(&mut r, scene, s, runs, frames, SIZE, &all, |_| {})
+        .unwrap()
+        .into_iter()
+        .map(|o| {
+            let rep = o.report;
+            eprintln!(
+                "{file} {:?} {:?} frame {}: energy {:.5} +- {:.5}, block |z| {:.2} -> {} {:?}",
+                s.mis,
+                (s.temporal, s.spatial),
+                rep.frames,
+                rep.energy_ratio,
+                rep.energy_ratio_se,
+                rep.block_z_max_abs,
+                rep.verdict,
+                rep.reasons
+            );
+            rep.verdict
+        })
+        .collect()
+}
+
+fn unbiased() -> Settings {
+    Settings {
+        unbiased: true,
+        spatial_radius: 5.0,
+        ..Settings::default()
+    }
+}
+
+fn all_pass(file: &str, s: &Settings, runs: u32) {
+    let v = verdicts(file, s, runs, scene(file).frames().unwrap());
+    let failing: Vec<usize> = (0..v.len())
+        .filter(|&f| v[f] != "PASS")
+        .map(|f| f + 1)
+        .collect();
+    assert!(failing.is_empty(), "{file} {s:?}: frames {failing:?} fail");
+}
+
+/// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
+/// targets at the previous surfaces.
+#[test]
+fn moving_camera_passes_at_every_frame() {
+    let file = "scenes/moving_camera.toml";
+    all_pass(file, &unbiased(), 384);
+    all_pass(
+        file,
+        &Settings {
+            mis: Mis::Pairwise,
+            ..unbiased()
+        },
+        384,
+    );
+    all_pass(
+        file,
+        &Settings {
+            spatial: false,
+            ..unbiased()
+        },
+        384,
+    );
+}
+
+/// Every frame of the moving lights, the frames right after a light switches off, on,
+/// appears or vanishes included (frames 4, 5, 9, 11 of 16).
+#[test]
+fn moving_lights_pass_at_every_frame() {
+    let file = "scenes/moving_lights.toml";
+    all_pass(file, &unbiased(), 384);
+    all_pass(
+        file,
+        &Settings {
+            mis: Mis::Pairwise,
+            ..unbiased()
+        },
+        384,
+    );
+    all_pass(
+        file,
+        &Settings {
+            mis: Mis::Balance,
+            ..unbiased()
+        },
+        384,
+    );
+    all_pass(
+        file,
+        &Settings {
+            spatial: false,
+            mis: Mis::Pairwise,
+            ..unbiased()
+        },
+        384,
+    );
+}
+
+/// The checks can fail: the previous target evaluated at the current surface (invisible
+/// under a still camera, where the surfaces are bitwise equal), and reuse without
+/// light-id translation.
+#[test]
+fn motion_defects_fail() {
+    for (file, defect) in [
+        ("scenes/moving_camera.toml", Defect::PrevTargetAtCurrent),
+        ("scenes/moving_lights.toml", Defect::PrevTargetAtCurrent),
+        ("scenes/moving_lights.toml", Defect::NoLightTranslation),
+    ] {
+        let v = verdicts(
+            file,
+            &Settings {
+                defect,
+                ..unbiased()
+            },
+            128,
+            16,
+        );
+        let failing = v.iter().filter(|v| *v != "PASS").count();
+        assert!(
+            failing >= 8,
+            "{file} {defect:?}: only {failing} of 16 frames fail"
+        );
+    }
+}
+
+/// The light list reordered every frame or kept in file order: the same references at
+/// every frame, the same previous lights through the translation, and both pass.
+#[test]
+fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
+    let file = "scenes/moving_lights.toml";
+    let text = std::fs::read_to_string(repo().join(file)).unwrap();
+    let plain = text.replace("shuffle_lights = true", "shuffle_lights = false");
+    assert_ne!(plain, text);
+    let (a, b) = (scene(file), scene_from(&plain));
+    for f in 0..16 {
+        let (sa, sb) = (a.at(f), b.at(f));
+        assert_eq!(sa.lights.len(), sb.lights.len(), "frame {f}");
+        let ua = sa.frame_uniforms(&unbiased(), SIZE.0, SIZE.1, f);
+        let ra = restir_cpu::reference(&sa, &ua);
+        let rb = restir_cpu::reference(&sb, &sb.frame_uniforms(&unbiased(), SIZE.0, SIZE.1, f));
+        let diff = ra
+            .iter()
+            .zip(&rb)
+            .map(|(x, y)| (x[0] - y[0]).abs() / x[0].abs().max(1e-30))
+            .fold(0.0, f32::max);
+        assert!(diff < 1e-5, "frame {f}: references differ by {diff}");
+        // Each light of this frame that existed before maps to the same previous light.
+        for (k, l) in sa.lights.iter().enumerate() {
+            let p = sa.light_links[k].to_previous;
+            if p != NO_LIGHT {
+                let prev = sa.prev_lights[p as usize];
+                let back = sa.light_links[p as usize].to_current;
+                assert_eq!(back, k as u32, "frame {f}: translation is not a round trip");
+                if f > 0 {
+                    let moved =
+                        (glam::Vec3::from(prev.position) - glam::Vec3::from(l.position)).length();
+                    assert!(moved < 70.0, "frame {f}: light {k} jumped {moved} units");
+                }
+            }
+        }
+        if f > 0 && a.animation.as_ref().unwrap().shuffle_lights {
+            assert_ne!(
+                sa.lights, sb.lights,
+                "frame {f}: the shuffle kept file order"
+            );
+        }
+    }
+    let s = Settings {
+        mis: Mis::Pairwise,
+        ..unbiased()
+    };
+    let v = verdicts_of(&b, "moving_lights in file order", &s, 384, 16);
+    assert!(v.iter().all(|v| v == "PASS"), "in file order: {v:?}");
+}
