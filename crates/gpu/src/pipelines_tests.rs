@@ -249,10 +249,17 @@ fn missing_twins(wgsl: &str, rust: &str, main_twin: &str) -> Vec<String> {
     missing
 }
 
-/// The Rust file a WGSL file pairs with by stem: in the CPU twin, or (RNG) the frame crate.
+/// The Rust file a WGSL file pairs with by stem: in the CPU twin, or (RNG) the frame crate;
+/// with the parts a long one is split into, `<stem>_<part>.rs`.
 fn rust_twin(stem: &str) -> String {
     for dir in ["crates/cpu/src", "crates/frame/src"] {
-        if let Ok(s) = std::fs::read_to_string(repo().join(format!("{dir}/{stem}.rs"))) {
+        if let Ok(mut s) = std::fs::read_to_string(repo().join(format!("{dir}/{stem}.rs"))) {
+            for e in std::fs::read_dir(repo().join(dir)).unwrap() {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                if name.starts_with(&format!("{stem}_")) && name.ends_with(".rs") {
+                    s += &std::fs::read_to_string(repo().join(dir).join(name)).unwrap();
+                }
+            }
             return s;
         }
     }
