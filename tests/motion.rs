@@ -190,6 +190,9 @@ fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
             );
         }
     }
+    // Past its end the animation holds: frame 20 is frame 15, and nothing moves.
+    let (end, past) = (a.at(15), a.at(20));
+    assert!(past.unchanged && past.lights == end.lights && !end.unchanged);
     let s = Settings {
         mis: Mis::Pairwise,
         ..unbiased()

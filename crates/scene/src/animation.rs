@@ -207,8 +207,9 @@ impl Scene {
         let Some(a) = &self.animation else {
             return Cow::Borrowed(self);
         };
+        // Past the last frame the animation holds: its previous frame is the same frame.
+        let p = f.saturating_sub(1).min(a.frames - 1);
         let f = f.min(a.frames - 1);
-        let p = f.saturating_sub(1);
         let (mut lights, ids) = a.lights(f);
         let (prev_lights, prev_ids) = a.lights(p);
         let (light_table, pmf) = crate::lights::alias_table(&light_power(&lights));
