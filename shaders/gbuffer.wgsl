@@ -8,7 +8,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let i = id.y * frame.width + id.x;
     let ray = primary_ray(frame.camera, frame.width, frame.height, id.x, id.y);
-    let h = trace(ray.o, ray.d, T_INF, false);
+    let h = trace(tree_of(false), ray.o, ray.d, T_INF, false);
     var g: GBufferEntry;
     if h.prim == NO_PRIM {
         gbuffer_current[i] = g;
@@ -43,5 +43,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     g.normal = n;
     g.hit = 1u;
     g.albedo = albedo;
+    g.object = prim_objects[h.prim].object;
     gbuffer_current[i] = g;
 }

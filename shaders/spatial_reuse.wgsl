@@ -12,7 +12,7 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
 // on screen, is not the pixel itself and passes the similarity test.
 // Every source is of this frame.
 fn source_light(n: u32, light: u32) -> SourceLight {
-    return SourceLight(true, lights[light]);
+    return SourceLight(true, lights[light], false);
 }
 
 fn reuse_source(q: Receiver, n: u32) -> Source {

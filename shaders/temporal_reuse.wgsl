@@ -18,13 +18,19 @@ fn translated(r: Reservoir) -> Reservoir {
 // Source 1's targets are the previous frame's: its lights, through the translation.
 fn source_light(n: u32, light: u32) -> SourceLight {
     if n == 0u {
-        return SourceLight(true, lights[light]);
+        return SourceLight(true, lights[light], false);
     }
     let k = light_links[light].to_previous;
     if k == NO_LIGHT {
-        return SourceLight(false, lights_previous[0]);
+        return SourceLight(false, lights_previous[0], true);
     }
-    return SourceLight(true, lights_previous[k]);
+    return SourceLight(true, lights_previous[k], true);
+}
+
+// Where point x of an object with motion m was in the previous frame.
+fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
+    let h = vec4<f32>(x, 1.0);
+    return vec3<f32>(dot(m.row0, h), dot(m.row1, h), dot(m.row2, h));
 }
 
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
@@ -36,11 +42,13 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     }
     s.valid = false;
     s.draw = 1u;
-    let pr = project(frame.prev_camera, frame.width, frame.height, q.g.position);
+    // Where the surface point was: moved back with its object, seen by the previous camera.
+    let was = object_motion_apply(objects[q.g.object], q.g.position);
+    let pr = project(frame.prev_camera, frame.width, frame.height, was);
     if pr.w > 0.0 {
         let j = u32(pr.y) * frame.width + u32(pr.x);
         let gp = gbuffer_previous[j];
-        if similar(q.g, gp, pr.z) {
+        if similar(q.g, gp, pr.z) && gp.object == q.g.object {
             s.valid = true;
             s.g = gp;
             s.r = translated(stored[j]);

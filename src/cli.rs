@@ -48,6 +48,8 @@ pub enum DefectArg {
     PrevTargetAtCurrent,
     /// Temporal reuse without light-id translation between frames.
     NoLightTranslation,
+    /// Temporal reuse traces previous shadow rays through the current geometry.
+    PrevVisibilityCurrentGeometry,
 }
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
@@ -266,6 +268,9 @@ impl ModeArgs {
                 Some(DefectArg::ScaleRegion) => Defect::ScaleRegion,
                 Some(DefectArg::PrevTargetAtCurrent) => Defect::PrevTargetAtCurrent,
                 Some(DefectArg::NoLightTranslation) => Defect::NoLightTranslation,
+                Some(DefectArg::PrevVisibilityCurrentGeometry) => {
+                    Defect::PrevVisibilityCurrentGeometry
+                }
             },
         }
     }

@@ -31,6 +31,8 @@ pub struct Report {
     pub timing_source: &'static str,
     pub median_frame_ms: f64,
     pub median_pass_ms: BTreeMap<&'static str, f64>,
+    /// With moving objects: the BVH build of each animation frame (obvhs, at load), ms.
+    pub bvh_build_ms: Option<Vec<f64>>,
     pub per_frame: Vec<FrameReport>,
     pub reference: Option<ReferenceReport>,
     pub memory: Memory,

@@ -148,7 +148,25 @@ fn structural() -> Vec<(String, String)> {
     let anim = "\n[animation]\nframes = 8\n";
     let light_keys =
         |keys: &str| TINY.replace("intensity = 10.0", &format!("intensity = 10.0\n{keys}")) + anim;
-    let cases: [(String, &str); 12] = [
+    let sphere_keys = |keys: &str| {
+        TINY.replace(
+            "material = \"grey\"",
+            &format!("material = \"grey\"\n{keys}"),
+        )
+    };
+    let cases: [(String, &str); 15] = [
+        (
+            sphere_keys("keys = [{ frame = 0, translation = [1, 0, 0] }]"),
+            "keys",
+        ),
+        (
+            sphere_keys("keys = [{ frame = 9, translation = [1, 0, 0] }]") + anim,
+            "keys[0].frame",
+        ),
+        (
+            sphere_keys("keys = [{ frame = 1, rotation = [inf, 0, 0] }]") + anim,
+            "keys[0].rotation[0]",
+        ),
         (
             light_keys("keys = [{ frame = 0, position = [0, 0, 4] }]").replace(anim, ""),
             "lights[0].keys",

@@ -153,6 +153,7 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         ("scenes/moving_camera.toml", 7),
         ("scenes/moving_lights.toml", 5),
         ("scenes/moving_lights.toml", 9),
+        ("scenes/moving_objects.toml", 6),
     ] {
         for mis in [Mis::OneOverZ, Mis::Pairwise] {
             per_pass_at(

@@ -121,6 +121,23 @@ fn moving_lights_pass_at_every_frame() {
     );
 }
 
+/// Every frame of the moving objects: rolling spheres, a sliding panel, a turning mesh;
+/// moving shadows and disocclusions, the previous frame's shadow rays through the
+/// previous frame's BVH.
+#[test]
+fn moving_objects_pass_at_every_frame() {
+    let file = "scenes/moving_objects.toml";
+    all_pass(file, &unbiased(), 384);
+    all_pass(
+        file,
+        &Settings {
+            mis: Mis::Pairwise,
+            ..unbiased()
+        },
+        384,
+    );
+}
+
 /// The checks can fail: the previous target evaluated at the current surface (invisible
 /// under a still camera, where the surfaces are bitwise equal), and reuse without
 /// light-id translation.
@@ -130,6 +147,12 @@ fn motion_defects_fail() {
         ("scenes/moving_camera.toml", Defect::PrevTargetAtCurrent),
         ("scenes/moving_lights.toml", Defect::PrevTargetAtCurrent),
         ("scenes/moving_lights.toml", Defect::NoLightTranslation),
+        ("scenes/moving_objects.toml", Defect::PrevTargetAtCurrent),
+        // The approximation a previous BVH avoids: 0.91 of the energy by frame 16.
+        (
+            "scenes/moving_objects.toml",
+            Defect::PrevVisibilityCurrentGeometry,
+        ),
     ] {
         let v = verdicts(
             file,

@@ -113,6 +113,8 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
 struct SourceLight {
     present: bool,
     light: PointLight,
+    // The source is the previous frame's: its shadow rays see the previous geometry.
+    previous: bool,
 }
 
 // p_i(y): source n's target at its surface src, in the source's own frame.
@@ -132,7 +134,7 @@ fn visible_target_if(src: GBufferEntry, n: u32, light: u32, trace: bool) -> f32 
         return 0.0;
     }
     let p = luminance(unshadowed(src, sl.light));
-    if p > 0.0 && trace && occluded_from(src, sl.light.position) {
+    if p > 0.0 && trace && occluded_from(src, sl.light.position, sl.previous) {
         return 0.0;
     }
     return p;

@@ -28,11 +28,26 @@ struct Hit {
     prim: u32,
 }
 
+// A BVH in `nodes` and `primitives`: this frame's at 0, the previous frame's (moving
+// objects) after it; child and primitive indices are relative to `node_base`, `prim_base`.
+struct Tree {
+    node_base: u32,
+    prim_base: u32,
+    node_count: u32,
+}
+
+fn tree_of(previous: bool) -> Tree {
+    if previous {
+        return Tree(frame.prev_node_offset, frame.prev_prim_offset, frame.prev_node_count);
+    }
+    return Tree(0u, 0u, frame.node_count);
+}
+
 // Tests one leaf's primitives, shrinking `tmax`; true when an any-hit query is answered.
-fn intersect_leaf(first: u32, count: u32, o: vec3<f32>, d: vec3<f32>, tmax: ptr<function, f32>,
-                  hit: ptr<function, Hit>, any: bool) -> bool {
+fn intersect_leaf(tree: Tree, first: u32, count: u32, o: vec3<f32>, d: vec3<f32>,
+                  tmax: ptr<function, f32>, hit: ptr<function, Hit>, any: bool) -> bool {
     for (var id = first; id < first + count; id++) {
-        let t = hit_primitive(primitives[id], o, d, 0.0);
+        let t = hit_primitive(primitives[tree.prim_base + id], o, d, 0.0);
         if t < *tmax {
             *tmax = t;
             *hit = Hit(t, id);
@@ -49,28 +64,28 @@ fn intersect_leaf(first: u32, count: u32, o: vec3<f32>, d: vec3<f32>, tmax: ptr<
 // variable), which costs lavapipe about a third of a shadow ray.
 var<private> stack: array<u32, BVH_STACK>;
 
-// A port of obvhs's Bvh2::ray_traverse_dynamic: closest hit, or with `any` the first hit
-// closer than `tmax_in` (early exit).
-fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
+// A port of obvhs's Bvh2::ray_traverse_dynamic in `tree`: closest hit, or with `any` the
+// first hit closer than `tmax_in` (early exit).
+fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
     var hit = Hit(T_INF, NO_PRIM);
-    if frame.node_count == 0u {
+    if tree.node_count == 0u {
         return hit;
     }
     let inv = vec3<f32>(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
     var tmax = tmax_in;
-    let root = nodes[0];
+    let root = nodes[tree.node_base];
     if !(aabb_t(root, o, inv) < tmax) {
         return hit;
     }
     if root.prim_count > 0u {
-        _ = intersect_leaf(root.first_index, root.prim_count, o, d, &tmax, &hit, any);
+        _ = intersect_leaf(tree, root.first_index, root.prim_count, o, d, &tmax, &hit, any);
         return hit;
     }
     var sp = 0u;
     var cur = root.first_index;
     loop {
-        let a = nodes[cur];
-        let b = nodes[cur + 1u];
+        let a = nodes[tree.node_base + cur];
+        let b = nodes[tree.node_base + cur + 1u];
         let ta = aabb_t(a, o, inv);
         let tb = aabb_t(b, o, inv);
         // Nearer child first, as obvhs orders them (selects, not branches, for SIMD).
@@ -83,14 +98,14 @@ fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
         let right_count = select(b.prim_count, a.prim_count, swap);
         var go_left = lt < tmax;
         if go_left && left_count > 0u {
-            if intersect_leaf(left_first, left_count, o, d, &tmax, &hit, any) {
+            if intersect_leaf(tree, left_first, left_count, o, d, &tmax, &hit, any) {
                 return hit;
             }
             go_left = false;
         }
         var go_right = rt < tmax;
         if go_right && right_count > 0u {
-            if intersect_leaf(right_first, right_count, o, d, &tmax, &hit, any) {
+            if intersect_leaf(tree, right_first, right_count, o, d, &tmax, &hit, any) {
                 return hit;
             }
             go_right = false;
@@ -115,11 +130,12 @@ fn trace(o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
 }
 
 fn occluded(g: GBufferEntry, light: u32) -> bool {
-    return occluded_from(g, lights[light].position);
+    return occluded_from(g, lights[light].position, false);
 }
 
-// Whether geometry blocks the segment from surface g to a light at `light_position`.
-fn occluded_from(g: GBufferEntry, light_position: vec3<f32>) -> bool {
+// Whether geometry blocks the segment from surface g to a light at `light_position`, in
+// this frame's geometry or (`previous`) the previous frame's.
+fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> bool {
     let o = g.position + g.normal * frame.ray_offset;
     let to = light_position - o;
     let dist = length(to);
@@ -127,5 +143,5 @@ fn occluded_from(g: GBufferEntry, light_position: vec3<f32>) -> bool {
     if !(tmax > 0.0) {
         return false;
     }
-    return trace(o, to / dist, tmax, true).prim != NO_PRIM;
+    return trace(tree_of(previous), o, to / dist, tmax, true).prim != NO_PRIM;
 }

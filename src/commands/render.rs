@@ -70,6 +70,14 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     if animated {
         std::fs::create_dir_all(out.path("frames"))?;
     }
+    if let Some(a) = scene.animation.as_ref().filter(|a| a.moving_objects) {
+        let mut ms: Vec<f64> = a.geometry.iter().map(|g| g.build_ms).collect();
+        eprintln!(
+            "moving objects: {} BVHs built at load, {:.2} ms each (median)",
+            ms.len(),
+            restir_eval::median(&mut ms)
+        );
+    }
     for frame in 0..cli.frames {
         let last = frame + 1 == cli.frames;
         let ft = renderer.frame(&scene, &settings, frame)?;
@@ -150,6 +158,11 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         },
         median_frame_ms,
         median_pass_ms,
+        bvh_build_ms: scene
+            .animation
+            .as_ref()
+            .filter(|a| a.moving_objects)
+            .map(|a| a.geometry.iter().map(|g| g.build_ms).collect()),
         reference: reference.as_ref().map(|(r, ms)| ReferenceReport {
             file: out.final_path("reference.exr").display().to_string(),
             ms: *ms,

@@ -51,7 +51,7 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         normal: n.into(),
         hit: 1,
         albedo: checker_albedo(m, coord),
-        pad0: 0,
+        object: scene.prim_objects[id].object,
     }
 }
 

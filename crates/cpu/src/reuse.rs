@@ -199,7 +199,8 @@ pub fn visible_target_if(
         return 0.0;
     };
     let p = luminance(unshadowed(src, l, u.ray_offset));
-    if p > 0.0 && trace && occluded_from(scene, u, src, v3(l.position)) {
+    let geometry_previous = previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+    if p > 0.0 && trace && occluded_from(scene, u, src, v3(l.position), geometry_previous) {
         0.0
     } else {
         p

@@ -6,6 +6,7 @@ use crate::reuse::{reuse_pixel, same_surface, Receiver, Source};
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
+use restir_scene::motion::object_motion_apply;
 use restir_scene::Scene;
 
 /// The previous frame's reservoir with its light index translated into this frame's
@@ -53,9 +54,11 @@ pub fn temporal_reuse(
         }
         s.valid = false;
         s.draw = 1;
-        if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, v3(q.g.position)) {
+        // Where the surface point was: moved back with its object, seen by the previous camera.
+        let was = object_motion_apply(&scene.objects[q.g.object as usize], v3(q.g.position));
+        if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, was) {
             let j = (py * u.width + px) as usize;
-            if similar(&q.g, &gbuf_prev[j], depth) {
+            if similar(&q.g, &gbuf_prev[j], depth) && gbuf_prev[j].object == q.g.object {
                 s.valid = true;
                 // The reservoir's targets are the previous frame's: its surface, lights.
                 s.g = gbuf_prev[j];

@@ -27,10 +27,20 @@ pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
 
 /// Any hit with 0 < t < tmax.
 pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
-    let Some(bvh) = scene.bvh.bvh2.as_ref() else {
+    any_hit_in(scene, false, o, d, tmax)
+}
+
+/// Any hit with 0 < t < tmax in this frame's geometry, or with `previous` in the previous
+/// frame's (the same, unless objects move).
+pub fn any_hit_in(scene: &Scene, previous: bool, o: Vec3, d: Vec3, tmax: f32) -> bool {
+    let (bvh, base) = match (&scene.prev_tree, previous) {
+        (Some(t), true) => (t.bvh2.as_ref(), t.prim_offset as usize),
+        _ => (scene.bvh.bvh2.as_ref(), 0),
+    };
+    let Some(bvh) = bvh else {
         return false;
     };
-    let prims = &scene.primitives;
+    let prims = &scene.primitives[base..];
     !bvh.ray_traverse_miss(obvhs_ray(o, d, tmax), |_, id| {
         hit_primitive(&prims[id], o, d, 0.0)
     })
@@ -38,15 +48,23 @@ pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
 
 /// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
 pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
-    occluded_from(scene, u, g, v3(scene.lights[light as usize].position))
+    occluded_from(
+        scene,
+        u,
+        g,
+        v3(scene.lights[light as usize].position),
+        false,
+    )
 }
 
-/// Whether geometry blocks the segment from surface `g` to a light at `light_position`.
+/// Whether geometry blocks the segment from surface `g` to a light at `light_position`,
+/// in this frame's geometry or (`previous`) the previous frame's.
 pub fn occluded_from(
     scene: &Scene,
     u: &FrameUniforms,
     g: &GBufferEntry,
     light_position: Vec3,
+    previous: bool,
 ) -> bool {
     let o = v3(g.position) + v3(g.normal) * u.ray_offset;
     let to = light_position - o;
@@ -55,5 +73,5 @@ pub fn occluded_from(
     if !(tmax > 0.0) {
         return false;
     }
-    any_hit(scene, o, to / dist, tmax)
+    any_hit_in(scene, previous, o, to / dist, tmax)
 }

@@ -52,7 +52,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         workgroup: PIXELS,
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
-        reads: &["nodes", "primitives", "frame", "materials"],
+        reads: &["nodes", "primitives", "frame", "materials", "prim_objects"],
         writes: &["gbuffer_current"],
     },
     PassInfo {
@@ -108,6 +108,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "lights",
             "lights_previous",
             "light_links",
+            "objects",
             "gbuffer_current",
             "gbuffer_previous",
             "stored",

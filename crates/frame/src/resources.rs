@@ -27,6 +27,7 @@ pub enum Count {
     Nodes,
     Primitives,
     Materials,
+    Objects,
     Lights,
     LightTable,
 }
@@ -95,7 +96,7 @@ impl GpuShared for Rgba {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 16] = [
+pub const RESOURCES: [Resource; 18] = [
     row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -104,6 +105,8 @@ pub const RESOURCES: [Resource; 16] = [
     // The previous frame's lights, where temporal reuse evaluates the previous target.
     row!("lights_previous", 0, 5, Read, PointLight, Lights, Own, "previous light list"),
     row!("light_links", 0, 6, Read, LightLink, Lights, Own, "light-id translation"),
+    row!("prim_objects", 0, 7, Read, PrimObject, Primitives, Own, "primitive-object list"),
+    row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
     row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
     row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious, "G-buffer"),
@@ -126,6 +129,7 @@ pub struct Sizes {
     pub materials: u64,
     pub lights: u64,
     pub light_table: u64,
+    pub objects: u64,
 }
 
 impl Resource {
@@ -137,6 +141,7 @@ impl Resource {
             Count::Nodes => s.nodes,
             Count::Primitives => s.primitives,
             Count::Materials => s.materials,
+            Count::Objects => s.objects,
             Count::Lights => s.lights,
             Count::LightTable => s.light_table,
         }

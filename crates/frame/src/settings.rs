@@ -38,6 +38,9 @@ pub enum Defect {
     /// Temporal reuse reads the previous reservoir's light index as an index into this
     /// frame's light list.
     NoLightTranslation = 6,
+    /// Temporal reuse traces the previous reservoir's shadow rays through the current
+    /// geometry (the approximation that keeping the previous BVH avoids).
+    PrevVisibilityCurrentGeometry = 7,
 }
 
 /// How RIS draws its candidate lights (the source pdf; `lights`).

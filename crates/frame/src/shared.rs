@@ -73,6 +73,23 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// The file object a primitive belongs to (`primitives` order).
+    pub struct PrimObject {
+        pub object: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// Where a point of an object was in the previous frame: the affine map
+    /// previous pose * current pose^-1, as three rows (x' = row . (x, 1)).
+    pub struct ObjectMotion {
+        pub row0: [f32; 4] => "vec4<f32>",
+        pub row1: [f32; 4] => "vec4<f32>",
+        pub row2: [f32; 4] => "vec4<f32>",
+    }
+}
+
+gpu_struct! {
     /// Light-id translation between the previous frame's light list and this one's (lists
     /// change length and order when lights appear, vanish or are reordered). Entry i
     /// holds where the previous list's light i is now, and where this list's light i was;
@@ -156,6 +173,12 @@ gpu_struct! {
         /// 1 when lights and geometry are bitwise those of the previous frame, so that a
         /// surface bitwise equal to last frame's sees what it saw (the `twin` shortcut).
         pub scene_unchanged: u32 => "u32",
+        /// Where the previous frame's BVH and primitives start in `nodes` and `primitives`
+        /// (0 for still geometry: they are the current ones), and its node count.
+        pub prev_node_offset: u32 => "u32",
+        pub prev_prim_offset: u32 => "u32",
+        pub prev_node_count: u32 => "u32",
+        pub pad0: u32 => "u32",
     }
 }
 
@@ -179,7 +202,9 @@ gpu_struct! {
         pub normal: [f32; 3] => "vec3<f32>",
         pub hit: u32 => "u32",
         pub albedo: [f32; 3] => "vec3<f32>",
-        pub pad0: u32 => "u32",
+        /// The file object (sphere, quad or mesh) hit: temporal reuse rejects a
+        /// previous pixel on another object.
+        pub object: u32 => "u32",
     }
 }
 
@@ -216,6 +241,8 @@ pub fn wgsl_structs() -> String {
         PointLight::wgsl_decl(),
         AliasEntry::wgsl_decl(),
         LightLink::wgsl_decl(),
+        PrimObject::wgsl_decl(),
+        ObjectMotion::wgsl_decl(),
         BvhNode::wgsl_decl(),
         Camera::wgsl_decl(),
         FrameUniforms::wgsl_decl(),

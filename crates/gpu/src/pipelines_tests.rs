@@ -202,9 +202,13 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 6] = [
+const TWIN_ALIASES: [(&str, &[&str]); 8] = [
     // obvhs's traversal is the CPU twin; the WGSL is a port of it.
     ("trace", &["closest_hit", "any_hit"]),
+    // Which BVH a ray goes through: `any_hit_in`'s `previous`.
+    ("tree_of", &["any_hit_in"]),
+    // The host computes object motions (restir_scene::motion, which also applies them).
+    ("object_motion_apply", &[]),
     ("safe_inverse", &[]),
     ("aabb_t", &[]),
     ("intersect_leaf", &[]),

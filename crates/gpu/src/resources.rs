@@ -49,13 +49,20 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
     bytemuck::cast_slice(v)
 }
 
-/// The scene rows that change between the frames of an animation.
+/// The scene rows that change between the frames of an animation, and those that change
+/// too when objects move.
 pub const ANIMATED_ROWS: [&str; 4] = ["lights", "light_table", "lights_previous", "light_links"];
+pub const MOVING_ROWS: [&str; 4] = ["nodes", "primitives", "prim_objects", "objects"];
 
 impl Buffers {
-    /// Writes frame f's lights and light-id translation (`scene` is `Scene::at(f)`).
+    /// Writes frame f's lights and light-id translation, and with moving objects both
+    /// frames' geometry (`scene` is `Scene::at(f)`).
     pub fn upload_frame(&self, ctx: &GpuContext, scene: &Scene) {
-        for r in RESOURCES.iter().filter(|r| ANIMATED_ROWS.contains(&r.name)) {
+        let moving = scene.prev_tree.is_some();
+        let rows = RESOURCES.iter().filter(|r| {
+            ANIMATED_ROWS.contains(&r.name) || (moving && MOVING_ROWS.contains(&r.name))
+        });
+        for r in rows {
             if let Some(data) = scene_data(scene, r) {
                 ctx.queue.write_buffer(&self.own[r.name], 0, data);
             }
@@ -73,6 +80,8 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "light_table" => bytes_of(&scene.light_table),
         "lights_previous" => bytes_of(&scene.prev_lights),
         "light_links" => bytes_of(&scene.light_links),
+        "prim_objects" => bytes_of(&scene.prim_objects),
+        "objects" => bytes_of(&scene.objects),
         _ => return None,
     })
 }

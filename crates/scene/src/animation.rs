@@ -96,7 +96,7 @@ pub struct LightTracks {
     pub present: Vec<(u32, u32)>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Animation {
     pub frames: u32,
     /// Reorder the light list every frame (a fixed pseudo-random permutation per frame),
@@ -106,6 +106,11 @@ pub struct Animation {
     pub light_scale: f32,
     /// Every light of the file, in file order (its stable id is its position here).
     pub lights: Vec<LightTracks>,
+    /// Whether any object has keys; every file object's tracks (`ObjectTracks`), and
+    /// then every frame's geometry, built at load (empty when nothing moves).
+    pub moving_objects: bool,
+    pub objects: Vec<crate::motion::ObjectTracks>,
+    pub geometry: Vec<crate::motion::FrameGeometry>,
 }
 
 impl Animation {
@@ -220,13 +225,31 @@ impl Scene {
             |a: &PointLight, b: &PointLight| a.position == b.position && a.intensity == b.intensity;
         let unchanged = ids == prev_ids && lights.iter().zip(&prev_lights).all(|(a, b)| same(a, b));
         let mut s = self.clone();
+        if a.moving_objects {
+            let (cur, prev) = (&a.geometry[f as usize], &a.geometry[p as usize]);
+            let node_offset = cur.bvh.nodes.len() as u32;
+            s.bvh = crate::bvh::Bvh {
+                bvh2: cur.bvh.bvh2.clone(),
+                nodes: [&cur.bvh.nodes[..], &prev.bvh.nodes[..]].concat(),
+            };
+            s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
+            s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
+            s.prev_tree = Some(crate::model::PrevTree {
+                bvh2: prev.bvh.bvh2.clone(),
+                node_offset,
+                prim_offset: cur.primitives.len() as u32,
+                node_count: prev.bvh.nodes.len() as u32,
+            });
+            s.objects = crate::motion::motions(&cur.poses, &prev.poses);
+        }
         s.camera = a.camera_at(&self.base_camera, f);
         s.prev_camera = a.camera_at(&self.base_camera, p);
         s.light_links = light_links(&prev_ids, &ids, self.max_lights);
         s.lights = lights;
         s.prev_lights = prev_lights;
         s.light_table = light_table;
-        s.unchanged = unchanged;
+        s.unchanged = unchanged
+            && !(a.moving_objects && a.geometry[f as usize].poses != a.geometry[p as usize].poses);
         s.frame = f;
         Cow::Owned(s)
     }

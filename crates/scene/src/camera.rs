@@ -78,7 +78,13 @@ impl Scene {
             height,
             frame,
             light_count: self.lights.len() as u32,
-            node_count: self.bvh.nodes.len() as u32,
+            node_count: self.node_count(),
+            prev_node_offset: self.prev_tree.as_ref().map_or(0, |t| t.node_offset),
+            prev_prim_offset: self.prev_tree.as_ref().map_or(0, |t| t.prim_offset),
+            prev_node_count: self
+                .prev_tree
+                .as_ref()
+                .map_or(self.node_count(), |t| t.node_count),
             ..settings.mode_uniforms(self.extent)
         }
     }

@@ -269,15 +269,24 @@ pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
             ),
         ));
     }
-    let (bvh, primitives) = crate::bvh::Bvh::build(prims).map_err(|reason| SceneError {
-        file: path.to_path_buf(),
-        field: String::new(),
-        value: String::new(),
-        reason,
-    })?;
-    let extent = bvh.extent();
+    let mut animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
+    let geometry = crate::motion::scene_geometry(&c, &f, prims, animation.as_mut())?;
+    // Frame 0's size sets the shadow-ray offset of every frame, so that one visibility
+    // function holds across an animation.
+    let extent = geometry.bvh.extent();
+    let (max_nodes, max_prims) = match &animation {
+        Some(a) if a.moving_objects => (
+            2 * a
+                .geometry
+                .iter()
+                .map(|g| g.bvh.nodes.len())
+                .max()
+                .unwrap_or(0),
+            2 * geometry.primitives.len(),
+        ),
+        _ => (geometry.bvh.nodes.len(), geometry.primitives.len()),
+    };
     let power = crate::animation::light_power(&lights);
-    let animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
     // The bound must hold at every frame: each light at the largest colour and intensity
     // of its keys.
     let bound_power: Vec<f64> = match &animation {
@@ -308,11 +317,16 @@ pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
         film,
         camera,
         materials,
-        primitives,
+        primitives: geometry.primitives,
+        prim_objects: geometry.objects,
+        objects: crate::motion::motions(&geometry.poses, &geometry.poses),
+        prev_tree: None,
+        max_nodes,
+        max_prims,
         prev_lights: lights.clone(),
         lights,
         light_table,
-        bvh,
+        bvh: geometry.bvh,
         extent,
         frame: 0,
         prev_camera: camera,

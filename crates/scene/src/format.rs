@@ -157,35 +157,41 @@ pub(crate) struct CheckerFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a sphere table (center, radius, material)"
+    expecting = "a sphere table (center, radius, material, optional keys)"
 )]
 pub(crate) struct SphereFile {
     pub center: F3,
     pub radius: f64,
     pub material: String,
+    #[serde(default)]
+    pub keys: Vec<ObjectKeyFile>,
 }
 
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a quad table (origin, edge_u, edge_v, material)"
+    expecting = "a quad table (origin, edge_u, edge_v, material, optional keys)"
 )]
 pub(crate) struct QuadFile {
     pub origin: F3,
     pub edge_u: F3,
     pub edge_v: F3,
     pub material: String,
+    #[serde(default)]
+    pub keys: Vec<ObjectKeyFile>,
 }
 
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a mesh table (positions, triangles, material)"
+    expecting = "a mesh table (positions, triangles, material, optional keys)"
 )]
 pub(crate) struct MeshFile {
     pub positions: Vec<F3>,
     pub triangles: Vec<I3>,
     pub material: String,
+    #[serde(default)]
+    pub keys: Vec<ObjectKeyFile>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -208,4 +214,17 @@ pub(crate) struct LightFile {
 #[serde(deny_unknown_fields, expecting = "a light table")]
 pub(crate) struct OneLight {
     pub lights: Vec<LightFile>,
+}
+
+/// A rigid object's pose at a frame: a translation, and a rotation about its centre
+/// (degrees about x, then y, then z), both relative to the file's geometry.
+#[derive(Deserialize, Debug)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an object key (frame and any of translation, rotation)"
+)]
+pub(crate) struct ObjectKeyFile {
+    pub frame: i64,
+    pub translation: Option<F3>,
+    pub rotation: Option<F3>,
 }

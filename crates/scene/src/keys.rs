@@ -6,6 +6,7 @@ use crate::camera::{CameraSpec, Projection};
 use crate::error::{Ctx, SceneError};
 use crate::file::MAX_COORD;
 use crate::format::*;
+use crate::motion::ObjectTracks;
 use glam::Vec3;
 
 pub(crate) fn validate_animation(
@@ -15,6 +16,13 @@ pub(crate) fn validate_animation(
     light_scale: f32,
 ) -> Result<Option<Animation>, SceneError> {
     let Some(a) = &f.animation else {
+        if let Some(field) = object_fields(f).find(|(_, keys)| !keys.is_empty()) {
+            return Err(c.err(
+                format!("{}.keys", field.0),
+                "given",
+                "keys need an [animation] table with its frame count",
+            ));
+        }
         let keyed = f
             .lights
             .iter()
@@ -180,12 +188,40 @@ pub(crate) fn validate_animation(
         }
         lights.push(t);
     }
+    let mut objects = Vec::new();
+    for (field, keys, centre) in object_fields(f)
+        .zip(centres(f))
+        .map(|((n, k), c)| (n, k, c))
+    {
+        let mut t = ObjectTracks {
+            centre,
+            ..Default::default()
+        };
+        let mut last = None;
+        for (k, key) in keys.iter().enumerate() {
+            let field = format!("{field}.keys[{k}]");
+            let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
+            last = Some(fr);
+            if let Some(v) = key.translation {
+                let v = c.vec3(&format!("{field}.translation"), v, MAX_COORD)?;
+                t.translation.0.push((fr, v));
+            }
+            if let Some(v) = key.rotation {
+                let v = c.vec3(&format!("{field}.rotation"), v, 1e6)?;
+                t.rotation.0.push((fr, v));
+            }
+        }
+        objects.push(t);
+    }
     let anim = Animation {
         frames,
         shuffle_lights: a.shuffle_lights,
         camera: ct,
         light_scale,
         lights,
+        moving_objects: object_fields(f).any(|(_, k)| !k.is_empty()),
+        objects,
+        geometry: Vec::new(),
     };
     for fr in 0..frames {
         let cam = anim.camera_at(camera, fr);
@@ -203,4 +239,41 @@ pub(crate) fn validate_animation(
         }
     }
     Ok(Some(anim))
+}
+
+/// Every file object (spheres, quads, meshes, in that order: an object's number) with
+/// its field name and keys.
+fn object_fields(f: &SceneFile) -> impl Iterator<Item = (String, &Vec<ObjectKeyFile>)> {
+    let s = f
+        .spheres
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (format!("spheres[{i}]"), &o.keys));
+    let q = f
+        .quads
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (format!("quads[{i}]"), &o.keys));
+    let m = f
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (format!("meshes[{i}]"), &o.keys));
+    s.chain(q).chain(m)
+}
+
+/// The centre each object turns about: a sphere's centre, a quad's middle, a mesh's mean
+/// vertex (the file's numbers, checked before).
+fn centres(f: &SceneFile) -> impl Iterator<Item = Vec3> + '_ {
+    let v = |a: &F3| Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
+    let s = f.spheres.iter().map(move |o| v(&o.center));
+    let q = f
+        .quads
+        .iter()
+        .map(move |o| v(&o.origin) + 0.5 * (v(&o.edge_u) + v(&o.edge_v)));
+    let m = f
+        .meshes
+        .iter()
+        .map(move |o| o.positions.iter().map(v).sum::<Vec3>() / o.positions.len().max(1) as f32);
+    s.chain(q).chain(m)
 }

@@ -12,6 +12,7 @@ pub mod generate;
 mod keys;
 pub mod lights;
 pub mod model;
+pub mod motion;
 pub mod read;
 mod split;
 

@@ -1,7 +1,9 @@
 //! A validated scene, ready to render.
 
 use crate::camera::CameraSpec;
-use restir_frame::{AliasEntry, LightLink, Material, PointLight, Primitive};
+use restir_frame::{
+    AliasEntry, LightLink, Material, ObjectMotion, PointLight, PrimObject, Primitive,
+};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -42,9 +44,35 @@ pub struct Scene {
     /// The camera as the file gives it, before its keys.
     pub base_camera: CameraSpec,
     pub animation: Option<Arc<crate::animation::Animation>>,
+    /// Each primitive's file object, in `primitives` order.
+    pub prim_objects: Vec<PrimObject>,
+    /// Each file object's motion since the previous frame (identity when still).
+    pub objects: Vec<ObjectMotion>,
+    /// With moving objects, the previous frame's BVH, whose nodes and primitives follow
+    /// the current ones in `bvh.nodes` and `primitives`; None: the geometry is still.
+    pub prev_tree: Option<PrevTree>,
+    /// The most nodes and primitives any frame holds (both trees): what buffers hold.
+    pub max_nodes: usize,
+    pub max_prims: usize,
+}
+
+/// The previous frame's BVH, stored after the current one.
+#[derive(Clone)]
+pub struct PrevTree {
+    pub bvh2: Option<obvhs::bvh2::Bvh2>,
+    pub node_offset: u32,
+    pub prim_offset: u32,
+    pub node_count: u32,
 }
 
 impl Scene {
+    /// The current BVH's node count (the previous tree's nodes follow it).
+    pub fn node_count(&self) -> u32 {
+        self.prev_tree
+            .as_ref()
+            .map_or(self.bvh.nodes.len() as u32, |t| t.node_offset)
+    }
+
     /// Shadow rays start this far off the surface (`FrameUniforms::ray_offset`).
     pub fn ray_offset(&self) -> f32 {
         restir_frame::ray_offset(self.extent)
@@ -54,11 +82,12 @@ impl Scene {
     pub fn sizes(&self, width: u32, height: u32) -> restir_frame::resources::Sizes {
         restir_frame::resources::Sizes {
             pixels: width as u64 * height as u64,
-            nodes: self.bvh.nodes.len() as u64,
-            primitives: self.primitives.len() as u64,
+            nodes: self.max_nodes as u64,
+            primitives: self.max_prims as u64,
             materials: self.materials.len() as u64,
             lights: self.max_lights as u64,
             light_table: self.max_lights as u64,
+            objects: self.objects.len() as u64,
         }
     }
 }

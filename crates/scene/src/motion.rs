@@ -1,0 +1,198 @@
+//! Rigid objects that move: each object's pose per frame, and each frame's primitives and
+//! BVH (rebuilt by obvhs, once per frame at load), with the previous frame's beside them
+//! so that temporal reuse can trace the previous frame's shadow rays exactly.
+
+use crate::animation::Track;
+use crate::bvh::Bvh;
+use glam::{Affine3A, Mat3, Vec3};
+use restir_frame::{ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
+
+/// Most primitives times frames an animation with moving objects may hold: every frame's
+/// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
+pub const MAX_MOVING_PRIMITIVE_FRAMES: u64 = 1 << 22;
+
+/// A file object's keys: translation, and rotation about its centre (degrees about x,
+/// then y, then z), relative to the file's geometry.
+#[derive(Debug, Clone, Default)]
+pub struct ObjectTracks {
+    pub centre: Vec3,
+    pub translation: Track<Vec3>,
+    pub rotation: Track<Vec3>,
+}
+
+impl ObjectTracks {
+    pub fn pose(&self, f: u32) -> Affine3A {
+        let t = self.translation.linear(f, Vec3::ZERO);
+        let r = self.rotation.linear(f, Vec3::ZERO) * (std::f32::consts::PI / 180.0);
+        let rot =
+            Mat3::from_rotation_z(r.z) * Mat3::from_rotation_y(r.y) * Mat3::from_rotation_x(r.x);
+        Affine3A::from_translation(self.centre + t)
+            * Affine3A::from_mat3(rot)
+            * Affine3A::from_translation(-self.centre)
+    }
+}
+
+/// One frame's geometry: primitives and their objects in BVH leaf order, the BVH, and
+/// each object's pose.
+#[derive(Clone)]
+pub struct FrameGeometry {
+    pub bvh: Bvh,
+    pub primitives: Vec<Primitive>,
+    pub objects: Vec<PrimObject>,
+    pub poses: Vec<Affine3A>,
+    /// How long obvhs took to build `bvh` (ms).
+    pub build_ms: f64,
+}
+
+/// Builds the BVH of `prims` (file order; `object[i]` is primitive i's object) and
+/// returns the primitives and their objects in leaf order.
+pub fn build(
+    prims: Vec<Primitive>,
+    object: &[u32],
+    poses: Vec<Affine3A>,
+) -> Result<FrameGeometry, String> {
+    let t = std::time::Instant::now();
+    let (bvh, primitives) = Bvh::build(prims)?;
+    let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    let objects = match &bvh.bvh2 {
+        Some(b) => b
+            .primitive_indices
+            .iter()
+            .map(|&i| PrimObject {
+                object: object[i as usize],
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    Ok(FrameGeometry {
+        bvh,
+        primitives,
+        objects,
+        poses,
+        build_ms,
+    })
+}
+
+/// Frame f's geometry: every file primitive moved by its object's pose.
+pub fn frame_geometry(
+    base: &[Primitive],
+    object: &[u32],
+    tracks: &[ObjectTracks],
+    f: u32,
+) -> Result<FrameGeometry, String> {
+    let poses: Vec<Affine3A> = tracks.iter().map(|t| t.pose(f)).collect();
+    let prims = base
+        .iter()
+        .zip(object)
+        .map(|(p, &o)| {
+            let m = &poses[o as usize];
+            let mut q = *p;
+            q.p = m.transform_point3(Vec3::from(p.p)).into();
+            if p.kind != PRIM_SPHERE {
+                q.u = m.transform_vector3(Vec3::from(p.u)).into();
+                q.v = m.transform_vector3(Vec3::from(p.v)).into();
+            }
+            q
+        })
+        .collect();
+    build(prims, object, poses).map_err(|e| format!("frame {f}: {e}"))
+}
+
+/// previous pose * current pose^-1, per object: where a point of the object was.
+pub fn motions(current: &[Affine3A], previous: &[Affine3A]) -> Vec<ObjectMotion> {
+    current
+        .iter()
+        .zip(previous)
+        .map(|(c, p)| {
+            let m = glam::Mat4::from(*p * c.inverse());
+            ObjectMotion {
+                row0: m.row(0).into(),
+                row1: m.row(1).into(),
+                row2: m.row(2).into(),
+            }
+        })
+        .collect()
+}
+
+/// Where point x of an object with motion m was in the previous frame.
+pub fn object_motion_apply(m: &ObjectMotion, x: Vec3) -> Vec3 {
+    let h = x.extend(1.0);
+    Vec3::new(
+        glam::Vec4::from(m.row0).dot(h),
+        glam::Vec4::from(m.row1).dot(h),
+        glam::Vec4::from(m.row2).dot(h),
+    )
+}
+
+/// The scene's geometry at load: with moving objects every frame's (kept in the animation)
+/// and frame 0's returned; otherwise the one still frame. `prims` are in file order.
+pub(crate) fn scene_geometry(
+    c: &crate::error::Ctx,
+    f: &crate::format::SceneFile,
+    prims: Vec<Primitive>,
+    animation: Option<&mut crate::animation::Animation>,
+) -> Result<FrameGeometry, crate::error::SceneError> {
+    let (ns, nq) = (f.spheres.len() as u32, f.quads.len() as u32);
+    let mut object: Vec<u32> = (0..ns + nq).collect();
+    for (m, mesh) in f.meshes.iter().enumerate() {
+        object.extend(std::iter::repeat_n(
+            ns + nq + m as u32,
+            mesh.triangles.len(),
+        ));
+    }
+    let count = (ns + nq) as usize + f.meshes.len();
+    let fail = |reason: String| crate::error::SceneError {
+        file: c.file.to_path_buf(),
+        field: String::new(),
+        value: String::new(),
+        reason,
+    };
+    match animation {
+        Some(a) if a.moving_objects => {
+            let total = a.frames as u64 * prims.len() as u64;
+            if total > MAX_MOVING_PRIMITIVE_FRAMES {
+                return Err(c.err(
+                    "animation.frames",
+                    a.frames,
+                    &format!("with moving objects, frames x primitives may be at most {MAX_MOVING_PRIMITIVE_FRAMES} (every frame's BVH is kept); here {total}"),
+                ));
+            }
+            a.geometry = (0..a.frames)
+                .map(|fr| frame_geometry(&prims, &object, &a.objects, fr))
+                .collect::<Result<_, _>>()
+                .map_err(fail)?;
+            Ok(a.geometry[0].clone())
+        }
+        _ => build(prims, &object, vec![Affine3A::IDENTITY; count]).map_err(fail),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poses_turn_about_the_centre_and_motions_undo_them() {
+        let t = ObjectTracks {
+            centre: Vec3::new(1.0, 0.0, 0.0),
+            translation: Track(vec![(0, Vec3::ZERO), (4, Vec3::new(0.0, 4.0, 0.0))]),
+            rotation: Track(vec![(0, Vec3::ZERO), (4, Vec3::new(0.0, 0.0, 90.0))]),
+        };
+        // The centre only translates; a point one unit off it turns with the rotation.
+        assert!(
+            (t.pose(4).transform_point3(Vec3::new(1.0, 0.0, 0.0)) - Vec3::new(1.0, 4.0, 0.0))
+                .length()
+                < 1e-5
+        );
+        assert!(
+            (t.pose(4).transform_point3(Vec3::new(2.0, 0.0, 0.0)) - Vec3::new(1.0, 5.0, 0.0))
+                .length()
+                < 1e-5
+        );
+        let (cur, prev) = (t.pose(3), t.pose(2));
+        let m = motions(&[cur], &[prev]);
+        let x0 = Vec3::new(2.5, -1.0, 0.3);
+        let back = object_motion_apply(&m[0], cur.transform_point3(x0));
+        assert!((back - prev.transform_point3(x0)).length() < 1e-5);
+    }
+}
