@@ -1,6 +1,7 @@
 //! The `restir` program's library: one renderer over both backends, and the statistical
 //! unbiasedness check (`restir verify`).
 
+pub mod artefacts;
 pub mod render;
 pub mod sweep;
 pub mod verify;

@@ -16,6 +16,9 @@ pub struct FrameReport {
     pub passes_ms: BTreeMap<&'static str, f64>,
     #[serde(flatten)]
     pub error: Option<ErrorMetrics>,
+    /// An animated scene with `--reference`: this frame's temporal artefacts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub artefacts: Option<restir::artefacts::FrameArtefacts>,
 }
 
 #[derive(serde::Serialize)]
@@ -33,6 +36,9 @@ pub struct Report {
     pub median_pass_ms: BTreeMap<&'static str, f64>,
     /// With moving objects: the BVH build of each animation frame (obvhs, at load), ms.
     pub bvh_build_ms: Option<Vec<f64>>,
+    /// An animated scene with `--reference`: each change of the light list and the
+    /// frames its region took to come within 5% of its reference.
+    pub lag: Option<Vec<restir::artefacts::LagEvent>>,
     pub per_frame: Vec<FrameReport>,
     pub reference: Option<ReferenceReport>,
     pub memory: Memory,

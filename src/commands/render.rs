@@ -70,6 +70,8 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     if animated {
         std::fs::create_dir_all(out.path("frames"))?;
     }
+    let mut tracker = (animated && cli.reference)
+        .then(|| restir::artefacts::Tracker::new(width, height, &settings));
     if let Some(a) = scene.animation.as_ref().filter(|a| a.moving_objects) {
         let mut ms: Vec<f64> = a.geometry.iter().map(|g| g.build_ms).collect();
         eprintln!(
@@ -89,10 +91,17 @@ pub fn render(cli: RenderArgs) -> Result<()> {
             let name = format!("frames/{:04}.png", frame + 1);
             restir_eval::write_png(&out.path(&name), width, height, &image, scene.film.exposure)?;
         }
-        let error = reference.as_ref().map(|(r, _)| match animated && !last {
-            true => restir_eval::error_metrics(&image, &reference_at(frame)),
-            false => restir_eval::error_metrics(&image, r),
+        let frame_reference = reference.as_ref().map(|(r, _)| match animated && !last {
+            true => reference_at(frame),
+            false => r.clone(),
         });
+        let error = frame_reference
+            .as_ref()
+            .map(|r| restir_eval::error_metrics(&image, r));
+        let artefacts = match (&mut tracker, &frame_reference) {
+            (Some(t), Some(r)) => Some(t.frame(&scene, frame, &image, r)),
+            _ => None,
+        };
         progress.println(&match &error {
             Some(e) => format!(
                 "frame {:>4}  {:>9.2} ms  relMSE {:.5}  energy {:.4}",
@@ -109,9 +118,37 @@ pub fn render(cli: RenderArgs) -> Result<()> {
             ms,
             passes_ms,
             error,
+            artefacts,
         });
     }
     progress.finish();
+    if let Some(t) = &tracker {
+        let a: Vec<&restir::artefacts::FrameArtefacts> = per_frame
+            .iter()
+            .filter_map(|f| f.artefacts.as_ref())
+            .collect();
+        let mean = |v: Vec<f64>| match v.len() {
+            0 => "-".to_string(),
+            n => format!("{:.4}", v.iter().sum::<f64>() / n as f64),
+        };
+        eprintln!(
+            "artefacts (means over frames): flicker {}, relMSE disoccluded {} vs rest {}, error autocorrelation {} at 1 px, {} at 4 px",
+            mean(a.iter().filter_map(|a| a.flicker).collect()),
+            mean(a.iter().filter_map(|a| a.disocclusion_rel_mse).collect()),
+            mean(a.iter().map(|a| a.rest_rel_mse).collect()),
+            mean(a.iter().map(|a| a.error_autocorrelation[0]).collect()),
+            mean(a.iter().map(|a| a.error_autocorrelation[2]).collect()),
+        );
+        for e in t.lag() {
+            eprintln!(
+                "lag: a light {} at frame {} ({} pixels where it gives over 10%): within 5% after {}",
+                e.change,
+                e.frame,
+                e.region_pixels,
+                e.frames_to_within_5pct.map_or("never".to_string(), |k| format!("{k} frames"))
+            );
+        }
+    }
     if !restir_eval::all_finite(&image) {
         eprintln!("warning: the image holds NaN or Inf values");
     }
@@ -163,6 +200,7 @@ pub fn render(cli: RenderArgs) -> Result<()> {
             .as_ref()
             .filter(|a| a.moving_objects)
             .map(|a| a.geometry.iter().map(|g| g.build_ms).collect()),
+        lag: tracker.as_ref().map(|t| t.lag()),
         reference: reference.as_ref().map(|(r, ms)| ReferenceReport {
             file: out.final_path("reference.exr").display().to_string(),
             ms: *ms,

@@ -42,7 +42,7 @@ fn setup(unbiased: bool, mis: MisMode) -> (Scene, FrameUniforms, GBufferEntry) {
         normal: [0.0, 0.0, 1.0],
         hit: 1,
         albedo: [0.5, 0.5, 0.5],
-        pad0: 0,
+        object: 0,
     };
     (scene, u, g)
 }

@@ -28,6 +28,21 @@ pub fn translated(scene: &Scene, u: &FrameUniforms, r: Reservoir) -> Reservoir {
     r
 }
 
+/// The previous frame's pixel that saw surface point g: moved back with its object, seen
+/// by the previous camera, on the same object and passing the similarity test; None for a
+/// disocclusion (or off screen).
+pub fn reprojected(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: &GBufferEntry,
+    gbuf_prev: &[GBufferEntry],
+) -> Option<usize> {
+    let was = object_motion_apply(&scene.objects[g.object as usize], v3(g.position));
+    let (px, py, depth) = project(&u.prev_camera, u.width, u.height, was)?;
+    let j = (py * u.width + px) as usize;
+    (similar(g, &gbuf_prev[j], depth) && gbuf_prev[j].object == g.object).then_some(j)
+}
+
 /// Combine the pixel's reservoir with the previous frame's at the reprojected pixel.
 pub fn temporal_reuse(
     scene: &Scene,
@@ -54,23 +69,18 @@ pub fn temporal_reuse(
         }
         s.valid = false;
         s.draw = 1;
-        // Where the surface point was: moved back with its object, seen by the previous camera.
-        let was = object_motion_apply(&scene.objects[q.g.object as usize], v3(q.g.position));
-        if let Some((px, py, depth)) = project(&u.prev_camera, u.width, u.height, was) {
-            let j = (py * u.width + px) as usize;
-            if similar(&q.g, &gbuf_prev[j], depth) && gbuf_prev[j].object == q.g.object {
-                s.valid = true;
-                // The reservoir's targets are the previous frame's: its surface, lights.
-                s.g = gbuf_prev[j];
-                s.previous = true;
-                if u.defect == Defect::PrevTargetAtCurrent as u32 {
-                    (s.g, s.previous) = (q.g, false);
-                }
-                s.r = translated(scene, u, stored[j]);
-                s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
-                // A surface bitwise last frame's sees what it saw only if nothing moved.
-                s.twin = u.scene_unchanged != 0 && same_surface(&q.g, &gbuf_prev[j]);
+        if let Some(j) = reprojected(scene, u, &q.g, gbuf_prev) {
+            s.valid = true;
+            // The reservoir's targets are the previous frame's: its surface, lights.
+            s.g = gbuf_prev[j];
+            s.previous = true;
+            if u.defect == Defect::PrevTargetAtCurrent as u32 {
+                (s.g, s.previous) = (q.g, false);
             }
+            s.r = translated(scene, u, stored[j]);
+            s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
+            // A surface bitwise last frame's sees what it saw only if nothing moved.
+            s.twin = u.scene_unchanged != 0 && same_surface(&q.g, &gbuf_prev[j]);
         }
         s
     };
