@@ -33,6 +33,16 @@ fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m.row0, h), dot(m.row1, h), dot(m.row2, h));
 }
 
+// The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from draw 2
+// of the receiver's key, else none.
+fn permutation(key: u32) -> vec2<i32> {
+    if frame.temporal_permutation == 0u {
+        return vec2<i32>(0);
+    }
+    let r = rng_u32(key, 2u);
+    return vec2<i32>(i32(r % 3u) - 1, i32((r / 3u) % 3u) - 1);
+}
+
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
 // confidence capped at `temporal_cap` times the pixel's own.
 fn reuse_source(q: Receiver, n: u32) -> Source {
@@ -45,8 +55,10 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     // Where the surface point was: moved back with its object, seen by the previous camera.
     let was = object_motion_apply(objects[q.g.object], q.g.position);
     let pr = project(frame.prev_camera, frame.width, frame.height, was);
-    if pr.w > 0.0 {
-        let j = u32(pr.y) * frame.width + u32(pr.x);
+    let at = vec2<i32>(pr.xy) + permutation(q.key);
+    let inside = all(at >= vec2<i32>(0)) && all(at < vec2<i32>(i32(frame.width), i32(frame.height)));
+    if pr.w > 0.0 && inside {
+        let j = u32(at.y) * frame.width + u32(at.x);
         let gp = gbuffer_previous[j];
         if similar(q.g, gp, pr.z) && gp.object == q.g.object {
             s.valid = true;

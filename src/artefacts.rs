@@ -101,7 +101,8 @@ impl Tracker {
                 .iter()
                 .map(|g| {
                     g.hit != 0
-                        && restir_cpu::temporal_reuse::reprojected(&at, &u, g, g_prev).is_none()
+                        && restir_cpu::temporal_reuse::reprojected(&at, &u, g, g_prev, (0, 0))
+                            .is_none()
                 })
                 .collect(),
             _ => vec![false; w * h],

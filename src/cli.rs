@@ -196,6 +196,11 @@ pub struct ModeArgs {
     /// (one shadow ray per reused candidate) instead of the unshadowed p_hat (docs/estimators.md).
     #[arg(long)]
     pub reuse_visibility: bool,
+    /// Temporal reuse reads the previous reservoir a random -1..1 pixel off the
+    /// reprojected one in x and y (RTXDI's permutation sampling: decorrelates neighbouring
+    /// pixels' histories; unbiased modes stay unbiased).
+    #[arg(long)]
+    pub temporal_permutation: bool,
     /// Seed of the counter-based random numbers.
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
@@ -254,6 +259,7 @@ impl ModeArgs {
                 MisArg::Pairwise => Mis::Pairwise,
             },
             reuse_visibility: self.reuse_visibility,
+            temporal_permutation: self.temporal_permutation,
             seed: self.seed,
             light_sampler: match self.light_sampler {
                 LightSamplerArg::Uniform => LightSamplerKind::Uniform,

@@ -167,6 +167,11 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         }
         per_pass_at(file, scaled_settings(W, false), frame);
     }
+    let permuted = Settings {
+        temporal_permutation: true,
+        ..scaled_settings(W, true)
+    };
+    per_pass_at("scenes/moving_objects.toml", permuted, 6);
 }
 
 #[test]

@@ -128,6 +128,16 @@ fn moving_lights_pass_at_every_frame() {
 fn moving_objects_pass_at_every_frame() {
     let file = "scenes/moving_objects.toml";
     all_pass(file, &unbiased(), 384);
+    // Permutation sampling reads a neighbour of the reprojected pixel: still unbiased.
+    all_pass(
+        file,
+        &Settings {
+            mis: Mis::Pairwise,
+            temporal_permutation: true,
+            ..unbiased()
+        },
+        384,
+    );
     all_pass(
         file,
         &Settings {

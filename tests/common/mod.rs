@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod broken_animation;
 pub mod hard;
 
 use restir_frame::*;

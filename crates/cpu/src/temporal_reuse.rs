@@ -28,19 +28,34 @@ pub fn translated(scene: &Scene, u: &FrameUniforms, r: Reservoir) -> Reservoir {
     r
 }
 
-/// The previous frame's pixel that saw surface point g: moved back with its object, seen
-/// by the previous camera, on the same object and passing the similarity test; None for a
-/// disocclusion (or off screen).
+/// The previous frame's pixel that saw surface point g (moved `offset` pixels): moved
+/// back with its object, seen by the previous camera, on the same object and passing the
+/// similarity test; None for a disocclusion (or off screen).
 pub fn reprojected(
     scene: &Scene,
     u: &FrameUniforms,
     g: &GBufferEntry,
     gbuf_prev: &[GBufferEntry],
+    offset: (i32, i32),
 ) -> Option<usize> {
     let was = object_motion_apply(&scene.objects[g.object as usize], v3(g.position));
     let (px, py, depth) = project(&u.prev_camera, u.width, u.height, was)?;
-    let j = (py * u.width + px) as usize;
+    let (x, y) = (px as i32 + offset.0, py as i32 + offset.1);
+    if x < 0 || y < 0 || x >= u.width as i32 || y >= u.height as i32 {
+        return None;
+    }
+    let j = (y as u32 * u.width + x as u32) as usize;
     (similar(g, &gbuf_prev[j], depth) && gbuf_prev[j].object == g.object).then_some(j)
+}
+
+/// The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from
+/// draw 2 of the receiver's key, else none.
+pub fn permutation(u: &FrameUniforms, key: u32) -> (i32, i32) {
+    if u.temporal_permutation == 0 {
+        return (0, 0);
+    }
+    let r = rng_u32(key, 2);
+    ((r % 3) as i32 - 1, ((r / 3) % 3) as i32 - 1)
 }
 
 /// Combine the pixel's reservoir with the previous frame's at the reprojected pixel.
@@ -69,7 +84,7 @@ pub fn temporal_reuse(
         }
         s.valid = false;
         s.draw = 1;
-        if let Some(j) = reprojected(scene, u, &q.g, gbuf_prev) {
+        if let Some(j) = reprojected(scene, u, &q.g, gbuf_prev, permutation(u, q.key)) {
             s.valid = true;
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];

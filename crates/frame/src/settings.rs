@@ -72,6 +72,9 @@ pub struct Settings {
     /// Select reused samples with the shadowed target p_hat_q * V(x_q, y) instead of
     /// p_hat_q (one shadow ray per reused candidate; see docs/estimators.md).
     pub reuse_visibility: bool,
+    /// Temporal reuse reads the previous reservoir a random -1..1 pixel off the
+    /// reprojected one in x and y (RTXDI's permutation sampling).
+    pub temporal_permutation: bool,
     pub seed: u32,
     pub defect: Defect,
     pub light_sampler: LightSamplerKind,
@@ -90,6 +93,7 @@ impl Default for Settings {
             unbiased: false,
             mis: Mis::OneOverZ,
             reuse_visibility: false,
+            temporal_permutation: false,
             seed: 0,
             defect: Defect::None,
             light_sampler: LightSamplerKind::Uniform,
@@ -150,6 +154,7 @@ impl Settings {
             // Pairwise MIS always selects with the shadowed target (its own code path), so
             // it needs no flag of its own here.
             reuse_visibility: self.reuse_visibility as u32,
+            temporal_permutation: self.temporal_permutation as u32,
             shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
                 as u32,
             defect: self.defect as u32,

@@ -178,7 +178,9 @@ gpu_struct! {
         pub prev_node_offset: u32 => "u32",
         pub prev_prim_offset: u32 => "u32",
         pub prev_node_count: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// 1: the temporal neighbour moves by a random -1..1 pixel in x and y (RTXDI's
+        /// permutation sampling), to decorrelate neighbouring pixels' histories.
+        pub temporal_permutation: u32 => "u32",
     }
 }
 
