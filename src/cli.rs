@@ -149,6 +149,11 @@ pub struct SweepArgs {
     /// Frames per ReSTIR run.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
+    /// Sweep an animated scene: every method renders every frame of the animation (MC and
+    /// RIS afresh each frame), each frame against its own reference; the table compares
+    /// mean relMSE over the animation at equal ms per frame (--frames is ignored).
+    #[arg(long)]
+    pub animated: bool,
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,

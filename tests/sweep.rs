@@ -163,3 +163,59 @@ fn equal_error_and_equal_time_tables_compute_the_known_ratios() {
     let same_c = "| ReSTIR unbiased temporal | 1 | 30.0 | 0.1000 | 80.0 | 2.7x |";
     assert!(t.contains(same_c), "{t}");
 }
+
+/// `sweep --animated` compares every frame with its own reference: a RIS row of the sweep
+/// equals the error of the same frame rendered alone against that frame's reference, and
+/// a still scene is refused.
+#[test]
+fn animated_sweep_measures_each_frame_against_its_own_reference() {
+    use restir_frame::Settings;
+    let scene = common::scene("scenes/moving_lights.toml");
+    let (w, h) = (24, 18);
+    let methods: Vec<restir::sweep::Method> =
+        restir::sweep::animated::methods(&Settings::default(), 16)
+            .into_iter()
+            .filter(|m| m.name == "RIS M=4" || m.name == "ReSTIR pairwise both C=10")
+            .collect();
+    assert_eq!(methods.len(), 2);
+    let mut r = restir::render::Renderer::new(None, &scene, w, h).unwrap();
+    let rows = restir::sweep::run(&mut r, &scene, &methods, (w, h), |_| {}).unwrap();
+    assert_eq!(rows.len(), 32, "16 frames of each method");
+    for f in [0u32, 7, 15] {
+        let mut st = restir_frame::FrameState::new(w, h);
+        restir_cpu::render_frame(&scene, &methods[0].settings, f, &mut st);
+        let at = scene.at(f);
+        let reference =
+            restir_cpu::reference(&at, &at.frame_uniforms(&methods[0].settings, w, h, f));
+        let want = restir_eval::error_metrics(&st.image, &reference).rel_mse;
+        let got = rows
+            .iter()
+            .find(|r| r.method == "RIS M=4" && r.frame == f + 1)
+            .unwrap()
+            .rel_mse;
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "frame {}: {got} against {want}",
+            f + 1
+        );
+    }
+    let t = restir::sweep::animated::table(&rows);
+    assert!(t.contains("| ReSTIR pairwise both C=10 |"), "{t}");
+    let o = Command::new(env!("CARGO_BIN_EXE_restir"))
+        .current_dir(common::repo())
+        .args([
+            "sweep",
+            "--animated",
+            "--backend",
+            "cpu",
+            "--out",
+            std::env::temp_dir()
+                .join("restir-sweep-still")
+                .to_str()
+                .unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--animated needs an animated scene"));
+}

@@ -22,13 +22,35 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     )?;
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
-    let methods = restir::sweep::methods(&settings, args.frames);
+    let methods = match (args.animated, scene.frames()) {
+        (false, _) => restir::sweep::methods(&settings, args.frames),
+        (true, Some(n)) => restir::sweep::animated::methods(&settings, n),
+        (true, None) => {
+            return Err(crate::report::UsageError(format!(
+                "--animated needs an animated scene ({} has no [animation] table)",
+                scene.path.display()
+            ))
+            .into())
+        }
+    };
     let progress = Progress::new(methods.len(), "methods");
     let rows = restir::sweep::run(&mut renderer, &scene, &methods, (width, height), |k| {
         progress.set(k)
     })?;
     progress.finish();
-    restir::sweep::write(&rows, args.frames, out.dir())?;
+    let table = match args.animated {
+        true => {
+            let t = restir::sweep::animated::table(&rows);
+            restir::sweep::write_rows(&rows, out.dir())?;
+            restir_eval::write_atomic(&out.path("sweep.md"), |tmp| Ok(std::fs::write(tmp, &t)?))?;
+            restir::sweep::animated::plot(&rows, &out.path("sweep_relmse_vs_frame.png"))?;
+            t
+        }
+        false => {
+            restir::sweep::write(&rows, args.frames, out.dir())?;
+            restir::sweep::tables(&rows, args.frames)
+        }
+    };
     out.commit()?;
     println!(
         "{} {}x{}, {} methods on {}",
@@ -42,7 +64,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         "command: {}",
         std::env::args().collect::<Vec<_>>().join(" ")
     );
-    println!("{}", restir::sweep::tables(&rows, args.frames));
+    println!("{table}");
     println!(
         "wrote {}/sweep.csv, sweep.md and sweep_*.png",
         args.out.display()

@@ -8,8 +8,9 @@ use anyhow::Result;
 use restir_frame::{Mis, Settings};
 use restir_scene::Scene;
 
+pub mod animated;
 mod tables;
-pub use tables::{tables, write};
+pub use tables::{tables, write, write_rows};
 
 #[derive(Clone, Debug)]
 pub struct Method {
@@ -166,8 +167,17 @@ pub fn run(
     (w, h): (u32, u32),
     mut progress: impl FnMut(usize),
 ) -> Result<Vec<Row>> {
-    let u = scene.frame_uniforms(&methods[0].settings, w, h, 0);
-    let reference = restir_cpu::reference(scene, &u);
+    // Each frame of an animation against its own reference; a still scene has one.
+    let frames = match scene.frames() {
+        Some(_) => methods.iter().map(|m| m.frames).max().unwrap_or(1),
+        None => 1,
+    };
+    let references: Vec<Vec<[f32; 4]>> = (0..frames)
+        .map(|f| {
+            let at = scene.at(f);
+            restir_cpu::reference(&at, &at.frame_uniforms(&methods[0].settings, w, h, f))
+        })
+        .collect();
     let mut rows = Vec::new();
     for (k, m) in methods.iter().enumerate() {
         // One throwaway frame first: the first use of a mode builds its pipelines.
@@ -190,7 +200,8 @@ pub fn run(
                 }
             }
             cumulative += ms;
-            let e = restir_eval::error_metrics(&acc, &reference);
+            let reference = &references[(f as usize).min(references.len() - 1)];
+            let e = restir_eval::error_metrics(&acc, reference);
             rows.push(Row {
                 method: m.name.clone(),
                 family: m.family.clone(),
@@ -206,7 +217,7 @@ pub fn run(
                 cumulative_ms: cumulative,
                 rel_mse: e.rel_mse,
                 mse: e.mse,
-                ssim: restir_eval::ssim(&acc, &reference, w, h, scene.film.exposure),
+                ssim: restir_eval::ssim(&acc, reference, w, h, scene.film.exposure),
             });
         }
         progress(k + 1);

@@ -47,7 +47,7 @@ fn restir_runs(cs: &[(String, Vec<(u32, f64, f64, f64)>)]) -> Vec<(&str, u32, f6
 }
 
 /// Log-log interpolation of y at x along points sorted by x; None outside their range.
-fn interp(points: &[(f64, f64)], x: f64) -> Option<f64> {
+pub(super) fn interp(points: &[(f64, f64)], x: f64) -> Option<f64> {
     points
         .windows(2)
         .find(|p| p[0].0 <= x && x <= p[1].0)
@@ -181,6 +181,15 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
 
 /// sweep.csv, the tables (sweep.md) and the plots.
 pub fn write(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
+    write_rows(rows, dir)?;
+    let md = dir.join("sweep.md");
+    let t = tables(rows, frames);
+    restir_eval::write_atomic(&md, |tmp| Ok(std::fs::write(tmp, &t)?))?;
+    plots(rows, frames, dir)
+}
+
+/// Every frame of every run as OUT/sweep.csv.
+pub fn write_rows(rows: &[Row], dir: &Path) -> Result<()> {
     let mut csv = String::from("method,family,param,candidates,spp,unbiased,temporal,spatial,mis,frame,ms,cumulative_ms,rel_mse,mse,ssim\n");
     for r in rows {
         let _ = writeln!(
@@ -204,10 +213,10 @@ pub fn write(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
         );
     }
     let path = dir.join("sweep.csv");
-    restir_eval::write_atomic(&path, |tmp| Ok(std::fs::write(tmp, &csv)?))?;
-    let md = dir.join("sweep.md");
-    let t = tables(rows, frames);
-    restir_eval::write_atomic(&md, |tmp| Ok(std::fs::write(tmp, &t)?))?;
+    restir_eval::write_atomic(&path, |tmp| Ok(std::fs::write(tmp, &csv)?))
+}
+
+fn plots(rows: &[Row], frames: u32, dir: &Path) -> Result<()> {
     let cs = curves(rows);
     Plot {
         title: format!(
