@@ -89,6 +89,9 @@ pub enum Command {
         /// File to write (standard output when absent).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Add a 16-frame camera animation (a pan and a zoom over the floor).
+        #[arg(long)]
+        moving_camera: bool,
     },
 }
 

@@ -43,9 +43,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Verify(args)) => commands::verify::verify(args),
         Some(Command::Sweep(args)) => commands::sweep::sweep(args).map(|()| ExitCode::SUCCESS),
-        Some(Command::GenManyLights { count, out }) => {
-            commands::gen_many_lights::gen_many_lights(count, out).map(|()| ExitCode::SUCCESS)
-        }
+        Some(Command::GenManyLights {
+            count,
+            out,
+            moving_camera,
+        }) => commands::gen_many_lights::gen_many_lights(count, out, moving_camera)
+            .map(|()| ExitCode::SUCCESS),
         None => commands::render::render(cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

@@ -145,6 +145,13 @@ fn many_lights_scene_is_the_generator_output() {
         restir_scene::generate::many_lights(4096),
         "regenerate with `restir gen-many-lights --out scenes/many_lights.toml`"
     );
+    let moving = std::fs::read_to_string(repo().join("scenes/many_lights_moving.toml")).unwrap();
+    assert_eq!(
+        moving,
+        restir_scene::generate::many_lights_moving(4096),
+        "regenerate with `restir gen-many-lights --moving-camera --out scenes/many_lights_moving.toml`"
+    );
+    assert_eq!(scene_from(&moving).frames(), Some(16));
     let s = scene_from(&text);
     assert_eq!(s.lights.len(), 4096);
     let lum: Vec<f32> = s

@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::PathBuf;
 
-pub fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
+pub fn gen_many_lights(count: u32, out: Option<PathBuf>, moving_camera: bool) -> Result<()> {
     if let Some(p) = &out {
         // Never replace a device, a folder or a pipe with a text file.
         if p.exists() && !p.is_file() {
@@ -16,7 +16,10 @@ pub fn gen_many_lights(count: u32, out: Option<PathBuf>) -> Result<()> {
             .into());
         }
     }
-    let text = restir_scene::generate::many_lights(count);
+    let text = match moving_camera {
+        true => restir_scene::generate::many_lights_moving(count),
+        false => restir_scene::generate::many_lights(count),
+    };
     match out {
         Some(p) => restir_eval::write_atomic(&p, |tmp| {
             std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))

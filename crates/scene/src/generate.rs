@@ -110,3 +110,13 @@ pub fn mesh_scene(triangles: u32) -> String {
     s.push_str(&many[lights_at..]);
     s
 }
+
+/// The many-lights scene with a moving camera: over 16 frames the orthographic view pans
+/// from one corner of the floor towards the other and zooms in (view width 40 to 32).
+pub fn many_lights_moving(count: u32) -> String {
+    many_lights(count)
+        + "\n# A moving camera (restir gen-many-lights --moving-camera): a pan and a zoom.\n\
+           [[camera.keys]]\nframe = 0\nposition = [20.0, 12.0, 40.0]\nlook_at = [20.0, 12.0, 0.0]\nview_width = 40.0\n\n\
+           [[camera.keys]]\nframe = 15\nposition = [44.0, 24.0, 40.0]\nlook_at = [44.0, 24.0, 0.0]\nview_width = 32.0\n\n\
+           [animation]\nframes = 16\n"
+}
