@@ -101,7 +101,9 @@ pub struct RenderArgs {
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Number of frames to render; the last one is written (an animated scene also writes
-    /// every frame as OUT/frames/NNNN.png). Past an animation's end its last frame holds.
+    /// every frame as OUT/frames/NNNN.png, and the sequence as the animated PNG
+    /// OUT/preview.png, beside its reference with --reference). Past an animation's end its
+    /// last frame holds.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Image size WxH, overriding the scene's film.
@@ -115,6 +117,9 @@ pub struct RenderArgs {
     /// animated scene: against each frame's own reference).
     #[arg(long)]
     pub reference: bool,
+    /// An animated scene: also write every frame as linear OUT/frames/NNNN.exr.
+    #[arg(long)]
+    pub frames_exr: bool,
     #[command(flatten)]
     pub mode: ModeArgs,
 }

@@ -233,3 +233,65 @@ fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
     let v = verdicts_of(&b, "moving_lights in file order", &s, 384, 16);
     assert!(v.iter().all(|v| v == "PASS"), "in file order: {v:?}");
 }
+
+/// An animated render writes every frame (PNG, and EXR when asked), the sequence as an
+/// animated PNG beside its reference, and each frame's artefacts in report.json.
+#[test]
+fn an_animated_render_writes_frames_preview_and_artefacts() {
+    let out = std::env::temp_dir().join(format!("restir-motion-{}", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
+        .current_dir(repo())
+        .args([
+            "--scene",
+            "scenes/moving_lights.toml",
+            "--size",
+            "20x15",
+            "--frames",
+            "6",
+        ])
+        .args([
+            "--reference",
+            "--frames-exr",
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in 1..=6 {
+        for ext in ["png", "exr"] {
+            assert!(
+                out.join(format!("frames/{f:04}.{ext}")).is_file(),
+                "frame {f} {ext}"
+            );
+        }
+    }
+    let apng = std::fs::read(out.join("preview.png")).unwrap();
+    let count = |tag: &[u8]| apng.windows(4).filter(|w| *w == tag).count();
+    assert_eq!(
+        (count(b"acTL"), count(b"fcTL")),
+        (1, 6),
+        "an animated PNG of 6 frames"
+    );
+    // IHDR width: the frame and its reference side by side.
+    assert_eq!(u32::from_be_bytes(apng[16..20].try_into().unwrap()), 40);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let frames = report["per_frame"].as_array().unwrap();
+    assert!(frames[1]["artefacts"]["flicker"].as_f64().unwrap() > 0.0);
+    // Frame 4 loses a light and frame 5 gains one (scenes/moving_lights.toml).
+    let lag = report["lag"].as_array().unwrap();
+    assert!(
+        lag.iter()
+            .any(|e| e["frame"] == 4 && e["change"] == "vanished"),
+        "{lag:?}"
+    );
+    assert!(
+        lag.iter()
+            .any(|e| e["frame"] == 5 && e["change"] == "appeared"),
+        "{lag:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -70,6 +70,8 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     if animated {
         std::fs::create_dir_all(out.path("frames"))?;
     }
+    // The sequence as one animated PNG, beside its reference with --reference.
+    let mut preview: Vec<Vec<u8>> = Vec::new();
     let mut tracker = (animated && cli.reference)
         .then(|| restir::artefacts::Tracker::new(width, height, &settings));
     if let Some(a) = scene.animation.as_ref().filter(|a| a.moving_objects) {
@@ -88,8 +90,12 @@ pub fn render(cli: RenderArgs) -> Result<()> {
             image = renderer.image()?;
         }
         if animated {
-            let name = format!("frames/{:04}.png", frame + 1);
-            restir_eval::write_png(&out.path(&name), width, height, &image, scene.film.exposure)?;
+            let name = format!("frames/{:04}", frame + 1);
+            let png = out.path(&format!("{name}.png"));
+            restir_eval::write_png(&png, width, height, &image, scene.film.exposure)?;
+            if cli.frames_exr {
+                restir_eval::write_exr(&out.path(&format!("{name}.exr")), width, height, &image)?;
+            }
         }
         let frame_reference = reference.as_ref().map(|(r, _)| match animated && !last {
             true => reference_at(frame),
@@ -98,6 +104,16 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         let error = frame_reference
             .as_ref()
             .map(|r| restir_eval::error_metrics(&image, r));
+        if animated {
+            let frame_rgb = restir_eval::tonemap(&image, scene.film.exposure);
+            preview.push(match &frame_reference {
+                Some(r) => {
+                    let r = restir_eval::tonemap(r, scene.film.exposure);
+                    restir_eval::side_by_side(width, height, &frame_rgb, &r)
+                }
+                None => frame_rgb,
+            });
+        }
         let artefacts = match (&mut tracker, &frame_reference) {
             (Some(t), Some(r)) => Some(t.frame(&scene, frame, &image, r)),
             _ => None,
@@ -161,6 +177,11 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         scene.film.exposure,
     )?;
     restir_eval::write_exr(&out.path("final.exr"), width, height, &image)?;
+    if animated {
+        let pw = if cli.reference { 2 * width } else { width };
+        restir_eval::write_apng(&out.path("preview.png"), pw, height, &preview, 125)?;
+        outputs.push(out.final_path("preview.png").display().to_string());
+    }
     outputs.push(out.final_path("final.png").display().to_string());
     outputs.push(out.final_path("final.exr").display().to_string());
 

@@ -246,3 +246,40 @@ pub fn ssim(
         sum / count as f64
     }
 }
+
+/// An animated PNG (APNG: plays in browsers and most image viewers; others show its first
+/// frame) of RGB8 frames of one size, `delay_ms` each, looping.
+pub fn write_apng(
+    path: &Path,
+    width: u32,
+    height: u32,
+    frames: &[Vec<u8>],
+    delay_ms: u16,
+) -> Result<()> {
+    write_atomic(path, |tmp| {
+        let file = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        let mut enc = png::Encoder::new(file, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_animated(frames.len().max(1) as u32, 0)?;
+        enc.set_frame_delay(delay_ms, 1000)?;
+        let mut w = enc.write_header()?;
+        for f in frames {
+            w.write_image_data(f)?;
+        }
+        w.finish()?;
+        Ok(())
+    })
+    .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Two RGB8 images of one size side by side.
+pub fn side_by_side(width: u32, height: u32, left: &[u8], right: &[u8]) -> Vec<u8> {
+    let row = width as usize * 3;
+    let mut out = Vec::with_capacity(left.len() * 2);
+    for y in 0..height as usize {
+        out.extend_from_slice(&left[y * row..(y + 1) * row]);
+        out.extend_from_slice(&right[y * row..(y + 1) * row]);
+    }
+    out
+}
