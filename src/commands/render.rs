@@ -97,10 +97,13 @@ pub fn render(cli: RenderArgs) -> Result<()> {
                 restir_eval::write_exr(&out.path(&format!("{name}.exr")), width, height, &image)?;
             }
         }
-        let frame_reference = reference.as_ref().map(|(r, _)| match animated && !last {
-            true => reference_at(frame),
-            false => r.clone(),
-        });
+        // A still scene's one reference, or this frame's of an animation (the last one's
+        // computed once, at the start).
+        let frame_reference: Option<std::borrow::Cow<[[f32; 4]]>> =
+            reference.as_ref().map(|(r, _)| match animated && !last {
+                true => reference_at(frame).into(),
+                false => r.as_slice().into(),
+            });
         let error = frame_reference
             .as_ref()
             .map(|r| restir_eval::error_metrics(&image, r));

@@ -52,14 +52,20 @@ pub fn averaged_family(c: u32) -> String {
     format!("RIS M={c} averaged")
 }
 
-/// The default grid; `base` supplies the seed, radius and light sampler.
-pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
-    let ris = Settings {
+/// RIS alone (no reuse) with `base`'s seed, radius and light sampler: the settings of
+/// the MC and RIS baselines.
+pub fn ris_only(base: &Settings) -> Settings {
+    Settings {
         temporal: false,
         spatial: false,
         unbiased: true,
         ..base.clone()
-    };
+    }
+}
+
+/// The default grid; `base` supplies the seed, radius and light sampler.
+pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let ris = ris_only(base);
     let mut out = Vec::new();
     for spp in [1, 4, 16, 64, 256] {
         let s = Settings {

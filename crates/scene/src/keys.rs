@@ -69,11 +69,8 @@ pub(crate) fn validate_animation(
     };
 
     let mut ct = CameraTracks::default();
-    let mut last = None;
-    for (k, key) in f.camera.keys.iter().enumerate() {
+    for (k, key, fr) in keyed(&frame_of, "camera", &f.camera.keys, |k| k.frame)? {
         let field = format!("camera.keys[{k}]");
-        let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
-        last = Some(fr);
         let v3 = |name: &str, v: Option<F3>| -> Result<Option<Vec3>, SceneError> {
             v.map(|v| c.vec3(&format!("{field}.{name}"), v, MAX_COORD))
                 .transpose()
@@ -124,11 +121,8 @@ pub(crate) fn validate_animation(
             tracks_intensity: Track::default(),
             present: Vec::new(),
         };
-        let mut last = None;
-        for (k, key) in l.keys.iter().enumerate() {
+        for (k, key, fr) in keyed(&frame_of, &field, &l.keys, |k| k.frame)? {
             let field = format!("{field}.keys[{k}]");
-            let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
-            last = Some(fr);
             if let Some(p) = key.position {
                 let p = c.vec3(&format!("{field}.position"), p, MAX_COORD)?;
                 t.tracks_position.0.push((fr, p));
@@ -197,11 +191,8 @@ pub(crate) fn validate_animation(
             centre,
             ..Default::default()
         };
-        let mut last = None;
-        for (k, key) in keys.iter().enumerate() {
+        for (k, key, fr) in keyed(&frame_of, &field, keys, |k| k.frame)? {
             let field = format!("{field}.keys[{k}]");
-            let fr = frame_of(format!("{field}.frame"), key.frame, last)?;
-            last = Some(fr);
             if let Some(v) = key.translation {
                 let v = c.vec3(&format!("{field}.translation"), v, MAX_COORD)?;
                 t.translation.0.push((fr, v));
@@ -276,4 +267,21 @@ fn centres(f: &SceneFile) -> impl Iterator<Item = Vec3> + '_ {
         .iter()
         .map(move |o| o.positions.iter().map(v).sum::<Vec3>() / o.positions.len().max(1) as f32);
     s.chain(q).chain(m)
+}
+
+/// The keys of `owner` with their checked frames (in range, increasing, each once).
+fn keyed<'k, K>(
+    frame_of: &impl Fn(String, i64, Option<u32>) -> Result<u32, SceneError>,
+    owner: &str,
+    keys: &'k [K],
+    frame: impl Fn(&K) -> i64,
+) -> Result<Vec<(usize, &'k K, u32)>, SceneError> {
+    let mut last = None;
+    let mut out = Vec::with_capacity(keys.len());
+    for (k, key) in keys.iter().enumerate() {
+        let fr = frame_of(format!("{owner}.keys[{k}].frame"), frame(key), last)?;
+        last = Some(fr);
+        out.push((k, key, fr));
+    }
+    Ok(out)
 }
