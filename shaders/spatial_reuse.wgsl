@@ -15,6 +15,11 @@ fn source_light(n: u32, light: u32) -> SourceLight {
     return SourceLight(true, lights[light], false);
 }
 
+// No spatial source is the receiver's twin, so this hook is never asked.
+fn visibility_unchanged(x: vec3<f32>, light: u32) -> bool {
+    return false;
+}
+
 fn reuse_source(q: Receiver, n: u32) -> Source {
     let k = frame.spatial_neighbors;
     var s = Source(n == 0u, q.g, q.own, 2u * k + n, false);

@@ -33,6 +33,41 @@ fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m.row0, h), dot(m.row1, h), dot(m.row2, h));
 }
 
+// Whether segment a-b meets box m (slab test; a zero direction component is replaced by a
+// tiny one so that no 0 * inf arises).
+fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox) -> bool {
+    let d0 = b - a;
+    let d = select(d0, vec3<f32>(1e-30), d0 == vec3<f32>(0.0));
+    let inv = vec3<f32>(1.0) / d;
+    let ta = (m.min - a) * inv;
+    let tb = (m.max - a) * inv;
+    let lo = min(ta, tb);
+    let hi = max(ta, tb);
+    let near = max(max(lo.x, lo.y), lo.z);
+    let far = min(min(hi.x, hi.y), hi.z);
+    return near <= far && far >= 0.0 && near <= 1.0;
+}
+
+// Whether this frame's visibility of `light` from point x is the previous frame's: the light
+// is where it was and the segment meets no object that moved. Then a reservoir of a twin
+// surface (bitwise last frame's) that holds the light tells this surface sees it.
+fn visibility_unchanged(x: vec3<f32>, light: u32) -> bool {
+    let k = light_links[light].to_previous;
+    if k == NO_LIGHT {
+        return false;
+    }
+    let l = lights[light].position;
+    if any(l != lights_previous[k].position) {
+        return false;
+    }
+    for (var i = 0u; i < frame.moved_count; i++) {
+        if segment_meets_box(x, l, moved[i]) {
+            return false;
+        }
+    }
+    return true;
+}
+
 // The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from draw 2
 // of the receiver's key, else none.
 fn permutation(key: u32) -> vec2<i32> {
@@ -65,8 +100,9 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
             s.g = gp;
             s.r = translated(stored[j]);
             s.r.m = min(s.r.m, frame.temporal_cap * q.own.m);
-            // A surface bitwise last frame's sees what it saw only if nothing moved.
-            s.twin = frame.scene_unchanged != 0u && same_surface(q.g, gp);
+            // A surface bitwise last frame's sees what it saw where nothing moved
+            // (`visibility_unchanged`, asked per light).
+            s.twin = same_surface(q.g, gp);
         }
     }
     return s;

@@ -75,8 +75,10 @@ fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
     let m = r.m;
     // With reuse visibility the selected sample is also known to be visible at the pixel
     // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
-    // surface (temporal reuse under a still camera): what it holds, this surface sees too.
-    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u) || (has_twin && holds(twin, c.light));
+    // surface (temporal reuse under a still camera): what it holds, this surface sees too,
+    // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
+    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u)
+        || (has_twin && holds(twin, c.light) && visibility_unchanged(src.position, c.light));
     let p = visible_target_if(src, index, c.light, !known);
     if p > 0.0 {
         (*acc).z += m;
@@ -176,9 +178,11 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
                      ri: Reservoir, index: u32, draw: u32, same_surface: bool) {
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
-    // On a bitwise identical surface each side sees what the other holds.
+    // On a bitwise identical surface each side sees what the other holds, where nothing
+    // that moved is in the way.
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = visible_target_if(gq, 0u, ri.light, !holds(own, ri.light) && !same_surface);
+        let twin_sees = same_surface && visibility_unchanged(gq.position, ri.light);
+        let t = visible_target_if(gq, 0u, ri.light, !holds(own, ri.light) && !twin_sees);
         let a = ri.m * source_target(gi, index, ri.light);
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
@@ -186,7 +190,8 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let a = ri.m * visible_target_if(gi, index, own.light, !holds(ri, own.light) && !same_surface);
+        let twin_sees = same_surface && visibility_unchanged(gq.position, own.light);
+        let a = ri.m * visible_target_if(gi, index, own.light, !holds(ri, own.light) && !twin_sees);
         let b = b_scale * target_fn(gq, own.light);
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }
@@ -271,7 +276,8 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     if !UNBIASED {
         // Known where the sample is the pixel's own light, or comes from its twin surface
         // that saw it.
-        let known = REUSE_VISIBILITY || sees(own.r, c.light) || (has_twin && sees(twin, c.light));
+        let known = REUSE_VISIBILITY || sees(own.r, c.light)
+            || (has_twin && sees(twin, c.light) && visibility_unchanged(q.g.position, c.light));
         return combine_biased(c, known);
     }
     var mis = Mis(0.0, 0.0, 0.0, false);

@@ -3,6 +3,7 @@
 //! A pass lists its sources; [`reuse`] combines them in every MIS mode.
 
 use crate::geometry::{luminance, target_fn, unshadowed, v3};
+use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
 use restir_frame::rng::{replaces, rng_key};
 use restir_frame::*;
@@ -121,10 +122,12 @@ impl Mis {
         // shadow ray. With reuse visibility the selected sample is also known to be
         // visible at the pixel itself (index 0). `twin` is the reservoir of a source with a
         // bitwise identical surface (temporal reuse under a still camera): what it holds,
-        // this surface sees too.
+        // this surface sees too, where nothing that moved is in the way.
         let known = holds(r, c.light)
             || (u.reuse_visibility != 0 && index == 0)
-            || twin.is_some_and(|t| holds(t, c.light));
+            || twin.is_some_and(|t| {
+                holds(t, c.light) && visibility_unchanged(scene, u, v3(src.position), c.light)
+            });
         let p = visible_target_if(scene, u, src, previous, c.light, !known);
         if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
@@ -278,7 +281,9 @@ pub fn reuse(
         // that saw it.
         let known = u.reuse_visibility != 0
             || sees(&own.r, c.light)
-            || twin.is_some_and(|t| sees(&t, c.light));
+            || twin.is_some_and(|t| {
+                sees(&t, c.light) && visibility_unchanged(scene, u, v3(gq.position), c.light)
+            });
         return c.biased(known);
     }
     let mut mis = Mis::default();

@@ -47,16 +47,18 @@ impl Pairwise {
     ) {
         self.c.m_sum += ri.m;
         let b_scale = own.m / self.k;
-        // On a bitwise identical surface each side sees what the other holds.
+        // On a bitwise identical surface each side sees what the other holds, where
+        // nothing that moved is in the way.
+        let twin_sees = |l| same_surface && visibility_unchanged(scene, u, v3(gq.position), l);
         if ri.light != NO_LIGHT && ri.w > 0.0 {
-            let trace = !holds(own, ri.light) && !same_surface;
+            let trace = !holds(own, ri.light) && !twin_sees(ri.light);
             let t = visible_target_if(scene, u, gq, false, ri.light, trace);
             let a = ri.m * source_target(scene, u, gi, previous, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.light, w, t, index, draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let trace = !holds(ri, own.light) && !same_surface;
+            let trace = !holds(ri, own.light) && !twin_sees(own.light);
             let a = ri.m * visible_target_if(scene, u, gi, previous, own.light, trace);
             let b = b_scale * target_fn(scene, gq, own.light);
             self.m_canonical += pair_share(b, a) / self.k;

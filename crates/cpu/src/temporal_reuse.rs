@@ -3,6 +3,7 @@
 
 use crate::geometry::{project, similar, v3};
 use crate::reuse::{reuse_pixel, same_surface, Receiver, Source};
+use glam::Vec3;
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
@@ -46,6 +47,36 @@ pub fn reprojected(
     }
     let j = (y as u32 * u.width + x as u32) as usize;
     (similar(g, &gbuf_prev[j], depth) && gbuf_prev[j].object == g.object).then_some(j)
+}
+
+/// Whether segment a-b meets box m (slab test; a zero direction component is replaced by
+/// a tiny one so that no 0 * inf arises).
+pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox) -> bool {
+    let d = b - a;
+    let d = Vec3::select(d.cmpeq(Vec3::ZERO), Vec3::splat(1e-30), d);
+    let inv = Vec3::ONE / d;
+    let ta = (v3(m.min) - a) * inv;
+    let tb = (v3(m.max) - a) * inv;
+    let (lo, hi) = (ta.min(tb), ta.max(tb));
+    let near = lo.x.max(lo.y).max(lo.z);
+    let far = hi.x.min(hi.y).min(hi.z);
+    near <= far && far >= 0.0 && near <= 1.0
+}
+
+/// Whether this frame's visibility of `light` from point x is the previous frame's: the
+/// light is where it was and the segment meets no object that moved. Then a reservoir of
+/// a twin surface (bitwise last frame's) that holds the light tells this surface sees it.
+pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, light: u32) -> bool {
+    let k = scene.light_links[light as usize].to_previous;
+    if k == NO_LIGHT {
+        return false;
+    }
+    let l = v3(scene.lights[light as usize].position);
+    if l != v3(scene.prev_lights[k as usize].position) {
+        return false;
+    }
+    let moved = &scene.moved[..u.moved_count as usize];
+    !moved.iter().any(|m| segment_meets_box(x, l, m))
 }
 
 /// The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from
@@ -94,8 +125,9 @@ pub fn temporal_reuse(
             }
             s.r = translated(scene, u, stored[j]);
             s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
-            // A surface bitwise last frame's sees what it saw only if nothing moved.
-            s.twin = u.scene_unchanged != 0 && same_surface(&q.g, &gbuf_prev[j]);
+            // A surface bitwise last frame's sees what it saw where nothing moved
+            // (`visibility_unchanged`, asked per light).
+            s.twin = same_surface(&q.g, &gbuf_prev[j]);
         }
         s
     };

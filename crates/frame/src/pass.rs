@@ -109,6 +109,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "lights_previous",
             "light_links",
             "objects",
+            "moved",
             "gbuffer_current",
             "gbuffer_previous",
             "stored",

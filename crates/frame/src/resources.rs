@@ -96,7 +96,7 @@ impl GpuShared for Rgba {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 18] = [
+pub const RESOURCES: [Resource; 19] = [
     row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -107,6 +107,8 @@ pub const RESOURCES: [Resource; 18] = [
     row!("light_links", 0, 6, Read, LightLink, Lights, Own, "light-id translation"),
     row!("prim_objects", 0, 7, Read, PrimObject, Primitives, Own, "primitive-object list"),
     row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
+    // At most one entry per object; `frame.moved_count` of them hold.
+    row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
     row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
     row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious, "G-buffer"),

@@ -90,6 +90,17 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// The bounds of an object that moved since the previous frame, around both of its
+    /// poses and widened by twice the shadow-ray offset (`motion::moved_bounds`).
+    pub struct MovedBox {
+        pub min: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+        pub max: [f32; 3] => "vec3<f32>",
+        pub pad1: u32 => "u32",
+    }
+}
+
+gpu_struct! {
     /// Light-id translation between the previous frame's light list and this one's (lists
     /// change length and order when lights appear, vanish or are reordered). Entry i
     /// holds where the previous list's light i is now, and where this list's light i was;
@@ -170,9 +181,10 @@ gpu_struct! {
         /// uniform pmf of a light costs no integer division per candidate.
         pub bucket_floor: f32 => "f32",
         pub bucket_extra: u32 => "u32",
-        /// 1 when lights and geometry are bitwise those of the previous frame, so that a
-        /// surface bitwise equal to last frame's sees what it saw (the `twin` shortcut).
-        pub scene_unchanged: u32 => "u32",
+        /// How many entries of `moved` (the bounds of the objects that moved since the
+        /// previous frame) hold: a shadow ray that meets none of them, to a light that
+        /// stayed, sees in this frame what it saw in the previous one (the `twin` shortcut).
+        pub moved_count: u32 => "u32",
         /// Where the previous frame's BVH and primitives start in `nodes` and `primitives`
         /// (0 for still geometry: they are the current ones), and its node count.
         pub prev_node_offset: u32 => "u32",
@@ -245,6 +257,7 @@ pub fn wgsl_structs() -> String {
         LightLink::wgsl_decl(),
         PrimObject::wgsl_decl(),
         ObjectMotion::wgsl_decl(),
+        MovedBox::wgsl_decl(),
         BvhNode::wgsl_decl(),
         Camera::wgsl_decl(),
         FrameUniforms::wgsl_decl(),

@@ -148,6 +148,7 @@ fn shared_structs_match_naga_layout() {
     check::<PointLight>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);
     check::<LightLink>(&m, &layouter);
+    check::<MovedBox>(&m, &layouter);
     check::<BvhNode>(&m, &layouter);
     check::<Camera>(&m, &layouter);
     check::<FrameUniforms>(&m, &layouter);
@@ -202,7 +203,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 8] = [
+const TWIN_ALIASES: [(&str, &[&str]); 9] = [
     // obvhs's traversal is the CPU twin; the WGSL is a port of it.
     ("trace", &["closest_hit", "any_hit"]),
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
@@ -217,6 +218,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 8] = [
     // The Rust sources say whether they are the previous frame's (`Source::previous`), and
     // `reuse::source_light` takes that instead of the source's number.
     ("source_light", &[]),
+    // A hook of the reuse passes: temporal reuse's twin is `visibility_unchanged` in
+    // temporal_reuse.rs; spatial reuse has no twin sources and never asks.
+    ("visibility_unchanged", &[]),
 ];
 
 /// The top-level functions of a WGSL text that have no twin in the Rust text: `fn name`,

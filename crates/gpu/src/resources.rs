@@ -52,7 +52,7 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
 /// The scene rows that change between the frames of an animation, and those that change
 /// too when objects move.
 pub const ANIMATED_ROWS: [&str; 4] = ["lights", "light_table", "lights_previous", "light_links"];
-pub const MOVING_ROWS: [&str; 4] = ["nodes", "primitives", "prim_objects", "objects"];
+pub const MOVING_ROWS: [&str; 5] = ["nodes", "primitives", "prim_objects", "objects", "moved"];
 
 impl Buffers {
     /// Writes frame f's lights and light-id translation, and with moving objects both
@@ -82,6 +82,7 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "light_links" => bytes_of(&scene.light_links),
         "prim_objects" => bytes_of(&scene.prim_objects),
         "objects" => bytes_of(&scene.objects),
+        "moved" => bytes_of(&scene.moved),
         _ => return None,
     })
 }

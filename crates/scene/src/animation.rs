@@ -221,9 +221,6 @@ impl Scene {
         for (l, p) in lights.iter_mut().zip(pmf) {
             l.pmf = p;
         }
-        let same =
-            |a: &PointLight, b: &PointLight| a.position == b.position && a.intensity == b.intensity;
-        let unchanged = ids == prev_ids && lights.iter().zip(&prev_lights).all(|(a, b)| same(a, b));
         let mut s = self.clone();
         if a.moving_objects {
             let (cur, prev) = (&a.geometry[f as usize], &a.geometry[p as usize]);
@@ -241,6 +238,7 @@ impl Scene {
                 node_count: prev.bvh.nodes.len() as u32,
             });
             s.objects = crate::motion::motions(&cur.poses, &prev.poses);
+            s.moved = crate::motion::moved_bounds(cur, prev, 2.0 * self.ray_offset());
         }
         s.camera = a.camera_at(&self.base_camera, f);
         s.prev_camera = a.camera_at(&self.base_camera, p);
@@ -248,8 +246,6 @@ impl Scene {
         s.lights = lights;
         s.prev_lights = prev_lights;
         s.light_table = light_table;
-        s.unchanged = unchanged
-            && !(a.moving_objects && a.geometry[f as usize].poses != a.geometry[p as usize].poses);
         s.frame = f;
         Cow::Owned(s)
     }

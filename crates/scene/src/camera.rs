@@ -73,7 +73,7 @@ impl Scene {
             bucket_extra,
             camera,
             prev_camera: self.prev_camera.build(width, height),
-            scene_unchanged: self.unchanged as u32,
+            moved_count: self.moved.len() as u32,
             width,
             height,
             frame,

@@ -336,7 +336,7 @@ pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
                 to_previous: if (k as usize) < n { k } else { NO_LIGHT },
             })
             .collect(),
-        unchanged: true,
+        moved: Vec::new(),
         max_lights: n,
         base_camera: camera,
         animation: animation.map(std::sync::Arc::new),

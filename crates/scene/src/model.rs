@@ -2,7 +2,7 @@
 
 use crate::camera::CameraSpec;
 use restir_frame::{
-    AliasEntry, LightLink, Material, ObjectMotion, PointLight, PrimObject, Primitive,
+    AliasEntry, LightLink, Material, MovedBox, ObjectMotion, PointLight, PrimObject, Primitive,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -37,8 +37,9 @@ pub struct Scene {
     pub prev_lights: Vec<PointLight>,
     /// Light-id translation between `prev_lights` and `lights` (`max_lights` entries).
     pub light_links: Vec<LightLink>,
-    /// Lights and geometry bitwise those of the previous frame.
-    pub unchanged: bool,
+    /// The bounds of the objects that moved since the previous frame (none when still):
+    /// where a shadow ray may see otherwise than it did (`motion::moved_bounds`).
+    pub moved: Vec<MovedBox>,
     /// The longest light list of any frame: what buffers are sized for.
     pub max_lights: usize,
     /// The camera as the file gives it, before its keys.

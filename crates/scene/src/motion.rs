@@ -5,7 +5,7 @@
 use crate::animation::Track;
 use crate::bvh::Bvh;
 use glam::{Affine3A, Mat3, Vec3};
-use restir_frame::{ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
+use restir_frame::{MovedBox, ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
 /// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
@@ -110,6 +110,45 @@ pub fn motions(current: &[Affine3A], previous: &[Affine3A]) -> Vec<ObjectMotion>
                 row1: m.row(1).into(),
                 row2: m.row(2).into(),
             }
+        })
+        .collect()
+}
+
+/// More moved objects than this share one box (their union), so that the temporal pass's
+/// test stays a short loop.
+pub const MAX_MOVED_BOXES: usize = 64;
+
+/// The bounds, around both poses and widened by `margin`, of each object whose pose
+/// differs between frames `prev` and `cur`: a shadow ray that meets none of them, between
+/// a surface and a light that are where they were, sees what it saw.
+pub fn moved_bounds(cur: &FrameGeometry, prev: &FrameGeometry, margin: f32) -> Vec<MovedBox> {
+    let moved: Vec<bool> = cur
+        .poses
+        .iter()
+        .zip(&prev.poses)
+        .map(|(a, b)| a != b)
+        .collect();
+    let mut boxes: Vec<Option<obvhs::aabb::Aabb>> = vec![None; moved.len()];
+    for g in [cur, prev] {
+        for (p, o) in g.primitives.iter().zip(&g.objects) {
+            let o = o.object as usize;
+            if moved[o] {
+                let b = crate::bvh::primitive_aabb(p);
+                boxes[o] = Some(boxes[o].map_or(b, |a| a.union(&b)));
+            }
+        }
+    }
+    let mut boxes: Vec<_> = boxes.into_iter().flatten().collect();
+    if boxes.len() > MAX_MOVED_BOXES {
+        let all = boxes.iter().fold(boxes[0], |a, b| a.union(b));
+        boxes = vec![all];
+    }
+    boxes
+        .iter()
+        .map(|b| MovedBox {
+            min: (Vec3::from(b.min) - margin).into(),
+            max: (Vec3::from(b.max) + margin).into(),
+            ..Default::default()
         })
         .collect()
 }

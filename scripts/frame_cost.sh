@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The cost of a moving frame against a still one of the same scene: each moving scene beside
+# a still copy of itself (its keys, `present` ranges and [animation] removed), rendered in
+# turn ROUNDS times (lavapipe, 200x150, 16 frames, --unbiased plus FLAGS) and compared by
+# median frame time and per pass. BVH builds happen at load and are not in the frame time.
+# About 2 minutes on 2 cores. Compare rows of one run only.
+#   scripts/frame_cost.sh [ROUNDS] [FLAGS...]   (default 3 rounds)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+cargo build --release -q
+bin=target/release/restir
+out=target/frame_cost
+rounds="${1:-3}"
+shift || true
+mkdir -p "$out"
+for s in moving_objects moving_lights; do
+    python3 - "scenes/$s.toml" "$out/still_$s.toml" <<'PY'
+import re, sys
+s = open(sys.argv[1]).read()
+s = re.sub(r', keys = \[.*?\] \}\] \}', ' }', s)
+s = re.sub(r'\nkeys = \[\n(.*\n)*?\]\n', '\n', s)
+s = re.sub(r'\npresent = .*\n', '\n', s)
+open(sys.argv[2], 'w').write(s[:s.index('[animation]')])
+PY
+done
+for r in $(seq "$rounds"); do
+    for s in moving_objects moving_lights; do
+        for scene in "$out/still_$s.toml" "scenes/$s.toml"; do
+            "$bin" --scene "$scene" --size 200x150 --frames 16 --unbiased "$@" \
+                --out "$out/run_$(basename "$scene" .toml)_$r" >/dev/null 2>&1
+        done
+    done
+done
+python3 - "$out" "$rounds" <<'PY'
+import json, statistics, sys
+out, rounds = sys.argv[1], int(sys.argv[2])
+def med(name, key=None):
+    rs = [json.load(open(f"{out}/run_{name}_{r}/report.json")) for r in range(1, rounds + 1)]
+    return statistics.median(r["median_frame_ms"] if key is None else r["median_pass_ms"][key] for r in rs)
+print("| scene | still ms | moving ms | ratio | temporal_reuse still / moving ms |")
+print("|---|---|---|---|---|")
+for s in ["moving_objects", "moving_lights"]:
+    a, b = med(f"still_{s}"), med(s)
+    ta, tb = med(f"still_{s}", "temporal_reuse"), med(s, "temporal_reuse")
+    print(f"| {s} | {a:.1f} | {b:.1f} | {b / a:.3f} | {ta:.1f} / {tb:.1f} |")
+PY
