@@ -7,7 +7,21 @@ use glam::{Vec3, Vec3A};
 use restir_frame::*;
 use restir_scene::Scene;
 
+thread_local! {
+    /// Rays traced on this thread (`take_ray_count`): a thread's own counter costs a ray
+    /// nothing measurable, where one shared atomic would be fought over.
+    static RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// The rays traced since the last call, on rayon's threads and this one (benches/rays.rs
+/// reports rays per pixel per pass with it).
+pub fn take_ray_count() -> u64 {
+    let pool: u64 = rayon::broadcast(|_| RAYS.with(|c| c.take())).iter().sum();
+    pool + RAYS.with(|c| c.take())
+}
+
 fn obvhs_ray(o: Vec3, d: Vec3, tmax: f32) -> obvhs::ray::Ray {
+    RAYS.with(|c| c.set(c.get() + 1));
     obvhs::ray::Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, tmax)
 }
 

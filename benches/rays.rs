@@ -1,0 +1,270 @@
+//! `cargo bench --bench rays`: million rays per second for primary rays (closest hit),
+//! coherent shadow rays (every pixel to light 0) and incoherent shadow rays (every pixel to
+//! a light drawn by a hash of its index), on the seed scene and on a 1M-triangle mesh, for
+//! the WGSL traversal on the adapter (pass `gbuffer` and pass `visibility`, GPU timestamps),
+//! for the CPU twin's traversal (the same passes on the CPU, wall clock) and, where Embree 3
+//! is installed (Debian's libembree-dev), for Embree tracing the same rays over the same
+//! triangles, parallelograms and spheres (benches/embree/rays.c, built here with cc; one
+//! ray at a time and in packets of 8, OpenMP over every core). Median of `--repeats` runs
+//! after one warm-up. Writes target/bench/rays.csv and prints the table; then, per pass of
+//! a real seed-scene frame (biased, 1/Z, pairwise), rays per pixel and ms per million rays
+//! on both backends (target/bench/rays_per_pass.csv). Beside them the obvhs CWBVH row: the
+//! same rays through obvhs's 8-wide compressed BVH on the CPU, what a wide layout would give.
+//!
+//! Options (after `--`): `--size WxH` (800x600), `--triangles N` (1,000,000),
+//! `--repeats R` (5).
+
+#[path = "rays/cwbvh.rs"]
+mod cwbvh;
+#[path = "rays/embree.rs"]
+mod embree;
+#[path = "rays/per_pass.rs"]
+mod per_pass;
+
+use restir_frame::*;
+use restir_gpu::{GpuContext, GpuRenderer, StateTransfer};
+use std::path::Path;
+use std::time::Instant;
+
+const REPO: &str = env!("CARGO_MANIFEST_DIR");
+
+/// One set of rays: what our passes trace, written out for Embree.
+struct RaySet {
+    name: &'static str,
+    /// 0: closest hit (primary), 1: any hit (shadow).
+    kind: u32,
+    /// origin, tnear, direction, tfar.
+    rays: Vec<[f32; 8]>,
+}
+
+/// A tracer's result for one set.
+struct Row {
+    tracer: String,
+    set: &'static str,
+    rays: usize,
+    hits: usize,
+    ms: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    restir_eval::median(&mut v)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let (w, h) = arg("--size").map_or((800, 600), |s| {
+        let (a, b) = s.split_once('x').expect("--size WxH");
+        (
+            a.parse().expect("--size WxH"),
+            b.parse().expect("--size WxH"),
+        )
+    });
+    let triangles: u32 =
+        arg("--triangles").map_or(1_000_000, |v| v.parse().expect("--triangles N"));
+    let repeats: usize = arg("--repeats").map_or(5, |v| v.parse().expect("--repeats R"));
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
+    let embree = embree::build_embree();
+    println!(
+        "{w}x{h}, median of {repeats} runs; WGSL on {}",
+        ctx.adapter_description()
+    );
+    let mut csv = String::from("scene,tracer,set,rays,hits,median_ms,mrays_per_s\n");
+    let scenes: Vec<(String, restir_scene::Scene)> = vec![
+        (
+            "seed_checker".into(),
+            restir_scene::load_scene(&Path::new(REPO).join("scenes/seed_checker.toml"))
+                .unwrap_or_else(|e| panic!("{e}")),
+        ),
+        {
+            let text = restir_scene::generate::mesh_scene(triangles);
+            let s = restir_scene::parse_scene(Path::new("generated.toml"), &text)
+                .unwrap_or_else(|e| panic!("{e}"));
+            (format!("mesh_{}", s.primitives.len()), s)
+        },
+    ];
+    for (name, scene) in &scenes {
+        println!(
+            "\nscene {name}: {} primitives, {} lights",
+            scene.primitives.len(),
+            scene.lights.len()
+        );
+        let (sets, mut rows) = ours(&ctx, scene, w, h, repeats);
+        rows.extend(cwbvh::cwbvh_rows(scene, &sets, repeats));
+        if let Some(exe) = &embree {
+            rows.extend(embree::run_embree(exe, scene, &sets, repeats));
+        }
+        print_rows(name, &sets, &rows, &mut csv);
+    }
+    let dir = Path::new(REPO).join("target/bench");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rays.csv");
+    std::fs::write(&path, csv).unwrap();
+    let (name, seed) = &scenes[0];
+    let per = per_pass::per_pass(&ctx, name, seed, w, h);
+    let per_path = dir.join("rays_per_pass.csv");
+    std::fs::write(
+        &per_path,
+        format!("scene,mode,pass,rays_per_pixel,wgsl_ms,cpu_ms\n{per}"),
+    )
+    .unwrap();
+    println!("\nwrote {} and {}", path.display(), per_path.display());
+}
+
+/// Our two tracers on the three ray sets; returns the sets (for Embree) and the rows.
+fn ours(
+    ctx: &GpuContext,
+    scene: &restir_scene::Scene,
+    w: u32,
+    h: u32,
+    repeats: usize,
+) -> (Vec<RaySet>, Vec<Row>) {
+    let settings = Settings::default();
+    let u = scene.frame_uniforms(&settings, w, h, 0);
+    let mut st = FrameState::new(w, h);
+    let mut gpu = GpuRenderer::new(ctx, scene, w, h).unwrap_or_else(|e| panic!("{e:#}"));
+    let dispatch = |pass| Dispatch {
+        pass,
+        iteration: 0,
+        input: Slot::A,
+        output: Slot::B,
+    };
+    let mut rows = Vec::new();
+    let gpu_ms = |gpu: &mut GpuRenderer, st: &FrameState, pass| {
+        gpu.write_state(st).unwrap();
+        let runs: Vec<f64> = (0..=repeats)
+            .map(|_| gpu.run(&u, &[dispatch(pass)]).unwrap().dispatches[0].ms)
+            .collect();
+        median(runs[1..].to_vec())
+    };
+    let cpu_ms = |f: &mut dyn FnMut()| {
+        f();
+        median(
+            (0..repeats)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect(),
+        )
+    };
+
+    // Primary rays: pass gbuffer.
+    let ms = cpu_ms(&mut || restir_cpu::gbuffer::gbuffer(scene, &u, &mut st.gbuffer_current));
+    let gbuf = st.gbuffer_current.clone();
+    let hits = gbuf.iter().filter(|g| g.hit != 0).count();
+    let pixels = (w * h) as usize;
+    let primary: Vec<[f32; 8]> = (0..pixels as u32)
+        .map(|i| {
+            let (o, d) = restir_cpu::geometry::primary_ray(&u.camera, w, h, i % w, i / w);
+            [o.x, o.y, o.z, 0.0, d.x, d.y, d.z, f32::INFINITY]
+        })
+        .collect();
+    let row = |tracer: &str, set, rays, hits, ms| Row {
+        tracer: tracer.into(),
+        set,
+        rays,
+        hits,
+        ms,
+    };
+    rows.push(row("CPU twin", "primary", pixels, hits, ms));
+    let ms = gpu_ms(&mut gpu, &st, Pass::Gbuffer);
+    let got = gpu.read_state().unwrap().gbuffer_current;
+    let gpu_hits = got.iter().filter(|g| g.hit != 0).count();
+    rows.push(row("WGSL", "primary", pixels, gpu_hits, ms));
+    let mut sets = vec![RaySet {
+        name: "primary",
+        kind: 0,
+        rays: primary,
+    }];
+
+    // Shadow rays: pass visibility, from every surface to its reservoir's light.
+    let n = scene.lights.len().max(1) as u64;
+    let shadow: [(&'static str, Box<dyn Fn(usize) -> u32>); 2] = [
+        ("coherent shadow", Box::new(|_| 0)),
+        (
+            "incoherent shadow",
+            Box::new(move |i| ((i as u64).wrapping_mul(2654435761) >> 7) as u32 % n as u32),
+        ),
+    ];
+    for (name, light_of) in shadow {
+        if scene.lights.is_empty() {
+            break;
+        }
+        let res: Vec<Reservoir> = (0..pixels)
+            .map(|i| Reservoir {
+                light: light_of(i),
+                w: 1.0,
+                m: 1.0,
+                visible: 0,
+            })
+            .collect();
+        let mut out = res.clone();
+        let ms = cpu_ms(&mut || {
+            out.copy_from_slice(&res);
+            restir_cpu::visibility::visibility(scene, &u, &gbuf, &mut out)
+        });
+        let blocked = |r: &[Reservoir]| {
+            r.iter()
+                .zip(&gbuf)
+                .filter(|(r, g)| g.hit != 0 && r.w == 0.0)
+                .count()
+        };
+        rows.push(row("CPU twin", name, hits, blocked(&out), ms));
+        *st.slot_mut(Slot::B) = res.clone();
+        let ms = gpu_ms(&mut gpu, &st, Pass::Visibility);
+        let got = gpu.read_state().unwrap();
+        rows.push(row("WGSL", name, hits, blocked(got.slot(Slot::B)), ms));
+        let off = u.ray_offset;
+        let rays = gbuf
+            .iter()
+            .zip(&res)
+            .filter(|(g, _)| g.hit != 0)
+            .map(|(g, r)| {
+                // As `traversal::occluded_from`: from the surface moved along its normal.
+                let o = glam::Vec3::from(g.position) + glam::Vec3::from(g.normal) * off;
+                let to = glam::Vec3::from(scene.lights[r.light as usize].position) - o;
+                let dist = to.length();
+                let d = to / dist;
+                [o.x, o.y, o.z, 0.0, d.x, d.y, d.z, (dist - off).max(0.0)]
+            })
+            .collect();
+        sets.push(RaySet {
+            name,
+            kind: 1,
+            rays,
+        });
+    }
+    (sets, rows)
+}
+
+fn print_rows(scene: &str, sets: &[RaySet], rows: &[Row], csv: &mut String) {
+    println!(
+        "{:<18} {:<15} {:>9} {:>9} {:>10} {:>9} {:>14}",
+        "set", "tracer", "rays", "hits", "median ms", "Mrays/s", "Embree single/"
+    );
+    for s in sets {
+        let of = |t: &str| rows.iter().find(|r| r.set == s.name && r.tracer == t);
+        let embree = of("Embree single").map(|r| r.rays as f64 / r.ms);
+        for r in rows.iter().filter(|r| r.set == s.name) {
+            let rate = r.rays as f64 / r.ms / 1e3;
+            let ratio = embree.map_or("-".into(), |e| {
+                format!("{:.2}x", e / (r.rays as f64 / r.ms))
+            });
+            println!(
+                "{:<18} {:<15} {:>9} {:>9} {:>10.2} {:>9.2} {:>14}",
+                s.name, r.tracer, r.rays, r.hits, r.ms, rate, ratio
+            );
+            csv.push_str(&format!(
+                "{scene},{},{},{},{},{:.4},{:.4}\n",
+                r.tracer, s.name, r.rays, r.hits, r.ms, rate
+            ));
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! The obvhs CWBVH row of `cargo bench --bench rays`.
+
+use super::{median, RaySet, Row};
+use std::time::Instant;
+
+/// obvhs's compressed wide BVH (CWBVH, 8 children a node) traversed on the CPU over the same
+/// primitives and rays: what a wide layout would give the CPU twin.
+pub fn cwbvh_rows(scene: &restir_scene::Scene, sets: &[RaySet], repeats: usize) -> Vec<Row> {
+    use rayon::prelude::*;
+    let aabbs: Vec<_> = scene
+        .primitives
+        .iter()
+        .map(restir_scene::bvh::primitive_aabb)
+        .collect();
+    if aabbs.is_empty() {
+        return Vec::new();
+    }
+    let t = Instant::now();
+    let bvh = obvhs::cwbvh::builder::build_cwbvh(
+        &aabbs,
+        obvhs::BvhBuildParams::medium_build(),
+        &mut std::time::Duration::default(),
+    );
+    println!(
+        "obvhs CWBVH build {:.1} ms",
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    let prims = &scene.primitives;
+    let trace = |s: &RaySet| -> usize {
+        s.rays
+            .par_iter()
+            .filter(|r| {
+                let (o, d) = (
+                    glam::Vec3::new(r[0], r[1], r[2]),
+                    glam::Vec3::new(r[4], r[5], r[6]),
+                );
+                let ray = obvhs::ray::Ray::new(o.into(), d.into(), 0.0, r[7]);
+                let f = |_: &obvhs::ray::Ray, id: usize| {
+                    restir_cpu::geometry::hit_primitive(
+                        &prims[bvh.primitive_indices[id] as usize],
+                        o,
+                        d,
+                        0.0,
+                    )
+                };
+                if s.kind == 0 {
+                    bvh.ray_traverse(ray, &mut obvhs::ray::RayHit::none(), f)
+                } else {
+                    !bvh.ray_traverse_miss(ray, f)
+                }
+            })
+            .count()
+    };
+    sets.iter()
+        .map(|s| {
+            let hits = trace(s);
+            let ms = median(
+                (0..repeats)
+                    .map(|_| {
+                        let t = Instant::now();
+                        trace(s);
+                        t.elapsed().as_secs_f64() * 1e3
+                    })
+                    .collect(),
+            );
+            Row {
+                tracer: "obvhs CWBVH".into(),
+                set: s.name,
+                rays: s.rays.len(),
+                hits,
+                ms,
+            }
+        })
+        .collect()
+}
