@@ -69,17 +69,24 @@ struct Mis {
 
 // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
 // visibility pass, this combination and shading keep that invariant), so a source that
-// holds the selected light (the one it came from, at least) needs no shadow ray.
-fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine,
-           has_twin: bool, twin: Reservoir) {
-    let m = r.m;
+// holds the selected light (the one it came from, at least) needs no shadow ray. Whether
+// source `index` (surface src, reservoir r) must trace one for the selected sample.
+fn mis_needs_ray(src: GBufferEntry, r: Reservoir, index: u32, c: Combine, has_twin: bool,
+                 twin: Reservoir) -> bool {
     // With reuse visibility the selected sample is also known to be visible at the pixel
     // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
     // surface (temporal reuse under a still camera): what it holds, this surface sees too,
     // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
     let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u)
         || (has_twin && holds(twin, c.light) && visibility_unchanged(src.position, c.light));
-    let p = visible_target_if(src, index, c.light, !known);
+    return !known && source_target(src, index, c.light) > 0.0;
+}
+
+// Adds source `index` to the sums; `blocked`: its shadow ray to the selected sample hit.
+fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine,
+           blocked: bool) {
+    let m = r.m;
+    let p = select(source_target(src, index, c.light), 0.0, blocked);
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -128,18 +135,49 @@ fn source_target(src: GBufferEntry, n: u32, light: u32) -> f32 {
     return luminance(unshadowed(src, sl.light));
 }
 
-// p'_i(y): source n's target with its own visibility, both in its own frame, where
-// `trace` says that it is not known already.
-fn visible_target_if(src: GBufferEntry, n: u32, light: u32, trace: bool) -> f32 {
-    let sl = source_light(n, light);
-    if !sl.present {
-        return 0.0;
+// A set of up to 128 bits: which of a combination's shadow rays are needed, and which hit.
+fn bits_set(b: ptr<function, vec4<u32>>, i: u32) {
+    (*b)[i >> 5u] |= 1u << (i & 31u);
+}
+
+fn bits_get(b: vec4<u32>, i: u32) -> bool {
+    return (b[i >> 5u] & (1u << (i & 31u))) != 0u;
+}
+
+// The lowest set bit, or 128 for none.
+fn bits_first(b: vec4<u32>) -> u32 {
+    for (var w = 0u; w < 4u; w++) {
+        if b[w] != 0u {
+            return 32u * w + firstTrailingBit(b[w]);
+        }
     }
-    let p = luminance(unshadowed(src, sl.light));
-    if p > 0.0 && trace && occluded_from(src, sl.light.position, sl.previous) {
-        return 0.0;
+    return 128u;
+}
+
+// The shadow rays of a combination are listed first and traced afterwards, one after
+// another per thread: lavapipe runs 8 threads in lockstep, and a ray traced inside the
+// loop over sources was a trace for the whole group at nearly every source, where one
+// thread needed it. Traces the rays `need` names (bit n: from source n's surface to
+// `light` as source n's frame saw it) and returns those that hit.
+fn trace_sources(q: Receiver, need: vec4<u32>, light: u32) -> vec4<u32> {
+    var left = need;
+    var blocked = vec4<u32>(0u);
+    loop {
+        let n = bits_first(left);
+        if n == 128u {
+            break;
+        }
+        left[n >> 5u] &= ~(1u << (n & 31u));
+        var g = q.g;
+        if n != 0u {
+            g = reuse_source(q, n).g;
+        }
+        let sl = source_light(n, light);
+        if occluded_from(g, sl.light.position, sl.previous) {
+            bits_set(&blocked, n);
+        }
     }
-    return p;
+    return blocked;
 }
 
 // Bitwise equal position and normal: every shadow ray from one is the other's too.
@@ -152,68 +190,6 @@ fn same_surface(a: GBufferEntry, b: GBufferEntry) -> bool {
 // invariant; for point lights a sample is its light).
 fn holds(r: Reservoir, light: u32) -> bool {
     return r.light == light && r.w > 0.0;
-}
-
-// a / (a + b), 0 when both are 0.
-fn pair_share(a: f32, b: f32) -> f32 {
-    if a + b > 0.0 {
-        return a / (a + b);
-    }
-    return 0.0;
-}
-
-// Pairwise MIS (Bitterli 2022, dissertation sec. 9.1; Lin et al. 2022); see the CPU twin's
-// `Pairwise` for the weights. `k` is the number of reused reservoirs.
-struct Pairwise {
-    c: Combine,
-    k: f32,
-    m_canonical: f32,
-}
-
-fn pairwise_new(k: u32, key: u32) -> Pairwise {
-    return Pairwise(combine_new(key), f32(k), 0.0);
-}
-
-fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservoir, gi: GBufferEntry,
-                     ri: Reservoir, index: u32, draw: u32, same_surface: bool) {
-    (*pw).c.m_sum += ri.m;
-    let b_scale = own.m / (*pw).k;
-    // On a bitwise identical surface each side sees what the other holds, where nothing
-    // that moved is in the way.
-    if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let twin_sees = same_surface && visibility_unchanged(gq.position, ri.light);
-        let t = visible_target_if(gq, 0u, ri.light, !holds(own, ri.light) && !twin_sees);
-        let a = ri.m * source_target(gi, index, ri.light);
-        let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
-        var c = (*pw).c;
-        combine_stream(&c, ri.light, w, t, index, draw);
-        (*pw).c = c;
-    }
-    if own.light != NO_LIGHT && own.w > 0.0 {
-        let twin_sees = same_surface && visibility_unchanged(gq.position, own.light);
-        let a = ri.m * visible_target_if(gi, index, own.light, !holds(ri, own.light) && !twin_sees);
-        let b = b_scale * target_fn(gq, own.light);
-        (*pw).m_canonical += pair_share(b, a) / (*pw).k;
-    }
-}
-
-fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, draw: u32) -> Reservoir {
-    var c = pw.c;
-    var m_c = 1.0;
-    if pw.k > 0.0 {
-        m_c = pw.m_canonical;
-    }
-    c.m_sum += own.m;
-    if own.light != NO_LIGHT && own.w > 0.0 {
-        let t = target_fn(gq, own.light);
-        combine_stream(&c, own.light, m_c * t * own.w, t, 0u, draw);
-    }
-    var w = 0.0;
-    if c.light != NO_LIGHT {
-        w = c.w_sum / c.p_sel;
-    }
-    // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
-    return Reservoir(c.light, w, c.m_sum, 1u);
 }
 
 // One reservoir offered to a combination, with the surface it was made at.
@@ -249,11 +225,19 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 k += 1u;
             }
         }
+        var need = vec4<u32>(0u);
+        for (var n = 1u; n < count; n++) {
+            let s = reuse_source(q, n);
+            if s.valid {
+                pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.twin);
+            }
+        }
+        let blocked = trace_pairs(q, need, own.r);
         var pw = pairwise_new(k, q.key);
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
             if s.valid {
-                pairwise_neighbor(&pw, q.g, own.r, s.g, s.r, n, s.draw, s.twin);
+                pairwise_neighbor(&pw, q.g, own.r, s.g, s.r, n, s.draw, blocked);
             }
         }
         return pairwise_finish(pw, q.g, own.r, own.draw);
@@ -282,11 +266,22 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.light != NO_LIGHT {
-        mis_add(&mis, q.g, own.r, 0u, c, has_twin, twin);
+        var need = vec4<u32>(0u);
+        if mis_needs_ray(q.g, own.r, 0u, c, has_twin, twin) {
+            bits_set(&need, 0u);
+        }
+        for (var n = 1u; n < count; n++) {
+            let s = reuse_source(q, n);
+            if s.valid && mis_needs_ray(s.g, s.r, n, c, s.twin, own.r) {
+                bits_set(&need, n);
+            }
+        }
+        let blocked = trace_sources(q, need, c.light);
+        mis_add(&mis, q.g, own.r, 0u, c, bits_get(blocked, 0u));
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
             if s.valid {
-                mis_add(&mis, s.g, s.r, n, c, s.twin, own.r);
+                mis_add(&mis, s.g, s.r, n, c, bits_get(blocked, n));
             }
         }
     }

@@ -102,7 +102,59 @@ struct Mis {
     canonical_sees: bool,
 }
 
+/// In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
+/// visibility pass, this combination and shading keep that invariant), so a source that
+/// holds the selected light (the one it came from, at least) needs no shadow ray. Whether
+/// source `index` (surface src, reservoir r) must trace one for the selected sample.
+#[allow(clippy::too_many_arguments)]
+fn mis_needs_ray(
+    scene: &Scene,
+    u: &FrameUniforms,
+    src: &GBufferEntry,
+    previous: bool,
+    r: &Reservoir,
+    index: u32,
+    c: &Combine,
+    twin: Option<&Reservoir>,
+) -> bool {
+    // With reuse visibility the selected sample is also known to be visible at the pixel
+    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
+    // surface (temporal reuse under a still camera): what it holds, this surface sees too,
+    // where nothing that moved is in the way.
+    let known = holds(r, c.light)
+        || (u.reuse_visibility != 0 && index == 0)
+        || twin.is_some_and(|t| {
+            holds(t, c.light) && visibility_unchanged(scene, u, v3(src.position), c.light)
+        });
+    !known && source_target(scene, u, src, previous, c.light) > 0.0
+}
+
+/// The shadow rays of a combination are listed first and traced afterwards, as the shader
+/// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
+/// rays `need` names (bit n: from source n's surface to `light` as source n's frame saw
+/// it) and returns those that hit.
+fn trace_sources(
+    scene: &Scene,
+    u: &FrameUniforms,
+    source: &impl Fn(u32) -> Source,
+    need: Bits,
+    light: u32,
+) -> Bits {
+    let mut blocked = Bits::default();
+    for n in need.first() {
+        let s = source(n);
+        let l = source_light(scene, s.previous, light).expect("a needed ray has its light");
+        let geometry_previous =
+            s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+        if occluded_from(scene, u, &s.g, v3(l.position), geometry_previous) {
+            blocked.set(n);
+        }
+    }
+    blocked
+}
+
 impl Mis {
+    /// Adds source `index` to the sums; `blocked`: its shadow ray to the selected sample hit.
     #[allow(clippy::too_many_arguments)]
     fn add(
         &mut self,
@@ -113,22 +165,14 @@ impl Mis {
         r: &Reservoir,
         index: u32,
         c: &Combine,
-        twin: Option<&Reservoir>,
+        blocked: bool,
     ) {
         let m = r.m;
-        // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees
-        // (the visibility pass, this combination and shading keep that invariant), so a
-        // source that holds the selected light (the one it came from, at least) needs no
-        // shadow ray. With reuse visibility the selected sample is also known to be
-        // visible at the pixel itself (index 0). `twin` is the reservoir of a source with a
-        // bitwise identical surface (temporal reuse under a still camera): what it holds,
-        // this surface sees too, where nothing that moved is in the way.
-        let known = holds(r, c.light)
-            || (u.reuse_visibility != 0 && index == 0)
-            || twin.is_some_and(|t| {
-                holds(t, c.light) && visibility_unchanged(scene, u, v3(src.position), c.light)
-            });
-        let p = visible_target_if(scene, u, src, previous, c.light, !known);
+        let p = if blocked {
+            0.0
+        } else {
+            source_target(scene, u, src, previous, c.light)
+        };
         if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
         }
@@ -188,28 +232,6 @@ pub fn source_target(
         .map_or(0.0, |l| luminance(unshadowed(src, l, u.ray_offset)))
 }
 
-/// p'_i(y): a source surface's target with its own visibility, both in its own frame,
-/// where `trace` says that it is not known already.
-pub fn visible_target_if(
-    scene: &Scene,
-    u: &FrameUniforms,
-    src: &GBufferEntry,
-    previous: bool,
-    light: u32,
-    trace: bool,
-) -> f32 {
-    let Some(l) = source_light(scene, previous, light) else {
-        return 0.0;
-    };
-    let p = luminance(unshadowed(src, l, u.ray_offset));
-    let geometry_previous = previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-    if p > 0.0 && trace && occluded_from(scene, u, src, v3(l.position), geometry_previous) {
-        0.0
-    } else {
-        p
-    }
-}
-
 /// Bitwise equal position and normal: every shadow ray from one is the other's too.
 pub fn same_surface(a: &GBufferEntry, b: &GBufferEntry) -> bool {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
@@ -252,13 +274,16 @@ pub fn reuse(
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
         let k = (1..count).filter(|&n| source(n).valid).count() as u32;
+        let mut need = Bits::default();
+        for n in (1..count).filter(|&n| source(n).valid) {
+            pairwise_needs_rays(scene, u, &mut need, gq, &own.r, &source(n), n);
+        }
+        let blocked = trace_pairs(scene, u, &source, need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                pw.neighbor(
-                    scene, u, gq, &own.r, &s.g, s.previous, &s.r, n, s.draw, s.twin,
-                );
+                pw.neighbor(scene, u, gq, &own.r, &s, n, blocked);
             }
         }
         return pw.finish(scene, gq, &own.r, own.draw);
@@ -288,20 +313,23 @@ pub fn reuse(
     }
     let mut mis = Mis::default();
     if c.light != NO_LIGHT {
-        mis.add(scene, u, gq, false, &own.r, 0, &c, twin.as_ref());
+        let mut need = Bits::default();
+        if mis_needs_ray(scene, u, gq, false, &own.r, 0, &c, twin.as_ref()) {
+            need.set(0);
+        }
+        for n in 1..count {
+            let s = source(n);
+            let twin = s.twin.then_some(&own.r);
+            if s.valid && mis_needs_ray(scene, u, &s.g, s.previous, &s.r, n, &c, twin) {
+                need.set(n);
+            }
+        }
+        let blocked = trace_sources(scene, u, &source, need, c.light);
+        mis.add(scene, u, gq, false, &own.r, 0, &c, blocked.get(0));
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                mis.add(
-                    scene,
-                    u,
-                    &s.g,
-                    s.previous,
-                    &s.r,
-                    n,
-                    &c,
-                    s.twin.then_some(&own.r),
-                );
+                mis.add(scene, u, &s.g, s.previous, &s.r, n, &c, blocked.get(n));
             }
         }
     }
@@ -350,7 +378,8 @@ pub fn reuse_pixel(
 #[path = "reuse_pairwise.rs"]
 mod pairwise;
 pub use pairwise::pair_share;
-use pairwise::Pairwise;
+pub use pairwise::Bits;
+use pairwise::{pairwise_needs_rays, trace_pairs, Pairwise};
 
 #[cfg(test)]
 #[path = "reuse_tests.rs"]

@@ -1,7 +1,83 @@
-//! Pairwise MIS, the part of `reuse.rs` (twin of `shaders/shared/reuse.wgsl`) that its
-//! 400 lines could not hold.
+//! Pairwise MIS, the part of `reuse.rs` that its 400 lines could not hold (twin of
+//! `shaders/shared/reuse_pairwise.wgsl`), and the bit sets of both.
 
 use super::*;
+
+/// Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq
+/// to the neighbour's light) and bit 2 index + 1 (the neighbour to the receiver's light).
+pub(super) fn pairwise_needs_rays(
+    scene: &Scene,
+    u: &FrameUniforms,
+    need: &mut Bits,
+    gq: &GBufferEntry,
+    own: &Reservoir,
+    s: &Source,
+    index: u32,
+) {
+    let (gi, ri) = (&s.g, &s.r);
+    // On a bitwise identical surface each side sees what the other holds, where nothing
+    // that moved is in the way.
+    let twin_sees = |l| s.twin && visibility_unchanged(scene, u, v3(gq.position), l);
+    if ri.light != NO_LIGHT
+        && ri.w > 0.0
+        && !holds(own, ri.light)
+        && !twin_sees(ri.light)
+        && source_target(scene, u, gq, false, ri.light) > 0.0
+    {
+        need.set(2 * index);
+    }
+    if own.light != NO_LIGHT
+        && own.w > 0.0
+        && !holds(ri, own.light)
+        && !twin_sees(own.light)
+        && source_target(scene, u, gi, s.previous, own.light) > 0.0
+    {
+        need.set(2 * index + 1);
+    }
+}
+
+/// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit.
+pub(super) fn trace_pairs(
+    scene: &Scene,
+    u: &FrameUniforms,
+    source: &impl Fn(u32) -> Source,
+    need: Bits,
+    own: &Reservoir,
+) -> Bits {
+    let mut blocked = Bits::default();
+    for b in need.first() {
+        let s = source(b >> 1);
+        let (g, previous, light) = if b & 1 == 1 {
+            (s.g, s.previous, own.light)
+        } else {
+            (source(0).g, false, s.r.light)
+        };
+        let l = source_light(scene, previous, light).expect("a needed ray has its light");
+        let geometry_previous =
+            previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+        if occluded_from(scene, u, &g, v3(l.position), geometry_previous) {
+            blocked.set(b);
+        }
+    }
+    blocked
+}
+
+/// Up to 128 bits: which of a combination's shadow rays are needed, and which hit.
+#[derive(Clone, Copy, Default, PartialEq, Debug)]
+pub struct Bits([u32; 4]);
+
+impl Bits {
+    pub fn set(&mut self, i: u32) {
+        self.0[(i >> 5) as usize] |= 1 << (i & 31);
+    }
+    pub fn get(&self, i: u32) -> bool {
+        self.0[(i >> 5) as usize] & (1 << (i & 31)) != 0
+    }
+    /// The set bits, lowest first (the shader's `bits_first` loop).
+    pub fn first(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..128).filter(|&i| self.get(i))
+    }
+}
 
 /// a / (a + b), 0 when both are 0.
 pub fn pair_share(a: f32, b: f32) -> f32 {
@@ -31,6 +107,8 @@ impl Pairwise {
             m_canonical: 0.0,
         }
     }
+    /// Adds neighbour `index` (source s); `blocked` holds its rays that hit (bits as
+    /// `pairwise_needs_rays`).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn neighbor(
         &mut self,
@@ -38,28 +116,30 @@ impl Pairwise {
         u: &FrameUniforms,
         gq: &GBufferEntry,
         own: &Reservoir,
-        gi: &GBufferEntry,
-        previous: bool,
-        ri: &Reservoir,
+        s: &Source,
         index: u32,
-        draw: u32,
-        same_surface: bool,
+        blocked: Bits,
     ) {
+        let (gi, ri, previous) = (&s.g, &s.r, s.previous);
         self.c.m_sum += ri.m;
         let b_scale = own.m / self.k;
-        // On a bitwise identical surface each side sees what the other holds, where
-        // nothing that moved is in the way.
-        let twin_sees = |l| same_surface && visibility_unchanged(scene, u, v3(gq.position), l);
         if ri.light != NO_LIGHT && ri.w > 0.0 {
-            let trace = !holds(own, ri.light) && !twin_sees(ri.light);
-            let t = visible_target_if(scene, u, gq, false, ri.light, trace);
+            let t = if blocked.get(2 * index) {
+                0.0
+            } else {
+                source_target(scene, u, gq, false, ri.light)
+            };
             let a = ri.m * source_target(scene, u, gi, previous, ri.light);
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
-            self.c.stream(ri.light, w, t, index, draw);
+            self.c.stream(ri.light, w, t, index, s.draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let trace = !holds(ri, own.light) && !twin_sees(own.light);
-            let a = ri.m * visible_target_if(scene, u, gi, previous, own.light, trace);
+            let seen = if blocked.get(2 * index + 1) {
+                0.0
+            } else {
+                source_target(scene, u, gi, previous, own.light)
+            };
+            let a = ri.m * seen;
             let b = b_scale * target_fn(scene, gq, own.light);
             self.m_canonical += pair_share(b, a) / self.k;
         }

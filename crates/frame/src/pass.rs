@@ -100,7 +100,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         name: "temporal_reuse",
         workgroup: PIXELS,
         grid: Grid::Pixels,
-        shared: &["rng", "geometry", "traversal", "reuse"],
+        shared: &["rng", "geometry", "traversal", "reuse", "reuse_pairwise"],
         reads: &[
             "nodes",
             "primitives",
@@ -122,7 +122,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         name: "spatial_reuse",
         workgroup: PIXELS,
         grid: Grid::Pixels,
-        shared: &["rng", "geometry", "traversal", "reuse"],
+        shared: &["rng", "geometry", "traversal", "reuse", "reuse_pairwise"],
         reads: &[
             "nodes",
             "primitives",
