@@ -262,7 +262,7 @@ pub struct Source {
 
 /// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
 /// `source(n)` lists them: n = 0 is the pixel's own (canonical) reservoir, 1..count the
-/// reused ones; it is called again rather than kept, as the shader does.
+/// reused ones.
 pub fn reuse(
     scene: &Scene,
     u: &FrameUniforms,
@@ -271,6 +271,11 @@ pub fn reuse(
     count: u32,
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
+    // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
+    // per-thread array for every thread): neighbour offsets, G-buffer reads and
+    // similarity tests were a fifth of the CPU twin's unbiased frame.
+    let listed: Vec<Source> = (0..count).map(&source).collect();
+    let source = |n: u32| listed[n as usize];
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
         let k = (1..count).filter(|&n| source(n).valid).count() as u32;
