@@ -307,6 +307,12 @@ fn per_pass_presampled_lights_on_many_lights_match_cpu_twin() {
 #[test]
 fn per_pass_perspective_matches_cpu_twin() {
     per_pass("scenes/seed_perspective.toml", scaled_settings(W, true));
+    // A real scanned mesh (the Stanford bunny, 3,674 triangles) read from its OBJ file.
+    let pairwise = Settings {
+        mis: Mis::Pairwise,
+        ..scaled_settings(W, true)
+    };
+    per_pass("scenes/bunny.toml", pairwise);
 }
 
 /// Sizes that are not multiples of the 8x8 workgroup: every pixel is written, the edge

@@ -14,8 +14,9 @@ use std::path::Path;
 /// and squared distances must stay finite in f32.
 pub const MAX_COORD: f64 = 1e15;
 pub const MAX_IMAGE_SIDE: u32 = 16384;
-pub(crate) fn validate(path: &Path, f: SceneFile) -> Result<Scene, SceneError> {
+pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneError> {
     let c = Ctx { file: path };
+    crate::asset::resolve(&c, &mut f)?;
     let light_scale = match f.light_scale {
         Some(s) => c.positive("light_scale", s, 1e30)?,
         None => 1.0,

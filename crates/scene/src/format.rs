@@ -184,11 +184,20 @@ pub(crate) struct QuadFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a mesh table (positions, triangles, material, optional keys)"
+    expecting = "a mesh table (positions and triangles, or file with optional scale, rotation, translation; material; optional keys)"
 )]
 pub(crate) struct MeshFile {
+    #[serde(default)]
     pub positions: Vec<F3>,
+    #[serde(default)]
     pub triangles: Vec<I3>,
+    /// A Wavefront OBJ or glTF 2.0 file (relative to the scene file) whose triangles
+    /// replace `positions` and `triangles` (`asset`), placed by `scale`, then `rotation`
+    /// (degrees about x, then y, then z), then `translation`.
+    pub file: Option<String>,
+    pub scale: Option<f64>,
+    pub rotation: Option<F3>,
+    pub translation: Option<F3>,
     pub material: String,
     #[serde(default)]
     pub keys: Vec<ObjectKeyFile>,

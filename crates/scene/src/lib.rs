@@ -3,6 +3,7 @@
 //! `restir-frame`.
 
 pub mod animation;
+pub mod asset;
 pub mod bvh;
 pub mod camera;
 pub mod error;
