@@ -129,6 +129,12 @@ fn unbiased_modes_pass_on_the_seed_scene() {
     all_pass("scenes/seed_checker.toml", (64, 48));
 }
 
+/// A real scanned mesh (scenes/assets/bunny.obj): thin ears, creases, self-shadowing.
+#[test]
+fn unbiased_modes_pass_on_the_bunny() {
+    all_pass("scenes/bunny.toml", (64, 48));
+}
+
 #[test]
 fn unbiased_modes_pass_on_the_bias_exposing_scene() {
     all_pass("scenes/bias_edges.toml", (96, 72));
