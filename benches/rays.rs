@@ -1,6 +1,7 @@
 //! `cargo bench --bench rays`: million rays per second for primary rays (closest hit),
 //! coherent shadow rays (every pixel to light 0) and incoherent shadow rays (every pixel to
-//! a light drawn by a hash of its index), on the seed scene and on a 1M-triangle mesh, for
+//! a light drawn by a hash of its index), on the seed scene, the Stanford bunny and a
+//! 1M-triangle mesh, for
 //! the WGSL traversal on the adapter (pass `gbuffer` and pass `visibility`, GPU timestamps),
 //! for the CPU twin's traversal (the same passes on the CPU, wall clock) and, where Embree 3
 //! is installed (Debian's libembree-dev), for Embree tracing the same rays over the same
@@ -79,6 +80,11 @@ fn main() {
         (
             "seed_checker".into(),
             restir_scene::load_scene(&Path::new(REPO).join("scenes/seed_checker.toml"))
+                .unwrap_or_else(|e| panic!("{e}")),
+        ),
+        (
+            "bunny".into(),
+            restir_scene::load_scene(&Path::new(REPO).join("scenes/bunny.toml"))
                 .unwrap_or_else(|e| panic!("{e}")),
         ),
         {
