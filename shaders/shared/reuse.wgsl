@@ -155,10 +155,11 @@ fn bits_first(b: vec4<u32>) -> u32 {
 }
 
 // The shadow rays of a combination are listed first and traced afterwards, one after
-// another per thread: lavapipe runs 8 threads in lockstep, and a ray traced inside the
-// loop over sources was a trace for the whole group at nearly every source, where one
-// thread needed it. Traces the rays `need` names (bit n: from source n's surface to
-// `light` as source n's frame saw it) and returns those that hit.
+// another per thread: lavapipe runs 8 threads in lockstep, and with the ray inside the
+// loop over sources the group traced at every source where any thread needed one (the
+// spatial pass is 3-10% faster so; docs/design.md section 3). Traces the rays `need`
+// names (bit n: from source n's surface to `light` as source n's frame saw it) and
+// returns those that hit.
 fn trace_sources(q: Receiver, need: vec4<u32>, light: u32) -> vec4<u32> {
     var left = need;
     var blocked = vec4<u32>(0u);

@@ -272,8 +272,8 @@ pub fn reuse(
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
     // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
-    // per-thread array for every thread): neighbour offsets, G-buffer reads and
-    // similarity tests were a fifth of the CPU twin's unbiased frame.
+    // per-thread array for every thread): listing them at each use (neighbour offsets,
+    // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%.
     let listed: Vec<Source> = (0..count).map(&source).collect();
     let source = |n: u32| listed[n as usize];
     let own = source(0);
@@ -383,8 +383,7 @@ pub fn reuse_pixel(
 #[path = "reuse_pairwise.rs"]
 mod pairwise;
 pub use pairwise::pair_share;
-pub use pairwise::Bits;
-use pairwise::{pairwise_needs_rays, trace_pairs, Pairwise};
+use pairwise::{pairwise_needs_rays, trace_pairs, Bits, Pairwise};
 
 #[cfg(test)]
 #[path = "reuse_tests.rs"]
