@@ -20,9 +20,18 @@ fn visibility_unchanged(x: vec3<f32>, light: u32) -> bool {
     return false;
 }
 
+// k: the neighbours of a pixel whose reservoir is `own`, more for one without temporal
+// history (M at most the candidate count: disoccluded, or the first frame).
+fn neighbor_count(own: Reservoir) -> u32 {
+    let fresh = own.m <= f32(frame.candidates);
+    if fresh && frame.disocclusion_neighbors > frame.spatial_neighbors {
+        return frame.disocclusion_neighbors;
+    }
+    return frame.spatial_neighbors;
+}
+
 fn reuse_source(q: Receiver, n: u32) -> Source {
-    let k = frame.spatial_neighbors;
-    var s = Source(n == 0u, q.g, q.own, 2u * k + n, false);
+    var s = Source(n == 0u, q.g, q.own, 2u * neighbor_count(q.own) + n, false);
     if n == 0u {
         return s;
     }
@@ -43,5 +52,6 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    reuse_pixel(id, PASS_ID_SPATIAL + pass_params.iteration, frame.spatial_neighbors + 1u);
+    let i = min(id.y * frame.width + id.x, frame.width * frame.height - 1u);
+    reuse_pixel(id, PASS_ID_SPATIAL + pass_params.iteration, neighbor_count(reservoirs_in[i]) + 1u);
 }

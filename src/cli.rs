@@ -178,6 +178,10 @@ pub struct ModeArgs {
     /// Neighbours combined per spatial iteration (k).
     #[arg(long, default_value_t = 5)]
     pub spatial_neighbors: u32,
+    /// Neighbours for a pixel without temporal history (disoccluded, or the first frame;
+    /// RTXDI's disocclusion boost), if more than --spatial-neighbors; 0: off.
+    #[arg(long, default_value_t = 0)]
+    pub disocclusion_neighbors: u32,
     /// Spatial reuse iterations (n), ping-ponging reservoir buffers.
     #[arg(long, default_value_t = 1)]
     pub spatial_iterations: u32,
@@ -260,6 +264,7 @@ impl ModeArgs {
         Settings {
             candidates: self.candidates,
             spatial_neighbors: self.spatial_neighbors,
+            disocclusion_neighbors: self.disocclusion_neighbors,
             spatial_iterations: self.spatial_iterations,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,

@@ -172,6 +172,11 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         ..scaled_settings(W, true)
     };
     per_pass_at("scenes/moving_objects.toml", permuted, 6);
+    let boosted = Settings {
+        disocclusion_neighbors: 12,
+        ..scaled_settings(W, true)
+    };
+    per_pass_at("scenes/moving_camera.toml", boosted, 7);
 }
 
 #[test]

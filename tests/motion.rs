@@ -70,10 +70,12 @@ fn all_pass(file: &str, s: &Settings, runs: u32) {
 fn moving_camera_passes_at_every_frame() {
     let file = "scenes/moving_camera.toml";
     all_pass(file, &unbiased(), 384);
+    // Pairwise with the disocclusion boost: pixels without history take 12 neighbours.
     all_pass(
         file,
         &Settings {
             mis: Mis::Pairwise,
+            disocclusion_neighbors: 12,
             ..unbiased()
         },
         384,

@@ -140,6 +140,10 @@ fn bits_set(b: ptr<function, vec4<u32>>, i: u32) {
     (*b)[i >> 5u] |= 1u << (i & 31u);
 }
 
+fn bits_clear(b: ptr<function, vec4<u32>>, i: u32) {
+    (*b)[i >> 5u] &= ~(1u << (i & 31u));
+}
+
 fn bits_get(b: vec4<u32>, i: u32) -> bool {
     return (b[i >> 5u] & (1u << (i & 31u))) != 0u;
 }
@@ -168,7 +172,7 @@ fn trace_sources(q: Receiver, need: vec4<u32>, light: u32) -> vec4<u32> {
         if n == 128u {
             break;
         }
-        left[n >> 5u] &= ~(1u << (n & 31u));
+        bits_clear(&left, n);
         var g = q.g;
         if n != 0u {
             g = reuse_source(q, n).g;

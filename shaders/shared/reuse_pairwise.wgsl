@@ -39,7 +39,9 @@ fn pairwise_needs_rays(need: ptr<function, vec4<u32>>, gq: GBufferEntry, own: Re
     }
 }
 
-// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit.
+// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit. (Sharing
+// one answer between neighbours that hold the same light saved 16% of these rays and cost
+// lavapipe 25% more time in finding them: not done.)
 fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
     var left = need;
     var blocked = vec4<u32>(0u);
@@ -48,7 +50,7 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         if b == 128u {
             break;
         }
-        left[b >> 5u] &= ~(1u << (b & 31u));
+        bits_clear(&left, b);
         let s = reuse_source(q, b >> 1u);
         var g = q.g;
         var sl = source_light(0u, s.r.light);

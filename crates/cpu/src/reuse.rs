@@ -141,7 +141,9 @@ fn trace_sources(
     light: u32,
 ) -> Bits {
     let mut blocked = Bits::default();
-    for n in need.first() {
+    let mut left = need;
+    while let Some(n) = left.first() {
+        left.clear(n);
         let s = source(n);
         let l = source_light(scene, s.previous, light).expect("a needed ray has its light");
         let geometry_previous =

@@ -45,7 +45,9 @@ pub(super) fn trace_pairs(
     own: &Reservoir,
 ) -> Bits {
     let mut blocked = Bits::default();
-    for b in need.first() {
+    let mut left = need;
+    while let Some(b) = left.first() {
+        left.clear(b);
         let s = source(b >> 1);
         let (g, previous, light) = if b & 1 == 1 {
             (s.g, s.previous, own.light)
@@ -70,12 +72,17 @@ impl Bits {
     pub fn set(&mut self, i: u32) {
         self.0[(i >> 5) as usize] |= 1 << (i & 31);
     }
+    pub fn clear(&mut self, i: u32) {
+        self.0[(i >> 5) as usize] &= !(1 << (i & 31));
+    }
     pub fn get(&self, i: u32) -> bool {
         self.0[(i >> 5) as usize] & (1 << (i & 31)) != 0
     }
-    /// The set bits, lowest first (the shader's `bits_first` loop).
-    pub fn first(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..128).filter(|&i| self.get(i))
+    /// The lowest set bit.
+    pub fn first(&self) -> Option<u32> {
+        (0..4)
+            .find(|&w| self.0[w] != 0)
+            .map(|w| 32 * w as u32 + self.0[w].trailing_zeros())
     }
 }
 

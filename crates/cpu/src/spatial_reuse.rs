@@ -18,6 +18,19 @@ pub fn neighbor_offset(key: u32, k: u32, radius: f32) -> (i32, i32) {
     )
 }
 
+/// k: the neighbours of a pixel whose reservoir is `own`, more for one without temporal
+/// history (M at most the candidate count: disoccluded, or the first frame). M depends on
+/// the geometry's history alone, not on any sample, so choosing k by it keeps every
+/// combination unbiased.
+pub fn neighbor_count(u: &FrameUniforms, own: &Reservoir) -> u32 {
+    let fresh = own.m <= u.candidates as f32;
+    if fresh && u.disocclusion_neighbors > u.spatial_neighbors {
+        u.disocclusion_neighbors
+    } else {
+        u.spatial_neighbors
+    }
+}
+
 /// Combine with k neighbours drawn uniformly in a disk of radius R; run n times,
 /// ping-ponging the reservoir slots.
 pub fn spatial_reuse(
@@ -28,7 +41,6 @@ pub fn spatial_reuse(
     input: &[Reservoir],
     out: &mut [Reservoir],
 ) {
-    let k = u.spatial_neighbors;
     // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it
     // lies on screen, is not the pixel itself and passes the similarity test.
     let source = |q: &Receiver, n: u32| {
@@ -37,7 +49,7 @@ pub fn spatial_reuse(
             g: q.g,
             previous: false,
             r: q.own,
-            draw: 2 * k + n,
+            draw: 2 * neighbor_count(u, &q.own) + n,
             twin: false,
         };
         if n == 0 {
@@ -59,7 +71,8 @@ pub fn spatial_reuse(
     };
     let pass_id = PASS_ID_SPATIAL + iteration;
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, k + 1, source);
+        let count = neighbor_count(u, &input[i]) + 1;
+        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, count, source);
     });
 }
 

@@ -62,6 +62,9 @@ pub enum LightSamplerKind {
 pub struct Settings {
     pub candidates: u32,
     pub spatial_neighbors: u32,
+    /// Spatial neighbours for a pixel with no temporal history (disoccluded, or the first
+    /// frame): more where reuse has least to start from. 0: as `spatial_neighbors`.
+    pub disocclusion_neighbors: u32,
     pub spatial_iterations: u32,
     pub spatial_radius: f32,
     pub temporal_cap: f32,
@@ -85,6 +88,7 @@ impl Default for Settings {
         Settings {
             candidates: 32,
             spatial_neighbors: 5,
+            disocclusion_neighbors: 0,
             spatial_iterations: 1,
             spatial_radius: 30.0,
             temporal_cap: 20.0,
@@ -113,6 +117,11 @@ impl Settings {
         if self.spatial_neighbors > MAX_NEIGHBORS {
             return Err(format!(
                 "--spatial-neighbors must be at most {MAX_NEIGHBORS}"
+            ));
+        }
+        if self.disocclusion_neighbors > MAX_NEIGHBORS {
+            return Err(format!(
+                "--disocclusion-neighbors must be at most {MAX_NEIGHBORS}"
             ));
         }
         if !(self.spatial_radius.is_finite() && self.spatial_radius >= 1.0) {
@@ -148,6 +157,7 @@ impl Settings {
                 Mis::Pairwise => MIS_PAIRWISE,
             },
             spatial_neighbors: self.spatial_neighbors,
+            disocclusion_neighbors: self.disocclusion_neighbors,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
             ray_offset: ray_offset(extent),

@@ -163,6 +163,9 @@ gpu_struct! {
         pub unbiased: u32 => "u32",
         pub mis: u32 => "u32",
         pub spatial_neighbors: u32 => "u32",
+        /// Neighbours of a pixel without temporal history (its reservoir's M at most the
+        /// candidate count): RTXDI's disocclusion boost; 0 or at most `spatial_neighbors`: off.
+        pub disocclusion_neighbors: u32 => "u32",
         pub spatial_radius: f32 => "f32",
         pub temporal_cap: f32 => "f32",
         /// Shadow-ray origins move this far along the normal (world units).
@@ -193,6 +196,10 @@ gpu_struct! {
         /// 1: the temporal neighbour moves by a random -1..1 pixel in x and y (RTXDI's
         /// permutation sampling), to decorrelate neighbouring pixels' histories.
         pub temporal_permutation: u32 => "u32",
+        /// WGSL rounds a uniform struct up to 16 bytes.
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
     }
 }
 
