@@ -19,9 +19,9 @@ pub fn neighbor_offset(key: u32, k: u32, radius: f32) -> (i32, i32) {
 }
 
 /// k: the neighbours of a pixel whose reservoir is `own`, more for one without temporal
-/// history (M at most the candidate count: disoccluded, or the first frame). M depends on
-/// the geometry's history alone, not on any sample, so choosing k by it keeps every
-/// combination unbiased.
+/// history (M at most the candidate count: disoccluded, or the first frame). M counts
+/// which sources were valid (geometry, neighbour draws), never what samples they hold, so
+/// choosing k by it keeps every combination unbiased.
 pub fn neighbor_count(u: &FrameUniforms, own: &Reservoir) -> u32 {
     let fresh = own.m <= u.candidates as f32;
     if fresh && u.disocclusion_neighbors > u.spatial_neighbors {
