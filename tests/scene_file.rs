@@ -320,6 +320,18 @@ fn broken_assets_name_the_file_and_what_is_wrong() {
             "not a whole number of triangles",
         ),
         (
+            "file = \"t.gltf\"",
+            vec![
+                (
+                    "t.gltf",
+                    json.replace("\"byteLength\": 36}", "\"byteLength\": 400}")
+                        .into_bytes(),
+                ),
+                ("tri.bin", bin.clone()),
+            ],
+            "POSITION",
+        ),
+        (
             "file = \"t.obj\"\npositions = [[0.0, 0.0, 0.0]]",
             vec![("t.obj", b"v 0 0 0\n".to_vec())],
             "not both",

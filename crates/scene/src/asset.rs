@@ -199,7 +199,9 @@ fn load_gltf(path: &Path) -> Result<Loaded, String> {
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<Vec3> = reader
                 .read_positions()
-                .ok_or(format!("{at}: no POSITION attribute"))?
+                .ok_or(format!(
+                    "{at}: no readable POSITION attribute (none, or its accessor reaches past its buffer)"
+                ))?
                 .map(|p| m.transform_point3(Vec3::from(p)))
                 .collect();
             let n = positions.len() as u32;
