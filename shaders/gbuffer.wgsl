@@ -41,7 +41,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     g.position = pos;
     g.depth = dot(pos - frame.camera.position, frame.camera.forward);
     g.normal = n;
-    g.hit = 1u;
+    g.hit = h.prim + 1u;
     g.albedo = albedo;
     g.object = prim_objects[h.prim].object;
     gbuffer_current[i] = g;

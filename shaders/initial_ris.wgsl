@@ -1,5 +1,6 @@
 // Pass `initial_ris` (Bitterli et al. 2020, sec. 2-3, Alg. 1-3): streaming RIS over
-// `candidates` lights drawn by the light sampler; target p_hat = unshadowed luminance.
+// `candidates` lights drawn by the light sampler (a uniform point on a triangle); target
+// p_hat = unshadowed luminance.
 // Presampled lights (Wyman and Panteleev 2021, sec. 4.1): the 8 x 8 block of pixels of a
 // workgroup draws uniformly from one light tile, whose entries are drawn by power.
 // Twin: restir_cpu::initial_ris.
@@ -12,7 +13,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.y * frame.width + id.x;
     let g = gbuffer_current[i];
     if g.hit == 0u || frame.light_count == 0u {
-        reservoirs_out[i] = Reservoir(NO_LIGHT, 0.0, 0.0, 0u);
+        reservoirs_out[i] = Reservoir(NO_LIGHT, 0u, 0.0, 0.0, 0u);
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
@@ -28,29 +29,32 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var w_total = 0.0;
     var w_block = 0.0;
     var w_sum = 0.0;
-    var light = NO_LIGHT;
+    var y = Sample(NO_LIGHT, 0u);
     var p_sel = 0.0;
     for (var c = 0u; c < frame.candidates; c++) {
-        var l: u32;
-        var pmf: f32;
+        var x: Sample;
+        var pdf: f32;
         var ph: f32;
         if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
             let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
-            l = e.index;
-            pmf = e.pmf;
-            ph = luminance(unshadowed(g, e));
+            x = Sample(e.index, e.uv);
+            pdf = source_pdf(e, e.pmf);
+            ph = luminance(unshadowed(g, e, e.uv));
         } else {
-            l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            pmf = light_pmf(l);
-            ph = target_fn(g, l);
+            let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
+            let light = lights[l];
+            // A triangle's point from draws past the candidates' (point lights draw none).
+            x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
+            pdf = source_pdf(light, light_pmf(l));
+            ph = luminance(unshadowed(g, light, x.uv));
         }
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-        let w = ph / (m * pmf);
+        let w = ph / (m * pdf);
         let before = w_sum;
         w_block += w;
         w_sum = w_total + w_block;
         if w > 0.0 && replaces(w, before, w_sum, key, 3u * c + 2u) {
-            light = l;
+            y = x;
             p_sel = ph;
         }
         if (c & (RIS_BLOCK - 1u)) == RIS_BLOCK - 1u {
@@ -59,8 +63,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     var big_w = 0.0;
-    if light != NO_LIGHT {
+    if y.light != NO_LIGHT {
         big_w = w_sum / p_sel;
     }
-    reservoirs_out[i] = Reservoir(light, big_w, f32(frame.candidates), 0u);
+    reservoirs_out[i] = Reservoir(y.light, y.uv, big_w, f32(frame.candidates), 0u);
 }

@@ -2,6 +2,19 @@
 // radiance f_q(y) * W with a final shadow ray; the reservoir kept for the next frame gets
 // W = 0 where its sample is occluded. Twin: restir_cpu::shade.
 
+// The radiance the surface itself emits toward the camera: its material's emission where
+// the camera sees the front of an emitter (the side u x v faces), else 0.
+fn emitted(g: GBufferEntry) -> vec3<f32> {
+    if g.hit == 0u {
+        return vec3<f32>(0.0);
+    }
+    let p = primitives[g.hit - 1u];
+    if p.kind == PRIM_SPHERE || !(dot(cross(p.u, p.v), g.normal) > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    return materials[p.material].emission;
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
@@ -12,16 +25,16 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var r = reservoirs_in[i];
     var color = vec3<f32>(0.0);
     if g.hit != 0u && r.light != NO_LIGHT {
-        let f = unshadowed(g, lights[r.light]);
+        let f = unshadowed(g, lights[r.light], r.uv);
         // Without biased unshadowed reuse, W > 0 implies visible (see mis_add); with it,
         // a ray where the combination could not tell.
-        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, r.light)) {
+        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, sample_of(r))) {
             color = f * r.w;
         } else {
             r.w = 0.0;
         }
         r.visible = 1u;
     }
-    image[i] = vec4<f32>(color, 1.0);
+    image[i] = vec4<f32>(color + emitted(g), 1.0);
     stored[i] = r;
 }

@@ -50,20 +50,23 @@ fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox) -> bool {
     return near <= far && far >= 0.0 && near <= 1.0;
 }
 
-// Whether this frame's visibility of `light` from point x is the previous frame's: the light
-// is where it was and the segment meets no object that moved. Then a reservoir of a twin
-// surface (bitwise last frame's) that holds the light tells this surface sees it.
-fn visibility_unchanged(x: vec3<f32>, light: u32) -> bool {
-    let k = light_links[light].to_previous;
+// Whether this frame's visibility of sample y from point x is the previous frame's: its
+// light is where it was (corner and edges bitwise, so the point is too) and the segment
+// meets no object that moved. Then a reservoir of a twin surface (bitwise last frame's)
+// that holds the sample tells this surface sees it.
+fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
+    let k = light_links[y.light].to_previous;
     if k == NO_LIGHT {
         return false;
     }
-    let l = lights[light].position;
-    if any(l != lights_previous[k].position) {
+    let l = lights[y.light];
+    let was = lights_previous[k];
+    if any(l.position != was.position) || any(l.edge1 != was.edge1) || any(l.edge2 != was.edge2) {
         return false;
     }
+    let p = light_point(l, y.uv);
     for (var i = 0u; i < frame.moved_count; i++) {
-        if segment_meets_box(x, l, moved[i]) {
+        if segment_meets_box(x, p, moved[i]) {
             return false;
         }
     }

@@ -11,7 +11,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = gbuffer_current[i];
     let r = reservoirs_out[i];
     if g.hit != 0u && r.light != NO_LIGHT {
-        if r.w > 0.0 && occluded(g, r.light) {
+        if r.w > 0.0 && occluded(g, sample_of(r)) {
             reservoirs_out[i].w = 0.0;
         }
         reservoirs_out[i].visible = 1u;

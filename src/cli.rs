@@ -6,8 +6,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use restir::render::Backend;
 use restir_frame::{Defect, LightSamplerKind, Mis, Settings};
-use restir_scene::Scene;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 pub const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
 
@@ -92,6 +91,17 @@ pub enum Command {
         /// Add a 16-frame camera animation (a pan and a zoom over the floor).
         #[arg(long)]
         moving_camera: bool,
+    },
+    /// Write the many-emitters scene (scenes/many_emitters.toml has 4,096 emissive
+    /// triangles over the many-lights floor) with any number of emitters, for scaling
+    /// runs, to standard output or --out.
+    GenManyEmitters {
+        /// Number of emissive triangles.
+        #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=4_194_304))]
+        count: u32,
+        /// File to write (standard output when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -318,42 +328,6 @@ impl ModeArgs {
         }
         Ok(ctx)
     }
-}
-
-/// Loads the scene and checks the settings: everything that can fail on user input,
-/// before anything is written.
-pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
-    let scene = restir_scene::load_scene(&resolve_scene(scene))?;
-    let settings = mode.settings();
-    settings.validate().map_err(UsageError)?;
-    if settings.defect != Defect::None && mode.backend != Some(Backend::Cpu) {
-        return Err(
-            UsageError("--defect exists in the CPU twin only: add --backend cpu".into()).into(),
-        );
-    }
-    if scene.primitives.is_empty() {
-        eprintln!(
-            "notice: {} has no geometry: the image is black",
-            scene.path.display()
-        );
-    } else if scene.lights.is_empty() {
-        eprintln!(
-            "notice: {} has no lights: the image is black",
-            scene.path.display()
-        );
-    }
-    Ok((scene, settings))
-}
-
-/// Finds the scene: as given, or (for the default) beside this program's sources.
-pub fn resolve_scene(p: &Path) -> PathBuf {
-    if !p.exists() && p == Path::new(DEFAULT_SCENE) {
-        let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE);
-        if beside.exists() {
-            return beside;
-        }
-    }
-    p.to_path_buf()
 }
 
 #[cfg(test)]

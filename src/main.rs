@@ -49,6 +49,9 @@ fn main() -> ExitCode {
             moving_camera,
         }) => commands::gen_many_lights::gen_many_lights(count, out, moving_camera)
             .map(|()| ExitCode::SUCCESS),
+        Some(Command::GenManyEmitters { count, out }) => {
+            commands::gen_many_lights::gen_many_emitters(count, out).map(|()| ExitCode::SUCCESS)
+        }
         None => commands::render::render(cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

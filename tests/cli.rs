@@ -238,7 +238,7 @@ fn cpu_run_writes_png_exr_and_report_with_reference_error() {
     assert_eq!(frames.len(), 3);
     assert!(frames[2]["rel_mse"].as_f64().unwrap() > 0.0);
     assert_eq!(report["settings"]["unbiased"], true);
-    assert_eq!(report["memory"]["reservoir_bytes"], 16);
+    assert_eq!(report["memory"]["reservoir_bytes"], 20);
     assert_eq!(report["memory"]["gbuffer_entry_bytes"], 48);
 }
 

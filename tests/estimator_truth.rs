@@ -53,8 +53,11 @@ fn ris_pixel(scene: &Scene, px: u32, py: u32, m: u32, seeds: u32) -> (f64, f64, 
         for d in s.schedule() {
             restir_cpu::run_dispatch(scene, &u, &d, &mut st);
             if d.pass == Pass::InitialRis && st.a[i].light != NO_LIGHT {
-                let p_hat =
-                    restir_cpu::geometry::target_fn(scene, &st.gbuffer_current[i], st.a[i].light);
+                let p_hat = restir_cpu::geometry::target_fn(
+                    scene,
+                    &st.gbuffer_current[i],
+                    st.a[i].sample(),
+                );
                 sum_unshadowed += p_hat as f64 * st.a[i].w as f64;
             }
         }
@@ -106,7 +109,7 @@ fn ris_on_one_pixel_averages_to_its_radiance_by_hand() {
 }
 
 /// Pearson's chi-square of the lights held by light tiles against their claimed pmf.
-fn tiles_chi_square(scene: &Scene, tiles: &[PointLight]) -> f64 {
+fn tiles_chi_square(scene: &Scene, tiles: &[Light]) -> f64 {
     let mut counts = vec![0u64; scene.lights.len()];
     for e in tiles {
         counts[e.index as usize] += 1;
@@ -133,7 +136,7 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
         ..Settings::default()
     };
     let mut all = Vec::new();
-    let mut tiles = vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize];
+    let mut tiles = vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize];
     for frame in 0..8 {
         let u = scene.frame_uniforms(&settings, 8, 8, frame);
         restir_cpu::presample_lights(&scene, &u, &mut tiles);
@@ -151,7 +154,7 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
         chi_square_critical(dof)
     );
     let n = scene.lights.len();
-    let uniform: Vec<PointLight> = (0..all.len()).map(|k| scene.lights[k % n]).collect();
+    let uniform: Vec<Light> = (0..all.len()).map(|k| scene.lights[k % n]).collect();
     let chi2 = tiles_chi_square(&scene, &uniform);
     assert!(
         chi2 > chi_square_critical(dof),

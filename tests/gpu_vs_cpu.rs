@@ -320,6 +320,29 @@ fn per_pass_perspective_matches_cpu_twin() {
     per_pass("scenes/bunny.toml", pairwise);
 }
 
+/// Emissive triangles (the Cornell box's ceiling light): samples are points on them, drawn
+/// by both twins from the same random numbers, in every sampler and MIS mode.
+#[test]
+fn per_pass_with_triangle_lights_matches_cpu_twin() {
+    let file = "scenes/cornell_box.toml";
+    per_pass(file, scaled_settings(W, true));
+    per_pass(file, scaled_settings(W, false));
+    per_pass(
+        file,
+        Settings {
+            mis: Mis::Pairwise,
+            ..scaled_settings(W, true)
+        },
+    );
+    per_pass(
+        file,
+        Settings {
+            light_sampler: LightSamplerKind::Presampled,
+            ..scaled_settings(W, true)
+        },
+    );
+}
+
 /// Sizes that are not multiples of the 8x8 workgroup: every pixel is written, the edge
 /// ones included, and the run matches the CPU twin.
 #[test]

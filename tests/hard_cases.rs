@@ -137,6 +137,7 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
                     restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
                         &g,
                         l,
+                        0,
                         u.ray_offset,
                     ))
                 })

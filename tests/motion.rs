@@ -227,9 +227,9 @@ fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
     }
     // Past its end the animation holds: frame 20 is frame 15, and nothing moves.
     let (end, past) = (a.at(15), a.at(20));
-    let places = |l: &[PointLight]| {
+    let places = |l: &[Light]| {
         l.iter()
-            .map(|l| (l.position, l.intensity))
+            .map(|l| (l.position, l.emission))
             .collect::<Vec<_>>()
     };
     assert!(places(&past.prev_lights) == places(&past.lights) && past.lights == end.lights);
@@ -337,7 +337,8 @@ fn twin_shortcut_is_exact_where_it_is_taken() {
                     let (now, then) = (s.lights[light as usize], s.prev_lights[k as usize]);
                     let seen_now = occluded_from(&s, &u, &g, v3(now.position), false);
                     let seen_then = occluded_from(&s, &u, &g, v3(then.position), true);
-                    if visibility_unchanged(&s, &u, v3(g.position), light) {
+                    let y = Sample { light, uv: 0 };
+                    if visibility_unchanged(&s, &u, v3(g.position), y) {
                         taken += 1;
                         assert_eq!(
                             seen_now, seen_then,
@@ -347,7 +348,7 @@ fn twin_shortcut_is_exact_where_it_is_taken() {
                         refused += 1;
                     }
                     let changed = seen_now != seen_then;
-                    if changed && visibility_unchanged(&s, &no_boxes, v3(g.position), light) {
+                    if changed && visibility_unchanged(&s, &no_boxes, v3(g.position), y) {
                         missed_by_boxes += 1;
                     }
                     if changed && now.position != then.position && u.moved_count == 0 {

@@ -135,6 +135,39 @@ fn unbiased_modes_pass_on_the_bunny() {
     all_pass("scenes/bunny.toml", (64, 48));
 }
 
+/// Emissive triangles, against the Monte Carlo reference and its standard errors.
+#[test]
+fn unbiased_modes_pass_on_the_cornell_box() {
+    all_pass("scenes/cornell_box.toml", (48, 48));
+}
+
+/// 4,096 emissive triangles among spheres (presampled by power), against the
+/// importance-sampled reference. Small emitters 0.3 above the floor make every estimator
+/// heavy-tailed: at 32 runs the rare large values are missing from some tiles (RIS alone,
+/// uniform sampling: 4.9% of tiles beyond |z| 4 with mean tile z -0.78, the sign of a
+/// missing tail; at 256 runs none, mean -0.22), so this check takes 128 runs; 1-3% of
+/// pixels still have |z| > 4 (tiles and blocks decide).
+#[test]
+fn unbiased_modes_pass_on_many_emitters() {
+    let ctx = gpu();
+    let file = "scenes/many_emitters.toml";
+    let mut failed = Vec::new();
+    for (name, s, frames) in combinations(64) {
+        if !["RIS only", "temporal + spatial, 8 frames", "pairwise MIS"].contains(&name) {
+            continue;
+        }
+        let s = Settings {
+            light_sampler: LightSamplerKind::Presampled,
+            ..s
+        };
+        let rep = run_k(Some(&ctx), file, (64, 36), &s, frames, 128);
+        if rep.verdict != "PASS" {
+            failed.push(format!("{name}: {:?}", rep.reasons));
+        }
+    }
+    assert!(failed.is_empty(), "{file}: {failed:#?}");
+}
+
 #[test]
 fn unbiased_modes_pass_on_the_bias_exposing_scene() {
     all_pass("scenes/bias_edges.toml", (96, 72));

@@ -61,26 +61,57 @@ fn hit_primitive(p: Primitive, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
     return hit_quad(p.p, p.u, p.v, o, d, tmin, p.kind == PRIM_TRIANGLE).x;
 }
 
-fn unshadowed(g: GBufferEntry, l: PointLight) -> vec3<f32> {
-    let to = l.position - g.position;
+// The point of sample uv on light l: a point light's position, or the lattice point.
+fn light_point(l: Light, uv: u32) -> vec3<f32> {
+    if l.area == 0.0 {
+        return l.position;
+    }
+    let a = (f32(uv & 0xffffu) + 0.5) * (1.0 / 65536.0);
+    let b = (f32(uv >> 16u) + 0.5) * (1.0 / 65536.0);
+    return l.position + l.edge1 * a + l.edge2 * b;
+}
+
+fn same_sample(a: Sample, b: Sample) -> bool {
+    return a.light == b.light && a.uv == b.uv;
+}
+
+fn sample_of(r: Reservoir) -> Sample {
+    return Sample(r.light, r.uv);
+}
+
+// f_q(y) without visibility for sample uv of light l: (albedo / pi) I cos / d^2 for a
+// point light, (albedo / pi) Le cos cos_l / d^2 for a point on an emissive triangle (area
+// measure; zero behind it: one-sided).
+fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
+    let to = light_point(l, uv) - g.position;
     let d2 = dot(to, to);
     if !(d2 > 0.0) {
         return vec3<f32>(0.0);
     }
-    let cos_theta = dot(g.normal, to) / sqrt(d2);
+    let d = sqrt(d2);
+    let cos_theta = dot(g.normal, to) / d;
     if !(cos_theta > 0.0) {
         return vec3<f32>(0.0);
     }
+    var e = l.emission;
+    if l.area > 0.0 {
+        // |edge1 x edge2| = 2 area.
+        let cos_l = -dot(cross(l.edge1, l.edge2), to) / (d * (2.0 * l.area));
+        if !(cos_l > 0.0) {
+            return vec3<f32>(0.0);
+        }
+        e *= cos_l;
+    }
     // Within the shadow-ray offset of a light the falloff is held at 1 / eps^2
     // (docs/numerics.md): it bounds every weight.
-    return g.albedo * INV_PI * l.intensity * (cos_theta / max(d2, frame.ray_offset * frame.ray_offset));
+    return g.albedo * INV_PI * e * (cos_theta / max(d2, frame.ray_offset * frame.ray_offset));
 }
 
-fn target_fn(g: GBufferEntry, light: u32) -> f32 {
-    if light == NO_LIGHT || g.hit == 0u {
+fn target_fn(g: GBufferEntry, y: Sample) -> f32 {
+    if y.light == NO_LIGHT || g.hit == 0u {
         return 0.0;
     }
-    return luminance(unshadowed(g, lights[light]));
+    return luminance(unshadowed(g, lights[y.light], y.uv));
 }
 
 struct Ray {

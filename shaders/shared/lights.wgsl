@@ -20,3 +20,30 @@ fn light_pmf(l: u32) -> f32 {
     // r % N: floor(2^32 / N) values for each light, one more for the first 2^32 mod N.
     return (frame.bucket_floor + select(0.0, 1.0, l < frame.bucket_extra)) * (1.0 / 4294967296.0);
 }
+
+// A point uniform on a triangle from a 32-bit random number: the lattice of
+// restir_cpu::lights::triangle_uv, mirrored past the diagonal.
+fn triangle_uv(r: u32) -> u32 {
+    let a = r & 0xffffu;
+    let b = r >> 16u;
+    if a + b >= 0xffffu {
+        return (0xffffu - a) | ((0xffffu - b) << 16u);
+    }
+    return r;
+}
+
+// The source density of a sample of light l drawn with probability pmf (area measure on
+// a triangle).
+fn source_pdf(l: Light, pmf: f32) -> f32 {
+    if l.area > 0.0 {
+        return pmf / l.area;
+    }
+    return pmf;
+}
+
+fn sample_point(l: Light, r: u32) -> u32 {
+    if l.area > 0.0 {
+        return triangle_uv(r);
+    }
+    return 0u;
+}

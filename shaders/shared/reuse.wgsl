@@ -5,7 +5,7 @@
 struct Combine {
     w_sum: f32,
     m_sum: f32,
-    light: u32,
+    y: Sample,
     source: u32,
     p_sel: f32,
     // The receiver's random key: draw i of it decides candidate i's selection.
@@ -13,7 +13,7 @@ struct Combine {
 }
 
 fn combine_new(key: u32) -> Combine {
-    return Combine(0.0, 0.0, NO_LIGHT, 0u, 0.0, key);
+    return Combine(0.0, 0.0, Sample(NO_LIGHT, 0u), 0u, 0.0, key);
 }
 
 // Adds reservoir `index` (0: the pixel's own). With reuse visibility the weight uses the
@@ -24,21 +24,21 @@ fn combine_add(c: ptr<function, Combine>, gq: GBufferEntry, r: Reservoir, index:
     if r.light == NO_LIGHT {
         return;
     }
-    let ph = target_fn(gq, r.light);
+    let ph = target_fn(gq, sample_of(r));
     var w = ph * r.w * r.m;
-    if REUSE_VISIBILITY && index != 0u && w > 0.0 && occluded(gq, r.light) {
+    if REUSE_VISIBILITY && index != 0u && w > 0.0 && occluded(gq, sample_of(r)) {
         w = 0.0;
     }
-    combine_stream(c, r.light, w, ph, index, draw);
+    combine_stream(c, sample_of(r), w, ph, index, draw);
 }
 
 // Streaming weighted reservoir sampling of one candidate, kept with probability
 // w / w_sum exactly.
-fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: u32, draw: u32) {
+fn combine_stream(c: ptr<function, Combine>, y: Sample, w: f32, p: f32, index: u32, draw: u32) {
     let before = (*c).w_sum;
     (*c).w_sum += w;
     if w > 0.0 && replaces(w, before, (*c).w_sum, (*c).key, draw) {
-        (*c).light = light;
+        (*c).y = y;
         (*c).source = index;
         (*c).p_sel = p;
     }
@@ -47,16 +47,16 @@ fn combine_stream(c: ptr<function, Combine>, light: u32, w: f32, p: f32, index: 
 // Biased 1/M weight (step 2); `visible`: the pixel is known to see the selected sample.
 fn combine_biased(c: Combine, visible: bool) -> Reservoir {
     var w = 0.0;
-    if c.light != NO_LIGHT {
+    if c.y.light != NO_LIGHT {
         w = c.w_sum / (c.m_sum * c.p_sel);
     }
-    return Reservoir(c.light, w, c.m_sum, select(0u, 1u, visible));
+    return Reservoir(c.y.light, c.y.uv, w, c.m_sum, select(0u, 1u, visible));
 }
 
-// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
-// that surface, or holding that same light, needs no shadow ray for it.
-fn sees(r: Reservoir, light: u32) -> bool {
-    return r.visible == 1u && holds(r, light);
+// Whether reservoir r is known to see sample y from its surface, so that a pixel sharing
+// that surface, or holding that same sample, needs no shadow ray for it.
+fn sees(r: Reservoir, y: Sample) -> bool {
+    return r.visible == 1u && holds(r, y);
 }
 
 // The visibility-aware MIS sums of step 3.
@@ -69,7 +69,7 @@ struct Mis {
 
 // In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
 // visibility pass, this combination and shading keep that invariant), so a source that
-// holds the selected light (the one it came from, at least) needs no shadow ray. Whether
+// holds the selected sample (the one it came from, at least) needs no shadow ray. Whether
 // source `index` (surface src, reservoir r) must trace one for the selected sample.
 fn mis_needs_ray(src: GBufferEntry, r: Reservoir, index: u32, c: Combine, has_twin: bool,
                  twin: Reservoir) -> bool {
@@ -77,16 +77,16 @@ fn mis_needs_ray(src: GBufferEntry, r: Reservoir, index: u32, c: Combine, has_tw
     // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
     // surface (temporal reuse under a still camera): what it holds, this surface sees too,
     // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
-    let known = holds(r, c.light) || (REUSE_VISIBILITY && index == 0u)
-        || (has_twin && holds(twin, c.light) && visibility_unchanged(src.position, c.light));
-    return !known && source_target(src, index, c.light) > 0.0;
+    let known = holds(r, c.y) || (REUSE_VISIBILITY && index == 0u)
+        || (has_twin && holds(twin, c.y) && visibility_unchanged(src.position, c.y));
+    return !known && source_target(src, index, c.y) > 0.0;
 }
 
 // Adds source `index` to the sums; `blocked`: its shadow ray to the selected sample hit.
 fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine,
            blocked: bool) {
     let m = r.m;
-    let p = select(source_target(src, index, c.light), 0.0, blocked);
+    let p = select(source_target(src, index, c.y), 0.0, blocked);
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -101,7 +101,7 @@ fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
 
 fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
     var w = 0.0;
-    if c.light != NO_LIGHT && acc.canonical_sees {
+    if c.y.light != NO_LIGHT && acc.canonical_sees {
         if MIS == MIS_BALANCE {
             if acc.denom > 0.0 {
                 // Two ratios of like quantities: w_sum * p_from overflowed f32 next to a
@@ -113,7 +113,7 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
         }
     }
     // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
-    return Reservoir(c.light, w, c.m_sum, 1u);
+    return Reservoir(c.y.light, c.y.uv, w, c.m_sum, 1u);
 }
 
 // Light `light` (an index into this frame's list) as source n's frame saw it, and whether
@@ -121,18 +121,19 @@ fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
 // `fn source_light(n: u32, light: u32) -> SourceLight` beside `reuse_source`.
 struct SourceLight {
     present: bool,
-    light: PointLight,
+    light: Light,
     // The source is the previous frame's: its shadow rays see the previous geometry.
     previous: bool,
 }
 
-// p_i(y): source n's target at its surface src, in the source's own frame.
-fn source_target(src: GBufferEntry, n: u32, light: u32) -> f32 {
-    let sl = source_light(n, light);
+// p_i(y): source n's target at its surface src, in the source's own frame (a sample is a
+// light and a point of it, which moves with it: no Jacobian, docs/estimators.md).
+fn source_target(src: GBufferEntry, n: u32, y: Sample) -> f32 {
+    let sl = source_light(n, y.light);
     if !sl.present {
         return 0.0;
     }
-    return luminance(unshadowed(src, sl.light));
+    return luminance(unshadowed(src, sl.light, y.uv));
 }
 
 // A set of up to 128 bits: which of a combination's shadow rays are needed, and which hit.
@@ -162,9 +163,9 @@ fn bits_first(b: vec4<u32>) -> u32 {
 // another per thread: lavapipe runs 8 threads in lockstep, and with the ray inside the
 // loop over sources the group traced at every source where any thread needed one (the
 // spatial pass is 3-10% faster so; docs/design.md section 3). Traces the rays `need`
-// names (bit n: from source n's surface to `light` as source n's frame saw it) and
+// names (bit n: from source n's surface to sample y as source n's frame saw it) and
 // returns those that hit.
-fn trace_sources(q: Receiver, need: vec4<u32>, light: u32) -> vec4<u32> {
+fn trace_sources(q: Receiver, need: vec4<u32>, y: Sample) -> vec4<u32> {
     var left = need;
     var blocked = vec4<u32>(0u);
     loop {
@@ -177,8 +178,8 @@ fn trace_sources(q: Receiver, need: vec4<u32>, light: u32) -> vec4<u32> {
         if n != 0u {
             g = reuse_source(q, n).g;
         }
-        let sl = source_light(n, light);
-        if occluded_from(g, sl.light.position, sl.previous) {
+        let sl = source_light(n, y.light);
+        if occluded_from(g, light_point(sl.light, y.uv), sl.previous) {
             bits_set(&blocked, n);
         }
     }
@@ -191,10 +192,10 @@ fn same_surface(a: GBufferEntry, b: GBufferEntry) -> bool {
         && all(bitcast<vec3<u32>>(a.normal) == bitcast<vec3<u32>>(b.normal));
 }
 
-// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
-// invariant; for point lights a sample is its light).
-fn holds(r: Reservoir, light: u32) -> bool {
-    return r.light == light && r.w > 0.0;
+// Whether reservoir r holds sample y (the same light and point) with W > 0, so that its
+// surface sees it (the unbiased invariant).
+fn holds(r: Reservoir, y: Sample) -> bool {
+    return same_sample(sample_of(r), y) && r.w > 0.0;
 }
 
 // One reservoir offered to a combination, with the surface it was made at.
@@ -265,12 +266,12 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     if !UNBIASED {
         // Known where the sample is the pixel's own light, or comes from its twin surface
         // that saw it.
-        let known = REUSE_VISIBILITY || sees(own.r, c.light)
-            || (has_twin && sees(twin, c.light) && visibility_unchanged(q.g.position, c.light));
+        let known = REUSE_VISIBILITY || sees(own.r, c.y)
+            || (has_twin && sees(twin, c.y) && visibility_unchanged(q.g.position, c.y));
         return combine_biased(c, known);
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
-    if c.light != NO_LIGHT {
+    if c.y.light != NO_LIGHT {
         var need = vec4<u32>(0u);
         if mis_needs_ray(q.g, own.r, 0u, c, has_twin, twin) {
             bits_set(&need, 0u);
@@ -281,7 +282,7 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 bits_set(&need, n);
             }
         }
-        let blocked = trace_sources(q, need, c.light);
+        let blocked = trace_sources(q, need, c.y);
         mis_add(&mis, q.g, own.r, 0u, c, bits_get(blocked, 0u));
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);

@@ -22,19 +22,19 @@ fn pairwise_new(k: u32, key: u32) -> Pairwise {
 }
 
 // Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq to
-// the neighbour's light) and bit 2 index + 1 (the neighbour gi to the receiver's light).
+// the neighbour's sample) and bit 2 index + 1 (the neighbour gi to the receiver's sample).
 fn pairwise_needs_rays(need: ptr<function, vec4<u32>>, gq: GBufferEntry, own: Reservoir,
                        gi: GBufferEntry, ri: Reservoir, index: u32, same_surface: bool) {
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
-    if ri.light != NO_LIGHT && ri.w > 0.0 && !holds(own, ri.light)
-        && !(same_surface && visibility_unchanged(gq.position, ri.light))
-        && source_target(gq, 0u, ri.light) > 0.0 {
+    if ri.light != NO_LIGHT && ri.w > 0.0 && !holds(own, sample_of(ri))
+        && !(same_surface && visibility_unchanged(gq.position, sample_of(ri)))
+        && source_target(gq, 0u, sample_of(ri)) > 0.0 {
         bits_set(need, 2u * index);
     }
-    if own.light != NO_LIGHT && own.w > 0.0 && !holds(ri, own.light)
-        && !(same_surface && visibility_unchanged(gq.position, own.light))
-        && source_target(gi, index, own.light) > 0.0 {
+    if own.light != NO_LIGHT && own.w > 0.0 && !holds(ri, sample_of(own))
+        && !(same_surface && visibility_unchanged(gq.position, sample_of(own)))
+        && source_target(gi, index, sample_of(own)) > 0.0 {
         bits_set(need, 2u * index + 1u);
     }
 }
@@ -53,12 +53,14 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         bits_clear(&left, b);
         let s = reuse_source(q, b >> 1u);
         var g = q.g;
-        var sl = source_light(0u, s.r.light);
+        var y = sample_of(s.r);
+        var sl = source_light(0u, y.light);
         if (b & 1u) == 1u {
             g = s.g;
-            sl = source_light(b >> 1u, own.light);
+            y = sample_of(own);
+            sl = source_light(b >> 1u, y.light);
         }
-        if occluded_from(g, sl.light.position, sl.previous) {
+        if occluded_from(g, light_point(sl.light, y.uv), sl.previous) {
             bits_set(&blocked, b);
         }
     }
@@ -71,17 +73,17 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = select(source_target(gq, 0u, ri.light), 0.0, bits_get(blocked, 2u * index));
-        let a = ri.m * source_target(gi, index, ri.light);
+        let t = select(source_target(gq, 0u, sample_of(ri)), 0.0, bits_get(blocked, 2u * index));
+        let a = ri.m * source_target(gi, index, sample_of(ri));
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
-        combine_stream(&c, ri.light, w, t, index, draw);
+        combine_stream(&c, sample_of(ri), w, t, index, draw);
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let seen = select(source_target(gi, index, own.light), 0.0, bits_get(blocked, 2u * index + 1u));
+        let seen = select(source_target(gi, index, sample_of(own)), 0.0, bits_get(blocked, 2u * index + 1u));
         let a = ri.m * seen;
-        let b = b_scale * target_fn(gq, own.light);
+        let b = b_scale * target_fn(gq, sample_of(own));
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }
 }
@@ -94,13 +96,13 @@ fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, draw: u32) ->
     }
     c.m_sum += own.m;
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let t = target_fn(gq, own.light);
-        combine_stream(&c, own.light, m_c * t * own.w, t, 0u, draw);
+        let t = target_fn(gq, sample_of(own));
+        combine_stream(&c, sample_of(own), m_c * t * own.w, t, 0u, draw);
     }
     var w = 0.0;
-    if c.light != NO_LIGHT {
+    if c.y.light != NO_LIGHT {
         w = c.w_sum / c.p_sel;
     }
     // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
-    return Reservoir(c.light, w, c.m_sum, 1u);
+    return Reservoir(c.y.light, c.y.uv, w, c.m_sum, 1u);
 }

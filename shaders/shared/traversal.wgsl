@@ -129,12 +129,13 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
     return hit;
 }
 
-fn occluded(g: GBufferEntry, light: u32) -> bool {
-    return occluded_from(g, lights[light].position, false);
+fn occluded(g: GBufferEntry, y: Sample) -> bool {
+    return occluded_from(g, light_point(lights[y.light], y.uv), false);
 }
 
 // Whether geometry blocks the segment from surface g to a light at `light_position`, in
-// this frame's geometry or (`previous`) the previous frame's.
+// this frame's geometry or (`previous`) the previous frame's. The segment stops the
+// offset short of its end, so that an emitter does not block a point on itself.
 fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> bool {
     let o = g.position + g.normal * frame.ray_offset;
     let to = light_position - o;

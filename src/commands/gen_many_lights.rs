@@ -1,4 +1,5 @@
-//! `restir gen-many-lights`: the many-lights scene with any number of lights.
+//! `restir gen-many-lights` and `restir gen-many-emitters`: the many-lights scene with any
+//! number of point lights or of emissive triangles.
 
 use crate::report::UsageError;
 use anyhow::{Context, Result};
@@ -6,6 +7,18 @@ use std::io::Write;
 use std::path::PathBuf;
 
 pub fn gen_many_lights(count: u32, out: Option<PathBuf>, moving_camera: bool) -> Result<()> {
+    write_scene(out, || match moving_camera {
+        true => restir_scene::generate::many_lights_moving(count),
+        false => restir_scene::generate::many_lights(count),
+    })
+}
+
+pub fn gen_many_emitters(count: u32, out: Option<PathBuf>) -> Result<()> {
+    write_scene(out, || restir_scene::generate::many_emitters(count))
+}
+
+/// Writes the scene `text` makes to `out` (atomically) or to standard output.
+fn write_scene(out: Option<PathBuf>, text: impl FnOnce() -> String) -> Result<()> {
     if let Some(p) = &out {
         // Never replace a device, a folder or a pipe with a text file.
         if p.exists() && !p.is_file() {
@@ -16,10 +29,7 @@ pub fn gen_many_lights(count: u32, out: Option<PathBuf>, moving_camera: bool) ->
             .into());
         }
     }
-    let text = match moving_camera {
-        true => restir_scene::generate::many_lights_moving(count),
-        false => restir_scene::generate::many_lights(count),
-    };
+    let text = text();
     match out {
         Some(p) => restir_eval::write_atomic(&p, |tmp| {
             std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))

@@ -1,6 +1,7 @@
 //! `restir` (no subcommand): render frames, write the image, the reference and the report.
 
-use crate::cli::{prepare, RenderArgs};
+use super::prepare;
+use crate::cli::RenderArgs;
 use crate::output::Staged;
 use crate::progress::Progress;
 use crate::report::*;

@@ -1,6 +1,7 @@
 //! `restir sweep`: error against time over a grid of methods.
 
-use crate::cli::{prepare, SweepArgs};
+use super::prepare;
+use crate::cli::SweepArgs;
 use crate::output::Staged;
 use crate::progress::Progress;
 use crate::report::adapter_of;

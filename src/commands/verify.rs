@@ -1,6 +1,7 @@
 //! `restir verify`: the statistical unbiasedness check.
 
-use crate::cli::{prepare, VerifyArgs};
+use super::prepare;
+use crate::cli::VerifyArgs;
 use crate::output::Staged;
 use crate::progress::Progress;
 use crate::report::{adapter_of, write_json};

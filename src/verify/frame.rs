@@ -1,7 +1,7 @@
 //! One checked frame of `restir verify`: the runs' images of that frame accumulated
 //! against its exact reference, then the rule applied.
 
-use super::regions::{channels, Regions, CHANNELS};
+use super::regions::{channels, channels_se, Regions, CHANNELS};
 use super::rule::*;
 use super::*;
 
@@ -10,6 +10,7 @@ pub(super) struct FrameCheck {
     h: u32,
     reference: Vec<[f32; 4]>,
     ref_ch: Vec<[f64; CHANNELS]>,
+    ref_se: Vec<[f64; CHANNELS]>,
     lum_ref: Vec<f64>,
     image: Regions,
     blocks: Regions,
@@ -23,9 +24,11 @@ pub(super) struct FrameCheck {
 }
 
 impl FrameCheck {
-    pub fn new(reference: Vec<[f32; 4]>, w: u32, h: u32) -> Self {
+    pub fn new(r: restir_cpu::reference::Reference, w: u32, h: u32) -> Self {
         let n = (w * h) as usize;
+        let reference = r.image;
         let ref_ch: Vec<[f64; CHANNELS]> = reference.iter().map(channels).collect();
+        let ref_se: Vec<[f64; CHANNELS]> = r.std_error.iter().map(channels_se).collect();
         let lum_ref: Vec<f64> = ref_ch.iter().map(|c| c[0]).collect();
         let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
         let (bw, bh) = (w.div_ceil(BLOCKS), h.div_ceil(BLOCKS));
@@ -38,16 +41,18 @@ impl FrameCheck {
                 })
                 .collect()
         };
-        let image = Regions::new(vec![0; n], 1, &ref_ch);
+        let image = Regions::new(vec![0; n], 1, &ref_ch, &ref_se);
         let blocks = Regions::new(
             region(&|x, y| y / bh * BLOCKS + x / bw),
             (BLOCKS * BLOCKS) as usize,
             &ref_ch,
+            &ref_se,
         );
         let tiles = Regions::new(
             region(&|x, y| y / TILE * tw + x / TILE),
             (tw * th) as usize,
             &ref_ch,
+            &ref_se,
         );
         let (sum, sum2) = (vec![0.0f64; n], vec![0.0f64; n]);
         let first = vec![[0.0f64; CHANNELS]; n];
@@ -59,6 +64,7 @@ impl FrameCheck {
             h,
             reference,
             ref_ch,
+            ref_se,
             lum_ref,
             image,
             blocks,
@@ -104,6 +110,7 @@ impl FrameCheck {
             h,
             reference,
             ref_ch,
+            ref_se,
             lum_ref,
             image,
             blocks,
@@ -121,7 +128,10 @@ impl FrameCheck {
         let mut mismatch = vec![false; n];
         let (mut zv_exact, mut zv_mismatch, mut z_pixels, mut above3, mut above4) = (0, 0, 0, 0, 0);
         let (mut unlit, mut unlit_energy, mut constant_wrong) = (0usize, 0.0f64, 0usize);
-        let close = |a: f64, b: f64| (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + 1e-30;
+        // A Monte Carlo reference's own error allowed for at the blocks' threshold.
+        let close = |a: f64, b: f64, e: f64| {
+            (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + BLOCK_Z * e + 1e-30
+        };
         for i in 0..n {
             if non_finite[i] {
                 continue;
@@ -129,7 +139,7 @@ impl FrameCheck {
             let (mean, se) = stats(sum[i], sum2[i], k);
             if all_equal[i] || se == 0.0 {
                 // No variance to scale by: equal to the reference within float rounding, or not.
-                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c])) {
+                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c], ref_se[i][c])) {
                     zv_exact += 1;
                 } else {
                     zv_mismatch += 1;
@@ -143,7 +153,7 @@ impl FrameCheck {
                 }
                 continue;
             }
-            let zi = z_score(mean, se, lum_ref[i]);
+            let zi = z_score(mean, se, lum_ref[i], ref_se[i][0]);
             z[i] = zi as f32;
             z_pixels += 1;
             above3 += (zi.abs() > 3.0) as usize;

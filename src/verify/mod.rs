@@ -6,9 +6,11 @@
 
 use crate::render::Renderer;
 use anyhow::{bail, Result};
+use restir_cpu::reference::REFERENCE_SAMPLES;
 use restir_frame::Settings;
 use restir_scene::Scene;
 
+pub mod cache;
 mod frame;
 mod images;
 use frame::FrameCheck;
@@ -129,7 +131,8 @@ pub fn verify_frames(
         .map(|&f| {
             let at = scene.at(f);
             let u = at.frame_uniforms(settings, w, h, f);
-            FrameCheck::new(restir_cpu::reference(&at, &u), w, h)
+            let r = cache::reference_cached(&at, &u, REFERENCE_SAMPLES);
+            FrameCheck::new(r, w, h)
         })
         .collect();
     for r in 0..runs {

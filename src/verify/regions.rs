@@ -14,27 +14,39 @@ pub struct Regions {
     pub sum: Vec<[f64; CHANNELS]>,
     pub sum2: Vec<[f64; CHANNELS]>,
     pub reference: Vec<[f64; CHANNELS]>,
+    /// The variance of each region's reference mean (pixels' errors independent).
+    pub ref_var: Vec<[f64; CHANNELS]>,
 }
 
 impl Regions {
-    pub fn new(of: Vec<usize>, regions: usize, reference: &[[f64; CHANNELS]]) -> Regions {
+    /// `ref_se`: each pixel's reference standard error per channel.
+    pub fn new(
+        of: Vec<usize>,
+        regions: usize,
+        reference: &[[f64; CHANNELS]],
+        ref_se: &[[f64; CHANNELS]],
+    ) -> Regions {
         let mut r = Regions {
             count: vec![0.0; regions],
             sum: vec![[0.0; CHANNELS]; regions],
             sum2: vec![[0.0; CHANNELS]; regions],
             reference: vec![[0.0; CHANNELS]; regions],
+            ref_var: vec![[0.0; CHANNELS]; regions],
             of,
         };
-        for (i, v) in reference.iter().enumerate() {
+        for (i, (v, e)) in reference.iter().zip(ref_se).enumerate() {
             let g = r.of[i];
             r.count[g] += 1.0;
             for c in 0..CHANNELS {
                 r.reference[g][c] += v[c];
+                r.ref_var[g][c] += e[c] * e[c];
             }
         }
         for g in 0..regions {
+            let n = r.count[g].max(1.0);
             for c in 0..CHANNELS {
-                r.reference[g][c] /= r.count[g].max(1.0);
+                r.reference[g][c] /= n;
+                r.ref_var[g][c] /= n * n;
             }
         }
         r
@@ -54,7 +66,8 @@ impl Regions {
             }
         }
     }
-    /// (z, relative standard error) of every region and channel.
+    /// (z, relative standard error of the run's mean) of every region and channel; z
+    /// counts the reference's error too.
     pub fn z(&self, k: f64) -> Vec<[(f64, f64); CHANNELS]> {
         (0..self.count.len())
             .map(|g| {
@@ -62,13 +75,19 @@ impl Regions {
                     let (mean, se) = stats(self.sum[g][c], self.sum2[g][c], k);
                     let r = self.reference[g][c];
                     (
-                        z_score(mean, se, r),
+                        z_score(mean, se, r, self.ref_var[g][c].sqrt()),
                         if r > 0.0 { se / r } else { f64::NAN },
                     )
                 })
             })
             .collect()
     }
+}
+
+/// A reference pixel's standard errors (R, G, B, luminance: `restir_cpu::reference`) in
+/// the order of `channels`.
+pub fn channels_se(e: &[f32; 4]) -> [f64; CHANNELS] {
+    [e[3] as f64, e[0] as f64, e[1] as f64, e[2] as f64]
 }
 
 pub fn channels(p: &[f32; 4]) -> [f64; CHANNELS] {

@@ -26,7 +26,8 @@ pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
 4x4-pixel tiles (or 2, if more) have |z| > 4; (5) no pixel renders one value in every run that differs from the reference, \
 except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
-energy. z = (mean - reference) / hypot(standard error, 1e-5 reference).";
+energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
+a constant pixel matches within 4.5 of the reference's standard errors.";
 
 /// Mean and standard error of K samples given their sum and sum of squares.
 pub fn stats(sum: f64, sum2: f64, k: f64) -> (f64, f64) {
@@ -35,10 +36,11 @@ pub fn stats(sum: f64, sum2: f64, k: f64) -> (f64, f64) {
     (mean, (var / k).sqrt())
 }
 
-/// z of a mean against its reference, rounding included.
-pub fn z_score(mean: f64, se: f64, reference: f64) -> f64 {
+/// z of a mean against its reference, rounding and the reference's own standard error
+/// `ref_se` (0 for an exact one) included.
+pub fn z_score(mean: f64, se: f64, reference: f64, ref_se: f64) -> f64 {
     let d = mean - reference;
-    let s = se.hypot(ROUNDING * reference.abs());
+    let s = se.hypot(ROUNDING * reference.abs()).hypot(ref_se);
     if s > 0.0 {
         d / s
     } else if d.abs() <= 1e-30 {
@@ -84,10 +86,12 @@ mod tests {
             block_power(&[0.01, f64::NAN, 0.03, 0.02]),
             (BLOCK_Z + Z_POWER) * 0.02
         );
-        assert_eq!(z_score(1.0, 0.0, 1.0), 0.0);
+        assert_eq!(z_score(1.0, 0.0, 1.0, 0.0), 0.0);
         assert!(
-            z_score(1.1, 0.0, 1.0) > 1e3,
+            z_score(1.1, 0.0, 1.0, 0.0) > 1e3,
             "a noiseless mismatch has a huge z"
         );
+        // The reference's own error counts like the run's.
+        assert!((z_score(1.1, 0.03, 1.0, 0.04) - 2.0).abs() < 1e-3);
     }
 }

@@ -49,7 +49,7 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         position: pos.into(),
         depth: (pos - v3(u.camera.position)).dot(v3(u.camera.forward)),
         normal: n.into(),
-        hit: 1,
+        hit: id as u32 + 1,
         albedo: checker_albedo(m, coord),
         object: scene.prim_objects[id].object,
     }

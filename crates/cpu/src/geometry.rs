@@ -90,30 +90,60 @@ pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     }
 }
 
-/// f_q(y) without visibility, RGB: (albedo / pi) * I * cos / d^2.
+/// The point of sample `uv` on light l: a point light's position, or the lattice point on
+/// a triangle (`lights::triangle_uv`).
+pub fn light_point(l: &Light, uv: u32) -> Vec3 {
+    let p = Vec3::from(l.position);
+    if l.area == 0.0 {
+        return p;
+    }
+    let a = ((uv & 0xffff) as f32 + 0.5) * (1.0 / 65536.0);
+    let b = ((uv >> 16) as f32 + 0.5) * (1.0 / 65536.0);
+    p + Vec3::from(l.edge1) * a + Vec3::from(l.edge2) * b
+}
+
+/// f_q(y) without visibility, RGB, for sample `uv` of light l: (albedo / pi) * I * cos / d^2
+/// for a point light, (albedo / pi) * Le * cos * cos_l / d^2 for a point on an emissive
+/// triangle (area measure; zero behind it: one-sided).
 /// `eps` is the shadow-ray offset: within it of a light, the falloff is held at 1 / eps^2
 /// (docs/numerics.md), which bounds every weight.
-pub fn unshadowed(g: &GBufferEntry, l: &PointLight, eps: f32) -> Vec3 {
-    let to = v3(l.position) - v3(g.position);
+pub fn unshadowed(g: &GBufferEntry, l: &Light, uv: u32, eps: f32) -> Vec3 {
+    unshadowed_at(g, l, light_point(l, uv), eps)
+}
+
+/// `unshadowed` at point y of light l (the reference's continuous points).
+pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3, eps: f32) -> Vec3 {
+    let to = y - v3(g.position);
     let d2 = to.dot(to);
     if !(d2 > 0.0) {
         return Vec3::ZERO;
     }
-    let cos = v3(g.normal).dot(to) / d2.sqrt();
+    let d = d2.sqrt();
+    let cos = v3(g.normal).dot(to) / d;
     if !(cos > 0.0) {
         return Vec3::ZERO;
     }
-    v3(g.albedo) * INV_PI * v3(l.intensity) * (cos / d2.max(eps * eps))
+    let mut e = v3(l.emission);
+    if l.area > 0.0 {
+        // |edge1 x edge2| = 2 area.
+        let cos_l = -v3(l.edge1).cross(v3(l.edge2)).dot(to) / (d * (2.0 * l.area));
+        if !(cos_l > 0.0) {
+            return Vec3::ZERO;
+        }
+        e *= cos_l;
+    }
+    v3(g.albedo) * INV_PI * e * (cos / d2.max(eps * eps))
 }
 
 /// The target function p_hat_q(y): the luminance of the unshadowed integrand.
-pub fn target_fn(scene: &Scene, g: &GBufferEntry, light: u32) -> f32 {
-    if light == NO_LIGHT || g.hit == 0 {
+pub fn target_fn(scene: &Scene, g: &GBufferEntry, y: Sample) -> f32 {
+    if y.light == NO_LIGHT || g.hit == 0 {
         return 0.0;
     }
     luminance(unshadowed(
         g,
-        &scene.lights[light as usize],
+        &scene.lights[y.light as usize],
+        y.uv,
         scene.ray_offset(),
     ))
 }

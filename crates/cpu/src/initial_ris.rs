@@ -2,7 +2,7 @@
 //! `shaders/initial_ris.wgsl`.
 
 use crate::geometry::*;
-use crate::lights::{light_pmf, sample_light};
+use crate::lights::{light_pmf, sample_light, sample_point, source_pdf};
 use crate::pixel;
 use rayon::prelude::*;
 use restir_frame::rng::*;
@@ -10,12 +10,13 @@ use restir_frame::*;
 use restir_scene::Scene;
 
 /// Bitterli et al. 2020, sec. 2-3 (Alg. 1-3): streaming RIS over `candidates` lights
-/// drawn by the light sampler, target p_hat = unshadowed luminance.
+/// drawn by the light sampler (a uniform point on a triangle), target p_hat = unshadowed
+/// luminance.
 pub fn initial_ris(
     scene: &Scene,
     u: &FrameUniforms,
     gbuf: &[GBufferEntry],
-    tiles: &[PointLight],
+    tiles: &[Light],
     out: &mut [Reservoir],
 ) {
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
@@ -28,7 +29,7 @@ fn initial_ris_pixel(
     scene: &Scene,
     u: &FrameUniforms,
     g: &GBufferEntry,
-    tiles: &[PointLight],
+    tiles: &[Light],
     x: u32,
     y: u32,
 ) -> Reservoir {
@@ -47,23 +48,31 @@ fn initial_ris_pixel(
     // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
-    let mut light = NO_LIGHT;
+    let mut y = Sample::NONE;
     let mut p_sel = 0.0f32;
     for c in 0..u.candidates {
-        let (l, pmf, ph) = if let Some(tile) = tile {
+        let (x, pdf, ph) = if let Some(tile) = tile {
             let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-            (e.index, e.pmf, luminance(unshadowed(g, e, u.ray_offset)))
+            let x = Sample {
+                light: e.index,
+                uv: e.uv,
+            };
+            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
         } else {
             let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-            (l, light_pmf(scene, u, l), target_fn(scene, g, l))
+            let light = &scene.lights[l as usize];
+            // A triangle's point from draws past the candidates' (point lights draw none).
+            let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
+            let x = Sample { light: l, uv };
+            (x, source_pdf(light, light_pmf(scene, u, l)), target_fn(scene, g, x))
         };
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-        let w = ph / (m * pmf);
+        let w = ph / (m * pdf);
         let before = w_sum;
         w_block += w;
         w_sum = w_total + w_block;
         if w > 0.0 && replaces(w, before, w_sum, key, 3 * c + 2) {
-            light = l;
+            y = x;
             p_sel = ph;
         }
         if c & (RIS_BLOCK - 1) == RIS_BLOCK - 1 {
@@ -71,13 +80,14 @@ fn initial_ris_pixel(
             w_block = 0.0;
         }
     }
-    let w = if light != NO_LIGHT {
+    let w = if y.light != NO_LIGHT {
         w_sum / p_sel
     } else {
         0.0
     };
     Reservoir {
-        light,
+        light: y.light,
+        uv: y.uv,
         w,
         m: u.candidates as f32,
         visible: 0,
@@ -137,8 +147,9 @@ mod tests {
         };
         let u = scene.frame_uniforms(&s, 1, 1, 0);
         let g = crate::gbuffer_pixel(&scene, &u, 0, 0);
-        let p = |l: u32| target_fn(&scene, &g, l);
-        let v = |l: u32| if occluded(&scene, &u, &g, l) { 0.0 } else { 1.0 };
+        let y = |l: u32| Sample { light: l, uv: 0 };
+        let p = |l: u32| target_fn(&scene, &g, y(l));
+        let v = |l: u32| if occluded(&scene, &u, &g, y(l)) { 0.0 } else { 1.0 };
         assert_eq!((v(0), v(1)), (0.0, 1.0), "the bright light is blocked, the faint one not");
         assert!((p(1) / p(0) - 1e-8).abs() < 1e-12, "target ratio {}", p(1) / p(0));
         let mut e = 0.0;

@@ -37,3 +37,38 @@ fn uniform(f: &FrameUniforms) -> UniformLightSampler {
         count: f.light_count,
     }
 }
+
+/// A point uniform on a triangle from a 32-bit random number r: its halves a, b are
+/// lattice coordinates (a + 1/2) / 2^16, (b + 1/2) / 2^16 along the two edges, and a point
+/// past the diagonal (a + b >= 2^16 - 1) is mirrored to (2^16 - 1 - a, 2^16 - 1 - b). The
+/// mirror pairs the lattice points two to one onto those with a + b <= 2^16 - 1 (the
+/// diagonal's onto each other), so every one of them has probability 2^-31 exactly: a
+/// uniform lattice of the triangle, whose density is 1 / area to within its spacing
+/// (docs/estimators.md).
+pub fn triangle_uv(r: u32) -> u32 {
+    let (a, b) = (r & 0xffff, r >> 16);
+    if a + b >= 0xffff {
+        (0xffff - a) | ((0xffff - b) << 16)
+    } else {
+        r
+    }
+}
+
+/// The source density of a sample of light l drawn with probability `pmf`: a point
+/// light's pmf, a triangle's pmf / area (area measure).
+pub fn source_pdf(l: &Light, pmf: f32) -> f32 {
+    if l.area > 0.0 {
+        pmf / l.area
+    } else {
+        pmf
+    }
+}
+
+/// Sample uv for light l from random number r: a point on a triangle, 0 for a point light.
+pub fn sample_point(l: &Light, r: u32) -> u32 {
+    if l.area > 0.0 {
+        triangle_uv(r)
+    } else {
+        0
+    }
+}

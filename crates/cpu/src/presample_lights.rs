@@ -1,15 +1,16 @@
 //! Pass `presample_lights` (Wyman and Panteleev 2021, sec. 4.1). Twin of
 //! `shaders/presample_lights.wgsl`.
 
-use crate::lights::sample_light;
+use crate::lights::{sample_light, sample_point};
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
 
 /// Light presampling (Wyman and Panteleev 2021, sec. 4.1): every tile entry an
-/// independent draw by power, copied with its light's data and index.
-pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLight]) {
+/// independent draw by power (a uniform point on a triangle), copied with its light's data,
+/// index and point.
+pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [Light]) {
     if u.light_count == 0 {
         return;
     }
@@ -18,6 +19,7 @@ pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [PointLigh
         let l = sample_light(scene, u, rng_u32(key, 0), rng_u32(key, 1));
         *t = scene.lights[l as usize];
         t.index = l;
+        t.uv = sample_point(t, rng_u32(key, 2));
     });
 }
 

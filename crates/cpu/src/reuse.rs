@@ -2,6 +2,7 @@
 //! written once for temporal and spatial reuse: the twin of `shaders/shared/reuse.wgsl`.
 //! A pass lists its sources; [`reuse`] combines them in every MIS mode.
 
+use crate::geometry::light_point;
 use crate::geometry::{luminance, target_fn, unshadowed, v3};
 use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
@@ -9,10 +10,10 @@ use restir_frame::rng::{replaces, rng_key};
 use restir_frame::*;
 use restir_scene::Scene;
 
-/// Whether reservoir r is known to see `light` from its surface, so that a pixel sharing
-/// that surface, or holding that same light, needs no shadow ray for it.
-pub fn sees(r: &Reservoir, light: u32) -> bool {
-    r.visible == 1 && holds(r, light)
+/// Whether reservoir r is known to see sample y from its surface, so that a pixel sharing
+/// that surface, or holding that same sample, needs no shadow ray for it.
+pub fn sees(r: &Reservoir, y: Sample) -> bool {
+    r.visible == 1 && holds(r, y)
 }
 
 /// Streaming combination of reservoirs at pixel q (docs/design.md section 3, step 1).
@@ -20,7 +21,7 @@ pub fn sees(r: &Reservoir, light: u32) -> bool {
 struct Combine {
     w_sum: f32,
     m_sum: f32,
-    light: u32,
+    y: Sample,
     /// Which input the selected sample came from.
     source: u32,
     p_sel: f32,
@@ -31,7 +32,7 @@ struct Combine {
 impl Combine {
     fn new(key: u32) -> Self {
         Combine {
-            light: NO_LIGHT,
+            y: Sample::NONE,
             key,
             ..Default::default()
         }
@@ -52,36 +53,37 @@ impl Combine {
         if r.light == NO_LIGHT {
             return;
         }
-        let ph = target_fn(scene, gq, r.light);
+        let ph = target_fn(scene, gq, r.sample());
         let mut w = ph * r.w * r.m;
         if u.defect == Defect::NoNeighborW as u32 && index != 0 {
             w = ph * r.m;
         }
-        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.light) {
+        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.sample()) {
             w = 0.0;
         }
-        self.stream(r.light, w, ph, index, draw);
+        self.stream(r.sample(), w, ph, index, draw);
     }
     /// Streaming weighted reservoir sampling of one candidate, kept with probability
     /// w / w_sum exactly.
-    fn stream(&mut self, light: u32, w: f32, p: f32, index: u32, draw: u32) {
+    fn stream(&mut self, y: Sample, w: f32, p: f32, index: u32, draw: u32) {
         let before = self.w_sum;
         self.w_sum += w;
         if w > 0.0 && replaces(w, before, self.w_sum, self.key, draw) {
-            self.light = light;
+            self.y = y;
             self.source = index;
             self.p_sel = p;
         }
     }
     /// Biased 1/M weight (step 2); `visible`: the pixel is known to see the selected sample.
     fn biased(&self, visible: bool) -> Reservoir {
-        let w = if self.light != NO_LIGHT {
+        let w = if self.y.light != NO_LIGHT {
             self.w_sum / (self.m_sum * self.p_sel)
         } else {
             0.0
         };
         Reservoir {
-            light: self.light,
+            light: self.y.light,
+            uv: self.y.uv,
             w,
             m: self.m_sum,
             visible: visible as u32,
@@ -104,7 +106,7 @@ struct Mis {
 
 /// In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
 /// visibility pass, this combination and shading keep that invariant), so a source that
-/// holds the selected light (the one it came from, at least) needs no shadow ray. Whether
+/// holds the selected sample (the one it came from, at least) needs no shadow ray. Whether
 /// source `index` (surface src, reservoir r) must trace one for the selected sample.
 #[allow(clippy::too_many_arguments)]
 fn mis_needs_ray(
@@ -121,34 +123,34 @@ fn mis_needs_ray(
     // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
     // surface (temporal reuse under a still camera): what it holds, this surface sees too,
     // where nothing that moved is in the way.
-    let known = holds(r, c.light)
+    let known = holds(r, c.y)
         || (u.reuse_visibility != 0 && index == 0)
         || twin.is_some_and(|t| {
-            holds(t, c.light) && visibility_unchanged(scene, u, v3(src.position), c.light)
+            holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
         });
-    !known && source_target(scene, u, src, previous, c.light) > 0.0
+    !known && source_target(scene, u, src, previous, c.y) > 0.0
 }
 
 /// The shadow rays of a combination are listed first and traced afterwards, as the shader
 /// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
-/// rays `need` names (bit n: from source n's surface to `light` as source n's frame saw
+/// rays `need` names (bit n: from source n's surface to sample y as source n's frame saw
 /// it) and returns those that hit.
 fn trace_sources(
     scene: &Scene,
     u: &FrameUniforms,
     source: &impl Fn(u32) -> Source,
     need: Bits,
-    light: u32,
+    y: Sample,
 ) -> Bits {
     let mut blocked = Bits::default();
     let mut left = need;
     while let Some(n) = left.first() {
         left.clear(n);
         let s = source(n);
-        let l = source_light(scene, s.previous, light).expect("a needed ray has its light");
+        let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        if occluded_from(scene, u, &s.g, v3(l.position), geometry_previous) {
+        if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
             blocked.set(n);
         }
     }
@@ -173,7 +175,7 @@ impl Mis {
         let p = if blocked {
             0.0
         } else {
-            source_target(scene, u, src, previous, c.light)
+            source_target(scene, u, src, previous, c.y)
         };
         if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
@@ -190,7 +192,7 @@ impl Mis {
     }
     fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
         let mut w = 0.0;
-        if c.light != NO_LIGHT && self.canonical_sees {
+        if c.y.light != NO_LIGHT && self.canonical_sees {
             if u.mis == MIS_BALANCE {
                 if self.denom > 0.0 {
                     // Two ratios of like quantities: w_sum * p_from overflowed f32 next to
@@ -203,7 +205,8 @@ impl Mis {
         }
         // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
         Reservoir {
-            light: c.light,
+            light: c.y.light,
+            uv: c.y.uv,
             w,
             m: c.m_sum,
             visible: 1,
@@ -214,7 +217,7 @@ impl Mis {
 /// Light `light` (an index into this frame's list) as a source's frame saw it: for a
 /// source of the previous frame (temporal reuse) the previous frame's copy, through the
 /// light-id translation; None where the light did not exist then.
-pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&PointLight> {
+pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&Light> {
     if !previous {
         return Some(&scene.lights[light as usize]);
     }
@@ -222,16 +225,17 @@ pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&PointL
     (k != NO_LIGHT).then(|| &scene.prev_lights[k as usize])
 }
 
-/// p_i(y): a source surface's target in the source's own frame (`source_light`).
+/// p_i(y): a source surface's target in the source's own frame (`source_light`): a sample
+/// is a light and a point of it, which moves with it (no Jacobian: docs/estimators.md).
 pub fn source_target(
     scene: &Scene,
     u: &FrameUniforms,
     src: &GBufferEntry,
     previous: bool,
-    light: u32,
+    y: Sample,
 ) -> f32 {
-    source_light(scene, previous, light)
-        .map_or(0.0, |l| luminance(unshadowed(src, l, u.ray_offset)))
+    source_light(scene, previous, y.light)
+        .map_or(0.0, |l| luminance(unshadowed(src, l, y.uv, u.ray_offset)))
 }
 
 /// Bitwise equal position and normal: every shadow ray from one is the other's too.
@@ -240,10 +244,10 @@ pub fn same_surface(a: &GBufferEntry, b: &GBufferEntry) -> bool {
     bits(a.position) == bits(b.position) && bits(a.normal) == bits(b.normal)
 }
 
-/// Whether reservoir r holds `light` with W > 0, so that its surface sees it (the unbiased
-/// invariant; for point lights a sample is its light).
-pub fn holds(r: &Reservoir, light: u32) -> bool {
-    r.light == light && r.w > 0.0
+/// Whether reservoir r holds sample y (the same light and point) with W > 0, so that its
+/// surface sees it (the unbiased invariant).
+pub fn holds(r: &Reservoir, y: Sample) -> bool {
+    r.sample() == y && r.w > 0.0
 }
 
 /// One reservoir offered to a combination, with the surface it was made at.
@@ -312,14 +316,14 @@ pub fn reuse(
         // Known where the sample is the pixel's own light, or comes from its twin surface
         // that saw it.
         let known = u.reuse_visibility != 0
-            || sees(&own.r, c.light)
+            || sees(&own.r, c.y)
             || twin.is_some_and(|t| {
-                sees(&t, c.light) && visibility_unchanged(scene, u, v3(gq.position), c.light)
+                sees(&t, c.y) && visibility_unchanged(scene, u, v3(gq.position), c.y)
             });
         return c.biased(known);
     }
     let mut mis = Mis::default();
-    if c.light != NO_LIGHT {
+    if c.y.light != NO_LIGHT {
         let mut need = Bits::default();
         if mis_needs_ray(scene, u, gq, false, &own.r, 0, &c, twin.as_ref()) {
             need.set(0);
@@ -331,7 +335,7 @@ pub fn reuse(
                 need.set(n);
             }
         }
-        let blocked = trace_sources(scene, u, &source, need, c.light);
+        let blocked = trace_sources(scene, u, &source, need, c.y);
         mis.add(scene, u, gq, false, &own.r, 0, &c, blocked.get(0));
         for n in 1..count {
             let s = source(n);

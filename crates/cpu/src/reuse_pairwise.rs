@@ -4,7 +4,7 @@
 use super::*;
 
 /// Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq
-/// to the neighbour's light) and bit 2 index + 1 (the neighbour to the receiver's light).
+/// to the neighbour's sample) and bit 2 index + 1 (the neighbour to the receiver's sample).
 pub(super) fn pairwise_needs_rays(
     scene: &Scene,
     u: &FrameUniforms,
@@ -17,20 +17,20 @@ pub(super) fn pairwise_needs_rays(
     let (gi, ri) = (&s.g, &s.r);
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
-    let twin_sees = |l| s.twin && visibility_unchanged(scene, u, v3(gq.position), l);
+    let twin_sees = |y| s.twin && visibility_unchanged(scene, u, v3(gq.position), y);
     if ri.light != NO_LIGHT
         && ri.w > 0.0
-        && !holds(own, ri.light)
-        && !twin_sees(ri.light)
-        && source_target(scene, u, gq, false, ri.light) > 0.0
+        && !holds(own, ri.sample())
+        && !twin_sees(ri.sample())
+        && source_target(scene, u, gq, false, ri.sample()) > 0.0
     {
         need.set(2 * index);
     }
     if own.light != NO_LIGHT
         && own.w > 0.0
-        && !holds(ri, own.light)
-        && !twin_sees(own.light)
-        && source_target(scene, u, gi, s.previous, own.light) > 0.0
+        && !holds(ri, own.sample())
+        && !twin_sees(own.sample())
+        && source_target(scene, u, gi, s.previous, own.sample()) > 0.0
     {
         need.set(2 * index + 1);
     }
@@ -49,15 +49,15 @@ pub(super) fn trace_pairs(
     while let Some(b) = left.first() {
         left.clear(b);
         let s = source(b >> 1);
-        let (g, previous, light) = if b & 1 == 1 {
-            (s.g, s.previous, own.light)
+        let (g, previous, y) = if b & 1 == 1 {
+            (s.g, s.previous, own.sample())
         } else {
-            (source(0).g, false, s.r.light)
+            (source(0).g, false, s.r.sample())
         };
-        let l = source_light(scene, previous, light).expect("a needed ray has its light");
+        let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        if occluded_from(scene, u, &g, v3(l.position), geometry_previous) {
+        if occluded_from(scene, u, &g, light_point(l, y.uv), geometry_previous) {
             blocked.set(b);
         }
     }
@@ -134,20 +134,20 @@ impl Pairwise {
             let t = if blocked.get(2 * index) {
                 0.0
             } else {
-                source_target(scene, u, gq, false, ri.light)
+                source_target(scene, u, gq, false, ri.sample())
             };
-            let a = ri.m * source_target(scene, u, gi, previous, ri.light);
+            let a = ri.m * source_target(scene, u, gi, previous, ri.sample());
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
-            self.c.stream(ri.light, w, t, index, s.draw);
+            self.c.stream(ri.sample(), w, t, index, s.draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
             let seen = if blocked.get(2 * index + 1) {
                 0.0
             } else {
-                source_target(scene, u, gi, previous, own.light)
+                source_target(scene, u, gi, previous, own.sample())
             };
             let a = ri.m * seen;
-            let b = b_scale * target_fn(scene, gq, own.light);
+            let b = b_scale * target_fn(scene, gq, own.sample());
             self.m_canonical += pair_share(b, a) / self.k;
         }
     }
@@ -161,17 +161,18 @@ impl Pairwise {
         let m_c = if self.k > 0.0 { self.m_canonical } else { 1.0 };
         self.c.m_sum += own.m;
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let t = target_fn(scene, gq, own.light);
-            self.c.stream(own.light, m_c * t * own.w, t, 0, draw);
+            let t = target_fn(scene, gq, own.sample());
+            self.c.stream(own.sample(), m_c * t * own.w, t, 0, draw);
         }
-        let w = if self.c.light != NO_LIGHT {
+        let w = if self.c.y.light != NO_LIGHT {
             self.c.w_sum / self.c.p_sel
         } else {
             0.0
         };
         // Selected with the shadowed target: W > 0 only where the pixel sees the sample.
         Reservoir {
-            light: self.c.light,
+            light: self.c.y.light,
+            uv: self.c.y.uv,
             w,
             m: self.c.m_sum,
             visible: 1,

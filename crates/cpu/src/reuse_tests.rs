@@ -69,6 +69,7 @@ fn source(g: GBufferEntry, r: Reservoir, valid: bool, twin: bool) -> Source {
 fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
     let r = Reservoir {
         light: 0,
+        uv: 0,
         w: 0.37,
         m: 5.0,
         visible: 1,
@@ -94,6 +95,7 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
 fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     let r = Reservoir {
         light: 0,
+        uv: 0,
         w: 0.8,
         m: 3.0,
         visible: 1,
@@ -116,6 +118,7 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
 fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     let r = Reservoir {
         light: 0,
+        uv: 0,
         w: 0.8,
         m: 3.0,
         visible: 1,

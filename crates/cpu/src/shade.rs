@@ -27,11 +27,11 @@ pub fn shade(
             let mut r = input[i];
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
-                let f = unshadowed(g, &scene.lights[r.light as usize], u.ray_offset);
+                let f = unshadowed(g, &scene.lights[r.light as usize], r.uv, u.ray_offset);
                 // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add);
                 // with it, a ray where the combination could not tell.
                 let shade = luminance(f) > 0.0 && r.w > 0.0;
-                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, u, g, r.light))
+                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, u, g, r.sample()))
                 {
                     color = f * r.w;
                 } else {
@@ -39,10 +39,27 @@ pub fn shade(
                 }
                 r.visible = 1;
             }
+            color += emitted(scene, g);
             color *= defect_scale(u, i);
             *px = [color.x, color.y, color.z, 1.0];
             *st = r;
         });
+}
+
+/// The radiance the surface itself emits toward the camera: its material's emission where
+/// the camera sees the front of an emitter (the side `u x v` faces), else 0.
+pub fn emitted(scene: &Scene, g: &GBufferEntry) -> Vec3 {
+    if g.hit == 0 {
+        return Vec3::ZERO;
+    }
+    let p = &scene.primitives[g.hit as usize - 1];
+    let front = v3(p.u).cross(v3(p.v)).dot(v3(g.normal)) > 0.0;
+    let e = v3(scene.materials[p.material as usize].emission);
+    if p.kind != PRIM_SPHERE && front {
+        e
+    } else {
+        Vec3::ZERO
+    }
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).

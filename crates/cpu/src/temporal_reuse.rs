@@ -66,20 +66,23 @@ pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox) -> bool {
     near <= far && far >= 0.0 && near <= 1.0
 }
 
-/// Whether this frame's visibility of `light` from point x is the previous frame's: the
-/// light is where it was and the segment meets no object that moved. Then a reservoir of
-/// a twin surface (bitwise last frame's) that holds the light tells this surface sees it.
-pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, light: u32) -> bool {
-    let k = scene.light_links[light as usize].to_previous;
+/// Whether this frame's visibility of sample y from point x is the previous frame's: its
+/// light is where it was (corner and edges bitwise, so the point is too) and the segment
+/// meets no object that moved. Then a reservoir of a twin surface (bitwise last frame's)
+/// that holds the sample tells this surface sees it.
+pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, y: Sample) -> bool {
+    let k = scene.light_links[y.light as usize].to_previous;
     if k == NO_LIGHT {
         return false;
     }
-    let l = v3(scene.lights[light as usize].position);
-    if l != v3(scene.prev_lights[k as usize].position) {
+    let (l, was) = (&scene.lights[y.light as usize], &scene.prev_lights[k as usize]);
+    let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(v3);
+    if shape(l) != shape(was) {
         return false;
     }
+    let p = crate::geometry::light_point(l, y.uv);
     let moved = &scene.moved[..u.moved_count as usize];
-    !moved.iter().any(|m| segment_meets_box(x, l, m))
+    !moved.iter().any(|m| segment_meets_box(x, p, m))
 }
 
 /// The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from

@@ -60,19 +60,16 @@ pub fn any_hit_in(scene: &Scene, previous: bool, o: Vec3, d: Vec3, tmax: f32) ->
     })
 }
 
-/// Whether geometry blocks the segment from the surface (offset along its normal) to the light.
-pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, light: u32) -> bool {
-    occluded_from(
-        scene,
-        u,
-        g,
-        v3(scene.lights[light as usize].position),
-        false,
-    )
+/// Whether geometry blocks the segment from the surface (offset along its normal) to
+/// sample y's point.
+pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
+    let l = &scene.lights[y.light as usize];
+    occluded_from(scene, u, g, crate::geometry::light_point(l, y.uv), false)
 }
 
 /// Whether geometry blocks the segment from surface `g` to a light at `light_position`,
-/// in this frame's geometry or (`previous`) the previous frame's.
+/// in this frame's geometry or (`previous`) the previous frame's. The segment stops the
+/// offset short of its end, so that an emitter does not block a point on itself.
 pub fn occluded_from(
     scene: &Scene,
     u: &FrameUniforms,

@@ -12,7 +12,7 @@ pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: 
     res.par_iter_mut().enumerate().for_each(|(i, r)| {
         let g = &gbuf[i];
         if g.hit != 0 && r.light != NO_LIGHT {
-            if r.w > 0.0 && occluded(scene, u, g, r.light) {
+            if r.w > 0.0 && occluded(scene, u, g, r.sample()) {
                 r.w = 0.0;
             }
             r.visible = 1;

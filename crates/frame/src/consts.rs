@@ -63,7 +63,7 @@ shared_consts! {
     LIGHT_SAMPLER_PRESAMPLED: u32 => "u32" = 2;
     /// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,
     /// `LIGHT_TILE_COUNT` tiles of `LIGHT_TILE_SIZE` lights drawn by power, copied whole so
-    /// that RIS reads a 32 KiB tile instead of the scene's light list at random.
+    /// that RIS reads a 64 KiB tile instead of the scene's light list at random.
     LIGHT_TILE_COUNT: u32 => "u32" = 128;
     LIGHT_TILE_SIZE: u32 => "u32" = 1024;
     /// Pixels in 8 x 8 blocks (one workgroup) share a light tile.

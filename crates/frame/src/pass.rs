@@ -143,6 +143,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         reads: &[
             "nodes",
             "primitives",
+            "materials",
             "frame",
             "lights",
             "gbuffer_current",

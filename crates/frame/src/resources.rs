@@ -100,10 +100,10 @@ pub const RESOURCES: [Resource; 19] = [
     row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
-    row!("lights", 0, 3, Read, PointLight, Lights, Own, "light list"),
+    row!("lights", 0, 3, Read, Light, Lights, Own, "light list"),
     row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own, "light table"),
     // The previous frame's lights, where temporal reuse evaluates the previous target.
-    row!("lights_previous", 0, 5, Read, PointLight, Lights, Own, "previous light list"),
+    row!("lights_previous", 0, 5, Read, Light, Lights, Own, "previous light list"),
     row!("light_links", 0, 6, Read, LightLink, Lights, Own, "light-id translation"),
     row!("prim_objects", 0, 7, Read, PrimObject, Primitives, Own, "primitive-object list"),
     row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
@@ -116,7 +116,7 @@ pub const RESOURCES: [Resource; 19] = [
     row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own, "stored reservoir"),
     row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own, "image"),
     // This frame's light tiles (`presample_lights`), tile after tile.
-    row!("light_tiles", 1, 5, ReadWrite, PointLight, LightTiles, Own, "light-tile"),
+    row!("light_tiles", 1, 5, ReadWrite, Light, LightTiles, Own, "light-tile"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),
@@ -269,9 +269,9 @@ mod tests {
             ..Default::default()
         };
         let total: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
-        let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 32;
+        let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 64;
         let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
-        assert_eq!(total, 100 * (2 * 48 + 3 * 16 + 16) + tiles + uniforms);
+        assert_eq!(total, 100 * (2 * 48 + 3 * 20 + 16) + tiles + uniforms);
     }
 
     #[test]

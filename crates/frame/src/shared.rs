@@ -51,25 +51,54 @@ gpu_struct! {
 
 gpu_struct! {
     /// Lambertian albedo; with `checker_size > 0` a checkerboard of `albedo` and `albedo2`.
+    /// `emission`: RGB radiance (W / (m^2 sr)) leaving the front of an emissive triangle
+    /// or parallelogram (the side its `u x v` faces), colour * strength; zero elsewhere.
     pub struct Material {
         pub albedo: [f32; 3] => "vec3<f32>",
         pub checker_size: f32 => "f32",
         pub albedo2: [f32; 3] => "vec3<f32>",
         pub pad0: u32 => "u32",
+        pub emission: [f32; 3] => "vec3<f32>",
+        pub pad1: u32 => "u32",
     }
 }
 
 gpu_struct! {
-    /// A point light; `intensity` is RGB radiant intensity in W/sr (colour * intensity * scale).
-    pub struct PointLight {
+    /// A light of the scene's one list: a point light (`area` 0; `emission` is RGB
+    /// radiant intensity in W/sr, colour * intensity * scale) or an emissive triangle
+    /// (corner `position`, edges `edge1`, `edge2`, `area`; `emission` is RGB radiance in
+    /// W / (m^2 sr), emitted on the side `edge1 x edge2` faces only).
+    pub struct Light {
         pub position: [f32; 3] => "vec3<f32>",
         /// Its probability under the power sampler: kept here, in the cache line that
         /// RIS reads for the target anyway, rather than in a second random read.
         pub pmf: f32 => "f32",
-        pub intensity: [f32; 3] => "vec3<f32>",
+        pub emission: [f32; 3] => "vec3<f32>",
         /// Its index in the scene's list, so that a copy in a light tile names its light.
         pub index: u32 => "u32",
+        pub edge1: [f32; 3] => "vec3<f32>",
+        pub area: f32 => "f32",
+        pub edge2: [f32; 3] => "vec3<f32>",
+        /// In a light tile: the point drawn on the triangle (`Sample::uv`); 0 elsewhere.
+        pub uv: u32 => "u32",
     }
+}
+
+gpu_struct! {
+    /// A light sample y: the light and, on an emissive triangle, the point `uv` (two
+    /// 16-bit lattice coordinates along its edges, `restir_cpu::lights::triangle_uv`); 0 for a
+    /// point light. Two samples are the same sample when both words are equal.
+    pub struct Sample {
+        pub light: u32 => "u32",
+        pub uv: u32 => "u32",
+    }
+}
+
+impl Sample {
+    pub const NONE: Sample = Sample {
+        light: NO_LIGHT,
+        uv: 0,
+    };
 }
 
 gpu_struct! {
@@ -221,6 +250,8 @@ gpu_struct! {
         pub depth: f32 => "f32",
         /// Faces the camera.
         pub normal: [f32; 3] => "vec3<f32>",
+        /// 0: nothing (sky); else 1 + the index of the primitive hit in this frame's
+        /// list (shading adds an emitter's own radiance from it).
         pub hit: u32 => "u32",
         pub albedo: [f32; 3] => "vec3<f32>",
         /// The file object (sphere, quad or mesh) hit: temporal reuse rejects a
@@ -230,16 +261,17 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// A reservoir as stored in buffers (16 bytes); the live one in a pass also keeps w_sum.
+    /// A reservoir as stored in buffers (20 bytes); the live one in a pass also keeps w_sum.
     pub struct Reservoir {
-        /// Selected light, or `NO_LIGHT`.
+        /// The selected sample's light, or `NO_LIGHT`, and its point (`Sample`).
         pub light: u32 => "u32",
+        pub uv: u32 => "u32",
         /// Unbiased contribution weight W.
         pub w: f32 => "f32",
         /// Confidence: the number of candidates this reservoir stands for.
         pub m: f32 => "f32",
         /// 1 when this reservoir's own surface is known to see its sample (if W > 0):
-        /// traced, or carried over from a source that shares the surface or the light.
+        /// traced, or carried over from a source that shares the surface or the sample.
         /// Biased shading traces its shadow ray only where it is 0.
         pub visible: u32 => "u32",
     }
@@ -248,10 +280,17 @@ gpu_struct! {
 impl Reservoir {
     pub const EMPTY: Reservoir = Reservoir {
         light: NO_LIGHT,
+        uv: 0,
         w: 0.0,
         m: 0.0,
         visible: 0,
     };
+    pub fn sample(&self) -> Sample {
+        Sample {
+            light: self.light,
+            uv: self.uv,
+        }
+    }
 }
 
 /// The WGSL declarations of every shared struct, in dependency order.
@@ -259,7 +298,8 @@ pub fn wgsl_structs() -> String {
     [
         Primitive::wgsl_decl(),
         Material::wgsl_decl(),
-        PointLight::wgsl_decl(),
+        Light::wgsl_decl(),
+        Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),
         LightLink::wgsl_decl(),
         PrimObject::wgsl_decl(),

@@ -3,7 +3,7 @@
 
 use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
 use crate::schedule::Slot;
-use crate::shared::{GBufferEntry, PointLight, Reservoir};
+use crate::shared::{GBufferEntry, Light, Reservoir};
 
 /// Which GPU buffer a part of the state mirrors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,7 +28,7 @@ pub struct FrameState {
     /// Linear HDR radiance, RGBA.
     pub image: Vec<[f32; 4]>,
     /// This frame's light tiles (`presample_lights`), tile after tile.
-    pub light_tiles: Vec<PointLight>,
+    pub light_tiles: Vec<Light>,
 }
 
 impl FrameState {
@@ -43,7 +43,7 @@ impl FrameState {
             a: vec![Reservoir::EMPTY; n],
             b: vec![Reservoir::EMPTY; n],
             image: vec![[0.0; 4]; n],
-            light_tiles: vec![PointLight::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
+            light_tiles: vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
         }
     }
     pub fn slot(&self, s: Slot) -> &[Reservoir] {

@@ -145,7 +145,8 @@ fn shared_structs_match_naga_layout() {
     layouter.update(m.to_ctx()).unwrap();
     check::<Primitive>(&m, &layouter);
     check::<Material>(&m, &layouter);
-    check::<PointLight>(&m, &layouter);
+    check::<Light>(&m, &layouter);
+    check::<Sample>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);
     check::<LightLink>(&m, &layouter);
     check::<MovedBox>(&m, &layouter);
@@ -203,7 +204,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 9] = [
+const TWIN_ALIASES: [(&str, &[&str]); 11] = [
     // obvhs's traversal is the CPU twin; the WGSL is a port of it.
     ("trace", &["closest_hit", "any_hit"]),
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
@@ -221,6 +222,10 @@ const TWIN_ALIASES: [(&str, &[&str]); 9] = [
     // A hook of the reuse passes: temporal reuse's twin is `visibility_unchanged` in
     // temporal_reuse.rs; spatial reuse has no twin sources and never asks.
     ("visibility_unchanged", &[]),
+    // A reservoir's sample, and whether two samples are one: `Reservoir::sample`
+    // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
+    ("sample_of", &[]),
+    ("same_sample", &[]),
 ];
 
 /// The top-level functions of a WGSL text that have no twin in the Rust text: `fn name`,

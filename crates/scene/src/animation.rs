@@ -12,7 +12,7 @@
 use crate::camera::CameraSpec;
 use crate::model::Scene;
 use glam::Vec3;
-use restir_frame::{LightLink, PointLight, LUMINANCE, NO_LIGHT};
+use restir_frame::{Light, LightLink, NO_LIGHT};
 use std::borrow::Cow;
 
 /// Longest animation accepted (frames).
@@ -111,6 +111,9 @@ pub struct Animation {
     pub moving_objects: bool,
     pub objects: Vec<crate::motion::ObjectTracks>,
     pub geometry: Vec<crate::motion::FrameGeometry>,
+    /// The emissive triangles when the geometry is still (else each frame's geometry
+    /// holds its own).
+    pub emitters: Vec<Light>,
 }
 
 impl Animation {
@@ -126,15 +129,14 @@ impl Animation {
         }
     }
 
-    pub fn light_at(&self, id: usize, f: u32) -> PointLight {
+    pub fn light_at(&self, id: usize, f: u32) -> Light {
         let l = &self.lights[id];
         let color = l.tracks_color.linear(f, l.color);
         let intensity = l.tracks_intensity.linear(f, l.intensity);
-        PointLight {
+        Light {
             position: l.tracks_position.linear(f, l.position).into(),
-            pmf: 0.0,
-            intensity: (color * intensity * self.light_scale).into(),
-            index: 0,
+            emission: (color * intensity * self.light_scale).into(),
+            ..Light::default()
         }
     }
 
@@ -156,11 +158,17 @@ impl Animation {
         ids
     }
 
-    /// Frame f's light list (pmfs unset) and its ids.
-    pub fn lights(&self, f: u32) -> (Vec<PointLight>, Vec<u32>) {
-        let ids = self.light_ids(f);
-        let mut lights: Vec<PointLight> =
-            ids.iter().map(|&i| self.light_at(i as usize, f)).collect();
+    /// Frame f's light list (pmfs unset) and its stable ids: the point lights present,
+    /// then the emissive triangles (ids after the file's point lights, in file order).
+    pub fn lights(&self, f: u32) -> (Vec<Light>, Vec<u32>) {
+        let mut ids = self.light_ids(f);
+        let mut lights: Vec<Light> = ids.iter().map(|&i| self.light_at(i as usize, f)).collect();
+        let emitters = match self.moving_objects {
+            true => &self.geometry[f as usize].emitters,
+            false => &self.emitters,
+        };
+        lights.extend_from_slice(emitters);
+        ids.extend((0..emitters.len() as u32).map(|k| self.lights.len() as u32 + k));
         for (k, l) in lights.iter_mut().enumerate() {
             l.index = k as u32;
         }
@@ -191,20 +199,6 @@ pub fn light_links(previous: &[u32], current: &[u32], len: usize) -> Vec<LightLi
         .collect()
 }
 
-/// The luminance of each light's RGB intensity: the power sampler's weights.
-pub fn light_power(lights: &[PointLight]) -> Vec<f64> {
-    lights
-        .iter()
-        .map(|l| {
-            l.intensity
-                .iter()
-                .zip(LUMINANCE)
-                .map(|(c, k)| (c * k) as f64)
-                .sum()
-        })
-        .collect()
-}
-
 impl Scene {
     /// The scene at frame f of its animation, with frame f - 1's camera and lights as
     /// the previous ones (frame 0 is its own previous frame); a still scene is itself.
@@ -217,7 +211,7 @@ impl Scene {
         let f = f.min(a.frames - 1);
         let (mut lights, ids) = a.lights(f);
         let (prev_lights, prev_ids) = a.lights(p);
-        let (light_table, pmf) = crate::lights::alias_table(&light_power(&lights));
+        let (light_table, pmf) = crate::lights::alias_table(&crate::emitters::light_power(&lights));
         for (l, p) in lights.iter_mut().zip(pmf) {
             l.pmf = p;
         }

@@ -1,12 +1,14 @@
 //! Meshes from asset files: `[[meshes]] file = "..."` (Wavefront OBJ through `tobj`, glTF
 //! 2.0 through `gltf`, with its node transforms), read into the mesh's `positions` and
 //! `triangles` before the scene is validated, placed by the mesh's `scale`, `rotation` and
-//! `translation`. Every triangle gets the mesh's `material`: the files' own materials
-//! (and emission) are not read yet. Errors name the scene field, the asset file and the
-//! mesh, node or primitive at fault.
+//! `translation`. Every triangle gets the mesh's `material`; a glTF file read without one
+//! brings its own (base colour factor as albedo, emissive factor times
+//! `KHR_materials_emissive_strength` as emission; textures are not read), added to the
+//! scene's materials as `FILE#INDEX`. Errors name the scene field, the asset file and the
+//! mesh, node, primitive or material at fault.
 
 use crate::error::{Ctx, SceneError};
-use crate::format::{MeshFile, SceneFile, F3, I3};
+use crate::format::{MaterialFile, MeshFile, SceneFile, F3, I3};
 use glam::{Affine3A, Mat3, Mat4, Vec3};
 use std::path::Path;
 
@@ -19,11 +21,16 @@ pub const MAX_ASSET_TRIANGLES: usize = 1 << 24;
 struct Loaded {
     positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
+    /// glTF: each triangle's material index (None: the default material), and the file's
+    /// materials.
+    triangle_material: Vec<Option<usize>>,
+    materials: Vec<MaterialFile>,
 }
 
 /// Reads every mesh's asset file into its positions and triangles.
 pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
     let dir = c.file.parent().unwrap_or(Path::new("."));
+    let mut added: Vec<(String, MaterialFile)> = Vec::new();
     for (i, m) in f.meshes.iter_mut().enumerate() {
         let field = format!("meshes[{i}]");
         let Some(file) = m.file.clone() else {
@@ -76,9 +83,62 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
                 loaded.triangles.len()
             )));
         }
+        if m.material.is_none() {
+            if loaded.triangle_material.is_empty() {
+                return Err(c.err(
+                    format!("{field}.material"),
+                    "missing",
+                    "an OBJ file's materials are not read: give the mesh a material",
+                ));
+            }
+            let name = |k: Option<usize>| match k {
+                Some(k) => format!("{file}#{k}"),
+                None => format!("{file}#default"),
+            };
+            m.triangle_materials = loaded.triangle_material.iter().map(|&k| name(k)).collect();
+            for (k, mat) in loaded.materials.iter().enumerate() {
+                added.push((name(Some(k)), mat.clone()));
+            }
+            if loaded.triangle_material.contains(&None) {
+                added.push((name(None), gltf_material(None)));
+            }
+        }
         place(c, &field, &file, m, loaded)?;
     }
+    for (name, mat) in added {
+        if f.materials.contains_key(&name) {
+            return Err(c.err(
+                format!("materials.{name}"),
+                &name,
+                "names a material the glTF file brings too: rename it",
+            ));
+        }
+        f.materials.insert(name, mat);
+    }
     Ok(())
+}
+
+/// A glTF material as the scene's: base colour factor (clamped to 0..1) as albedo,
+/// emissive factor and strength as emission; None: glTF's default (white, no emission).
+fn gltf_material(m: Option<&gltf::Material>) -> MaterialFile {
+    let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
+    let Some(m) = m else {
+        return MaterialFile {
+            albedo: F3([1.0; 3]),
+            checker: None,
+            emission: None,
+            emission_strength: None,
+        };
+    };
+    let b = m.pbr_metallic_roughness().base_color_factor();
+    let e = m.emissive_factor();
+    let emissive = e.iter().any(|&x| x != 0.0);
+    MaterialFile {
+        albedo: f3([b[0], b[1], b[2]].map(|x| x.clamp(0.0, 1.0))),
+        checker: None,
+        emission: emissive.then(|| f3(e)),
+        emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
+    }
 }
 
 /// Moves the asset's vertices by the mesh's placement into its positions and triangles.
@@ -140,6 +200,8 @@ fn load_obj(path: &Path) -> Result<Loaded, String> {
     let mut out = Loaded {
         positions: Vec::new(),
         triangles: Vec::new(),
+        triangle_material: Vec::new(),
+        materials: Vec::new(),
     };
     for model in &models {
         let mesh = &model.mesh;
@@ -181,6 +243,12 @@ fn load_gltf(path: &Path) -> Result<Loaded, String> {
     let mut out = Loaded {
         positions: Vec::new(),
         triangles: Vec::new(),
+        triangle_material: Vec::new(),
+        materials: gltf
+            .document
+            .materials()
+            .map(|m| gltf_material(Some(&m)))
+            .collect(),
     };
     let mut todo: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = todo.pop() {
@@ -222,6 +290,7 @@ fn load_gltf(path: &Path) -> Result<Loaded, String> {
                 }
                 out.triangles
                     .push([base + tri[0], base + tri[1], base + tri[2]]);
+                out.triangle_material.push(prim.material().index());
             }
             out.positions.extend(positions);
         }

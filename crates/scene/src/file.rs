@@ -7,7 +7,6 @@ use crate::format::*;
 use crate::model::{Film, Scene};
 use glam::Vec3;
 use restir_frame::*;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Largest coordinate accepted for geometry and lights: obvhs's builders fail on 1e20
@@ -105,26 +104,7 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         fov_y,
     };
 
-    let mut materials = Vec::new();
-    let mut material_ids = BTreeMap::new();
-    for (name, m) in &f.materials {
-        let field = format!("materials.{name}");
-        let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
-        let (albedo2, checker_size) = match &m.checker {
-            Some(ch) => (
-                c.albedo(&format!("{field}.checker.albedo"), ch.albedo)?,
-                c.positive(&format!("{field}.checker.size"), ch.size, MAX_COORD)?,
-            ),
-            None => (albedo, 0.0),
-        };
-        material_ids.insert(name.clone(), materials.len() as u32);
-        materials.push(Material {
-            albedo,
-            checker_size,
-            albedo2,
-            pad0: 0,
-        });
-    }
+    let (materials, material_ids) = crate::materials::materials(&c, &f, light_scale)?;
     let material = |field: String, name: &str| -> Result<u32, SceneError> {
         material_ids.get(name).copied().ok_or_else(|| {
             let known: Vec<&str> = material_ids.keys().map(|s| s.as_str()).collect();
@@ -139,12 +119,20 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
     let mut prims = Vec::new();
     for (i, s) in f.spheres.iter().enumerate() {
         let field = format!("spheres[{i}]");
+        let m = material(format!("{field}.material"), &s.material)?;
+        if materials[m as usize].emission != [0.0; 3] {
+            return Err(c.err(
+                format!("{field}.material"),
+                &s.material,
+                "emissive spheres are not supported (emitters are triangles and quads)",
+            ));
+        }
         prims.push(Primitive {
             p: c.vec3(&format!("{field}.center"), s.center, MAX_COORD)?
                 .into(),
             kind: PRIM_SPHERE,
             u: [0.0; 3],
-            material: material(format!("{field}.material"), &s.material)?,
+            material: m,
             v: [0.0; 3],
             radius: c.positive(&format!("{field}.radius"), s.radius, MAX_COORD)?,
         });
@@ -183,7 +171,17 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
 
     for (i, m) in f.meshes.iter().enumerate() {
         let field = format!("meshes[{i}]");
-        let material = material(format!("{field}.material"), &m.material)?;
+        let given = match &m.material {
+            Some(name) => Some(material(format!("{field}.material"), name)?),
+            None if m.triangle_materials.is_empty() => {
+                return Err(c.err(
+                    format!("{field}.material"),
+                    "missing",
+                    "a mesh needs a material (a glTF file's own are used when it has none)",
+                ))
+            }
+            None => None,
+        };
         let mut positions = Vec::with_capacity(m.positions.len());
         for (k, p) in m.positions.iter().enumerate() {
             positions.push(c.vec3(&format!("{field}.positions[{k}]"), *p, MAX_COORD)?);
@@ -200,6 +198,10 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
                 }
                 v[k] = positions[idx as usize];
             }
+            let material = match given {
+                Some(id) => id,
+                None => material(format!("{field}.file"), &m.triangle_materials[t])?,
+            };
             // Zero-area triangles are kept: they are never hit (docs/numerics.md).
             prims.push(Primitive {
                 p: v[0].into(),
@@ -238,11 +240,11 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
                 "colour * intensity * light_scale overflows f32",
             ));
         }
-        lights.push(PointLight {
+        lights.push(Light {
             position: position.into(),
-            pmf: 0.0,
-            intensity: rgb.into(),
+            emission: rgb.into(),
             index: i as u32,
+            ..Light::default()
         });
     }
 
@@ -270,8 +272,14 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             ),
         ));
     }
+    let emitter_bright = crate::emitters::brightest_triangles(&prims, &materials);
     let mut animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
-    let geometry = crate::motion::scene_geometry(&c, &f, prims, animation.as_mut())?;
+    let geometry = crate::motion::scene_geometry(&c, &f, prims, &materials, animation.as_mut())?;
+    if let Some(a) = animation.as_mut() {
+        if !a.moving_objects {
+            a.emitters = geometry.emitters.clone();
+        }
+    }
     // Frame 0's size sets the shadow-ray offset of every frame, so that one visibility
     // function holds across an animation.
     let extent = geometry.bvh.extent();
@@ -287,11 +295,16 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         ),
         _ => (geometry.bvh.nodes.len(), geometry.primitives.len()),
     };
-    let power = crate::animation::light_power(&lights);
+    let points = lights.len();
+    lights.extend_from_slice(&geometry.emitters);
+    for (k, l) in lights.iter_mut().enumerate() {
+        l.index = k as u32;
+    }
+    let power = crate::emitters::light_power(&lights);
     // The bound must hold at every frame: each light at the largest colour and intensity
     // of its keys.
     let bound_power: Vec<f64> = match &animation {
-        None => power.clone(),
+        None => power[..points].to_vec(),
         Some(a) => a
             .lights
             .iter()
@@ -306,7 +319,18 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             })
             .collect(),
     };
-    weights_stay_finite(&c, &f, &bound_power, extent)?;
+    let mut bright: Vec<(String, f64, f64)> = bound_power
+        .iter()
+        .enumerate()
+        .map(|(i, &b)| (format!("lights[{i}].intensity"), f.lights[i].intensity, b))
+        .collect();
+    for ((name, m), &b) in f.materials.iter().zip(&emitter_bright) {
+        if b > 0.0 {
+            let strength = m.emission_strength.unwrap_or(1.0);
+            bright.push((format!("materials.{name}.emission_strength"), strength, b));
+        }
+    }
+    crate::emitters::weights_stay_finite(&c, &bright, lights.len(), extent)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     let mut lights = lights;
     for (l, p) in lights.iter_mut().zip(pmf) {
@@ -346,37 +370,4 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         Some(_) => scene.at(0).into_owned(),
         None => scene,
     })
-}
-
-/// Refuses lights so bright that a sum of candidate weights could overflow f32. Within
-/// the shadow-ray offset eps the falloff is held at 1 / eps^2, so a target is at most
-/// L / (pi eps^2) for a light of luminance L (albedo <= 1), and a weight target / pmf at
-/// most N L_max / (pi eps^2) (uniform pmf 1/N; power pmf L / P gives P / (pi eps^2), no
-/// more). MAX_CANDIDATES of them must stay below f32::MAX / 16 (docs/numerics.md).
-fn weights_stay_finite(
-    c: &Ctx,
-    f: &SceneFile,
-    power: &[f64],
-    extent: f32,
-) -> Result<(), SceneError> {
-    let Some((i, &brightest)) = power.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
-        return Ok(());
-    };
-    let eps = ray_offset(extent) as f64;
-    let per_luminance =
-        power.len() as f64 * MAX_CANDIDATES as f64 / (std::f64::consts::PI * eps * eps);
-    let limit = f32::MAX as f64 / 16.0;
-    if brightest * per_luminance <= limit {
-        return Ok(());
-    }
-    let allowed = f.lights[i].intensity * limit / (brightest * per_luminance);
-    Err(c.err(
-        format!("lights[{i}].intensity"),
-        f.lights[i].intensity,
-        &format!(
-            "too bright for f32 weights (docs/numerics.md): at most {allowed:.3e} with {} lights and shadow-ray offset {eps:.2e}; weight sums could reach {:.1e}",
-            power.len(),
-            brightest * per_luminance
-        ),
-    ))
 }

@@ -140,14 +140,19 @@ pub(crate) struct LightKeyFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a material table (albedo, optional checker)"
+    expecting = "a material table (albedo, optional checker, emission, emission_strength)"
 )]
+#[derive(Clone)]
 pub(crate) struct MaterialFile {
     pub albedo: F3,
     pub checker: Option<CheckerFile>,
+    /// RGB emitted radiance (times `emission_strength`): triangles and quads of this
+    /// material are lights.
+    pub emission: Option<F3>,
+    pub emission_strength: Option<f64>,
 }
 
-#[derive(Deserialize, Debug)]
+#[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields, expecting = "a checker table (albedo, size)")]
 pub(crate) struct CheckerFile {
     pub albedo: F3,
@@ -198,9 +203,15 @@ pub(crate) struct MeshFile {
     pub scale: Option<f64>,
     pub rotation: Option<F3>,
     pub translation: Option<F3>,
-    pub material: String,
+    /// Every triangle's material; optional for a glTF file, whose own materials are then
+    /// used (`triangle_materials`).
+    pub material: Option<String>,
     #[serde(default)]
     pub keys: Vec<ObjectKeyFile>,
+    /// Set by `asset` for a glTF file read without `material`: each triangle's material
+    /// (one added to the scene per glTF material).
+    #[serde(skip)]
+    pub triangle_materials: Vec<String>,
 }
 
 #[derive(Deserialize, Debug)]

@@ -213,6 +213,7 @@ pub(crate) fn validate_animation(
         moving_objects: object_fields(f).any(|(_, k)| !k.is_empty()),
         objects,
         geometry: Vec::new(),
+        emitters: Vec::new(),
     };
     for fr in 0..frames {
         let cam = anim.camera_at(camera, fr);

@@ -8,7 +8,7 @@
 //! `rng::bucket_pmf(b, N)`), rounded to f32 only at the end (docs/numerics.md).
 
 use restir_frame::rng::bucket_pmf;
-use restir_frame::{AliasEntry, PointLight};
+use restir_frame::{AliasEntry, Light};
 
 /// The pmf of every light, and how to draw one: `sample(r, coin)` with r and coin
 /// uniform u32s returns the light and its probability.
@@ -34,11 +34,11 @@ impl LightSampler for UniformLightSampler {
 }
 
 /// Lights in proportion to their power, through an alias table (Walker 1977, Vose 1991);
-/// each light holds its own probability (`PointLight::pmf`).
+/// each light holds its own probability (`Light::pmf`).
 #[derive(Clone, Copy, Debug)]
 pub struct PowerLightSampler<'a> {
     pub table: &'a [AliasEntry],
-    pub lights: &'a [PointLight],
+    pub lights: &'a [Light],
 }
 
 impl LightSampler for PowerLightSampler<'_> {
@@ -130,7 +130,7 @@ pub fn alias_table(weights: &[f64]) -> (Vec<AliasEntry>, Vec<f32>) {
 /// sampler alone: per bucket, the number of `r` values that select it and, by bisection
 /// over the coin (it keeps its light below some value and not above), the coins that
 /// keep it. For checking stored pmfs against what sampling does.
-pub fn exact_sampling_probabilities(table: &[AliasEntry], lights: &[PointLight]) -> Vec<f64> {
+pub fn exact_sampling_probabilities(table: &[AliasEntry], lights: &[Light]) -> Vec<f64> {
     let s = PowerLightSampler { table, lights };
     let n = table.len() as u64;
     let mut p = vec![0.0f64; table.len()];
@@ -247,9 +247,9 @@ mod tests {
         )
         .unwrap_or_else(|e| panic!("{e}"));
         let (table, pmf) = alias_table(&weights);
-        let random_lights: Vec<PointLight> = pmf
+        let random_lights: Vec<Light> = pmf
             .iter()
-            .map(|&pmf| PointLight {
+            .map(|&pmf| Light {
                 pmf,
                 ..Default::default()
             })
@@ -328,9 +328,9 @@ mod tests {
         let (table, pmf) = alias_table(&[1.0, 1e-30, 0.0, 3.0]);
         assert!(pmf[1] > 0.0 && pmf[1] < 1e-9, "{}", pmf[1]);
         assert_eq!(pmf[2], 0.0);
-        let lights: Vec<PointLight> = pmf
+        let lights: Vec<Light> = pmf
             .iter()
-            .map(|&pmf| PointLight {
+            .map(|&pmf| Light {
                 pmf,
                 ..Default::default()
             })

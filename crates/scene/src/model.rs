@@ -2,7 +2,7 @@
 
 use crate::camera::CameraSpec;
 use restir_frame::{
-    AliasEntry, LightLink, Material, MovedBox, ObjectMotion, PointLight, PrimObject, Primitive,
+    AliasEntry, Light, LightLink, Material, MovedBox, ObjectMotion, PrimObject, Primitive,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -23,7 +23,7 @@ pub struct Scene {
     pub camera: CameraSpec,
     pub materials: Vec<Material>,
     pub primitives: Vec<Primitive>,
-    pub lights: Vec<PointLight>,
+    pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
     pub light_table: Vec<AliasEntry>,
     pub bvh: crate::bvh::Bvh,
@@ -34,7 +34,7 @@ pub struct Scene {
     /// are its own).
     pub frame: u32,
     pub prev_camera: CameraSpec,
-    pub prev_lights: Vec<PointLight>,
+    pub prev_lights: Vec<Light>,
     /// Light-id translation between `prev_lights` and `lights` (`max_lights` entries).
     pub light_links: Vec<LightLink>,
     /// The bounds of the objects that moved since the previous frame (none when still):

@@ -5,7 +5,7 @@
 use crate::animation::Track;
 use crate::bvh::Bvh;
 use glam::{Affine3A, Mat3, Vec3};
-use restir_frame::{MovedBox, ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
+use restir_frame::{Light, Material, MovedBox, ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
 /// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
@@ -40,6 +40,9 @@ pub struct FrameGeometry {
     pub primitives: Vec<Primitive>,
     pub objects: Vec<PrimObject>,
     pub poses: Vec<Affine3A>,
+    /// The emissive triangles, in file order (`emitters::emitters`): their light ids stay
+    /// the same from frame to frame.
+    pub emitters: Vec<Light>,
     /// How long obvhs took to build `bvh` (ms).
     pub build_ms: f64,
 }
@@ -50,7 +53,9 @@ pub fn build(
     prims: Vec<Primitive>,
     object: &[u32],
     poses: Vec<Affine3A>,
+    materials: &[Material],
 ) -> Result<FrameGeometry, String> {
+    let emitters = crate::emitters::emitters(&prims, materials);
     let t = std::time::Instant::now();
     let (bvh, primitives) = Bvh::build(prims)?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -69,6 +74,7 @@ pub fn build(
         primitives,
         objects,
         poses,
+        emitters,
         build_ms,
     })
 }
@@ -79,6 +85,7 @@ pub fn frame_geometry(
     object: &[u32],
     tracks: &[ObjectTracks],
     f: u32,
+    materials: &[Material],
 ) -> Result<FrameGeometry, String> {
     let poses: Vec<Affine3A> = tracks.iter().map(|t| t.pose(f)).collect();
     let prims = base
@@ -95,7 +102,7 @@ pub fn frame_geometry(
             q
         })
         .collect();
-    build(prims, object, poses).map_err(|e| format!("frame {f}: {e}"))
+    build(prims, object, poses, materials).map_err(|e| format!("frame {f}: {e}"))
 }
 
 /// previous pose * current pose^-1, per object: where a point of the object was.
@@ -169,6 +176,7 @@ pub(crate) fn scene_geometry(
     c: &crate::error::Ctx,
     f: &crate::format::SceneFile,
     prims: Vec<Primitive>,
+    materials: &[Material],
     animation: Option<&mut crate::animation::Animation>,
 ) -> Result<FrameGeometry, crate::error::SceneError> {
     let (ns, nq) = (f.spheres.len() as u32, f.quads.len() as u32);
@@ -197,12 +205,12 @@ pub(crate) fn scene_geometry(
                 ));
             }
             a.geometry = (0..a.frames)
-                .map(|fr| frame_geometry(&prims, &object, &a.objects, fr))
+                .map(|fr| frame_geometry(&prims, &object, &a.objects, fr, materials))
                 .collect::<Result<_, _>>()
                 .map_err(fail)?;
             Ok(a.geometry[0].clone())
         }
-        _ => build(prims, &object, vec![Affine3A::IDENTITY; count]).map_err(fail),
+        _ => build(prims, &object, vec![Affine3A::IDENTITY; count], materials).map_err(fail),
     }
 }
 
