@@ -128,6 +128,12 @@ pub fn many_lights_moving(count: u32) -> String {
 /// scaled by 4096 / count, so that every count has the same total power.
 pub fn many_emitters(count: u32) -> String {
     let many = many_lights(1);
+    // The camera 5 above the floor instead of 40 (an orthographic view: the same image), so
+    // that the 10% view-depth test of reuse tells the floor from emitters 0.5 above it.
+    let many = many.replace(
+        "position = [32.0, 18.0, 40.0]",
+        "position = [32.0, 18.0, 5.0]",
+    );
     let body = &many[many.find("spheres = [").unwrap()..many.find("[[lights]]").unwrap()];
     let mut s = String::new();
     let _ = write!(
