@@ -150,6 +150,25 @@ fn moving_objects_pass_at_every_frame() {
     );
 }
 
+/// Every frame of the moving emitter (the Cornell box's light sliding under the ceiling):
+/// samples are points of triangles that move, their previous targets evaluated where the
+/// points were; against each frame's Monte Carlo reference. The light hangs 0.1 mm under
+/// the ceiling, which it lights at grazing angles from very close: 1/Z's estimates there
+/// are heavy-tailed, and at 384 runs frame 5 drew an energy of 0.99503 +- 0.00134 (a
+/// missing tail); at 1,536 runs (another seed) every frame is within 0.6 standard errors
+/// (`restir verify --scene scenes/moving_emitter.toml --size 32x24 --frames 6 --runs 1536
+/// --backend cpu --spatial-radius 5 --unbiased --seed 5000`: 0.99954 +- 0.00073).
+#[test]
+fn moving_emitter_passes_at_every_frame() {
+    let file = "scenes/moving_emitter.toml";
+    all_pass(file, &unbiased(), 1536);
+    let pairwise = Settings {
+        mis: Mis::Pairwise,
+        ..unbiased()
+    };
+    all_pass(file, &pairwise, 384);
+}
+
 /// The checks can fail: the previous target evaluated at the current surface (invisible
 /// under a still camera, where the surfaces are bitwise equal), and reuse without
 /// light-id translation.
