@@ -105,6 +105,17 @@ fn exact(s: &Scene) -> Vec<f64> {
         .collect()
 }
 
+/// RIS alone (32 candidates, unbiased: its visibility pass), with seed `seed`.
+fn ris_alone(seed: u32) -> Settings {
+    Settings {
+        seed,
+        temporal: false,
+        spatial: false,
+        unbiased: true,
+        ..Settings::default()
+    }
+}
+
 /// Mean and standard error of the image means of `runs` images, over the exact one's mean.
 fn ratio(runs: &[Vec<f64>], exact: &[f64]) -> (f64, f64) {
     let e: f64 = exact.iter().sum::<f64>() / exact.len() as f64;
@@ -169,14 +180,7 @@ fn lambert_formula_matches_the_reference_and_the_estimator() {
     // The renderer's mean (CPU twin, RIS alone, 16 seeds) within 4 standard errors.
     let runs: Vec<Vec<f64>> = (0..16)
         .map(|seed| {
-            let set = Settings {
-                seed,
-                temporal: false,
-                spatial: false,
-                unbiased: true,
-                ..Settings::default()
-            };
-            let st = cpu_frames(&s, &set, SIZE, SIZE, 1);
+            let st = cpu_frames(&s, &ris_alone(seed), SIZE, SIZE, 1);
             st.image.iter().map(restir_eval::luminance).collect()
         })
         .collect();
@@ -259,13 +263,7 @@ fn estimate_at(s: &Scene, at: &[GBufferEntry], runs: u32) -> (Vec<(f64, f64)>, b
     let mut st = FrameState::new(w, 1);
     let (mut sum, mut sq, mut finite) = (vec![0.0f64; at.len()], vec![0.0f64; at.len()], true);
     for seed in 0..runs {
-        let set = Settings {
-            seed,
-            temporal: false,
-            spatial: false,
-            unbiased: true,
-            ..Settings::default()
-        };
+        let set = ris_alone(seed);
         let u = s.frame_uniforms(&set, w, 1, 0);
         st.begin_frame();
         st.gbuffer_current = at.clone();
