@@ -40,11 +40,11 @@ fn uniform(f: &FrameUniforms) -> UniformLightSampler {
 
 /// A point uniform on a triangle from a 32-bit random number r: its halves a, b are
 /// lattice coordinates (a + 1/2) / 2^16, (b + 1/2) / 2^16 along the two edges, and a point
-/// past the diagonal (a + b >= 2^16 - 1) is mirrored to (2^16 - 1 - a, 2^16 - 1 - b). The
-/// mirror pairs the lattice points two to one onto those with a + b <= 2^16 - 1 (the
-/// diagonal's onto each other), so every one of them has probability 2^-31 exactly: a
-/// uniform lattice of the triangle, whose density is 1 / area to within its spacing
-/// (docs/estimators.md).
+/// on or past the diagonal (a + b >= 2^16 - 1) is mirrored to (2^16 - 1 - a, 2^16 - 1 - b).
+/// Every lattice point below the diagonal then has probability 2^-31 (itself and its
+/// mirror), the 65,536 on it 2^-32 (only their mirror, also on it): a uniform lattice of
+/// the triangle but for its hypotenuse row, which has half its share, 2^-17 of the
+/// triangle (docs/estimators.md).
 pub fn triangle_uv(r: u32) -> u32 {
     let (a, b) = (r & 0xffff, r >> 16);
     if a + b >= 0xffff {
