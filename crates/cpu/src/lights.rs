@@ -43,8 +43,8 @@ fn uniform(f: &FrameUniforms) -> UniformLightSampler {
 /// on or past the diagonal (a + b >= 2^16 - 1) is mirrored to (2^16 - 1 - a, 2^16 - 1 - b).
 /// Every lattice point below the diagonal then has probability 2^-31 (itself and its
 /// mirror), the 65,536 on it 2^-32 (only their mirror, also on it): a uniform lattice of
-/// the triangle but for its hypotenuse row, which has half its share, 2^-17 of the
-/// triangle (docs/estimators.md).
+/// the triangle but for its hypotenuse row, which has half its share (2^-16 of the draws
+/// for 2^-15 of the points; docs/estimators.md).
 pub fn triangle_uv(r: u32) -> u32 {
     let (a, b) = (r & 0xffff, r >> 16);
     if a + b >= 0xffff {
