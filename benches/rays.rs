@@ -206,6 +206,7 @@ fn ours(
         let res: Vec<Reservoir> = (0..pixels)
             .map(|i| Reservoir {
                 light: light_of(i),
+                uv: 0,
                 w: 1.0,
                 m: 1.0,
                 visible: 0,
@@ -233,7 +234,8 @@ fn ours(
             .zip(&res)
             .filter(|(g, _)| g.hit != 0)
             .map(|(g, r)| {
-                // As `traversal::occluded_from`: from the surface moved along its normal.
+                // As `traversal::occluded_from`: from the surface moved along its normal (to
+                // point lights: these scenes have no emitters).
                 let o = glam::Vec3::from(g.position) + glam::Vec3::from(g.normal) * off;
                 let to = glam::Vec3::from(scene.lights[r.light as usize].position) - o;
                 let dist = to.length();
