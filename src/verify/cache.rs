@@ -8,7 +8,7 @@ use restir_scene::Scene;
 use std::path::PathBuf;
 
 /// Bump when the reference's estimator changes: older files are then never read.
-const VERSION: u64 = 2;
+const VERSION: u64 = 3;
 
 fn fnv(h: &mut u64, bytes: &[u8]) {
     for &b in bytes {

@@ -175,8 +175,9 @@ struct Importance {
 
 impl Importance {
     fn new(tris: &[&Light], g: &GBufferEntry, eps: f32) -> Self {
-        let power =
-            restir_scene::emitters::light_power(&tris.iter().map(|l| **l).collect::<Vec<_>>());
+        // The power sampler's pmf (proportional to power, and positive for every emitter
+        // of positive power), held by each light: nothing to recompute per pixel.
+        let power: Vec<f64> = tris.iter().map(|l| l.pmf as f64).collect();
         let local: Vec<f64> = tris
             .iter()
             .map(|l| {
