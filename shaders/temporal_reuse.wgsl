@@ -34,9 +34,8 @@ fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
 }
 
 // Whether segment a-b meets box m (slab test; a zero direction component is replaced by a
-// tiny one so that no 0 * inf arises). Not traversal's `aabb_t`: its safe_inverse clamps
-// components below FLT_EPSILON, which can shrink a slab, and this test must never
-// answer "misses" for a segment that meets the box.
+// tiny one so that no 0 * inf arises): it must never answer "misses" for a segment that
+// meets the box.
 fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox) -> bool {
     let d0 = b - a;
     let d = select(d0, vec3<f32>(1e-30), d0 == vec3<f32>(0.0));

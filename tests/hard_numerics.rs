@@ -116,3 +116,94 @@ fn very_many_candidates_keep_the_reference_energy_on_both_backends() {
         assert!(format!("{err}").contains("loop iterations"), "{err}");
     }
 }
+
+/// The BVH's node test at its extremes (docs/numerics.md, "BVH node test"): a direction
+/// component of -0, a direction 1e-9 off an axis beside a box face, and a blocker nearer
+/// than 1e-4. Our traversal finds each hit; obvhs's own traversal of the same tree misses
+/// each (the three things our node test does not copy from it), so each case tells.
+#[test]
+fn traversal_finds_hits_at_the_node_test_extremes() {
+    use glam::Vec3;
+    use restir_cpu::traversal::{any_hit, closest_hit};
+    let one_quad = |origin: [f32; 3], size: f32| {
+        scene_from(&format!(
+            "[film]\nwidth = 4\nheight = 4\nexposure = 1.0\n[camera]\n\
+             projection = \"orthographic\"\nview_width = 2.0\nposition = [0.0, 0.0, 1.0]\n\
+             look_at = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\n\
+             [materials.m]\nalbedo = [0.5, 0.5, 0.5]\n[[quads]]\norigin = {origin:?}\n\
+             edge_u = [{size}, 0.0, 0.0]\nedge_v = [0.0, {size}, 0.0]\nmaterial = \"m\"\n"
+        ))
+    };
+    let obvhs_hits = |s: &restir_scene::Scene, o: Vec3, d: Vec3, tmax: f32| {
+        let ray = obvhs::ray::Ray::new(o.into(), d.into(), 0.0, tmax);
+        !s.bvh
+            .wide
+            .as_ref()
+            .unwrap()
+            .ray_traverse_miss(ray, |_, id| {
+                restir_cpu::geometry::hit_primitive(&s.primitives[id], o, d, 0.0)
+            })
+    };
+    let floor = one_quad([-1.0, -1.0, 0.0], 2.0);
+    let cases = [
+        // -0: obvhs's plane order (by the direction's sign) and inverse (by the sign bit)
+        // disagree, and every box the ray lies in is culled.
+        (
+            &floor,
+            Vec3::new(0.3, 0.2, 1.0),
+            Vec3::new(-0.0, 0.0, -1.0),
+            1.0,
+        ),
+        // 1e-9 off the z axis, 3e-6 inside the box's face: obvhs's inverse, clamped at
+        // 2^23, ends the slab at t = 25.
+        (
+            &floor,
+            Vec3::new(-1.0 + 1e-6, 0.0, 100.0),
+            Vec3::new(-1e-9, 0.0, -1.0),
+            100.0,
+        ),
+    ];
+    for (s, o, d, t) in cases {
+        let hit = closest_hit(s, o, d).map(|h| h.1);
+        assert!(
+            hit.is_some_and(|h| (h - t).abs() <= 1e-6 * t),
+            "{o} {d}: {hit:?}, want {t}"
+        );
+        assert!(any_hit(s, o, d, 2.0 * t), "{o} {d}");
+        assert!(!obvhs_hits(s, o, d, 2.0 * t), "obvhs now finds {o} {d}");
+    }
+    // A blocker 5e-5 along a shadow ray (a scene scaled by 1e-3 has such distances).
+    let blocker = one_quad([-1e-4, -1e-4, 5e-5], 2e-4);
+    let (o, d) = (Vec3::ZERO, Vec3::Z);
+    assert!(any_hit(&blocker, o, d, 1.0));
+    assert!(
+        !obvhs_hits(&blocker, o, d, 1.0),
+        "obvhs now finds the blocker"
+    );
+}
+
+/// scenes/hard/axis_rays.toml: primary rays with a -0 component see the floor in every
+/// pixel on both backends, and the case passes the hard-case checks.
+#[test]
+fn rays_with_a_negative_zero_component_see_the_floor() {
+    let file = "scenes/hard/axis_rays.toml";
+    hard_case(file);
+    let s = scene(file);
+    let (w, h) = (s.film.width, s.film.height);
+    let forward = s.camera.build(w, h).forward[0];
+    assert!(forward == 0.0 && forward.is_sign_negative(), "{forward}");
+    use restir_gpu::StateTransfer;
+    let ctx = gpu();
+    let mut g = GpuRenderer::new(&ctx, &s, w, h).unwrap();
+    g.render_frame(&s, &Settings::default(), 0).unwrap();
+    let got = g.read_state().unwrap();
+    let u = s.frame_uniforms(&Settings::default(), w, h, 0);
+    for (i, e) in got.gbuffer_current.iter().enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        assert!(e.hit != 0, "GPU: pixel {x},{y} misses");
+        assert!(
+            restir_cpu::gbuffer_pixel(&s, &u, x, y).hit != 0,
+            "CPU: {x},{y}"
+        );
+    }
+}

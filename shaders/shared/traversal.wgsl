@@ -1,26 +1,15 @@
-// BVH traversal and shadow rays. Twin: crates/cpu/src/traversal.rs, which calls obvhs's
-// own traversal: the WGSL below is a port of it.
+// BVH traversal and shadow rays. Twin: crates/cpu/src/traversal.rs. Both are obvhs's
+// CWBVH traversal (Ylitie et al. 2017, eight quantised child boxes a node) with its node
+// test counting boxes from t = 0 rather than its 1e-4.
 
-const FLT_EPSILON: f32 = 1.1920929e-7;
 const NO_PRIM: u32 = 0xffffffffu;
 
-// obvhs's safe_inverse (its signum looks at the sign bit, so -0 gives -1).
-fn safe_inverse(x: f32) -> f32 {
-    let tiny = select(1.0, -1.0, (bitcast<u32>(x) & 0x80000000u) != 0u) / FLT_EPSILON;
-    return select(1.0 / x, tiny, abs(x) <= FLT_EPSILON);
-}
-
-fn aabb_t(n: BvhNode, o: vec3<f32>, inv: vec3<f32>) -> f32 {
-    let t1 = (n.min - o) * inv;
-    let t2 = (n.max - o) * inv;
-    let tn = min(t1, t2);
-    let tf = max(t1, t2);
-    let near = max(max(tn.x, tn.y), tn.z);
-    let far = min(min(tf.x, tf.y), tf.z);
-    if far >= near && far >= 0.0 {
-        return near;
-    }
-    return T_INF;
+// 1 / x, with |x| held at 1e-20 or more (sign kept, -0 as negative): exact where it
+// matters and finite, so that the node test forms neither 0 * inf nor an infinity.
+fn ray_inverse(d: vec3<f32>) -> vec3<f32> {
+    let negative = (bitcast<vec3<u32>>(d) & vec3<u32>(0x80000000u)) != vec3<u32>(0u);
+    let tiny = select(vec3<f32>(1e-20), vec3<f32>(-1e-20), negative);
+    return vec3<f32>(1.0) / select(d, tiny, abs(d) < vec3<f32>(1e-20));
 }
 
 struct Hit {
@@ -43,87 +32,112 @@ fn tree_of(previous: bool) -> Tree {
     return Tree(0u, 0u, frame.node_count);
 }
 
-// Tests one leaf's primitives, shrinking `tmax`; true when an any-hit query is answered.
-fn intersect_leaf(tree: Tree, first: u32, count: u32, o: vec3<f32>, d: vec3<f32>,
-                  tmax: ptr<function, f32>, hit: ptr<function, Hit>, any: bool) -> bool {
-    for (var id = first; id < first + count; id++) {
-        let t = hit_primitive(primitives[tree.prim_base + id], o, d, 0.0);
-        if t < *tmax {
-            *tmax = t;
-            *hit = Hit(t, id);
-            if any {
-                return true;
-            }
-        }
-    }
-    return false;
+// Four bytes of a word as floats (byte k in component k).
+fn bytes4(w: u32) -> vec4<f32> {
+    return vec4<f32>((vec4<u32>(w) >> vec4<u32>(0u, 8u, 16u, 24u)) & vec4<u32>(0xffu));
 }
 
-// The traversal stack. A module-scope private array is zero-initialised once per
-// invocation; a function-local one would be zeroed on every ray (WGSL initialises every
-// variable), which costs lavapipe about a third of a shadow ray.
-var<private> stack: array<u32, BVH_STACK>;
+// The children of `n` whose boxes the ray meets within 0 <= t <= tmax, as obvhs's hit mask
+// (inner children in the high byte by traversal order, leaf primitives in the low 24 bits);
+// four children at a time, as obvhs's SSE test does, the planes' order from the inverse's
+// sign.
+fn node_hits(n: BvhNode, o: vec3<f32>, inv: vec3<f32>, tmax: f32, oct_inv4: u32) -> u32 {
+    let e = (vec3<u32>(n.e_imask) >> vec3<u32>(0u, 8u, 16u)) & vec3<u32>(0xffu);
+    let scale = bitcast<vec3<f32>>(e << vec3<u32>(23u)) * inv;
+    let origin = (n.p - o) * inv;
+    let neg = inv < vec3<f32>(0.0);
+    var mask = 0u;
+    for (var h = 0u; h < 2u; h++) {
+        // obvhs's get_child_and_index_bits, a word (four children) at a time.
+        let m = n.child_meta[h];
+        let inner = (m & (m << 1u)) & 0x10101010u;
+        let bit_index = (m ^ (oct_inv4 & ((inner >> 4u) * 0xffu))) & 0x1f1f1f1fu;
+        let child_bits = (m >> 5u) & 0x07070707u;
+        let lx = bytes4(n.min_x[h]);
+        let hx = bytes4(n.max_x[h]);
+        let ly = bytes4(n.min_y[h]);
+        let hy = bytes4(n.max_y[h]);
+        let lz = bytes4(n.min_z[h]);
+        let hz = bytes4(n.max_z[h]);
+        let nx = select(lx, hx, neg.x) * scale.x + origin.x;
+        let fx = select(hx, lx, neg.x) * scale.x + origin.x;
+        let ny = select(ly, hy, neg.y) * scale.y + origin.y;
+        let fy = select(hy, ly, neg.y) * scale.y + origin.y;
+        let nz = select(lz, hz, neg.z) * scale.z + origin.z;
+        let fz = select(hz, lz, neg.z) * scale.z + origin.z;
+        let t0 = max(max(max(nx, ny), nz), vec4<f32>(0.0));
+        let t1 = min(min(min(fx, fy), fz), vec4<f32>(tmax));
+        let shifts = vec4<u32>(0u, 8u, 16u, 24u);
+        let bits = ((vec4<u32>(child_bits) >> shifts) & vec4<u32>(0xffu))
+            << ((vec4<u32>(bit_index) >> shifts) & vec4<u32>(0xffu));
+        let hit = select(vec4<u32>(0u), bits, t0 <= t1);
+        mask |= hit.x | hit.y | hit.z | hit.w;
+    }
+    return mask;
+}
 
-// A port of obvhs's Bvh2::ray_traverse_dynamic in `tree`: closest hit, or with `any` the
-// first hit closer than `tmax_in` (early exit).
+// The traversal stack: node groups (first child, hit mask), at most one a level. A
+// module-scope private array is zero-initialised once per invocation; a function-local
+// one would be zeroed on every ray (WGSL initialises every variable), which cost lavapipe
+// about a third of a shadow ray with the binary BVH.
+var<private> stack: array<vec2<u32>, BVH_STACK>;
+
+// obvhs's traverse! loop in `tree`: closest hit, or with `any` the first hit closer than
+// `tmax_in` (early exit). Primitive indices are relative to `tree.prim_base`.
 fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
     var hit = Hit(T_INF, NO_PRIM);
     if tree.node_count == 0u {
         return hit;
     }
-    let inv = vec3<f32>(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
+    let inv = ray_inverse(d);
+    let oct_inv4 = select(0x04040404u, 0u, d.x < 0.0) | select(0x02020202u, 0u, d.y < 0.0)
+        | select(0x01010101u, 0u, d.z < 0.0);
     var tmax = tmax_in;
-    let root = nodes[tree.node_base];
-    if !(aabb_t(root, o, inv) < tmax) {
-        return hit;
-    }
-    if root.prim_count > 0u {
-        _ = intersect_leaf(tree, root.first_index, root.prim_count, o, d, &tmax, &hit, any);
-        return hit;
-    }
     var sp = 0u;
-    var cur = root.first_index;
+    // The root as a group of one inner child.
+    var nodes_left = vec2<u32>(0u, 0x80000000u);
+    var prims_left = vec2<u32>(0u, 0u);
     loop {
-        let a = nodes[tree.node_base + cur];
-        let b = nodes[tree.node_base + cur + 1u];
-        let ta = aabb_t(a, o, inv);
-        let tb = aabb_t(b, o, inv);
-        // Nearer child first, as obvhs orders them (selects, not branches, for SIMD).
-        let swap = ta > tb;
-        let lt = select(ta, tb, swap);
-        let rt = select(tb, ta, swap);
-        let left_first = select(a.first_index, b.first_index, swap);
-        let left_count = select(a.prim_count, b.prim_count, swap);
-        let right_first = select(b.first_index, a.first_index, swap);
-        let right_count = select(b.prim_count, a.prim_count, swap);
-        var go_left = lt < tmax;
-        if go_left && left_count > 0u {
-            if intersect_leaf(tree, left_first, left_count, o, d, &tmax, &hit, any) {
-                return hit;
+        // Leaf primitives, highest bit first.
+        loop {
+            if prims_left.y == 0u {
+                break;
             }
-            go_left = false;
-        }
-        var go_right = rt < tmax;
-        if go_right && right_count > 0u {
-            if intersect_leaf(tree, right_first, right_count, o, d, &tmax, &hit, any) {
-                return hit;
+            let k = firstLeadingBit(prims_left.y);
+            prims_left.y &= ~(1u << k);
+            let id = prims_left.x + k;
+            let t = hit_primitive(primitives[tree.prim_base + id], o, d, 0.0);
+            if t < tmax {
+                tmax = t;
+                hit = Hit(t, id);
+                if any {
+                    return hit;
+                }
             }
-            go_right = false;
         }
-        if go_left && go_right {
-            cur = left_first;
-            stack[sp] = right_first;
-            sp += 1u;
-        } else if go_left {
-            cur = left_first;
-        } else if go_right {
-            cur = right_first;
+        if (nodes_left.y & 0xff000000u) != 0u {
+            let hits_imask = nodes_left.y;
+            let k = firstLeadingBit(hits_imask);
+            nodes_left.y &= ~(1u << k);
+            if (nodes_left.y & 0xff000000u) != 0u {
+                stack[sp] = nodes_left;
+                sp += 1u;
+            }
+            let slot = (k - 24u) ^ (oct_inv4 & 0xffu);
+            let child = nodes_left.x + countOneBits(hits_imask & ~(0xffffffffu << slot));
+            let n = nodes[tree.node_base + child];
+            let mask = node_hits(n, o, inv, tmax, oct_inv4);
+            nodes_left = vec2<u32>(n.child_base, (mask & 0xff000000u) | (n.e_imask >> 24u));
+            prims_left = vec2<u32>(n.prim_base, mask & 0x00ffffffu);
         } else {
+            nodes_left = vec2<u32>(0u);
+        }
+        if prims_left.y == 0u && (nodes_left.y & 0xff000000u) == 0u {
             if sp == 0u {
                 break;
             }
             sp -= 1u;
-            cur = stack[sp];
+            nodes_left = stack[sp];
         }
     }
     return hit;

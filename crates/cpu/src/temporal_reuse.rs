@@ -50,10 +50,8 @@ pub fn reprojected(
 }
 
 /// Whether segment a-b meets box m (slab test; a zero direction component is replaced by
-/// a tiny one so that no 0 * inf arises). Not obvhs's `Aabb::intersect_ray` (the twin of
-/// the traversal's `aabb_t`): its safe inverse clamps components below FLT_EPSILON, which
-/// can shrink a slab, and this test must never answer "misses" for a segment that meets
-/// the box.
+/// a tiny one so that no 0 * inf arises): it must never answer "misses" for a segment
+/// that meets the box.
 pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox) -> bool {
     let d = b - a;
     let d = Vec3::select(d.cmpeq(Vec3::ZERO), Vec3::splat(1e-30), d);

@@ -1,9 +1,12 @@
-//! BVH traversal and shadow rays: the twin of `shaders/shared/traversal.wgsl`. The WGSL is
-//! a port of obvhs's `Bvh2` traversal, which this file calls; its internals
-//! (`safe_inverse`, `aabb_t`, `intersect_leaf`) are obvhs's own here.
+//! BVH traversal and shadow rays: the twin of `shaders/shared/traversal.wgsl`. Both are
+//! obvhs's CWBVH traversal (its `traverse!` loop, which this file calls) with one change
+//! in the node test: obvhs ignores boxes nearer than 1e-4 along the ray, an absolute
+//! length that would hide blockers in a small scene; here a box counts from t = 0.
 
 use crate::geometry::{hit_primitive, v3};
-use glam::{Vec3, Vec3A};
+use glam::{UVec2, Vec3, Vec3A, Vec4};
+use obvhs::cwbvh::node::{extract_byte64, CwBvhNode};
+use obvhs::cwbvh::CwBvh;
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -20,23 +23,121 @@ pub fn take_ray_count() -> u64 {
     pool + RAYS.with(|c| c.take())
 }
 
-fn obvhs_ray(o: Vec3, d: Vec3, tmax: f32) -> obvhs::ray::Ray {
+fn count_ray() {
     RAYS.with(|c| c.set(c.get() + 1));
-    obvhs::ray::Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, tmax)
+}
+
+/// 1 / d per component, with |d| held at 1e-20 or more (sign kept, -0 as negative):
+/// exact where it matters (such a ray moves sideways less than 1e-20 of its length) and
+/// finite, so that the node test forms neither 0 * inf nor an infinity (coordinates are
+/// below 1e15). obvhs clamps at FLT_EPSILON instead, which shrinks slabs: rays within
+/// t * 1.2e-7 of a box face missed what lay inside it.
+fn ray_inverse(d: Vec3A) -> Vec3A {
+    let tiny = Vec3A::splat(1e-20).copysign(d);
+    Vec3A::ONE / Vec3A::select(d.abs().cmplt(Vec3A::splat(1e-20)), tiny, d)
+}
+
+/// Four bytes as floats.
+fn bytes4(b: &[u8; 8], h: usize) -> Vec4 {
+    Vec4::new(
+        b[4 * h] as f32,
+        b[4 * h + 1] as f32,
+        b[4 * h + 2] as f32,
+        b[4 * h + 3] as f32,
+    )
+}
+
+/// The children of `n` whose boxes the ray (origin o, inverse direction inv) meets within
+/// 0 <= t <= tmax, as obvhs's hit mask (inner children in the high byte by traversal
+/// order, leaf primitives in the low 24 bits): obvhs's `intersect_ray_simd`, four children
+/// at a time, with 0 for its 1e-4 and the planes' order taken from the inverse's sign.
+fn node_hits(n: &CwBvhNode, o: Vec3A, inv: Vec3A, tmax: f32, oct_inv4: u32) -> u32 {
+    let scale = n.compute_extent() * inv;
+    let origin = (Vec3A::from(n.p) - o) * inv;
+    let neg = inv.cmplt(Vec3A::ZERO).bitmask();
+    let (child_bits8, bit_index8) = n.get_child_and_index_bits(oct_inv4);
+    let mut mask = 0;
+    for h in 0..2 {
+        let axis = |lo: &[u8; 8], hi: &[u8; 8], neg: bool, s: f32, o: f32| {
+            let (l, u) = (bytes4(lo, h), bytes4(hi, h));
+            let (near, far) = if neg { (u, l) } else { (l, u) };
+            (near * s + o, far * s + o)
+        };
+        let (nx, fx) = axis(
+            &n.child_min_x,
+            &n.child_max_x,
+            neg & 1 != 0,
+            scale.x,
+            origin.x,
+        );
+        let (ny, fy) = axis(
+            &n.child_min_y,
+            &n.child_max_y,
+            neg & 2 != 0,
+            scale.y,
+            origin.y,
+        );
+        let (nz, fz) = axis(
+            &n.child_min_z,
+            &n.child_max_z,
+            neg & 4 != 0,
+            scale.z,
+            origin.z,
+        );
+        let t0 = nx.max(ny).max(nz).max(Vec4::ZERO);
+        let t1 = fx.min(fy).min(fz).min(Vec4::splat(tmax));
+        let hit = t0.cmple(t1).bitmask();
+        for j in 0..4 {
+            if hit & (1 << j) != 0 {
+                let c = 4 * h + j;
+                mask |= extract_byte64(child_bits8, c) << extract_byte64(bit_index8, c);
+            }
+        }
+    }
+    mask
+}
+
+/// The nearest primitive (index into `prims`, t) with 0 < t < tmax, or with `any` the
+/// first found.
+fn trace(
+    bvh: &CwBvh,
+    prims: &[Primitive],
+    o: Vec3,
+    d: Vec3,
+    tmax: f32,
+    any: bool,
+) -> Option<(u32, f32)> {
+    count_ray();
+    let (oa, inv) = (Vec3A::from(o), ray_inverse(Vec3A::from(d)));
+    let mut tmax = tmax;
+    let mut best = None;
+    let mut state = bvh.new_traversal(Vec3A::from(d));
+    let mut node: &CwBvhNode;
+    'found: {
+        obvhs::traverse!(
+            bvh,
+            node,
+            state,
+            node_hits(node, oa, inv, tmax, state.oct_inv4),
+            {
+                let t = hit_primitive(&prims[state.primitive_id as usize], o, d, 0.0);
+                if t < tmax {
+                    tmax = t;
+                    best = Some((state.primitive_id, t));
+                    if any {
+                        break 'found;
+                    }
+                }
+            }
+        );
+    }
+    best
 }
 
 /// Closest hit: (primitive index, t).
 pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
-    let bvh = scene.bvh.bvh2.as_ref()?;
-    let mut hit = obvhs::ray::RayHit::none();
-    let prims = &scene.primitives;
-    if bvh.ray_traverse(obvhs_ray(o, d, f32::INFINITY), &mut hit, |_, id| {
-        hit_primitive(&prims[id], o, d, 0.0)
-    }) {
-        Some((hit.primitive_id as usize, hit.t))
-    } else {
-        None
-    }
+    let bvh = scene.bvh.wide.as_ref()?;
+    trace(bvh, &scene.primitives, o, d, f32::INFINITY, false).map(|(i, t)| (i as usize, t))
 }
 
 /// Any hit with 0 < t < tmax.
@@ -48,16 +149,13 @@ pub fn any_hit(scene: &Scene, o: Vec3, d: Vec3, tmax: f32) -> bool {
 /// frame's (the same, unless objects move).
 pub fn any_hit_in(scene: &Scene, previous: bool, o: Vec3, d: Vec3, tmax: f32) -> bool {
     let (bvh, base) = match (&scene.prev_tree, previous) {
-        (Some(t), true) => (t.bvh2.as_ref(), t.prim_offset as usize),
-        _ => (scene.bvh.bvh2.as_ref(), 0),
+        (Some(t), true) => (t.wide.as_ref(), t.prim_offset as usize),
+        _ => (scene.bvh.wide.as_ref(), 0),
     };
     let Some(bvh) = bvh else {
         return false;
     };
-    let prims = &scene.primitives[base..];
-    !bvh.ray_traverse_miss(obvhs_ray(o, d, tmax), |_, id| {
-        hit_primitive(&prims[id], o, d, 0.0)
-    })
+    trace(bvh, &scene.primitives[base..], o, d, tmax, true).is_some()
 }
 
 /// Whether geometry blocks the segment from the surface (offset along its normal) to

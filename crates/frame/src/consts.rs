@@ -72,8 +72,9 @@ shared_consts! {
     /// sums into a total, so that at 2^24 candidates no weight falls below half an ulp
     /// of the sum it joins.
     RIS_BLOCK: u32 => "u32" = 4096;
-    /// Depth of the BVH traversal stack; deeper trees are refused when the scene is loaded.
-    BVH_STACK: u32 => "u32" = 64;
+    /// Depth of the BVH traversal stack (node groups of the wide BVH, one per level at
+    /// most); deeper trees are refused when the scene is loaded.
+    BVH_STACK: u32 => "u32" = 32;
     /// Reuse is rejected when normals are more than 25 degrees apart (docs/design.md section 3)...
     COS_NORMAL_THRESHOLD: f32 => "f32" = 0.906_307_8;
     /// ... or view depths more than 10% apart.

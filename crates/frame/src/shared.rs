@@ -38,7 +38,7 @@ use crate::consts::NO_LIGHT;
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
     /// `u`, `v` = edges),
-    /// stored in BVH leaf order so that a leaf's `first_index` indexes this array directly.
+    /// stored in BVH leaf order so that a leaf's primitive index addresses this array directly.
     pub struct Primitive {
         pub p: [f32; 3] => "vec3<f32>",
         pub kind: u32 => "u32",
@@ -152,12 +152,25 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// obvhs's `Bvh2Node` without its two unused meta words (32 bytes instead of 48).
+    /// obvhs's `CwBvhNode` (a compressed wide node: 8 children, boxes quantised to a byte
+    /// per plane in the node's grid), 80 bytes, the same bytes with the byte arrays read as
+    /// words: child c's byte is byte c % 4 of word c / 4.
     pub struct BvhNode {
-        pub min: [f32; 3] => "vec3<f32>",
-        pub prim_count: u32 => "u32",
-        pub max: [f32; 3] => "vec3<f32>",
-        pub first_index: u32 => "u32",
+        /// The grid's origin (the node's box minimum).
+        pub p: [f32; 3] => "vec3<f32>",
+        /// Bytes 0-2: the grid's scale exponents on x, y, z; byte 3: which children are
+        /// inner nodes.
+        pub e_imask: u32 => "u32",
+        pub child_base: u32 => "u32",
+        pub prim_base: u32 => "u32",
+        /// Per child: inner (001 and 24 + slot) or leaf (unary count and offset).
+        pub child_meta: [u32; 2] => "vec2<u32>",
+        pub min_x: [u32; 2] => "vec2<u32>",
+        pub max_x: [u32; 2] => "vec2<u32>",
+        pub min_y: [u32; 2] => "vec2<u32>",
+        pub max_y: [u32; 2] => "vec2<u32>",
+        pub min_z: [u32; 2] => "vec2<u32>",
+        pub max_z: [u32; 2] => "vec2<u32>",
     }
 }
 

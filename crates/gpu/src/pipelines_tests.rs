@@ -204,16 +204,11 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 11] = [
-    // obvhs's traversal is the CPU twin; the WGSL is a port of it.
-    ("trace", &["closest_hit", "any_hit"]),
+const TWIN_ALIASES: [(&str, &[&str]); 7] = [
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
     ("tree_of", &["any_hit_in"]),
     // The host computes object motions (restir_scene::motion, which also applies them).
     ("object_motion_apply", &[]),
-    ("safe_inverse", &[]),
-    ("aabb_t", &[]),
-    ("intersect_leaf", &[]),
     // The passes' source lists are closures named `source` in the Rust twins.
     ("reuse_source", &[]),
     // The Rust sources say whether they are the previous frame's (`Source::previous`), and

@@ -220,13 +220,14 @@ impl Scene {
             let (cur, prev) = (&a.geometry[f as usize], &a.geometry[p as usize]);
             let node_offset = cur.bvh.nodes.len() as u32;
             s.bvh = crate::bvh::Bvh {
-                bvh2: cur.bvh.bvh2.clone(),
+                wide: cur.bvh.wide.clone(),
                 nodes: [&cur.bvh.nodes[..], &prev.bvh.nodes[..]].concat(),
+                bounds: cur.bvh.bounds,
             };
             s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
             s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
             s.prev_tree = Some(crate::model::PrevTree {
-                bvh2: prev.bvh.bvh2.clone(),
+                wide: prev.bvh.wide.clone(),
                 node_offset,
                 prim_offset: cur.primitives.len() as u32,
                 node_count: prev.bvh.nodes.len() as u32,

@@ -1,17 +1,37 @@
-//! The BVH: built on the host by obvhs (BVH2), traversed on the CPU through obvhs and in
-//! WGSL (`shaders/shared/traversal.wgsl`) by a port of obvhs's stack traversal.
+//! The BVH: built on the host by obvhs as a compressed wide BVH (CWBVH: 8 children a
+//! node, Ylitie et al. 2017), traversed on the CPU (`restir_cpu::traversal`) and in WGSL
+//! (`shaders/shared/traversal.wgsl`) by one port of obvhs's traversal.
 
-use glam::{Vec3, Vec3A};
+use glam::Vec3A;
 use obvhs::aabb::Aabb;
-use obvhs::bvh2::Bvh2;
+use obvhs::cwbvh::CwBvh;
 use restir_frame::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
 
 #[derive(Clone)]
 pub struct Bvh {
     /// None for a scene without geometry.
-    pub bvh2: Option<Bvh2>,
-    /// The GPU copy of `bvh2.nodes`.
+    pub wide: Option<CwBvh>,
+    /// The GPU copy of `wide.nodes` (the same bytes).
     pub nodes: Vec<BvhNode>,
+    /// The union of the primitives' boxes (zero without geometry).
+    pub bounds: (Vec3A, Vec3A),
+}
+
+/// The number of node levels below and including node `i`: the traversal keeps at most one
+/// node group a level on its stack.
+pub fn depth(nodes: &[obvhs::cwbvh::node::CwBvhNode]) -> usize {
+    let mut deepest = 0;
+    let mut todo = vec![(0usize, 1usize)];
+    while let Some((i, d)) = todo.pop() {
+        deepest = deepest.max(d);
+        let n = &nodes[i];
+        for c in 0..8 {
+            if !n.is_leaf(c) {
+                todo.push((n.child_node_index(c) as usize, d + 1));
+            }
+        }
+    }
+    deepest
 }
 
 pub fn primitive_aabb(p: &Primitive) -> Aabb {
@@ -69,60 +89,52 @@ impl Bvh {
         if prims.is_empty() {
             return Ok((
                 Bvh {
-                    bvh2: None,
+                    wide: None,
                     nodes: Vec::new(),
+                    bounds: (Vec3A::ZERO, Vec3A::ZERO),
                 },
                 prims,
             ));
         }
         let aabbs: Vec<Aabb> = prims.iter().map(primitive_aabb).collect();
-        let bvh2 = obvhs::bvh2::builder::build_bvh2(
+        let bounds = aabbs
+            .iter()
+            .fold((aabbs[0].min, aabbs[0].max), |(lo, hi), b| {
+                (lo.min(b.min), hi.max(b.max))
+            });
+        let wide = obvhs::cwbvh::builder::build_cwbvh(
             &aabbs,
             obvhs::BvhBuildParams::medium_build(),
             &mut std::time::Duration::default(),
         );
-        // The traversal pushes at most one node per level.
-        let depth = bvh2.depth(0);
-        if depth >= BVH_STACK as usize {
+        let depth = depth(&wide.nodes);
+        if depth > BVH_STACK as usize {
             return Err(format!(
                 "the BVH is {depth} levels deep; the GPU traversal stack holds {BVH_STACK}"
             ));
         }
-        let ordered = bvh2
+        let ordered = wide
             .primitive_indices
             .iter()
             .map(|&i| prims[i as usize])
             .collect();
-        let nodes = bvh2
-            .nodes
-            .iter()
-            .map(|n| BvhNode {
-                min: Vec3::from(n.aabb.min).into(),
-                prim_count: n.prim_count,
-                max: Vec3::from(n.aabb.max).into(),
-                first_index: n.first_index,
-            })
-            .collect();
+        let nodes = bytemuck::cast_slice(&wide.nodes).to_vec();
         Ok((
             Bvh {
-                bvh2: Some(bvh2),
+                wide: Some(wide),
                 nodes,
+                bounds,
             },
             ordered,
         ))
     }
 
     pub fn extent(&self) -> f32 {
-        match self.nodes.first() {
-            Some(root) => {
-                let d = (Vec3::from(root.max) - Vec3::from(root.min)).length();
-                if d > 0.0 && d.is_finite() {
-                    d
-                } else {
-                    1.0
-                }
-            }
-            None => 1.0,
+        let d = (self.bounds.1 - self.bounds.0).length();
+        if d > 0.0 && d.is_finite() {
+            d
+        } else {
+            1.0
         }
     }
 }

@@ -60,7 +60,7 @@ pub struct Scene {
 /// The previous frame's BVH, stored after the current one.
 #[derive(Clone)]
 pub struct PrevTree {
-    pub bvh2: Option<obvhs::bvh2::Bvh2>,
+    pub wide: Option<obvhs::cwbvh::CwBvh>,
     pub node_offset: u32,
     pub prim_offset: u32,
     pub node_count: u32,

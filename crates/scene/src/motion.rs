@@ -59,7 +59,7 @@ pub fn build(
     let t = std::time::Instant::now();
     let (bvh, primitives) = Bvh::build(prims)?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
-    let objects = match &bvh.bvh2 {
+    let objects = match &bvh.wide {
         Some(b) => b
             .primitive_indices
             .iter()
