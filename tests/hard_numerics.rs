@@ -154,13 +154,13 @@ fn traversal_finds_hits_at_the_node_test_extremes() {
             Vec3::new(-0.0, 0.0, -1.0),
             1.0,
         ),
-        // 1e-9 off the z axis, 3e-6 inside the box's face: obvhs's inverse, clamped at
-        // 2^23, ends the slab at t = 25.
+        // 1e-9 off the z axis, 8.3e-5 inside the box's face (its pads): obvhs's inverse,
+        // clamped at 2^23, ends the slab at t = 700.
         (
             &floor,
-            Vec3::new(-1.0 + 1e-6, 0.0, 100.0),
+            Vec3::new(-1.0 + 1e-6, 0.0, 1000.0),
             Vec3::new(-1e-9, 0.0, -1.0),
-            100.0,
+            1000.0,
         ),
     ];
     for (s, o, d, t) in cases {
@@ -207,3 +207,39 @@ fn rays_with_a_negative_zero_component_see_the_floor() {
         );
     }
 }
+
+/// Hits do not depend on the tree (docs/numerics.md, "BVH node test"): primary rays over
+/// the generated height-field mesh through obvhs's medium and fast builds of the same
+/// triangles. With boxes padded by 1e-6 of their size, less than the ray test's edge
+/// widening, 38 of the 480,000 rays differed.
+#[test]
+fn hits_do_not_depend_on_the_tree() {
+    let text = restir_scene::generate::mesh_scene(TREE_TRIANGLES);
+    let medium = scene_from(&text);
+    let mut fast = medium.clone();
+    (fast.bvh, fast.primitives) = restir_scene::bvh::Bvh::build_with(
+        medium.primitives.clone(),
+        obvhs::BvhBuildParams::fast_build(),
+    )
+    .unwrap();
+    let (w, h) = TREE_IMAGE;
+    let u = medium.frame_uniforms(&Settings::default(), w, h, 0);
+    let (mut hits, mut differ) = (0u32, 0u32);
+    for y in 0..h {
+        for x in 0..w {
+            let a = restir_cpu::gbuffer_pixel(&medium, &u, x, y).hit != 0;
+            let b = restir_cpu::gbuffer_pixel(&fast, &u, x, y).hit != 0;
+            hits += a as u32;
+            differ += (a != b) as u32;
+        }
+    }
+    eprintln!(
+        "{} rays: {hits} hits, {differ} differ between the trees",
+        w * h
+    );
+    assert!(hits > w * h / 2, "{hits}");
+    assert_eq!(differ, 0);
+}
+
+const TREE_TRIANGLES: u32 = 1_000_000;
+const TREE_IMAGE: (u32, u32) = (800, 600);

@@ -5,7 +5,7 @@
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
-use restir_frame::{BvhNode, Primitive, BVH_STACK, PRIM_SPHERE, PRIM_TRIANGLE};
+use restir_frame::{BvhNode, Primitive, BVH_STACK, EDGE_EPS, PRIM_SPHERE, PRIM_TRIANGLE};
 
 #[derive(Clone)]
 pub struct Bvh {
@@ -13,7 +13,7 @@ pub struct Bvh {
     pub wide: Option<CwBvh>,
     /// The GPU copy of `wide.nodes` (the same bytes).
     pub nodes: Vec<BvhNode>,
-    /// The union of the primitives' boxes (zero without geometry).
+    /// The union of the primitives' corners (zero without geometry).
     pub bounds: (Vec3A, Vec3A),
 }
 
@@ -34,34 +34,43 @@ pub fn depth(nodes: &[obvhs::cwbvh::node::CwBvhNode]) -> usize {
     deepest
 }
 
-pub fn primitive_aabb(p: &Primitive) -> Aabb {
+/// The box of a primitive's corners (a sphere's cube).
+fn corners_box(p: &Primitive) -> Aabb {
     let o = Vec3A::from(p.p);
     if p.kind == PRIM_SPHERE {
         let r = Vec3A::splat(p.radius);
-        Aabb {
+        return Aabb {
             min: o - r,
             max: o + r,
-        }
-    } else {
-        let (u, v) = (Vec3A::from(p.u), Vec3A::from(p.v));
-        let far = if p.kind == PRIM_TRIANGLE {
-            o
-        } else {
-            o + u + v
         };
-        let pts = [o, o + u, o + v, far];
-        let mut b = Aabb { min: o, max: o };
-        for q in pts {
-            b.min = b.min.min(q);
-            b.max = b.max.max(q);
-        }
-        // Flat boxes (an axis-aligned quad) are valid for the slab test, but a tiny pad
-        // keeps them robust against the reciprocal direction's rounding.
-        let pad = (b.max - b.min).max_element() * 1e-6;
+    }
+    let (u, v) = (Vec3A::from(p.u), Vec3A::from(p.v));
+    let far = if p.kind == PRIM_TRIANGLE {
+        o
+    } else {
+        o + u + v
+    };
+    let mut b = Aabb { min: o, max: o };
+    for q in [o, o + u, o + v, far] {
+        b.min = b.min.min(q);
+        b.max = b.max.max(q);
+    }
+    b
+}
+
+/// A primitive's box in the BVH: its corners' box holding every point its ray test
+/// accepts.
+pub fn primitive_aabb(p: &Primitive) -> Aabb {
+    let mut b = corners_box(p);
+    if p.kind != PRIM_SPHERE {
+        // The ray test accepts points up to EDGE_EPS (in a and b) past the edges, up to
+        // EDGE_EPS (|u| + |v|) outside the corners' box: the box holds twice that, so
+        // that every point the test accepts is inside it (and no box is flat).
+        let pad = 2.0 * EDGE_EPS * (Vec3A::from(p.u).length() + Vec3A::from(p.v).length());
         b.min -= Vec3A::splat(pad);
         b.max += Vec3A::splat(pad);
-        b
     }
+    b
 }
 
 /// Most primitives that may share one bounding box: obvhs cannot split such a set, and
@@ -86,6 +95,14 @@ pub fn crowded(prims: &[Primitive]) -> Option<(usize, usize)> {
 impl Bvh {
     /// Builds the BVH and returns the primitives reordered into leaf order.
     pub fn build(prims: Vec<Primitive>) -> Result<(Bvh, Vec<Primitive>), String> {
+        Self::build_with(prims, obvhs::BvhBuildParams::medium_build())
+    }
+
+    /// `build` with obvhs's build parameters (a test builds other trees of one scene).
+    pub fn build_with(
+        prims: Vec<Primitive>,
+        params: obvhs::BvhBuildParams,
+    ) -> Result<(Bvh, Vec<Primitive>), String> {
         if prims.is_empty() {
             return Ok((
                 Bvh {
@@ -96,15 +113,33 @@ impl Bvh {
                 prims,
             ));
         }
-        let aabbs: Vec<Aabb> = prims.iter().map(primitive_aabb).collect();
-        let bounds = aabbs
+        let mut aabbs: Vec<Aabb> = prims.iter().map(primitive_aabb).collect();
+        // The scene's extent (and so its shadow-ray offset) is that of its corners.
+        let corners: Vec<Aabb> = prims.iter().map(corners_box).collect();
+        let bounds = corners
             .iter()
-            .fold((aabbs[0].min, aabbs[0].max), |(lo, hi), b| {
+            .fold((corners[0].min, corners[0].max), |(lo, hi), b| {
                 (lo.min(b.min), hi.max(b.max))
             });
+        // The node test's planes carry rounding of the order of the coordinates' own
+        // precision, which a box padded by its own size alone (a small triangle far from
+        // the origin) does not cover: a ray through a triangle near its box's face could
+        // miss it (docs/numerics.md). 1e-6 of the scene's scale is 8 of its ulps.
+        let scale = (bounds.1 - bounds.0)
+            .length()
+            .max(bounds.0.abs().max(bounds.1.abs()).max_element());
+        let pad = Vec3A::splat(1e-6 * scale);
+        for b in &mut aabbs {
+            b.min -= pad;
+            b.max += pad;
+        }
         let wide = obvhs::cwbvh::builder::build_cwbvh(
             &aabbs,
-            obvhs::BvhBuildParams::medium_build(),
+            // Split primitives would appear twice in `primitive_indices`.
+            obvhs::BvhBuildParams {
+                pre_split: false,
+                ..params
+            },
             &mut std::time::Duration::default(),
         );
         let depth = depth(&wide.nodes);
