@@ -1,6 +1,8 @@
 // BVH traversal and shadow rays. Twin: crates/cpu/src/traversal.rs. Both are obvhs's
-// CWBVH traversal (Ylitie et al. 2017, eight quantised child boxes a node) with its node
-// test counting boxes from t = 0 rather than its 1e-4.
+// CWBVH traversal (Ylitie et al. 2017, eight quantised child boxes a node) with our node
+// test: boxes count from t = 0 (obvhs: 1e-4), the inverse direction is exact down to
+// 1e-20 (obvhs: 2^-23) and orders each axis's planes by its own sign (obvhs: the
+// direction's, which a -0 component contradicts). docs/numerics.md has why.
 
 const NO_PRIM: u32 = 0xffffffffu;
 

@@ -1,7 +1,8 @@
 //! BVH traversal and shadow rays: the twin of `shaders/shared/traversal.wgsl`. Both are
-//! obvhs's CWBVH traversal (its `traverse!` loop, which this file calls) with one change
-//! in the node test: obvhs ignores boxes nearer than 1e-4 along the ray, an absolute
-//! length that would hide blockers in a small scene; here a box counts from t = 0.
+//! obvhs's CWBVH traversal (its `traverse!` loop, which this file calls) with our node
+//! test: boxes count from t = 0 (obvhs ignores those nearer than 1e-4, an absolute length
+//! that hides blockers in a small scene), the inverse direction is exact down to 1e-20,
+//! and each axis's planes are ordered by the inverse's sign (docs/numerics.md).
 
 use crate::geometry::{hit_primitive, v3};
 use glam::{UVec2, Vec3, Vec3A, Vec4};

@@ -17,8 +17,8 @@ pub struct Bvh {
     pub bounds: (Vec3A, Vec3A),
 }
 
-/// The number of node levels below and including node `i`: the traversal keeps at most one
-/// node group a level on its stack.
+/// The number of node levels of the tree (the root alone: 1): the traversal keeps at most
+/// one node group a level on its stack.
 pub fn depth(nodes: &[obvhs::cwbvh::node::CwBvhNode]) -> usize {
     let mut deepest = 0;
     let mut todo = vec![(0usize, 1usize)];
@@ -121,10 +121,9 @@ impl Bvh {
             .fold((corners[0].min, corners[0].max), |(lo, hi), b| {
                 (lo.min(b.min), hi.max(b.max))
             });
-        // The node test's planes carry rounding of the order of the coordinates' own
-        // precision, which a box padded by its own size alone (a small triangle far from
-        // the origin) does not cover: a ray through a triangle near its box's face could
-        // miss it (docs/numerics.md). 1e-6 of the scene's scale is 8 of its ulps.
+        // The node test's planes are rounded at the coordinates' precision, which a
+        // box's own pad need not cover (a small triangle far from the origin): every box
+        // also gets 1e-6 of the scene's scale, 8 of its ulps (docs/numerics.md).
         let scale = (bounds.1 - bounds.0)
             .length()
             .max(bounds.0.abs().max(bounds.1.abs()).max_element());
