@@ -19,7 +19,7 @@ pub struct Bvh {
 
 /// The number of node levels of the tree (the root alone: 1): the traversal keeps at most
 /// one node group a level on its stack.
-pub fn depth(nodes: &[obvhs::cwbvh::node::CwBvhNode]) -> usize {
+fn depth(nodes: &[obvhs::cwbvh::node::CwBvhNode]) -> usize {
     let mut deepest = 0;
     let mut todo = vec![(0usize, 1usize)];
     while let Some((i, d)) = todo.pop() {
@@ -61,7 +61,11 @@ fn corners_box(p: &Primitive) -> Aabb {
 /// A primitive's box in the BVH: its corners' box holding every point its ray test
 /// accepts.
 pub fn primitive_aabb(p: &Primitive) -> Aabb {
-    let mut b = corners_box(p);
+    holding_accepted(p, corners_box(p))
+}
+
+/// Corner box `b` of `p` grown to hold every point `p`'s ray test accepts.
+fn holding_accepted(p: &Primitive, mut b: Aabb) -> Aabb {
     if p.kind != PRIM_SPHERE {
         // The ray test accepts points up to EDGE_EPS (in a and b) past the edges, up to
         // EDGE_EPS (|u| + |v|) outside the corners' box: the box holds twice that, so
@@ -113,9 +117,13 @@ impl Bvh {
                 prims,
             ));
         }
-        let mut aabbs: Vec<Aabb> = prims.iter().map(primitive_aabb).collect();
         // The scene's extent (and so its shadow-ray offset) is that of its corners.
         let corners: Vec<Aabb> = prims.iter().map(corners_box).collect();
+        let mut aabbs: Vec<Aabb> = prims
+            .iter()
+            .zip(&corners)
+            .map(|(p, &b)| holding_accepted(p, b))
+            .collect();
         let bounds = corners
             .iter()
             .fold((corners[0].min, corners[0].max), |(lo, hi), b| {
