@@ -14,7 +14,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         gbuffer_current[i] = g;
         return;
     }
-    let p = primitives[h.prim];
+    let p = primitives_at(h.prim);
     let pos = ray.o + ray.d * h.t;
     var n: vec3<f32>;
     var coord: vec3<f32>;

@@ -42,7 +42,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             ph = luminance(unshadowed(g, e, e.uv));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            let light = lights[l];
+            let light = lights_at(l);
             // A triangle's point from draws past the candidates' (point lights draw none).
             x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
             pdf = source_pdf(light, light_pmf(l));

@@ -13,7 +13,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let key = rng_key(k, 0u, frame.frame, PASS_ID_PRESAMPLE_LIGHTS, frame.seed);
     let l = sample_light(rng_u32(key, 0u), rng_u32(key, 1u));
-    var e = lights[l];
+    var e = lights_at(l);
     e.index = l;
     e.uv = sample_point(e, rng_u32(key, 2u));
     light_tiles[k] = e;

@@ -8,7 +8,7 @@ fn emitted(g: GBufferEntry) -> vec3<f32> {
     if g.hit == 0u {
         return vec3<f32>(0.0);
     }
-    let p = primitives[g.hit - 1u];
+    let p = primitives_at(g.hit - 1u);
     if p.kind == PRIM_SPHERE || !(dot(cross(p.u, p.v), g.normal) > 0.0) {
         return vec3<f32>(0.0);
     }
@@ -25,7 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var r = reservoirs_in[i];
     var color = vec3<f32>(0.0);
     if g.hit != 0u && r.light != NO_LIGHT {
-        let f = unshadowed(g, lights[r.light], r.uv);
+        let f = unshadowed(g, lights_at(r.light), r.uv);
         // Without biased unshadowed reuse, W > 0 implies visible (see mis_add); with it,
         // a ray where the combination could not tell.
         if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, sample_of(r))) {

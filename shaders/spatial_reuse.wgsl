@@ -12,7 +12,7 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
 // on screen, is not the pixel itself and passes the similarity test.
 // Every source is of this frame.
 fn source_light(n: u32, light: u32) -> SourceLight {
-    return SourceLight(true, lights[light], false);
+    return SourceLight(true, lights_at(light), false);
 }
 
 // No spatial source is the receiver's twin, so this hook is never asked.

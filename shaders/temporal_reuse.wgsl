@@ -18,13 +18,13 @@ fn translated(r: Reservoir) -> Reservoir {
 // Source 1's targets are the previous frame's: its lights, through the translation.
 fn source_light(n: u32, light: u32) -> SourceLight {
     if n == 0u {
-        return SourceLight(true, lights[light], false);
+        return SourceLight(true, lights_at(light), false);
     }
     let k = light_links[light].to_previous;
     if k == NO_LIGHT {
-        return SourceLight(false, lights_previous[0], true);
+        return SourceLight(false, lights_previous_at(0), true);
     }
-    return SourceLight(true, lights_previous[k], true);
+    return SourceLight(true, lights_previous_at(k), true);
 }
 
 // Where point x of an object with motion m was in the previous frame.
@@ -58,8 +58,8 @@ fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
     if k == NO_LIGHT {
         return false;
     }
-    let l = lights[y.light];
-    let was = lights_previous[k];
+    let l = lights_at(y.light);
+    let was = lights_previous_at(k);
     if any(l.position != was.position) || any(l.edge1 != was.edge1) || any(l.edge2 != was.edge2) {
         return false;
     }

@@ -111,7 +111,7 @@ fn target_fn(g: GBufferEntry, y: Sample) -> f32 {
     if y.light == NO_LIGHT || g.hit == 0u {
         return 0.0;
     }
-    return luminance(unshadowed(g, lights[y.light], y.uv));
+    return luminance(unshadowed(g, lights_at(y.light), y.uv));
 }
 
 struct Ray {

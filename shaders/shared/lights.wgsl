@@ -15,7 +15,7 @@ fn sample_light(r: u32, coin: u32) -> u32 {
 
 fn light_pmf(l: u32) -> f32 {
     if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
-        return lights[l].pmf;
+        return lights_at(l).pmf;
     }
     // r % N: floor(2^32 / N) values for each light, one more for the first 2^32 mod N.
     return (frame.bucket_floor + select(0.0, 1.0, l < frame.bucket_extra)) * (1.0 / 4294967296.0);

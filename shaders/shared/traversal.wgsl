@@ -108,7 +108,7 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
             let k = firstLeadingBit(prims_left.y);
             prims_left.y &= ~(1u << k);
             let id = prims_left.x + k;
-            let t = hit_primitive(primitives[tree.prim_base + id], o, d, 0.0);
+            let t = hit_primitive(primitives_at(tree.prim_base + id), o, d, 0.0);
             if t < tmax {
                 tmax = t;
                 hit = Hit(t, id);
@@ -127,7 +127,7 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
             }
             let slot = (k - 24u) ^ (oct_inv4 & 0xffu);
             let child = nodes_left.x + countOneBits(hits_imask & ~(0xffffffffu << slot));
-            let n = nodes[tree.node_base + child];
+            let n = nodes_at(tree.node_base + child);
             let mask = node_hits(n, o, inv, tmax, oct_inv4);
             nodes_left = vec2<u32>(n.child_base, (mask & 0xff000000u) | (n.e_imask >> 24u));
             prims_left = vec2<u32>(n.prim_base, mask & 0x00ffffffu);
@@ -146,7 +146,7 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
 }
 
 fn occluded(g: GBufferEntry, y: Sample) -> bool {
-    return occluded_from(g, light_point(lights[y.light], y.uv), false);
+    return occluded_from(g, light_point(lights_at(y.light), y.uv), false);
 }
 
 // Whether geometry blocks the segment from surface g to a light at `light_position`, in

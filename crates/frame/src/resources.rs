@@ -15,7 +15,16 @@ pub enum Access {
     /// Read-only storage: no pass may write it (naga refuses a store).
     Read,
     ReadWrite,
+    /// Read-only scene data in an `rgba32uint` texture, [`TEXEL_ROW`] texels a row,
+    /// element i in texels i T .. (i + 1) T (T = element bytes / 16), read by the generated
+    /// `fn <name>_at(i: u32) -> <type>`. Lavapipe reads a storage buffer one lane at a
+    /// time (a loop with a branch per lane and word, whatever the index), a texel in
+    /// straight-line code: about half the cost (docs/design.md section 5).
+    Texels,
 }
+
+/// Texels in a row of a [`Access::Texels`] texture.
+pub const TEXEL_ROW: u64 = 4096;
 
 /// How many elements a buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +69,9 @@ pub struct Resource {
     /// WGSL element type (the buffer is `array<ty>` unless `count` is `One`).
     pub ty: &'static str,
     pub elem_bytes: u64,
+    /// The element type's fields (name, byte offset) and WGSL types: the texel reader's.
+    pub fields: fn() -> Vec<(&'static str, usize)>,
+    pub types: fn() -> Vec<&'static str>,
     pub count: Count,
     pub backing: Backing,
 }
@@ -74,6 +86,8 @@ macro_rules! row {
             access: Access::$access,
             ty: <$ty as GpuShared>::WGSL_NAME,
             elem_bytes: size_of::<$ty>() as u64,
+            fields: <$ty as GpuShared>::rust_fields,
+            types: <$ty as GpuShared>::wgsl_types,
             count: Count::$count,
             backing: Backing::$backing,
         }
@@ -92,18 +106,21 @@ impl GpuShared for Rgba {
     fn rust_fields() -> Vec<(&'static str, usize)> {
         Vec::new()
     }
+    fn wgsl_types() -> Vec<&'static str> {
+        Vec::new()
+    }
 }
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
 pub const RESOURCES: [Resource; 19] = [
-    row!("nodes", 0, 0, Read, BvhNode, Nodes, Own, "BVH"),
-    row!("primitives", 0, 1, Read, Primitive, Primitives, Own, "primitive list"),
+    row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
+    row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
-    row!("lights", 0, 3, Read, Light, Lights, Own, "light list"),
+    row!("lights", 0, 3, Texels, Light, Lights, Own, "light list"),
     row!("light_table", 0, 4, Read, AliasEntry, LightTable, Own, "light table"),
     // The previous frame's lights, where temporal reuse evaluates the previous target.
-    row!("lights_previous", 0, 5, Read, Light, Lights, Own, "previous light list"),
+    row!("lights_previous", 0, 5, Texels, Light, Lights, Own, "previous light list"),
     row!("light_links", 0, 6, Read, LightLink, Lights, Own, "light-id translation"),
     row!("prim_objects", 0, 7, Read, PrimObject, Primitives, Own, "primitive-object list"),
     row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
@@ -149,9 +166,17 @@ impl Resource {
         }
     }
     /// Bytes of the buffer behind this binding; an empty array still gets one element,
-    /// since a binding cannot be empty.
+    /// since a binding cannot be empty. A texture: whole rows.
     pub fn bytes(&self, s: &Sizes) -> u64 {
-        self.elem_bytes * self.elements(s).max(1)
+        let b = self.elem_bytes * self.elements(s).max(1);
+        if self.access == Access::Texels {
+            return b.div_ceil(16 * TEXEL_ROW) * 16 * TEXEL_ROW;
+        }
+        b
+    }
+    /// Rows of a [`Access::Texels`] texture.
+    pub fn texel_rows(&self, s: &Sizes) -> u64 {
+        self.bytes(s) / (16 * TEXEL_ROW)
     }
     /// Data of the scene, uploaded once (group 0).
     pub fn is_scene(&self) -> bool {
@@ -163,6 +188,7 @@ impl Resource {
             Access::Uniform => "uniform".to_string(),
             Access::Read => "storage, read".to_string(),
             Access::ReadWrite => "storage, read_write".to_string(),
+            Access::Texels => return self.texel_reader(),
         };
         let ty = match self.count {
             Count::One => self.ty.to_string(),
@@ -172,6 +198,58 @@ impl Resource {
             "@group({}) @binding({}) var<{space}> {}: {ty};\n",
             self.group, self.binding, self.name
         )
+    }
+}
+
+impl Resource {
+    /// The texture declaration and `fn <name>_at(i)`, which assembles element i from its
+    /// texels: word w of the element is component w % 4 of texel w / 4.
+    fn texel_reader(&self) -> String {
+        assert!(self.elem_bytes % 16 == 0, "`{}`: whole texels", self.name);
+        let n = self.elem_bytes / 16;
+        let mut s = format!(
+            "@group({}) @binding({}) var {}: texture_2d<u32>;\n",
+            self.group, self.binding, self.name
+        );
+        s.push_str(&format!("fn {}_at(i: u32) -> {} {{\n", self.name, self.ty));
+        for k in 0..n {
+            s.push_str(&format!(
+                "    let t{k} = textureLoad({0}, vec2<u32>((i * {n}u + {k}u) % {TEXEL_ROW}u, (i * {n}u + {k}u) / {TEXEL_ROW}u), 0);\n",
+                self.name
+            ));
+        }
+        let args: Vec<String> = (self.fields)()
+            .iter()
+            .zip((self.types)())
+            .map(|((_, offset), ty)| {
+                let (len, scalar) = match ty.strip_prefix("vec") {
+                    Some(v) => (v[..1].parse().unwrap(), &v[2..5]),
+                    None => (1, ty),
+                };
+                let words: Vec<String> = (0..len)
+                    .map(|c| {
+                        let w = offset / 4 + c;
+                        format!("t{}[{}]", w / 4, w % 4)
+                    })
+                    .collect();
+                let u = if len == 1 {
+                    words[0].clone()
+                } else {
+                    format!("vec{len}<u32>({})", words.join(", "))
+                };
+                if scalar == "u32" {
+                    u
+                } else {
+                    format!("bitcast<{ty}>({u})")
+                }
+            })
+            .collect();
+        s.push_str(&format!(
+            "    return {}({});\n}}\n",
+            self.ty,
+            args.join(", ")
+        ));
+        s
     }
 }
 
@@ -191,7 +269,7 @@ pub fn wgsl_bindings() -> String {
 pub fn storage_buffers_per_stage() -> u32 {
     RESOURCES
         .iter()
-        .filter(|r| r.access != Access::Uniform)
+        .filter(|r| matches!(r.access, Access::Read | Access::ReadWrite))
         .count() as u32
 }
 
@@ -284,5 +362,30 @@ mod tests {
             resource("frame").wgsl(),
             "@group(1) @binding(0) var<uniform> frame: FrameUniforms;\n"
         );
+    }
+
+    /// A texel table's reader takes word w of element i from component w % 4 of texel
+    /// i T + w / 4: a primitive (48 bytes) is three texels, its `kind` word 3 of the first.
+    #[test]
+    fn texel_readers_assemble_each_field_from_its_words() {
+        let s = resource("primitives").wgsl();
+        assert!(s.starts_with("@group(0) @binding(1) var primitives: texture_2d<u32>;\n"));
+        assert!(s.contains("fn primitives_at(i: u32) -> Primitive {"));
+        assert!(s.contains("let t2 = textureLoad(primitives, vec2<u32>((i * 3u + 2u) % 4096u, (i * 3u + 2u) / 4096u), 0);"));
+        assert!(s.contains("return Primitive(bitcast<vec3<f32>>(vec3<u32>(t0[0], t0[1], t0[2])), t0[3], bitcast<vec3<f32>>(vec3<u32>(t1[0], t1[1], t1[2])), t1[3], bitcast<vec3<f32>>(vec3<u32>(t2[0], t2[1], t2[2])), bitcast<f32>(t2[3]));"), "{s}");
+        // A BVH node's vec2 fields straddle texels.
+        let n = resource("nodes").wgsl();
+        assert!(
+            n.contains("vec2<u32>(t1[2], t1[3]), vec2<u32>(t2[0], t2[1])"),
+            "{n}"
+        );
+        let rows = |n: u64| {
+            resource("lights").texel_rows(&Sizes {
+                lights: n,
+                ..Default::default()
+            })
+        };
+        // 4 texels a light, 4096 a row; an empty list still gets a row.
+        assert_eq!((rows(0), rows(1024), rows(1025)), (1, 1, 2));
     }
 }

@@ -102,6 +102,7 @@ pub fn replaces(w: f32, before: f32, sum: f32, key: u32, i: u32) -> bool {
 
 /// How `r % n` spreads a uniform 32-bit r over n buckets: (floor(2^32 / n) as an f32, and
 /// 2^32 mod n, the number of buckets that get one value more).
+#[inline]
 pub fn bucket_counts(n: u32) -> (f32, u32) {
     let n = n.max(1);
     let mut q = (u32::MAX / n) as f32;
@@ -115,12 +116,14 @@ pub fn bucket_counts(n: u32) -> (f32, u32) {
 
 /// The probability that `r % n` is `l` for a uniform 32-bit r: floor(2^32 / n) / 2^32, or
 /// one 2^-32 more for the first 2^32 mod n values of l.
+#[inline]
 pub fn bucket_pmf(l: u32, n: u32) -> f32 {
     let (q, rem) = bucket_counts(n);
     counts_pmf(l, q, rem)
 }
 
 /// The same from `bucket_counts` (which the frame uniforms carry).
+#[inline]
 pub fn counts_pmf(l: u32, q: f32, rem: u32) -> f32 {
     (q + if l < rem { 1.0 } else { 0.0 }) * (1.0 / 4294967296.0)
 }

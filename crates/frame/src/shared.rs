@@ -10,6 +10,8 @@ pub trait GpuShared: bytemuck::Pod {
     fn wgsl_decl() -> String;
     /// (field name, byte offset) in declaration order.
     fn rust_fields() -> Vec<(&'static str, usize)>;
+    /// The fields' WGSL types, in declaration order.
+    fn wgsl_types() -> Vec<&'static str>;
 }
 
 macro_rules! gpu_struct {
@@ -28,6 +30,9 @@ macro_rules! gpu_struct {
             }
             fn rust_fields() -> Vec<(&'static str, usize)> {
                 vec![$((stringify!($field), std::mem::offset_of!($name, $field))),*]
+            }
+            fn wgsl_types() -> Vec<&'static str> {
+                vec![$($wgsl),*]
             }
         }
     };

@@ -3,7 +3,7 @@
 
 use crate::GpuContext;
 use anyhow::{bail, Result};
-use restir_frame::resources::{Access, Backing, Resource, Sizes, RESOURCES};
+use restir_frame::resources::{Access, Backing, Resource, Sizes, RESOURCES, TEXEL_ROW};
 use restir_frame::*;
 use restir_scene::Scene;
 use std::collections::HashMap;
@@ -13,6 +13,8 @@ use wgpu::util::DeviceExt;
 pub struct Buffers {
     /// Rows backed by a buffer of their own, by row name.
     pub own: HashMap<&'static str, wgpu::Buffer>,
+    /// Rows held in textures ([`Access::Texels`]), by row name.
+    pub textures: HashMap<&'static str, wgpu::Texture>,
     /// The two G-buffers; `gbuffers[parity]` is the current one.
     pub gbuffers: [wgpu::Buffer; 2],
     /// Reservoir slots A and B.
@@ -24,6 +26,20 @@ pub struct Buffers {
 /// Refuses, before anything is allocated, a buffer larger than the adapter can bind.
 pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
     for r in &RESOURCES {
+        let rows = r.texel_rows(s);
+        let max_rows = ctx.limits.max_texture_dimension_2d as u64;
+        if r.access == Access::Texels {
+            if rows > max_rows {
+                bail!(
+                    "the {} `{}` of {} needs a texture of {rows} rows of {TEXEL_ROW} texels; adapter {} allows {max_rows} (try a smaller scene)",
+                    r.what,
+                    r.name,
+                    scene.path.display(),
+                    ctx.info.name,
+                );
+            }
+            continue;
+        }
         let (binding_max, kind) = match r.access {
             Access::Uniform => (ctx.limits.max_uniform_buffer_binding_size as u64, "uniform"),
             _ => (ctx.limits.max_storage_buffer_binding_size as u64, "storage"),
@@ -64,10 +80,35 @@ impl Buffers {
         });
         for r in rows {
             if let Some(data) = scene_data(scene, r) {
-                ctx.queue.write_buffer(&self.own[r.name], 0, data);
+                match self.textures.get(r.name) {
+                    Some(t) => write_texels(ctx, t, data),
+                    None => ctx.queue.write_buffer(&self.own[r.name], 0, data),
+                }
             }
         }
     }
+}
+
+/// Writes `data` into the first rows of texture `t`, the last row padded with zeros.
+fn write_texels(ctx: &GpuContext, t: &wgpu::Texture, data: &[u8]) {
+    let row = 16 * TEXEL_ROW as usize;
+    let rows = data.len().div_ceil(row).max(1);
+    let mut padded = data.to_vec();
+    padded.resize(rows * row, 0);
+    ctx.queue.write_texture(
+        t.as_image_copy(),
+        &padded,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(row as u32),
+            rows_per_image: None,
+        },
+        wgpu::Extent3d {
+            width: TEXEL_ROW as u32,
+            height: rows as u32,
+            depth_or_array_layers: 1,
+        },
+    );
 }
 
 /// The scene's data for a scene row, or None for a frame row.
@@ -102,10 +143,32 @@ impl Buffers {
             })
         };
         let mut own = HashMap::new();
+        let mut textures = HashMap::new();
         let (mut gbuffers, mut slots, mut per_iteration) = (Vec::new(), Vec::new(), Vec::new());
         for r in &RESOURCES {
             let label = format!("restir.{}", r.name);
             match (r.backing, scene_data(scene, r)) {
+                (Backing::Own, Some(data)) if r.access == Access::Texels => {
+                    let rows = r
+                        .texel_rows(s)
+                        .max(data.len().div_ceil(16 * TEXEL_ROW as usize) as u64);
+                    let t = device.create_texture(&wgpu::TextureDescriptor {
+                        label: Some(&label),
+                        size: wgpu::Extent3d {
+                            width: TEXEL_ROW as u32,
+                            height: rows as u32,
+                            depth_or_array_layers: 1,
+                        },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: wgpu::TextureFormat::Rgba32Uint,
+                        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                        view_formats: &[],
+                    });
+                    write_texels(ctx, &t, data);
+                    textures.insert(r.name, t);
+                }
                 (Backing::Own, Some(data)) => {
                     // Sized for the largest frame of an animation (`Sizes`); a binding
                     // cannot be empty: an empty list gets one zeroed element.
@@ -160,6 +223,7 @@ impl Buffers {
         };
         Ok(Buffers {
             own,
+            textures,
             gbuffers: pair(gbuffers),
             slots: pair(slots),
             per_iteration,
@@ -194,14 +258,21 @@ pub fn layout(device: &wgpu::Device, group: u32) -> wgpu::BindGroupLayout {
         .map(|r| wgpu::BindGroupLayoutEntry {
             binding: r.binding,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match r.access {
-                    Access::Uniform => wgpu::BufferBindingType::Uniform,
-                    Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+            ty: match r.access {
+                Access::Texels => wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
                 },
-                has_dynamic_offset: false,
-                min_binding_size: None,
+                a => wgpu::BindingType::Buffer {
+                    ty: match a {
+                        Access::Uniform => wgpu::BufferBindingType::Uniform,
+                        Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                        _ => wgpu::BufferBindingType::Storage { read_only: false },
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
             },
             count: None,
         })
@@ -221,12 +292,25 @@ pub fn bind_group(
     parity: usize,
     d: &Dispatch,
 ) -> wgpu::BindGroup {
+    let views: Vec<(u32, wgpu::TextureView)> = RESOURCES
+        .iter()
+        .filter(|r| r.group == group && r.access == Access::Texels)
+        .map(|r| {
+            (
+                r.binding,
+                buffers.textures[r.name].create_view(&Default::default()),
+            )
+        })
+        .collect();
     let entries: Vec<wgpu::BindGroupEntry> = RESOURCES
         .iter()
         .filter(|r| r.group == group)
         .map(|r| wgpu::BindGroupEntry {
             binding: r.binding,
-            resource: buffers.resolve(r, parity, d).as_entire_binding(),
+            resource: match views.iter().find(|(b, _)| *b == r.binding) {
+                Some((_, v)) => wgpu::BindingResource::TextureView(v),
+                None => buffers.resolve(r, parity, d).as_entire_binding(),
+            },
         })
         .collect();
     device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -24,10 +24,13 @@ pub struct UniformLightSampler {
 }
 
 impl LightSampler for UniformLightSampler {
+    // Inline, so that a caller that keeps only the light skips the pmf's divisions.
+    #[inline]
     fn sample(&self, r: u32, _coin: u32) -> (u32, f32) {
         let l = r % self.count;
         (l, self.pmf(l))
     }
+    #[inline]
     fn pmf(&self, light: u32) -> f32 {
         bucket_pmf(light, self.count)
     }
