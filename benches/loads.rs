@@ -23,23 +23,23 @@ fn shader(read: &str, elements: u32) -> String {
 @group(0) @binding(0) var<storage, read> sdata: array<vec4<u32>>;
 @group(0) @binding(1) var tdata: texture_2d<u32>;
 @group(0) @binding(2) var<uniform> udata: array<vec4<u32>, 4096>;
-@group(0) @binding(3) var<storage, read_write> out: array<u32>;
+@group(0) @binding(3) var<storage, read_write> result: array<u32>;
 fn hash(v: u32) -> u32 {{
     let s = v * 747796405u + 2891336453u;
     let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
     return (w >> 22u) ^ w;
 }}
-fn read(i: u32) -> vec4<u32> {{ {read} }}
+fn fetch(i: u32) -> vec4<u32> {{ {read} }}
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {{
     var k = hash(id.x + {w}u * id.y);
     var acc = 0u;
     for (var j = 0u; j < {READS}u; j++) {{
-        let v = read(k % {elements}u);
+        let v = fetch(k % {elements}u);
         acc ^= v.x + v.y + v.z + v.w;
         k = hash(k ^ acc);
     }}
-    out[id.x + {w}u * id.y] = acc;
+    result[id.x + {w}u * id.y] = acc;
 }}"#,
         w = THREADS.0
     )
@@ -109,18 +109,22 @@ fn main() {
     );
     let mut csv = String::from("binding,table,median_ms\n");
     for (kind, table, src) in &rows {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("loads"),
-            source: wgpu::ShaderSource::Wgsl(src.into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("loads"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = ctx
+            .checked("the loads shader", || {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("loads"),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("loads"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .unwrap_or_else(|e| panic!("{e:#}"));
         // The automatic layout holds only the bindings the shader uses.
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 3,
@@ -164,6 +168,8 @@ fn main() {
             })
             .skip(1)
             .collect();
+        ctx.take_uncaptured("the loads dispatch")
+            .unwrap_or_else(|e| panic!("{e:#}"));
         let median = restir_eval::median(&mut ms);
         println!("{kind:8} {table:7} {median:8.1} ms");
         csv.push_str(&format!("{kind},{table},{median:.3}\n"));

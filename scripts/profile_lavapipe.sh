@@ -5,9 +5,9 @@
 # symbols for them), disassembles it and sums the samples that fall in Mesa 22.3's
 # per-lane storage-buffer loops (`emit_load_mem` / `emit_store_mem`: `cmp $0x8` back edges
 # around a read of a buffer pointer at an offset of the JIT context). Each loop is named
-# by that offset; storage binding k (in group and binding order, textures and uniforms not
-# counted) sits at 0x7f00 + 16 k in Mesa 22.3. Needs perf, gdb and objdump; writes
-# target/profile/. Usage: scripts/profile_lavapipe.sh [restir args]
+# by that offset: storage binding k (in group and binding order, textures and uniforms not
+# counted; read from the resource table) sits at 0x7f00 + 16 k in Mesa 22.3. Needs perf,
+# gdb and objdump; writes target/profile/. Usage: scripts/profile_lavapipe.sh [restir args]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/xdg}
@@ -37,6 +37,12 @@ perf script -i $out/perf.data -F ip 2>/dev/null | sort | uniq -c >$out/ips.txt
 python3 - "$out" <<'PY'
 import collections, glob, re, sys
 out = sys.argv[1]
+# Storage bindings in lavapipe's order, from the resource table's rows.
+rows = re.findall(r'row!\("(\w+)", (\d+), (\d+), (\w+),', open("crates/frame/src/resources.rs").read())
+storage = [n for n, g, b, a in sorted(rows, key=lambda r: (int(r[1]), int(r[2]))) if a in ("Read", "ReadWrite")]
+def binding(offset):
+    k = (int(offset, 16) - 0x7f00) // 16
+    return storage[k] if 0 <= k < len(storage) else f"context offset 0x{offset}"
 count = {int(ip, 16): int(c) for c, ip in (l.split() for l in open(f"{out}/ips.txt"))}
 total = sum(count.values())
 lines = []
@@ -56,8 +62,8 @@ for i, (a, ins) in enumerate(lines):
     text = " | ".join(b for _, b in body)
     if "cmp    $0x8" not in text or len(body) > 200:
         continue
-    offs = sorted(set(re.findall(r"mov\s+0x([0-9a-f]+)\(%rbx\),%r", text)))
-    name = ",".join(f"slot {(int(o, 16) - 0x7f00) // 16}" for o in offs) or "pointer hoisted"
+    offs = sorted(set(re.findall(r"mov\s+0x(7f[0-9a-f]{2}|8[0-9a-f]{3})\(%r\w+\),%r", text)))
+    name = ", ".join(sorted(set(binding(o) for o in offs))) or "binding not found"
     by[name] += sum(count.get(a2, 0) for a2, _ in body)
 print(f"{total} samples, {jit} in JIT code ({100 * jit / max(total, 1):.0f}%)")
 print(f"in per-lane buffer loops: {100 * sum(by.values()) / max(jit, 1):.0f}% of the JIT samples")
