@@ -50,6 +50,10 @@ fn initial_ris_pixel(
     let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
     let mut y = Sample::NONE;
     let mut p_sel = 0.0f32;
+    // A point light's target at this pixel, once per light: with few lights most
+    // candidates repeat one (the seed scene draws 32 from 7). The same value the shader
+    // computes again each time; direct-mapped by light index.
+    let mut point_targets = [(NO_LIGHT, 0.0f32); 16];
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
             let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
@@ -64,7 +68,16 @@ fn initial_ris_pixel(
             // A triangle's point from draws past the candidates' (point lights draw none).
             let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
             let x = Sample { light: l, uv };
-            (x, source_pdf(light, light_pmf(scene, u, l)), target_fn(scene, g, x))
+            let ph = if light.area == 0.0 {
+                let known = &mut point_targets[(l & 15) as usize];
+                if known.0 != l {
+                    *known = (l, target_fn(scene, g, x));
+                }
+                known.1
+            } else {
+                target_fn(scene, g, x)
+            };
+            (x, source_pdf(light, light_pmf(scene, u, l)), ph)
         };
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         let w = ph / (m * pdf);
