@@ -67,26 +67,9 @@ struct Mis {
     canonical_sees: bool,
 }
 
-// In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
-// visibility pass, this combination and shading keep that invariant), so a source that
-// holds the selected sample (the one it came from, at least) needs no shadow ray. Whether
-// source `index` (surface src, reservoir r) must trace one for the selected sample.
-fn mis_needs_ray(src: GBufferEntry, r: Reservoir, index: u32, c: Combine, has_twin: bool,
-                 twin: Reservoir) -> bool {
-    // With reuse visibility the selected sample is also known to be visible at the pixel
-    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
-    // surface (temporal reuse under a still camera): what it holds, this surface sees too,
-    // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
-    let known = holds(r, c.y) || (REUSE_VISIBILITY && index == 0u)
-        || (has_twin && holds(twin, c.y) && visibility_unchanged(src.position, c.y));
-    return !known && source_target(src, index, c.y) > 0.0;
-}
-
-// Adds source `index` to the sums; `blocked`: its shadow ray to the selected sample hit.
-fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32, c: Combine,
-           blocked: bool) {
-    let m = r.m;
-    let p = select(source_target(src, index, c.y), 0.0, blocked);
+// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where its
+// shadow ray to the selected sample hit.
+fn mis_add(acc: ptr<function, Mis>, m: f32, p: f32, index: u32, c: Combine) {
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -97,6 +80,28 @@ fn mis_add(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
     if index == 0u {
         (*acc).canonical_sees = p > 0.0;
     }
+}
+
+// Adds source `index` (surface src, reservoir r) unless it must first trace a shadow ray
+// to the selected sample: then returns true, and the caller adds it after the trace. In
+// unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
+// visibility pass, this combination and shading keep that invariant), so a source that
+// holds the selected sample (the one it came from, at least) needs no ray. The target is
+// computed once either way.
+fn mis_add_unless_ray(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
+                      c: Combine, has_twin: bool, twin: Reservoir) -> bool {
+    // With reuse visibility the selected sample is also known to be visible at the pixel
+    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
+    // surface (temporal reuse under a still camera): what it holds, this surface sees too,
+    // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
+    let known = holds(r, c.y) || (REUSE_VISIBILITY && index == 0u)
+        || (has_twin && holds(twin, c.y) && visibility_unchanged(src.position, c.y));
+    let p = source_target(src, index, c.y);
+    if !known && p > 0.0 {
+        return true;
+    }
+    mis_add(acc, r.m, p, index, c);
+    return false;
 }
 
 fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
@@ -272,23 +277,32 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     }
     var mis = Mis(0.0, 0.0, 0.0, false);
     if c.y.light != NO_LIGHT {
+        // Sources that need no shadow ray join the sums now; those that need one after
+        // the trace, at target 0 where it hit.
         var need = vec4<u32>(0u);
-        if mis_needs_ray(q.g, own.r, 0u, c, has_twin, twin) {
+        if mis_add_unless_ray(&mis, q.g, own.r, 0u, c, has_twin, twin) {
             bits_set(&need, 0u);
         }
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
-            if s.valid && mis_needs_ray(s.g, s.r, n, c, s.twin, own.r) {
+            if s.valid && mis_add_unless_ray(&mis, s.g, s.r, n, c, s.twin, own.r) {
                 bits_set(&need, n);
             }
         }
         let blocked = trace_sources(q, need, c.y);
-        mis_add(&mis, q.g, own.r, 0u, c, bits_get(blocked, 0u));
-        for (var n = 1u; n < count; n++) {
-            let s = reuse_source(q, n);
-            if s.valid {
-                mis_add(&mis, s.g, s.r, n, c, bits_get(blocked, n));
+        var left = need;
+        loop {
+            let n = bits_first(left);
+            if n == 128u {
+                break;
             }
+            bits_clear(&left, n);
+            let s = reuse_source(q, n);
+            var p = 0.0;
+            if !bits_get(blocked, n) {
+                p = source_target(s.g, n, c.y);
+            }
+            mis_add(&mis, s.r.m, p, n, c);
         }
     }
     return mis_finish(mis, c);

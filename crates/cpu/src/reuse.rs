@@ -104,33 +104,6 @@ struct Mis {
     canonical_sees: bool,
 }
 
-/// In unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
-/// visibility pass, this combination and shading keep that invariant), so a source that
-/// holds the selected sample (the one it came from, at least) needs no shadow ray. Whether
-/// source `index` (surface src, reservoir r) must trace one for the selected sample.
-#[allow(clippy::too_many_arguments)]
-fn mis_needs_ray(
-    scene: &Scene,
-    u: &FrameUniforms,
-    src: &GBufferEntry,
-    previous: bool,
-    r: &Reservoir,
-    index: u32,
-    c: &Combine,
-    twin: Option<&Reservoir>,
-) -> bool {
-    // With reuse visibility the selected sample is also known to be visible at the pixel
-    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
-    // surface (temporal reuse under a still camera): what it holds, this surface sees too,
-    // where nothing that moved is in the way.
-    let known = holds(r, c.y)
-        || (u.reuse_visibility != 0 && index == 0)
-        || twin.is_some_and(|t| {
-            holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
-        });
-    !known && source_target(scene, u, src, previous, c.y) > 0.0
-}
-
 /// The shadow rays of a combination are listed first and traced afterwards, as the shader
 /// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
 /// rays `need` names (bit n: from source n's surface to sample y as source n's frame saw
@@ -158,25 +131,9 @@ fn trace_sources(
 }
 
 impl Mis {
-    /// Adds source `index` to the sums; `blocked`: its shadow ray to the selected sample hit.
-    #[allow(clippy::too_many_arguments)]
-    fn add(
-        &mut self,
-        scene: &Scene,
-        u: &FrameUniforms,
-        src: &GBufferEntry,
-        previous: bool,
-        r: &Reservoir,
-        index: u32,
-        c: &Combine,
-        blocked: bool,
-    ) {
-        let m = r.m;
-        let p = if blocked {
-            0.0
-        } else {
-            source_target(scene, u, src, previous, c.y)
-        };
+    /// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where
+    /// its shadow ray to the selected sample hit.
+    fn add(&mut self, u: &FrameUniforms, m: f32, p: f32, index: u32, c: &Combine) {
         if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
             self.z += m;
         }
@@ -189,6 +146,40 @@ impl Mis {
         if index == 0 {
             self.canonical_sees = p > 0.0;
         }
+    }
+    /// Adds source `index` (surface src, reservoir r) unless it must first trace a shadow
+    /// ray to the selected sample: then returns true, and the caller adds it after the
+    /// trace. In unbiased mode every reservoir with W > 0 holds a sample its own surface
+    /// sees (the visibility pass, this combination and shading keep that invariant), so
+    /// a source that holds the selected sample (the one it came from, at least) needs no
+    /// ray. The target is computed once either way.
+    #[allow(clippy::too_many_arguments)]
+    fn add_unless_ray(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        src: &GBufferEntry,
+        previous: bool,
+        r: &Reservoir,
+        index: u32,
+        c: &Combine,
+        twin: Option<&Reservoir>,
+    ) -> bool {
+        // With reuse visibility the selected sample is also known to be visible at the
+        // pixel itself (index 0). `twin` is the reservoir of a source with a bitwise
+        // identical surface (temporal reuse under a still camera): what it holds, this
+        // surface sees too, where nothing that moved is in the way.
+        let known = holds(r, c.y)
+            || (u.reuse_visibility != 0 && index == 0)
+            || twin.is_some_and(|t| {
+                holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
+            });
+        let p = source_target(scene, u, src, previous, c.y);
+        if !known && p > 0.0 {
+            return true;
+        }
+        self.add(u, r.m, p, index, c);
+        false
     }
     fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
         let mut w = 0.0;
@@ -324,24 +315,37 @@ pub fn reuse(
     }
     let mut mis = Mis::default();
     if c.y.light != NO_LIGHT {
+        // Sources that need no shadow ray join the sums now; those that need one after
+        // the trace, at target 0 where it hit.
         let mut need = Bits::default();
-        if mis_needs_ray(scene, u, gq, false, &own.r, 0, &c, twin.as_ref()) {
+        if mis.add_unless_ray(scene, u, gq, false, &own.r, 0, &c, twin.as_ref()) {
             need.set(0);
         }
         for n in 1..count {
             let s = source(n);
             let twin = s.twin.then_some(&own.r);
-            if s.valid && mis_needs_ray(scene, u, &s.g, s.previous, &s.r, n, &c, twin) {
+            if s.valid && mis.add_unless_ray(scene, u, &s.g, s.previous, &s.r, n, &c, twin) {
                 need.set(n);
             }
         }
         let blocked = trace_sources(scene, u, &source, need, c.y);
-        mis.add(scene, u, gq, false, &own.r, 0, &c, blocked.get(0));
-        for n in 1..count {
-            let s = source(n);
-            if s.valid {
-                mis.add(scene, u, &s.g, s.previous, &s.r, n, &c, blocked.get(n));
-            }
+        let mut left = need;
+        while let Some(n) = left.first() {
+            left.clear(n);
+            let (g, previous, r) = match n {
+                0 => (gq, false, &own.r),
+                _ => (
+                    &listed[n as usize].g,
+                    listed[n as usize].previous,
+                    &listed[n as usize].r,
+                ),
+            };
+            let p = if blocked.get(n) {
+                0.0
+            } else {
+                source_target(scene, u, g, previous, c.y)
+            };
+            mis.add(u, r.m, p, n, &c);
         }
     }
     mis.finish(u, &c)
