@@ -19,7 +19,7 @@ pub enum Access {
     /// element i in texels i T .. (i + 1) T (T = element bytes / 16), read by the generated
     /// `fn <name>_at(i: u32) -> <type>`. Lavapipe reads a storage buffer one lane at a
     /// time (a loop with a branch per lane and word, whatever the index), a texel in
-    /// straight-line code: about half the cost (docs/design.md section 5).
+    /// straight-line code: 0.5-0.7x the cost (docs/design.md section 5).
     Texels,
 }
 
