@@ -199,9 +199,6 @@ impl Resource {
             self.group, self.binding, self.name
         )
     }
-}
-
-impl Resource {
     /// The texture declaration and `fn <name>_at(i)`, which assembles element i from its
     /// texels: word w of the element is component w % 4 of texel w / 4.
     fn texel_reader(&self) -> String {

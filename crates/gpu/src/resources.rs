@@ -319,3 +319,33 @@ pub fn bind_group(
         entries: &entries,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scene table taller than the adapter's largest texture is refused before anything
+    /// is allocated, by a message that names the table and the scene.
+    #[test]
+    fn a_texel_table_taller_than_the_adapter_allows_is_refused_by_name() {
+        let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
+        let path = std::path::Path::new("tall.toml");
+        let scene = restir_scene::parse_scene(path, &restir_scene::generate::mesh_scene(2))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let rows = ctx.limits.max_texture_dimension_2d as u64 + 1;
+        let s = Sizes {
+            pixels: 1,
+            // Four texels a light.
+            lights: rows * TEXEL_ROW / 4,
+            ..Default::default()
+        };
+        let err = check_limits(&ctx, &scene, &s).unwrap_err().to_string();
+        assert!(
+            err.contains("light list `lights`")
+                && err.contains("tall.toml")
+                && err.contains(&format!("{rows} rows"))
+                && err.contains(&format!("allows {}", rows - 1)),
+            "{err}"
+        );
+    }
+}
