@@ -99,7 +99,7 @@ pub fn pair_share(a: f32, b: f32) -> f32 {
 /// reservoirs i and the canonical c (the pixel's own), target t = p_hat_q * V_q and
 /// a_i = M_i p'_i, b = (M_c / k) t: m_i(x) = a_i / (a_i + b) / k for reused samples and
 /// m_c(x) = sum_i b / (a_i + b) / k for the canonical one; they sum to 1 for every x.
-/// A reservoir with W > 0 sees its sample (see Mis::add), so p'_i(y_i) needs no ray.
+/// A reservoir with W > 0 sees its sample (see Mis::add_unless_ray), so p'_i(y_i) needs no ray.
 pub(super) struct Pairwise {
     c: Combine,
     k: f32,
