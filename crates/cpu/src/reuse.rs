@@ -332,20 +332,13 @@ pub fn reuse(
         let mut left = need;
         while let Some(n) = left.first() {
             left.clear(n);
-            let (g, previous, r) = match n {
-                0 => (gq, false, &own.r),
-                _ => (
-                    &listed[n as usize].g,
-                    listed[n as usize].previous,
-                    &listed[n as usize].r,
-                ),
-            };
+            let s = source(n);
             let p = if blocked.get(n) {
                 0.0
             } else {
-                source_target(scene, u, g, previous, c.y)
+                source_target(scene, u, &s.g, s.previous, c.y)
             };
-            mis.add(u, r.m, p, n, &c);
+            mis.add(u, s.r.m, p, n, &c);
         }
     }
     mis.finish(u, &c)

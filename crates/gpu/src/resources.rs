@@ -26,9 +26,9 @@ pub struct Buffers {
 /// Refuses, before anything is allocated, a buffer larger than the adapter can bind.
 pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
     for r in &RESOURCES {
-        let rows = r.texel_rows(s);
-        let max_rows = ctx.limits.max_texture_dimension_2d as u64;
         if r.access == Access::Texels {
+            let rows = r.texel_rows(s);
+            let max_rows = ctx.limits.max_texture_dimension_2d as u64;
             if rows > max_rows {
                 bail!(
                     "the {} `{}` of {} needs a texture of {rows} rows of {TEXEL_ROW} texels; adapter {} allows {max_rows} (try a smaller scene)",
@@ -89,26 +89,39 @@ impl Buffers {
     }
 }
 
-/// Writes `data` into the first rows of texture `t`, the last row padded with zeros.
+/// Writes `data` (whole texels) into the first rows of texture `t`: its whole rows, then
+/// what is left of the last one, without copying it.
 fn write_texels(ctx: &GpuContext, t: &wgpu::Texture, data: &[u8]) {
     let row = 16 * TEXEL_ROW as usize;
-    let rows = data.len().div_ceil(row).max(1);
-    let mut padded = data.to_vec();
-    padded.resize(rows * row, 0);
-    ctx.queue.write_texture(
-        t.as_image_copy(),
-        &padded,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(row as u32),
-            rows_per_image: None,
-        },
-        wgpu::Extent3d {
-            width: TEXEL_ROW as u32,
-            height: rows as u32,
-            depth_or_array_layers: 1,
-        },
-    );
+    let full = data.len() / row;
+    let write = |y: usize, bytes: &[u8], width: usize, height: usize| {
+        if width * height == 0 {
+            return;
+        }
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: y as u32,
+                    z: 0,
+                },
+                ..t.as_image_copy()
+            },
+            bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row as u32),
+                rows_per_image: None,
+            },
+            wgpu::Extent3d {
+                width: width as u32,
+                height: height as u32,
+                depth_or_array_layers: 1,
+            },
+        );
+    };
+    write(0, &data[..full * row], TEXEL_ROW as usize, full);
+    write(full, &data[full * row..], (data.len() - full * row) / 16, 1);
 }
 
 /// The scene's data for a scene row, or None for a frame row.
