@@ -5,6 +5,13 @@
 // workgroup draws uniformly from one light tile, whose entries are drawn by power.
 // Twin: restir_cpu::initial_ris.
 
+// With at most POINT_TARGET_TABLE lights, all of them points (the `POINT_TARGETS`
+// override), every light's target at the pixel is computed once, before the candidates,
+// which then look theirs up: the same values, without a light read and a target per
+// candidate (the seed scene draws 32 candidates from 7 lights; the CPU twin memoises them
+// too). Module scope: zeroed once per invocation, not per use.
+var<private> point_targets: array<f32, POINT_TARGET_TABLE>;
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
@@ -23,6 +30,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
+    if POINT_TARGETS && LIGHT_SAMPLER != LIGHT_SAMPLER_PRESAMPLED {
+        for (var l = 0u; l < frame.light_count; l++) {
+            point_targets[l] = luminance(unshadowed(g, lights_at(l), 0u));
+        }
+    }
     let m = f32(frame.candidates);
     // Weights are summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
@@ -40,6 +52,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             x = Sample(e.index, e.uv);
             pdf = source_pdf(e, e.pmf);
             ph = luminance(unshadowed(g, e, e.uv));
+        } else if POINT_TARGETS {
+            // A point light: no point drawn, p_src = the pmf.
+            let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
+            x = Sample(l, 0u);
+            pdf = light_pmf(l);
+            ph = point_targets[l];
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
             let light = lights_at(l);

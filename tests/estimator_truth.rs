@@ -141,7 +141,12 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
         let u = scene.frame_uniforms(&settings, 8, 8, frame);
         restir_cpu::presample_lights(&scene, &u, &mut tiles);
         for e in &tiles {
-            let l = scene.lights[e.index as usize];
+            // The copy adds the light's index and, on a triangle, the drawn point.
+            let l = Light {
+                index: e.index,
+                uv: e.uv,
+                ..scene.lights[e.index as usize]
+            };
             assert_eq!(*e, l, "a tile entry is not a copy of light {}", e.index);
         }
         all.extend_from_slice(&tiles);

@@ -190,3 +190,46 @@ fn many_lights_scene_is_the_generator_output() {
     let small = scene_from(&restir_scene::generate::many_lights(64));
     assert_eq!(small.lights[5].position, s.lights[5].position);
 }
+
+/// The lights' texel reader relies on this (`Light::POINT_TEXELS`): a point light of a list
+/// is whole in its first two texels, the rest zero; and a frame's `triangle_lights` says
+/// whether either of its lists holds a triangle, so that a pipeline for a frame without
+/// one can skip the last two texels of every light.
+#[test]
+fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
+    let mut seen = [false; 2];
+    for e in std::fs::read_dir(repo().join("scenes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let base = load_scene(&p).unwrap_or_else(|e| panic!("{e}"));
+        let frames = base.animation.as_ref().map_or(1, |a| a.frames);
+        for f in 0..frames {
+            let s = base.at(f);
+            let mut any = false;
+            for l in s.lights.iter().chain(&s.prev_lights) {
+                let words: &[u32] = bytemuck::cast_slice(std::slice::from_ref(l));
+                if l.area.to_bits() == 0 {
+                    let past = &words[4 * Light::POINT_TEXELS..];
+                    assert!(
+                        past.iter().all(|&w| w == 0),
+                        "{}: frame {f}: {l:?}",
+                        p.display()
+                    );
+                } else {
+                    assert!(l.area > 0.0, "{}: frame {f}: {l:?}", p.display());
+                    any = true;
+                }
+            }
+            let u = s.frame_uniforms(&Settings::default(), 8, 8, f);
+            assert_eq!(u.triangle_lights, any as u32, "{} frame {f}", p.display());
+            seen[any as usize] = true;
+        }
+    }
+    assert_eq!(
+        seen,
+        [true, true],
+        "scenes with and without triangle lights"
+    );
+}

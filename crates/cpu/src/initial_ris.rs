@@ -53,7 +53,7 @@ fn initial_ris_pixel(
     // A point light's target at this pixel, once per light: with few lights most
     // candidates repeat one (the seed scene draws 32 from 7). The same value the shader
     // computes again each time; direct-mapped by light index.
-    let mut point_targets = [(NO_LIGHT, 0.0f32); 16];
+    let mut point_targets = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
             let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
@@ -69,7 +69,7 @@ fn initial_ris_pixel(
             let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
             let x = Sample { light: l, uv };
             let ph = if light.area == 0.0 {
-                let known = &mut point_targets[(l & 15) as usize];
+                let known = &mut point_targets[(l % POINT_TARGET_TABLE) as usize];
                 if known.0 != l {
                     *known = (l, target_fn(scene, g, x));
                 }

@@ -19,7 +19,7 @@ pub enum Access {
     /// element i in texels i T .. (i + 1) T (T = element bytes / 16), read by the generated
     /// `fn <name>_at(i: u32) -> <type>`. Lavapipe reads a storage buffer one lane at a
     /// time (a loop with a branch per lane and word, whatever the index), a texel in
-    /// straight-line code: 0.5-0.7x the cost (docs/design.md section 5).
+    /// straight-line code: 0.5-0.7x the cost (docs/design.md section 2).
     Texels,
 }
 
@@ -209,11 +209,36 @@ impl Resource {
             self.group, self.binding, self.name
         );
         s.push_str(&format!("fn {}_at(i: u32) -> {} {{\n", self.name, self.ty));
-        for k in 0..n {
-            s.push_str(&format!(
-                "    let t{k} = textureLoad({0}, vec2<u32>((i * {n}u + {k}u) % {TEXEL_ROW}u, (i * {n}u + {k}u) / {TEXEL_ROW}u), 0);\n",
+        let fetch = |k: u64| {
+            format!(
+                "textureLoad({0}, vec2<u32>((i * {n}u + {k}u) % {TEXEL_ROW}u, (i * {n}u + {k}u) / {TEXEL_ROW}u), 0)",
                 self.name
+            )
+        };
+        // A point light's texels past the first few are zero: fetched only for a triangle
+        // (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is a pipeline override).
+        let whole = match self.ty == Light::WGSL_NAME {
+            true => Light::POINT_TEXELS as u64,
+            false => n,
+        };
+        for k in 0..whole {
+            s.push_str(&format!("    let t{k} = {};\n", fetch(k)));
+        }
+        if whole < n {
+            let area = (self.fields)().iter().find(|f| f.0 == "area").unwrap().1 / 4;
+            assert!(area < 4 * whole as usize, "`area` in the first texels");
+            for k in whole..n {
+                s.push_str(&format!("    var t{k} = vec4<u32>(0u);\n"));
+            }
+            s.push_str(&format!(
+                "    if TRIANGLE_LIGHTS && t{}[{}] != 0u {{\n",
+                area / 4,
+                area % 4
             ));
+            for k in whole..n {
+                s.push_str(&format!("        t{k} = {};\n", fetch(k)));
+            }
+            s.push_str("    }\n");
         }
         let args: Vec<String> = (self.fields)()
             .iter()
@@ -302,87 +327,5 @@ pub fn pass_graph() -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pass::PASS_TABLE;
-
-    #[test]
-    fn bindings_are_unique_and_dense_per_group() {
-        for g in 0..3 {
-            let mut b: Vec<u32> = RESOURCES
-                .iter()
-                .filter(|r| r.group == g)
-                .map(|r| r.binding)
-                .collect();
-            b.sort();
-            assert_eq!(b, (0..b.len() as u32).collect::<Vec<_>>(), "group {g}");
-        }
-        let mut names: Vec<_> = RESOURCES.iter().map(|r| r.name).collect();
-        names.sort();
-        names.dedup();
-        assert_eq!(names.len(), RESOURCES.len());
-    }
-
-    #[test]
-    fn nothing_written_is_bound_read_only() {
-        for i in &PASS_TABLE {
-            for w in i.writes {
-                assert_eq!(
-                    resource(w).access,
-                    Access::ReadWrite,
-                    "{} writes `{w}`",
-                    i.name
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
-        let s = Sizes {
-            pixels: 100,
-            ..Default::default()
-        };
-        let total: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
-        let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 64;
-        let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
-        assert_eq!(total, 100 * (2 * 48 + 3 * 20 + 16) + tiles + uniforms);
-    }
-
-    #[test]
-    fn declarations_name_group_binding_access_and_type() {
-        assert_eq!(
-            resource("gbuffer_previous").wgsl(),
-            "@group(1) @binding(2) var<storage, read> gbuffer_previous: array<GBufferEntry>;\n"
-        );
-        assert_eq!(
-            resource("frame").wgsl(),
-            "@group(1) @binding(0) var<uniform> frame: FrameUniforms;\n"
-        );
-    }
-
-    /// A texel table's reader takes word w of element i from component w % 4 of texel
-    /// i T + w / 4: a primitive (48 bytes) is three texels, its `kind` word 3 of the first.
-    #[test]
-    fn texel_readers_assemble_each_field_from_its_words() {
-        let s = resource("primitives").wgsl();
-        assert!(s.starts_with("@group(0) @binding(1) var primitives: texture_2d<u32>;\n"));
-        assert!(s.contains("fn primitives_at(i: u32) -> Primitive {"));
-        assert!(s.contains("let t2 = textureLoad(primitives, vec2<u32>((i * 3u + 2u) % 4096u, (i * 3u + 2u) / 4096u), 0);"));
-        assert!(s.contains("return Primitive(bitcast<vec3<f32>>(vec3<u32>(t0[0], t0[1], t0[2])), t0[3], bitcast<vec3<f32>>(vec3<u32>(t1[0], t1[1], t1[2])), t1[3], bitcast<vec3<f32>>(vec3<u32>(t2[0], t2[1], t2[2])), bitcast<f32>(t2[3]));"), "{s}");
-        // A BVH node's vec2 fields straddle texels.
-        let n = resource("nodes").wgsl();
-        assert!(
-            n.contains("vec2<u32>(t1[2], t1[3]), vec2<u32>(t2[0], t2[1])"),
-            "{n}"
-        );
-        let rows = |n: u64| {
-            resource("lights").texel_rows(&Sizes {
-                lights: n,
-                ..Default::default()
-            })
-        };
-        // 4 texels a light, 4096 a row; an empty list still gets a row.
-        assert_eq!((rows(0), rows(1024), rows(1025)), (1, 1, 2));
-    }
-}
+#[path = "resources_tests.rs"]
+mod tests;

@@ -75,18 +75,29 @@ gpu_struct! {
     /// W / (m^2 sr), emitted on the side `edge1 x edge2` faces only).
     pub struct Light {
         pub position: [f32; 3] => "vec3<f32>",
-        /// Its probability under the power sampler: kept here, in the cache line that
-        /// RIS reads for the target anyway, rather than in a second random read.
-        pub pmf: f32 => "f32",
-        pub emission: [f32; 3] => "vec3<f32>",
-        /// Its index in the scene's list, so that a copy in a light tile names its light.
-        pub index: u32 => "u32",
-        pub edge1: [f32; 3] => "vec3<f32>",
         pub area: f32 => "f32",
+        pub emission: [f32; 3] => "vec3<f32>",
+        /// Its probability under the power sampler: kept here, in the texels that RIS
+        /// reads for the target anyway, rather than in a second random read.
+        pub pmf: f32 => "f32",
+        pub edge1: [f32; 3] => "vec3<f32>",
+        /// In a light tile: its index in the scene's list, so that the copy names its
+        /// light; 0 in the list.
+        pub index: u32 => "u32",
         pub edge2: [f32; 3] => "vec3<f32>",
         /// In a light tile: the point drawn on the triangle (`Sample::uv`); 0 elsewhere.
         pub uv: u32 => "u32",
     }
+}
+
+impl Light {
+    /// A light of the list with `area` 0 (a point light) is whole in its first this many
+    /// texels (16 bytes each) of the `lights` textures: its edges, index and uv are zero.
+    /// The texel reader fetches the rest only where the area word is not 0, and not at all
+    /// in a pipeline for a frame without triangles (`FrameUniforms::triangle_lights`):
+    /// lavapipe runs both sides of a branch, masked, so only the specialisation saves its
+    /// fetches, which cost it a third of `initial_ris` (docs/design.md section 2).
+    pub const POINT_TEXELS: usize = 2;
 }
 
 gpu_struct! {
@@ -243,9 +254,15 @@ gpu_struct! {
         /// 1: the temporal neighbour moves by a random -1..1 pixel in x and y (RTXDI's
         /// permutation sampling), to decorrelate neighbouring pixels' histories.
         pub temporal_permutation: u32 => "u32",
+        /// 1 when this frame's or the previous frame's light list holds an emissive
+        /// triangle; 0: every light is a point light, whole in its first
+        /// [`Light::POINT_TEXELS`] texels (pipelines specialise on it).
+        pub triangle_lights: u32 => "u32",
+        /// 1: `initial_ris` computes every light's target at the pixel once and looks each
+        /// candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
+        /// than the candidates; pipelines specialise on it).
+        pub point_targets: u32 => "u32",
         /// WGSL rounds a uniform struct up to 16 bytes.
-        pub pad0: u32 => "u32",
-        pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
     }
 }

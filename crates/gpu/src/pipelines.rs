@@ -47,6 +47,8 @@ pub struct Mode {
     pub reuse_visibility: bool,
     pub shade_ray: bool,
     pub light_sampler: u32,
+    pub triangle_lights: bool,
+    pub point_targets: bool,
 }
 
 impl Mode {
@@ -57,10 +59,12 @@ impl Mode {
             reuse_visibility: u.reuse_visibility != 0,
             shade_ray: u.shade_ray != 0,
             light_sampler: u.light_sampler,
+            triangle_lights: u.triangle_lights != 0,
+            point_targets: u.point_targets != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 5] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 7] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -68,6 +72,8 @@ impl Mode {
             ("REUSE_VISIBILITY", "bool", b(self.reuse_visibility)),
             ("SHADE_RAY", "bool", b(self.shade_ray)),
             ("LIGHT_SAMPLER", "u32", self.light_sampler as f64),
+            ("TRIANGLE_LIGHTS", "bool", b(self.triangle_lights)),
+            ("POINT_TARGETS", "bool", b(self.point_targets)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

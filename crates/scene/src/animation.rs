@@ -169,9 +169,6 @@ impl Animation {
         };
         lights.extend_from_slice(emitters);
         ids.extend((0..emitters.len() as u32).map(|k| self.lights.len() as u32 + k));
-        for (k, l) in lights.iter_mut().enumerate() {
-            l.index = k as u32;
-        }
         (lights, ids)
     }
 }

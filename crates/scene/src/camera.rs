@@ -68,7 +68,7 @@ impl Scene {
         let camera = self.camera.build(width, height);
         let (bucket_floor, bucket_extra) =
             restir_frame::rng::bucket_counts(self.lights.len() as u32);
-        FrameUniforms {
+        let mut u = FrameUniforms {
             bucket_floor,
             bucket_extra,
             camera,
@@ -78,6 +78,12 @@ impl Scene {
             height,
             frame,
             light_count: self.lights.len() as u32,
+            triangle_lights: self
+                .lights
+                .iter()
+                .chain(&self.prev_lights)
+                .rev()
+                .any(|l| l.area.to_bits() != 0) as u32,
             node_count: self.node_count(),
             prev_node_offset: self.prev_tree.as_ref().map_or(0, |t| t.node_offset),
             prev_prim_offset: self.prev_tree.as_ref().map_or(0, |t| t.prim_offset),
@@ -86,6 +92,10 @@ impl Scene {
                 .as_ref()
                 .map_or(self.node_count(), |t| t.node_count),
             ..settings.mode_uniforms(self.extent)
-        }
+        };
+        u.point_targets = (u.triangle_lights == 0
+            && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
+            as u32;
+        u
     }
 }

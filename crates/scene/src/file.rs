@@ -243,7 +243,6 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         lights.push(Light {
             position: position.into(),
             emission: rgb.into(),
-            index: i as u32,
             ..Light::default()
         });
     }
@@ -297,9 +296,6 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
     };
     let points = lights.len();
     lights.extend_from_slice(&geometry.emitters);
-    for (k, l) in lights.iter_mut().enumerate() {
-        l.index = k as u32;
-    }
     let power = crate::emitters::light_power(&lights);
     // The bound must hold at every frame: each light at the largest colour and intensity
     // of its keys.
