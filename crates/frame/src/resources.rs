@@ -215,8 +215,8 @@ impl Resource {
                 self.name
             )
         };
-        // A point light's texels past the first few are zero: fetched only for a triangle
-        // (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is a pipeline override).
+        // A point light's texels past the first few are zero: fetched only in a pipeline for
+        // a frame with triangles (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is an override).
         let whole = match self.ty == Light::WGSL_NAME {
             true => Light::POINT_TEXELS as u64,
             false => n,
@@ -225,16 +225,10 @@ impl Resource {
             s.push_str(&format!("    let t{k} = {};\n", fetch(k)));
         }
         if whole < n {
-            let area = (self.fields)().iter().find(|f| f.0 == "area").unwrap().1 / 4;
-            assert!(area < 4 * whole as usize, "`area` in the first texels");
             for k in whole..n {
                 s.push_str(&format!("    var t{k} = vec4<u32>(0u);\n"));
             }
-            s.push_str(&format!(
-                "    if TRIANGLE_LIGHTS && t{}[{}] != 0u {{\n",
-                area / 4,
-                area % 4
-            ));
+            s.push_str("    if TRIANGLE_LIGHTS {\n");
             for k in whole..n {
                 s.push_str(&format!("        t{k} = {};\n", fetch(k)));
             }

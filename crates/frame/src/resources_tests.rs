@@ -74,10 +74,10 @@ fn texel_readers_assemble_each_field_from_its_words() {
         "{n}"
     );
     // A light's last two texels (edges, index, uv: zero on a point light) are fetched
-    // only for a triangle, and never in a pipeline for a frame without triangles.
+    // only in a pipeline for a frame with triangles.
     let l = resource("lights").wgsl();
     assert!(
-        l.contains("    var t2 = vec4<u32>(0u);\n    var t3 = vec4<u32>(0u);\n    if TRIANGLE_LIGHTS && t0[3] != 0u {\n        t2 = textureLoad(lights, "),
+        l.contains("    var t2 = vec4<u32>(0u);\n    var t3 = vec4<u32>(0u);\n    if TRIANGLE_LIGHTS {\n        t2 = textureLoad(lights, "),
         "{l}"
     );
     assert!(l.contains("t1[0], t1[1], t1[2])), bitcast<f32>(t1[3]), bitcast<vec3<f32>>(vec3<u32>(t2[0], t2[1], t2[2])), t2[3]"), "{l}");

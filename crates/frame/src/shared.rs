@@ -93,10 +93,9 @@ gpu_struct! {
 impl Light {
     /// A light of the list with `area` 0 (a point light) is whole in its first this many
     /// texels (16 bytes each) of the `lights` textures: its edges, index and uv are zero.
-    /// The texel reader fetches the rest only where the area word is not 0, and not at all
-    /// in a pipeline for a frame without triangles (`FrameUniforms::triangle_lights`):
-    /// lavapipe runs both sides of a branch, masked, so only the specialisation saves its
-    /// fetches, which cost it a third of `initial_ris` (docs/design.md section 2).
+    /// A pipeline for a frame without triangles (`FrameUniforms::triangle_lights` = 0)
+    /// fetches only those: a specialisation, not a branch per light, since lavapipe runs
+    /// the body of every branch, masked (docs/design.md section 2).
     pub const POINT_TEXELS: usize = 2;
 }
 
