@@ -11,7 +11,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let h = trace(tree_of(false), ray.o, ray.d, T_INF, false);
     var g: GBufferEntry;
     if h.prim == NO_PRIM {
-        gbuffer_current[i] = g;
+        gbuffer_out[i] = g;
         return;
     }
     let p = primitives_at(h.prim);
@@ -44,5 +44,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     g.hit = h.prim + 1u;
     g.albedo = albedo;
     g.object = prim_objects[h.prim].object;
-    gbuffer_current[i] = g;
+    gbuffer_out[i] = g;
 }

@@ -18,7 +18,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let i = id.y * frame.width + id.x;
-    let g = gbuffer_current[i];
+    let g = gbuffer_current_at(i);
     if g.hit == 0u || frame.light_count == 0u {
         reservoirs_out[i] = Reservoir(NO_LIGHT, 0u, 0.0, 0.0, 0u);
         return;

@@ -21,7 +21,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let i = id.y * frame.width + id.x;
-    let g = gbuffer_current[i];
+    let g = gbuffer_current_at(i);
     var r = reservoirs_in[i];
     var color = vec3<f32>(0.0);
     if g.hit != 0u && r.light != NO_LIGHT {

@@ -41,7 +41,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
         return s;
     }
     let j = u32(p.y) * frame.width + u32(p.x);
-    let gj = gbuffer_current[j];
+    let gj = gbuffer_current_at(j);
     if similar(q.g, gj, q.g.depth) {
         s.valid = true;
         s.g = gj;

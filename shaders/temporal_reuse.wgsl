@@ -98,7 +98,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     let inside = all(at >= vec2<i32>(0)) && all(at < vec2<i32>(i32(frame.width), i32(frame.height)));
     if pr.w > 0.0 && inside {
         let j = u32(at.y) * frame.width + u32(at.x);
-        let gp = gbuffer_previous[j];
+        let gp = gbuffer_previous_at(j);
         if similar(q.g, gp, pr.z) && gp.object == q.g.object {
             s.valid = true;
             s.g = gp;

@@ -8,7 +8,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let i = id.y * frame.width + id.x;
-    let g = gbuffer_current[i];
+    let g = gbuffer_current_at(i);
     let r = reservoirs_out[i];
     if g.hit != 0u && r.light != NO_LIGHT {
         if r.w > 0.0 && occluded(g, sample_of(r)) {

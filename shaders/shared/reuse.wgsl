@@ -315,7 +315,7 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
         return;
     }
     let i = id.y * frame.width + id.x;
-    let g = gbuffer_current[i];
+    let g = gbuffer_current_at(i);
     let own = reservoirs_in[i];
     if g.hit == 0u {
         reservoirs_out[i] = own;

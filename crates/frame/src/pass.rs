@@ -53,7 +53,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
         reads: &["nodes", "primitives", "frame", "materials", "prim_objects"],
-        writes: &["gbuffer_current"],
+        writes: &["gbuffer_out"],
     },
     PassInfo {
         pass: Pass::PresampleLights,

@@ -113,7 +113,7 @@ impl GpuShared for Rgba {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 19] = [
+pub const RESOURCES: [Resource; 20] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -127,13 +127,16 @@ pub const RESOURCES: [Resource; 19] = [
     // At most one entry per object; `frame.moved_count` of them hold.
     row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
-    row!("gbuffer_current", 1, 1, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
-    row!("gbuffer_previous", 1, 2, Read, GBufferEntry, Pixels, GbufferPrevious, "G-buffer"),
+    // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
+    // `gbuffer` writes (`gbuffer_out`), made after it.
+    row!("gbuffer_current", 1, 1, Texels, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
+    row!("gbuffer_previous", 1, 2, Texels, GBufferEntry, Pixels, GbufferPrevious, "previous G-buffer"),
     // The reservoirs shading kept for the next frame's temporal reuse.
     row!("stored", 1, 3, ReadWrite, Reservoir, Pixels, Own, "stored reservoir"),
     row!("image", 1, 4, ReadWrite, Rgba, Pixels, Own, "image"),
     // This frame's light tiles (`presample_lights`), tile after tile.
     row!("light_tiles", 1, 5, ReadWrite, Light, LightTiles, Own, "light-tile"),
+    row!("gbuffer_out", 1, 6, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),
@@ -289,13 +292,18 @@ pub fn storage_buffers_per_stage() -> u32 {
         .count() as u32
 }
 
-/// Every buffer of the frame (groups 1 and 2, one per binding; per-iteration uniforms
-/// counted once) with its size in bytes: what `report.json` lists as memory.
+/// Every buffer and texture of the frame (groups 1 and 2, one per binding, the G-buffer
+/// pair twice; per-iteration uniforms counted once) with its size in bytes: what
+/// `report.json` lists as memory.
 pub fn frame_memory(s: &Sizes) -> Vec<(&'static str, u64)> {
     RESOURCES
         .iter()
         .filter(|r| !r.is_scene())
-        .map(|r| (r.name, r.bytes(s)))
+        .map(|r| match (r.backing, r.access) {
+            // The two G-buffers; the texel rows are their texture copies.
+            (Backing::GbufferCurrent, Access::ReadWrite) => (r.name, 2 * r.bytes(s)),
+            _ => (r.name, r.bytes(s)),
+        })
         .collect()
 }
 

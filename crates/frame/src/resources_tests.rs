@@ -43,15 +43,23 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     let total: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
     let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 64;
     let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
-    assert_eq!(total, 100 * (2 * 48 + 3 * 20 + 16) + tiles + uniforms);
+    // Each G-buffer's texture copy is a whole row of texels.
+    let copies = 2 * 16 * TEXEL_ROW;
+    assert_eq!(
+        total,
+        100 * (2 * 48 + 3 * 20 + 16) + copies + tiles + uniforms
+    );
 }
 
 #[test]
 fn declarations_name_group_binding_access_and_type() {
     assert_eq!(
-        resource("gbuffer_previous").wgsl(),
-        "@group(1) @binding(2) var<storage, read> gbuffer_previous: array<GBufferEntry>;\n"
+        resource("gbuffer_out").wgsl(),
+        "@group(1) @binding(6) var<storage, read_write> gbuffer_out: array<GBufferEntry>;\n"
     );
+    assert!(resource("gbuffer_previous")
+        .wgsl()
+        .starts_with("@group(1) @binding(2) var gbuffer_previous: texture_2d<u32>;\n"));
     assert_eq!(
         resource("frame").wgsl(),
         "@group(1) @binding(0) var<uniform> frame: FrameUniforms;\n"

@@ -122,12 +122,19 @@ mod tests {
                     .iter()
                     .find(|(role, _)| *role == Role::Slot(Slot::A))
                     .map(|(_, b)| b.len()),
+                // The G-buffer `gbuffer` writes and the texels the other passes read are
+                // one buffer (and its copy).
+                Backing::GbufferCurrent => bufs
+                    .iter()
+                    .find(|(role, _)| *role == Role::Binding("gbuffer_current"))
+                    .map(|(_, b)| b.len()),
                 _ => bufs
                     .iter()
                     .find(|(role, _)| *role == Role::Binding(r.name))
                     .map(|(_, b)| b.len()),
             };
-            assert_eq!(len, Some(r.bytes(&sizes) as usize), "{}", r.name);
+            let bytes = r.elem_bytes * r.elements(&sizes);
+            assert_eq!(len, Some(bytes as usize), "{}", r.name);
         }
     }
 }

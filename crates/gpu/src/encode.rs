@@ -185,6 +185,10 @@ impl<'c> GpuRenderer<'c> {
                 ),
             };
             pass.dispatch_workgroups(gx, gy, 1);
+            drop(pass);
+            if d.pass == Pass::Gbuffer {
+                self.buffers.copy_gbuffer(&mut enc, self.parity);
+            }
         }
         if let Some(q) = &self.queries {
             q.resolve(&mut enc, dispatches.len() as u32 * 2);

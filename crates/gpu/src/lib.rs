@@ -5,6 +5,7 @@ mod context;
 mod encode;
 pub mod pipelines;
 mod resources;
+mod texels;
 pub mod timing;
 pub mod transfer;
 

@@ -1,9 +1,9 @@
 //! Buffers, bind-group layouts and bind groups, all derived from the resource table
 //! (`restir_frame::resources`): no binding is listed a second time here.
 
-use crate::GpuContext;
+use crate::{texels, GpuContext};
 use anyhow::{bail, Result};
-use restir_frame::resources::{Access, Backing, Resource, Sizes, RESOURCES, TEXEL_ROW};
+use restir_frame::resources::{Access, Backing, Count, Resource, Sizes, RESOURCES, TEXEL_ROW};
 use restir_frame::*;
 use restir_scene::Scene;
 use std::collections::HashMap;
@@ -17,6 +17,8 @@ pub struct Buffers {
     pub textures: HashMap<&'static str, wgpu::Texture>,
     /// The two G-buffers; `gbuffers[parity]` is the current one.
     pub gbuffers: [wgpu::Buffer; 2],
+    /// Their copies as textures, which the passes after `gbuffer` read (`copy_gbuffer`).
+    pub gbuffer_textures: [wgpu::Texture; 2],
     /// Reservoir slots A and B.
     pub slots: [wgpu::Buffer; 2],
     /// The pass uniforms of each spatial iteration.
@@ -31,11 +33,12 @@ pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
             let max_rows = ctx.limits.max_texture_dimension_2d as u64;
             if rows > max_rows {
                 bail!(
-                    "the {} `{}` of {} needs a texture of {rows} rows of {TEXEL_ROW} texels; adapter {} allows {max_rows} (try a smaller scene)",
+                    "the {} `{}` of {} needs a texture of {rows} rows of {TEXEL_ROW} texels; adapter {} allows {max_rows} (try a smaller {})",
                     r.what,
                     r.name,
                     scene.path.display(),
                     ctx.info.name,
+                    if r.count == Count::Pixels { "--size" } else { "scene" },
                 );
             }
             continue;
@@ -81,47 +84,12 @@ impl Buffers {
         for r in rows {
             if let Some(data) = scene_data(scene, r) {
                 match self.textures.get(r.name) {
-                    Some(t) => write_texels(ctx, t, data),
+                    Some(t) => texels::write(ctx, t, data),
                     None => ctx.queue.write_buffer(&self.own[r.name], 0, data),
                 }
             }
         }
     }
-}
-
-/// Writes `data` (whole texels) into the first rows of texture `t`: its whole rows, then
-/// what is left of the last one, without copying it.
-fn write_texels(ctx: &GpuContext, t: &wgpu::Texture, data: &[u8]) {
-    let row = 16 * TEXEL_ROW as usize;
-    let full = data.len() / row;
-    let write = |y: usize, bytes: &[u8], width: usize, height: usize| {
-        if width * height == 0 {
-            return;
-        }
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: y as u32,
-                    z: 0,
-                },
-                ..t.as_image_copy()
-            },
-            bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row as u32),
-                rows_per_image: None,
-            },
-            wgpu::Extent3d {
-                width: width as u32,
-                height: height as u32,
-                depth_or_array_layers: 1,
-            },
-        );
-    };
-    write(0, &data[..full * row], TEXEL_ROW as usize, full);
-    write(full, &data[full * row..], (data.len() - full * row) / 16, 1);
 }
 
 /// The scene's data for a scene row, or None for a frame row.
@@ -158,6 +126,7 @@ impl Buffers {
         let mut own = HashMap::new();
         let mut textures = HashMap::new();
         let (mut gbuffers, mut slots, mut per_iteration) = (Vec::new(), Vec::new(), Vec::new());
+        let mut gbuffer_textures = Vec::new();
         for r in &RESOURCES {
             let label = format!("restir.{}", r.name);
             match (r.backing, scene_data(scene, r)) {
@@ -165,21 +134,8 @@ impl Buffers {
                     let rows = r
                         .texel_rows(s)
                         .max(data.len().div_ceil(16 * TEXEL_ROW as usize) as u64);
-                    let t = device.create_texture(&wgpu::TextureDescriptor {
-                        label: Some(&label),
-                        size: wgpu::Extent3d {
-                            width: TEXEL_ROW as u32,
-                            height: rows as u32,
-                            depth_or_array_layers: 1,
-                        },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format: wgpu::TextureFormat::Rgba32Uint,
-                        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                        view_formats: &[],
-                    });
-                    write_texels(ctx, &t, data);
+                    let t = texels::texture(device, &label, rows);
+                    texels::write(ctx, &t, data);
                     textures.insert(r.name, t);
                 }
                 (Backing::Own, Some(data)) => {
@@ -201,6 +157,12 @@ impl Buffers {
                         frame_storage
                     };
                     own.insert(r.name, create(label, r, usage));
+                }
+                (Backing::GbufferCurrent, _) if r.access == Access::Texels => {
+                    for k in 0..2 {
+                        let label = format!("restir.{}{k}", r.name);
+                        gbuffer_textures.push(texels::texture(device, &label, r.texel_rows(s)));
+                    }
                 }
                 (Backing::GbufferCurrent, _) => {
                     for k in 0..2 {
@@ -230,17 +192,34 @@ impl Buffers {
                 (Backing::GbufferPrevious | Backing::SlotOut, _) => {}
             }
         }
-        let pair = |v: Vec<wgpu::Buffer>| -> [wgpu::Buffer; 2] {
+        fn pair<T>(v: Vec<T>) -> [T; 2] {
             v.try_into()
                 .unwrap_or_else(|_| panic!("the table has both halves of each pair"))
-        };
+        }
         Ok(Buffers {
             own,
             textures,
             gbuffers: pair(gbuffers),
+            gbuffer_textures: pair(gbuffer_textures),
             slots: pair(slots),
             per_iteration,
         })
+    }
+
+    /// The texture behind texel row `r` at frame parity `parity`.
+    pub fn texture(&self, r: &Resource, parity: usize) -> &wgpu::Texture {
+        match r.backing {
+            Backing::GbufferCurrent => &self.gbuffer_textures[parity],
+            Backing::GbufferPrevious => &self.gbuffer_textures[1 - parity],
+            _ => &self.textures[r.name],
+        }
+    }
+
+    /// Records the copy of G-buffer k into its texture: after the `gbuffer` pass, and
+    /// after the state is written from the host.
+    pub fn copy_gbuffer(&self, enc: &mut wgpu::CommandEncoder, k: usize) {
+        let b = &self.gbuffers[k];
+        texels::copy(enc, b, &self.gbuffer_textures[k], b.size());
     }
 
     /// The buffer behind row `r` for one dispatch.
@@ -311,7 +290,7 @@ pub fn bind_group(
         .map(|r| {
             (
                 r.binding,
-                buffers.textures[r.name].create_view(&Default::default()),
+                buffers.texture(r, parity).create_view(&Default::default()),
             )
         })
         .collect();

@@ -86,7 +86,12 @@ impl GpuRenderer<'_> {
                 .queue
                 .write_buffer(self.state_buffer(role), 0, bytes);
         }
-        self.ctx.queue.submit([]);
+        // The passes read the G-buffers' texture copies.
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        for k in 0..2 {
+            self.buffers.copy_gbuffer(&mut enc, k);
+        }
+        self.ctx.queue.submit([enc.finish()]);
         self.wait()
     }
 
