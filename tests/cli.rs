@@ -329,8 +329,10 @@ fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
     let _ = common::gpu();
     let dir = tmp("limit");
     let out = dir.join("out");
-    // 4096 x 4096 pixels need a 768 MiB G-buffer: over lavapipe's 128 MiB binding limit
-    // (and most GPUs'); the renderer refuses before allocating and writes nothing.
+    // 4096 x 4096 pixels need a 768 MiB G-buffer and 320 MiB reservoir buffers: over
+    // lavapipe's 128 MiB binding limit (and most GPUs'); the renderer refuses before
+    // allocating and writes nothing. (The G-buffers' texture copies, 12,288 rows of
+    // texels, fit lavapipe's 16,384.)
     let o = restir(&[
         "--backend",
         "gpu",
@@ -344,7 +346,7 @@ fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("G-buffer") && err.contains("MiB") && err.contains("allows"),
+        err.contains("buffer `") && err.contains("MiB") && err.contains("allows"),
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
