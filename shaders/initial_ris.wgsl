@@ -52,19 +52,20 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             x = Sample(e.index, e.uv);
             pdf = source_pdf(e, e.pmf);
             ph = luminance(unshadowed(g, e, e.uv));
-        } else if POINT_TARGETS {
-            // A point light: no point drawn, p_src = the pmf.
-            let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            x = Sample(l, 0u);
-            pdf = light_pmf(l);
-            ph = point_targets[l];
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            let light = lights_at(l);
-            // A triangle's point from draws past the candidates' (point lights draw none).
-            x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
-            pdf = source_pdf(light, light_pmf(l));
-            ph = luminance(unshadowed(g, light, x.uv));
+            if POINT_TARGETS {
+                // A point light: no point drawn, p_src = the pmf.
+                x = Sample(l, 0u);
+                pdf = light_pmf(l);
+                ph = point_targets[l];
+            } else {
+                let light = lights_at(l);
+                // A triangle's point from draws past the candidates' (point lights draw none).
+                x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
+                pdf = source_pdf(light, light_pmf(l));
+                ph = luminance(unshadowed(g, light, x.uv));
+            }
         }
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         let w = ph / (m * pdf);

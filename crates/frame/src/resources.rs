@@ -2,7 +2,7 @@
 //! the GPU's bind-group layouts, buffers and bind groups, the size checks against the
 //! adapter's limits, the memory report and the storage-buffer count are derived from it.
 //! Bind groups go by change rate: 0 = the scene (uploaded once), 1 = the frame, 2 = one
-//! dispatch (docs/design.md section 5).
+//! dispatch (docs/design.md section 2).
 
 use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
 use crate::pass::Pass;
