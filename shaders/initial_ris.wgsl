@@ -6,11 +6,12 @@
 // Twin: restir_cpu::initial_ris.
 
 // With at most POINT_TARGET_TABLE lights, all of them points (the `POINT_TARGETS`
-// override), every light's target at the pixel is computed once, before the candidates,
-// which then look theirs up: the same values, without a light read and a target per
-// candidate (the seed scene draws 32 candidates from 7 lights; the CPU twin memoises them
-// too). Module scope: zeroed once per invocation, not per use.
-var<private> point_targets: array<f32, POINT_TARGET_TABLE>;
+// override), every light's RIS weight at the pixel is computed once, before the
+// candidates, which then look theirs up: the same values, without a light read, a target
+// and a division per candidate (the seed scene draws 32 candidates from 7 lights); the
+// selected light's target is computed again after them. Module scope: zeroed once per
+// invocation, not per use.
+var<private> point_weights: array<f32, POINT_TARGET_TABLE>;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -30,12 +31,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
-    if POINT_TARGETS && LIGHT_SAMPLER != LIGHT_SAMPLER_PRESAMPLED {
+    let m = f32(frame.candidates);
+    let weights = POINT_TARGETS && LIGHT_SAMPLER != LIGHT_SAMPLER_PRESAMPLED;
+    if weights {
         for (var l = 0u; l < frame.light_count; l++) {
-            point_targets[l] = luminance(unshadowed(g, lights_at(l), 0u));
+            point_weights[l] = luminance(unshadowed(g, lights_at(l), 0u)) / (m * light_pmf(l));
         }
     }
-    let m = f32(frame.candidates);
     // Weights are summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     var w_total = 0.0;
@@ -45,30 +47,28 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var p_sel = 0.0;
     for (var c = 0u; c < frame.candidates; c++) {
         var x: Sample;
-        var pdf: f32;
+        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+        var w: f32;
         var ph: f32;
         if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
             let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
             x = Sample(e.index, e.uv);
-            pdf = source_pdf(e, e.pmf);
             ph = luminance(unshadowed(g, e, e.uv));
+            w = ph / (m * source_pdf(e, e.pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            if POINT_TARGETS {
-                // A point light: no point drawn, p_src = the pmf.
+            if weights {
+                // A point light: no point drawn.
                 x = Sample(l, 0u);
-                pdf = light_pmf(l);
-                ph = point_targets[l];
+                w = point_weights[l];
             } else {
                 let light = lights_at(l);
                 // A triangle's point from draws past the candidates' (point lights draw none).
                 x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
-                pdf = source_pdf(light, light_pmf(l));
                 ph = luminance(unshadowed(g, light, x.uv));
+                w = ph / (m * source_pdf(light, light_pmf(l)));
             }
         }
-        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-        let w = ph / (m * pdf);
         let before = w_sum;
         w_block += w;
         w_sum = w_total + w_block;
@@ -80,6 +80,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w_total = w_sum;
             w_block = 0.0;
         }
+    }
+    if weights && y.light != NO_LIGHT {
+        p_sel = luminance(unshadowed(g, lights_at(y.light), 0u));
     }
     var big_w = 0.0;
     if y.light != NO_LIGHT {

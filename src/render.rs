@@ -21,7 +21,8 @@ pub enum Renderer<'c> {
     Cpu(FrameState),
 }
 
-/// The time of one frame: GPU timestamp total (or wall clock) and GPU ms per pass.
+/// The time of one frame: GPU timestamp total (or wall clock) and ms per pass (GPU
+/// timestamps, or the CPU twin's wall clock).
 pub struct FrameTime {
     pub ms: f64,
     pub passes_ms: BTreeMap<&'static str, f64>,
@@ -75,10 +76,10 @@ impl<'c> Renderer<'c> {
                 })
             }
             Renderer::Cpu(s) => {
-                restir_cpu::render_frame(scene, settings, frame, s);
+                let per_pass = restir_cpu::render_frame(scene, settings, frame, s);
                 Ok(FrameTime {
                     ms: t.elapsed().as_secs_f64() * 1e3,
-                    passes_ms: BTreeMap::new(),
+                    passes_ms: per_pass.into_iter().map(|(p, ms)| (p.name(), ms)).collect(),
                 })
             }
         }

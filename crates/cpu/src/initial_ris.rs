@@ -45,42 +45,58 @@ fn initial_ris_pixel(
         &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
     });
     let m = u.candidates as f32;
+    // With `point_targets` (few lights, all points) each light's weight at this pixel is
+    // computed once, before the candidates, which then look theirs up (the shader does
+    // the same): the same values, without a target and a division per candidate.
+    let mut point_weights = [0.0f32; POINT_TARGET_TABLE as usize];
+    let weights = u.point_targets != 0 && tile.is_none();
+    if weights {
+        for l in 0..u.light_count {
+            let ph = target_fn(scene, g, Sample { light: l, uv: 0 });
+            point_weights[l as usize] = ph / (m * light_pmf(scene, u, l));
+        }
+    }
     // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
     let mut y = Sample::NONE;
     let mut p_sel = 0.0f32;
-    // A point light's target at this pixel, once per light: with few lights most
-    // candidates repeat one (the seed scene draws 32 from 7). The same value the shader
-    // computes again each time; direct-mapped by light index.
+    // Otherwise a point light's target, once per light (direct-mapped by light index):
+    // scenes with many lights repeat some.
     let mut point_targets = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
-        let (x, pdf, ph) = if let Some(tile) = tile {
-            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-            let x = Sample {
-                light: e.index,
-                uv: e.uv,
-            };
-            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
-        } else {
+        let (x, w, ph) = if weights {
             let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-            let light = &scene.lights[l as usize];
-            // A triangle's point from draws past the candidates' (point lights draw none).
-            let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
-            let x = Sample { light: l, uv };
-            let ph = if light.area == 0.0 {
-                let known = &mut point_targets[(l % POINT_TARGET_TABLE) as usize];
-                if known.0 != l {
-                    *known = (l, target_fn(scene, g, x));
-                }
-                known.1
+            // The selected light's target is computed again after the loop.
+            (Sample { light: l, uv: 0 }, point_weights[l as usize], 0.0)
+        } else {
+            let (x, pdf, ph) = if let Some(tile) = tile {
+                let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+                let x = Sample {
+                    light: e.index,
+                    uv: e.uv,
+                };
+                (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
             } else {
-                target_fn(scene, g, x)
+                let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+                let light = &scene.lights[l as usize];
+                // A triangle's point from draws past the candidates' (point lights draw none).
+                let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
+                let x = Sample { light: l, uv };
+                let ph = if light.area == 0.0 {
+                    let known = &mut point_targets[(l % POINT_TARGET_TABLE) as usize];
+                    if known.0 != l {
+                        *known = (l, target_fn(scene, g, x));
+                    }
+                    known.1
+                } else {
+                    target_fn(scene, g, x)
+                };
+                (x, source_pdf(light, light_pmf(scene, u, l)), ph)
             };
-            (x, source_pdf(light, light_pmf(scene, u, l)), ph)
+            // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+            (x, ph / (m * pdf), ph)
         };
-        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-        let w = ph / (m * pdf);
         let before = w_sum;
         w_block += w;
         w_sum = w_total + w_block;
@@ -92,6 +108,9 @@ fn initial_ris_pixel(
             w_total = w_sum;
             w_block = 0.0;
         }
+    }
+    if weights && y.light != NO_LIGHT {
+        p_sel = target_fn(scene, g, y);
     }
     let w = if y.light != NO_LIGHT {
         w_sum / p_sel

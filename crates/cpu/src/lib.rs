@@ -24,12 +24,26 @@ fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
 }
 
 /// One whole frame: swap G-buffers, then run the schedule.
-/// Frame `frame` of the scene's animation (a still scene: any frame).
-pub fn render_frame(scene: &Scene, settings: &Settings, frame: u32, s: &mut FrameState) {
+/// Frame `frame` of the scene's animation (a still scene: any frame). Returns the wall-clock
+/// milliseconds of each pass (spatial iterations summed), in schedule order.
+pub fn render_frame(
+    scene: &Scene,
+    settings: &Settings,
+    frame: u32,
+    s: &mut FrameState,
+) -> Vec<(Pass, f64)> {
     let scene = &*scene.at(frame);
     let u = scene.frame_uniforms(settings, s.width, s.height, frame);
     s.begin_frame();
+    let mut per_pass: Vec<(Pass, f64)> = Vec::new();
     for d in settings.schedule() {
+        let t = std::time::Instant::now();
         run_dispatch(scene, &u, &d, s);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        match per_pass.iter_mut().find(|(p, _)| *p == d.pass) {
+            Some((_, sum)) => *sum += ms,
+            None => per_pass.push((d.pass, ms)),
+        }
     }
+    per_pass
 }

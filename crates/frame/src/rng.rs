@@ -49,6 +49,7 @@ pub fn rng_f32(key: u32, i: u32) -> f32 {
 /// draw `i` of `key`; the rare further ones (only when U starts with 8 or more zero bits
 /// and p is that small) come from a key of their own. A 24-bit float compared with p
 /// would keep a candidate of weight 1e-8 of the sum with probability 2^-24 instead.
+#[inline]
 pub fn bernoulli(p: f32, key: u32, i: u32) -> bool {
     let bits = p.to_bits();
     let e = (bits >> 23) & 0xff;
@@ -94,6 +95,7 @@ fn bernoulli_tail(m: u32, mut zeros: u32, first: u32, key: u32, i: u32) -> bool 
 /// happen with probability w / sum. The smaller of w / sum and before / sum is the one
 /// trialled, since an f32 near 1 cannot hold 1 - 1e-8: a kept candidate of 1e-8 of the
 /// weight survives a heavy newcomer with its probability, not with 0.
+#[inline]
 pub fn replaces(w: f32, before: f32, sum: f32, key: u32, i: u32) -> bool {
     let small = w <= before;
     let b = bernoulli(if small { w } else { before } / sum, key, i);
