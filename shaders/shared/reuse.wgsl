@@ -168,27 +168,25 @@ fn bits_first(b: vec4<u32>) -> u32 {
 // another per thread: lavapipe runs 8 threads in lockstep, and with the ray inside the
 // loop over sources the group traced at every source where any thread needed one (the
 // spatial pass is 3-10% faster so; docs/design.md section 3). Traces the rays `need`
-// names (bit n: from source n's surface to sample y as source n's frame saw it) and
-// returns those that hit.
-fn trace_sources(q: Receiver, need: vec4<u32>, y: Sample) -> vec4<u32> {
+// names (bit n: from source n's surface to sample y as source n's frame saw it) and adds
+// each of those sources to the MIS sums, at target 0 where its ray hit: in the order of
+// n, as a loop after the trace would, with one `reuse_source` a ray instead of two.
+fn trace_sources(acc: ptr<function, Mis>, q: Receiver, need: vec4<u32>, c: Combine) {
     var left = need;
-    var blocked = vec4<u32>(0u);
     loop {
         let n = bits_first(left);
         if n == 128u {
             break;
         }
         bits_clear(&left, n);
-        var g = q.g;
-        if n != 0u {
-            g = reuse_source(q, n).g;
+        let s = reuse_source(q, n);
+        let sl = source_light(n, c.y.light);
+        var p = 0.0;
+        if !occluded_from(s.g, light_point(sl.light, c.y.uv), sl.previous) {
+            p = source_target(s.g, n, c.y);
         }
-        let sl = source_light(n, y.light);
-        if occluded_from(g, light_point(sl.light, y.uv), sl.previous) {
-            bits_set(&blocked, n);
-        }
+        mis_add(acc, s.r.m, p, n, c);
     }
-    return blocked;
 }
 
 // Bitwise equal position and normal: every shadow ray from one is the other's too.
@@ -289,21 +287,7 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 bits_set(&need, n);
             }
         }
-        let blocked = trace_sources(q, need, c.y);
-        var left = need;
-        loop {
-            let n = bits_first(left);
-            if n == 128u {
-                break;
-            }
-            bits_clear(&left, n);
-            let s = reuse_source(q, n);
-            var p = 0.0;
-            if !bits_get(blocked, n) {
-                p = source_target(s.g, n, c.y);
-            }
-            mis_add(&mis, s.r.m, p, n, c);
-        }
+        trace_sources(&mis, q, need, c);
     }
     return mis_finish(mis, c);
 }

@@ -107,27 +107,31 @@ struct Mis {
 /// The shadow rays of a combination are listed first and traced afterwards, as the shader
 /// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
 /// rays `need` names (bit n: from source n's surface to sample y as source n's frame saw
-/// it) and returns those that hit.
+/// it) and adds each of those sources to the MIS sums, at target 0 where its ray hit, in
+/// the order of n.
 fn trace_sources(
     scene: &Scene,
     u: &FrameUniforms,
+    mis: &mut Mis,
     source: &impl Fn(u32) -> Source,
     need: Bits,
-    y: Sample,
-) -> Bits {
-    let mut blocked = Bits::default();
+    c: &Combine,
+) {
     let mut left = need;
     while let Some(n) = left.first() {
         left.clear(n);
         let s = source(n);
+        let y = c.y;
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
-            blocked.set(n);
-        }
+        let p = if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
+            0.0
+        } else {
+            source_target(scene, u, &s.g, s.previous, y)
+        };
+        mis.add(u, s.r.m, p, n, c);
     }
-    blocked
 }
 
 impl Mis {
@@ -328,18 +332,7 @@ pub fn reuse(
                 need.set(n);
             }
         }
-        let blocked = trace_sources(scene, u, &source, need, c.y);
-        let mut left = need;
-        while let Some(n) = left.first() {
-            left.clear(n);
-            let s = source(n);
-            let p = if blocked.get(n) {
-                0.0
-            } else {
-                source_target(scene, u, &s.g, s.previous, c.y)
-            };
-            mis.add(u, s.r.m, p, n, &c);
-        }
+        trace_sources(scene, u, &mut mis, &source, need, &c);
     }
     mis.finish(u, &c)
 }

@@ -13,9 +13,16 @@ pub fn neighbor_offset(key: u32, k: u32, radius: f32) -> (i32, i32) {
     let r = radius * rng_f32(key, 2 * k).sqrt();
     let theta = 2.0 * std::f32::consts::PI * rng_f32(key, 2 * k + 1);
     (
-        (r * theta.cos() + 0.5).floor() as i32,
-        (r * theta.sin() + 0.5).floor() as i32,
+        floor_to_i32(r * theta.cos() + 0.5),
+        floor_to_i32(r * theta.sin() + 0.5),
     )
+}
+
+/// `v.floor() as i32` without a call to libm's `floorf` (baseline x86-64 has no rounding
+/// instruction): truncate, then step down where that rounded up (negative fractions).
+fn floor_to_i32(v: f32) -> i32 {
+    let t = v as i32;
+    t.saturating_sub(((t as f32) > v) as i32)
 }
 
 /// k: the neighbours of a pixel whose reservoir is `own`, more for one without temporal
@@ -81,4 +88,20 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let mut out = std::mem::take(s.slot_mut(d.output));
     spatial_reuse(scene, u, d.iteration, &s.gbuffer_current, s.slot(d.input), &mut out);
     *s.slot_mut(d.output) = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_to_i32;
+
+    #[test]
+    fn floor_to_i32_is_floor_then_cast() {
+        let mut v: Vec<f32> = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-30, -1e-30];
+        v.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e9, -3e9, -2147483648.0]);
+        v.extend((-4000..4000).map(|i| i as f32 * 0.01137));
+        v.extend((0..64).map(|k| f32::from_bits(0x4b00_0000 + k) * -1.0));
+        for x in v {
+            assert_eq!(floor_to_i32(x), x.floor() as i32, "{x}");
+        }
+    }
 }
