@@ -228,16 +228,13 @@ struct Receiver {
 fn reuse(q: Receiver, count: u32) -> Reservoir {
     let own = reuse_source(q, 0u);
     if UNBIASED && MIS == MIS_PAIRWISE {
+        // The valid neighbours are counted in the loop that lists their rays.
         var k = 0u;
-        for (var n = 1u; n < count; n++) {
-            if reuse_source(q, n).valid {
-                k += 1u;
-            }
-        }
         var need = vec4<u32>(0u);
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
             if s.valid {
+                k += 1u;
                 pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.twin);
             }
         }

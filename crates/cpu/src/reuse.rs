@@ -279,9 +279,10 @@ pub fn reuse(
     let source = |n: u32| listed[n as usize];
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
-        let k = (1..count).filter(|&n| source(n).valid).count() as u32;
-        let mut need = Bits::default();
+        // The valid neighbours are counted in the loop that lists their rays.
+        let (mut k, mut need) = (0, Bits::default());
         for n in (1..count).filter(|&n| source(n).valid) {
+            k += 1;
             pairwise_needs_rays(scene, u, &mut need, gq, &own.r, &source(n), n);
         }
         let blocked = trace_pairs(scene, u, &source, need, &own.r);

@@ -72,8 +72,8 @@ shared_consts! {
     /// sums into a total, so that at 2^24 candidates no weight falls below half an ulp
     /// of the sum it joins.
     RIS_BLOCK: u32 => "u32" = 4096;
-    /// Most lights for which `initial_ris` computes every light's target at a pixel once
-    /// and looks candidates up (point lights only; the `POINT_TARGETS` override).
+    /// Most lights for which `initial_ris` computes every light's RIS weight at a pixel
+    /// once and looks candidates up (point lights only; the `POINT_TARGETS` override).
     POINT_TARGET_TABLE: u32 => "u32" = 16;
     /// Depth of the BVH traversal stack (node groups of the wide BVH, one per level at
     /// most); deeper trees are refused when the scene is loaded.

@@ -257,8 +257,8 @@ gpu_struct! {
         /// triangle; 0: every light is a point light, whole in its first
         /// [`Light::POINT_TEXELS`] texels (pipelines specialise on it).
         pub triangle_lights: u32 => "u32",
-        /// 1: `initial_ris` computes every light's target at the pixel once and looks each
-        /// candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
+        /// 1: `initial_ris` computes every light's RIS weight at the pixel once and looks
+        /// each candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
         /// than the candidates; pipelines specialise on it).
         pub point_targets: u32 => "u32",
         /// WGSL rounds a uniform struct up to 16 bytes.
