@@ -2,7 +2,7 @@
 //! `shaders/initial_ris.wgsl`.
 
 use crate::geometry::*;
-use crate::lights::{light_pmf, sample_light, sample_point, source_pdf};
+use crate::lights::{light_pmf, sample_point, source_pdf, LightDraw};
 use crate::pixel;
 use rayon::prelude::*;
 use restir_frame::rng::*;
@@ -19,15 +19,17 @@ pub fn initial_ris(
     tiles: &[Light],
     out: &mut [Reservoir],
 ) {
+    let draw = LightDraw::new(scene, u);
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
         let (x, y) = pixel(u, i);
-        *r = initial_ris_pixel(scene, u, &gbuf[i], tiles, x, y);
+        *r = initial_ris_pixel(scene, u, &draw, &gbuf[i], tiles, x, y);
     });
 }
 
 fn initial_ris_pixel(
     scene: &Scene,
     u: &FrameUniforms,
+    draw: &LightDraw,
     g: &GBufferEntry,
     tiles: &[Light],
     x: u32,
@@ -66,7 +68,7 @@ fn initial_ris_pixel(
     let mut point_targets = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, w, ph) = if weights {
-            let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+            let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
             // The selected light's target is computed again after the loop.
             (Sample { light: l, uv: 0 }, point_weights[l as usize], 0.0)
         } else {
@@ -78,7 +80,7 @@ fn initial_ris_pixel(
                 };
                 (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
             } else {
-                let l = sample_light(scene, u, rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+                let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
                 let light = &scene.lights[l as usize];
                 // A triangle's point from draws past the candidates' (point lights draw none).
                 let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));

@@ -15,6 +15,64 @@ pub fn sample_light(scene: &Scene, f: &FrameUniforms, r: u32, coin: u32) -> u32 
     }
 }
 
+/// `r % d` for a divisor fixed over many calls, by two multiplications instead of a
+/// division (Lemire, Kaser and Kurz 2019, "Faster remainder by direct computation"):
+/// exact for every 32-bit r and d >= 1.
+#[derive(Clone, Copy)]
+pub struct Remainder {
+    d: u64,
+    m: u64,
+}
+
+impl Remainder {
+    pub fn new(d: u32) -> Self {
+        let d = d.max(1) as u64;
+        Remainder {
+            d,
+            m: (u64::MAX / d).wrapping_add(1),
+        }
+    }
+    #[inline]
+    pub fn of(&self, r: u32) -> u32 {
+        let low = self.m.wrapping_mul(r as u64);
+        ((low as u128 * self.d as u128) >> 64) as u32
+    }
+}
+
+/// [`sample_light`] for many draws in one frame, the same lights: the divisor's remainder
+/// prepared once (`initial_ris` draws 15 million at 800x600; 5-7% of the pass).
+pub struct LightDraw<'a> {
+    scene: &'a Scene,
+    uniform: bool,
+    rem: Remainder,
+}
+
+impl<'a> LightDraw<'a> {
+    pub fn new(scene: &'a Scene, f: &FrameUniforms) -> Self {
+        let uniform = f.light_sampler == LIGHT_SAMPLER_UNIFORM;
+        let n = if uniform {
+            f.light_count
+        } else {
+            scene.light_table.len() as u32
+        };
+        LightDraw {
+            scene,
+            uniform,
+            rem: Remainder::new(n),
+        }
+    }
+    /// The light [`sample_light`] draws from `r` and `coin`.
+    #[inline]
+    pub fn sample(&self, r: u32, coin: u32) -> u32 {
+        let i = self.rem.of(r);
+        if self.uniform {
+            i
+        } else {
+            power(self.scene).pick(i, coin)
+        }
+    }
+}
+
 /// The probability that [`sample_light`] gives light `l`.
 pub fn light_pmf(scene: &Scene, f: &FrameUniforms, l: u32) -> f32 {
     if f.light_sampler != LIGHT_SAMPLER_UNIFORM {
@@ -70,5 +128,55 @@ pub fn sample_point(l: &Light, r: u32) -> u32 {
         triangle_uv(r)
     } else {
         0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remainder_is_the_remainder() {
+        let mut r = 12345u32;
+        for d in (1..2000).chain([4095, 4096, 65537, 1 << 31, u32::MAX - 1, u32::MAX]) {
+            let rem = Remainder::new(d);
+            for v in [0, 1, d - 1, d, d.wrapping_add(1), u32::MAX, u32::MAX - 1] {
+                assert_eq!(rem.of(v), v % d, "{v} % {d}");
+            }
+            for _ in 0..50 {
+                r = restir_frame::rng::pcg_hash(r);
+                assert_eq!(rem.of(r), r % d, "{r} % {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn light_draw_draws_what_sample_light_draws() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        for (file, sampler) in [
+            ("seed_checker.toml", LightSamplerKind::Uniform),
+            ("many_lights.toml", LightSamplerKind::Uniform),
+            ("many_lights.toml", LightSamplerKind::Power),
+            ("many_emitters.toml", LightSamplerKind::Power),
+        ] {
+            let scene = restir_scene::load_scene(&dir.join(file)).unwrap();
+            let s = Settings {
+                light_sampler: sampler,
+                ..Settings::default()
+            };
+            let u = scene.frame_uniforms(&s, 8, 8, 0);
+            let draw = LightDraw::new(&scene, &u);
+            for i in 0..20_000u32 {
+                let (r, coin) = (
+                    restir_frame::rng::rng_u32(7, 2 * i),
+                    restir_frame::rng::rng_u32(7, 2 * i + 1),
+                );
+                assert_eq!(
+                    draw.sample(r, coin),
+                    sample_light(&scene, &u, r, coin),
+                    "{file}"
+                );
+            }
+        }
     }
 }

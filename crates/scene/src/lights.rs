@@ -44,11 +44,22 @@ pub struct PowerLightSampler<'a> {
     pub lights: &'a [Light],
 }
 
+impl PowerLightSampler<'_> {
+    /// The light of table entry `i` (a uniform index) and a 32-bit coin.
+    #[inline]
+    pub fn pick(&self, i: u32, coin: u32) -> u32 {
+        let e = &self.table[i as usize];
+        if coin < e.threshold {
+            i
+        } else {
+            e.other
+        }
+    }
+}
+
 impl LightSampler for PowerLightSampler<'_> {
     fn sample(&self, r: u32, coin: u32) -> (u32, f32) {
-        let i = r % self.table.len() as u32;
-        let e = &self.table[i as usize];
-        let l = if coin < e.threshold { i } else { e.other };
+        let l = self.pick(r % self.table.len() as u32, coin);
         (l, self.pmf(l))
     }
     fn pmf(&self, light: u32) -> f32 {
