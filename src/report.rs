@@ -12,7 +12,7 @@ use std::path::Path;
 pub struct FrameReport {
     pub frame: u32,
     pub ms: f64,
-    /// GPU milliseconds per pass (timestamp queries); empty on the CPU backend.
+    /// Milliseconds per pass: GPU timestamp queries, or the CPU twin's wall clock.
     pub passes_ms: BTreeMap<&'static str, f64>,
     #[serde(flatten)]
     pub error: Option<ErrorMetrics>,
