@@ -2,11 +2,12 @@
 # Hashes of the final image of a short run in every mode, on both backends: run before and
 # after a refactoring that must not change any image, and diff the two listings.
 #   scripts/image_hashes.sh > before.txt; (change code); scripts/image_hashes.sh > after.txt
+# BIN=path hashes a binary built elsewhere (a copy of the build before) without building.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
-cargo build --release -q
-bin=target/release/restir
+[ -n "${BIN:-}" ] || cargo build --release -q
+bin=${BIN:-target/release/restir}
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 modes=(
@@ -24,6 +25,20 @@ modes=(
     "power|--unbiased --scene scenes/many_lights.toml --light-sampler power"
     "presampled|--unbiased --mis pairwise --scene scenes/many_lights.toml --light-sampler presampled"
     "presampled-biased|--scene scenes/many_lights.toml --light-sampler presampled"
+    "emitters|--unbiased --scene scenes/many_emitters.toml"
+    "emitters-power|--unbiased --scene scenes/many_emitters.toml --light-sampler power"
+    "emitters-pairwise|--unbiased --mis pairwise --scene scenes/many_emitters.toml"
+    "cornell|--unbiased --scene scenes/cornell_box.toml"
+    "bunny|--unbiased --scene scenes/bunny.toml"
+    "moving-camera|--unbiased --scene scenes/moving_camera.toml"
+    "moving-lights|--unbiased --scene scenes/moving_lights.toml"
+    "moving-objects|--unbiased --scene scenes/moving_objects.toml"
+    "moving-emitter|--unbiased --mis pairwise --scene scenes/moving_emitter.toml"
+    "many-moving|--unbiased --scene scenes/many_lights_moving.toml"
+    "c8|--unbiased --candidates 8"
+    "c100|--unbiased --candidates 100"
+    "c1|--candidates 1"
+    "disocc|--unbiased --disocclusion-neighbors 10 --scene scenes/moving_camera.toml"
 )
 for backend in cpu gpu; do
     for m in "${modes[@]}"; do

@@ -53,8 +53,9 @@ pub enum DefectArg {
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
 /// temporal and spatial reuse, shading. Writes the last frame as OUT/final.png (sRGB),
-/// OUT/final.exr (linear float RGB) and OUT/report.json (settings, adapter, GPU times
-/// per pass and frame, error against the exact reference when asked for).
+/// OUT/final.exr (linear float RGB) and OUT/report.json (settings, adapter, times per
+/// pass and frame (GPU timestamps, or the CPU twin's wall clock), error against the exact
+/// reference when asked for).
 #[derive(Parser, Debug)]
 #[command(name = "restir", version, about, long_about = None, args_conflicts_with_subcommands = true)]
 pub struct Cli {

@@ -242,38 +242,37 @@ fn cpu_run_writes_png_exr_and_report_with_reference_error() {
     assert_eq!(report["memory"]["gbuffer_entry_bytes"], 48);
 }
 
-#[test]
-fn runs_report_per_pass_times_on_both_backends() {
-    let _ = common::gpu();
-    let dir = tmp("passes");
-    for backend in ["gpu", "cpu"] {
-        let out = dir.join(backend);
-        // Presampled lights, so that every pass of the table runs.
-        let o = restir(&[
-            "--light-sampler",
-            "presampled",
-            "--backend",
-            backend,
-            "--size",
-            "40x30",
-            "--frames",
-            "2",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let report = check_outputs(&out, 40, 30);
-        assert_eq!(report["backend"], backend);
-        let passes = report["median_pass_ms"].as_object().unwrap();
-        for p in restir_frame::Pass::ALL {
-            let ms = passes.get(p.name()).and_then(|v| v.as_f64());
-            assert!(
-                ms.is_some_and(|ms| ms > 0.0),
-                "{backend}: no time for {}",
-                p.name()
-            );
-        }
+/// A run on `backend` reports a time above 0 for every pass of the table.
+fn reports_per_pass_times(backend: &str) {
+    let out = tmp(&format!("passes_{backend}")).join("out");
+    // Presampled lights, so that every pass of the table runs.
+    let args = format!("--light-sampler presampled --backend {backend} --size 40x30 --frames 2");
+    let mut args: Vec<&str> = args.split(' ').collect();
+    args.extend(["--out", out.to_str().unwrap()]);
+    let o = restir(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = check_outputs(&out, 40, 30);
+    assert_eq!(report["backend"], backend);
+    let passes = report["median_pass_ms"].as_object().unwrap();
+    for p in restir_frame::Pass::ALL {
+        let ms = passes.get(p.name()).and_then(|v| v.as_f64());
+        assert!(
+            ms.is_some_and(|ms| ms > 0.0),
+            "{backend}: no time for {}",
+            p.name()
+        );
     }
+}
+
+#[test]
+fn gpu_run_reports_per_pass_times() {
+    let _ = common::gpu();
+    reports_per_pass_times("gpu");
+}
+
+#[test]
+fn cpu_run_reports_per_pass_times() {
+    reports_per_pass_times("cpu");
 }
 
 #[test]

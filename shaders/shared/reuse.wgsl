@@ -83,7 +83,7 @@ fn mis_add(acc: ptr<function, Mis>, m: f32, p: f32, index: u32, c: Combine) {
 }
 
 // Adds source `index` (surface src, reservoir r) unless it must first trace a shadow ray
-// to the selected sample: then returns true, and the caller adds it after the trace. In
+// to the selected sample: then returns true, and `trace_sources` adds it after the ray. In
 // unbiased mode every reservoir with W > 0 holds a sample its own surface sees (the
 // visibility pass, this combination and shading keep that invariant), so a source that
 // holds the selected sample (the one it came from, at least) needs no ray. The target is
@@ -169,8 +169,8 @@ fn bits_first(b: vec4<u32>) -> u32 {
 // loop over sources the group traced at every source where any thread needed one (the
 // spatial pass is 3-10% faster so; docs/design.md section 3). Traces the rays `need`
 // names (bit n: from source n's surface to sample y as source n's frame saw it) and adds
-// each of those sources to the MIS sums, at target 0 where its ray hit: in the order of
-// n, as a loop after the trace would, with one `reuse_source` a ray instead of two.
+// each of those sources to the MIS sums, at target 0 where its ray hit, in the order of
+// n: adding it right after its ray lists the source once for both.
 fn trace_sources(acc: ptr<function, Mis>, q: Receiver, need: vec4<u32>, c: Combine) {
     var left = need;
     loop {

@@ -65,7 +65,7 @@ fn initial_ris_pixel(
     let mut p_sel = 0.0f32;
     // Otherwise a point light's target, once per light (direct-mapped by light index):
     // scenes with many lights repeat some.
-    let mut point_targets = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
+    let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, w, ph) = if weights {
             let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
@@ -86,7 +86,7 @@ fn initial_ris_pixel(
                 let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
                 let x = Sample { light: l, uv };
                 let ph = if light.area == 0.0 {
-                    let known = &mut point_targets[(l % POINT_TARGET_TABLE) as usize];
+                    let known = &mut target_cache[(l % POINT_TARGET_TABLE) as usize];
                     if known.0 != l {
                         *known = (l, target_fn(scene, g, x));
                     }

@@ -25,6 +25,8 @@ pub struct Remainder {
 }
 
 impl Remainder {
+    /// For d = 0 (a frame without lights, which draws none) the remainder by 1, not a
+    /// division by zero when the draw is prepared.
     pub fn new(d: u32) -> Self {
         let d = d.max(1) as u64;
         Remainder {

@@ -152,8 +152,8 @@ impl Mis {
         }
     }
     /// Adds source `index` (surface src, reservoir r) unless it must first trace a shadow
-    /// ray to the selected sample: then returns true, and the caller adds it after the
-    /// trace. In unbiased mode every reservoir with W > 0 holds a sample its own surface
+    /// ray to the selected sample: then returns true, and `trace_sources` adds it after
+    /// the ray. In unbiased mode every reservoir with W > 0 holds a sample its own surface
     /// sees (the visibility pass, this combination and shading keep that invariant), so
     /// a source that holds the selected sample (the one it came from, at least) needs no
     /// ray. The target is computed once either way.

@@ -99,7 +99,12 @@ mod tests {
         let mut v: Vec<f32> = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-30, -1e-30];
         v.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e9, -3e9, -2147483648.0]);
         v.extend((-4000..4000).map(|i| i as f32 * 0.01137));
-        v.extend((0..64).map(|k| f32::from_bits(0x4b00_0000 + k) * -1.0));
+        // Next to integers (above and below, both signs) and to i32's ends.
+        for k in [1.0f32, 2.0, 30.0, 2147483520.0, 2147483648.0, 2147483904.0] {
+            for x in [k, -k] {
+                v.extend([f32::from_bits(x.to_bits() - 1), x, f32::from_bits(x.to_bits() + 1)]);
+            }
+        }
         for x in v {
             assert_eq!(floor_to_i32(x), x.floor() as i32, "{x}");
         }

@@ -73,7 +73,8 @@ shared_consts! {
     /// of the sum it joins.
     RIS_BLOCK: u32 => "u32" = 4096;
     /// Most lights for which `initial_ris` computes every light's RIS weight at a pixel
-    /// once and looks candidates up (point lights only; the `POINT_TARGETS` override).
+    /// once and looks candidates up (point lights only; the `POINT_TARGETS` override);
+    /// also the size of the CPU twin's direct-mapped cache of point-light targets.
     POINT_TARGET_TABLE: u32 => "u32" = 16;
     /// Depth of the BVH traversal stack (node groups of the wide BVH, one per level at
     /// most); deeper trees are refused when the scene is loaded.
