@@ -2,8 +2,8 @@
 //! after 2 warm-up frames), the frame total and megapixels per second, biased and
 //! unbiased, for the seed scene at 800x600 (uniform light sampling) and the many-lights
 //! scene at 640x360 (power sampling, and power presampled into light tiles), with the
-//! default settings otherwise; and the CPU twin's time for the same frames. Prints a
-//! table and writes it as CSV to target/bench/passes.csv.
+//! default settings otherwise; and the CPU twin's times (per pass and frame, wall clock)
+//! for the same frames. Prints a table and writes it as CSV to target/bench/passes.csv.
 //!
 //! Options (after `--`): `--frames N`; `--scene FILE` and `--size WxH` bench one scene;
 //! `--scaling` (as `cargo bench --bench passes -- --scaling`) instead measures how the
@@ -15,6 +15,16 @@
 use restir_frame::{FrameState, LightSamplerKind, Pass, Settings};
 use restir_gpu::{GpuContext, GpuRenderer};
 use std::time::Instant;
+
+/// Adds one frame's times per pass to the lists kept per pass.
+fn add_times(acc: &mut Vec<(Pass, Vec<f64>)>, frame: Vec<(Pass, f64)>) {
+    for (p, ms) in frame {
+        match acc.iter_mut().find(|(q, _)| *q == p) {
+            Some((_, v)) => v.push(ms),
+            None => acc.push((p, vec![ms])),
+        }
+    }
+}
 
 fn stats(v: &mut [f64]) -> (f64, f64, f64) {
     let med = restir_eval::median(v);
@@ -107,7 +117,7 @@ fn bench(ctx: &GpuContext, case: &Case, frames: u32, csv: &mut String) {
         scene.lights.len()
     );
     println!(
-        "{:<10} {:<16} {:>10} {:>10} {:>10} {:>10}",
+        "{:<10} {:<26} {:>10} {:>10} {:>10} {:>10}",
         "mode", "pass", "median ms", "min ms", "max ms", "Mpix/s"
     );
     let mpix = (w * h) as f64 / 1e6;
@@ -129,28 +139,29 @@ fn bench(ctx: &GpuContext, case: &Case, frames: u32, csv: &mut String) {
                 continue;
             }
             totals.push(timings.total_ms.unwrap_or(wall));
-            for (p, ms) in timings.per_pass() {
-                match per_pass.iter_mut().find(|(q, _)| *q == p) {
-                    Some((_, v)) => v.push(ms),
-                    None => per_pass.push((p, vec![ms])),
-                }
-            }
+            add_times(&mut per_pass, timings.per_pass());
         }
         let mut rows: Vec<(String, Vec<f64>)> = per_pass
             .into_iter()
             .map(|(p, v)| (p.name().to_string(), v))
             .collect();
         rows.push(("frame (gpu)".into(), totals));
-        // The CPU twin, same settings, a few frames after one warm-up.
+        // The CPU twin, same settings, a few frames after one warm-up (wall clock).
         let mut st = FrameState::new(w, h);
-        let mut cpu = Vec::new();
+        let (mut cpu, mut cpu_passes) = (Vec::new(), Vec::new());
         for f in 0..4 {
             let t = Instant::now();
-            restir_cpu::render_frame(&scene, &settings, f, &mut st);
+            let times = restir_cpu::render_frame(&scene, &settings, f, &mut st);
             if f > 0 {
                 cpu.push(t.elapsed().as_secs_f64() * 1e3);
+                add_times(&mut cpu_passes, times);
             }
         }
+        rows.extend(
+            cpu_passes
+                .into_iter()
+                .map(|(p, v)| (format!("{} (cpu twin)", p.name()), v)),
+        );
         rows.push(("frame (cpu twin)".into(), cpu));
         for (row, mut v) in rows {
             let (med, min, max) = stats(&mut v);
@@ -159,7 +170,7 @@ fn bench(ctx: &GpuContext, case: &Case, frames: u32, csv: &mut String) {
             } else {
                 String::new()
             };
-            println!("{mode:<10} {row:<16} {med:>10.2} {min:>10.2} {max:>10.2} {rate:>10}");
+            println!("{mode:<10} {row:<26} {med:>10.2} {min:>10.2} {max:>10.2} {rate:>10}");
             csv.push_str(&format!(
                 "{name},{w},{h},{sampler},{mode},{row},{med:.3},{min:.3},{max:.3},{rate}\n"
             ));
@@ -182,12 +193,7 @@ fn time_frames(
         let timings = g.render_frame(scene, s, f).unwrap();
         if f >= 2 {
             totals.push(timings.total_ms.unwrap_or(t.elapsed().as_secs_f64() * 1e3));
-            for (p, ms) in timings.per_pass() {
-                match passes.iter_mut().find(|(q, _)| *q == p) {
-                    Some((_, v)) => v.push(ms),
-                    None => passes.push((p, vec![ms])),
-                }
-            }
+            add_times(&mut passes, timings.per_pass());
         }
     }
     let med = restir_eval::median(&mut totals);
