@@ -32,8 +32,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
     let m = f32(frame.candidates);
-    let weights = POINT_TARGETS && LIGHT_SAMPLER != LIGHT_SAMPLER_PRESAMPLED;
-    if weights {
+    if POINT_TARGETS {
         for (var l = 0u; l < frame.light_count; l++) {
             point_weights[l] = luminance(unshadowed(g, lights_at(l), 0u)) / (m * light_pmf(l));
         }
@@ -57,7 +56,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w = ph / (m * source_pdf(e, e.pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            if weights {
+            if POINT_TARGETS {
                 // A point light: no point drawn.
                 x = Sample(l, 0u);
                 w = point_weights[l];
@@ -81,7 +80,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w_block = 0.0;
         }
     }
-    if weights && y.light != NO_LIGHT {
+    if POINT_TARGETS && y.light != NO_LIGHT {
         p_sel = luminance(unshadowed(g, lights_at(y.light), 0u));
     }
     var big_w = 0.0;

@@ -233,3 +233,32 @@ fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
         "scenes with and without triangle lights"
     );
 }
+
+/// `point_targets` (initial RIS looks each candidate's weight up in a per-pixel table of
+/// the lights) holds only for a list of at most POINT_TARGET_TABLE point lights, no more
+/// than the candidates, drawn from the list rather than from presampled tiles.
+#[test]
+fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
+    let scene = |f: &str| load_scene(&repo().join("scenes").join(f)).unwrap();
+    let (seed, many, cornell) = (
+        scene("seed_checker.toml"),
+        scene("many_lights.toml"),
+        scene("cornell_box.toml"),
+    );
+    let flag = |s: &Scene, light_sampler, candidates| {
+        let settings = Settings {
+            light_sampler,
+            candidates,
+            ..Settings::default()
+        };
+        s.frame_uniforms(&settings, 8, 8, 0).point_targets
+    };
+    use LightSamplerKind::*;
+    assert_eq!(flag(&seed, Uniform, 32), 1);
+    assert_eq!(flag(&seed, Power, 7), 1, "as many candidates as lights");
+    assert_eq!(flag(&seed, Power, 6), 0, "fewer candidates than lights");
+    assert_eq!(flag(&seed, Presampled, 32), 0, "presampled tiles");
+    assert_eq!(flag(&many, Uniform, 32), 0, "4,096 lights");
+    assert!(cornell.lights.len() <= 16, "a few lights, triangles");
+    assert_eq!(flag(&cornell, Uniform, 32), 0, "triangles");
+}

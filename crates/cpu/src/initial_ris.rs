@@ -51,7 +51,7 @@ fn initial_ris_pixel(
     // computed once, before the candidates, which then look theirs up (the shader does
     // the same): the same values, without a target and a division per candidate.
     let mut point_weights = [0.0f32; POINT_TARGET_TABLE as usize];
-    let weights = u.point_targets != 0 && tile.is_none();
+    let weights = u.point_targets != 0;
     if weights {
         for l in 0..u.light_count {
             let ph = target_fn(scene, g, Sample { light: l, uv: 0 });

@@ -35,15 +35,11 @@ pub fn render_frame(
     let scene = &*scene.at(frame);
     let u = scene.frame_uniforms(settings, s.width, s.height, frame);
     s.begin_frame();
-    let mut per_pass: Vec<(Pass, f64)> = Vec::new();
+    let mut times = Vec::new();
     for d in settings.schedule() {
         let t = std::time::Instant::now();
         run_dispatch(scene, &u, &d, s);
-        let ms = t.elapsed().as_secs_f64() * 1e3;
-        match per_pass.iter_mut().find(|(p, _)| *p == d.pass) {
-            Some((_, sum)) => *sum += ms,
-            None => per_pass.push((d.pass, ms)),
-        }
+        times.push((d.pass, t.elapsed().as_secs_f64() * 1e3));
     }
-    per_pass
+    ms_per_pass(times)
 }

@@ -117,11 +117,10 @@ fn trace_sources(
     need: Bits,
     c: &Combine,
 ) {
-    let mut left = need;
+    let (mut left, y) = (need, c.y);
     while let Some(n) = left.first() {
         left.clear(n);
         let s = source(n);
-        let y = c.y;
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;

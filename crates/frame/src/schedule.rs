@@ -30,6 +30,19 @@ pub struct Dispatch {
     pub output: Slot,
 }
 
+/// Milliseconds per pass from the times of a frame's dispatches (spatial iterations
+/// summed), in schedule order: the GPU's timestamps and the CPU twin's wall clock alike.
+pub fn ms_per_pass(dispatches: impl IntoIterator<Item = (Pass, f64)>) -> Vec<(Pass, f64)> {
+    let mut out: Vec<(Pass, f64)> = Vec::new();
+    for (pass, ms) in dispatches {
+        match out.iter_mut().find(|(p, _)| *p == pass) {
+            Some((_, sum)) => *sum += ms,
+            None => out.push((pass, ms)),
+        }
+    }
+    out
+}
+
 /// Most dispatches in one frame: every pass once, spatial reuse up to its iteration limit.
 pub const MAX_DISPATCHES: u32 = Pass::ALL.len() as u32 - 1 + MAX_SPATIAL_ITERATIONS;
 

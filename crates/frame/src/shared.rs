@@ -259,8 +259,7 @@ gpu_struct! {
         pub triangle_lights: u32 => "u32",
         /// 1: `initial_ris` computes every light's RIS weight at the pixel once and looks
         /// each candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
-        /// than the candidates; pipelines specialise on it). Presampled lights draw from
-        /// tiles instead and ignore it.
+        /// than the candidates, lights not presampled; pipelines specialise on it).
         pub point_targets: u32 => "u32",
         /// WGSL rounds a uniform struct up to 16 bytes.
         pub pad2: u32 => "u32",

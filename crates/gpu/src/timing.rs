@@ -24,14 +24,7 @@ pub struct Timings {
 impl Timings {
     /// Milliseconds per pass name (spatial iterations summed).
     pub fn per_pass(&self) -> Vec<(Pass, f64)> {
-        let mut out: Vec<(Pass, f64)> = Vec::new();
-        for d in &self.dispatches {
-            match out.iter_mut().find(|(p, _)| *p == d.pass) {
-                Some((_, ms)) => *ms += d.ms,
-                None => out.push((d.pass, d.ms)),
-            }
-        }
-        out
+        restir_frame::ms_per_pass(self.dispatches.iter().map(|d| (d.pass, d.ms)))
     }
 }
 

@@ -93,7 +93,9 @@ impl Scene {
                 .map_or(self.node_count(), |t| t.node_count),
             ..settings.mode_uniforms(self.extent)
         };
+        // Presampled lights draw from tiles, whose entries are no list index to look up.
         u.point_targets = (u.triangle_lights == 0
+            && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
         u
