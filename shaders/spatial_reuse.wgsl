@@ -20,6 +20,11 @@ fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
     return false;
 }
 
+// Neighbours are other surfaces, which may need shadow rays.
+fn twin_sources_only() -> bool {
+    return false;
+}
+
 // k: the neighbours of a pixel whose reservoir is `own`, more for one without temporal
 // history (M at most the candidate count: disoccluded, or the first frame).
 fn neighbor_count(own: Reservoir) -> u32 {

@@ -72,6 +72,14 @@ fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
     return true;
 }
 
+// In a still frame (`STILL`: nothing moved, no permutation) the reprojected pixel's surface
+// is the receiver's, bitwise; a source that is not (never seen) is rejected, so that every
+// valid source is a twin and no combination needs a shadow ray: the pipeline is built
+// without them (lavapipe runs an untaken branch's rays, masked: 35% of this pass).
+fn twin_sources_only() -> bool {
+    return STILL;
+}
+
 // The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from draw 2
 // of the receiver's key, else none.
 fn permutation(key: u32) -> vec2<i32> {
@@ -99,14 +107,14 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     if pr.w > 0.0 && inside {
         let j = u32(at.y) * frame.width + u32(at.x);
         let gp = gbuffer_previous_at(j);
-        if similar(q.g, gp, pr.z) && gp.object == q.g.object {
+        // A surface bitwise last frame's sees what it saw where nothing moved
+        // (`visibility_unchanged`, asked per light).
+        s.twin = same_surface(q.g, gp);
+        if similar(q.g, gp, pr.z) && gp.object == q.g.object && (s.twin || !twin_sources_only()) {
             s.valid = true;
             s.g = gp;
             s.r = translated(stored[j]);
             s.r.m = min(s.r.m, frame.temporal_cap * q.own.m);
-            // A surface bitwise last frame's sees what it saw where nothing moved
-            // (`visibility_unchanged`, asked per light).
-            s.twin = same_surface(q.g, gp);
         }
     }
     return s;

@@ -262,3 +262,39 @@ fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
     assert!(cornell.lights.len() <= 16, "a few lights, triangles");
     assert_eq!(flag(&cornell, Uniform, 32), 0, "triangles");
 }
+
+/// `still` (temporal reuse takes only twin sources and its pipeline traces no ray) holds
+/// exactly where nothing moved since the previous frame and no permutation moves the
+/// temporal neighbour: every frame of a still scene and frame 0 of an animation (its own
+/// previous frame), no later frame of a moving camera, lights or objects.
+#[test]
+fn still_exactly_where_nothing_moved() {
+    let scene = |f: &str| load_scene(&repo().join("scenes").join(f)).unwrap();
+    let still = |s: &Scene, f: u32, permutation: bool| {
+        let settings = Settings {
+            temporal_permutation: permutation,
+            ..Settings::default()
+        };
+        s.at(f).frame_uniforms(&settings, 8, 8, f).still
+    };
+    for name in ["seed_checker.toml", "many_lights.toml", "cornell_box.toml"] {
+        let s = scene(name);
+        for f in 0..3 {
+            assert_eq!(still(&s, f, false), 1, "{name} frame {f}");
+            assert_eq!(still(&s, f, true), 0, "{name} frame {f}, permutation");
+        }
+    }
+    for name in [
+        "moving_camera.toml",
+        "moving_lights.toml",
+        "moving_objects.toml",
+        "moving_emitter.toml",
+        "many_lights_moving.toml",
+    ] {
+        let s = scene(name);
+        assert_eq!(still(&s, 0, false), 1, "{name} frame 0");
+        for f in 1..4 {
+            assert_eq!(still(&s, f, false), 0, "{name} frame {f}");
+        }
+    }
+}

@@ -225,6 +225,8 @@ struct Receiver {
 // this file lists its sources with `fn reuse_source(q: Receiver, n: u32) -> Source`:
 // n = 0 is the pixel's own (canonical) reservoir, 1..count the reused ones. It is called
 // again rather than kept in a per-thread array (which lavapipe zeroes per invocation).
+// The pass's `fn twin_sources_only() -> bool` says that every valid source is a twin whose
+// visibility is unchanged: then no source needs a ray, and the tracing is compiled out.
 fn reuse(q: Receiver, count: u32) -> Reservoir {
     let own = reuse_source(q, 0u);
     if UNBIASED && MIS == MIS_PAIRWISE {
@@ -238,7 +240,10 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.twin);
             }
         }
-        let blocked = trace_pairs(q, need, own.r);
+        var blocked = vec4<u32>(0u);
+        if !twin_sources_only() {
+            blocked = trace_pairs(q, need, own.r);
+        }
         var pw = pairwise_new(k, q.key);
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
@@ -284,7 +289,9 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
                 bits_set(&need, n);
             }
         }
-        trace_sources(&mis, q, need, c);
+        if !twin_sources_only() {
+            trace_sources(&mis, q, need, c);
+        }
     }
     return mis_finish(mis, c);
 }

@@ -262,13 +262,15 @@ pub struct Source {
 
 /// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
 /// `source(n)` lists them: n = 0 is the pixel's own (canonical) reservoir, 1..count the
-/// reused ones.
+/// reused ones. `twins_only`: every valid source is a twin whose visibility is unchanged,
+/// so none needs a ray (the shader compiles its tracing out; here it is checked).
 pub fn reuse(
     scene: &Scene,
     u: &FrameUniforms,
     gq: &GBufferEntry,
     key: u32,
     count: u32,
+    twins_only: bool,
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
     // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
@@ -284,6 +286,10 @@ pub fn reuse(
             k += 1;
             pairwise_needs_rays(scene, u, &mut need, gq, &own.r, &source(n), n);
         }
+        debug_assert!(
+            !twins_only || need.first().is_none(),
+            "a twin source needs a ray"
+        );
         let blocked = trace_pairs(scene, u, &source, need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
@@ -332,6 +338,10 @@ pub fn reuse(
                 need.set(n);
             }
         }
+        debug_assert!(
+            !twins_only || need.first().is_none(),
+            "a twin source needs a ray"
+        );
         trace_sources(scene, u, &mut mis, &source, need, &c);
     }
     mis.finish(u, &c)
@@ -348,7 +358,7 @@ pub struct Receiver {
 
 /// The whole of a reuse pass at pixel i: a sky pixel keeps its reservoir, any other
 /// combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
-/// `pass_id`.
+/// `pass_id` (`twins_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
     scene: &Scene,
@@ -358,6 +368,7 @@ pub fn reuse_pixel(
     input: &[Reservoir],
     pass_id: u32,
     count: u32,
+    twins_only: bool,
     source: impl Fn(&Receiver, u32) -> Source,
 ) -> Reservoir {
     let (x, y) = (i as u32 % u.width, i as u32 / u.width);
@@ -373,7 +384,7 @@ pub fn reuse_pixel(
         key: rng_key(x, y, u.frame, pass_id, u.seed),
         own,
     };
-    reuse(scene, u, &g, q.key, count, |n| source(&q, n))
+    reuse(scene, u, &g, q.key, count, twins_only, |n| source(&q, n))
 }
 
 #[path = "reuse_pairwise.rs"]

@@ -77,7 +77,9 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
         for count in [1, 4] {
-            let out = reuse(&scene, &u, &g, 9, count, |n| source(g, r, n == 0, false));
+            let out = reuse(&scene, &u, &g, 9, count, false, |n| {
+                source(g, r, n == 0, false)
+            });
             assert_eq!((out.light, out.m), (0, 5.0), "{mis:?} unbiased={unbiased}");
             assert!(
                 (out.w - 0.37).abs() <= 1e-6,
@@ -102,7 +104,7 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     };
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
-        let out = reuse(&scene, &u, &g, 9, 2, |_| source(g, r, true, true));
+        let out = reuse(&scene, &u, &g, 9, 2, false, |_| source(g, r, true, true));
         assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
         assert!(
             (out.w - 0.8).abs() <= 1e-6,
@@ -125,6 +127,6 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     };
     let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
     u.defect = Defect::NoNeighborW as u32;
-    let out = reuse(&scene, &u, &g, 9, 2, |_| source(g, r, true, true));
+    let out = reuse(&scene, &u, &g, 9, 2, false, |_| source(g, r, true, true));
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }

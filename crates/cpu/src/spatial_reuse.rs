@@ -79,7 +79,7 @@ pub fn spatial_reuse(
     let pass_id = PASS_ID_SPATIAL + iteration;
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
         let count = neighbor_count(u, &input[i]) + 1;
-        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, count, source);
+        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, count, false, source);
     });
 }
 

@@ -83,6 +83,14 @@ pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, y: Sample
     !moved.iter().any(|m| segment_meets_box(x, p, m))
 }
 
+/// In a still frame (`FrameUniforms::still`: nothing moved, no permutation) the
+/// reprojected pixel's surface is the receiver's, bitwise; a source that is not (never
+/// seen) is rejected, so that every valid source is a twin and no combination needs a
+/// shadow ray (the shader's pipeline is then built without them).
+pub fn twin_sources_only(u: &FrameUniforms) -> bool {
+    u.still != 0
+}
+
 /// The temporal neighbour's offset: with `temporal_permutation` -1..1 in x and y from
 /// draw 2 of the receiver's key, else none.
 pub fn permutation(u: &FrameUniforms, key: u32) -> (i32, i32) {
@@ -119,7 +127,11 @@ pub fn temporal_reuse(
         }
         s.valid = false;
         s.draw = 1;
-        if let Some(j) = reprojected(scene, u, &q.g, gbuf_prev, permutation(u, q.key)) {
+        let j = reprojected(scene, u, &q.g, gbuf_prev, permutation(u, q.key));
+        // A surface bitwise last frame's sees what it saw where nothing moved
+        // (`visibility_unchanged`, asked per light).
+        let twin = j.is_some_and(|j| same_surface(&q.g, &gbuf_prev[j]));
+        if let Some(j) = j.filter(|_| twin || !twin_sources_only(u)) {
             s.valid = true;
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];
@@ -129,14 +141,12 @@ pub fn temporal_reuse(
             }
             s.r = translated(scene, u, stored[j]);
             s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
-            // A surface bitwise last frame's sees what it saw where nothing moved
-            // (`visibility_unchanged`, asked per light).
-            s.twin = same_surface(&q.g, &gbuf_prev[j]);
+            s.twin = twin;
         }
         s
     };
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, source);
+        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twin_sources_only(u), source);
     });
 }
 
@@ -146,4 +156,50 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let (g, gp) = (&s.gbuffer_current, &s.gbuffer_previous);
     temporal_reuse(scene, u, g, gp, &s.stored, s.slot(d.input), &mut out);
     *s.slot_mut(d.output) = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::run_dispatch;
+    use restir_frame::*;
+
+    /// Every buffer after each of 4 frames of the seed scene at 40x30, with `still` as
+    /// `Scene::frame_uniforms` sets it (1 in every frame), or forced to 0.
+    fn frames(settings: &Settings, still: bool) -> Vec<Vec<u8>> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/seed_checker.toml");
+        let scene = restir_scene::load_scene(&path).unwrap();
+        let mut s = FrameState::new(40, 30);
+        let mut out = Vec::new();
+        for f in 0..4 {
+            let mut u = scene.frame_uniforms(settings, 40, 30, f);
+            assert_eq!(u.still, 1, "the seed scene is still");
+            u.still = still as u32;
+            s.begin_frame();
+            for d in settings.schedule() {
+                run_dispatch(&scene, &u, &d, &mut s);
+            }
+            out.push(s.buffers().iter().flat_map(|(_, b)| b.to_vec()).collect());
+        }
+        out
+    }
+
+    /// In a still frame taking only twin temporal sources rejects none that the general
+    /// combination takes, and (debug assertions) none of them needs a ray: every buffer
+    /// is bitwise the same.
+    #[test]
+    fn still_frames_equal_the_general_combination() {
+        for (unbiased, mis) in [(false, Mis::OneOverZ), (true, Mis::OneOverZ), (true, Mis::Pairwise)] {
+            let settings = Settings {
+                unbiased,
+                mis,
+                spatial_radius: 6.0,
+                ..Settings::default()
+            };
+            let (general, still) = (frames(&settings, false), frames(&settings, true));
+            for (f, (a, b)) in general.iter().zip(&still).enumerate() {
+                assert!(a == b, "unbiased {unbiased} {mis:?}: frame {f} differs");
+            }
+        }
+    }
 }

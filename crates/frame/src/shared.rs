@@ -261,8 +261,11 @@ gpu_struct! {
         /// each candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
         /// than the candidates, lights not presampled; pipelines specialise on it).
         pub point_targets: u32 => "u32",
-        /// WGSL rounds a uniform struct up to 16 bytes.
-        pub pad2: u32 => "u32",
+        /// 1: nothing moved since the previous frame (camera, lights, objects) and the
+        /// temporal neighbour is the reprojected pixel itself (no permutation): temporal
+        /// reuse then takes the previous reservoir only from a twin surface, which needs
+        /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
+        pub still: u32 => "u32",
     }
 }
 

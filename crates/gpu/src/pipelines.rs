@@ -49,6 +49,7 @@ pub struct Mode {
     pub light_sampler: u32,
     pub triangle_lights: bool,
     pub point_targets: bool,
+    pub still: bool,
 }
 
 impl Mode {
@@ -61,10 +62,11 @@ impl Mode {
             light_sampler: u.light_sampler,
             triangle_lights: u.triangle_lights != 0,
             point_targets: u.point_targets != 0,
+            still: u.still != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 7] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 8] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -74,6 +76,7 @@ impl Mode {
             ("LIGHT_SAMPLER", "u32", self.light_sampler as f64),
             ("TRIANGLE_LIGHTS", "bool", b(self.triangle_lights)),
             ("POINT_TARGETS", "bool", b(self.point_targets)),
+            ("STILL", "bool", b(self.still)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

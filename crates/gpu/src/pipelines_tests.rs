@@ -204,7 +204,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 7] = [
+const TWIN_ALIASES: [(&str, &[&str]); 8] = [
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
     ("tree_of", &["any_hit_in"]),
     // The host computes object motions (restir_scene::motion, which also applies them).
@@ -217,6 +217,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 7] = [
     // A hook of the reuse passes: temporal reuse's twin is `visibility_unchanged` in
     // temporal_reuse.rs; spatial reuse has no twin sources and never asks.
     ("visibility_unchanged", &[]),
+    // Also a hook: temporal reuse's twin is `twin_sources_only` in temporal_reuse.rs;
+    // spatial reuse passes false to `reuse_pixel`.
+    ("twin_sources_only", &[]),
     // A reservoir's sample, and whether two samples are one: `Reservoir::sample`
     // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
     ("sample_of", &[]),

@@ -98,6 +98,28 @@ impl Scene {
             && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
+        u.still = self.still_since_previous(&u) as u32;
         u
+    }
+
+    /// Whether this frame's camera, lights and geometry are bitwise the previous frame's
+    /// (a still scene, frame 0, a pause in an animation) and the temporal neighbour is the
+    /// reprojected pixel itself: then each pixel's G-buffer entry is its previous one, a
+    /// valid temporal source is a twin surface, and the twin shortcut holds for every
+    /// light (`FrameUniforms::still`).
+    fn still_since_previous(&self, u: &FrameUniforms) -> bool {
+        // Where a light is (not its power or pmf, which shadow rays do not see).
+        let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(|v| v.map(f32::to_bits));
+        let lights_stayed = self.lights.len() == self.prev_lights.len()
+            && self.lights.iter().enumerate().all(|(k, l)| {
+                let link = self.light_links[k];
+                link.to_current == k as u32
+                    && link.to_previous == k as u32
+                    && shape(l) == shape(&self.prev_lights[k])
+            });
+        u.temporal_permutation == 0
+            && bytemuck::bytes_of(&u.camera) == bytemuck::bytes_of(&u.prev_camera)
+            && self.moved.is_empty()
+            && lights_stayed
     }
 }
