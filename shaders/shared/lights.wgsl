@@ -5,7 +5,7 @@
 // table (each light holds its pmf); presampled tiles are drawn by power too. A bucket is
 // r mod N of a 32-bit random number, kept when the 32-bit coin is below its threshold.
 fn sample_light(r: u32, coin: u32) -> u32 {
-    let i = r % frame.light_count;
+    let i = remainder_by(r, frame.light_count, frame.light_magic, frame.light_shift);
     if LIGHT_SAMPLER != LIGHT_SAMPLER_UNIFORM {
         let e = light_table[i];
         return select(e.other, i, coin < e.threshold);

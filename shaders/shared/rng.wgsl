@@ -23,6 +23,25 @@ fn rng_f32(key: u32, i: u32) -> f32 {
     return f32(rng_u32(key, i) >> 8u) * (1.0 / 16777216.0);
 }
 
+// The high 32 bits of a b, from 16-bit halves.
+fn mul_hi(a: u32, b: u32) -> u32 {
+    let a0 = a & 0xffffu;
+    let a1 = a >> 16u;
+    let b0 = b & 0xffffu;
+    let b1 = b >> 16u;
+    let mid = ((a0 * b0) >> 16u) + ((a1 * b0) & 0xffffu) + a0 * b1;
+    return a1 * b1 + ((a1 * b0) >> 16u) + (mid >> 16u);
+}
+
+// r mod d from d's magic and shift (restir_frame::rng::divisor_magic): lavapipe divides
+// integers lane by lane, which cost a quarter of `initial_ris`.
+fn remainder_by(r: u32, d: u32, magic: u32, shift: u32) -> u32 {
+    let q = mul_hi(magic, r);
+    let t = ((r - q) >> 1u) + q;
+    let quotient = select(t >> shift, r, d <= 1u);
+    return r - quotient * d;
+}
+
 // True with probability p exactly: a uniform real U below p, its bits drawn 32 at a time
 // only as far as p's own digits reach (restir_frame::rng::bernoulli has the argument).
 // p = m 2^-(zeros + 24): for zeros <= 8 the first word decides in one comparison.

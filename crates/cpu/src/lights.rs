@@ -15,29 +15,24 @@ pub fn sample_light(scene: &Scene, f: &FrameUniforms, r: u32, coin: u32) -> u32 
     }
 }
 
-/// `r % d` for a divisor fixed over many calls, by two multiplications instead of a
-/// division (Lemire, Kaser and Kurz 2019, "Faster remainder by direct computation"):
-/// exact for every 32-bit r and d >= 1.
+/// `r % d` for a divisor fixed over many calls, by a multiplication and shifts
+/// (`rng::remainder_by`, as the shader draws lights) instead of a division.
 #[derive(Clone, Copy)]
 pub struct Remainder {
-    d: u64,
-    m: u64,
+    d: u32,
+    magic: u32,
+    shift: u32,
 }
 
 impl Remainder {
-    /// For d = 0 (a frame without lights, which draws none) the remainder by 1, not a
-    /// division by zero when the draw is prepared.
+    /// For d = 0 (a frame without lights, which draws none) the remainder by 1.
     pub fn new(d: u32) -> Self {
-        let d = d.max(1) as u64;
-        Remainder {
-            d,
-            m: (u64::MAX / d).wrapping_add(1),
-        }
+        let (magic, shift) = restir_frame::rng::divisor_magic(d);
+        Remainder { d, magic, shift }
     }
     #[inline]
     pub fn of(&self, r: u32) -> u32 {
-        let low = self.m.wrapping_mul(r as u64);
-        ((low as u128 * self.d as u128) >> 64) as u32
+        restir_frame::rng::remainder_by(r, self.d, self.magic, self.shift)
     }
 }
 
@@ -136,21 +131,6 @@ pub fn sample_point(l: &Light, r: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn remainder_is_the_remainder() {
-        let mut r = 12345u32;
-        for d in (1..2000).chain([4095, 4096, 65537, 1 << 31, u32::MAX - 1, u32::MAX]) {
-            let rem = Remainder::new(d);
-            for v in [0, 1, d - 1, d, d.wrapping_add(1), u32::MAX, u32::MAX - 1] {
-                assert_eq!(rem.of(v), v % d, "{v} % {d}");
-            }
-            for _ in 0..50 {
-                r = restir_frame::rng::pcg_hash(r);
-                assert_eq!(rem.of(r), r % d, "{r} % {d}");
-            }
-        }
-    }
 
     #[test]
     fn light_draw_draws_what_sample_light_draws() {

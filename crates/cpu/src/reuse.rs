@@ -286,10 +286,7 @@ pub fn reuse(
             k += 1;
             pairwise_needs_rays(scene, u, &mut need, gq, &own.r, &source(n), n);
         }
-        debug_assert!(
-            !twins_only || need.first().is_none(),
-            "a twin source needs a ray"
-        );
+        assert_no_rays(u, twins_only, need);
         let blocked = trace_pairs(scene, u, &source, need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
@@ -338,13 +335,17 @@ pub fn reuse(
                 need.set(n);
             }
         }
-        debug_assert!(
-            !twins_only || need.first().is_none(),
-            "a twin source needs a ray"
-        );
+        assert_no_rays(u, twins_only, need);
         trace_sources(scene, u, &mut mis, &source, need, &c);
     }
     mis.finish(u, &c)
+}
+
+/// With `twins_only` no ray is listed, unless a defect broke the invariant that makes
+/// twins need none (a reservoir with W > 0 sees its sample).
+fn assert_no_rays(u: &FrameUniforms, twins_only: bool, need: Bits) {
+    let free = !twins_only || u.defect != Defect::None as u32;
+    debug_assert!(free || need.first().is_none(), "a twin needs a ray");
 }
 
 /// The pixel that receives a combination.

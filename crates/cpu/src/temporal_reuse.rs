@@ -163,18 +163,17 @@ mod tests {
     use crate::run_dispatch;
     use restir_frame::*;
 
-    /// Every buffer after each of 4 frames of the seed scene at 40x30, with `still` as
-    /// `Scene::frame_uniforms` sets it (1 in every frame), or forced to 0.
-    fn frames(settings: &Settings, still: bool) -> Vec<Vec<u8>> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenes/seed_checker.toml");
+    /// Every buffer after each of 4 frames of `file` at 40x30, with `still` as
+    /// `Scene::frame_uniforms` sets it, or forced to `still`.
+    fn frames_of(file: &str, settings: &Settings, still: Option<bool>) -> Vec<Vec<u8>> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(file);
         let scene = restir_scene::load_scene(&path).unwrap();
         let mut s = FrameState::new(40, 30);
         let mut out = Vec::new();
         for f in 0..4 {
+            let scene = scene.at(f);
             let mut u = scene.frame_uniforms(settings, 40, 30, f);
-            assert_eq!(u.still, 1, "the seed scene is still");
-            u.still = still as u32;
+            u.still = still.map_or(u.still, |v| v as u32);
             s.begin_frame();
             for d in settings.schedule() {
                 run_dispatch(&scene, &u, &d, &mut s);
@@ -182,6 +181,28 @@ mod tests {
             out.push(s.buffers().iter().flat_map(|(_, b)| b.to_vec()).collect());
         }
         out
+    }
+
+    /// The seed scene's frames, `still` (1 in every frame, as set) or forced to 0.
+    fn frames(settings: &Settings, still: bool) -> Vec<Vec<u8>> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/seed_checker.toml");
+        let scene = restir_scene::load_scene(&path).unwrap();
+        assert!((0..4).all(|f| scene.frame_uniforms(settings, 40, 30, f).still == 1));
+        frames_of("seed_checker.toml", settings, Some(still))
+    }
+
+    /// `still` forced on frames whose lights move: twin sources then need rays, and the
+    /// CPU twin's check says so (debug builds, as tests are).
+    #[test]
+    #[cfg(debug_assertions)]
+    #[should_panic(expected = "a twin needs a ray")]
+    fn still_forced_where_lights_move_is_caught() {
+        let settings = Settings {
+            unbiased: true,
+            spatial_radius: 6.0,
+            ..Settings::default()
+        };
+        frames_of("moving_lights.toml", &settings, Some(true));
     }
 
     /// In a still frame taking only twin temporal sources rejects none that the general

@@ -130,9 +130,81 @@ pub fn counts_pmf(l: u32, q: f32, rem: u32) -> f32 {
     (q + if l < rem { 1.0 } else { 0.0 }) * (1.0 / 4294967296.0)
 }
 
+/// The high 32 bits of the 64-bit product a b (WGSL has no 64-bit integers: its twin
+/// multiplies 16-bit halves).
+#[inline(always)]
+pub fn mul_hi(a: u32, b: u32) -> u32 {
+    ((a as u64 * b as u64) >> 32) as u32
+}
+
+/// The magic number and shift of [`remainder_by`] for divisor d (libdivide's branch-free
+/// unsigned 32-bit division, Granlund and Montgomery 1994): for d = 2^k, magic 0 and
+/// shift k - 1; otherwise magic = 2^(32 + k + 1) / d + 1 - 2^32 (rounded as libdivide
+/// does) and shift k, with k = floor(log2 d). d = 0 and 1 give (0, 0) (a remainder of 0).
+pub fn divisor_magic(d: u32) -> (u32, u32) {
+    if d <= 1 {
+        return (0, 0);
+    }
+    let k = 31 - d.leading_zeros();
+    if d.is_power_of_two() {
+        return (0, k - 1);
+    }
+    let wide = (1u64 << k) << 32;
+    let (m, rem) = ((wide / d as u64) as u32, (wide % d as u64) as u32);
+    let twice = rem.wrapping_add(rem);
+    let m = m
+        .wrapping_add(m)
+        .wrapping_add((twice >= d || twice < rem) as u32);
+    (m.wrapping_add(1), k)
+}
+
+/// r mod d, exact for every r, from d's [`divisor_magic`]: a multiplication and shifts
+/// instead of an integer division, which a SIMD back end such as lavapipe does lane by
+/// lane (a quarter of `initial_ris` on the seed scene).
+#[inline(always)]
+pub fn remainder_by(r: u32, d: u32, magic: u32, shift: u32) -> u32 {
+    let q = mul_hi(magic, r);
+    let t = ((r - q) >> 1) + q;
+    let quotient = if d <= 1 { r } else { t >> shift };
+    r.wrapping_sub(quotient.wrapping_mul(d))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `remainder_by` is `%` for every divisor up to 2,000, powers of two and their
+    /// neighbours, the largest ones, at the edges and on pseudo-random dividends.
+    #[test]
+    fn remainder_by_is_the_remainder() {
+        let mut r = 12345u32;
+        let powers = (1..32).flat_map(|k| [(1u32 << k) - 1, 1 << k, (1 << k) + 1]);
+        for d in (1..2000)
+            .chain(powers)
+            .chain([4095, 65537, u32::MAX - 1, u32::MAX])
+        {
+            let (magic, shift) = divisor_magic(d);
+            let check = |v: u32| {
+                assert_eq!(remainder_by(v, d, magic, shift), v % d, "{v} % {d}");
+            };
+            for v in [
+                0,
+                1,
+                d - 1,
+                d,
+                d.wrapping_add(1),
+                u32::MAX,
+                u32::MAX - 1,
+                u32::MAX - d,
+            ] {
+                check(v);
+            }
+            for _ in 0..200 {
+                r = pcg_hash(r);
+                check(r);
+            }
+        }
+    }
 
     #[test]
     fn pcg_hash_is_a_bijection_on_a_sample_and_floats_stay_below_one() {

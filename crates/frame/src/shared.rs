@@ -241,6 +241,10 @@ gpu_struct! {
         /// uniform pmf of a light costs no integer division per candidate.
         pub bucket_floor: f32 => "f32",
         pub bucket_extra: u32 => "u32",
+        /// `rng::divisor_magic(light_count)`: a light is drawn as r mod N without an
+        /// integer division (`rng::remainder_by`).
+        pub light_magic: u32 => "u32",
+        pub light_shift: u32 => "u32",
         /// How many entries of `moved` (the bounds of the objects that moved since the
         /// previous frame) hold: a shadow ray that meets none of them, to a light that
         /// stayed, sees in this frame what it saw in the previous one (the `twin` shortcut).
@@ -266,6 +270,9 @@ gpu_struct! {
         /// reuse then takes the previous reservoir only from a twin surface, which needs
         /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
         pub still: u32 => "u32",
+        /// WGSL rounds a uniform struct up to 16 bytes.
+        pub pad2: u32 => "u32",
+        pub pad3: u32 => "u32",
     }
 }
 

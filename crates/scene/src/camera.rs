@@ -68,9 +68,12 @@ impl Scene {
         let camera = self.camera.build(width, height);
         let (bucket_floor, bucket_extra) =
             restir_frame::rng::bucket_counts(self.lights.len() as u32);
+        let (light_magic, light_shift) = restir_frame::rng::divisor_magic(self.lights.len() as u32);
         let mut u = FrameUniforms {
             bucket_floor,
             bucket_extra,
+            light_magic,
+            light_shift,
             camera,
             prev_camera: self.prev_camera.build(width, height),
             moved_count: self.moved.len() as u32,
