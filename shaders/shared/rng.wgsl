@@ -34,7 +34,7 @@ fn mul_hi(a: u32, b: u32) -> u32 {
 }
 
 // r mod d from d's magic and shift (restir_frame::rng::divisor_magic): lavapipe divides
-// integers lane by lane, which cost a quarter of `initial_ris`.
+// integers lane by lane.
 fn remainder_by(r: u32, d: u32, magic: u32, shift: u32) -> u32 {
     let q = mul_hi(magic, r);
     let t = ((r - q) >> 1u) + q;

@@ -160,7 +160,7 @@ pub fn divisor_magic(d: u32) -> (u32, u32) {
 
 /// r mod d, exact for every r, from d's [`divisor_magic`]: a multiplication and shifts
 /// instead of an integer division, which a SIMD back end such as lavapipe does lane by
-/// lane (a quarter of `initial_ris` on the seed scene).
+/// lane.
 #[inline(always)]
 pub fn remainder_by(r: u32, d: u32, magic: u32, shift: u32) -> u32 {
     let q = mul_hi(magic, r);
