@@ -6,12 +6,41 @@
 // Twin: restir_cpu::initial_ris.
 
 // With at most POINT_TARGET_TABLE lights, all of them points (the `POINT_TARGETS`
-// override), every light's RIS weight at the pixel is computed once, before the
-// candidates, which then look theirs up: the same values, without a light read, a target
-// and a division per candidate (the seed scene draws 32 candidates from 7 lights); the
-// selected light's target is computed again after them. Module scope: zeroed once per
-// invocation, not per use.
-var<private> point_weights: array<f32, POINT_TARGET_TABLE>;
+// override), a candidate's weight depends only on its light (`point_ris`). Module scope:
+// zeroed once per invocation, not per use.
+var<private> point_counts: array<u32, POINT_TARGET_TABLE>;
+
+// Streaming RIS over M point-light candidates, grouped by light: the candidates are
+// counted per light, then RIS selects among the lights with weights
+// n_l p_hat_l / (M p_src(l)). The same estimator, each light exactly as likely as among
+// the candidates (n_l w_l / w_sum), with one trial per light (draw 3 l + 2) instead of one
+// per candidate (the seed scene draws 32 candidates from 7 lights; a trial is a division
+// and a hash or more) and every light's target computed once. Candidate c's light is
+// drawn as in the general loop.
+fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
+    let m = f32(frame.candidates);
+    for (var c = 0u; c < frame.candidates; c++) {
+        point_counts[sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u))] += 1u;
+    }
+    var w_sum = 0.0;
+    var y = NO_LIGHT;
+    var p_sel = 0.0;
+    for (var l = 0u; l < frame.light_count; l++) {
+        let ph = luminance(unshadowed(g, lights_at(l), 0u));
+        let w = f32(point_counts[l]) * (ph / (m * light_pmf(l)));
+        let before = w_sum;
+        w_sum += w;
+        if w > 0.0 && replaces(w, before, w_sum, key, 3u * l + 2u) {
+            y = l;
+            p_sel = ph;
+        }
+    }
+    var big_w = 0.0;
+    if y != NO_LIGHT {
+        big_w = w_sum / p_sel;
+    }
+    return Reservoir(y, 0u, big_w, m, 0u);
+}
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -25,6 +54,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
+    if POINT_TARGETS {
+        reservoirs_out[i] = point_ris(g, key);
+        return;
+    }
     // The first entry of this block's light tile, when lights are presampled.
     var tile = 0u;
     if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
@@ -32,11 +65,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
     let m = f32(frame.candidates);
-    if POINT_TARGETS {
-        for (var l = 0u; l < frame.light_count; l++) {
-            point_weights[l] = luminance(unshadowed(g, lights_at(l), 0u)) / (m * light_pmf(l));
-        }
-    }
     // Weights are summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     var w_total = 0.0;
@@ -56,17 +84,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w = ph / (m * source_pdf(e, e.pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            if POINT_TARGETS {
-                // A point light: no point drawn.
-                x = Sample(l, 0u);
-                w = point_weights[l];
-            } else {
-                let light = lights_at(l);
-                // A triangle's point from draws past the candidates' (point lights draw none).
-                x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
-                ph = luminance(unshadowed(g, light, x.uv));
-                w = ph / (m * source_pdf(light, light_pmf(l)));
-            }
+            let light = lights_at(l);
+            // A triangle's point from draws past the candidates' (point lights draw none).
+            x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
+            ph = luminance(unshadowed(g, light, x.uv));
+            w = ph / (m * source_pdf(light, light_pmf(l)));
         }
         let before = w_sum;
         w_block += w;
@@ -79,9 +101,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w_total = w_sum;
             w_block = 0.0;
         }
-    }
-    if POINT_TARGETS && y.light != NO_LIGHT {
-        p_sel = luminance(unshadowed(g, lights_at(y.light), 0u));
     }
     var big_w = 0.0;
     if y.light != NO_LIGHT {

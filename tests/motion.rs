@@ -55,13 +55,21 @@ fn unbiased() -> Settings {
     }
 }
 
+/// Every frame passes, or passes at a second, independent set of runs (seeds a million
+/// on): 1/Z's heavy tails fail a frame now and then by chance (in 14 of 76 sequences,
+/// README), a bias at both. The level is squared, the power nearly kept (0.99 -> 0.98).
 fn all_pass(file: &str, s: &Settings, runs: u32) {
-    let v = verdicts(file, s, runs, scene(file).frames().unwrap());
-    let failing: Vec<usize> = (0..v.len())
-        .filter(|&f| v[f] != "PASS")
-        .map(|f| f + 1)
-        .collect();
-    assert!(failing.is_empty(), "{file} {s:?}: frames {failing:?} fail");
+    let frames = scene(file).frames().unwrap();
+    let failing = |seed| -> Vec<usize> {
+        let v = verdicts(file, &Settings { seed, ..s.clone() }, runs, frames);
+        (1..=v.len()).filter(|&f| v[f - 1] != "PASS").collect()
+    };
+    let mut both = failing(s.seed);
+    if !both.is_empty() {
+        let again = failing(s.seed + 1_000_000);
+        both.retain(|f| again.contains(f));
+    }
+    assert!(both.is_empty(), "{file} {s:?}: frames {both:?} fail twice");
 }
 
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous

@@ -39,6 +39,9 @@ fn initial_ris_pixel(
         return Reservoir::EMPTY;
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
+    if u.point_targets != 0 {
+        return point_ris(scene, u, draw, g, key);
+    }
     // The light tile of this pixel's 8 x 8 block, when lights are presampled.
     let tile = (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
         let (bx, by) = (x / LIGHT_TILE_BLOCK, y / LIGHT_TILE_BLOCK);
@@ -47,17 +50,6 @@ fn initial_ris_pixel(
         &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
     });
     let m = u.candidates as f32;
-    // With `point_targets` (few lights, all points) each light's weight at this pixel is
-    // computed once, before the candidates, which then look theirs up (the shader does
-    // the same): the same values, without a target and a division per candidate.
-    let mut point_weights = [0.0f32; POINT_TARGET_TABLE as usize];
-    let weights = u.point_targets != 0;
-    if weights {
-        for l in 0..u.light_count {
-            let ph = target_fn(scene, g, Sample { light: l, uv: 0 });
-            point_weights[l as usize] = ph / (m * light_pmf(scene, u, l));
-        }
-    }
     // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
@@ -67,12 +59,7 @@ fn initial_ris_pixel(
     // scenes with many lights repeat some.
     let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
-        let (x, w, ph) = if weights {
-            let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-            // The selected light's target is computed again after the loop.
-            (Sample { light: l, uv: 0 }, point_weights[l as usize], 0.0)
-        } else {
-            let (x, pdf, ph) = if let Some(tile) = tile {
+        let (x, pdf, ph) = if let Some(tile) = tile {
                 let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
                 let x = Sample {
                     light: e.index,
@@ -95,10 +82,9 @@ fn initial_ris_pixel(
                     target_fn(scene, g, x)
                 };
                 (x, source_pdf(light, light_pmf(scene, u, l)), ph)
-            };
-            // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
-            (x, ph / (m * pdf), ph)
         };
+        // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
+        let w = ph / (m * pdf);
         let before = w_sum;
         w_block += w;
         w_sum = w_total + w_block;
@@ -111,9 +97,6 @@ fn initial_ris_pixel(
             w_block = 0.0;
         }
     }
-    if weights && y.light != NO_LIGHT {
-        p_sel = target_fn(scene, g, y);
-    }
     let w = if y.light != NO_LIGHT {
         w_sum / p_sel
     } else {
@@ -124,6 +107,38 @@ fn initial_ris_pixel(
         uv: y.uv,
         w,
         m: u.candidates as f32,
+        visible: 0,
+    }
+}
+
+/// Streaming RIS over M point-light candidates, grouped by light (`point_targets`: at most
+/// `POINT_TARGET_TABLE` lights, all points): the candidates are counted per light, then
+/// RIS selects among the lights with weights n_l p_hat_l / (M p_src(l)). The same
+/// estimator, each light exactly as likely as among the candidates (n_l w_l / w_sum),
+/// with one trial per light (draw 3 l + 2) instead of one per candidate, and every
+/// light's target computed once. Candidate c's light is drawn as in the general loop.
+fn point_ris(scene: &Scene, u: &FrameUniforms, draw: &LightDraw, g: &GBufferEntry, key: u32) -> Reservoir {
+    let m = u.candidates as f32;
+    let mut point_counts = [0u32; POINT_TARGET_TABLE as usize];
+    for c in 0..u.candidates {
+        point_counts[draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1)) as usize] += 1;
+    }
+    let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
+    for l in 0..u.light_count {
+        let ph = target_fn(scene, g, Sample { light: l, uv: 0 });
+        let w = point_counts[l as usize] as f32 * (ph / (m * light_pmf(scene, u, l)));
+        let before = w_sum;
+        w_sum += w;
+        if w > 0.0 && replaces(w, before, w_sum, key, 3 * l + 2) {
+            y = l;
+            p_sel = ph;
+        }
+    }
+    Reservoir {
+        light: y,
+        uv: 0,
+        w: if y != NO_LIGHT { w_sum / p_sel } else { 0.0 },
+        m,
         visible: 0,
     }
 }
