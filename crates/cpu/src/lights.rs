@@ -15,54 +15,25 @@ pub fn sample_light(scene: &Scene, f: &FrameUniforms, r: u32, coin: u32) -> u32 
     }
 }
 
-/// `r % d` for a divisor fixed over many calls, by a multiplication and shifts
-/// (`rng::remainder_by`, as the shader draws lights) instead of a division.
-#[derive(Clone, Copy)]
-pub struct Remainder {
-    d: u32,
-    magic: u32,
-    shift: u32,
-}
-
-impl Remainder {
-    /// For d = 0 (a frame without lights, which draws none) the remainder by 1.
-    pub fn new(d: u32) -> Self {
-        let (magic, shift) = restir_frame::rng::divisor_magic(d);
-        Remainder { d, magic, shift }
-    }
-    #[inline]
-    pub fn of(&self, r: u32) -> u32 {
-        restir_frame::rng::remainder_by(r, self.d, self.magic, self.shift)
-    }
-}
-
-/// [`sample_light`] for many draws in one frame, the same lights: the divisor's remainder
-/// prepared once (`initial_ris` draws 15 million at 800x600; 5-7% of the pass).
+/// [`sample_light`] for many draws in one frame, the same lights: the bucket r mod N
+/// taken as the shader takes it, by a multiplication and shifts from the frame's magic
+/// number (`rng::remainder_by`, `FrameUniforms::light_magic`) instead of a division
+/// (`initial_ris` draws 15 million at 800x600).
 pub struct LightDraw<'a> {
     scene: &'a Scene,
-    uniform: bool,
-    rem: Remainder,
+    f: &'a FrameUniforms,
 }
 
 impl<'a> LightDraw<'a> {
-    pub fn new(scene: &'a Scene, f: &FrameUniforms) -> Self {
-        let uniform = f.light_sampler == LIGHT_SAMPLER_UNIFORM;
-        let n = if uniform {
-            f.light_count
-        } else {
-            scene.light_table.len() as u32
-        };
-        LightDraw {
-            scene,
-            uniform,
-            rem: Remainder::new(n),
-        }
+    pub fn new(scene: &'a Scene, f: &'a FrameUniforms) -> Self {
+        LightDraw { scene, f }
     }
     /// The light [`sample_light`] draws from `r` and `coin`.
     #[inline]
     pub fn sample(&self, r: u32, coin: u32) -> u32 {
-        let i = self.rem.of(r);
-        if self.uniform {
+        let f = self.f;
+        let i = restir_frame::rng::remainder_by(r, f.light_count, f.light_magic, f.light_shift);
+        if f.light_sampler == LIGHT_SAMPLER_UNIFORM {
             i
         } else {
             power(self.scene).pick(i, coin)

@@ -163,32 +163,24 @@ mod tests {
     use crate::run_dispatch;
     use restir_frame::*;
 
-    /// Every buffer after each of 4 frames of `file` at 40x30, with `still` as
-    /// `Scene::frame_uniforms` sets it, or forced to `still`.
-    fn frames_of(file: &str, settings: &Settings, still: Option<bool>) -> Vec<Vec<u8>> {
+    /// Every buffer after each of 4 frames of `file` at 40x30, `still` forced to the value
+    /// given; and whether `Scene::frame_uniforms` set it in every frame.
+    fn frames(file: &str, settings: &Settings, still: bool) -> (Vec<Vec<u8>>, bool) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(file);
         let scene = restir_scene::load_scene(&path).unwrap();
-        let mut s = FrameState::new(40, 30);
-        let mut out = Vec::new();
+        let (mut s, mut out, mut set) = (FrameState::new(40, 30), Vec::new(), true);
         for f in 0..4 {
             let scene = scene.at(f);
             let mut u = scene.frame_uniforms(settings, 40, 30, f);
-            u.still = still.map_or(u.still, |v| v as u32);
+            set &= u.still == 1;
+            u.still = still as u32;
             s.begin_frame();
             for d in settings.schedule() {
                 run_dispatch(&scene, &u, &d, &mut s);
             }
             out.push(s.buffers().iter().flat_map(|(_, b)| b.to_vec()).collect());
         }
-        out
-    }
-
-    /// The seed scene's frames, `still` (1 in every frame, as set) or forced to 0.
-    fn frames(settings: &Settings, still: bool) -> Vec<Vec<u8>> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/seed_checker.toml");
-        let scene = restir_scene::load_scene(&path).unwrap();
-        assert!((0..4).all(|f| scene.frame_uniforms(settings, 40, 30, f).still == 1));
-        frames_of("seed_checker.toml", settings, Some(still))
+        (out, set)
     }
 
     /// `still` forced on frames whose lights move: twin sources then need rays, and the
@@ -202,7 +194,7 @@ mod tests {
             spatial_radius: 6.0,
             ..Settings::default()
         };
-        frames_of("moving_lights.toml", &settings, Some(true));
+        frames("moving_lights.toml", &settings, true);
     }
 
     /// In a still frame taking only twin temporal sources rejects none that the general
@@ -217,7 +209,9 @@ mod tests {
                 spatial_radius: 6.0,
                 ..Settings::default()
             };
-            let (general, still) = (frames(&settings, false), frames(&settings, true));
+            let (general, set) = frames("seed_checker.toml", &settings, false);
+            assert!(set, "the seed scene is still in every frame");
+            let (still, _) = frames("seed_checker.toml", &settings, true);
             for (f, (a, b)) in general.iter().zip(&still).enumerate() {
                 assert!(a == b, "unbiased {unbiased} {mis:?}: frame {f} differs");
             }

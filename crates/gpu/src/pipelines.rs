@@ -16,6 +16,23 @@ pub fn pass_source(pass: Pass) -> &'static str {
     pass_file(pass.name()).expect("every pass has shaders/<name>.wgsl")
 }
 
+/// The names of [`Mode`]'s overrides that a pass's module reads (anywhere but their
+/// declarations: the generated texel readers read `TRIANGLE_LIGHTS`): its pipelines are
+/// specialised on these only, so that a mode field that changes between frames (`still`)
+/// builds no second pipeline of a pass that ignores it (on lavapipe each build is a JIT
+/// compilation).
+pub fn used_overrides(pass: Pass) -> Vec<&'static str> {
+    let text = shader_source(pass).replacen(&Mode::wgsl_overrides(), "", 1);
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let words: std::collections::HashSet<&str> = text.split(|c: char| !ident(c)).collect();
+    let mode = Mode::of(&Settings::default().mode_uniforms(1.0));
+    mode.overrides()
+        .iter()
+        .map(|(n, _, _)| *n)
+        .filter(|n| words.contains(n))
+        .collect()
+}
+
 /// The whole WGSL module of a pass.
 pub fn shader_source(pass: Pass) -> String {
     let mut s = String::new();
@@ -94,11 +111,15 @@ impl Mode {
     }
 }
 
-/// Shader modules, built once, and pipelines per (pass, mode), built on first use.
+/// The values a pipeline is built with: the overrides its pass reads (name, value bits).
+type Constants = Vec<(&'static str, u64)>;
+
+/// Shader modules, built once, and pipelines per (pass, the mode's values of the overrides
+/// the pass reads), built on first use.
 pub struct Pipelines {
     layout: wgpu::PipelineLayout,
-    modules: HashMap<Pass, wgpu::ShaderModule>,
-    cache: HashMap<(Pass, Mode), wgpu::ComputePipeline>,
+    modules: HashMap<Pass, (wgpu::ShaderModule, Vec<&'static str>)>,
+    cache: HashMap<(Pass, Constants), wgpu::ComputePipeline>,
 }
 
 impl Pipelines {
@@ -115,7 +136,7 @@ impl Pipelines {
                         })
                 },
             )?;
-            modules.insert(p, module);
+            modules.insert(p, (module, used_overrides(p)));
         }
         Ok(Pipelines {
             layout,
@@ -130,16 +151,24 @@ impl Pipelines {
         pass: Pass,
         mode: Mode,
     ) -> Result<&wgpu::ComputePipeline> {
-        if !self.cache.contains_key(&(pass, mode)) {
+        let (module, used) = &self.modules[&pass];
+        let key: Constants = mode
+            .overrides()
+            .iter()
+            .filter(|(n, _, _)| used.contains(n))
+            .map(|(n, _, v)| (*n, v.to_bits()))
+            .collect();
+        if !self.cache.contains_key(&(pass, key.clone())) {
+            // The others keep their declared defaults: the pass never reads them.
             let constants: Vec<(&str, f64)> =
-                mode.overrides().iter().map(|(n, _, v)| (*n, *v)).collect();
+                key.iter().map(|(n, v)| (*n, f64::from_bits(*v))).collect();
             let what = format!("building the pipeline of pass {} ({mode:?})", pass.name());
             let pipeline = ctx.checked(&what, || {
                 ctx.device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some(&crate::label(pass)),
                         layout: Some(&self.layout),
-                        module: &self.modules[&pass],
+                        module,
                         entry_point: Some("main"),
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
@@ -148,9 +177,9 @@ impl Pipelines {
                         cache: None,
                     })
             })?;
-            self.cache.insert((pass, mode), pipeline);
+            self.cache.insert((pass, key.clone()), pipeline);
         }
-        Ok(&self.cache[&(pass, mode)])
+        Ok(&self.cache[&(pass, key)])
     }
 }
 

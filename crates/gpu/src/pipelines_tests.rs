@@ -82,6 +82,33 @@ fn every_binding_is_a_resource_table_row() {
     assert_eq!(seen, RESOURCES.len());
 }
 
+/// A pass's pipelines are specialised on the overrides its module reads, as naga finds
+/// them (an `Override` expression in any function), and a pass that ignores one is built
+/// once whatever its value: `still` changes between frames and only temporal reuse reads it.
+#[test]
+fn pipelines_specialise_on_the_overrides_their_pass_reads() {
+    for pass in Pass::ALL {
+        let (m, _) = module(pass);
+        let bodies = m.functions.iter().map(|(_, f)| f);
+        let mut read = BTreeSet::new();
+        for f in bodies.chain(m.entry_points.iter().map(|e| &e.function)) {
+            for (_, e) in f.expressions.iter() {
+                if let naga::Expression::Override(h) = e {
+                    read.insert(m.overrides[*h].name.clone().unwrap());
+                }
+            }
+        }
+        let used: BTreeSet<String> = used_overrides(pass).iter().map(|n| n.to_string()).collect();
+        assert_eq!(used, read, "{}", pass.name());
+        assert_eq!(
+            used.contains("STILL"),
+            pass == Pass::TemporalReuse,
+            "{}",
+            pass.name()
+        );
+    }
+}
+
 #[test]
 fn overrides_are_the_mode_fields() {
     let (m, _) = module(Pass::Shade);
