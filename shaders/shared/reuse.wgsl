@@ -175,7 +175,9 @@ fn trace_sources(acc: ptr<function, Mis>, q: Receiver, need: vec4<u32>, c: Combi
     var left = need;
     loop {
         let n = bits_first(left);
-        if n == 128u {
+        // Source 0 (the pixel) joins first: where it does not see y, W is 0 whatever the
+        // other sources add, so their rays would change nothing.
+        if n == 128u || (n > 0u && !(*acc).canonical_sees) {
             break;
         }
         bits_clear(&left, n);

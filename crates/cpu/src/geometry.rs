@@ -18,6 +18,7 @@ pub fn luminance(c: Vec3) -> f32 {
 }
 
 /// Distance along a unit direction to a sphere, or infinity; hits at t <= tmin are ignored.
+#[inline(always)]
 pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     // Ray Tracing Gems ch. 7: the closest-approach form keeps precision for small spheres.
     let oc = o - c;
@@ -41,6 +42,7 @@ pub fn hit_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmin: f32) -> f32 {
 
 /// Distance to a parallelogram (or with `triangle` the triangle p, p + u, p + v) and the
 /// hit's (a, b) coordinates along its edges. Zero-area shapes are never hit.
+#[inline(always)]
 pub fn hit_quad(
     p: Vec3,
     u: Vec3,
@@ -73,6 +75,7 @@ pub fn hit_quad(
     (t, a, b)
 }
 
+#[inline(always)]
 pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
     if p.kind == PRIM_SPHERE {
         hit_sphere(v3(p.p), p.radius, o, d, tmin)

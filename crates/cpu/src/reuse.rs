@@ -118,7 +118,9 @@ fn trace_sources(
     c: &Combine,
 ) {
     let (mut left, y) = (need, c.y);
-    while let Some(n) = left.first() {
+    // Source 0 (the pixel) joins first: where it does not see y, W is 0 whatever the
+    // other sources add, so their rays would change nothing.
+    while let Some(n) = left.first().filter(|&n| n == 0 || mis.canonical_sees) {
         left.clear(n);
         let s = source(n);
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");

@@ -130,3 +130,53 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     let out = reuse(&scene, &u, &g, 9, 2, false, |_| source(g, r, true, true));
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }
+
+/// A pixel under a blocker (a quad between it and the light) receives a neighbour's sample
+/// that two other neighbours, holding nothing, would need rays for: 1/Z traces the pixel's
+/// own ray first and, since it is blocked (W = 0 whatever Z is), none of theirs.
+#[test]
+fn a_blocked_pixel_traces_no_neighbour_rays() {
+    let text = format!(
+        "{FLOOR}\n[[quads]]\norigin = [-0.5, -0.5, 1.0]\nedge_u = [1.25, 0.0, 0.0]\n\
+         edge_v = [0.0, 1.0, 0.0]\nmaterial = \"m\"\n"
+    );
+    let scene = restir_scene::parse_scene(std::path::Path::new("blocked.toml"), &text).unwrap();
+    let (_, u, g) = setup(true, MisMode::OneOverZ);
+    let u = FrameUniforms {
+        ray_offset: scene.ray_offset(),
+        ..u
+    };
+    let lit = GBufferEntry {
+        position: [1.8, 1.8, 0.0],
+        ..g
+    };
+    let held = Reservoir {
+        light: 0,
+        uv: 0,
+        w: 0.5,
+        m: 2.0,
+        visible: 1,
+    };
+    let empty = Reservoir {
+        light: NO_LIGHT,
+        w: 0.0,
+        ..held
+    };
+    let sources = [
+        source(g, empty, true, false),
+        source(lit, held, true, false),
+        source(lit, empty, true, false),
+        source(lit, empty, true, false),
+    ];
+    crate::traversal::take_thread_rays();
+    let out = reuse(&scene, &u, &g, 9, 4, false, |n| sources[n as usize]);
+    assert_eq!((out.light, out.w, out.m), (0, 0.0, 8.0));
+    assert_eq!(crate::traversal::take_thread_rays(), 1);
+    // The neighbours' surface sees the light: unblocked, each of them needs its ray.
+    let out = reuse(&scene, &u, &lit, 9, 4, false, |n| Source {
+        g: lit,
+        ..sources[n as usize]
+    });
+    assert!(out.w > 0.0);
+    assert_eq!(crate::traversal::take_thread_rays(), 3);
+}

@@ -20,8 +20,14 @@ thread_local! {
 /// The rays traced since the last call, on rayon's threads and this one (benches/rays.rs
 /// reports rays per pixel per pass with it).
 pub fn take_ray_count() -> u64 {
-    let pool: u64 = rayon::broadcast(|_| RAYS.with(|c| c.take())).iter().sum();
-    pool + RAYS.with(|c| c.take())
+    let pool: u64 = rayon::broadcast(|_| take_thread_rays()).iter().sum();
+    pool + take_thread_rays()
+}
+
+/// The rays traced on this thread alone since its last call (a unit test's count, which
+/// other tests' rays on rayon's threads do not disturb).
+pub(crate) fn take_thread_rays() -> u64 {
+    RAYS.with(|c| c.take())
 }
 
 fn count_ray() {
@@ -52,6 +58,7 @@ fn bytes4(b: &[u8; 8], h: usize) -> Vec4 {
 /// 0 <= t <= tmax, as obvhs's hit mask (inner children in the high byte by traversal
 /// order, leaf primitives in the low 24 bits): obvhs's `intersect_ray_simd`, four children
 /// at a time, with 0 for its 1e-4 and the planes' order taken from the inverse's sign.
+#[inline(always)]
 fn node_hits(n: &CwBvhNode, o: Vec3A, inv: Vec3A, tmax: f32, oct_inv4: u32) -> u32 {
     let scale = n.compute_extent() * inv;
     let origin = (Vec3A::from(n.p) - o) * inv;
@@ -101,6 +108,48 @@ fn node_hits(n: &CwBvhNode, o: Vec3A, inv: Vec3A, tmax: f32, oct_inv4: u32) -> u
 /// The nearest primitive (index into `prims`, t) with 0 < t < tmax, or with `any` the
 /// first found.
 fn trace(
+    bvh: &CwBvh,
+    prims: &[Primitive],
+    o: Vec3,
+    d: Vec3,
+    tmax: f32,
+    any: bool,
+) -> Option<(u32, f32)> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has the features `trace_avx2` is compiled for.
+        return unsafe { trace_avx2(bvh, prims, o, d, tmax, any) };
+    }
+    trace_in(bvh, prims, o, d, tmax, any)
+}
+
+/// Whether this CPU runs `trace_avx2` (std caches the answer).
+#[cfg(target_arch = "x86_64")]
+fn has_avx2() -> bool {
+    std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+}
+
+/// `trace` compiled for AVX2 (the build targets baseline x86-64, SSE2), chosen at run time
+/// as Embree chooses its ISA: the twin's traversal passes took 0.75x the time. The same
+/// operations in the same order give the same bits: Rust never contracts a * b + c into
+/// an FMA, so enabling `fma` only lets explicit `mul_add`s (there are none) use it
+/// (`avx2_traversal_is_the_baseline_one`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn trace_avx2(
+    bvh: &CwBvh,
+    prims: &[Primitive],
+    o: Vec3,
+    d: Vec3,
+    tmax: f32,
+    any: bool,
+) -> Option<(u32, f32)> {
+    trace_in(bvh, prims, o, d, tmax, any)
+}
+
+/// `trace`'s body, inlined into both builds of it with everything it calls.
+#[inline(always)]
+fn trace_in(
     bvh: &CwBvh,
     prims: &[Primitive],
     o: Vec3,
@@ -184,4 +233,52 @@ pub fn occluded_from(
         return false;
     }
     any_hit_in(scene, previous, o, to / dist, tmax)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the traversal finds the same primitive at the same t, to the bit,
+    /// as the baseline one, for closest and any hits, on triangles (the bunny), spheres and
+    /// parallelograms (the seed scene).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn avx2_traversal_is_the_baseline_one() {
+        assert!(
+            has_avx2(),
+            "this CPU has no AVX2: there is only the baseline traversal to test"
+        );
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let (mut traced, mut hits) = (0, 0);
+        for file in ["bunny.toml", "seed_checker.toml"] {
+            let scene = restir_scene::load_scene(&root.join(file)).unwrap();
+            let bvh = scene.bvh.wide.as_ref().unwrap();
+            let (lo, hi) = scene.bvh.bounds;
+            let f = |k: u32| restir_frame::rng::rng_f32(0x5eed, k);
+            for i in 0..20_000u32 {
+                let at = |k| Vec3::from(lo.lerp(hi, f(8 * i + k).into()));
+                let o = Vec3::new(at(0).x, at(1).y, at(2).z) * 1.2;
+                let d = (Vec3::new(f(8 * i + 3), f(8 * i + 4), f(8 * i + 5)) - 0.5)
+                    .normalize_or(Vec3::Z);
+                let tmax = if i % 2 == 0 {
+                    f32::INFINITY
+                } else {
+                    10.0 * f(8 * i + 6)
+                };
+                let any = i % 3 == 0;
+                let base = trace_in(bvh, &scene.primitives, o, d, tmax, any);
+                // SAFETY: asserted above.
+                let avx2 = unsafe { trace_avx2(bvh, &scene.primitives, o, d, tmax, any) };
+                let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
+                assert_eq!(bits(base), bits(avx2), "{file} ray {i}: {o} {d} {tmax}");
+                traced += 1;
+                hits += base.is_some() as u32;
+            }
+        }
+        assert!(
+            hits > traced / 10 && hits < traced,
+            "{hits} hits of {traced}"
+        );
+    }
 }
