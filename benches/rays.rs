@@ -7,7 +7,9 @@
 //! is installed (Debian's libembree-dev), for Embree tracing the same rays over the same
 //! triangles, parallelograms and spheres (benches/embree/rays.c, built here with cc; one
 //! ray at a time and in packets of 8, OpenMP over every core). Median of `--repeats` runs
-//! after one warm-up. Writes target/bench/rays.csv and prints the table; then, per pass of
+//! after one warm-up, the tracers taking turns (round r runs every tracer over every set
+//! once), so that the machine's drift over the minute moves all of them alike and their
+//! ratios hold. Writes target/bench/rays.csv and prints the table; then, per pass of
 //! a real seed-scene frame (biased, 1/Z, pairwise), rays per pixel and ms per million rays
 //! on both backends (target/bench/rays_per_pass.csv). Beside them the obvhs CWBVH row: the
 //! same rays through obvhs's 8-wide compressed BVH on the CPU, what a wide layout would give.
@@ -37,6 +39,10 @@ struct RaySet {
     /// origin, tnear, direction, tfar.
     rays: Vec<[f32; 8]>,
 }
+
+/// One round of a tracer: a timed run over every ray set (Embree's process answers for
+/// both of its tracers); a tracer warms up inside its first round, which is not counted.
+type Round<'a> = Box<dyn FnMut() -> Vec<Row> + 'a>;
 
 /// A tracer's result for one set.
 struct Row {
@@ -100,11 +106,13 @@ fn main() {
             scene.primitives.len(),
             scene.lights.len()
         );
-        let (sets, mut rows) = ours(&ctx, scene, w, h, repeats);
-        rows.extend(cwbvh::cwbvh_rows(scene, &sets, repeats));
+        let (sets, mut tracers) = ours(&ctx, scene, w, h);
+        tracers.extend(cwbvh::cwbvh_round(scene, &sets));
         if let Some(exe) = &embree {
-            rows.extend(embree::run_embree(exe, scene, &sets, repeats));
+            tracers.extend(embree::embree_round(exe, scene, &sets));
         }
+        let rows = interleaved(&mut tracers, repeats);
+        drop(tracers);
         print_rows(name, &sets, &rows, &mut csv);
     }
     let dir = Path::new(REPO).join("target/bench");
@@ -122,14 +130,44 @@ fn main() {
     println!("\nwrote {} and {}", path.display(), per_path.display());
 }
 
-/// Our two tracers on the three ray sets; returns the sets (for Embree) and the rows.
-fn ours(
-    ctx: &GpuContext,
-    scene: &restir_scene::Scene,
+/// Rounds of every tracer, round 0 the warm-up; each (tracer, set)'s median time.
+fn interleaved(tracers: &mut [Round], repeats: usize) -> Vec<Row> {
+    let mut all: Vec<Row> = Vec::new();
+    for round in 0..=repeats {
+        for t in tracers.iter_mut() {
+            let rows = t();
+            if round > 0 {
+                all.extend(rows);
+            }
+        }
+    }
+    let mut out: Vec<Row> = Vec::new();
+    for r in &all {
+        if !out.iter().any(|o| o.tracer == r.tracer && o.set == r.set) {
+            let ms = all
+                .iter()
+                .filter(|o| o.tracer == r.tracer && o.set == r.set)
+                .map(|o| o.ms);
+            out.push(Row {
+                tracer: r.tracer.clone(),
+                set: r.set,
+                rays: r.rays,
+                hits: r.hits,
+                ms: median(ms.collect()),
+            });
+        }
+    }
+    out
+}
+
+/// Our two tracers on the three ray sets: the sets (primary rays from the CPU twin's
+/// G-buffer pass, shadow rays from its surfaces) and a round of each.
+fn ours<'a>(
+    ctx: &'a GpuContext,
+    scene: &'a restir_scene::Scene,
     w: u32,
     h: u32,
-    repeats: usize,
-) -> (Vec<RaySet>, Vec<Row>) {
+) -> (Vec<RaySet>, Vec<Round<'a>>) {
     let settings = Settings::default();
     let u = scene.frame_uniforms(&settings, w, h, 0);
     let mut st = FrameState::new(w, h);
@@ -140,31 +178,8 @@ fn ours(
         input: Slot::A,
         output: Slot::B,
     };
-    let mut rows = Vec::new();
-    let gpu_ms = |gpu: &mut GpuRenderer, st: &FrameState, pass| {
-        gpu.write_state(st).unwrap();
-        let runs: Vec<f64> = (0..=repeats)
-            .map(|_| gpu.run(&u, &[dispatch(pass)]).unwrap().dispatches[0].ms)
-            .collect();
-        median(runs[1..].to_vec())
-    };
-    let cpu_ms = |f: &mut dyn FnMut()| {
-        f();
-        median(
-            (0..repeats)
-                .map(|_| {
-                    let t = Instant::now();
-                    f();
-                    t.elapsed().as_secs_f64() * 1e3
-                })
-                .collect(),
-        )
-    };
-
-    // Primary rays: pass gbuffer.
-    let ms = cpu_ms(&mut || restir_cpu::gbuffer::gbuffer(scene, &u, &mut st.gbuffer_current));
+    restir_cpu::gbuffer::gbuffer(scene, &u, &mut st.gbuffer_current);
     let gbuf = st.gbuffer_current.clone();
-    let hits = gbuf.iter().filter(|g| g.hit != 0).count();
     let pixels = (w * h) as usize;
     let primary: Vec<[f32; 8]> = (0..pixels as u32)
         .map(|i| {
@@ -172,24 +187,11 @@ fn ours(
             [o.x, o.y, o.z, 0.0, d.x, d.y, d.z, f32::INFINITY]
         })
         .collect();
-    let row = |tracer: &str, set, rays, hits, ms| Row {
-        tracer: tracer.into(),
-        set,
-        rays,
-        hits,
-        ms,
-    };
-    rows.push(row("CPU twin", "primary", pixels, hits, ms));
-    let ms = gpu_ms(&mut gpu, &st, Pass::Gbuffer);
-    let got = gpu.read_state().unwrap().gbuffer_current;
-    let gpu_hits = got.iter().filter(|g| g.hit != 0).count();
-    rows.push(row("WGSL", "primary", pixels, gpu_hits, ms));
     let mut sets = vec![RaySet {
         name: "primary",
         kind: 0,
         rays: primary,
     }];
-
     // Shadow rays: pass visibility, from every surface to its reservoir's light.
     let n = scene.lights.len().max(1) as u64;
     let shadow: [(&'static str, Box<dyn Fn(usize) -> u32>); 2] = [
@@ -199,6 +201,7 @@ fn ours(
             Box::new(move |i| ((i as u64).wrapping_mul(2654435761) >> 7) as u32 % n as u32),
         ),
     ];
+    let mut reservoirs: Vec<Vec<Reservoir>> = Vec::new();
     for (name, light_of) in shadow {
         if scene.lights.is_empty() {
             break;
@@ -212,22 +215,6 @@ fn ours(
                 visible: 0,
             })
             .collect();
-        let mut out = res.clone();
-        let ms = cpu_ms(&mut || {
-            out.copy_from_slice(&res);
-            restir_cpu::visibility::visibility(scene, &u, &gbuf, &mut out)
-        });
-        let blocked = |r: &[Reservoir]| {
-            r.iter()
-                .zip(&gbuf)
-                .filter(|(r, g)| g.hit != 0 && r.w == 0.0)
-                .count()
-        };
-        rows.push(row("CPU twin", name, hits, blocked(&out), ms));
-        *st.slot_mut(Slot::B) = res.clone();
-        let ms = gpu_ms(&mut gpu, &st, Pass::Visibility);
-        let got = gpu.read_state().unwrap();
-        rows.push(row("WGSL", name, hits, blocked(got.slot(Slot::B)), ms));
         let off = u.ray_offset;
         let rays = gbuf
             .iter()
@@ -248,8 +235,63 @@ fn ours(
             kind: 1,
             rays,
         });
+        reservoirs.push(res);
     }
-    (sets, rows)
+    let names: Vec<&'static str> = sets.iter().map(|s| s.name).collect();
+    let surfaces = gbuf.iter().filter(|g| g.hit != 0).count();
+    let blocked = move |r: &[Reservoir], gbuf: &[GBufferEntry]| {
+        r.iter()
+            .zip(gbuf)
+            .filter(|(r, g)| g.hit != 0 && r.w == 0.0)
+            .count()
+    };
+    let row = |tracer: &str, set, rays, hits, ms| Row {
+        tracer: tracer.into(),
+        set,
+        rays,
+        hits,
+        ms,
+    };
+    let cpu = {
+        let (names, reservoirs, mut st) = (names.clone(), reservoirs.clone(), st.clone());
+        Box::new(move || {
+            let t = Instant::now();
+            restir_cpu::gbuffer::gbuffer(scene, &u, &mut st.gbuffer_current);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            let hits = st.gbuffer_current.iter().filter(|g| g.hit != 0).count();
+            let mut rows = vec![row("CPU twin", names[0], pixels, hits, ms)];
+            for (k, res) in reservoirs.iter().enumerate() {
+                let mut out = res.clone();
+                let t = Instant::now();
+                restir_cpu::visibility::visibility(scene, &u, &gbuf, &mut out);
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                let hits = blocked(&out, &gbuf);
+                rows.push(row("CPU twin", names[k + 1], surfaces, hits, ms));
+            }
+            rows
+        }) as Round<'a>
+    };
+    let wgsl = Box::new(move || {
+        gpu.write_state(&st).unwrap();
+        let ms = gpu.run(&u, &[dispatch(Pass::Gbuffer)]).unwrap().dispatches[0].ms;
+        let got = gpu.read_state().unwrap();
+        let hits = got.gbuffer_current.iter().filter(|g| g.hit != 0).count();
+        let mut rows = vec![row("WGSL", names[0], pixels, hits, ms)];
+        for (k, res) in reservoirs.iter().enumerate() {
+            *st.slot_mut(Slot::B) = res.clone();
+            gpu.write_state(&st).unwrap();
+            let ms = gpu
+                .run(&u, &[dispatch(Pass::Visibility)])
+                .unwrap()
+                .dispatches[0]
+                .ms;
+            let got = gpu.read_state().unwrap();
+            let hits = blocked(got.slot(Slot::B), &st.gbuffer_current);
+            rows.push(row("WGSL", names[k + 1], surfaces, hits, ms));
+        }
+        rows
+    }) as Round<'a>;
+    (sets, vec![cpu, wgsl])
 }
 
 fn print_rows(scene: &str, sets: &[RaySet], rows: &[Row], csv: &mut String) {

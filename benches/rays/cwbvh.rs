@@ -1,11 +1,12 @@
 //! The obvhs CWBVH row of `cargo bench --bench rays`.
 
-use super::{median, RaySet, Row};
+use super::{RaySet, Round, Row};
 use std::time::Instant;
 
 /// obvhs's compressed wide BVH (CWBVH, 8 children a node) traversed on the CPU over the same
-/// primitives and rays: what a wide layout would give the CPU twin.
-pub fn cwbvh_rows(scene: &restir_scene::Scene, sets: &[RaySet], repeats: usize) -> Vec<Row> {
+/// primitives and rays: what a wide layout would give the CPU twin. A round of it, or none
+/// for an empty scene.
+pub fn cwbvh_round<'a>(scene: &'a restir_scene::Scene, sets: &'a [RaySet]) -> Option<Round<'a>> {
     use rayon::prelude::*;
     let aabbs: Vec<_> = scene
         .primitives
@@ -13,7 +14,7 @@ pub fn cwbvh_rows(scene: &restir_scene::Scene, sets: &[RaySet], repeats: usize) 
         .map(restir_scene::bvh::primitive_aabb)
         .collect();
     if aabbs.is_empty() {
-        return Vec::new();
+        return None;
     }
     let t = Instant::now();
     let bvh = obvhs::cwbvh::builder::build_cwbvh(
@@ -26,7 +27,7 @@ pub fn cwbvh_rows(scene: &restir_scene::Scene, sets: &[RaySet], repeats: usize) 
         t.elapsed().as_secs_f64() * 1e3
     );
     let prims = &scene.primitives;
-    let trace = |s: &RaySet| -> usize {
+    let trace = move |s: &RaySet| -> usize {
         s.rays
             .par_iter()
             .filter(|r| {
@@ -51,25 +52,19 @@ pub fn cwbvh_rows(scene: &restir_scene::Scene, sets: &[RaySet], repeats: usize) 
             })
             .count()
     };
-    sets.iter()
-        .map(|s| {
-            let hits = trace(s);
-            let ms = median(
-                (0..repeats)
-                    .map(|_| {
-                        let t = Instant::now();
-                        trace(s);
-                        t.elapsed().as_secs_f64() * 1e3
-                    })
-                    .collect(),
-            );
-            Row {
-                tracer: "obvhs CWBVH".into(),
-                set: s.name,
-                rays: s.rays.len(),
-                hits,
-                ms,
-            }
-        })
-        .collect()
+    Some(Box::new(move || {
+        sets.iter()
+            .map(|s| {
+                let t = Instant::now();
+                let hits = trace(s);
+                Row {
+                    tracer: "obvhs CWBVH".into(),
+                    set: s.name,
+                    rays: s.rays.len(),
+                    hits,
+                    ms: t.elapsed().as_secs_f64() * 1e3,
+                }
+            })
+            .collect()
+    }))
 }

@@ -1,7 +1,7 @@
 //! Embree's rows of `cargo bench --bench rays`: builds benches/embree/rays.c where Embree 3
 //! is installed, hands it the scene and the ray sets, reads its times.
 
-use super::{RaySet, Row, REPO};
+use super::{RaySet, Round, Row, REPO};
 use restir_frame::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -29,13 +29,13 @@ pub fn build_embree() -> Option<PathBuf> {
     Some(exe)
 }
 
-/// Writes the scene's primitives and the ray sets, runs the harness, reads its rows.
-pub fn run_embree(
-    exe: &Path,
+/// Writes the scene's primitives and the ray sets for the harness; a round runs it once
+/// (a warm-up and one timed run of each set, after its build), for both of its tracers.
+pub fn embree_round<'a>(
+    exe: &'a Path,
     scene: &restir_scene::Scene,
-    sets: &[RaySet],
-    repeats: usize,
-) -> Vec<Row> {
+    sets: &'a [RaySet],
+) -> Option<Round<'a>> {
     let v = |a: [f32; 3]| glam::Vec3::from(a);
     let (mut tri, mut quad, mut sph) = (Vec::<f32>::new(), Vec::<f32>::new(), Vec::<f32>::new());
     let (mut nt, mut nq, mut ns) = (0u32, 0u32, 0u32);
@@ -76,35 +76,42 @@ pub fn run_embree(
     }
     let input = exe.with_extension("in");
     std::fs::write(&input, bytes).unwrap();
-    let out = Command::new(exe)
-        .arg(&input)
-        .arg(repeats.to_string())
-        .output()
-        .expect("run embree_rays");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    if !out.status.success() {
-        println!(
-            "embree_rays failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        return Vec::new();
-    }
-    let mut rows = Vec::new();
-    for line in text.lines() {
-        let f: Vec<&str> = line.split_whitespace().collect();
-        match f.as_slice() {
-            ["build_ms", ms, "threads", t] => println!("Embree build {ms} ms, {t} threads"),
-            ["set", k, "api", api, "rays", n, "hits", hits, "median_ms", ms, ..] => {
-                rows.push(Row {
-                    tracer: format!("Embree {api}"),
-                    set: sets[k.parse::<usize>().unwrap()].name,
-                    rays: n.parse().unwrap(),
-                    hits: hits.parse().unwrap(),
-                    ms: ms.parse().unwrap(),
-                })
+    let mut first = true;
+    Some(Box::new(move || {
+        let out = Command::new(exe)
+            .arg(&input)
+            .arg("1")
+            .output()
+            .expect("run embree_rays");
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        if !out.status.success() {
+            if first {
+                let err = String::from_utf8_lossy(&out.stderr);
+                println!("embree_rays failed: {err}: its rows are skipped");
             }
-            _ => {}
+            first = false;
+            return Vec::new();
         }
-    }
-    rows
+        let mut rows = Vec::new();
+        for line in text.lines() {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            match f.as_slice() {
+                ["build_ms", ms, "threads", t] if first => {
+                    println!("Embree build {ms} ms, {t} threads")
+                }
+                ["set", k, "api", api, "rays", n, "hits", hits, "median_ms", ms, ..] => {
+                    rows.push(Row {
+                        tracer: format!("Embree {api}"),
+                        set: sets[k.parse::<usize>().unwrap()].name,
+                        rays: n.parse().unwrap(),
+                        hits: hits.parse().unwrap(),
+                        ms: ms.parse().unwrap(),
+                    })
+                }
+                _ => {}
+            }
+        }
+        first = false;
+        rows
+    }))
 }
