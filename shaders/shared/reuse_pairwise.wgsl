@@ -39,12 +39,14 @@ fn pairwise_needs_rays(need: ptr<function, vec4<u32>>, gq: GBufferEntry, own: Re
     }
 }
 
-// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit. (Sharing
-// one answer between neighbours that hold the same light saved 16% of these rays and cost
-// lavapipe 25% more time in finding them: not done.)
+// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit. From the
+// pixel to a point light the ray is the same whichever neighbour holds the light: traced
+// once a light (a bit for each of lights 0-31 asked and hit).
 fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
     var left = need;
     var blocked = vec4<u32>(0u);
+    var asked = 0u;
+    var hit = 0u;
     loop {
         let b = bits_first(left);
         if b == 128u {
@@ -60,7 +62,17 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
             y = sample_of(own);
             sl = source_light(b >> 1u, y.light);
         }
-        if occluded_from(g, light_point(sl.light, y.uv), sl.previous) {
+        var bit = 0u;
+        if (b & 1u) == 0u && sl.light.area == 0.0 && y.light < 32u {
+            bit = 1u << y.light;
+        }
+        var occluded = (hit & bit) != 0u;
+        if (asked & bit) == 0u {
+            occluded = occluded_from(g, light_point(sl.light, y.uv), sl.previous);
+        }
+        asked |= bit;
+        if occluded {
+            hit |= bit;
             bits_set(&blocked, b);
         }
     }

@@ -46,6 +46,9 @@ pub(super) fn trace_pairs(
 ) -> Bits {
     let mut blocked = Bits::default();
     let mut left = need;
+    // From the pixel to a point light the ray is the same whichever neighbour holds the
+    // light: traced once a light (a bit for each of lights 0-31 asked and hit).
+    let (mut asked, mut hit) = (0u32, 0u32);
     while let Some(b) = left.first() {
         left.clear(b);
         let s = source(b >> 1);
@@ -57,7 +60,16 @@ pub(super) fn trace_pairs(
         let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        if occluded_from(scene, u, &g, light_point(l, y.uv), geometry_previous) {
+        let shared = b & 1 == 0 && l.area == 0.0 && y.light < 32;
+        let bit = if shared { 1u32 << y.light } else { 0 };
+        let occluded = if asked & bit != 0 {
+            hit & bit != 0
+        } else {
+            occluded_from(scene, u, &g, light_point(l, y.uv), geometry_previous)
+        };
+        asked |= bit;
+        if occluded {
+            hit |= bit;
             blocked.set(b);
         }
     }
