@@ -239,7 +239,7 @@ fn ours<'a>(
     }
     let names: Vec<&'static str> = sets.iter().map(|s| s.name).collect();
     let surfaces = gbuf.iter().filter(|g| g.hit != 0).count();
-    let blocked = move |r: &[Reservoir], gbuf: &[GBufferEntry]| {
+    let blocked = |r: &[Reservoir], gbuf: &[GBufferEntry]| {
         r.iter()
             .zip(gbuf)
             .filter(|(r, g)| g.hit != 0 && r.w == 0.0)

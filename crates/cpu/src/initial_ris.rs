@@ -60,28 +60,28 @@ fn initial_ris_pixel(
     let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
-                let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
-                let x = Sample {
-                    light: e.index,
-                    uv: e.uv,
-                };
-                (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
+            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+            let x = Sample {
+                light: e.index,
+                uv: e.uv,
+            };
+            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
+        } else {
+            let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+            let light = &scene.lights[l as usize];
+            // A triangle's point from draws past the candidates' (point lights draw none).
+            let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
+            let x = Sample { light: l, uv };
+            let ph = if light.area == 0.0 {
+                let known = &mut target_cache[(l % POINT_TARGET_TABLE) as usize];
+                if known.0 != l {
+                    *known = (l, target_fn(scene, g, x));
+                }
+                known.1
             } else {
-                let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-                let light = &scene.lights[l as usize];
-                // A triangle's point from draws past the candidates' (point lights draw none).
-                let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
-                let x = Sample { light: l, uv };
-                let ph = if light.area == 0.0 {
-                    let known = &mut target_cache[(l % POINT_TARGET_TABLE) as usize];
-                    if known.0 != l {
-                        *known = (l, target_fn(scene, g, x));
-                    }
-                    known.1
-                } else {
-                    target_fn(scene, g, x)
-                };
-                (x, source_pdf(light, light_pmf(scene, u, l)), ph)
+                target_fn(scene, g, x)
+            };
+            (x, source_pdf(light, light_pmf(scene, u, l)), ph)
         };
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         let w = ph / (m * pdf);
@@ -117,7 +117,13 @@ fn initial_ris_pixel(
 /// estimator, each light exactly as likely as among the candidates (n_l w_l / w_sum),
 /// with one trial per light (draw 3 l + 2) instead of one per candidate, and every
 /// light's target computed once. Candidate c's light is drawn as in the general loop.
-fn point_ris(scene: &Scene, u: &FrameUniforms, draw: &LightDraw, g: &GBufferEntry, key: u32) -> Reservoir {
+fn point_ris(
+    scene: &Scene,
+    u: &FrameUniforms,
+    draw: &LightDraw,
+    g: &GBufferEntry,
+    key: u32,
+) -> Reservoir {
     let m = u.candidates as f32;
     let mut point_counts = [0u32; POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
@@ -186,7 +192,8 @@ mod tests {
     /// the sums and weights in the f32 arithmetic of `initial_ris`; relative to the exact
     /// reference.
     fn expected_over_reference(rule: fn(f32, f32, f32) -> f64) -> f64 {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/hard/tiny_weight.toml");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/hard/tiny_weight.toml");
         let scene = restir_scene::load_scene(&path).unwrap();
         let s = Settings {
             candidates: 2,

@@ -131,47 +131,57 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }
 
-/// The floor with a quad at z = 1 between the origin and the light.
-fn blocked_floor() -> Scene {
-    let text = format!(
-        "{FLOOR}\n[[quads]]\norigin = [-0.5, -0.5, 1.0]\nedge_u = [1.25, 0.0, 0.0]\n\
-         edge_v = [0.0, 1.0, 0.0]\nmaterial = \"m\"\n"
-    );
-    restir_scene::parse_scene(std::path::Path::new("blocked.toml"), &text).unwrap()
+/// The floor, with a quad at z = 1 between the origin and the light where `blocked`.
+fn floor(blocked: bool) -> Scene {
+    let quad = "[[quads]]\norigin = [-0.5, -0.5, 1.0]\nedge_u = [1.25, 0.0, 0.0]\n\
+                edge_v = [0.0, 1.0, 0.0]\nmaterial = \"m\"\n";
+    let text = format!("{FLOOR}\n{}", if blocked { quad } else { "" });
+    restir_scene::parse_scene(std::path::Path::new("floor.toml"), &text).unwrap()
 }
+
+/// For counting rays in `scene`: `setup`'s uniforms with the scene's own ray offset, the
+/// pixel's surface at the origin, and another surface (away from the blocker) that sees
+/// the light.
+fn ray_case(scene: &Scene, mis: MisMode) -> (FrameUniforms, GBufferEntry, GBufferEntry) {
+    let (_, u, g) = setup(true, mis);
+    let u = FrameUniforms {
+        ray_offset: scene.ray_offset(),
+        ..u
+    };
+    let lit = GBufferEntry {
+        position: [1.8, 1.8, 0.0],
+        ..g
+    };
+    (u, g, lit)
+}
+
+/// Light 0's sample with W > 0, and a reservoir holding nothing.
+const HELD: Reservoir = Reservoir {
+    light: 0,
+    uv: 0,
+    w: 0.5,
+    m: 2.0,
+    visible: 1,
+};
+const EMPTY: Reservoir = Reservoir {
+    light: NO_LIGHT,
+    w: 0.0,
+    ..HELD
+};
 
 /// Pairwise MIS: three neighbours hold the one point light that the pixel (holding
 /// nothing) must test, through one ray from it, shared; blocked or not, each neighbour
 /// gets its answer (W = 0 under the blocker, W > 0 without).
 #[test]
 fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
-    let held = Reservoir {
-        light: 0,
-        uv: 0,
-        w: 0.5,
-        m: 2.0,
-        visible: 1,
-    };
-    let empty = Reservoir {
-        light: NO_LIGHT,
-        w: 0.0,
-        ..held
-    };
-    let (floor, u, g) = setup(true, MisMode::Pairwise);
-    for (scene, lit) in [(blocked_floor(), false), (floor, true)] {
-        let u = FrameUniforms {
-            ray_offset: scene.ray_offset(),
-            ..u
-        };
-        let other = GBufferEntry {
-            position: [1.8, 1.8, 0.0],
-            ..g
-        };
+    for lit in [false, true] {
+        let scene = floor(!lit);
+        let (u, g, other) = ray_case(&scene, MisMode::Pairwise);
         let sources = [
-            source(g, empty, true, false),
-            source(other, held, true, false),
-            source(other, held, true, false),
-            source(other, held, true, false),
+            source(g, EMPTY, true, false),
+            source(other, HELD, true, false),
+            source(other, HELD, true, false),
+            source(other, HELD, true, false),
         ];
         crate::traversal::take_thread_rays();
         let out = reuse(&scene, &u, &g, 9, 4, false, |n| sources[n as usize]);
@@ -186,33 +196,13 @@ fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
 /// own ray first and, since it is blocked (W = 0 whatever Z is), none of theirs.
 #[test]
 fn a_blocked_pixel_traces_no_neighbour_rays() {
-    let scene = blocked_floor();
-    let (_, u, g) = setup(true, MisMode::OneOverZ);
-    let u = FrameUniforms {
-        ray_offset: scene.ray_offset(),
-        ..u
-    };
-    let lit = GBufferEntry {
-        position: [1.8, 1.8, 0.0],
-        ..g
-    };
-    let held = Reservoir {
-        light: 0,
-        uv: 0,
-        w: 0.5,
-        m: 2.0,
-        visible: 1,
-    };
-    let empty = Reservoir {
-        light: NO_LIGHT,
-        w: 0.0,
-        ..held
-    };
+    let scene = floor(true);
+    let (u, g, lit) = ray_case(&scene, MisMode::OneOverZ);
     let sources = [
-        source(g, empty, true, false),
-        source(lit, held, true, false),
-        source(lit, empty, true, false),
-        source(lit, empty, true, false),
+        source(g, EMPTY, true, false),
+        source(lit, HELD, true, false),
+        source(lit, EMPTY, true, false),
+        source(lit, EMPTY, true, false),
     ];
     crate::traversal::take_thread_rays();
     let out = reuse(&scene, &u, &g, 9, 4, false, |n| sources[n as usize]);

@@ -113,6 +113,7 @@ pub fn temporal_reuse(
 ) {
     // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
     // its confidence capped at `temporal_cap` times the pixel's own.
+    let twins_only = twin_sources_only(u);
     let source = |q: &Receiver, n: u32| {
         let mut s = Source {
             valid: true,
@@ -131,7 +132,7 @@ pub fn temporal_reuse(
         // A surface bitwise last frame's sees what it saw where nothing moved
         // (`visibility_unchanged`, asked per light).
         let twin = j.is_some_and(|j| same_surface(&q.g, &gbuf_prev[j]));
-        if let Some(j) = j.filter(|_| twin || !twin_sources_only(u)) {
+        if let Some(j) = j.filter(|_| twin || !twins_only) {
             s.valid = true;
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];
@@ -146,7 +147,7 @@ pub fn temporal_reuse(
         s
     };
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twin_sources_only(u), source);
+        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twins_only, source);
     });
 }
 
@@ -202,7 +203,8 @@ mod tests {
     /// is bitwise the same.
     #[test]
     fn still_frames_equal_the_general_combination() {
-        for (unbiased, mis) in [(false, Mis::OneOverZ), (true, Mis::OneOverZ), (true, Mis::Pairwise)] {
+        let modes = [(false, Mis::OneOverZ), (true, Mis::OneOverZ), (true, Mis::Pairwise)];
+        for (unbiased, mis) in modes {
             let settings = Settings {
                 unbiased,
                 mis,
