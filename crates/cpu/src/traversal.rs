@@ -120,7 +120,7 @@ fn trace(
         // SAFETY: the CPU has the features `trace_avx2` is compiled for.
         return unsafe { trace_avx2(bvh, prims, o, d, tmax, any) };
     }
-    trace_in(bvh, prims, o, d, tmax, any)
+    trace_in::<false>(bvh, prims, o, d, tmax, any)
 }
 
 /// Whether this CPU runs `trace_avx2` (std caches the answer).
@@ -144,12 +144,89 @@ unsafe fn trace_avx2(
     tmax: f32,
     any: bool,
 ) -> Option<(u32, f32)> {
-    trace_in(bvh, prims, o, d, tmax, any)
+    trace_in::<true>(bvh, prims, o, d, tmax, any)
 }
 
-/// `trace`'s body, inlined into both builds of it with everything it calls.
+/// `node_hits` eight children at a time, with AVX2's 256-bit registers: the same
+/// operations on each child in the same order, so the same mask. The near and far planes
+/// are read at byte offsets chosen once a ray (`Planes`), as Embree's node test does.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn node_hits8(n: &CwBvhNode, o: Vec3A, inv: Vec3A, planes: &Planes, tmax: f32, oct: u32) -> u32 {
+    use std::arch::x86_64::*;
+    let scale = n.compute_extent() * inv;
+    let origin = (Vec3A::from(n.p) - o) * inv;
+    let node = std::ptr::from_ref(n).cast::<u8>();
+    // A plane of the eight children (bytes at offset `at`) as distances along the ray.
+    macro_rules! plane {
+        ($at:expr, $s:expr, $o:expr) => {{
+            // SAFETY: `Planes` holds offsets of [u8; 8] fields of CwBvhNode.
+            let q = unsafe { _mm_loadl_epi64(node.add($at).cast::<__m128i>()) };
+            let q = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(q));
+            _mm256_add_ps(_mm256_mul_ps(q, _mm256_set1_ps($s)), _mm256_set1_ps($o))
+        }};
+    }
+    let nx = plane!(planes.near[0], scale.x, origin.x);
+    let fx = plane!(planes.far[0], scale.x, origin.x);
+    let ny = plane!(planes.near[1], scale.y, origin.y);
+    let fy = plane!(planes.far[1], scale.y, origin.y);
+    let nz = plane!(planes.near[2], scale.z, origin.z);
+    let fz = plane!(planes.far[2], scale.z, origin.z);
+    let t0 = _mm256_max_ps(
+        _mm256_max_ps(_mm256_max_ps(nx, ny), nz),
+        _mm256_setzero_ps(),
+    );
+    let t1 = _mm256_min_ps(
+        _mm256_min_ps(_mm256_min_ps(fx, fy), fz),
+        _mm256_set1_ps(tmax),
+    );
+    let hit = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OS>(t0, t1));
+    let (child_bits8, bit_index8) = n.get_child_and_index_bits(oct);
+    let bytes = |w: u64| _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(w as i64));
+    let bits = _mm256_sllv_epi32(bytes(child_bits8), bytes(bit_index8));
+    let bits = _mm256_and_si256(bits, hit);
+    let x = _mm_or_si128(
+        _mm256_castsi256_si128(bits),
+        _mm256_extracti128_si256::<1>(bits),
+    );
+    let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b01_00_11_10>(x));
+    let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b10_11_00_01>(x));
+    _mm_cvtsi128_si32(x) as u32
+}
+
+/// Byte offsets in a `CwBvhNode` of each axis's near and far child planes for a ray whose
+/// inverse direction is `inv` (the min planes where the inverse is positive).
+struct Planes {
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl Planes {
+    fn new(inv: Vec3A) -> Planes {
+        use std::mem::offset_of;
+        let lo = [
+            offset_of!(CwBvhNode, child_min_x),
+            offset_of!(CwBvhNode, child_min_y),
+            offset_of!(CwBvhNode, child_min_z),
+        ];
+        let hi = [
+            offset_of!(CwBvhNode, child_max_x),
+            offset_of!(CwBvhNode, child_max_y),
+            offset_of!(CwBvhNode, child_max_z),
+        ];
+        let neg = inv.cmplt(Vec3A::ZERO).bitmask();
+        let pick = |a: usize, on_neg: bool| if on_neg { hi[a] } else { lo[a] };
+        Planes {
+            near: std::array::from_fn(|a| pick(a, neg & (1 << a) != 0)),
+            far: std::array::from_fn(|a| pick(a, neg & (1 << a) == 0)),
+        }
+    }
+}
+
+/// `trace`'s body, inlined into both builds of it with everything it calls; `WIDE` (only
+/// from `trace_avx2`) tests nodes with `node_hits8`.
 #[inline(always)]
-fn trace_in(
+fn trace_in<const WIDE: bool>(
     bvh: &CwBvh,
     prims: &[Primitive],
     o: Vec3,
@@ -163,23 +240,26 @@ fn trace_in(
     let mut best = None;
     let mut state = bvh.new_traversal(Vec3A::from(d));
     let mut node: &CwBvhNode;
+    let planes = Planes::new(inv);
+    let hits = |n: &CwBvhNode, tmax: f32, oct: u32| {
+        #[cfg(target_arch = "x86_64")]
+        if WIDE {
+            // SAFETY: WIDE is only set by `trace_avx2`, which runs where the CPU has AVX2.
+            return unsafe { node_hits8(n, oa, inv, &planes, tmax, oct) };
+        }
+        node_hits(n, oa, inv, tmax, oct)
+    };
     'found: {
-        obvhs::traverse!(
-            bvh,
-            node,
-            state,
-            node_hits(node, oa, inv, tmax, state.oct_inv4),
-            {
-                let t = hit_primitive(&prims[state.primitive_id as usize], o, d, 0.0);
-                if t < tmax {
-                    tmax = t;
-                    best = Some((state.primitive_id, t));
-                    if any {
-                        break 'found;
-                    }
+        obvhs::traverse!(bvh, node, state, hits(node, tmax, state.oct_inv4), {
+            let t = hit_primitive(&prims[state.primitive_id as usize], o, d, 0.0);
+            if t < tmax {
+                tmax = t;
+                best = Some((state.primitive_id, t));
+                if any {
+                    break 'found;
                 }
             }
-        );
+        });
     }
     best
 }
@@ -241,7 +321,7 @@ mod tests {
 
     /// The AVX2 build of the traversal finds the same primitive at the same t, to the bit,
     /// as the baseline one, for closest and any hits, on triangles (the bunny), spheres and
-    /// parallelograms (the seed scene).
+    /// parallelograms (the seed scene); and its eight-wide node test the same children.
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn avx2_traversal_is_the_baseline_one() {
@@ -250,7 +330,7 @@ mod tests {
             "this CPU has no AVX2: there is only the baseline traversal to test"
         );
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
-        let (mut traced, mut hits) = (0, 0);
+        let (mut traced, mut hits, mut children) = (0, 0, 0);
         for file in ["bunny.toml", "seed_checker.toml"] {
             let scene = restir_scene::load_scene(&root.join(file)).unwrap();
             let bvh = scene.bvh.wide.as_ref().unwrap();
@@ -267,18 +347,30 @@ mod tests {
                     10.0 * f(8 * i + 6)
                 };
                 let any = i % 3 == 0;
-                let base = trace_in(bvh, &scene.primitives, o, d, tmax, any);
+                let base = trace_in::<false>(bvh, &scene.primitives, o, d, tmax, any);
                 // SAFETY: asserted above.
                 let avx2 = unsafe { trace_avx2(bvh, &scene.primitives, o, d, tmax, any) };
                 let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
                 assert_eq!(bits(base), bits(avx2), "{file} ray {i}: {o} {d} {tmax}");
                 traced += 1;
                 hits += base.is_some() as u32;
+                // And node by node, from a point inside a node's box (most children hit).
+                let n = &bvh.nodes[i as usize % bvh.nodes.len()];
+                let o = Vec3A::from(n.p) + n.compute_extent() * 255.0 * Vec3A::new(f(i), 0.5, 0.3);
+                let (inv, oct) = (ray_inverse(d.into()), bvh.new_traversal(d.into()).oct_inv4);
+                // SAFETY: asserted above.
+                let wide = unsafe { node_hits8(n, o, inv, &Planes::new(inv), tmax, oct) };
+                assert_eq!(node_hits(n, o, inv, tmax, oct), wide, "{file} node {i}");
+                children += wide.count_ones();
             }
         }
         assert!(
             hits > traced / 10 && hits < traced,
             "{hits} hits of {traced}"
+        );
+        assert!(
+            children > traced,
+            "{children} children hit in {traced} nodes"
         );
     }
 }
