@@ -86,6 +86,14 @@ var<private> stack: array<vec2<u32>, BVH_STACK>;
 
 // obvhs's traverse! loop in `tree`: closest hit, or with `any` the first hit closer than
 // `tmax_in` (early exit). Primitive indices are relative to `tree.prim_base`.
+// Rounds of nodes, then of primitives: lavapipe runs eight threads in lockstep and a loop
+// until its last thread leaves it, so threads are best kept together in the costly
+// primitive tests (Aila and Laine 2009, "while-while"). A closest hit takes one node a
+// round, obvhs's steps in obvhs's order (ties at shared edges go the twin's way); a
+// shadow ray takes nodes until it holds two leaves' primitives, postponing the first
+// (their speculative traversal: whether anything blocks the ray does not depend on the
+// order). Lavapipe, alternating with the loop that took one node and its primitives a
+// round: the bunny's visibility pass 0.84x, the seed's 0.87x, its gbuffer 0.9x.
 fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit {
     var hit = Hit(T_INF, NO_PRIM);
     if tree.node_count == 0u {
@@ -99,25 +107,14 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
     // The root as a group of one inner child.
     var nodes_left = vec2<u32>(0u, 0x80000000u);
     var prims_left = vec2<u32>(0u, 0u);
+    var done = false;
+    var postponed = vec2<u32>(0u);
     loop {
-        // Leaf primitives, highest bit first.
         loop {
-            if prims_left.y == 0u {
+            if prims_left.y != 0u || done {
                 break;
             }
-            let k = firstLeadingBit(prims_left.y);
-            prims_left.y &= ~(1u << k);
-            let id = prims_left.x + k;
-            let t = hit_primitive(primitives_at(tree.prim_base + id), o, d, 0.0);
-            if t < tmax {
-                tmax = t;
-                hit = Hit(t, id);
-                if any {
-                    return hit;
-                }
-            }
-        }
-        if (nodes_left.y & 0xff000000u) != 0u {
+            // Every group here has an inner child: the stack holds only such groups.
             let hits_imask = nodes_left.y;
             let k = firstLeadingBit(hits_imask);
             nodes_left.y &= ~(1u << k);
@@ -131,10 +128,48 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
             let mask = node_hits(n, o, inv, tmax, oct_inv4);
             nodes_left = vec2<u32>(n.child_base, (mask & 0xff000000u) | (n.e_imask >> 24u));
             prims_left = vec2<u32>(n.prim_base, mask & 0x00ffffffu);
-        } else {
-            nodes_left = vec2<u32>(0u);
+            if any && prims_left.y != 0u && postponed.y == 0u
+                && ((nodes_left.y & 0xff000000u) != 0u || sp != 0u) {
+                postponed = prims_left;
+                prims_left = vec2<u32>(0u);
+            }
+            if prims_left.y == 0u && (nodes_left.y & 0xff000000u) == 0u {
+                if sp == 0u {
+                    done = true;
+                } else {
+                    sp -= 1u;
+                    nodes_left = stack[sp];
+                }
+            }
+            if !any {
+                break;
+            }
         }
-        if prims_left.y == 0u && (nodes_left.y & 0xff000000u) == 0u {
+        if done && postponed.y == 0u {
+            break;
+        }
+        // Leaf primitives, highest bit first.
+        loop {
+            if prims_left.y == 0u {
+                if postponed.y == 0u {
+                    break;
+                }
+                prims_left = postponed;
+                postponed = vec2<u32>(0u);
+            }
+            let k = firstLeadingBit(prims_left.y);
+            prims_left.y &= ~(1u << k);
+            let id = prims_left.x + k;
+            let t = hit_primitive(primitives_at(tree.prim_base + id), o, d, 0.0);
+            if t < tmax {
+                tmax = t;
+                hit = Hit(t, id);
+                if any {
+                    return hit;
+                }
+            }
+        }
+        if (nodes_left.y & 0xff000000u) == 0u {
             if sp == 0u {
                 break;
             }

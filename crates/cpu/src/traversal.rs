@@ -2,7 +2,9 @@
 //! obvhs's CWBVH traversal (its `traverse!` loop, which this file calls) with our node
 //! test: boxes count from t = 0 (obvhs ignores those nearer than 1e-4, an absolute length
 //! that hides blockers in a small scene), the inverse direction is exact down to 1e-20,
-//! and each axis's planes are ordered by the inverse's sign (docs/numerics.md).
+//! and each axis's planes are ordered by the inverse's sign (docs/numerics.md). Closest
+//! hits take the same steps in the same order in both; the shader's shadow rays postpone
+//! a leaf (lavapipe's lockstep threads), which changes their order, not their answer.
 
 use crate::geometry::{hit_primitive, v3};
 use glam::{UVec2, Vec3, Vec3A, Vec4};
