@@ -225,6 +225,29 @@ impl Planes {
     }
 }
 
+/// Starts loading the inner children of `n` once the ray meets one of them (`mask`'s high
+/// byte): the first is read at once, the others after its subtree, and a large tree's
+/// nodes are rarely in cache (a 1M-triangle mesh's shadow rays from random points, one
+/// thread, alternating: 0.69-0.91 -> 0.87-1.07 Mrays/s, closest hits 0.65-0.75 -> 0.83-0.91;
+/// the bunny's, whose tree is in cache, the same).
+/// Loading only the children met saved nothing more.
+#[inline(always)]
+fn prefetch_children(bvh: &CwBvh, n: &CwBvhNode, mask: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if mask >> 24 != 0 {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let first = bvh.nodes.as_ptr().wrapping_add(n.child_base_idx as usize);
+        for c in 0..n.imask.count_ones() as usize {
+            let at = first.wrapping_add(c).cast::<i8>();
+            // SAFETY: a prefetch reads nothing and faults on no address.
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(at);
+                _mm_prefetch::<_MM_HINT_T0>(at.wrapping_add(79));
+            }
+        }
+    }
+}
+
 /// `trace`'s body, inlined into both builds of it with everything it calls; `WIDE` (only
 /// from `trace_avx2`) tests nodes with `node_hits8`.
 #[inline(always)]
@@ -245,11 +268,16 @@ fn trace_in<const WIDE: bool>(
     let planes = Planes::new(inv);
     let hits = |n: &CwBvhNode, tmax: f32, oct: u32| {
         #[cfg(target_arch = "x86_64")]
-        if WIDE {
+        let mask = if WIDE {
             // SAFETY: WIDE is only set by `trace_avx2`, which runs where the CPU has AVX2.
-            return unsafe { node_hits8(n, oa, inv, &planes, tmax, oct) };
-        }
-        node_hits(n, oa, inv, tmax, oct)
+            unsafe { node_hits8(n, oa, inv, &planes, tmax, oct) }
+        } else {
+            node_hits(n, oa, inv, tmax, oct)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let mask = node_hits(n, oa, inv, tmax, oct);
+        prefetch_children(bvh, n, mask);
+        mask
     };
     'found: {
         obvhs::traverse!(bvh, node, state, hits(node, tmax, state.oct_inv4), {
