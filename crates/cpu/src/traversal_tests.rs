@@ -1,0 +1,58 @@
+//! Unit tests of `traversal`: the AVX2 build against the baseline one.
+
+use super::*;
+
+/// The AVX2 build of the traversal finds the same primitive at the same t, to the bit,
+/// as the baseline one, for closest and any hits, on triangles (the bunny), spheres and
+/// parallelograms (the seed scene); and its eight-wide node test the same children.
+#[test]
+#[cfg(target_arch = "x86_64")]
+fn avx2_traversal_is_the_baseline_one() {
+    assert!(
+        has_avx2(),
+        "this CPU has no AVX2: there is only the baseline traversal to test"
+    );
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let (mut traced, mut hits, mut children) = (0, 0, 0);
+    for file in ["bunny.toml", "seed_checker.toml"] {
+        let scene = restir_scene::load_scene(&root.join(file)).unwrap();
+        let bvh = scene.bvh.wide.as_ref().unwrap();
+        let (lo, hi) = scene.bvh.bounds;
+        let f = |k: u32| restir_frame::rng::rng_f32(0x5eed, k);
+        for i in 0..20_000u32 {
+            let at = |k| Vec3::from(lo.lerp(hi, f(8 * i + k).into()));
+            let o = Vec3::new(at(0).x, at(1).y, at(2).z) * 1.2;
+            let d =
+                (Vec3::new(f(8 * i + 3), f(8 * i + 4), f(8 * i + 5)) - 0.5).normalize_or(Vec3::Z);
+            let tmax = if i % 2 == 0 {
+                f32::INFINITY
+            } else {
+                10.0 * f(8 * i + 6)
+            };
+            let any = i % 3 == 0;
+            let base = trace_in::<false>(bvh, &scene.primitives, o, d, tmax, any);
+            // SAFETY: asserted above.
+            let avx2 = unsafe { trace_avx2(bvh, &scene.primitives, o, d, tmax, any) };
+            let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
+            assert_eq!(bits(base), bits(avx2), "{file} ray {i}: {o} {d} {tmax}");
+            traced += 1;
+            hits += base.is_some() as u32;
+            // And node by node, from a point inside a node's box (where children are met).
+            let n = &bvh.nodes[i as usize % bvh.nodes.len()];
+            let o = Vec3A::from(n.p) + n.compute_extent() * 255.0 * Vec3A::new(f(i), 0.5, 0.3);
+            let (inv, oct) = (ray_inverse(d.into()), bvh.new_traversal(d.into()).oct_inv4);
+            // SAFETY: asserted above.
+            let wide = unsafe { node_hits8(n, o, inv, &Planes::new(inv), tmax, oct) };
+            assert_eq!(node_hits(n, o, inv, tmax, oct), wide, "{file} node {i}");
+            children += wide.count_ones();
+        }
+    }
+    assert!(
+        hits > traced / 10 && hits < traced,
+        "{hits} hits of {traced}"
+    );
+    assert!(
+        children > traced,
+        "{children} children hit in {traced} nodes"
+    );
+}
