@@ -169,6 +169,26 @@ const EMPTY: Reservoir = Reservoir {
     ..HELD
 };
 
+/// `reuse` at a pixel on surface `g` holding nothing, with three neighbours on surface
+/// `other` holding `held`; and the rays it traced (this thread's).
+fn traced(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: GBufferEntry,
+    other: GBufferEntry,
+    held: [Reservoir; 3],
+) -> (Reservoir, u64) {
+    let sources = [
+        source(g, EMPTY, true, false),
+        source(other, held[0], true, false),
+        source(other, held[1], true, false),
+        source(other, held[2], true, false),
+    ];
+    crate::traversal::take_thread_rays();
+    let out = reuse(scene, u, &g, 9, 4, false, |n| sources[n as usize]);
+    (out, crate::traversal::take_thread_rays())
+}
+
 /// Pairwise MIS: three neighbours hold the one point light that the pixel (holding
 /// nothing) must test, through one ray from it, shared; blocked or not, each neighbour
 /// gets its answer (W = 0 under the blocker, W > 0 without).
@@ -177,15 +197,8 @@ fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
     for lit in [false, true] {
         let scene = floor(!lit);
         let (u, g, other) = ray_case(&scene, MisMode::Pairwise);
-        let sources = [
-            source(g, EMPTY, true, false),
-            source(other, HELD, true, false),
-            source(other, HELD, true, false),
-            source(other, HELD, true, false),
-        ];
-        crate::traversal::take_thread_rays();
-        let out = reuse(&scene, &u, &g, 9, 4, false, |n| sources[n as usize]);
-        assert_eq!(crate::traversal::take_thread_rays(), 1, "lit {lit}");
+        let (out, rays) = traced(&scene, &u, g, other, [HELD; 3]);
+        assert_eq!(rays, 1, "lit {lit}");
         assert_eq!(out.w > 0.0, lit, "W {}", out.w);
         assert!(!lit || out.light == 0);
     }
@@ -198,21 +211,12 @@ fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
 fn a_blocked_pixel_traces_no_neighbour_rays() {
     let scene = floor(true);
     let (u, g, lit) = ray_case(&scene, MisMode::OneOverZ);
-    let sources = [
-        source(g, EMPTY, true, false),
-        source(lit, HELD, true, false),
-        source(lit, EMPTY, true, false),
-        source(lit, EMPTY, true, false),
-    ];
-    crate::traversal::take_thread_rays();
-    let out = reuse(&scene, &u, &g, 9, 4, false, |n| sources[n as usize]);
+    let held = [HELD, EMPTY, EMPTY];
+    let (out, rays) = traced(&scene, &u, g, lit, held);
     assert_eq!((out.light, out.w, out.m), (0, 0.0, 8.0));
-    assert_eq!(crate::traversal::take_thread_rays(), 1);
+    assert_eq!(rays, 1);
     // The neighbours' surface sees the light: unblocked, each of them needs its ray.
-    let out = reuse(&scene, &u, &lit, 9, 4, false, |n| Source {
-        g: lit,
-        ..sources[n as usize]
-    });
+    let (out, rays) = traced(&scene, &u, lit, lit, held);
     assert!(out.w > 0.0);
-    assert_eq!(crate::traversal::take_thread_rays(), 3);
+    assert_eq!(rays, 3);
 }
