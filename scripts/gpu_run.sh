@@ -4,7 +4,7 @@
 # tool, whose machines are bare, offline and lent for minutes:
 #   scripts/gpu_run.sh prepare     here: builds, and copies into target/gpu/ the stripped
 #                                  binaries (restir, benches passes and rays, test
-#                                  gpu_vs_cpu; ~40 MB) and the Vulkan loader's package
+#                                  gpu_vs_cpu; 33 MB) and the Vulkan loader's packages
 #   device run: command "scripts/gpu_run.sh", carry ["target/gpu"], timeout_s 480
 #                                  there: runs them (about 3-5 minutes), each step under its
 #                                  own time limit, and leaves in $OUT summary.txt, the three
@@ -20,7 +20,7 @@ if [ "${1:-}" = prepare ]; then
     cargo bench --no-run -q
     cargo test --test gpu_vs_cpu --no-run -q
     rm -rf "$g" && mkdir -p "$g/deb"
-    exe() { # the newest executable cargo built for target $1 ($2: bench or test)
+    exe() { # the newest executable cargo built for target $1 in profile folder $2
         ls -t target/$2/deps/$1-* | grep -v '\.d$' | head -n 1
     }
     cp target/release/restir "$g/restir"
@@ -30,13 +30,16 @@ if [ "${1:-}" = prepare ]; then
     strip "$g"/restir "$g"/passes "$g"/rays "$g"/gpu_vs_cpu
     # Benches and tests find scenes/ through the path they were built in.
     pwd > "$g/built_in"
-    git rev-parse --short HEAD > "$g/commit"
-    (cd "$g/deb" && apt-get download -q libvulkan1 >/dev/null 2>&1) || {
-        o='-oAPT::Architecture=amd64 -oAPT::Architectures=amd64 -oDir::State::Lists=/tmp/amd64'
-        mkdir -p /tmp/amd64/partial
-        # shellcheck disable=SC2086
-        apt-get $o update -qq && (cd "$g/deb" && apt-get $o download -q libvulkan1)
-    }
+    git describe --always --dirty > "$g/commit"
+    # The loaders the device tool's notes list (NVIDIA's Vulkan driver needs libglvnd's).
+    o='-oAPT::Architecture=amd64 -oAPT::Architectures=amd64 -oDir::State::Lists=/tmp/amd64'
+    mkdir -p /tmp/amd64/partial
+    # shellcheck disable=SC2086
+    apt-get $o update -qq >/dev/null
+    # shellcheck disable=SC2086
+    (cd "$g/deb" && apt-get $o download -q libvulkan1 libegl1 libglvnd0 libopengl0 libgl1 \
+        libglx0 libgles2 >/dev/null 2>&1)
+    ls "$g"/deb/libvulkan1_*.deb "$g"/deb/libglvnd0_*.deb
     du -sh "$g"
     echo "now: device run, command \"scripts/gpu_run.sh\", carry [\"$g\"], timeout_s 480"
     exit 0
