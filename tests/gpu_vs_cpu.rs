@@ -345,12 +345,13 @@ fn per_pass_with_triangle_lights_matches_cpu_twin() {
 }
 
 /// Sizes that are not multiples of the 8x8 workgroup: every pixel is written, the edge
-/// ones included, and the run matches the CPU twin.
+/// ones included, and the run matches the CPU twin. 100x75 has a full band of spatial
+/// reuse's swizzled tiles and a part of one (`swizzled`, 8 tile rows a band).
 #[test]
 fn odd_image_sizes_match_cpu_twin() {
     let ctx = gpu();
     let scene = scene("scenes/seed_checker.toml");
-    for (w, h) in [(1, 1), (37, 17), (333, 17)] {
+    for (w, h) in [(1, 1), (37, 17), (333, 17), (100, 75)] {
         let settings = scaled_settings(w, true);
         let cpu = cpu_frames(&scene, &settings, w, h, 2);
         let mut g = GpuRenderer::new(&ctx, &scene, w, h).unwrap();

@@ -3,7 +3,6 @@
 
 use crate::geometry::similar;
 use crate::reuse::{reuse_pixel, Receiver, Source};
-use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
@@ -77,9 +76,9 @@ pub fn spatial_reuse(
         s
     };
     let pass_id = PASS_ID_SPATIAL + iteration;
-    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+    crate::par_pixels_tiled(out, u.width as usize, |i| {
         let count = neighbor_count(u, &input[i]) + 1;
-        *o = reuse_pixel(scene, u, i, gbuf, input, pass_id, count, false, source);
+        reuse_pixel(scene, u, i, gbuf, input, pass_id, count, false, source)
     });
 }
 

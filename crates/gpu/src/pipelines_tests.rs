@@ -231,7 +231,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 8] = [
+const TWIN_ALIASES: [(&str, &[&str]); 9] = [
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
     ("tree_of", &["any_hit_in"]),
     // The host computes object motions (restir_scene::motion, which also applies them).
@@ -251,6 +251,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 8] = [
     // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
     ("sample_of", &[]),
     ("same_sample", &[]),
+    // The order spatial reuse's workgroups take their tiles in: the twin orders its
+    // pixels alike with `restir_cpu::par_pixels_tiled` (lib.rs); neither changes a bit.
+    ("swizzled", &[]),
 ];
 
 /// The top-level functions of a WGSL text that have no twin in the Rust text: `fn name`,
