@@ -47,8 +47,9 @@ pub fn render_frame(
 /// `out[i] = f(i)` for every pixel i of a `width`-wide image, in parallel, over bands of
 /// `BAND` rows, each walked in blocks of `BLOCK` columns: a pass that reads neighbours
 /// within a radius (spatial reuse: 30 pixels) then finds most of them in the cache, where
-/// rows of 800 pixels sweep the neighbourhoods past it (twin's spatial pass 0.93x the
-/// time; the shader's workgroups go the same way, `swizzled` in spatial_reuse.wgsl).
+/// whole rows swept the neighbourhoods past it (the seed at 800x600: the twin's spatial
+/// pass 0.93x the time; the shader's workgroups go the same way, `swizzled` in
+/// spatial_reuse.wgsl).
 pub fn par_pixels_tiled<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize) -> T + Sync) {
     use rayon::prelude::*;
     const BAND: usize = 64;
