@@ -27,6 +27,11 @@ struct Combine {
     p_sel: f32,
     /// The receiver's random key: draw i of it decides candidate i's selection.
     key: u32,
+    /// The receiver's targets computed so far, by sample: sources often hold the same
+    /// sample (seven point lights, six sources), and the twin computes each once (the
+    /// shader again for each, to the same bits).
+    memo: [(Sample, f32); 8],
+    memo_len: usize,
 }
 
 impl Combine {
@@ -53,7 +58,19 @@ impl Combine {
         if r.light == NO_LIGHT {
             return;
         }
-        let ph = target_fn(scene, gq, r.sample());
+        let y = r.sample();
+        let memo = &self.memo[..self.memo_len];
+        let ph = match memo.iter().find(|(m, _)| *m == y) {
+            Some(&(_, p)) => p,
+            None => {
+                let p = target_fn(scene, gq, y);
+                if self.memo_len < self.memo.len() {
+                    self.memo[self.memo_len] = (y, p);
+                    self.memo_len += 1;
+                }
+                p
+            }
+        };
         let mut w = ph * r.w * r.m;
         if u.defect == Defect::NoNeighborW as u32 && index != 0 {
             w = ph * r.m;
@@ -87,125 +104,6 @@ impl Combine {
             w,
             m: self.m_sum,
             visible: visible as u32,
-        }
-    }
-}
-
-/// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
-#[derive(Clone, Copy, Default)]
-struct Mis {
-    /// Sum of M_i over sources with p'_i(y) > 0.
-    z: f32,
-    /// Sum of M_i p'_i(y).
-    denom: f32,
-    /// p'_j(y) of the source the sample came from.
-    p_from: f32,
-    /// p'_q(y) > 0 at the pixel itself.
-    canonical_sees: bool,
-}
-
-/// The shadow rays of a combination are listed first and traced afterwards, as the shader
-/// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
-/// rays `need` names (bit n: from source n's surface to sample y as source n's frame saw
-/// it) and adds each of those sources to the MIS sums, at target 0 where its ray hit, in
-/// the order of n.
-fn trace_sources(
-    scene: &Scene,
-    u: &FrameUniforms,
-    mis: &mut Mis,
-    source: &impl Fn(u32) -> Source,
-    need: Bits,
-    c: &Combine,
-) {
-    let (mut left, y) = (need, c.y);
-    // Source 0 (the pixel) joins first: where it does not see y, W is 0 whatever the
-    // other sources add, so their rays would change nothing.
-    while let Some(n) = left.first().filter(|&n| n == 0 || mis.canonical_sees) {
-        left.clear(n);
-        let s = source(n);
-        let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
-        let geometry_previous =
-            s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        let p = if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
-            0.0
-        } else {
-            source_target(scene, u, &s.g, s.previous, y)
-        };
-        mis.add(u, s.r.m, p, n, c);
-    }
-}
-
-impl Mis {
-    /// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where
-    /// its shadow ray to the selected sample hit.
-    fn add(&mut self, u: &FrameUniforms, m: f32, p: f32, index: u32, c: &Combine) {
-        if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
-            self.z += m;
-        }
-        if p > 0.0 {
-            self.denom += m * p;
-        }
-        if index == c.source {
-            self.p_from = p;
-        }
-        if index == 0 {
-            self.canonical_sees = p > 0.0;
-        }
-    }
-    /// Adds source `index` (surface src, reservoir r) unless it must first trace a shadow
-    /// ray to the selected sample: then returns true, and `trace_sources` adds it after
-    /// the ray. In unbiased mode every reservoir with W > 0 holds a sample its own surface
-    /// sees (the visibility pass, this combination and shading keep that invariant), so
-    /// a source that holds the selected sample (the one it came from, at least) needs no
-    /// ray. The target is computed once either way.
-    #[allow(clippy::too_many_arguments)]
-    fn add_unless_ray(
-        &mut self,
-        scene: &Scene,
-        u: &FrameUniforms,
-        src: &GBufferEntry,
-        previous: bool,
-        r: &Reservoir,
-        index: u32,
-        c: &Combine,
-        twin: Option<&Reservoir>,
-    ) -> bool {
-        // With reuse visibility the selected sample is also known to be visible at the
-        // pixel itself (index 0). `twin` is the reservoir of a source with a bitwise
-        // identical surface (temporal reuse under a still camera): what it holds, this
-        // surface sees too, where nothing that moved is in the way.
-        let known = holds(r, c.y)
-            || (u.reuse_visibility != 0 && index == 0)
-            || twin.is_some_and(|t| {
-                holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
-            });
-        let p = source_target(scene, u, src, previous, c.y);
-        if !known && p > 0.0 {
-            return true;
-        }
-        self.add(u, r.m, p, index, c);
-        false
-    }
-    fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
-        let mut w = 0.0;
-        if c.y.light != NO_LIGHT && self.canonical_sees {
-            if u.mis == MIS_BALANCE {
-                if self.denom > 0.0 {
-                    // Two ratios of like quantities: w_sum * p_from overflowed f32 next to
-                    // a light touching the floor (touching_light.toml).
-                    w = (c.w_sum / c.p_sel) * (self.p_from / self.denom);
-                }
-            } else if self.z > 0.0 {
-                w = c.w_sum / (self.z * c.p_sel);
-            }
-        }
-        // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
-        Reservoir {
-            light: c.y.light,
-            uv: c.y.uv,
-            w,
-            m: c.m_sum,
-            visible: 1,
         }
     }
 }
@@ -277,8 +175,33 @@ pub fn reuse(
 ) -> Reservoir {
     // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
     // per-thread array for every thread): listing them at each use (neighbour offsets,
-    // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%.
-    let listed: Vec<Source> = (0..count).map(&source).collect();
+    // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%. The list
+    // is the thread's scratch, not a new one each pixel. With the memo of targets and
+    // p_sel for the pixel's own target (all twin-only: same values, fewer evaluations),
+    // the twin's unbiased spatial pass took 0.89x the time, temporal 0.93x.
+    SCRATCH.with_borrow_mut(|(listed, targets)| {
+        listed.clear();
+        listed.extend((0..count).map(&source));
+        reuse_listed(scene, u, gq, key, twins_only, listed, targets)
+    })
+}
+
+thread_local! {
+    /// `reuse`'s sources and their targets at the selected sample.
+    static SCRATCH: std::cell::RefCell<(Vec<Source>, Vec<f32>)> = Default::default();
+}
+
+/// `reuse` over its listed sources; `targets` is scratch for p_n(y).
+fn reuse_listed(
+    scene: &Scene,
+    u: &FrameUniforms,
+    gq: &GBufferEntry,
+    key: u32,
+    twins_only: bool,
+    listed: &[Source],
+    targets: &mut Vec<f32>,
+) -> Reservoir {
+    let count = listed.len() as u32;
     let source = |n: u32| listed[n as usize];
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
@@ -327,18 +250,27 @@ pub fn reuse(
         // Sources that need no shadow ray join the sums now; those that need one after
         // the trace, at target 0 where it hit.
         let mut need = Bits::default();
-        if mis.add_unless_ray(scene, u, gq, false, &own.r, 0, &c, twin.as_ref()) {
+        // The pixel's own target at y is the selected sample's target, p_sel.
+        targets.clear();
+        targets.push(c.p_sel);
+        if mis.add_unless_ray(scene, u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
             need.set(0);
         }
         for n in 1..count {
             let s = source(n);
             let twin = s.twin.then_some(&own.r);
-            if s.valid && mis.add_unless_ray(scene, u, &s.g, s.previous, &s.r, n, &c, twin) {
+            let p = if s.valid {
+                source_target(scene, u, &s.g, s.previous, c.y)
+            } else {
+                0.0
+            };
+            targets.push(p);
+            if s.valid && mis.add_unless_ray(scene, u, &s.g, p, &s.r, n, &c, twin) {
                 need.set(n);
             }
         }
         assert_no_rays(u, twins_only, need);
-        trace_sources(scene, u, &mut mis, &source, need, &c);
+        trace_sources(scene, u, &mut mis, (listed, targets), need, &c);
     }
     mis.finish(u, &c)
 }
@@ -389,6 +321,10 @@ pub fn reuse_pixel(
     };
     reuse(scene, u, &g, q.key, count, twins_only, |n| source(&q, n))
 }
+
+#[path = "reuse_mis.rs"]
+mod mis;
+use mis::{trace_sources, Mis};
 
 #[path = "reuse_pairwise.rs"]
 mod pairwise;

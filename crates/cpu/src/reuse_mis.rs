@@ -1,0 +1,127 @@
+//! The visibility-aware MIS weights of a combination (docs/design.md section 3, step 3):
+//! the sums over the source pixels, and the shadow rays they need. Part of `reuse`.
+
+use super::{holds, source_light, Bits, Combine, Source};
+use crate::geometry::{light_point, v3};
+use crate::temporal_reuse::visibility_unchanged;
+use crate::traversal::occluded_from;
+use restir_frame::*;
+use restir_scene::Scene;
+
+/// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Mis {
+    /// Sum of M_i over sources with p'_i(y) > 0.
+    z: f32,
+    /// Sum of M_i p'_i(y).
+    denom: f32,
+    /// p'_j(y) of the source the sample came from.
+    p_from: f32,
+    /// p'_q(y) > 0 at the pixel itself.
+    canonical_sees: bool,
+}
+
+/// The shadow rays of a combination are listed first and traced afterwards, as the shader
+/// does (its lockstep threads then trace together; docs/design.md section 3). Traces the
+/// rays `need` names (bit n: from source n's surface to sample y as source n's frame saw
+/// it) and adds each of those sources to the MIS sums, at target 0 where its ray hit, in
+/// the order of n.
+pub(super) fn trace_sources(
+    scene: &Scene,
+    u: &FrameUniforms,
+    mis: &mut Mis,
+    (listed, targets): (&[Source], &[f32]),
+    need: Bits,
+    c: &Combine,
+) {
+    let (mut left, y) = (need, c.y);
+    // Source 0 (the pixel) joins first: where it does not see y, W is 0 whatever the
+    // other sources add, so their rays would change nothing.
+    while let Some(n) = left.first().filter(|&n| n == 0 || mis.canonical_sees) {
+        left.clear(n);
+        let s = listed[n as usize];
+        let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
+        let geometry_previous =
+            s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+        let p = if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
+            0.0
+        } else {
+            targets[n as usize]
+        };
+        mis.add(u, s.r.m, p, n, c);
+    }
+}
+
+impl Mis {
+    /// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where
+    /// its shadow ray to the selected sample hit.
+    fn add(&mut self, u: &FrameUniforms, m: f32, p: f32, index: u32, c: &Combine) {
+        if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
+            self.z += m;
+        }
+        if p > 0.0 {
+            self.denom += m * p;
+        }
+        if index == c.source {
+            self.p_from = p;
+        }
+        if index == 0 {
+            self.canonical_sees = p > 0.0;
+        }
+    }
+    /// Adds source `index` (surface src, reservoir r, target p = p_index(y) unshadowed)
+    /// unless it must first trace a shadow ray to the selected sample: then returns true,
+    /// and `trace_sources` adds it after the ray. In unbiased mode every reservoir with
+    /// W > 0 holds a sample its own surface sees (the visibility pass, this combination
+    /// and shading keep that invariant), so a source that holds the selected sample (the
+    /// one it came from, at least) needs no ray.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn add_unless_ray(
+        &mut self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        src: &GBufferEntry,
+        p: f32,
+        r: &Reservoir,
+        index: u32,
+        c: &Combine,
+        twin: Option<&Reservoir>,
+    ) -> bool {
+        // With reuse visibility the selected sample is also known to be visible at the
+        // pixel itself (index 0). `twin` is the reservoir of a source with a bitwise
+        // identical surface (temporal reuse under a still camera): what it holds, this
+        // surface sees too, where nothing that moved is in the way.
+        let known = holds(r, c.y)
+            || (u.reuse_visibility != 0 && index == 0)
+            || twin.is_some_and(|t| {
+                holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
+            });
+        if !known && p > 0.0 {
+            return true;
+        }
+        self.add(u, r.m, p, index, c);
+        false
+    }
+    pub(super) fn finish(&self, u: &FrameUniforms, c: &Combine) -> Reservoir {
+        let mut w = 0.0;
+        if c.y.light != NO_LIGHT && self.canonical_sees {
+            if u.mis == MIS_BALANCE {
+                if self.denom > 0.0 {
+                    // Two ratios of like quantities: w_sum * p_from overflowed f32 next to
+                    // a light touching the floor (touching_light.toml).
+                    w = (c.w_sum / c.p_sel) * (self.p_from / self.denom);
+                }
+            } else if self.z > 0.0 {
+                w = c.w_sum / (self.z * c.p_sel);
+            }
+        }
+        // Unbiased: W > 0 only where the pixel sees the sample (canonical_sees).
+        Reservoir {
+            light: c.y.light,
+            uv: c.y.uv,
+            w,
+            m: c.m_sum,
+            visible: 1,
+        }
+    }
+}
