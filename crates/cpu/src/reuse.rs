@@ -250,7 +250,8 @@ fn reuse_listed(
         // Sources that need no shadow ray join the sums now; those that need one after
         // the trace, at target 0 where it hit.
         let mut need = Bits::default();
-        // The pixel's own target at y is the selected sample's target, p_sel.
+        // The pixel's own target at y is p_sel: `target_fn` at the pixel, whose offset
+        // (the scene's) is the frame's `ray_offset`, so the same bits.
         targets.clear();
         targets.push(c.p_sel);
         if mis.add_unless_ray(scene, u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
