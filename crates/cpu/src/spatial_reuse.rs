@@ -7,7 +7,12 @@ use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
 
-/// The neighbour offset of draw k: uniform in a disk of radius R, rounded to a pixel.
+#[path = "spatial_reuse_offsets.rs"]
+mod offsets;
+use offsets::neighbor_offset_wide;
+
+/// The neighbour offset of draw k: uniform in a disk of radius R, rounded to a pixel
+/// (`neighbor_offset_wide` computes four at once, to the same bits).
 pub fn neighbor_offset(key: u32, k: u32, radius: f32) -> (i32, i32) {
     let r = radius * rng_f32(key, 2 * k).sqrt();
     let theta = 2.0 * std::f32::consts::PI * rng_f32(key, 2 * k + 1);
@@ -61,7 +66,7 @@ pub fn spatial_reuse(
         if n == 0 {
             return s;
         }
-        let (dx, dy) = neighbor_offset(q.key, n - 1, u.spatial_radius);
+        let (dx, dy) = neighbor_offset_wide(q.key, n - 1, u.spatial_radius);
         let (nx, ny) = (q.x as i32 + dx, q.y as i32 + dy);
         let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
         if (dx == 0 && dy == 0) || outside {

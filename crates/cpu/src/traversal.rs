@@ -127,7 +127,7 @@ fn trace(
 
 /// Whether this CPU runs `trace_avx2` (std caches the answer).
 #[cfg(target_arch = "x86_64")]
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
 }
 
