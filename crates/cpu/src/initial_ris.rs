@@ -20,16 +20,21 @@ pub fn initial_ris(
     out: &mut [Reservoir],
 ) {
     let draw = LightDraw::new(scene, u);
+    let points = (u.point_targets != 0).then(|| PointLights::new(scene)).flatten();
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
         let (x, y) = pixel(u, i);
-        *r = initial_ris_pixel(scene, u, &draw, &gbuf[i], tiles, x, y);
+        *r = initial_ris_pixel(scene, u, (&draw, points.as_ref()), &gbuf[i], tiles, x, y);
     });
 }
+
+#[path = "initial_ris_targets.rs"]
+mod targets;
+use targets::PointLights;
 
 fn initial_ris_pixel(
     scene: &Scene,
     u: &FrameUniforms,
-    draw: &LightDraw,
+    (draw, points): (&LightDraw, Option<&PointLights>),
     g: &GBufferEntry,
     tiles: &[Light],
     x: u32,
@@ -40,7 +45,7 @@ fn initial_ris_pixel(
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
     if u.point_targets != 0 {
-        return point_ris(scene, u, draw, g, key);
+        return point_ris(scene, u, (draw, points), g, key);
     }
     // The light tile of this pixel's 8 x 8 block, when lights are presampled.
     let tile = (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
@@ -120,7 +125,7 @@ fn initial_ris_pixel(
 fn point_ris(
     scene: &Scene,
     u: &FrameUniforms,
-    draw: &LightDraw,
+    (draw, points): (&LightDraw, Option<&PointLights>),
     g: &GBufferEntry,
     key: u32,
 ) -> Reservoir {
@@ -130,8 +135,13 @@ fn point_ris(
         point_counts[draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1)) as usize] += 1;
     }
     let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
+    // Every light's target at once where the CPU has AVX2 (the same bits).
+    let wide = points.map(|p| p.targets(g));
     for l in 0..u.light_count {
-        let ph = target_fn(scene, g, Sample { light: l, uv: 0 });
+        let ph = match &wide {
+            Some(t) => t[l as usize],
+            None => target_fn(scene, g, Sample { light: l, uv: 0 }),
+        };
         let w = point_counts[l as usize] as f32 * (ph / (m * light_pmf(scene, u, l)));
         let before = w_sum;
         w_sum += w;
