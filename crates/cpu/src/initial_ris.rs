@@ -27,9 +27,7 @@ pub fn initial_ris(
     });
 }
 
-#[path = "initial_ris_targets.rs"]
-mod targets;
-use targets::PointLights;
+use crate::point_lights::PointLights;
 
 fn initial_ris_pixel(
     scene: &Scene,

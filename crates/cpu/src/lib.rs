@@ -5,6 +5,7 @@
 
 pub mod geometry;
 pub mod lights;
+pub mod point_lights;
 pub mod reference;
 pub mod reuse;
 pub mod traversal;

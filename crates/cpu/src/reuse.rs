@@ -4,6 +4,7 @@
 
 use crate::geometry::light_point;
 use crate::geometry::{luminance, target_fn, unshadowed, v3};
+use crate::point_lights::PointLights;
 use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
 use restir_frame::rng::{replaces, rng_key};
@@ -32,13 +33,16 @@ struct Combine {
     /// shader again for each, to the same bits).
     memo: [(Sample, f32); 8],
     memo_len: usize,
+    /// Or, where every light is a point (at most 16), all of them at once.
+    points: Option<[f32; 16]>,
 }
 
 impl Combine {
-    fn new(key: u32) -> Self {
+    fn new(key: u32, points: Option<[f32; 16]>) -> Self {
         Combine {
             y: Sample::NONE,
             key,
+            points,
             ..Default::default()
         }
     }
@@ -60,9 +64,10 @@ impl Combine {
         }
         let y = r.sample();
         let memo = &self.memo[..self.memo_len];
-        let ph = match memo.iter().find(|(m, _)| *m == y) {
-            Some(&(_, p)) => p,
-            None => {
+        let ph = match (self.points, memo.iter().find(|(m, _)| *m == y)) {
+            (Some(t), _) => t[y.light as usize],
+            (None, Some(&(_, p))) => p,
+            (None, None) => {
                 let p = target_fn(scene, gq, y);
                 if self.memo_len < self.memo.len() {
                     self.memo[self.memo_len] = (y, p);
@@ -164,9 +169,11 @@ pub struct Source {
 /// `source(n)` lists them: n = 0 is the pixel's own (canonical) reservoir, 1..count the
 /// reused ones. `twins_only`: every valid source is a twin whose visibility is unchanged,
 /// so none needs a ray (the shader compiles its tracing out; here it is checked).
+#[allow(clippy::too_many_arguments)]
 pub fn reuse(
     scene: &Scene,
     u: &FrameUniforms,
+    points: Option<&PointLights>,
     gq: &GBufferEntry,
     key: u32,
     count: u32,
@@ -182,7 +189,7 @@ pub fn reuse(
     SCRATCH.with_borrow_mut(|(listed, targets)| {
         listed.clear();
         listed.extend((0..count).map(&source));
-        reuse_listed(scene, u, gq, key, twins_only, listed, targets)
+        reuse_listed((scene, points), u, gq, key, twins_only, listed, targets)
     })
 }
 
@@ -193,7 +200,7 @@ thread_local! {
 
 /// `reuse` over its listed sources; `targets` is scratch for p_n(y).
 fn reuse_listed(
-    scene: &Scene,
+    (scene, points): (&Scene, Option<&PointLights>),
     u: &FrameUniforms,
     gq: &GBufferEntry,
     key: u32,
@@ -222,7 +229,7 @@ fn reuse_listed(
         }
         return pw.finish(scene, gq, &own.r, own.draw);
     }
-    let mut c = Combine::new(key);
+    let mut c = Combine::new(key, points.map(|p| p.targets(gq)));
     c.add(scene, u, gq, &own.r, 0, own.draw);
     // A source on the receiver's own surface (temporal reuse under a still camera).
     let mut twin = None;
@@ -297,7 +304,7 @@ pub struct Receiver {
 /// `pass_id` (`twins_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
-    scene: &Scene,
+    (scene, points): (&Scene, Option<&PointLights>),
     u: &FrameUniforms,
     i: usize,
     gbuf: &[GBufferEntry],
@@ -320,7 +327,9 @@ pub fn reuse_pixel(
         key: rng_key(x, y, u.frame, pass_id, u.seed),
         own,
     };
-    reuse(scene, u, &g, q.key, count, twins_only, |n| source(&q, n))
+    reuse(scene, u, points, &g, q.key, count, twins_only, |n| {
+        source(&q, n)
+    })
 }
 
 #[path = "reuse_mis.rs"]

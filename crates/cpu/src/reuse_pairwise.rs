@@ -121,7 +121,7 @@ pub(super) struct Pairwise {
 impl Pairwise {
     pub(super) fn new(k: u32, key: u32) -> Self {
         Pairwise {
-            c: Combine::new(key),
+            c: Combine::new(key, None),
             k: k as f32,
             m_canonical: 0.0,
         }

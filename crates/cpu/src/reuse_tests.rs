@@ -77,7 +77,7 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
         for count in [1, 4] {
-            let out = reuse(&scene, &u, &g, 9, count, false, |n| {
+            let out = reuse(&scene, &u, None, &g, 9, count, false, |n| {
                 source(g, r, n == 0, false)
             });
             assert_eq!((out.light, out.m), (0, 5.0), "{mis:?} unbiased={unbiased}");
@@ -104,7 +104,9 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     };
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
-        let out = reuse(&scene, &u, &g, 9, 2, false, |_| source(g, r, true, true));
+        let out = reuse(&scene, &u, None, &g, 9, 2, false, |_| {
+            source(g, r, true, true)
+        });
         assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
         assert!(
             (out.w - 0.8).abs() <= 1e-6,
@@ -127,7 +129,9 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     };
     let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
     u.defect = Defect::NoNeighborW as u32;
-    let out = reuse(&scene, &u, &g, 9, 2, false, |_| source(g, r, true, true));
+    let out = reuse(&scene, &u, None, &g, 9, 2, false, |_| {
+        source(g, r, true, true)
+    });
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }
 
@@ -185,7 +189,7 @@ fn traced(
         source(other, held[2], true, false),
     ];
     crate::traversal::take_thread_rays();
-    let out = reuse(scene, u, &g, 9, 4, false, |n| sources[n as usize]);
+    let out = reuse(scene, u, None, &g, 9, 4, false, |n| sources[n as usize]);
     (out, crate::traversal::take_thread_rays())
 }
 

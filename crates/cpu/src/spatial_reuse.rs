@@ -2,6 +2,7 @@
 //! `shaders/spatial_reuse.wgsl`.
 
 use crate::geometry::similar;
+use crate::point_lights::PointLights;
 use crate::reuse::{reuse_pixel, Receiver, Source};
 use restir_frame::rng::*;
 use restir_frame::*;
@@ -81,9 +82,11 @@ pub fn spatial_reuse(
         s
     };
     let pass_id = PASS_ID_SPATIAL + iteration;
+    let points = PointLights::new(scene);
+    let sp = (scene, points.as_ref());
     crate::par_pixels_tiled(out, u.width as usize, |i| {
         let count = neighbor_count(u, &input[i]) + 1;
-        reuse_pixel(scene, u, i, gbuf, input, pass_id, count, false, source)
+        reuse_pixel(sp, u, i, gbuf, input, pass_id, count, false, source)
     });
 }
 

@@ -2,6 +2,7 @@
 //! Twin of `shaders/temporal_reuse.wgsl`.
 
 use crate::geometry::{project, similar, v3};
+use crate::point_lights::PointLights;
 use crate::reuse::{reuse_pixel, same_surface, Receiver, Source};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -146,8 +147,10 @@ pub fn temporal_reuse(
         }
         s
     };
+    let points = PointLights::new(scene);
+    let sp = (scene, points.as_ref());
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        *o = reuse_pixel(scene, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twins_only, source);
+        *o = reuse_pixel(sp, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twins_only, source);
     });
 }
 

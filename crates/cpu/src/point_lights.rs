@@ -1,7 +1,8 @@
-//! `point_ris`'s targets, every point light's at once in AVX2 lanes (eight lights a
-//! vector): `unshadowed`'s operations for a point light, in its order, lane by lane, so
-//! the same bits (`wide_targets_are_target_fn`). One scalar call a light had cost the
-//! twin's `initial_ris` a function call, two divisions and a square root each.
+//! The twin's targets of every point light at one surface at once, in AVX2 lanes (eight
+//! lights a vector): `unshadowed`'s operations for a point light, in its order, lane by
+//! lane, so the same bits (`wide_targets_are_target_fn`). `point_ris` and reuse's
+//! `Combine` take them from here: one scalar call a light had cost each a function call,
+//! two divisions and a square root. A twin-only speed-up: no shader file twins this one.
 
 use crate::geometry::INV_PI;
 use restir_frame::*;
@@ -62,15 +63,16 @@ fn targets8(l: &PointLights, half: usize, g: &GBufferEntry, out: &mut [f32; 16])
     // SAFETY: 8 half + 8 <= 16 floats of each array.
     let load = |a: &[f32; 16]| unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * half)) };
     let s = _mm256_set1_ps;
-    let (add, mul) = (
-        |a, b| _mm256_add_ps(a, b),
-        |a, b| _mm256_mul_ps(a, b),
-    );
+    let (add, mul) = (|a, b| _mm256_add_ps(a, b), |a, b| _mm256_mul_ps(a, b));
     // `unshadowed_at`: to = y - x; d2 = to . to; cos = n . to / d.
-    let to: [__m256; 3] = std::array::from_fn(|c| _mm256_sub_ps(load(&l.position[c]), s(g.position[c])));
+    let to: [__m256; 3] =
+        std::array::from_fn(|c| _mm256_sub_ps(load(&l.position[c]), s(g.position[c])));
     let d2 = add(add(mul(to[0], to[0]), mul(to[1], to[1])), mul(to[2], to[2]));
     let n = g.normal;
-    let dot = add(add(mul(s(n[0]), to[0]), mul(s(n[1]), to[1])), mul(s(n[2]), to[2]));
+    let dot = add(
+        add(mul(s(n[0]), to[0]), mul(s(n[1]), to[1])),
+        mul(s(n[2]), to[2]),
+    );
     let cos = _mm256_div_ps(dot, _mm256_sqrt_ps(d2));
     // albedo / pi * e * (cos / max(d2, eps^2)), then its luminance.
     let k = _mm256_div_ps(cos, _mm256_max_ps(d2, s(l.eps2)));
@@ -98,8 +100,8 @@ mod tests {
 
     #[test]
     fn wide_targets_are_target_fn() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenes/seed_checker.toml");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/seed_checker.toml");
         let scene = restir_scene::load_scene(&path).unwrap();
         let Some(wide) = PointLights::new(&scene) else {
             eprintln!("no AVX2 here: point_ris computes each target alone, nothing to compare");
@@ -109,7 +111,11 @@ mod tests {
         for i in 0..20_000u32 {
             let f = |k: u32| rng_f32(i, k);
             let mut g = GBufferEntry {
-                position: [f(0) * 900.0 - 450.0, f(1) * 700.0 - 350.0, f(2) * 60.0 - 5.0],
+                position: [
+                    f(0) * 900.0 - 450.0,
+                    f(1) * 700.0 - 350.0,
+                    f(2) * 60.0 - 5.0,
+                ],
                 normal: [f(3) - 0.5, f(4) - 0.5, f(5) - 0.2],
                 albedo: [f(6), f(7), f(8)],
                 hit: 1,
@@ -121,7 +127,10 @@ mod tests {
             }
             let t = wide.targets(&g);
             for l in 0..scene.lights.len() {
-                let y = Sample { light: l as u32, uv: 0 };
+                let y = Sample {
+                    light: l as u32,
+                    uv: 0,
+                };
                 let want = target_fn(&scene, &g, y);
                 assert_eq!(t[l].to_bits(), want.to_bits(), "surface {i}, light {l}");
                 checked += (want > 0.0) as u32;
