@@ -28,13 +28,14 @@ struct Combine {
     p_sel: f32,
     /// The receiver's random key: draw i of it decides candidate i's selection.
     key: u32,
-    /// The receiver's targets computed so far, by sample: sources often hold the same
-    /// sample (seven point lights, six sources), and the twin computes each once (the
-    /// shader again for each, to the same bits).
+    /// Where every light is a point (at most 16), the receiver's target of each, computed
+    /// at once (`PointLights`).
+    points: Option<[f32; 16]>,
+    /// Otherwise its targets computed so far, by sample: sources often hold the same
+    /// sample, and the twin computes each once (the shader again for each, to the same
+    /// bits).
     memo: [(Sample, f32); 8],
     memo_len: usize,
-    /// Or, where every light is a point (at most 16), all of them at once.
-    points: Option<[f32; 16]>,
 }
 
 impl Combine {
@@ -62,20 +63,7 @@ impl Combine {
         if r.light == NO_LIGHT {
             return;
         }
-        let y = r.sample();
-        let memo = &self.memo[..self.memo_len];
-        let ph = match (self.points, memo.iter().find(|(m, _)| *m == y)) {
-            (Some(t), _) => t[y.light as usize],
-            (None, Some(&(_, p))) => p,
-            (None, None) => {
-                let p = target_fn(scene, gq, y);
-                if self.memo_len < self.memo.len() {
-                    self.memo[self.memo_len] = (y, p);
-                    self.memo_len += 1;
-                }
-                p
-            }
-        };
+        let ph = self.target(scene, gq, r.sample());
         let mut w = ph * r.w * r.m;
         if u.defect == Defect::NoNeighborW as u32 && index != 0 {
             w = ph * r.m;
@@ -84,6 +72,23 @@ impl Combine {
             w = 0.0;
         }
         self.stream(r.sample(), w, ph, index, draw);
+    }
+    /// The receiver's target p_hat_q(y): from the point lights' table, else the memo,
+    /// else computed (and remembered).
+    fn target(&mut self, scene: &Scene, gq: &GBufferEntry, y: Sample) -> f32 {
+        if let Some(t) = &self.points {
+            return t[y.light as usize];
+        }
+        let memo = &self.memo[..self.memo_len];
+        if let Some(&(_, p)) = memo.iter().find(|(m, _)| *m == y) {
+            return p;
+        }
+        let p = target_fn(scene, gq, y);
+        if self.memo_len < self.memo.len() {
+            self.memo[self.memo_len] = (y, p);
+            self.memo_len += 1;
+        }
+        p
     }
     /// Streaming weighted reservoir sampling of one candidate, kept with probability
     /// w / w_sum exactly.
