@@ -128,10 +128,7 @@ fn point_ris(
     key: u32,
 ) -> Reservoir {
     let m = u.candidates as f32;
-    let mut point_counts = [0u32; POINT_TARGET_TABLE as usize];
-    for c in 0..u.candidates {
-        point_counts[draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1)) as usize] += 1;
-    }
+    let point_counts = draw.counts(key, u.candidates);
     let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
     // Every light's target at once where the CPU has AVX2 (the same bits).
     let wide = points.map(|p| p.targets(g));

@@ -1,6 +1,7 @@
 //! Light sampling, the source pdf of RIS: the twin of `shaders/shared/lights.wgsl`, through
 //! the samplers of `restir_scene::lights` (uniform, or by power through the alias table).
 
+use restir_frame::rng::rng_u32;
 use restir_frame::*;
 use restir_scene::lights::{LightSampler, PowerLightSampler, UniformLightSampler};
 use restir_scene::Scene;
@@ -38,6 +39,90 @@ impl<'a> LightDraw<'a> {
         } else {
             power(self.scene).pick(i, coin)
         }
+    }
+}
+
+impl LightDraw<'_> {
+    /// How many of candidates 0..m, candidate c drawing its light from `rng_u32(key, 3 c)`
+    /// (and its coin from 3 c + 1) as `point_ris` draws them, drew each light (at most
+    /// `POINT_TARGET_TABLE` lights). Uniform draws of two or more lights are counted in
+    /// AVX2 lanes where the CPU has them, 8 candidates a vector (counts are integers: the
+    /// same whichever way): hashing and a remainder a candidate had cost 60% of `initial_ris`.
+    pub fn counts(&self, key: u32, m: u32) -> [u32; POINT_TARGET_TABLE as usize] {
+        let f = self.f;
+        let mut counts = [0u32; POINT_TARGET_TABLE as usize];
+        #[cfg(target_arch = "x86_64")]
+        if f.light_sampler == LIGHT_SAMPLER_UNIFORM
+            && (2..=POINT_TARGET_TABLE).contains(&f.light_count)
+            && crate::traversal::has_avx2()
+        {
+            // SAFETY: the CPU has AVX2 (checked above).
+            unsafe {
+                if f.light_count <= 8 {
+                    uniform_counts::<8>(key, m, f, &mut counts)
+                } else {
+                    uniform_counts::<16>(key, m, f, &mut counts)
+                }
+            };
+            return counts;
+        }
+        for c in 0..m {
+            counts[self.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1)) as usize] += 1;
+        }
+        counts
+    }
+}
+
+/// `LightDraw::counts` for the uniform sampler over 2 to 16 lights: `rng_u32` and
+/// `remainder_by` lane by lane, then for each light the lanes that drew it, counted in N
+/// vectors (8 or 16: a constant, so that they stay in registers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn uniform_counts<const N: usize>(key: u32, m: u32, f: &FrameUniforms, counts: &mut [u32; 16]) {
+    use std::arch::x86_64::*;
+    let s = |v: u32| _mm256_set1_epi32(v as i32);
+    let mul = _mm256_mullo_epi32;
+    // Draw i = 3 c of lanes c0 .. c0 + 8: i * golden ratio, stepped 24 draws a vector.
+    const GOLD: u32 = 0x9E3779B9;
+    let mut h = mul(_mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21), s(GOLD));
+    let step = s(24u32.wrapping_mul(GOLD));
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let mut acc = [_mm256_setzero_si256(); N];
+    for c0 in (0..m).step_by(8) {
+        // pcg_hash(key ^ i GOLD)
+        let v = _mm256_xor_si256(s(key), h);
+        let state = _mm256_add_epi32(mul(v, s(747796405)), s(2891336453));
+        let by = _mm256_add_epi32(_mm256_srli_epi32::<28>(state), s(4));
+        let word = mul(
+            _mm256_xor_si256(_mm256_srlv_epi32(state, by), state),
+            s(277803737),
+        );
+        let r = _mm256_xor_si256(_mm256_srli_epi32::<22>(word), word);
+        // remainder_by(r, n, magic, shift), n >= 2: q = mul_hi(magic, r).
+        let even = _mm256_srli_epi64::<32>(_mm256_mul_epu32(r, s(f.light_magic)));
+        let odd = _mm256_mul_epu32(_mm256_srli_epi64::<32>(r), s(f.light_magic));
+        let q = _mm256_blend_epi32::<0b1010_1010>(even, odd);
+        let t = _mm256_add_epi32(_mm256_srli_epi32::<1>(_mm256_sub_epi32(r, q)), q);
+        let quotient = _mm256_srl_epi32(t, _mm_cvtsi32_si128(f.light_shift as i32));
+        let mut light = _mm256_sub_epi32(r, mul(quotient, s(f.light_count)));
+        // Lanes past m draw no light.
+        let past = _mm256_cmpgt_epi32(_mm256_add_epi32(lane, s(c0)), s(m - 1));
+        light = _mm256_or_si256(light, past);
+        for (l, a) in acc.iter_mut().enumerate() {
+            *a = _mm256_sub_epi32(*a, _mm256_cmpeq_epi32(light, s(l as u32)));
+        }
+        h = _mm256_add_epi32(h, step);
+    }
+    // Each vector's lanes summed, eight vectors at a time: a tree of pairwise sums.
+    for (group, out) in acc.chunks_exact(8).zip(counts.chunks_exact_mut(8)) {
+        let h = |i: usize| _mm256_hadd_epi32(group[i], group[i + 1]);
+        let (h0, h1) = (_mm256_hadd_epi32(h(0), h(2)), _mm256_hadd_epi32(h(4), h(6)));
+        let sums = _mm256_add_epi32(
+            _mm256_permute2x128_si256::<0x20>(h0, h1),
+            _mm256_permute2x128_si256::<0x31>(h0, h1),
+        );
+        // SAFETY: 8 u32 into a chunk of 8.
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), sums) };
     }
 }
 
@@ -102,6 +187,41 @@ pub fn sample_point(l: &Light, r: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lanes count what the draws, one at a time, give: 2 to 16 lights (divisors
+    /// with and without a shift, powers of two), candidate counts with and without a
+    /// partial last vector.
+    #[test]
+    fn light_counts_are_the_draws_counted() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/seed_checker.toml");
+        let scene = restir_scene::load_scene(&path).unwrap();
+        let mut u = scene.frame_uniforms(&Settings::default(), 8, 8, 0);
+        for n in 2..=16u32 {
+            (u.light_count, u.light_magic, u.light_shift) = {
+                let (magic, shift) = restir_frame::rng::divisor_magic(n);
+                (n, magic, shift)
+            };
+            let draw = LightDraw::new(&scene, &u);
+            for (key, m) in [
+                (1u32, 1u32),
+                (2, 7),
+                (3, 8),
+                (4, 9),
+                (5, 32),
+                (6, 1000),
+                (7, 4099),
+            ] {
+                let key = key.wrapping_mul(0x2545F491) ^ n;
+                let mut want = [0u32; 16];
+                for c in 0..m {
+                    let (r, coin) = (rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+                    want[sample_light(&scene, &u, r, coin) as usize] += 1;
+                }
+                assert_eq!(draw.counts(key, m), want, "{n} lights, {m} candidates");
+            }
+        }
+    }
 
     #[test]
     fn light_draw_draws_what_sample_light_draws() {
