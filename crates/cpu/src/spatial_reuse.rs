@@ -10,7 +10,7 @@ use restir_scene::Scene;
 
 #[path = "spatial_reuse_offsets.rs"]
 mod offsets;
-use offsets::neighbor_offset_wide;
+use offsets::{first_offsets, neighbor_offset_wide};
 
 /// The neighbour offset of draw k: uniform in a disk of radius R, rounded to a pixel
 /// (`neighbor_offset_wide` computes four at once, to the same bits).
@@ -53,41 +53,84 @@ pub fn spatial_reuse(
     input: &[Reservoir],
     out: &mut [Reservoir],
 ) {
-    // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it
-    // lies on screen, is not the pixel itself and passes the similarity test.
-    let source = |q: &Receiver, n: u32| {
-        let mut s = Source {
-            valid: n == 0,
-            g: q.g,
-            previous: false,
-            r: q.own,
-            draw: 2 * neighbor_count(u, &q.own) + n,
-            twin: false,
-        };
-        if n == 0 {
-            return s;
-        }
-        let (dx, dy) = neighbor_offset_wide(q.key, n - 1, u.spatial_radius);
-        let (nx, ny) = (q.x as i32 + dx, q.y as i32 + dy);
-        let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
-        if (dx == 0 && dy == 0) || outside {
-            return s;
-        }
-        let j = (ny as u32 * u.width + nx as u32) as usize;
-        if similar(&q.g, &gbuf[j], q.g.depth) {
-            s.valid = true;
-            s.g = gbuf[j];
-            s.r = input[j];
-        }
-        s
-    };
     let pass_id = PASS_ID_SPATIAL + iteration;
+    let radius = u.spatial_radius;
+    // The neighbour at offset d of pixel i, where on screen and not the pixel itself.
+    let at = |i: usize, (dx, dy): (i32, i32)| {
+        let (nx, ny) = ((i as u32 % u.width) as i32 + dx, (i as u32 / u.width) as i32 + dy);
+        let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
+        (!((dx == 0 && dy == 0) || outside)).then(|| (ny as u32 * u.width + nx as u32) as usize)
+    };
+    let key = |i: usize| rng_key(i as u32 % u.width, i as u32 / u.width, u.frame, pass_id, u.seed);
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref());
     crate::par_pixels_tiled(out, u.width as usize, |i| {
+        // This pixel's first draws, planned by the pixel before it where that was the one
+        // before in memory; each pixel asks the cache for the next one's neighbours, whose
+        // G-buffer and reservoir loads had stalled 9% of a frame (perf).
+        let k = key(i);
+        let first = match PLANNED.get() {
+            _ if gbuf[i].hit == 0 => [(0, 0); 8],
+            (pk, pr, d) if (pk, pr) == (k, radius.to_bits()) => d,
+            _ => first_offsets(k, radius),
+        };
+        if i + 1 < gbuf.len() && gbuf[i + 1].hit != 0 {
+            let next_key = key(i + 1);
+            let next = first_offsets(next_key, radius);
+            let n = (neighbor_count(u, &input[i + 1]) as usize).min(8);
+            for &d in &next[..n] {
+                if let Some(j) = at(i + 1, d) {
+                    prefetch(&gbuf[j].normal);
+                    prefetch(&input[j]);
+                }
+            }
+            PLANNED.set((next_key, radius.to_bits(), next));
+        }
+        // Source 0: the pixel's own reservoir; n >= 1: neighbour draw n - 1, valid when it
+        // lies on screen, is not the pixel itself and passes the similarity test.
+        let source = |q: &Receiver, n: u32| {
+            let mut s = Source {
+                valid: n == 0,
+                g: q.g,
+                previous: false,
+                r: q.own,
+                draw: 2 * neighbor_count(u, &q.own) + n,
+                twin: false,
+            };
+            if n == 0 {
+                return s;
+            }
+            let d = match first.get(n as usize - 1) {
+                Some(&d) => d,
+                None => neighbor_offset_wide(q.key, n - 1, radius),
+            };
+            if let Some(j) = at(i, d).filter(|&j| similar(&q.g, &gbuf[j], q.g.depth)) {
+                s.valid = true;
+                s.g = gbuf[j];
+                s.r = input[j];
+            }
+            s
+        };
         let count = neighbor_count(u, &input[i]) + 1;
         reuse_pixel(sp, u, i, gbuf, input, pass_id, count, false, source)
     });
+}
+
+thread_local! {
+    /// The first draws of a key and radius (they depend on nothing else), computed by the
+    /// pixel before the one they are for.
+    static PLANNED: std::cell::Cell<(u32, u32, [(i32, i32); 8])> =
+        const { std::cell::Cell::new((0, u32::MAX, [(0, 0); 8])) };
+}
+
+/// Asks the cache for the line holding `v` (a hint: no effect on any value).
+fn prefetch<T>(v: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing the program sees; the pointer is a reference's.
+    unsafe {
+        use std::arch::x86_64::*;
+        _mm_prefetch::<_MM_HINT_T0>((v as *const T).cast());
+    }
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).

@@ -55,6 +55,18 @@ pub fn neighbor_offset_wide(key: u32, k: u32, radius: f32) -> (i32, i32) {
     neighbor_offset(key, k, radius)
 }
 
+/// Draws 0..8 of `neighbor_offset(key, k, radius)`, from the lanes where
+/// `neighbor_offset_wide` would take them.
+pub fn first_offsets(key: u32, radius: f32) -> [(i32, i32); 8] {
+    #[cfg(target_arch = "x86_64")]
+    if crate::traversal::has_avx2() && radius.abs() < (1 << 20) as f32 {
+        // SAFETY: the CPU has AVX2 and FMA (checked above).
+        let (a, b) = unsafe { (offsets4(key, 0, radius), offsets4(key, 4, radius)) };
+        return std::array::from_fn(|k| if k < 4 { a[k] } else { b[k - 4] });
+    }
+    std::array::from_fn(|k| neighbor_offset(key, k as u32, radius))
+}
+
 /// glibc's `sincosf` constants (its `__sincosf_table[0]`), by their bits: the cosine
 /// polynomial c0..c4, the sine's s1..s3, pi/2 and 2/pi.
 #[cfg(target_arch = "x86_64")]
@@ -191,7 +203,11 @@ mod tests {
     fn wide_offsets_are_the_scalar_ones() {
         for key in (0..2000u32).map(|i| restir_frame::rng::pcg_hash(i)) {
             for radius in [0.0, 1.0, 6.0, 30.0, 30.5, 1000.0, 1e6, 2e6, f32::INFINITY] {
+                let first = first_offsets(key, radius);
                 for k in 0..13 {
+                    if k < 8 {
+                        assert_eq!(first[k as usize], neighbor_offset(key, k, radius));
+                    }
                     assert_eq!(
                         neighbor_offset_wide(key, k, radius),
                         neighbor_offset(key, k, radius),
