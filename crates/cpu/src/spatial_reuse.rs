@@ -116,11 +116,13 @@ pub fn spatial_reuse(
     });
 }
 
+/// A key, a radius's bits and the first eight draws of the two (they depend on nothing
+/// else).
+type Plan = (u32, u32, [(i32, i32); 8]);
+
 thread_local! {
-    /// The first draws of a key and radius (they depend on nothing else), computed by the
-    /// pixel before the one they are for.
-    static PLANNED: std::cell::Cell<(u32, u32, [(i32, i32); 8])> =
-        const { std::cell::Cell::new((0, u32::MAX, [(0, 0); 8])) };
+    /// The plan of the pixel after the last one on this thread, made by that last one.
+    static PLANNED: std::cell::Cell<Plan> = const { std::cell::Cell::new((0, u32::MAX, [(0, 0); 8])) };
 }
 
 /// Asks the cache for the line holding `v` (a hint: no effect on any value).
