@@ -21,18 +21,32 @@ pub fn initial_ris(
 ) {
     let draw = LightDraw::new(scene, u);
     let points = (u.point_targets != 0).then(|| PointLights::new(scene)).flatten();
+    // The point lights' source pmfs (`point_ris`), 1 past the lights.
+    let n = u.light_count.min(POINT_TARGET_TABLE);
+    let pmf = std::array::from_fn(|l| {
+        let l = l as u32;
+        if l < n { light_pmf(scene, u, l) } else { 1.0 }
+    });
+    let pl = (&draw, points.as_ref(), &pmf);
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
         let (x, y) = pixel(u, i);
-        *r = initial_ris_pixel(scene, u, (&draw, points.as_ref()), &gbuf[i], tiles, x, y);
+        *r = initial_ris_pixel(scene, u, pl, &gbuf[i], tiles, x, y);
     });
 }
 
 use crate::point_lights::PointLights;
 
+#[path = "initial_ris_select.rs"]
+mod select;
+
+/// The light draw, and where RIS runs over point lights grouped by light (`point_ris`)
+/// their wide targets and their pmfs.
+type PointRis<'a> = (&'a LightDraw<'a>, Option<&'a PointLights>, &'a [f32; 16]);
+
 fn initial_ris_pixel(
     scene: &Scene,
     u: &FrameUniforms,
-    (draw, points): (&LightDraw, Option<&PointLights>),
+    (draw, points, pmf): PointRis,
     g: &GBufferEntry,
     tiles: &[Light],
     x: u32,
@@ -43,7 +57,7 @@ fn initial_ris_pixel(
     }
     let key = rng_key(x, y, u.frame, PASS_ID_INITIAL_RIS, u.seed);
     if u.point_targets != 0 {
-        return point_ris(scene, u, (draw, points), g, key);
+        return point_ris(scene, u, (draw, points, pmf), g, key);
     }
     // The light tile of this pixel's 8 x 8 block, when lights are presampled.
     let tile = (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
@@ -123,28 +137,22 @@ fn initial_ris_pixel(
 fn point_ris(
     scene: &Scene,
     u: &FrameUniforms,
-    (draw, points): (&LightDraw, Option<&PointLights>),
+    (draw, points, pmf): PointRis,
     g: &GBufferEntry,
     key: u32,
 ) -> Reservoir {
     let m = u.candidates as f32;
-    let point_counts = draw.counts(key, u.candidates);
-    let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
+    let counts = draw.counts(key, u.candidates);
+    let n = u.light_count as usize;
     // Every light's target at once where the CPU has AVX2 (the same bits).
-    let wide = points.map(|p| p.targets(g));
-    for l in 0..u.light_count {
-        let ph = match &wide {
-            Some(t) => t[l as usize],
-            None => target_fn(scene, g, Sample { light: l, uv: 0 }),
-        };
-        let w = point_counts[l as usize] as f32 * (ph / (m * light_pmf(scene, u, l)));
-        let before = w_sum;
-        w_sum += w;
-        if w > 0.0 && replaces(w, before, w_sum, key, 3 * l + 2) {
-            y = l;
-            p_sel = ph;
-        }
-    }
+    let ph = match points {
+        Some(p) => p.targets(g),
+        None => std::array::from_fn(|l| {
+            let y = Sample { light: l as u32, uv: 0 };
+            if l < n { target_fn(scene, g, y) } else { 0.0 }
+        }),
+    };
+    let (y, p_sel, w_sum) = select::select(&ph, &counts, pmf, m, n, key);
     Reservoir {
         light: y,
         uv: 0,

@@ -83,21 +83,12 @@ fn uniform_counts<const N: usize>(key: u32, m: u32, f: &FrameUniforms, counts: &
     let s = |v: u32| _mm256_set1_epi32(v as i32);
     let mul = _mm256_mullo_epi32;
     // Draw i = 3 c of lanes c0 .. c0 + 8: i * golden ratio, stepped 24 draws a vector.
-    const GOLD: u32 = 0x9E3779B9;
     let mut h = mul(_mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21), s(GOLD));
     let step = s(24u32.wrapping_mul(GOLD));
     let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let mut acc = [_mm256_setzero_si256(); N];
     for c0 in (0..m).step_by(8) {
-        // pcg_hash(key ^ i GOLD)
-        let v = _mm256_xor_si256(s(key), h);
-        let state = _mm256_add_epi32(mul(v, s(747796405)), s(2891336453));
-        let by = _mm256_add_epi32(_mm256_srli_epi32::<28>(state), s(4));
-        let word = mul(
-            _mm256_xor_si256(_mm256_srlv_epi32(state, by), state),
-            s(277803737),
-        );
-        let r = _mm256_xor_si256(_mm256_srli_epi32::<22>(word), word);
+        let r = pcg_hash8(_mm256_xor_si256(s(key), h));
         // remainder_by(r, n, magic, shift), n >= 2: q = mul_hi(magic, r).
         let even = _mm256_srli_epi64::<32>(_mm256_mul_epu32(r, s(f.light_magic)));
         let odd = _mm256_mul_epu32(_mm256_srli_epi64::<32>(r), s(f.light_magic));
@@ -124,6 +115,34 @@ fn uniform_counts<const N: usize>(key: u32, m: u32, f: &FrameUniforms, counts: &
         // SAFETY: 8 u32 into a chunk of 8.
         unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), sums) };
     }
+}
+
+/// `rng_u32`'s multiplier of the draw index.
+#[cfg(target_arch = "x86_64")]
+const GOLD: u32 = 0x9E3779B9;
+
+/// `rng::pcg_hash` of eight words at once.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pcg_hash8(v: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    let (s, mul) = (|v: u32| _mm256_set1_epi32(v as i32), _mm256_mullo_epi32);
+    let state = _mm256_add_epi32(mul(v, s(747796405)), s(2891336453));
+    let by = _mm256_add_epi32(_mm256_srli_epi32::<28>(state), s(4));
+    let word = mul(
+        _mm256_xor_si256(_mm256_srlv_epi32(state, by), state),
+        s(277803737),
+    );
+    _mm256_xor_si256(_mm256_srli_epi32::<22>(word), word)
+}
+
+/// `rng_u32(key, i)` of eight draws i at once.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn rng_u32_8(key: u32, i: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    let gold = _mm256_mullo_epi32(i, _mm256_set1_epi32(GOLD as i32));
+    pcg_hash8(_mm256_xor_si256(_mm256_set1_epi32(key as i32), gold))
 }
 
 /// The probability that [`sample_light`] gives light `l`.
