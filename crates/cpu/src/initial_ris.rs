@@ -152,7 +152,8 @@ fn point_ris(
             if l < n { target_fn(scene, g, y) } else { 0.0 }
         }),
     };
-    let (y, p_sel, w_sum) = select::select(&ph, &counts, pmf, m, n, key);
+    let (ph, counts) = (&ph, &counts);
+    let (y, p_sel, w_sum) = select::select(&select::Lights { ph, counts, pmf, m, n }, key);
     Reservoir {
         light: y,
         uv: 0,

@@ -8,34 +8,30 @@ use restir_frame::rng::replaces;
 use restir_frame::NO_LIGHT;
 
 /// Lights 0..n with targets `ph`, candidate counts `counts` and source pmfs `pmf`, out of
-/// `m` candidates: weights w_l = n_l (p_l / (m pmf_l)) summed in light order, light l
-/// kept by `replaces(w_l, before, sum, key, 3 l + 2)`. Returns the last light kept (or
+/// `m` candidates.
+pub struct Lights<'a> {
+    pub ph: &'a [f32; 16],
+    pub counts: &'a [u32; 16],
+    pub pmf: &'a [f32; 16],
+    pub m: f32,
+    pub n: usize,
+}
+
+/// Weights w_l = n_l (p_l / (m pmf_l)) summed in light order, light l kept by
+/// `replaces(w_l, before, sum, key, 3 l + 2)`. Returns the last light kept (or
 /// `NO_LIGHT`), its target and the sum.
-pub fn select(
-    ph: &[f32; 16],
-    counts: &[u32; 16],
-    pmf: &[f32; 16],
-    m: f32,
-    n: usize,
-    key: u32,
-) -> (u32, f32, f32) {
+pub fn select(lights: &Lights, key: u32) -> (u32, f32, f32) {
     #[cfg(target_arch = "x86_64")]
     if crate::traversal::has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked above).
-        return unsafe { select_avx2(ph, counts, pmf, m, n, key) };
+        return unsafe { select_avx2(lights, key) };
     }
-    select_scalar(ph, counts, pmf, m, n, key)
+    select_scalar(lights, key)
 }
 
 /// `select` one light at a time.
-pub fn select_scalar(
-    ph: &[f32; 16],
-    counts: &[u32; 16],
-    pmf: &[f32; 16],
-    m: f32,
-    n: usize,
-    key: u32,
-) -> (u32, f32, f32) {
+pub fn select_scalar(lights: &Lights, key: u32) -> (u32, f32, f32) {
+    let Lights { ph, counts, pmf, m, n } = *lights;
     let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
     for l in 0..n {
         let w = counts[l] as f32 * (ph[l] / (m * pmf[l]));
@@ -51,14 +47,8 @@ pub fn select_scalar(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn select_avx2(
-    ph: &[f32; 16],
-    counts: &[u32; 16],
-    pmf: &[f32; 16],
-    m: f32,
-    n: usize,
-    key: u32,
-) -> (u32, f32, f32) {
+fn select_avx2(lights: &Lights, key: u32) -> (u32, f32, f32) {
+    let Lights { ph, counts, pmf, m, n } = *lights;
     use std::arch::x86_64::*;
     // SAFETY (loads and stores): 8 h + 8 <= 16 elements of each array.
     let ld = |a: &[f32; 16], h: usize| unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * h)) };
@@ -161,8 +151,9 @@ mod tests {
             let counts = std::array::from_fn(|l| rng_u32(i, 20 + l as u32) % 9);
             let pmf = std::array::from_fn(|l| if l < n { 0.02 + f(60 + l as u32) } else { 1.0 });
             let (m, key) = (1.0 + (rng_u32(i, 80) % 64) as f32, rng_u32(i, 81));
-            let wide = select(&ph, &counts, &pmf, m, n, key);
-            let want = select_scalar(&ph, &counts, &pmf, m, n, key);
+            let (ph, counts, pmf) = (&ph, &counts, &pmf);
+            let lights = Lights { ph, counts, pmf, m, n };
+            let (wide, want) = (select(&lights, key), select_scalar(&lights, key));
             let bits = |r: (u32, f32, f32)| (r.0, r.1.to_bits(), r.2.to_bits());
             assert_eq!(bits(wide), bits(want), "case {i}: {n} lights");
             kept += (want.0 != NO_LIGHT) as u32;
