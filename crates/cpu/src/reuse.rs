@@ -214,22 +214,24 @@ fn reuse_listed(
     targets: &mut Vec<f32>,
 ) -> Reservoir {
     let count = listed.len() as u32;
-    let source = |n: u32| listed[n as usize];
+    // By reference: copying each source at each use had cost the twin's unbiased
+    // spatial and temporal passes 3-5%.
+    let source = |n: u32| &listed[n as usize];
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
         // The valid neighbours are counted in the loop that lists their rays.
         let (mut k, mut need) = (0, Bits::default());
         for n in (1..count).filter(|&n| source(n).valid) {
             k += 1;
-            pairwise_needs_rays(scene, u, &mut need, gq, &own.r, &source(n), n);
+            pairwise_needs_rays(scene, u, &mut need, gq, &own.r, source(n), n);
         }
         assert_no_rays(u, twins_only, need);
-        let blocked = trace_pairs(scene, u, &source, need, &own.r);
+        let blocked = trace_pairs(scene, u, &|n: u32| listed[n as usize], need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                pw.neighbor(scene, u, gq, &own.r, &s, n, blocked);
+                pw.neighbor(scene, u, gq, &own.r, s, n, blocked);
             }
         }
         return pw.finish(scene, gq, &own.r, own.draw);
