@@ -7,7 +7,7 @@ use crate::geometry::{luminance, target_fn, unshadowed, v3};
 use crate::point_lights::PointLights;
 use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
-use restir_frame::rng::{replaces, rng_key};
+use restir_frame::rng::replaces;
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -308,7 +308,7 @@ pub struct Receiver {
 
 /// The whole of a reuse pass at pixel i: a sky pixel keeps its reservoir, any other
 /// combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
-/// `pass_id` (`twins_only` as in [`reuse`]).
+/// `key` (the pixel's `rng_key` for its pass; `twins_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
     (scene, points): (&Scene, Option<&PointLights>),
@@ -316,7 +316,7 @@ pub fn reuse_pixel(
     i: usize,
     gbuf: &[GBufferEntry],
     input: &[Reservoir],
-    pass_id: u32,
+    key: u32,
     count: u32,
     twins_only: bool,
     source: impl Fn(&Receiver, u32) -> Source,
@@ -327,13 +327,7 @@ pub fn reuse_pixel(
     if g.hit == 0 {
         return own;
     }
-    let q = Receiver {
-        x,
-        y,
-        g,
-        key: rng_key(x, y, u.frame, pass_id, u.seed),
-        own,
-    };
+    let q = Receiver { x, y, g, key, own };
     reuse(scene, u, points, &g, q.key, count, twins_only, |n| {
         source(&q, n)
     })

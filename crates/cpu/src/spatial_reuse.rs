@@ -112,7 +112,7 @@ pub fn spatial_reuse(
             s
         };
         let count = neighbor_count(u, &input[i]) + 1;
-        reuse_pixel(sp, u, i, gbuf, input, pass_id, count, false, source)
+        reuse_pixel(sp, u, i, gbuf, input, k, count, false, source)
     });
 }
 

@@ -150,7 +150,8 @@ pub fn temporal_reuse(
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref());
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        *o = reuse_pixel(sp, u, i, gbuf, input, PASS_ID_TEMPORAL, 2, twins_only, source);
+        let key = rng_key(i as u32 % u.width, i as u32 / u.width, u.frame, PASS_ID_TEMPORAL, u.seed);
+        *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, twins_only, source);
     });
 }
 
