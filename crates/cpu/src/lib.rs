@@ -55,16 +55,52 @@ pub fn par_pixels_tiled<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize) 
     use rayon::prelude::*;
     const BAND: usize = 64;
     const BLOCK: usize = 32;
-    out.par_chunks_mut(width * BAND)
-        .enumerate()
-        .for_each(|(b, band)| {
-            let rows = band.len() / width;
-            for x0 in (0..width).step_by(BLOCK) {
-                for y in 0..rows {
-                    for x in x0..(x0 + BLOCK).min(width) {
-                        band[y * width + x] = f((b * BAND + y) * width + x);
-                    }
+    // Rayon splits the units (a band's block) in halves down to single ones, so that
+    // each thread still walks consecutive blocks of a band while the last units are
+    // shared out one at a time: ten whole bands (800x600) had left a core idle for up to
+    // a band's time at the end of the pass.
+    let (height, blocks) = (out.len() / width.max(1), width.div_ceil(BLOCK));
+    let at = Shared(out.as_mut_ptr());
+    (0..height.div_ceil(BAND) * blocks)
+        .into_par_iter()
+        .for_each(|unit| {
+            let (y0, x0) = ((unit / blocks) * BAND, (unit % blocks) * BLOCK);
+            for y in y0..(y0 + BAND).min(height) {
+                for x in x0..(x0 + BLOCK).min(width) {
+                    let i = y * width + x;
+                    // SAFETY: the units cover each pixel of `out` once (its rows, the band's;
+                    // its columns, the block's), so no two threads write one element.
+                    unsafe { *at.get().add(i) = f(i) };
                 }
             }
         });
+}
+
+/// `out`'s elements, written by several threads at indices that never meet.
+struct Shared<T>(*mut T);
+// SAFETY: `par_pixels_tiled` writes each element through it from one thread only.
+unsafe impl<T: Send> Sync for Shared<T> {}
+impl<T> Shared<T> {
+    fn get(&self) -> *mut T {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every pixel once, for sizes with partial bands and blocks, a single row or column.
+    #[test]
+    fn tiled_pixels_are_each_computed_once() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        for (w, h) in [(1, 1), (1, 130), (130, 1), (31, 65), (33, 129), (800, 600)] {
+            let calls = AtomicUsize::new(0);
+            let mut out = vec![usize::MAX; w * h];
+            super::par_pixels_tiled(&mut out, w, |i| {
+                calls.fetch_add(1, Ordering::Relaxed);
+                i
+            });
+            assert_eq!(calls.into_inner(), w * h, "{w}x{h}");
+            assert!(out.iter().enumerate().all(|(i, &v)| v == i), "{w}x{h}");
+        }
+    }
 }
