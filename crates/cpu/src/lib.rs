@@ -20,7 +20,8 @@ pub use reference::reference;
 use restir_frame::*;
 use restir_scene::Scene;
 
-fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
+/// Pixel i's (x, y) in a `u.width`-wide image.
+pub(crate) fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
     (i as u32 % u.width, i as u32 / u.width)
 }
 

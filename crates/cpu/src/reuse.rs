@@ -226,7 +226,7 @@ fn reuse_listed(
             pairwise_needs_rays(scene, u, &mut need, gq, &own.r, source(n), n);
         }
         assert_no_rays(u, twins_only, need);
-        let blocked = trace_pairs(scene, u, &|n: u32| listed[n as usize], need, &own.r);
+        let blocked = trace_pairs(scene, u, listed, need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
             let s = source(n);
@@ -299,8 +299,6 @@ fn assert_no_rays(u: &FrameUniforms, twins_only: bool, need: Bits) {
 
 /// The pixel that receives a combination.
 pub struct Receiver {
-    pub x: u32,
-    pub y: u32,
     pub g: GBufferEntry,
     pub key: u32,
     pub own: Reservoir,
@@ -321,13 +319,12 @@ pub fn reuse_pixel(
     twins_only: bool,
     source: impl Fn(&Receiver, u32) -> Source,
 ) -> Reservoir {
-    let (x, y) = (i as u32 % u.width, i as u32 / u.width);
     let g = gbuf[i];
     let own = input[i];
     if g.hit == 0 {
         return own;
     }
-    let q = Receiver { x, y, g, key, own };
+    let q = Receiver { g, key, own };
     reuse(scene, u, points, &g, q.key, count, twins_only, |n| {
         source(&q, n)
     })

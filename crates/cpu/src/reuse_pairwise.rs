@@ -40,7 +40,7 @@ pub(super) fn pairwise_needs_rays(
 pub(super) fn trace_pairs(
     scene: &Scene,
     u: &FrameUniforms,
-    source: &impl Fn(u32) -> Source,
+    listed: &[Source],
     need: Bits,
     own: &Reservoir,
 ) -> Bits {
@@ -51,11 +51,11 @@ pub(super) fn trace_pairs(
     let (mut asked, mut hit) = (0u32, 0u32);
     while let Some(b) = left.first() {
         left.clear(b);
-        let s = source(b >> 1);
+        let s = &listed[(b >> 1) as usize];
         let (g, previous, y) = if b & 1 == 1 {
             (s.g, s.previous, own.sample())
         } else {
-            (source(0).g, false, s.r.sample())
+            (listed[0].g, false, s.r.sample())
         };
         let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
         let geometry_previous =

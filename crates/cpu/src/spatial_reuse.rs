@@ -57,11 +57,15 @@ pub fn spatial_reuse(
     let radius = u.spatial_radius;
     // The neighbour at offset d of pixel i, where on screen and not the pixel itself.
     let at = |i: usize, (dx, dy): (i32, i32)| {
-        let (nx, ny) = ((i as u32 % u.width) as i32 + dx, (i as u32 / u.width) as i32 + dy);
+        let (x, y) = crate::pixel(u, i);
+        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
         let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
         (!((dx == 0 && dy == 0) || outside)).then(|| (ny as u32 * u.width + nx as u32) as usize)
     };
-    let key = |i: usize| rng_key(i as u32 % u.width, i as u32 / u.width, u.frame, pass_id, u.seed);
+    let key = |i: usize| {
+        let (x, y) = crate::pixel(u, i);
+        rng_key(x, y, u.frame, pass_id, u.seed)
+    };
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref());
     crate::par_pixels_tiled(out, u.width as usize, |i| {

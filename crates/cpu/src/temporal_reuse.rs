@@ -150,7 +150,8 @@ pub fn temporal_reuse(
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref());
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let key = rng_key(i as u32 % u.width, i as u32 / u.width, u.frame, PASS_ID_TEMPORAL, u.seed);
+        let (x, y) = crate::pixel(u, i);
+        let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
         *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, twins_only, source);
     });
 }
