@@ -104,6 +104,17 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write the height-field mesh that `cargo bench --bench rays` traces (a grid of
+    /// triangles over the many-lights floor, lit by 64 of its lights), for timing the
+    /// passes on a large tree, to standard output or --out.
+    GenMesh {
+        /// About this many triangles (two a grid cell, rounded up to a square grid).
+        #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u32).range(1..=4_194_304))]
+        triangles: u32,
+        /// File to write (standard output when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args, Debug)]

@@ -52,6 +52,9 @@ fn main() -> ExitCode {
         Some(Command::GenManyEmitters { count, out }) => {
             commands::gen_many_lights::gen_many_emitters(count, out).map(|()| ExitCode::SUCCESS)
         }
+        Some(Command::GenMesh { triangles, out }) => {
+            commands::gen_many_lights::gen_mesh(triangles, out).map(|()| ExitCode::SUCCESS)
+        }
         None => commands::render::render(cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

@@ -298,3 +298,33 @@ fn still_exactly_where_nothing_moved() {
         }
     }
 }
+
+/// `restir gen-mesh` writes the rays bench's mesh: a scene that loads, with the triangles
+/// asked for (rounded up to a square grid) and 64 lights; a count out of range is refused.
+#[test]
+fn gen_mesh_writes_the_bench_mesh() {
+    let file = std::env::temp_dir().join(format!("restir-gen-mesh-{}.toml", std::process::id()));
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
+            .args(args)
+            .output()
+            .expect("the binary runs")
+    };
+    let o = run(&[
+        "gen-mesh",
+        "--triangles",
+        "150",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = load_scene(&file).unwrap();
+    let _ = std::fs::remove_file(&file);
+    // ceil(sqrt(75)) = 9 cells a side, two triangles a cell.
+    assert_eq!((s.primitives.len(), s.lights.len()), (162, 64));
+    for n in ["0", "4194305"] {
+        let o = run(&["gen-mesh", "--triangles", n]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--triangles"));
+    }
+}

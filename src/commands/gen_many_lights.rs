@@ -1,5 +1,6 @@
 //! `restir gen-many-lights` and `restir gen-many-emitters`: the many-lights scene with any
-//! number of point lights or of emissive triangles.
+//! number of point lights or of emissive triangles; `restir gen-mesh`: the rays bench's
+//! mesh with any number of triangles.
 
 use crate::report::UsageError;
 use anyhow::{Context, Result};
@@ -15,6 +16,10 @@ pub fn gen_many_lights(count: u32, out: Option<PathBuf>, moving_camera: bool) ->
 
 pub fn gen_many_emitters(count: u32, out: Option<PathBuf>) -> Result<()> {
     write_scene(out, || restir_scene::generate::many_emitters(count))
+}
+
+pub fn gen_mesh(triangles: u32, out: Option<PathBuf>) -> Result<()> {
+    write_scene(out, || restir_scene::generate::mesh_scene(triangles))
 }
 
 /// Writes the scene `text` makes to `out` (atomically) or to standard output.

@@ -1,5 +1,5 @@
 //! BVH traversal and shadow rays: the twin of `shaders/shared/traversal.wgsl`. Both are
-//! obvhs's CWBVH traversal (its `traverse!` loop, which this file calls) with our node
+//! obvhs's CWBVH traversal (a port of its `traverse!` loop, step for step) with our node
 //! test: boxes count from t = 0 (obvhs ignores those nearer than 1e-4, an absolute length
 //! that hides blockers in a small scene), the inverse direction is exact down to 1e-20,
 //! and each axis's planes are ordered by the inverse's sign (docs/numerics.md). Closest
@@ -149,106 +149,35 @@ unsafe fn trace_avx2(
     trace_in::<true>(bvh, prims, o, d, tmax, any)
 }
 
-/// `node_hits` eight children at a time, with AVX2's 256-bit registers: the same
-/// operations on each child in the same order, so the same mask. The near and far planes
-/// are read at byte offsets chosen once a ray (`Planes`), as Embree's node test does.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn node_hits8(n: &CwBvhNode, o: Vec3A, inv: Vec3A, planes: &Planes, tmax: f32, oct: u32) -> u32 {
-    use std::arch::x86_64::*;
-    let scale = n.compute_extent() * inv;
-    let origin = (Vec3A::from(n.p) - o) * inv;
-    let node = std::ptr::from_ref(n).cast::<u8>();
-    // A plane of the eight children (bytes at offset `at`) as distances along the ray.
-    macro_rules! plane {
-        ($at:expr, $s:expr, $o:expr) => {{
-            // SAFETY: `Planes` holds offsets of [u8; 8] fields of CwBvhNode.
-            let q = unsafe { _mm_loadl_epi64(node.add($at).cast::<__m128i>()) };
-            let q = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(q));
-            _mm256_add_ps(_mm256_mul_ps(q, _mm256_set1_ps($s)), _mm256_set1_ps($o))
-        }};
-    }
-    let nx = plane!(planes.near[0], scale.x, origin.x);
-    let fx = plane!(planes.far[0], scale.x, origin.x);
-    let ny = plane!(planes.near[1], scale.y, origin.y);
-    let fy = plane!(planes.far[1], scale.y, origin.y);
-    let nz = plane!(planes.near[2], scale.z, origin.z);
-    let fz = plane!(planes.far[2], scale.z, origin.z);
-    let t0 = _mm256_max_ps(
-        _mm256_max_ps(_mm256_max_ps(nx, ny), nz),
-        _mm256_setzero_ps(),
-    );
-    let t1 = _mm256_min_ps(
-        _mm256_min_ps(_mm256_min_ps(fx, fy), fz),
-        _mm256_set1_ps(tmax),
-    );
-    let hit = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OS>(t0, t1));
-    let (child_bits8, bit_index8) = n.get_child_and_index_bits(oct);
-    let bytes = |w: u64| _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(w as i64));
-    let bits = _mm256_sllv_epi32(bytes(child_bits8), bytes(bit_index8));
-    let bits = _mm256_and_si256(bits, hit);
-    let x = _mm_or_si128(
-        _mm256_castsi256_si128(bits),
-        _mm256_extracti128_si256::<1>(bits),
-    );
-    let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b01_00_11_10>(x));
-    let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b10_11_00_01>(x));
-    _mm_cvtsi128_si32(x) as u32
-}
-
-/// Byte offsets in a `CwBvhNode` of each axis's near and far child planes for a ray whose
-/// inverse direction is `inv` (the min planes where the inverse is positive).
-#[cfg(target_arch = "x86_64")]
-struct Planes {
-    near: [usize; 3],
-    far: [usize; 3],
-}
-
-#[cfg(target_arch = "x86_64")]
-impl Planes {
-    fn new(inv: Vec3A) -> Planes {
-        use std::mem::offset_of;
-        let lo = [
-            offset_of!(CwBvhNode, child_min_x),
-            offset_of!(CwBvhNode, child_min_y),
-            offset_of!(CwBvhNode, child_min_z),
-        ];
-        let hi = [
-            offset_of!(CwBvhNode, child_max_x),
-            offset_of!(CwBvhNode, child_max_y),
-            offset_of!(CwBvhNode, child_max_z),
-        ];
-        let neg = inv.cmplt(Vec3A::ZERO).bitmask();
-        let pick = |a: usize, on_neg: bool| if on_neg { hi[a] } else { lo[a] };
-        Planes {
-            near: std::array::from_fn(|a| pick(a, neg & (1 << a) != 0)),
-            far: std::array::from_fn(|a| pick(a, neg & (1 << a) == 0)),
-        }
-    }
-}
-
-/// Starts loading the inner children of `n` once the ray meets one of them (`mask`'s high
-/// byte): the first is read at once, the others after its subtree, and a large tree's
-/// nodes are rarely in cache (a 1M-triangle mesh's shadow rays from random points, one
-/// thread, alternating: 0.69-0.91 -> 0.87-1.07 Mrays/s, closest hits 0.65-0.75 -> 0.83-0.91;
-/// the bunny's, whose tree is in cache, the same).
-/// Loading only the children met saved nothing more.
+/// Starts loading the nodes and primitives the ray may meet next: the lines of `n`'s
+/// children (the first is read at once, the others after its subtree) and those from the
+/// first primitive the ray meets in `n` on, a fixed count of each whether the ray meets
+/// any or not (a large tree's nodes are rarely in cache; a branch on the hit mask or a loop
+/// over the children cost more, in callgrind's count of instructions and mispredicted
+/// branches, than the prefetches).
 #[inline(always)]
-fn prefetch_children(bvh: &CwBvh, n: &CwBvhNode, mask: u32) {
+fn prefetch_next(bvh: &CwBvh, prims: &[Primitive], n: &CwBvhNode, mask: u32) {
     #[cfg(target_arch = "x86_64")]
-    if mask >> 24 != 0 {
+    {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let first = bvh.nodes.as_ptr().wrapping_add(n.child_base_idx as usize);
-        for c in 0..n.imask.count_ones() as usize {
-            let at = first.wrapping_add(c).cast::<i8>();
-            // SAFETY: a prefetch reads nothing and faults on no address.
-            unsafe {
-                _mm_prefetch::<_MM_HINT_T0>(at);
-                _mm_prefetch::<_MM_HINT_T0>(at.wrapping_add(79));
+        let children = bvh.nodes.as_ptr().wrapping_add(n.child_base_idx as usize);
+        let first = (n.primitive_base_idx + (mask & 0x00ff_ffff).trailing_zeros()) as usize;
+        let leaf = prims.as_ptr().wrapping_add(first).cast::<i8>();
+        // SAFETY: a prefetch reads nothing and faults on no address.
+        unsafe {
+            for line in 0..10 {
+                _mm_prefetch::<_MM_HINT_T0>(children.cast::<i8>().wrapping_add(64 * line));
+            }
+            for line in 0..3 {
+                _mm_prefetch::<_MM_HINT_T0>(leaf.wrapping_add(64 * line));
             }
         }
     }
 }
+
+/// The most bytes of nodes and primitives a tree may hold and not be prefetched (one
+/// core's L2 cache, where a small tree stays and a prefetch is only work).
+const NEAR_BYTES: usize = 512 << 10;
 
 /// `trace`'s body, inlined into both builds of it with everything it calls; `WIDE` (only
 /// from `trace_avx2`) tests nodes with `node_hits8`.
@@ -265,11 +194,11 @@ fn trace_in<const WIDE: bool>(
     let (oa, inv) = (Vec3A::from(o), ray_inverse(Vec3A::from(d)));
     let mut tmax = tmax;
     let mut best = None;
-    let mut state = bvh.new_traversal(Vec3A::from(d));
-    let mut node: &CwBvhNode;
+    let oct = octant_inv4(d);
     #[cfg(target_arch = "x86_64")]
     let planes = Planes::new(inv);
-    let hits = |n: &CwBvhNode, tmax: f32, oct: u32| {
+    let far = std::mem::size_of_val(&bvh.nodes[..]) + std::mem::size_of_val(prims) > NEAR_BYTES;
+    let hits = |n: &CwBvhNode, tmax: f32| {
         #[cfg(target_arch = "x86_64")]
         let mask = if WIDE {
             // SAFETY: WIDE is only set by `trace_avx2`, which runs where the CPU has AVX2.
@@ -279,22 +208,68 @@ fn trace_in<const WIDE: bool>(
         };
         #[cfg(not(target_arch = "x86_64"))]
         let mask = node_hits(n, oa, inv, tmax, oct);
-        prefetch_children(bvh, n, mask);
+        if far {
+            prefetch_next(bvh, prims, n, mask);
+        }
         mask
     };
-    'found: {
-        obvhs::traverse!(bvh, node, state, hits(node, tmax, state.oct_inv4), {
-            let t = hit_primitive(&prims[state.primitive_id as usize], o, d, 0.0);
+    // obvhs's `traverse!` loop, step for step: node groups (first child index, hit bits of
+    // inner children in the high byte by traversal order, the node's imask below) and
+    // primitive groups (first index, hit bits), the highest bit first. obvhs pops the stack
+    // in two places (at once where a node leaves no primitives to test, else after testing
+    // them, by way of an empty node step) and pushes a group only if it has children left;
+    // this loop pops in one, after the primitives, which gives the same order, and pushes
+    // every group, keeping it only if it has children left (an add, not a branch). One
+    // group a level; the scene loader keeps the tree at most BVH_STACK levels deep.
+    let mut stack = [UVec2::ZERO; BVH_STACK as usize];
+    let mut depth = 0;
+    let mut current = UVec2::new(0, 0x8000_0000);
+    let mut group = UVec2::ZERO;
+    'found: loop {
+        while group.y != 0 {
+            let bit = 31 - group.y.leading_zeros();
+            group.y &= !(1u32 << bit);
+            let id = group.x + bit;
+            let t = hit_primitive(&prims[id as usize], o, d, 0.0);
             if t < tmax {
                 tmax = t;
-                best = Some((state.primitive_id, t));
+                best = Some((id, t));
                 if any {
                     break 'found;
                 }
             }
-        });
+        }
+        if (current.y >> 24) | depth as u32 == 0 {
+            break;
+        }
+        if current.y >> 24 == 0 {
+            depth -= 1;
+            current = stack[depth];
+        }
+        let hits_imask = current.y;
+        let offset = 31 - hits_imask.leading_zeros();
+        current.y &= !(1u32 << offset);
+        stack[depth] = current;
+        depth += (current.y >> 24 != 0) as usize;
+        let slot = (offset - 24) ^ (oct & 0xff);
+        let relative = (hits_imask & !(u32::MAX << slot)).count_ones();
+        let node = &bvh.nodes[(current.x + relative) as usize];
+        let mask = hits(node, tmax);
+        current = UVec2::new(
+            node.child_base_idx,
+            (mask & 0xff00_0000) | node.imask as u32,
+        );
+        group = UVec2::new(node.primitive_base_idx, mask & 0x00ff_ffff);
     }
     best
+}
+
+/// obvhs's `ray_get_octant_inv4`: which way the ray runs on each axis, in each byte, the
+/// order in which its traversal takes a node's children.
+fn octant_inv4(d: Vec3) -> u32 {
+    (if d.x < 0.0 { 0 } else { 0x0404_0404 })
+        | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
+        | (if d.z < 0.0 { 0 } else { 0x0101_0101 })
 }
 
 /// Closest hit: (primitive index, t).
@@ -347,6 +322,12 @@ pub fn occluded_from(
     }
     any_hit_in(scene, previous, o, to / dist, tmax)
 }
+
+#[cfg(target_arch = "x86_64")]
+#[path = "traversal_avx2.rs"]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
+use avx2::{node_hits8, Planes};
 
 #[cfg(test)]
 #[path = "traversal_tests.rs"]

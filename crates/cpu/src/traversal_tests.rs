@@ -56,3 +56,74 @@ fn avx2_traversal_is_the_baseline_one() {
         "{children} children hit in {traced} nodes"
     );
 }
+
+/// obvhs's own `traverse!` loop around the same node and primitive tests: what `trace_in`
+/// ports step for step.
+fn obvhs_loop(bvh: &CwBvh, prims: &[Primitive], o: Vec3, d: Vec3, any: bool) -> Option<(u32, f32)> {
+    let (oa, inv) = (Vec3A::from(o), ray_inverse(Vec3A::from(d)));
+    let (mut tmax, mut best) = (f32::INFINITY, None);
+    let mut state = bvh.new_traversal(Vec3A::from(d));
+    let mut node: &CwBvhNode;
+    'found: {
+        obvhs::traverse!(
+            bvh,
+            node,
+            state,
+            node_hits(node, oa, inv, tmax, state.oct_inv4),
+            {
+                let t = hit_primitive(&prims[state.primitive_id as usize], o, d, 0.0);
+                if t < tmax {
+                    tmax = t;
+                    best = Some((state.primitive_id, t));
+                    if any {
+                        break 'found;
+                    }
+                }
+            }
+        );
+    }
+    best
+}
+
+/// The traversal meets primitives in obvhs's order: each ray's first hit (`any`, which
+/// depends on the order; it differs with the primitives of a group taken lowest first)
+/// and closest hit are obvhs's loop's, on the bunny, the seed scene and a mesh large
+/// enough to be prefetched (the only one of the three).
+#[test]
+fn traversal_takes_obvhs_steps() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mesh = restir_scene::generate::mesh_scene(20_000);
+    let scenes = [
+        restir_scene::load_scene(&root.join("bunny.toml")).unwrap(),
+        restir_scene::load_scene(&root.join("seed_checker.toml")).unwrap(),
+        restir_scene::parse_scene(std::path::Path::new("mesh.toml"), &mesh).unwrap(),
+    ];
+    let mut firsts = 0;
+    for (k, scene) in scenes.iter().enumerate() {
+        let bvh = scene.bvh.wide.as_ref().unwrap();
+        let bytes =
+            std::mem::size_of_val(&bvh.nodes[..]) + std::mem::size_of_val(&scene.primitives[..]);
+        assert_eq!(
+            bytes > NEAR_BYTES,
+            k == 2,
+            "scene {k}: {bytes} bytes of tree"
+        );
+        let (lo, hi) = scene.bvh.bounds;
+        let f = |i: u32| restir_frame::rng::rng_f32(0xfee7, i);
+        for i in 0..20_000u32 {
+            let o = Vec3::from(lo + (hi - lo) * Vec3A::new(f(6 * i), f(6 * i + 1), f(6 * i + 2)));
+            let d =
+                (Vec3::new(f(6 * i + 3), f(6 * i + 4), f(6 * i + 5)) - 0.5).normalize_or(Vec3::Z);
+            let closest = obvhs_loop(bvh, &scene.primitives, o, d, false);
+            for any in [true, false] {
+                let ours = trace(bvh, &scene.primitives, o, d, f32::INFINITY, any);
+                let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
+                let theirs = obvhs_loop(bvh, &scene.primitives, o, d, any);
+                assert_eq!(bits(ours), bits(theirs), "scene {k} ray {i} any {any}");
+                firsts += (any && ours.is_some() && ours != closest) as u32;
+            }
+        }
+    }
+    // Rays whose first hit is not their closest: the check of order has cases to check.
+    assert!(firsts > 1000, "{firsts} rays met another primitive first");
+}
