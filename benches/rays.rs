@@ -215,7 +215,6 @@ fn ours<'a>(
                 visible: 0,
             })
             .collect();
-        let off = u.ray_offset;
         let rays = gbuf
             .iter()
             .zip(&res)
@@ -223,11 +222,14 @@ fn ours<'a>(
             .map(|(g, r)| {
                 // As `traversal::occluded_from`: from the surface moved along its normal (to
                 // point lights: these scenes have no emitters).
-                let o = glam::Vec3::from(g.position) + glam::Vec3::from(g.normal) * off;
-                let to = glam::Vec3::from(scene.lights[r.light as usize].position) - o;
+                let y = glam::Vec3::from(scene.lights[r.light as usize].position);
+                let o = glam::Vec3::from(g.position)
+                    + glam::Vec3::from(g.normal) * restir_cpu::geometry::hit_eps(g);
+                let to = y - o;
                 let dist = to.length();
                 let d = to / dist;
-                [o.x, o.y, o.z, 0.0, d.x, d.y, d.z, (dist - off).max(0.0)]
+                let end = dist - restir_cpu::geometry::ray_eps(g, y);
+                [o.x, o.y, o.z, 0.0, d.x, d.y, d.z, end.max(0.0)]
             })
             .collect();
         sets.push(RaySet {
@@ -263,7 +265,7 @@ fn ours<'a>(
             for (k, res) in reservoirs.iter().enumerate() {
                 let mut out = res.clone();
                 let t = Instant::now();
-                restir_cpu::visibility::visibility(scene, &u, &gbuf, &mut out);
+                restir_cpu::visibility::visibility(scene, &gbuf, &mut out);
                 let ms = t.elapsed().as_secs_f64() * 1e3;
                 let hits = blocked(&out, &gbuf);
                 rows.push(row("CPU twin", names[k + 1], surfaces, hits, ms));

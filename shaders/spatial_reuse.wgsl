@@ -16,7 +16,7 @@ fn source_light(n: u32, light: u32) -> SourceLight {
 }
 
 // No spatial source is the receiver's twin, so this hook is never asked.
-fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
+fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
     return false;
 }
 

@@ -33,15 +33,15 @@ fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m.row0, h), dot(m.row1, h), dot(m.row2, h));
 }
 
-// Whether segment a-b meets box m (slab test; a zero direction component is replaced by a
-// tiny one so that no 0 * inf arises): it must never answer "misses" for a segment that
-// meets the box.
-fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox) -> bool {
+// Whether segment a-b meets box m widened by `margin` (slab test; a zero direction
+// component is replaced by a tiny one so that no 0 * inf arises): it must never answer
+// "misses" for a segment that meets the box.
+fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox, margin: f32) -> bool {
     let d0 = b - a;
     let d = select(d0, vec3<f32>(1e-30), d0 == vec3<f32>(0.0));
     let inv = vec3<f32>(1.0) / d;
-    let ta = (m.min - a) * inv;
-    let tb = (m.max - a) * inv;
+    let ta = (m.min - margin - a) * inv;
+    let tb = (m.max + margin - a) * inv;
     let lo = min(ta, tb);
     let hi = max(ta, tb);
     let near = max(max(lo.x, lo.y), lo.z);
@@ -49,11 +49,11 @@ fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox) -> bool {
     return near <= far && far >= 0.0 && near <= 1.0;
 }
 
-// Whether this frame's visibility of sample y from point x is the previous frame's: its
-// light is where it was (corner and edges bitwise, so the point is too) and the segment
-// meets no object that moved. Then a reservoir of a twin surface (bitwise last frame's)
-// that holds the sample tells this surface sees it.
-fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
+// Whether this frame's visibility of sample y from surface g is the previous frame's: its
+// light is where it was (corner and edges bitwise, so the point is too) and the segment,
+// widened by twice the ray's offset, meets no object that moved. Then a reservoir of a
+// twin surface (bitwise last frame's) that holds the sample tells this surface sees it.
+fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
     let k = light_links[y.light].to_previous;
     if k == NO_LIGHT {
         return false;
@@ -64,8 +64,9 @@ fn visibility_unchanged(x: vec3<f32>, y: Sample) -> bool {
         return false;
     }
     let p = light_point(l, y.uv);
+    let margin = 2.0 * ray_eps(g, p);
     for (var i = 0u; i < frame.moved_count; i++) {
-        if segment_meets_box(x, p, moved[i]) {
+        if segment_meets_box(g.position, p, moved[i], margin) {
             return false;
         }
     }

@@ -139,15 +139,11 @@ impl Tracker {
         // A light appeared or vanished: follow the region it lights (lit).
         if let (true, Some((_, r_prev, g_prev))) = (f > 0, &self.prev) {
             let light = |g: &GBufferEntry, l: &restir_frame::Light, previous: bool| {
-                let c = restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
-                    g,
-                    l,
-                    0,
-                    u.ray_offset,
-                )) as f64;
+                let c = restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(g, l, 0))
+                    as f64;
                 // Point lights (emitters never appear or vanish).
                 let pos = restir_cpu::geometry::light_point(l, 0);
-                if c > 0.0 && !restir_cpu::traversal::occluded_from(&at, &u, g, pos, previous) {
+                if c > 0.0 && !restir_cpu::traversal::occluded_from(&at, g, pos, previous) {
                     c
                 } else {
                     0.0

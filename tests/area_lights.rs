@@ -146,8 +146,7 @@ fn sampled(s: &Scene, b: u32, n: u32, point: impl Fn(u32, u32) -> (f32, f32)) ->
                     );
                     let y =
                         Vec3::from(l.position) + Vec3::from(l.edge1) * a + Vec3::from(l.edge2) * c;
-                    sum += luminance(unshadowed_at(&g, l, y, u.ray_offset)) as f64 * l.area as f64
-                        / n as f64;
+                    sum += luminance(unshadowed_at(&g, l, y)) as f64 * l.area as f64 / n as f64;
                 }
             }
             sum
@@ -225,7 +224,7 @@ fn a_triangle_sampler_of_the_wrong_density_fails_the_lambert_check() {
 }
 
 /// A scene of one emissive quad (radiance LE, facing `edge_u x edge_v`) and nothing else
-/// but a far floor that bounds the scene's size (and so the shadow-ray offset).
+/// but a far floor (which changes nothing: offsets are local to each ray).
 fn emitter_alone(quad: &str) -> Scene {
     scene_from(
         &floor_with(quad).replace("origin = [-2.0, -2.0, 0.0]", "origin = [-2.0, -2.0, -50.0]"),
@@ -304,7 +303,8 @@ fn hard_area_light_cases_have_their_answers() {
                 receiver([0.7, -0.3, 0.2], [0.2, 0.1, 1.0]),
             ],
         ),
-        // A 2 x 2 emitter 0.1 and 0.05 above the receiver (ten shadow-ray offsets, 0.005).
+        // A 2 x 2 emitter 0.1 and 0.05 above the receiver (500 and 1000 shadow-ray offsets:
+        // RAY_EPS times the receivers' view depth 1).
         (
             "large emitter almost touching",
             "origin = [-1.0, -1.0, 0.1]\nedge_u = [0.0, 2.0, 0.0]\nedge_v = [2.0, 0.0, 0.0]",

@@ -134,12 +134,7 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
                 .lights
                 .iter()
                 .map(|l| {
-                    restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
-                        &g,
-                        l,
-                        0,
-                        u.ray_offset,
-                    ))
+                    restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&g, l, 0))
                 })
                 .sum();
             if (on_floor && x > 1.2 && y < 1.5) || (on_small_sphere && open > 0.0) {
@@ -223,4 +218,55 @@ fn empty_scene_and_no_lights_render_black_with_a_notice() {
             "{file}: the image is not black"
         );
     }
+}
+
+/// A sphere far off to the side (scenes/hard/far_object.toml) changes no pixel: the image
+/// of every mode and the reference are bit for bit those without it, at 1e5, 1e6 and 1e14
+/// (shadow-ray offsets and the falloff clamp are local to each hit and ray). With the
+/// offset taken from the scene's size, 1e5 had darkened the image 5x.
+#[test]
+fn a_far_object_changes_no_pixel() {
+    let file = "scenes/hard/far_object.toml";
+    let text = std::fs::read_to_string(repo().join(file)).unwrap();
+    let near = scene_from(text.split_once("# FAR:").unwrap().0);
+    let (w, h) = (near.film.width, near.film.height);
+    let modes = [
+        Settings::default(),
+        unbiased(w),
+        Settings {
+            mis: Mis::Pairwise,
+            ..unbiased(w)
+        },
+    ];
+    let u = near.frame_uniforms(&Settings::default(), w, h, 0);
+    let want_ref = restir_cpu::reference(&near, &u);
+    let want: Vec<_> = modes
+        .iter()
+        .map(|s| cpu_frames(&near, s, w, h, 3).image)
+        .collect();
+    assert!(mean_luminance(&want[0]) > 0.01, "the scene is lit");
+    for x in ["1e5", "1e6", "1e14"] {
+        let far = scene_from(&text.replace("center = [1e14,", &format!("center = [{x},")));
+        assert_eq!(far.primitives.len(), near.primitives.len() + 1, "{x}");
+        let bits = |img: &[[f32; 4]]| {
+            img.iter()
+                .flatten()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert!(
+            bits(&restir_cpu::reference(&far, &u)) == bits(&want_ref),
+            "sphere at x = {x}: the reference changed"
+        );
+        for (s, want) in modes.iter().zip(&want) {
+            let got = cpu_frames(&far, s, w, h, 3).image;
+            assert!(
+                bits(&got) == bits(want),
+                "sphere at x = {x}, {s:?}: mean luminance {} against {}",
+                mean_luminance(&got),
+                mean_luminance(want)
+            );
+        }
+    }
+    hard_case(file);
 }

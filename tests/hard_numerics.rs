@@ -43,7 +43,9 @@ fn light_touching_the_floor_keeps_weights_finite() {
     let g = restir_cpu::gbuffer_pixel(&s, &u, 2, 1);
     assert_eq!(g.position, [0.5, 0.5, 0.0]);
     let r = restir_cpu::reference::reference_pixel(&s, &u, &g);
-    let eps = 1e-4 * 32f64.sqrt();
+    // RAY_EPS times the hit's view depth (10), which is more than its coordinates (0.5)
+    // and the light's.
+    let eps = (RAY_EPS * 10.0) as f64;
     let near = 0.5 / std::f64::consts::PI * 1e20 / (eps * eps);
     // The second light: d^2 = 1.5^2 + 1.5^2 + 1, cos = 1 / d.
     let d2: f64 = 1.5 * 1.5 * 2.0 + 1.0;

@@ -362,10 +362,10 @@ fn twin_shortcut_is_exact_where_it_is_taken() {
                         continue;
                     }
                     let (now, then) = (s.lights[light as usize], s.prev_lights[k as usize]);
-                    let seen_now = occluded_from(&s, &u, &g, v3(now.position), false);
-                    let seen_then = occluded_from(&s, &u, &g, v3(then.position), true);
+                    let seen_now = occluded_from(&s, &g, v3(now.position), false);
+                    let seen_then = occluded_from(&s, &g, v3(then.position), true);
                     let y = Sample { light, uv: 0 };
-                    if visibility_unchanged(&s, &u, v3(g.position), y) {
+                    if visibility_unchanged(&s, &u, &g, y) {
                         taken += 1;
                         assert_eq!(
                             seen_now, seen_then,
@@ -375,7 +375,7 @@ fn twin_shortcut_is_exact_where_it_is_taken() {
                         refused += 1;
                     }
                     let changed = seen_now != seen_then;
-                    if changed && visibility_unchanged(&s, &no_boxes, v3(g.position), y) {
+                    if changed && visibility_unchanged(&s, &no_boxes, &g, y) {
                         missed_by_boxes += 1;
                     }
                     if changed && now.position != then.position && u.moved_count == 0 {

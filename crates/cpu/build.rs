@@ -32,7 +32,47 @@ fn main() {
          match d.pass.name() {{\n{arms}        other => unreachable!(\"no CPU twin for pass {{other}}\"),\n    }}\n}}"
     )
     .unwrap();
+    writeln!(
+        out,
+        "/// A hash of the source of this crate and the two it builds on (scene, frame): what\n\
+         /// computes the references, so that a cache of them is keyed by it.\n\
+         pub const SOURCE_HASH: u64 = {:#018x};",
+        source_hash(&src)
+    )
+    .unwrap();
     let dest = std::path::Path::new(&std::env::var("OUT_DIR").unwrap()).join("passes.rs");
     std::fs::write(dest, out).unwrap();
     println!("cargo:rerun-if-changed=src");
+    println!("cargo:rerun-if-changed=../scene/src");
+    println!("cargo:rerun-if-changed=../frame/src");
+}
+
+/// FNV-1a over the paths (relative) and contents of every file under the three crates'
+/// `src`, in sorted order.
+fn source_hash(src: &std::path::Path) -> u64 {
+    let root = src.join("../../..");
+    let mut files = Vec::new();
+    for dir in ["crates/cpu/src", "crates/scene/src", "crates/frame/src"] {
+        collect(&root, &root.join(dir), &mut files);
+    }
+    files.sort();
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for (name, bytes) in files {
+        for &b in name.as_bytes().iter().chain(&[0]).chain(&bytes) {
+            h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn collect(root: &std::path::Path, dir: &std::path::Path, out: &mut Vec<(String, Vec<u8>)>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            collect(root, &p, out);
+        } else {
+            let name = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+            out.push((name, std::fs::read(&p).unwrap()));
+        }
+    }
 }

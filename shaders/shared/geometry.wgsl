@@ -79,11 +79,30 @@ fn sample_of(r: Reservoir) -> Sample {
     return Sample(r.light, r.uv);
 }
 
+// The largest coordinate magnitude of p.
+fn max_abs(p: vec3<f32>) -> f32 {
+    return max(max(abs(p.x), abs(p.y)), abs(p.z));
+}
+
+// How far shadow rays from surface g start off it: RAY_EPS of the scale of the hit's
+// rounding error, its largest coordinate and its view depth. Local to the hit, so that no
+// far object changes it (docs/numerics.md).
+fn hit_eps(g: GBufferEntry) -> f32 {
+    return RAY_EPS * max(max_abs(g.position), g.depth);
+}
+
+// The offset of a shadow ray from surface g to light point y: the hit's, or RAY_EPS of
+// y's largest coordinate where that is more (the ray stops this short of y).
+fn ray_eps(g: GBufferEntry, y: vec3<f32>) -> f32 {
+    return max(hit_eps(g), RAY_EPS * max_abs(y));
+}
+
 // f_q(y) without visibility for sample uv of light l: (albedo / pi) I cos / d^2 for a
 // point light, (albedo / pi) Le cos cos_l / d^2 for a point on an emissive triangle (area
 // measure; zero behind it: one-sided).
 fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
-    let to = light_point(l, uv) - g.position;
+    let y = light_point(l, uv);
+    let to = y - g.position;
     let d2 = dot(to, to);
     if !(d2 > 0.0) {
         return vec3<f32>(0.0);
@@ -102,9 +121,10 @@ fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
         }
         e *= cos_l;
     }
-    // Within the shadow-ray offset of a light the falloff is held at 1 / eps^2
+    // Within the ray's offset of a light the falloff is held at 1 / eps^2
     // (docs/numerics.md): it bounds every weight.
-    return g.albedo * INV_PI * e * (cos_theta / max(d2, frame.ray_offset * frame.ray_offset));
+    let eps = ray_eps(g, y);
+    return g.albedo * INV_PI * e * (cos_theta / max(d2, eps * eps));
 }
 
 fn target_fn(g: GBufferEntry, y: Sample) -> f32 {

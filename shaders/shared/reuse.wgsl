@@ -95,7 +95,7 @@ fn mis_add_unless_ray(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, 
     // surface (temporal reuse under a still camera): what it holds, this surface sees too,
     // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
     let known = holds(r, c.y) || (REUSE_VISIBILITY && index == 0u)
-        || (has_twin && holds(twin, c.y) && visibility_unchanged(src.position, c.y));
+        || (has_twin && holds(twin, c.y) && visibility_unchanged(src, c.y));
     let p = source_target(src, index, c.y);
     if !known && p > 0.0 {
         return true;
@@ -274,7 +274,7 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
         // Known where the sample is the pixel's own light, or comes from its twin surface
         // that saw it.
         let known = REUSE_VISIBILITY || sees(own.r, c.y)
-            || (has_twin && sees(twin, c.y) && visibility_unchanged(q.g.position, c.y));
+            || (has_twin && sees(twin, c.y) && visibility_unchanged(q.g, c.y));
         return combine_biased(c, known);
     }
     var mis = Mis(0.0, 0.0, 0.0, false);

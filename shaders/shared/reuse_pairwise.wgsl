@@ -28,12 +28,12 @@ fn pairwise_needs_rays(need: ptr<function, vec4<u32>>, gq: GBufferEntry, own: Re
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
     if ri.light != NO_LIGHT && ri.w > 0.0 && !holds(own, sample_of(ri))
-        && !(same_surface && visibility_unchanged(gq.position, sample_of(ri)))
+        && !(same_surface && visibility_unchanged(gq, sample_of(ri)))
         && source_target(gq, 0u, sample_of(ri)) > 0.0 {
         bits_set(need, 2u * index);
     }
     if own.light != NO_LIGHT && own.w > 0.0 && !holds(ri, sample_of(own))
-        && !(same_surface && visibility_unchanged(gq.position, sample_of(own)))
+        && !(same_surface && visibility_unchanged(gq, sample_of(own)))
         && source_target(gi, index, sample_of(own)) > 0.0 {
         bits_set(need, 2u * index + 1u);
     }

@@ -185,13 +185,14 @@ fn occluded(g: GBufferEntry, y: Sample) -> bool {
 }
 
 // Whether geometry blocks the segment from surface g to a light at `light_position`, in
-// this frame's geometry or (`previous`) the previous frame's. The segment stops the
-// offset short of its end, so that an emitter does not block a point on itself.
+// this frame's geometry or (`previous`) the previous frame's. The segment starts the hit's
+// offset off the surface and stops the ray's short of its end, so that an emitter does not
+// block a point on itself (`ray_eps`).
 fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> bool {
-    let o = g.position + g.normal * frame.ray_offset;
+    let o = g.position + g.normal * hit_eps(g);
     let to = light_position - o;
     let dist = length(to);
-    let tmax = dist - frame.ray_offset;
+    let tmax = dist - ray_eps(g, light_position);
     if !(tmax > 0.0) {
         return false;
     }

@@ -7,20 +7,18 @@ use restir_frame::FrameUniforms;
 use restir_scene::Scene;
 use std::path::PathBuf;
 
-/// Bump when the reference's estimator changes: older files are then never read.
-const VERSION: u64 = 3;
-
 fn fnv(h: &mut u64, bytes: &[u8]) {
     for &b in bytes {
         *h = (*h ^ b as u64).wrapping_mul(0x100_0000_01b3);
     }
 }
 
-/// The file a reference is kept in: a hash of the geometry, materials, lights, frame
+/// The file a reference is kept in: a hash of the code that computes it (the source of
+/// restir-cpu, restir-scene and restir-frame), the geometry, materials, lights, frame
 /// uniforms and sample counts.
 pub fn cache_path(scene: &Scene, u: &FrameUniforms, n: ReferenceSamples) -> PathBuf {
     let mut h = 0xcbf2_9ce4_8422_2325u64;
-    fnv(&mut h, &VERSION.to_le_bytes());
+    fnv(&mut h, &restir_cpu::SOURCE_HASH.to_le_bytes());
     fnv(&mut h, bytemuck::cast_slice(&scene.primitives));
     fnv(&mut h, bytemuck::cast_slice(&scene.bvh.nodes));
     fnv(&mut h, bytemuck::cast_slice(&scene.materials));

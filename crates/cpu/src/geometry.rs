@@ -105,17 +105,39 @@ pub fn light_point(l: &Light, uv: u32) -> Vec3 {
     p + Vec3::from(l.edge1) * a + Vec3::from(l.edge2) * b
 }
 
+/// The largest coordinate magnitude of p.
+#[inline]
+pub fn max_abs(p: Vec3) -> f32 {
+    p.x.abs().max(p.y.abs()).max(p.z.abs())
+}
+
+/// How far shadow rays from surface g start off it: RAY_EPS of the scale of the hit's
+/// rounding error, its largest coordinate and its view depth (the primary ray's length
+/// along the view axis, which bounds the camera's coordinates' part). Local to the hit,
+/// so that no far object changes it (docs/numerics.md).
+#[inline]
+pub fn hit_eps(g: &GBufferEntry) -> f32 {
+    RAY_EPS * max_abs(v3(g.position)).max(g.depth)
+}
+
+/// The offset of a shadow ray from surface g to light point y: the hit's, or RAY_EPS of
+/// y's largest coordinate where that is more (the ray stops this short of y).
+#[inline]
+pub fn ray_eps(g: &GBufferEntry, y: Vec3) -> f32 {
+    hit_eps(g).max(RAY_EPS * max_abs(y))
+}
+
 /// f_q(y) without visibility, RGB, for sample `uv` of light l: (albedo / pi) * I * cos / d^2
 /// for a point light, (albedo / pi) * Le * cos * cos_l / d^2 for a point on an emissive
-/// triangle (area measure; zero behind it: one-sided).
-/// `eps` is the shadow-ray offset: within it of a light, the falloff is held at 1 / eps^2
-/// (docs/numerics.md), which bounds every weight.
-pub fn unshadowed(g: &GBufferEntry, l: &Light, uv: u32, eps: f32) -> Vec3 {
-    unshadowed_at(g, l, light_point(l, uv), eps)
+/// triangle (area measure; zero behind it: one-sided). Within the ray's offset
+/// (`ray_eps`) of a light the falloff is held at 1 / eps^2 (docs/numerics.md), which
+/// bounds every weight.
+pub fn unshadowed(g: &GBufferEntry, l: &Light, uv: u32) -> Vec3 {
+    unshadowed_at(g, l, light_point(l, uv))
 }
 
 /// `unshadowed` at point y of light l (the reference's continuous points).
-pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3, eps: f32) -> Vec3 {
+pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3) -> Vec3 {
     let to = y - v3(g.position);
     let d2 = to.dot(to);
     if !(d2 > 0.0) {
@@ -135,6 +157,7 @@ pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3, eps: f32) -> Vec3 {
         }
         e *= cos_l;
     }
+    let eps = ray_eps(g, y);
     v3(g.albedo) * INV_PI * e * (cos / d2.max(eps * eps))
 }
 
@@ -143,12 +166,7 @@ pub fn target_fn(scene: &Scene, g: &GBufferEntry, y: Sample) -> f32 {
     if y.light == NO_LIGHT || g.hit == 0 {
         return 0.0;
     }
-    luminance(unshadowed(
-        g,
-        &scene.lights[y.light as usize],
-        y.uv,
-        scene.ray_offset(),
-    ))
+    luminance(unshadowed(g, &scene.lights[y.light as usize], y.uv))
 }
 
 pub fn primary_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> (Vec3, Vec3) {

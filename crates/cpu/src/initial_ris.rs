@@ -82,7 +82,7 @@ fn initial_ris_pixel(
                 light: e.index,
                 uv: e.uv,
             };
-            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv, u.ray_offset)))
+            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv)))
         } else {
             let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
             let light = &scene.lights[l as usize];
@@ -219,7 +219,7 @@ mod tests {
         let g = crate::gbuffer_pixel(&scene, &u, 0, 0);
         let y = |l: u32| Sample { light: l, uv: 0 };
         let p = |l: u32| target_fn(&scene, &g, y(l));
-        let v = |l: u32| if occluded(&scene, &u, &g, y(l)) { 0.0 } else { 1.0 };
+        let v = |l: u32| if occluded(&scene, &g, y(l)) { 0.0 } else { 1.0 };
         assert_eq!((v(0), v(1)), (0.0, 1.0), "the bright light is blocked, the faint one not");
         assert!((p(1) / p(0) - 1e-8).abs() < 1e-12, "target ratio {}", p(1) / p(0));
         let mut e = 0.0;

@@ -4,7 +4,8 @@
 //! `Combine` take them from here: one scalar call a light had cost each a function call,
 //! two divisions and a square root. A twin-only speed-up: no shader file twins this one.
 
-use crate::geometry::INV_PI;
+use crate::geometry::{hit_eps, INV_PI};
+use glam::Vec3;
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -13,8 +14,8 @@ pub struct PointLights {
     count: usize,
     position: [[f32; 16]; 3],
     emission: [[f32; 16]; 3],
-    /// The shadow-ray offset, squared (`unshadowed`'s `eps * eps`).
-    eps2: f32,
+    /// RAY_EPS times each light's largest coordinate magnitude (`ray_eps`'s light side).
+    eps: [f32; 16],
 }
 
 impl PointLights {
@@ -29,9 +30,10 @@ impl PointLights {
                 count: scene.lights.len(),
                 position: [[0.0; 16]; 3],
                 emission: [[0.0; 16]; 3],
-                eps2: scene.ray_offset() * scene.ray_offset(),
+                eps: [0.0; 16],
             };
             for (i, l) in scene.lights.iter().enumerate() {
+                p.eps[i] = RAY_EPS * crate::geometry::max_abs(Vec3::from(l.position));
                 for c in 0..3 {
                     p.position[c][i] = l.position[c];
                     p.emission[c][i] = l.emission[c];
@@ -74,8 +76,10 @@ fn targets8(l: &PointLights, half: usize, g: &GBufferEntry, out: &mut [f32; 16])
         mul(s(n[2]), to[2]),
     );
     let cos = _mm256_div_ps(dot, _mm256_sqrt_ps(d2));
-    // albedo / pi * e * (cos / max(d2, eps^2)), then its luminance.
-    let k = _mm256_div_ps(cos, _mm256_max_ps(d2, s(l.eps2)));
+    // albedo / pi * e * (cos / max(d2, eps^2)), eps = max(hit_eps, RAY_EPS |y|), then
+    // its luminance.
+    let eps = _mm256_max_ps(s(hit_eps(g)), load(&l.eps));
+    let k = _mm256_div_ps(cos, _mm256_max_ps(d2, mul(eps, eps)));
     let rgb: [__m256; 3] =
         std::array::from_fn(|c| mul(mul(s(g.albedo[c] * INV_PI), load(&l.emission[c])), k));
     let lum = add(

@@ -81,12 +81,12 @@ pub fn reference_pixel_with_error(
             triangles = true;
             continue;
         }
-        let f = unshadowed(g, light, 0, u.ray_offset);
+        let f = unshadowed(g, light, 0);
         let y = Sample {
             light: l as u32,
             uv: 0,
         };
-        if luminance(f) > 0.0 && !occluded(scene, u, g, y) {
+        if luminance(f) > 0.0 && !occluded(scene, g, y) {
             sum += f.as_dvec3();
         }
     }
@@ -95,15 +95,15 @@ pub fn reference_pixel_with_error(
     }
     let tris: Vec<&Light> = scene.lights.iter().filter(|l| l.area > 0.0).collect();
     let grid = (n.rays as f64 / tris.len() as f64).sqrt() as u32;
-    let importance = (grid < 4).then(|| Importance::new(&tris, g, u.ray_offset));
+    let importance = (grid < 4).then(|| Importance::new(&tris, g));
     // Batches as (R, G, B, luminance), for the standard error of each.
     let lum = v3(LUMINANCE).as_dvec3();
     let (mut mean, mut sq) = (glam::DVec4::ZERO, glam::DVec4::ZERO);
     for b in 0..n.batches {
         let key = rng_key(pixel, b, u.frame, u32::MAX, u.seed);
         let e = match &importance {
-            None => strata(scene, u, g, &tris, key, grid),
-            Some(imp) => imp.batch(scene, u, g, &tris, key, n.rays),
+            None => strata(scene, g, &tris, key, grid),
+            Some(imp) => imp.batch(scene, g, &tris, key, n.rays),
         };
         let e = glam::DVec4::from((e, e.dot(lum)));
         mean += e;
@@ -118,22 +118,15 @@ pub fn reference_pixel_with_error(
 
 /// A point uniform on triangle l from the unit square (mirrored past the diagonal, as
 /// `lights::triangle_uv` does), and f_q there with visibility.
-fn contribution(
-    scene: &Scene,
-    u: &FrameUniforms,
-    g: &GBufferEntry,
-    l: &Light,
-    a: f32,
-    b: f32,
-) -> DVec3 {
+fn contribution(scene: &Scene, g: &GBufferEntry, l: &Light, a: f32, b: f32) -> DVec3 {
     let (a, b) = if a + b > 1.0 {
         (1.0 - a, 1.0 - b)
     } else {
         (a, b)
     };
     let y = v3(l.position) + v3(l.edge1) * a + v3(l.edge2) * b;
-    let f = unshadowed_at(g, l, y, u.ray_offset);
-    if luminance(f) > 0.0 && !occluded_from(scene, u, g, y, false) {
+    let f = unshadowed_at(g, l, y);
+    if luminance(f) > 0.0 && !occluded_from(scene, g, y, false) {
         f.as_dvec3()
     } else {
         DVec3::ZERO
@@ -142,14 +135,7 @@ fn contribution(
 
 /// One estimate over few emitters: for each, grid x grid jittered strata of the unit
 /// square (covering the triangle twice over), weighted by area / strata.
-fn strata(
-    scene: &Scene,
-    u: &FrameUniforms,
-    g: &GBufferEntry,
-    tris: &[&Light],
-    key: u32,
-    grid: u32,
-) -> DVec3 {
+fn strata(scene: &Scene, g: &GBufferEntry, tris: &[&Light], key: u32, grid: u32) -> DVec3 {
     let mut total = DVec3::ZERO;
     let mut draw = 0;
     for l in tris {
@@ -158,7 +144,7 @@ fn strata(
             let a = ((j % grid) as f32 + rng_f32(key, draw)) / grid as f32;
             let b = ((j / grid) as f32 + rng_f32(key, draw + 1)) / grid as f32;
             draw += 2;
-            s += contribution(scene, u, g, l, a, b);
+            s += contribution(scene, g, l, a, b);
         }
         total += s * (l.area as f64 / (grid * grid) as f64);
     }
@@ -174,7 +160,7 @@ struct Importance {
 }
 
 impl Importance {
-    fn new(tris: &[&Light], g: &GBufferEntry, eps: f32) -> Self {
+    fn new(tris: &[&Light], g: &GBufferEntry) -> Self {
         // The power sampler's pmf (proportional to power, and positive for every emitter
         // of positive power), held by each light: nothing to recompute per pixel.
         let power: Vec<f64> = tris.iter().map(|l| l.pmf as f64).collect();
@@ -182,7 +168,7 @@ impl Importance {
             .iter()
             .map(|l| {
                 let c = v3(l.position) + (v3(l.edge1) + v3(l.edge2)) / 3.0;
-                luminance(unshadowed_at(g, l, c, eps)) as f64 * l.area as f64
+                luminance(unshadowed_at(g, l, c)) as f64 * l.area as f64
             })
             .collect();
         let (tp, tl) = (power.iter().sum::<f64>(), local.iter().sum::<f64>());
@@ -204,7 +190,6 @@ impl Importance {
     fn batch(
         &self,
         scene: &Scene,
-        u: &FrameUniforms,
         g: &GBufferEntry,
         tris: &[&Light],
         key: u32,
@@ -219,7 +204,6 @@ impl Importance {
             let l = tris[e];
             let f = contribution(
                 scene,
-                u,
                 g,
                 l,
                 rng_f32(key, 3 * j + 1),

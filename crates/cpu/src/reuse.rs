@@ -3,7 +3,7 @@
 //! A pass lists its sources; [`reuse`] combines them in every MIS mode.
 
 use crate::geometry::light_point;
-use crate::geometry::{luminance, target_fn, unshadowed, v3};
+use crate::geometry::{luminance, target_fn, unshadowed};
 use crate::point_lights::PointLights;
 use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
@@ -68,7 +68,7 @@ impl Combine {
         if u.defect == Defect::NoNeighborW as u32 && index != 0 {
             w = ph * r.m;
         }
-        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, u, gq, r.sample()) {
+        if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, gq, r.sample()) {
             w = 0.0;
         }
         self.stream(r.sample(), w, ph, index, draw);
@@ -131,15 +131,8 @@ pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&Light>
 
 /// p_i(y): a source surface's target in the source's own frame (`source_light`): a sample
 /// is a light and a point of it, which moves with it (no Jacobian: docs/estimators.md).
-pub fn source_target(
-    scene: &Scene,
-    u: &FrameUniforms,
-    src: &GBufferEntry,
-    previous: bool,
-    y: Sample,
-) -> f32 {
-    source_light(scene, previous, y.light)
-        .map_or(0.0, |l| luminance(unshadowed(src, l, y.uv, u.ray_offset)))
+pub fn source_target(scene: &Scene, src: &GBufferEntry, previous: bool, y: Sample) -> f32 {
+    source_light(scene, previous, y.light).map_or(0.0, |l| luminance(unshadowed(src, l, y.uv)))
 }
 
 /// Bitwise equal position and normal: every shadow ray from one is the other's too.
@@ -231,7 +224,7 @@ fn reuse_listed(
         for n in 1..count {
             let s = source(n);
             if s.valid {
-                pw.neighbor(scene, u, gq, &own.r, s, n, blocked);
+                pw.neighbor(scene, gq, &own.r, s, n, blocked);
             }
         }
         return pw.finish(scene, gq, &own.r, own.draw);
@@ -254,9 +247,7 @@ fn reuse_listed(
         // that saw it.
         let known = u.reuse_visibility != 0
             || sees(&own.r, c.y)
-            || twin.is_some_and(|t| {
-                sees(&t, c.y) && visibility_unchanged(scene, u, v3(gq.position), c.y)
-            });
+            || twin.is_some_and(|t| sees(&t, c.y) && visibility_unchanged(scene, u, gq, c.y));
         return c.biased(known);
     }
     let mut mis = Mis::default();
@@ -264,8 +255,7 @@ fn reuse_listed(
         // Sources that need no shadow ray join the sums now; those that need one after
         // the trace, at target 0 where it hit.
         let mut need = Bits::default();
-        // The pixel's own target at y is p_sel: `target_fn` at the pixel, whose offset
-        // (the scene's) is the frame's `ray_offset`, so the same bits.
+        // The pixel's own target at y is p_sel: `target_fn` at the pixel, so the same bits.
         targets.clear();
         targets.push(c.p_sel);
         if mis.add_unless_ray(scene, u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
@@ -275,7 +265,7 @@ fn reuse_listed(
             let s = source(n);
             let twin = s.twin.then_some(&own.r);
             let p = if s.valid {
-                source_target(scene, u, &s.g, s.previous, c.y)
+                source_target(scene, &s.g, s.previous, c.y)
             } else {
                 0.0
             };

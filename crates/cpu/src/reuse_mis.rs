@@ -2,7 +2,7 @@
 //! the sums over the source pixels, and the shadow rays they need. Part of `reuse`.
 
 use super::{holds, source_light, Bits, Combine, Source};
-use crate::geometry::{light_point, v3};
+use crate::geometry::light_point;
 use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::occluded_from;
 use restir_frame::*;
@@ -43,7 +43,7 @@ pub(super) fn trace_sources(
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
             s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
-        let p = if occluded_from(scene, u, &s.g, light_point(l, y.uv), geometry_previous) {
+        let p = if occluded_from(scene, &s.g, light_point(l, y.uv), geometry_previous) {
             0.0
         } else {
             targets[n as usize]
@@ -93,9 +93,7 @@ impl Mis {
         // surface sees too, where nothing that moved is in the way.
         let known = holds(r, c.y)
             || (u.reuse_visibility != 0 && index == 0)
-            || twin.is_some_and(|t| {
-                holds(t, c.y) && visibility_unchanged(scene, u, v3(src.position), c.y)
-            });
+            || twin.is_some_and(|t| holds(t, c.y) && visibility_unchanged(scene, u, src, c.y));
         if !known && p > 0.0 {
             return true;
         }

@@ -17,12 +17,12 @@ pub(super) fn pairwise_needs_rays(
     let (gi, ri) = (&s.g, &s.r);
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
-    let twin_sees = |y| s.twin && visibility_unchanged(scene, u, v3(gq.position), y);
+    let twin_sees = |y| s.twin && visibility_unchanged(scene, u, gq, y);
     if ri.light != NO_LIGHT
         && ri.w > 0.0
         && !holds(own, ri.sample())
         && !twin_sees(ri.sample())
-        && source_target(scene, u, gq, false, ri.sample()) > 0.0
+        && source_target(scene, gq, false, ri.sample()) > 0.0
     {
         need.set(2 * index);
     }
@@ -30,7 +30,7 @@ pub(super) fn pairwise_needs_rays(
         && own.w > 0.0
         && !holds(ri, own.sample())
         && !twin_sees(own.sample())
-        && source_target(scene, u, gi, s.previous, own.sample()) > 0.0
+        && source_target(scene, gi, s.previous, own.sample()) > 0.0
     {
         need.set(2 * index + 1);
     }
@@ -65,7 +65,7 @@ pub(super) fn trace_pairs(
         let occluded = if asked & bit != 0 {
             hit & bit != 0
         } else {
-            occluded_from(scene, u, &g, light_point(l, y.uv), geometry_previous)
+            occluded_from(scene, &g, light_point(l, y.uv), geometry_previous)
         };
         asked |= bit;
         if occluded {
@@ -128,11 +128,9 @@ impl Pairwise {
     }
     /// Adds neighbour `index` (source s); `blocked` holds its rays that hit (bits as
     /// `pairwise_needs_rays`).
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn neighbor(
         &mut self,
         scene: &Scene,
-        u: &FrameUniforms,
         gq: &GBufferEntry,
         own: &Reservoir,
         s: &Source,
@@ -146,9 +144,9 @@ impl Pairwise {
             let t = if blocked.get(2 * index) {
                 0.0
             } else {
-                source_target(scene, u, gq, false, ri.sample())
+                source_target(scene, gq, false, ri.sample())
             };
-            let a = ri.m * source_target(scene, u, gi, previous, ri.sample());
+            let a = ri.m * source_target(scene, gi, previous, ri.sample());
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.sample(), w, t, index, s.draw);
         }
@@ -156,7 +154,7 @@ impl Pairwise {
             let seen = if blocked.get(2 * index + 1) {
                 0.0
             } else {
-                source_target(scene, u, gi, previous, own.sample())
+                source_target(scene, gi, previous, own.sample())
             };
             let a = ri.m * seen;
             let b = b_scale * target_fn(scene, gq, own.sample());

@@ -143,15 +143,10 @@ fn floor(blocked: bool) -> Scene {
     restir_scene::parse_scene(std::path::Path::new("floor.toml"), &text).unwrap()
 }
 
-/// For counting rays in `scene`: `setup`'s uniforms with the scene's own ray offset, the
-/// pixel's surface at the origin, and another surface (away from the blocker) that sees
-/// the light.
-fn ray_case(scene: &Scene, mis: MisMode) -> (FrameUniforms, GBufferEntry, GBufferEntry) {
+/// For counting rays in `scene`: `setup`'s uniforms, the pixel's surface at the origin,
+/// and another surface (away from the blocker) that sees the light.
+fn ray_case(mis: MisMode) -> (FrameUniforms, GBufferEntry, GBufferEntry) {
     let (_, u, g) = setup(true, mis);
-    let u = FrameUniforms {
-        ray_offset: scene.ray_offset(),
-        ..u
-    };
     let lit = GBufferEntry {
         position: [1.8, 1.8, 0.0],
         ..g
@@ -200,7 +195,7 @@ fn traced(
 fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
     for lit in [false, true] {
         let scene = floor(!lit);
-        let (u, g, other) = ray_case(&scene, MisMode::Pairwise);
+        let (u, g, other) = ray_case(MisMode::Pairwise);
         let (out, rays) = traced(&scene, &u, g, other, [HELD; 3]);
         assert_eq!(rays, 1, "lit {lit}");
         assert_eq!(out.w > 0.0, lit, "W {}", out.w);
@@ -214,7 +209,7 @@ fn pairwise_traces_one_ray_from_the_pixel_to_a_point_light() {
 #[test]
 fn a_blocked_pixel_traces_no_neighbour_rays() {
     let scene = floor(true);
-    let (u, g, lit) = ray_case(&scene, MisMode::OneOverZ);
+    let (u, g, lit) = ray_case(MisMode::OneOverZ);
     let held = [HELD, EMPTY, EMPTY];
     let (out, rays) = traced(&scene, &u, g, lit, held);
     assert_eq!((out.light, out.w, out.m), (0, 0.0, 8.0));

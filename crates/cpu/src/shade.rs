@@ -27,11 +27,11 @@ pub fn shade(
             let mut r = input[i];
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
-                let f = unshadowed(g, &scene.lights[r.light as usize], r.uv, u.ray_offset);
+                let f = unshadowed(g, &scene.lights[r.light as usize], r.uv);
                 // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add_unless_ray);
                 // with it, a ray where the combination could not tell.
                 let shade = luminance(f) > 0.0 && r.w > 0.0;
-                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, u, g, r.sample()))
+                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample()))
                 {
                     color = f * r.w;
                 } else {

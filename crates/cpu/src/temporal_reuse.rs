@@ -50,26 +50,27 @@ pub fn reprojected(
     (similar(g, &gbuf_prev[j], depth) && gbuf_prev[j].object == g.object).then_some(j)
 }
 
-/// Whether segment a-b meets box m (slab test; a zero direction component is replaced by
-/// a tiny one so that no 0 * inf arises): it must never answer "misses" for a segment
-/// that meets the box.
-pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox) -> bool {
+/// Whether segment a-b meets box m widened by `margin` (slab test; a zero direction
+/// component is replaced by a tiny one so that no 0 * inf arises): it must never answer
+/// "misses" for a segment that meets the box.
+pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox, margin: f32) -> bool {
     let d = b - a;
     let d = Vec3::select(d.cmpeq(Vec3::ZERO), Vec3::splat(1e-30), d);
     let inv = Vec3::ONE / d;
-    let ta = (v3(m.min) - a) * inv;
-    let tb = (v3(m.max) - a) * inv;
+    let ta = (v3(m.min) - margin - a) * inv;
+    let tb = (v3(m.max) + margin - a) * inv;
     let (lo, hi) = (ta.min(tb), ta.max(tb));
     let near = lo.x.max(lo.y).max(lo.z);
     let far = hi.x.min(hi.y).min(hi.z);
     near <= far && far >= 0.0 && near <= 1.0
 }
 
-/// Whether this frame's visibility of sample y from point x is the previous frame's: its
-/// light is where it was (corner and edges bitwise, so the point is too) and the segment
-/// meets no object that moved. Then a reservoir of a twin surface (bitwise last frame's)
-/// that holds the sample tells this surface sees it.
-pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, y: Sample) -> bool {
+/// Whether this frame's visibility of sample y from surface g is the previous frame's:
+/// its light is where it was (corner and edges bitwise, so the point is too) and the
+/// segment, widened by twice the ray's offset, meets no object that moved. Then a
+/// reservoir of a twin surface (bitwise last frame's) that holds the sample tells this
+/// surface sees it.
+pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
     let k = scene.light_links[y.light as usize].to_previous;
     if k == NO_LIGHT {
         return false;
@@ -80,8 +81,9 @@ pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, x: Vec3, y: Sample
         return false;
     }
     let p = crate::geometry::light_point(l, y.uv);
+    let margin = 2.0 * crate::geometry::ray_eps(g, p);
     let moved = &scene.moved[..u.moved_count as usize];
-    !moved.iter().any(|m| segment_meets_box(x, p, m))
+    !moved.iter().any(|m| segment_meets_box(v3(g.position), p, m, margin))
 }
 
 /// In a still frame (`FrameUniforms::still`: nothing moved, no permutation) the

@@ -6,7 +6,7 @@
 //! hits take the same steps in the same order in both; the shader's shadow rays postpone
 //! a leaf (lavapipe's lockstep threads), which changes their order, not their answer.
 
-use crate::geometry::{hit_primitive, v3};
+use crate::geometry::{hit_eps, hit_primitive, ray_eps, v3};
 use glam::{UVec2, Vec3, Vec3A, Vec4};
 use obvhs::cwbvh::node::{extract_byte64, CwBvhNode};
 use obvhs::cwbvh::CwBvh;
@@ -298,25 +298,25 @@ pub fn any_hit_in(scene: &Scene, previous: bool, o: Vec3, d: Vec3, tmax: f32) ->
 
 /// Whether geometry blocks the segment from the surface (offset along its normal) to
 /// sample y's point.
-pub fn occluded(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
+pub fn occluded(scene: &Scene, g: &GBufferEntry, y: Sample) -> bool {
     let l = &scene.lights[y.light as usize];
-    occluded_from(scene, u, g, crate::geometry::light_point(l, y.uv), false)
+    occluded_from(scene, g, crate::geometry::light_point(l, y.uv), false)
 }
 
 /// Whether geometry blocks the segment from surface `g` to a light at `light_position`,
-/// in this frame's geometry or (`previous`) the previous frame's. The segment stops the
-/// offset short of its end, so that an emitter does not block a point on itself.
+/// in this frame's geometry or (`previous`) the previous frame's. The segment starts the
+/// hit's offset off the surface and stops the ray's short of its end, so that an emitter
+/// does not block a point on itself (`geometry::ray_eps`).
 pub fn occluded_from(
     scene: &Scene,
-    u: &FrameUniforms,
     g: &GBufferEntry,
     light_position: Vec3,
     previous: bool,
 ) -> bool {
-    let o = v3(g.position) + v3(g.normal) * u.ray_offset;
+    let o = v3(g.position) + v3(g.normal) * hit_eps(g);
     let to = light_position - o;
     let dist = to.length();
-    let tmax = dist - u.ray_offset;
+    let tmax = dist - ray_eps(g, light_position);
     if !(tmax > 0.0) {
         return false;
     }

@@ -8,11 +8,11 @@ use restir_scene::Scene;
 
 /// W := 0 where the selected light is occluded, so that a reservoir only holds samples its
 /// own surface sees.
-pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
+pub fn visibility(scene: &Scene, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
     res.par_iter_mut().enumerate().for_each(|(i, r)| {
         let g = &gbuf[i];
         if g.hit != 0 && r.light != NO_LIGHT {
-            if r.w > 0.0 && occluded(scene, u, g, r.sample()) {
+            if r.w > 0.0 && occluded(scene, g, r.sample()) {
                 r.w = 0.0;
             }
             r.visible = 1;
@@ -21,8 +21,8 @@ pub fn visibility(scene: &Scene, u: &FrameUniforms, gbuf: &[GBufferEntry], res: 
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
+pub fn run(scene: &Scene, _u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let mut out = std::mem::take(s.slot_mut(d.output));
-    visibility(scene, u, &s.gbuffer_current, &mut out);
+    visibility(scene, &s.gbuffer_current, &mut out);
     *s.slot_mut(d.output) = out;
 }

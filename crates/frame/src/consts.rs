@@ -87,6 +87,10 @@ shared_consts! {
     /// that share an edge then overlap instead of letting a ray through the rounding gap
     /// (docs/numerics.md).
     EDGE_EPS: f32 => "f32" = 1e-5;
+    /// Shadow rays leave a surface, and stop short of a light, by this much of the
+    /// largest coordinate magnitude of the points involved and of the hit's view depth:
+    /// the scale of their rounding error, local to each ray (docs/numerics.md).
+    RAY_EPS: f32 => "f32" = 1e-4;
     /// Rec. 709 luminance: the target function's scalar.
     LUMINANCE: [f32; 3] => "vec3<f32>" = [0.2126, 0.7152, 0.0722];
 }
@@ -110,6 +114,7 @@ mod tests {
             COS_NORMAL_THRESHOLD,
             DEPTH_THRESHOLD,
             EDGE_EPS,
+            RAY_EPS,
             3e38,
             1.0,
             LUMINANCE[1],

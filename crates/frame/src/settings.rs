@@ -146,7 +146,7 @@ impl Settings {
 
     /// The mode fields of the frame uniforms; the scene adds camera and counts
     /// (`restir_scene::Scene::frame_uniforms`).
-    pub fn mode_uniforms(&self, extent: f32) -> FrameUniforms {
+    pub fn mode_uniforms(&self) -> FrameUniforms {
         FrameUniforms {
             seed: self.seed,
             candidates: self.candidates,
@@ -160,7 +160,6 @@ impl Settings {
             disocclusion_neighbors: self.disocclusion_neighbors,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
-            ray_offset: ray_offset(extent),
             // Pairwise MIS always selects with the shadowed target (its own code path), so
             // it needs no flag of its own here.
             reuse_visibility: self.reuse_visibility as u32,
@@ -176,9 +175,4 @@ impl Settings {
             ..Default::default()
         }
     }
-}
-
-/// Shadow rays start this far off the surface, relative to the scene's size.
-pub fn ray_offset(extent: f32) -> f32 {
-    1e-4 * extent
 }

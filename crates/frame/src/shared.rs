@@ -225,8 +225,6 @@ gpu_struct! {
         pub disocclusion_neighbors: u32 => "u32",
         pub spatial_radius: f32 => "f32",
         pub temporal_cap: f32 => "f32",
-        /// Shadow-ray origins move this far along the normal (world units).
-        pub ray_offset: f32 => "f32",
         /// 1: reuse selects with the shadowed target p_hat_q * V_q (see `Settings`).
         pub reuse_visibility: u32 => "u32",
         /// 1 when shading must trace its shadow ray: only biased reuse with the
@@ -271,6 +269,7 @@ gpu_struct! {
         /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
         pub still: u32 => "u32",
         /// WGSL rounds a uniform struct up to 16 bytes.
+        pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
         pub pad3: u32 => "u32",
     }

@@ -25,7 +25,7 @@ pub fn used_overrides(pass: Pass) -> Vec<&'static str> {
     let text = shader_source(pass).replacen(&Mode::wgsl_overrides(), "", 1);
     let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let words: std::collections::HashSet<&str> = text.split(|c: char| !ident(c)).collect();
-    let mode = Mode::of(&Settings::default().mode_uniforms(1.0));
+    let mode = Mode::of(&Settings::default().mode_uniforms());
     mode.overrides()
         .iter()
         .map(|(n, _, _)| *n)
@@ -98,7 +98,7 @@ impl Mode {
     }
     /// The override declarations; their defaults are the default settings' mode.
     pub fn wgsl_overrides() -> String {
-        let default = Mode::of(&Settings::default().mode_uniforms(1.0));
+        let default = Mode::of(&Settings::default().mode_uniforms());
         let mut s = String::new();
         for (name, ty, v) in default.overrides() {
             let lit = match ty {

@@ -230,7 +230,7 @@ impl Scene {
                 node_count: prev.bvh.nodes.len() as u32,
             });
             s.objects = crate::motion::motions(&cur.poses, &prev.poses);
-            s.moved = crate::motion::moved_bounds(cur, prev, 2.0 * self.ray_offset());
+            s.moved = crate::motion::moved_bounds(cur, prev);
         }
         s.camera = a.camera_at(&self.base_camera, f);
         s.prev_camera = a.camera_at(&self.base_camera, p);

@@ -117,7 +117,7 @@ impl Bvh {
                 prims,
             ));
         }
-        // The scene's extent (and so its shadow-ray offset) is that of its corners.
+        // The scene's bounds are those of its corners.
         let corners: Vec<Aabb> = prims.iter().map(corners_box).collect();
         let mut aabbs: Vec<Aabb> = prims
             .iter()
@@ -169,14 +169,5 @@ impl Bvh {
             },
             ordered,
         ))
-    }
-
-    pub fn extent(&self) -> f32 {
-        let d = (self.bounds.1 - self.bounds.0).length();
-        if d > 0.0 && d.is_finite() {
-            d
-        } else {
-            1.0
-        }
     }
 }

@@ -94,7 +94,7 @@ impl Scene {
                 .prev_tree
                 .as_ref()
                 .map_or(self.node_count(), |t| t.node_count),
-            ..settings.mode_uniforms(self.extent)
+            ..settings.mode_uniforms()
         };
         // Presampled lights draw from tiles, whose entries are no list index to look up.
         u.point_targets = (u.triangle_lights == 0

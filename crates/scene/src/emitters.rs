@@ -4,7 +4,7 @@
 use crate::error::{Ctx, SceneError};
 use glam::Vec3;
 use restir_frame::{
-    ray_offset, Light, Material, Primitive, LUMINANCE, MAX_CANDIDATES, PRIM_SPHERE, PRIM_TRIANGLE,
+    Light, Material, Primitive, LUMINANCE, MAX_CANDIDATES, PRIM_SPHERE, PRIM_TRIANGLE, RAY_EPS,
 };
 
 /// The emissive triangles of `prims` (in the order given) as lights: a parallelogram
@@ -83,11 +83,47 @@ pub fn brightest_triangles(prims: &[Primitive], materials: &[Material]) -> Vec<f
     emitter_bright
 }
 
-/// Refuses lights so bright that a sum of candidate weights could overflow f32. Within
-/// the shadow-ray offset eps the falloff is held at 1 / eps^2, so a target is at most
-/// L / (pi eps^2) for a point light of luminance L (albedo <= 1), and a weight
-/// target / pdf at most N L_max / (pi eps^2) (uniform pmf 1/N; the power pmf gives no
-/// more). A triangle's pdf is pmf / A and its target at most Le / (pi eps^2), so it
+/// A lower bound, over every surface point x that the camera can see, of the distance
+/// max(d, eps) at which any of `lights` is held (`geometry::unshadowed_at`: the falloff
+/// is cos / max(d^2, eps^2), eps = RAY_EPS max(|x|, depth(x), |y|), largest coordinate
+/// magnitudes). eps >= RAY_EPS |y| directly; and depth(x) >= depth(y) - d, so
+/// max(d, RAY_EPS depth(x)) >= RAY_EPS depth(y) / (1 + RAY_EPS). Halved for f32 rounding.
+/// A light at the origin and at the camera's depth has no bound (0).
+pub(crate) fn falloff_floor(lights: &[Light], cam: &crate::CameraSpec) -> f64 {
+    let (o, fwd) = (
+        cam.position.as_dvec3(),
+        (cam.look_at - cam.position).as_dvec3(),
+    );
+    let fwd = fwd.normalize();
+    let k = RAY_EPS as f64;
+    let floor = |l: &Light| {
+        let p = Vec3::from(l.position).as_dvec3();
+        let pts = match l.area > 0.0 {
+            true => [
+                p,
+                p + Vec3::from(l.edge1).as_dvec3(),
+                p + Vec3::from(l.edge2).as_dvec3(),
+            ],
+            false => [p; 3],
+        };
+        let lo = pts[0].min(pts[1]).min(pts[2]);
+        let hi = pts[0].max(pts[1]).max(pts[2]);
+        // The smallest largest-magnitude coordinate of a point in the light's box.
+        let near = lo.max(-hi).max(glam::DVec3::ZERO).max_element();
+        let depth = pts
+            .iter()
+            .map(|&y| (y - o).dot(fwd))
+            .fold(f64::INFINITY, f64::min);
+        0.5 * k * near.max(depth / (1.0 + k))
+    };
+    lights.iter().map(floor).fold(f64::INFINITY, f64::min)
+}
+
+/// Refuses lights so bright that a sum of candidate weights could overflow f32. Nearer
+/// than `floor` (`falloff_floor`, over every frame) the falloff is held, so a target is
+/// at most L / (pi floor^2) for a point light of luminance L (albedo <= 1), and a weight
+/// target / pdf at most N L_max / (pi floor^2) (uniform pmf 1/N; the power pmf gives no
+/// more). A triangle's pdf is pmf / A and its target at most Le / (pi floor^2), so it
 /// counts with L = Le A. MAX_CANDIDATES weights must stay below f32::MAX / 16
 /// (docs/numerics.md). `bright`: (field, its value, L) for each point light and emissive
 /// material; `count` lights in all.
@@ -95,12 +131,13 @@ pub(crate) fn weights_stay_finite(
     c: &Ctx,
     bright: &[(String, f64, f64)],
     count: usize,
-    extent: f32,
+    floor: f64,
 ) -> Result<(), SceneError> {
     let Some((field, value, brightest)) = bright.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
         return Ok(());
     };
-    let eps = ray_offset(extent) as f64;
+    // A light at the camera's depth at the origin: its falloff has no bound but f32's.
+    let eps = floor.max(1e-30);
     let per_luminance = count as f64 * MAX_CANDIDATES as f64 / (std::f64::consts::PI * eps * eps);
     let limit = f32::MAX as f64 / 16.0;
     if brightest * per_luminance <= limit {
@@ -111,7 +148,7 @@ pub(crate) fn weights_stay_finite(
         field.clone(),
         value,
         &format!(
-            "too bright for f32 weights (docs/numerics.md): at most {allowed:.3e} with {count} lights and shadow-ray offset {eps:.2e}; weight sums could reach {:.1e}",
+            "too bright for f32 weights (docs/numerics.md): at most {allowed:.3e} with {count} lights held at distance {eps:.2e} (a light's largest coordinate and view depth, times RAY_EPS); weight sums could reach {:.1e}",
             brightest * per_luminance
         ),
     ))

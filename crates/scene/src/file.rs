@@ -279,9 +279,6 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             a.emitters = geometry.emitters.clone();
         }
     }
-    // Frame 0's size sets the shadow-ray offset of every frame, so that one visibility
-    // function holds across an animation.
-    let extent = geometry.bvh.extent();
     let (max_nodes, max_prims) = match &animation {
         Some(a) if a.moving_objects => (
             2 * a
@@ -326,7 +323,13 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             bright.push((format!("materials.{name}.emission_strength"), strength, b));
         }
     }
-    crate::emitters::weights_stay_finite(&c, &bright, lights.len(), extent)?;
+    let floor = match &animation {
+        None => crate::emitters::falloff_floor(&lights, &camera),
+        Some(a) => (0..a.frames)
+            .map(|f| crate::emitters::falloff_floor(&a.lights(f).0, &a.camera_at(&camera, f)))
+            .fold(f64::INFINITY, f64::min),
+    };
+    crate::emitters::weights_stay_finite(&c, &bright, lights.len(), floor)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     let mut lights = lights;
     for (l, p) in lights.iter_mut().zip(pmf) {
@@ -348,7 +351,6 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         lights,
         light_table,
         bvh: geometry.bvh,
-        extent,
         frame: 0,
         prev_camera: camera,
         light_links: (0..n.max(1) as u32)

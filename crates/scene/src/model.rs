@@ -27,9 +27,6 @@ pub struct Scene {
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
     pub light_table: Vec<AliasEntry>,
     pub bvh: crate::bvh::Bvh,
-    /// Diagonal of the geometry's bounding box (1 for an empty scene): the length scale
-    /// that shadow-ray offsets are relative to.
-    pub extent: f32,
     /// The frame this is, and the previous frame's camera and lights (a still scene's
     /// are its own).
     pub frame: u32,
@@ -72,11 +69,6 @@ impl Scene {
         self.prev_tree
             .as_ref()
             .map_or(self.bvh.nodes.len() as u32, |t| t.node_offset)
-    }
-
-    /// Shadow rays start this far off the surface (`FrameUniforms::ray_offset`).
-    pub fn ray_offset(&self) -> f32 {
-        restir_frame::ray_offset(self.extent)
     }
 
     /// The element counts of the resource table for this scene at an image size.

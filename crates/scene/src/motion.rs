@@ -125,10 +125,10 @@ pub fn motions(current: &[Affine3A], previous: &[Affine3A]) -> Vec<ObjectMotion>
 /// test stays a short loop.
 pub const MAX_MOVED_BOXES: usize = 64;
 
-/// The bounds, around both poses and widened by `margin`, of each object whose pose
-/// differs between frames `prev` and `cur`: a shadow ray that meets none of them, between
-/// a surface and a light that are where they were, sees what it saw.
-pub fn moved_bounds(cur: &FrameGeometry, prev: &FrameGeometry, margin: f32) -> Vec<MovedBox> {
+/// The bounds, around both poses, of each object whose pose differs between frames `prev`
+/// and `cur`: a shadow ray that meets none of them (widened by the ray's offset, at the
+/// test), between a surface and a light that are where they were, sees what it saw.
+pub fn moved_bounds(cur: &FrameGeometry, prev: &FrameGeometry) -> Vec<MovedBox> {
     let moved: Vec<bool> = cur
         .poses
         .iter()
@@ -153,8 +153,8 @@ pub fn moved_bounds(cur: &FrameGeometry, prev: &FrameGeometry, margin: f32) -> V
     boxes
         .iter()
         .map(|b| MovedBox {
-            min: (Vec3::from(b.min) - margin).into(),
-            max: (Vec3::from(b.max) + margin).into(),
+            min: Vec3::from(b.min).into(),
+            max: Vec3::from(b.max).into(),
             ..Default::default()
         })
         .collect()
