@@ -28,6 +28,8 @@ fn usage_line(e: &clap::Error) -> String {
 }
 
 fn main() -> ExitCode {
+    // Before any thread starts, so that every thread leaves these signals to it.
+    output::watch_signals();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) if e.use_stderr() => {

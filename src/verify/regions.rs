@@ -66,17 +66,22 @@ impl Regions {
             }
         }
     }
-    /// (z, relative standard error of the run's mean) of every region and channel; z
-    /// counts the reference's error too.
+    /// (z, relative standard error of the runs' mean over the reference) of every region
+    /// and channel; both count the reference's error too.
     pub fn z(&self, k: f64) -> Vec<[(f64, f64); CHANNELS]> {
         (0..self.count.len())
             .map(|g| {
                 std::array::from_fn(|c| {
                     let (mean, se) = stats(self.sum[g][c], self.sum2[g][c], k);
-                    let r = self.reference[g][c];
+                    let (r, r_se) = (self.reference[g][c], self.ref_var[g][c].sqrt());
+                    // The ratio mean / r near 1: its standard error counts the reference's.
                     (
-                        z_score(mean, se, r, self.ref_var[g][c].sqrt()),
-                        if r > 0.0 { se / r } else { f64::NAN },
+                        z_score(mean, se, r, r_se),
+                        if r > 0.0 {
+                            se.hypot(r_se) / r
+                        } else {
+                            f64::NAN
+                        },
                     )
                 })
             })
