@@ -3,53 +3,12 @@
 
 use crate::report::UsageError;
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 use restir::render::Backend;
 use restir_frame::{Defect, LightSamplerKind, Mis, Settings};
 use std::path::PathBuf;
 
 pub const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum MisArg {
-    /// Z = the confidence of every reservoir whose pixel sees the sample.
-    OneOverZ,
-    /// Generalised balance heuristic over the source pixels' visible targets, applied
-    /// to the selected sample.
-    Balance,
-    /// Pairwise MIS against the pixel's own reservoir, with the shadowed target (two
-    /// shadow rays per reused reservoir).
-    Pairwise,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum LightSamplerArg {
-    /// Every light equally likely.
-    Uniform,
-    /// In proportion to power, through an alias table.
-    Power,
-    /// By power, presampled each frame into 128 tiles of 1024 lights; each 8x8 pixel
-    /// block draws from one tile (coherent reads: use it for many lights).
-    Presampled,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum DefectArg {
-    /// Reuse weights without the reused reservoir's W.
-    NoNeighborW,
-    /// Z counts every reservoir's confidence, visible or not.
-    ZWithoutVisibility,
-    /// The image scaled by 1.005 (a uniform 0.5% bias).
-    ScaleImage,
-    /// The top-left block (a quarter of each side) scaled by 1.05 (a local 5% bias).
-    ScaleRegion,
-    /// Temporal reuse evaluates the previous target at the current surface and lights.
-    PrevTargetAtCurrent,
-    /// Temporal reuse without light-id translation between frames.
-    NoLightTranslation,
-    /// Temporal reuse traces previous shadow rays through the current geometry.
-    PrevVisibilityCurrentGeometry,
-}
 
 /// Render direct illumination from point lights with ReSTIR: initial RIS, visibility,
 /// temporal and spatial reuse, shading. Writes the last frame as OUT/final.png (sRGB),
@@ -230,7 +189,7 @@ pub struct ModeArgs {
     pub unbiased: bool,
     /// MIS weights of the unbiased combination.
     #[arg(long, value_enum, default_value = "one-over-z")]
-    pub mis: MisArg,
+    pub mis: Mis,
     /// Select reused samples with the shadowed target p_hat * V at the receiving pixel
     /// (one shadow ray per reused candidate) instead of the unshadowed p_hat (docs/estimators.md).
     #[arg(long)]
@@ -248,14 +207,14 @@ pub struct ModeArgs {
     pub backend: Option<Backend>,
     /// How RIS draws candidate lights (the source pdf).
     #[arg(long, value_enum, default_value = "uniform")]
-    pub light_sampler: LightSamplerArg,
+    pub light_sampler: LightSamplerKind,
     /// Most host memory a run may need, e.g. 8G or 512M (estimated before allocating)
     /// [default: 3/4 of this machine's RAM].
     #[arg(long, value_parser = crate::limits::parse_bytes)]
     pub max_memory: Option<u64>,
     /// A deliberately broken estimator (CPU twin only), to see the checks fail.
     #[arg(long, value_enum, hide = true)]
-    pub defect: Option<DefectArg>,
+    pub defect: Option<Defect>,
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -293,31 +252,12 @@ impl ModeArgs {
             temporal: !(self.no_temporal || self.ris_only),
             spatial: !(self.no_spatial || self.ris_only),
             unbiased: self.unbiased,
-            mis: match self.mis {
-                MisArg::OneOverZ => Mis::OneOverZ,
-                MisArg::Balance => Mis::Balance,
-                MisArg::Pairwise => Mis::Pairwise,
-            },
+            mis: self.mis,
             reuse_visibility: self.reuse_visibility,
             temporal_permutation: self.temporal_permutation,
             seed: self.seed,
-            light_sampler: match self.light_sampler {
-                LightSamplerArg::Uniform => LightSamplerKind::Uniform,
-                LightSamplerArg::Power => LightSamplerKind::Power,
-                LightSamplerArg::Presampled => LightSamplerKind::Presampled,
-            },
-            defect: match self.defect {
-                None => Defect::None,
-                Some(DefectArg::NoNeighborW) => Defect::NoNeighborW,
-                Some(DefectArg::ZWithoutVisibility) => Defect::ZWithoutVisibility,
-                Some(DefectArg::ScaleImage) => Defect::ScaleImage,
-                Some(DefectArg::ScaleRegion) => Defect::ScaleRegion,
-                Some(DefectArg::PrevTargetAtCurrent) => Defect::PrevTargetAtCurrent,
-                Some(DefectArg::NoLightTranslation) => Defect::NoLightTranslation,
-                Some(DefectArg::PrevVisibilityCurrentGeometry) => {
-                    Defect::PrevVisibilityCurrentGeometry
-                }
-            },
+            light_sampler: self.light_sampler,
+            defect: self.defect.unwrap_or(Defect::None),
         }
     }
 

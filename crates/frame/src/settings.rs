@@ -4,56 +4,60 @@
 use crate::consts::*;
 use crate::shared::FrameUniforms;
 
+/// How unbiased reuse weighs its sources (`--mis`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Mis {
-    /// Z = the confidence of every reservoir whose source pixel can produce the sample.
+    /// Z = the confidence of every reservoir whose pixel sees the sample.
     OneOverZ,
-    /// Generalised balance heuristic over the source pixels' visible targets, applied to
-    /// the selected sample after selection (docs/design.md section 3).
+    /// Generalised balance heuristic over the source pixels' visible targets, applied
+    /// to the selected sample (docs/design.md section 3).
     Balance,
-    /// Pairwise MIS: each reused reservoir weighed against the pixel's own, with the
-    /// shadowed target at the pixel (docs/estimators.md).
+    /// Pairwise MIS against the pixel's own reservoir, with the shadowed target (two
+    /// shadow rays per reused reservoir; docs/estimators.md).
     Pairwise,
 }
 
 /// A deliberately broken estimator, implemented in the CPU twin only, so that tests and
 /// `restir verify --defect` can show that the unbiasedness check rejects it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Defect {
+    #[cfg_attr(feature = "clap", value(skip))]
     None = 0,
     /// Reuse weights without the reused reservoir's W (the seed implementation's bug).
     NoNeighborW = 1,
     /// Z counts every reservoir's confidence, visible or not.
     ZWithoutVisibility = 2,
-    /// The shaded image scaled by 1.005: a uniform bias of 0.5%.
+    /// The image scaled by 1.005 (a uniform 0.5% bias).
     ScaleImage = 3,
-    /// The top-left block (a quarter of the width and of the height) scaled by 1.05: a
-    /// local bias of 5%.
+    /// The top-left block (a quarter of each side) scaled by 1.05 (a local 5% bias).
     ScaleRegion = 4,
     /// Temporal reuse evaluates the previous reservoir's target at the current surface
     /// with the current lights, not where and when the reservoir was made.
     PrevTargetAtCurrent = 5,
-    /// Temporal reuse reads the previous reservoir's light index as an index into this
-    /// frame's light list.
+    /// Temporal reuse without light-id translation between frames: the previous
+    /// reservoir's light index is read as an index into this frame's light list.
     NoLightTranslation = 6,
     /// Temporal reuse traces the previous reservoir's shadow rays through the current
     /// geometry (the approximation that keeping the previous BVH avoids).
     PrevVisibilityCurrentGeometry = 7,
 }
 
-/// How RIS draws its candidate lights (the source pdf; `lights`).
+/// How RIS draws its candidate lights (the source pdf; `lights`; `--light-sampler`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum LightSamplerKind {
+    /// Every light equally likely.
     Uniform,
-    /// In proportion to power, through the scene's alias table.
+    /// In proportion to power, through an alias table.
     Power,
-    /// In proportion to power, presampled into light tiles once per frame; each 8 x 8
-    /// pixel block draws its candidates uniformly from one tile. Every candidate is still
-    /// distributed by power (the source pdf), so RIS stays unbiased; candidates in a block
-    /// are correlated, and RIS reads one small tile instead of a large light list.
+    /// By power, presampled each frame into 128 tiles of 1024 lights; each 8x8 pixel
+    /// block draws from one tile (coherent reads: use it for many lights). Every
+    /// candidate is still distributed by power, so RIS stays unbiased.
     Presampled,
 }
 
