@@ -1,10 +1,11 @@
-//! Declares one module per pass (`src/<pass name>.rs`) and `run_dispatch`, which calls the
-//! module's `run`, from the pass table: adding a pass needs no list edited here.
+//! Checks that lib.rs declares one module per pass (`src/<pass name>.rs`), and writes
+//! `run_dispatch`, which calls the module's `run`, from the pass table.
 
 use std::fmt::Write;
 
 fn main() {
     let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
     let mut out = String::new();
     let mut arms = String::new();
     for p in restir_frame::Pass::ALL {
@@ -16,12 +17,13 @@ fn main() {
             file.display()
         );
         println!("cargo:rerun-if-changed={}", file.display());
-        writeln!(
-            out,
-            "#[path = {:?}]\npub mod {name};",
-            file.display().to_string()
-        )
-        .unwrap();
+        // Declared in lib.rs, not here: a `mod` in an included file would be looked for
+        // beside OUT_DIR, which only an absolute #[path] fixes (and a copied tree then
+        // compiled the original's files).
+        assert!(
+            lib.contains(&format!("\npub mod {name};\n")),
+            "pass `{name}`: declare its twin in crates/cpu/src/lib.rs as `pub mod {name};`"
+        );
         writeln!(out, "pub use {name}::{name};").unwrap();
         writeln!(arms, "        {:?} => {name}::run(scene, u, d, s),", name).unwrap();
     }

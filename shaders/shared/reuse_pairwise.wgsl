@@ -1,5 +1,5 @@
 // Pairwise MIS, the part of reuse.wgsl that its 400 lines could not hold. Twin:
-// crates/cpu/src/reuse_pairwise.rs.
+// crates/cpu/src/reuse/pairwise.rs.
 
 // a / (a + b), 0 when both are 0.
 fn pair_share(a: f32, b: f32) -> f32 {

@@ -20,12 +20,18 @@ pub fn initial_ris(
     out: &mut [Reservoir],
 ) {
     let draw = LightDraw::new(scene, u);
-    let points = (u.point_targets != 0).then(|| PointLights::new(scene)).flatten();
+    let points = (u.point_targets != 0)
+        .then(|| PointLights::new(scene))
+        .flatten();
     // The point lights' source pmfs (`point_ris`), 1 past the lights.
     let n = u.light_count.min(POINT_TARGET_TABLE);
     let pmf = std::array::from_fn(|l| {
         let l = l as u32;
-        if l < n { light_pmf(scene, u, l) } else { 1.0 }
+        if l < n {
+            light_pmf(scene, u, l)
+        } else {
+            1.0
+        }
     });
     let pl = (&draw, points.as_ref(), &pmf);
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
@@ -36,7 +42,6 @@ pub fn initial_ris(
 
 use crate::point_lights::PointLights;
 
-#[path = "initial_ris_select.rs"]
 mod select;
 
 /// The light draw, and where RIS runs over point lights grouped by light (`point_ris`)
@@ -148,12 +153,28 @@ fn point_ris(
     let ph = match points {
         Some(p) => p.targets(g),
         None => std::array::from_fn(|l| {
-            let y = Sample { light: l as u32, uv: 0 };
-            if l < n { target_fn(scene, g, y) } else { 0.0 }
+            let y = Sample {
+                light: l as u32,
+                uv: 0,
+            };
+            if l < n {
+                target_fn(scene, g, y)
+            } else {
+                0.0
+            }
         }),
     };
     let (ph, counts) = (&ph, &counts);
-    let (y, p_sel, w_sum) = select::select(&select::Lights { ph, counts, pmf, m, n }, key);
+    let (y, p_sel, w_sum) = select::select(
+        &select::Lights {
+            ph,
+            counts,
+            pmf,
+            m,
+            n,
+        },
+        key,
+    );
     Reservoir {
         light: y,
         uv: 0,
@@ -220,8 +241,16 @@ mod tests {
         let y = |l: u32| Sample { light: l, uv: 0 };
         let p = |l: u32| target_fn(&scene, &g, y(l));
         let v = |l: u32| if occluded(&scene, &g, y(l)) { 0.0 } else { 1.0 };
-        assert_eq!((v(0), v(1)), (0.0, 1.0), "the bright light is blocked, the faint one not");
-        assert!((p(1) / p(0) - 1e-8).abs() < 1e-12, "target ratio {}", p(1) / p(0));
+        assert_eq!(
+            (v(0), v(1)),
+            (0.0, 1.0),
+            "the bright light is blocked, the faint one not"
+        );
+        assert!(
+            (p(1) / p(0) - 1e-8).abs() < 1e-12,
+            "target ratio {}",
+            p(1) / p(0)
+        );
         let mut e = 0.0;
         for (l0, l1) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
             let w = |l: u32| p(l) / (2.0 * light_pmf(&scene, &u, l));
@@ -238,7 +267,10 @@ mod tests {
     #[test]
     fn two_candidates_1e8_apart_are_selected_without_bias() {
         let e = expected_over_reference(exact);
-        assert!((e - 1.0).abs() < 1e-6, "expected estimate / reference = {e}");
+        assert!(
+            (e - 1.0).abs() < 1e-6,
+            "expected estimate / reference = {e}"
+        );
         // Each half of the fix matters: the rules before it give 1.99 and 0.75.
         let old = expected_over_reference(old_24_bit);
         assert!((old - 1.99).abs() < 0.01, "the 24-bit rule: {old}");

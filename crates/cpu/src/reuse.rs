@@ -5,7 +5,6 @@
 use crate::geometry::light_point;
 use crate::geometry::{luminance, target_fn, unshadowed};
 use crate::point_lights::PointLights;
-use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::{occluded, occluded_from};
 use restir_frame::rng::replaces;
 use restir_frame::*;
@@ -169,9 +168,8 @@ pub struct Source {
 /// so none needs a ray (the shader compiles its tracing out; here it is checked).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse(
-    scene: &Scene,
+    ctx: ReuseCtx,
     u: &FrameUniforms,
-    points: Option<&PointLights>,
     gq: &GBufferEntry,
     key: u32,
     count: u32,
@@ -187,7 +185,7 @@ pub fn reuse(
     SCRATCH.with_borrow_mut(|(listed, targets)| {
         listed.clear();
         listed.extend((0..count).map(&source));
-        reuse_listed((scene, points), u, gq, key, twins_only, listed, targets)
+        reuse_listed(ctx, u, gq, key, twins_only, listed, targets)
     })
 }
 
@@ -196,9 +194,26 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<(Vec<Source>, Vec<f32>)> = Default::default();
 }
 
+/// What a reuse pass adds to the shared code: the WGSL passes' hook functions, which
+/// `shaders/shared/reuse.wgsl` calls and each pass file defines.
+pub trait ReuseHooks: Sync {
+    /// Whether this frame's visibility of sample y from surface g is the previous
+    /// frame's, so that a twin source's reservoir tells what g sees.
+    fn visibility_unchanged(
+        &self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        g: &GBufferEntry,
+        y: Sample,
+    ) -> bool;
+}
+
+/// A reuse pass's scene, its point lights' wide targets and its hooks.
+pub type ReuseCtx<'a> = (&'a Scene, Option<&'a PointLights>, &'a dyn ReuseHooks);
+
 /// `reuse` over its listed sources; `targets` is scratch for p_n(y).
 fn reuse_listed(
-    (scene, points): (&Scene, Option<&PointLights>),
+    (scene, points, hooks): ReuseCtx,
     u: &FrameUniforms,
     gq: &GBufferEntry,
     key: u32,
@@ -216,7 +231,7 @@ fn reuse_listed(
         let (mut k, mut need) = (0, Bits::default());
         for n in (1..count).filter(|&n| source(n).valid) {
             k += 1;
-            pairwise_needs_rays(scene, u, &mut need, gq, &own.r, source(n), n);
+            pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, source(n), n);
         }
         assert_no_rays(u, twins_only, need);
         let blocked = trace_pairs(scene, u, listed, need, &own.r);
@@ -247,7 +262,7 @@ fn reuse_listed(
         // that saw it.
         let known = u.reuse_visibility != 0
             || sees(&own.r, c.y)
-            || twin.is_some_and(|t| sees(&t, c.y) && visibility_unchanged(scene, u, gq, c.y));
+            || twin.is_some_and(|t| sees(&t, c.y) && hooks.visibility_unchanged(scene, u, gq, c.y));
         return c.biased(known);
     }
     let mut mis = Mis::default();
@@ -258,7 +273,7 @@ fn reuse_listed(
         // The pixel's own target at y is p_sel: `target_fn` at the pixel, so the same bits.
         targets.clear();
         targets.push(c.p_sel);
-        if mis.add_unless_ray(scene, u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
+        if mis.add_unless_ray((scene, hooks), u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
             need.set(0);
         }
         for n in 1..count {
@@ -270,7 +285,7 @@ fn reuse_listed(
                 0.0
             };
             targets.push(p);
-            if s.valid && mis.add_unless_ray(scene, u, &s.g, p, &s.r, n, &c, twin) {
+            if s.valid && mis.add_unless_ray((scene, hooks), u, &s.g, p, &s.r, n, &c, twin) {
                 need.set(n);
             }
         }
@@ -299,7 +314,7 @@ pub struct Receiver {
 /// `key` (the pixel's `rng_key` for its pass; `twins_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
-    (scene, points): (&Scene, Option<&PointLights>),
+    ctx: ReuseCtx,
     u: &FrameUniforms,
     i: usize,
     gbuf: &[GBufferEntry],
@@ -315,20 +330,15 @@ pub fn reuse_pixel(
         return own;
     }
     let q = Receiver { g, key, own };
-    reuse(scene, u, points, &g, q.key, count, twins_only, |n| {
-        source(&q, n)
-    })
+    reuse(ctx, u, &g, q.key, count, twins_only, |n| source(&q, n))
 }
 
-#[path = "reuse_mis.rs"]
 mod mis;
 use mis::{trace_sources, Mis};
 
-#[path = "reuse_pairwise.rs"]
 mod pairwise;
 pub use pairwise::pair_share;
 use pairwise::{pairwise_needs_rays, trace_pairs, Bits, Pairwise};
 
 #[cfg(test)]
-#[path = "reuse_tests.rs"]
 mod tests;

@@ -65,7 +65,14 @@ pub fn emitted(scene: &Scene, g: &GBufferEntry) -> Vec3 {
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
 pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let input = s.slot(d.input).to_vec();
-    shade(scene, u, &s.gbuffer_current, &input, &mut s.image, &mut s.stored);
+    shade(
+        scene,
+        u,
+        &s.gbuffer_current,
+        &input,
+        &mut s.image,
+        &mut s.stored,
+    );
 }
 
 /// The deliberate biases of `Defect::ScaleImage` and `Defect::ScaleRegion` (the CPU twin

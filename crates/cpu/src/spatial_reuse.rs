@@ -3,12 +3,11 @@
 
 use crate::geometry::similar;
 use crate::point_lights::PointLights;
-use crate::reuse::{reuse_pixel, Receiver, Source};
+use crate::reuse::{reuse_pixel, Receiver, ReuseHooks, Source};
 use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
 
-#[path = "spatial_reuse_offsets.rs"]
 mod offsets;
 use offsets::{first_offsets, neighbor_offset_wide};
 
@@ -67,7 +66,7 @@ pub fn spatial_reuse(
         rng_key(x, y, u.frame, pass_id, u.seed)
     };
     let points = PointLights::new(scene);
-    let sp = (scene, points.as_ref());
+    let sp = (scene, points.as_ref(), &SpatialHooks as &dyn ReuseHooks);
     crate::par_pixels_tiled(out, u.width as usize, |i| {
         // This pixel's first draws, planned by the pixel before it where that was the one
         // before in memory; each pixel asks the cache for the next one's neighbours, whose
@@ -120,6 +119,22 @@ pub fn spatial_reuse(
     });
 }
 
+/// The spatial pass's hooks into the shared reuse code (`shaders/spatial_reuse.wgsl`'s).
+pub struct SpatialHooks;
+
+impl ReuseHooks for SpatialHooks {
+    /// No spatial source is the receiver's twin, so this hook is never asked.
+    fn visibility_unchanged(
+        &self,
+        _: &Scene,
+        _: &FrameUniforms,
+        _: &GBufferEntry,
+        _: Sample,
+    ) -> bool {
+        false
+    }
+}
+
 /// A key, a radius's bits and the first eight draws of the two (they depend on nothing
 /// else).
 type Plan = (u32, u32, [(i32, i32); 8]);
@@ -142,7 +157,14 @@ fn prefetch<T>(v: &T) {
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
 pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
     let mut out = std::mem::take(s.slot_mut(d.output));
-    spatial_reuse(scene, u, d.iteration, &s.gbuffer_current, s.slot(d.input), &mut out);
+    spatial_reuse(
+        scene,
+        u,
+        d.iteration,
+        &s.gbuffer_current,
+        s.slot(d.input),
+        &mut out,
+    );
     *s.slot_mut(d.output) = out;
 }
 
@@ -153,12 +175,23 @@ mod tests {
     #[test]
     fn floor_to_i32_is_floor_then_cast() {
         let mut v: Vec<f32> = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-30, -1e-30];
-        v.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e9, -3e9, -2147483648.0]);
+        v.extend([
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            3e9,
+            -3e9,
+            -2147483648.0,
+        ]);
         v.extend((-4000..4000).map(|i| i as f32 * 0.01137));
         // Next to integers (above and below, both signs) and to i32's ends.
         for k in [1.0f32, 2.0, 30.0, 2147483520.0, 2147483648.0, 2147483904.0] {
             for x in [k, -k] {
-                v.extend([f32::from_bits(x.to_bits() - 1), x, f32::from_bits(x.to_bits() + 1)]);
+                v.extend([
+                    f32::from_bits(x.to_bits() - 1),
+                    x,
+                    f32::from_bits(x.to_bits() + 1),
+                ]);
             }
         }
         for x in v {

@@ -3,7 +3,7 @@
 
 use crate::geometry::{project, similar, v3};
 use crate::point_lights::PointLights;
-use crate::reuse::{reuse_pixel, same_surface, Receiver, Source};
+use crate::reuse::{reuse_pixel, same_surface, Receiver, ReuseHooks, Source};
 use glam::Vec3;
 use rayon::prelude::*;
 use restir_frame::rng::*;
@@ -20,7 +20,11 @@ pub fn translated(scene: &Scene, u: &FrameUniforms, r: Reservoir) -> Reservoir {
     }
     r.light = if u.defect == Defect::NoLightTranslation as u32 {
         // The previous index read as a current one (and past the list's end, as none).
-        if r.light < u.light_count { r.light } else { NO_LIGHT }
+        if r.light < u.light_count {
+            r.light
+        } else {
+            NO_LIGHT
+        }
     } else {
         scene.light_links[r.light as usize].to_current
     };
@@ -75,7 +79,10 @@ pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, 
     if k == NO_LIGHT {
         return false;
     }
-    let (l, was) = (&scene.lights[y.light as usize], &scene.prev_lights[k as usize]);
+    let (l, was) = (
+        &scene.lights[y.light as usize],
+        &scene.prev_lights[k as usize],
+    );
     let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(v3);
     if shape(l) != shape(was) {
         return false;
@@ -83,7 +90,24 @@ pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, 
     let p = crate::geometry::light_point(l, y.uv);
     let margin = 2.0 * crate::geometry::ray_eps(g, p);
     let moved = &scene.moved[..u.moved_count as usize];
-    !moved.iter().any(|m| segment_meets_box(v3(g.position), p, m, margin))
+    !moved
+        .iter()
+        .any(|m| segment_meets_box(v3(g.position), p, m, margin))
+}
+
+/// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s).
+pub struct TemporalHooks;
+
+impl ReuseHooks for TemporalHooks {
+    fn visibility_unchanged(
+        &self,
+        scene: &Scene,
+        u: &FrameUniforms,
+        g: &GBufferEntry,
+        y: Sample,
+    ) -> bool {
+        visibility_unchanged(scene, u, g, y)
+    }
 }
 
 /// In a still frame (`FrameUniforms::still`: nothing moved, no permutation) the
@@ -150,7 +174,7 @@ pub fn temporal_reuse(
         s
     };
     let points = PointLights::new(scene);
-    let sp = (scene, points.as_ref());
+    let sp = (scene, points.as_ref(), &TemporalHooks as &dyn ReuseHooks);
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
         let (x, y) = crate::pixel(u, i);
         let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
@@ -174,7 +198,9 @@ mod tests {
     /// Every buffer after each of 4 frames of `file` at 40x30, `still` forced to the value
     /// given; and whether `Scene::frame_uniforms` set it in every frame.
     fn frames(file: &str, settings: &Settings, still: bool) -> (Vec<Vec<u8>>, bool) {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(file);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes")
+            .join(file);
         let scene = restir_scene::load_scene(&path).unwrap();
         let (mut s, mut out, mut set) = (FrameState::new(40, 30), Vec::new(), true);
         for f in 0..4 {
@@ -210,7 +236,11 @@ mod tests {
     /// is bitwise the same.
     #[test]
     fn still_frames_equal_the_general_combination() {
-        let modes = [(false, Mis::OneOverZ), (true, Mis::OneOverZ), (true, Mis::Pairwise)];
+        let modes = [
+            (false, Mis::OneOverZ),
+            (true, Mis::OneOverZ),
+            (true, Mis::Pairwise),
+        ];
         for (unbiased, mis) in modes {
             let settings = Settings {
                 unbiased,

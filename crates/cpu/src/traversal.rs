@@ -19,7 +19,7 @@ thread_local! {
     static RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
-/// The rays traced since the last call, on rayon's threads and this one (benches/rays.rs
+/// The rays traced since the last call, on rayon's threads and this one (benches/rays/main.rs
 /// reports rays per pixel per pass with it).
 pub fn take_ray_count() -> u64 {
     let pool: u64 = rayon::broadcast(|_| take_thread_rays()).iter().sum();
@@ -324,11 +324,9 @@ pub fn occluded_from(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[path = "traversal_avx2.rs"]
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 use avx2::{node_hits8, Planes};
 
 #[cfg(test)]
-#[path = "traversal_tests.rs"]
 mod tests;

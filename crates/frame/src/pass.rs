@@ -1,11 +1,8 @@
-//! The passes, the one pass table and the frame schedule. The pass name is the key
+//! The passes and the one pass table (the frame schedule is `schedule`). The pass name is the key
 //! everywhere: the WGSL file `shaders/<name>.wgsl`, the CPU twin `restir_cpu::<name>` (in
 //! `crates/cpu/src/<name>.rs`), the GPU label `restir.<name>` and the bench row. Pipelines,
 //! bindings, both backends' pass lookup and the pass graph of docs/design.md are derived
 //! from this table and the resource table (docs/design.md section 10: adding a pass).
-
-use crate::schedule::{Dispatch, Slot};
-use crate::settings::{LightSamplerKind, Settings};
 
 /// The passes, in schedule order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -173,37 +170,6 @@ impl Pass {
     pub fn uses(self, name: &str) -> bool {
         let i = self.info();
         i.reads.contains(&name) || i.writes.contains(&name)
-    }
-}
-
-impl Settings {
-    /// The dispatches of one frame in order.
-    pub fn schedule(&self) -> Vec<Dispatch> {
-        let d = |pass, iteration, input, output| Dispatch {
-            pass,
-            iteration,
-            input,
-            output,
-        };
-        let mut out = vec![d(Pass::Gbuffer, 0, Slot::A, Slot::A)];
-        if self.light_sampler == LightSamplerKind::Presampled {
-            out.push(d(Pass::PresampleLights, 0, Slot::A, Slot::A));
-        }
-        out.push(d(Pass::InitialRis, 0, Slot::A, Slot::A));
-        out.push(d(Pass::Visibility, 0, Slot::A, Slot::A));
-        let mut cur = Slot::A;
-        if self.temporal {
-            out.push(d(Pass::TemporalReuse, 0, cur, cur.other()));
-            cur = cur.other();
-        }
-        if self.spatial {
-            for i in 0..self.spatial_iterations {
-                out.push(d(Pass::SpatialReuse, i, cur, cur.other()));
-                cur = cur.other();
-            }
-        }
-        out.push(d(Pass::Shade, 0, cur, cur));
-        out
     }
 }
 

@@ -329,5 +329,4 @@ pub fn pass_graph() -> String {
 }
 
 #[cfg(test)]
-#[path = "resources_tests.rs"]
 mod tests;

@@ -1,9 +1,10 @@
 //! Dispatches: a pass, its iteration and the reservoir slots it reads and writes. The
-//! schedule of a frame (`Settings::schedule`, beside the pass table in `pass`) is a list
-//! of them, run alike by the GPU and the CPU twin.
+//! schedule of a frame (`Settings::schedule`) is a list of them, run alike by the GPU and
+//! the CPU twin.
 
 use crate::consts::MAX_SPATIAL_ITERATIONS;
 use crate::pass::Pass;
+use crate::settings::{LightSamplerKind, Settings};
 
 /// The two live reservoir buffers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -46,10 +47,40 @@ pub fn ms_per_pass(dispatches: impl IntoIterator<Item = (Pass, f64)>) -> Vec<(Pa
 /// Most dispatches in one frame: every pass once, spatial reuse up to its iteration limit.
 pub const MAX_DISPATCHES: u32 = Pass::ALL.len() as u32 - 1 + MAX_SPATIAL_ITERATIONS;
 
+impl Settings {
+    /// The dispatches of one frame in order.
+    pub fn schedule(&self) -> Vec<Dispatch> {
+        let d = |pass, iteration, input, output| Dispatch {
+            pass,
+            iteration,
+            input,
+            output,
+        };
+        let mut out = vec![d(Pass::Gbuffer, 0, Slot::A, Slot::A)];
+        if self.light_sampler == LightSamplerKind::Presampled {
+            out.push(d(Pass::PresampleLights, 0, Slot::A, Slot::A));
+        }
+        out.push(d(Pass::InitialRis, 0, Slot::A, Slot::A));
+        out.push(d(Pass::Visibility, 0, Slot::A, Slot::A));
+        let mut cur = Slot::A;
+        if self.temporal {
+            out.push(d(Pass::TemporalReuse, 0, cur, cur.other()));
+            cur = cur.other();
+        }
+        if self.spatial {
+            for i in 0..self.spatial_iterations {
+                out.push(d(Pass::SpatialReuse, i, cur, cur.other()));
+                cur = cur.other();
+            }
+        }
+        out.push(d(Pass::Shade, 0, cur, cur));
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::{LightSamplerKind, Settings};
 
     #[test]
     fn schedule_ping_pongs_and_shades_the_last_written_slot() {

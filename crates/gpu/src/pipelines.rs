@@ -184,5 +184,4 @@ impl Pipelines {
 }
 
 #[cfg(test)]
-#[path = "pipelines_tests.rs"]
 mod tests;

@@ -31,7 +31,13 @@ pub fn select(lights: &Lights, key: u32) -> (u32, f32, f32) {
 
 /// `select` one light at a time.
 pub fn select_scalar(lights: &Lights, key: u32) -> (u32, f32, f32) {
-    let Lights { ph, counts, pmf, m, n } = *lights;
+    let Lights {
+        ph,
+        counts,
+        pmf,
+        m,
+        n,
+    } = *lights;
     let (mut w_sum, mut y, mut p_sel) = (0.0f32, NO_LIGHT, 0.0f32);
     for l in 0..n {
         let w = counts[l] as f32 * (ph[l] / (m * pmf[l]));
@@ -48,7 +54,13 @@ pub fn select_scalar(lights: &Lights, key: u32) -> (u32, f32, f32) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn select_avx2(lights: &Lights, key: u32) -> (u32, f32, f32) {
-    let Lights { ph, counts, pmf, m, n } = *lights;
+    let Lights {
+        ph,
+        counts,
+        pmf,
+        m,
+        n,
+    } = *lights;
     use std::arch::x86_64::*;
     // SAFETY (loads and stores): 8 h + 8 <= 16 elements of each array.
     let ld = |a: &[f32; 16], h: usize| unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * h)) };
@@ -152,7 +164,13 @@ mod tests {
             let pmf = std::array::from_fn(|l| if l < n { 0.02 + f(60 + l as u32) } else { 1.0 });
             let (m, key) = (1.0 + (rng_u32(i, 80) % 64) as f32, rng_u32(i, 81));
             let (ph, counts, pmf) = (&ph, &counts, &pmf);
-            let lights = Lights { ph, counts, pmf, m, n };
+            let lights = Lights {
+                ph,
+                counts,
+                pmf,
+                m,
+                n,
+            };
             let (wide, want) = (select(&lights, key), select_scalar(&lights, key));
             let bits = |r: (u32, f32, f32)| (r.0, r.1.to_bits(), r.2.to_bits());
             assert_eq!(bits(wide), bits(want), "case {i}: {n} lights");

@@ -290,21 +290,31 @@ fn missing_twins(wgsl: &str, rust: &str, main_twin: &str) -> Vec<String> {
     missing
 }
 
-/// The Rust file a WGSL file pairs with by stem: in the CPU twin, or (RNG) the frame crate;
-/// with the parts a long one is split into, `<stem>_<part>.rs`.
+/// The Rust module a WGSL file pairs with by stem, in the CPU twin or (RNG) the frame
+/// crate: `<stem>.rs`, or for `<a>_<b>` the child module `<a>/<b>.rs`; with its own
+/// children, `<stem>/*.rs`.
 fn rust_twin(stem: &str) -> String {
+    let splits = stem
+        .match_indices('_')
+        .map(|(i, _)| format!("{}/{}", &stem[..i], &stem[i + 1..]));
     for dir in ["crates/cpu/src", "crates/frame/src"] {
-        if let Ok(mut s) = std::fs::read_to_string(repo().join(format!("{dir}/{stem}.rs"))) {
-            for e in std::fs::read_dir(repo().join(dir)).unwrap() {
-                let name = e.unwrap().file_name().into_string().unwrap();
-                if name.starts_with(&format!("{stem}_")) && name.ends_with(".rs") {
-                    s += &std::fs::read_to_string(repo().join(dir).join(name)).unwrap();
+        for module in std::iter::once(stem.to_string()).chain(splits.clone()) {
+            let file = repo().join(format!("{dir}/{module}.rs"));
+            let Ok(mut s) = std::fs::read_to_string(&file) else {
+                continue;
+            };
+            if let Ok(children) = std::fs::read_dir(repo().join(format!("{dir}/{module}"))) {
+                for e in children {
+                    let p = e.unwrap().path();
+                    if p.extension().is_some_and(|x| x == "rs") {
+                        s += &std::fs::read_to_string(p).unwrap();
+                    }
                 }
             }
             return s;
         }
     }
-    panic!("shaders/.../{stem}.wgsl has no Rust file {stem}.rs in crates/cpu or crates/frame")
+    panic!("shaders/.../{stem}.wgsl has no Rust module {stem}.rs in crates/cpu or crates/frame")
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Unit tests of `reuse`: known answers in every MIS mode, and a defect they catch.
 
 use super::*;
+use crate::temporal_reuse::TemporalHooks;
 use restir_frame::Mis as MisMode;
 
 /// A floor z = 0 under one light at height 2.
@@ -77,9 +78,15 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
         for count in [1, 4] {
-            let out = reuse(&scene, &u, None, &g, 9, count, false, |n| {
-                source(g, r, n == 0, false)
-            });
+            let out = reuse(
+                (&scene, None, &TemporalHooks),
+                &u,
+                &g,
+                9,
+                count,
+                false,
+                |n| source(g, r, n == 0, false),
+            );
             assert_eq!((out.light, out.m), (0, 5.0), "{mis:?} unbiased={unbiased}");
             assert!(
                 (out.w - 0.37).abs() <= 1e-6,
@@ -104,7 +111,7 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     };
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
-        let out = reuse(&scene, &u, None, &g, 9, 2, false, |_| {
+        let out = reuse((&scene, None, &TemporalHooks), &u, &g, 9, 2, false, |_| {
             source(g, r, true, true)
         });
         assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
@@ -129,7 +136,7 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     };
     let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
     u.defect = Defect::NoNeighborW as u32;
-    let out = reuse(&scene, &u, None, &g, 9, 2, false, |_| {
+    let out = reuse((&scene, None, &TemporalHooks), &u, &g, 9, 2, false, |_| {
         source(g, r, true, true)
     });
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
@@ -184,7 +191,8 @@ fn traced(
         source(other, held[2], true, false),
     ];
     crate::traversal::take_thread_rays();
-    let out = reuse(scene, u, None, &g, 9, 4, false, |n| sources[n as usize]);
+    let ctx: ReuseCtx = (scene, None, &TemporalHooks);
+    let out = reuse(ctx, u, &g, 9, 4, false, |n| sources[n as usize]);
     (out, crate::traversal::take_thread_rays())
 }
 

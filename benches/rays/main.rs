@@ -17,11 +17,8 @@
 //! Options (after `--`): `--size WxH` (800x600), `--triangles N` (1,000,000),
 //! `--repeats R` (5).
 
-#[path = "rays/cwbvh.rs"]
 mod cwbvh;
-#[path = "rays/embree.rs"]
 mod embree;
-#[path = "rays/per_pass.rs"]
 mod per_pass;
 
 use restir_frame::*;

@@ -1,9 +1,8 @@
 //! The visibility-aware MIS weights of a combination (docs/design.md section 3, step 3):
 //! the sums over the source pixels, and the shadow rays they need. Part of `reuse`.
 
-use super::{holds, source_light, Bits, Combine, Source};
+use super::{holds, source_light, Bits, Combine, ReuseHooks, Source};
 use crate::geometry::light_point;
-use crate::temporal_reuse::visibility_unchanged;
 use crate::traversal::occluded_from;
 use restir_frame::*;
 use restir_scene::Scene;
@@ -78,7 +77,7 @@ impl Mis {
     #[allow(clippy::too_many_arguments)]
     pub(super) fn add_unless_ray(
         &mut self,
-        scene: &Scene,
+        (scene, hooks): (&Scene, &dyn ReuseHooks),
         u: &FrameUniforms,
         src: &GBufferEntry,
         p: f32,
@@ -93,7 +92,8 @@ impl Mis {
         // surface sees too, where nothing that moved is in the way.
         let known = holds(r, c.y)
             || (u.reuse_visibility != 0 && index == 0)
-            || twin.is_some_and(|t| holds(t, c.y) && visibility_unchanged(scene, u, src, c.y));
+            || twin
+                .is_some_and(|t| holds(t, c.y) && hooks.visibility_unchanged(scene, u, src, c.y));
         if !known && p > 0.0 {
             return true;
         }

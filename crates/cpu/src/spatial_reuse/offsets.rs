@@ -81,7 +81,11 @@ mod coef {
         f(0xbf56c087e89a359d),
         f(0x3ef99343027bf8c3),
     ];
-    pub const S: [f64; 3] = [f(0xbfc555545995a603), f(0x3f81107605230bc4), f(0xbf2994eb3774cf24)];
+    pub const S: [f64; 3] = [
+        f(0xbfc555545995a603),
+        f(0x3f81107605230bc4),
+        f(0xbf2994eb3774cf24),
+    ];
     pub const HPI: f64 = f(0x3ff921fb54442d18);
     /// 2 / pi, times 2^24: the quadrant lands in the bits above 24 of the truncated product.
     pub const HPI_INV_2_24: f64 = f(0x4164_5f30_6dc9_c883);
@@ -90,7 +94,9 @@ mod coef {
 /// (sin, cos) of four f32 angles in [0, 120), as libm's `sincosf` gives them.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn sin_cos4(theta: std::arch::x86_64::__m128) -> (std::arch::x86_64::__m128, std::arch::x86_64::__m128) {
+fn sin_cos4(
+    theta: std::arch::x86_64::__m128,
+) -> (std::arch::x86_64::__m128, std::arch::x86_64::__m128) {
     use coef::*;
     use std::arch::x86_64::*;
     let x = _mm256_cvtps_pd(theta);
@@ -100,10 +106,16 @@ fn sin_cos4(theta: std::arch::x86_64::__m128) -> (std::arch::x86_64::__m128, std
     let xr = _mm256_fnmadd_pd(_mm256_cvtepi32_pd(n), _mm256_set1_pd(HPI), x);
     // Sign bit of each f64 lane from bit 1 of an i32 lane.
     let bit1 = |v: __m128i| {
-        _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_cvtepi32_epi64(v), _mm256_set1_epi64x(2)))
+        _mm256_slli_epi64::<62>(_mm256_and_si256(
+            _mm256_cvtepi32_epi64(v),
+            _mm256_set1_epi64x(2),
+        ))
     };
     // The sine's sign is negative in quadrants 1 and 2, the cosine's in 2 and 3.
-    let xs = _mm256_xor_pd(xr, _mm256_castsi256_pd(bit1(_mm_add_epi32(n, _mm_set1_epi32(1)))));
+    let xs = _mm256_xor_pd(
+        xr,
+        _mm256_castsi256_pd(bit1(_mm_add_epi32(n, _mm_set1_epi32(1)))),
+    );
     let x2 = _mm256_mul_pd(xr, xr);
     let x4 = _mm256_mul_pd(x2, x2);
     let x3 = _mm256_mul_pd(x2, xs);
@@ -141,9 +153,15 @@ fn offsets4(key: u32, first: u32, radius: f32) -> [(i32, i32); 4] {
     let mul = |a: __m256i, b: u32| _mm256_mullo_epi32(a, _mm256_set1_epi32(b as i32));
     let v = _mm256_xor_si256(_mm256_set1_epi32(key as i32), mul(k, 0x9E37_79B9));
     // pcg_hash, lane by lane.
-    let state = _mm256_add_epi32(mul(v, 747_796_405), _mm256_set1_epi32(2_891_336_453u32 as i32));
+    let state = _mm256_add_epi32(
+        mul(v, 747_796_405),
+        _mm256_set1_epi32(2_891_336_453u32 as i32),
+    );
     let shift = _mm256_add_epi32(_mm256_srli_epi32::<28>(state), _mm256_set1_epi32(4));
-    let word = mul(_mm256_xor_si256(_mm256_srlv_epi32(state, shift), state), 277_803_737);
+    let word = mul(
+        _mm256_xor_si256(_mm256_srlv_epi32(state, shift), state),
+        277_803_737,
+    );
     let h = _mm256_xor_si256(_mm256_srli_epi32::<22>(word), word);
     let u = _mm256_mul_ps(
         _mm256_cvtepi32_ps(_mm256_srli_epi32::<8>(h)),

@@ -6,7 +6,7 @@ use super::*;
 /// Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq
 /// to the neighbour's sample) and bit 2 index + 1 (the neighbour to the receiver's sample).
 pub(super) fn pairwise_needs_rays(
-    scene: &Scene,
+    (scene, hooks): (&Scene, &dyn ReuseHooks),
     u: &FrameUniforms,
     need: &mut Bits,
     gq: &GBufferEntry,
@@ -17,7 +17,7 @@ pub(super) fn pairwise_needs_rays(
     let (gi, ri) = (&s.g, &s.r);
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
-    let twin_sees = |y| s.twin && visibility_unchanged(scene, u, gq, y);
+    let twin_sees = |y| s.twin && hooks.visibility_unchanged(scene, u, gq, y);
     if ri.light != NO_LIGHT
         && ri.w > 0.0
         && !holds(own, ri.sample())
