@@ -1,6 +1,7 @@
 //! Animation: keyframes of the camera and the lights, interpolated per frame, and the
-//! scene at frame f (`Scene::at`) with what temporal reuse needs of frame f - 1: the
-//! previous camera, the previous light list and the light-id translation between them.
+//! light-id translation between two frames' light lists that temporal reuse needs. The
+//! scene at frame f (`Scene::at`) is put together in `model`: the scene holds its
+//! animation, so the animation must not reach back up to the scene.
 //!
 //! Interpolation: every keyed quantity has its own track (the keys that give it). Light
 //! positions, intensities and colours, the camera's up vector, view width and field of
@@ -10,68 +11,13 @@
 //! Before the first key and after the last a track holds its end value.
 
 use crate::camera::CameraSpec;
-use crate::model::Scene;
 use glam::Vec3;
 use restir_frame::{Light, LightLink, NO_LIGHT};
-use std::borrow::Cow;
+
+pub use crate::track::Track;
 
 /// Longest animation accepted (frames).
 pub const MAX_ANIMATION_FRAMES: u32 = 100_000;
-
-/// A keyed quantity: (frame, value) in increasing frame order.
-#[derive(Debug, Clone, Default)]
-pub struct Track<T>(pub Vec<(u32, T)>);
-
-impl Track<Vec3> {
-    pub fn linear(&self, f: u32, base: Vec3) -> Vec3 {
-        self.segment(f, base, |a, b, t| a.lerp(b, t))
-    }
-
-    /// Cubic Hermite with Catmull-Rom tangents (module comment).
-    pub fn smooth(&self, f: u32, base: Vec3) -> Vec3 {
-        let k = &self.0;
-        let Some(i) = k.iter().position(|&(kf, _)| kf > f) else {
-            return k.last().map_or(base, |k| k.1);
-        };
-        if i == 0 {
-            return k[0].1;
-        }
-        let (f0, p0) = (k[i - 1].0 as f32, k[i - 1].1);
-        let (f1, p1) = (k[i].0 as f32, k[i].1);
-        let tangent = |j: usize| -> Vec3 {
-            let (a, b) = (j.saturating_sub(1), (j + 1).min(k.len() - 1));
-            (k[b].1 - k[a].1) / (k[b].0 as f32 - k[a].0 as f32)
-        };
-        let h = f1 - f0;
-        let (m0, m1) = (tangent(i - 1) * h, tangent(i) * h);
-        let t = (f as f32 - f0) / h;
-        let (t2, t3) = (t * t, t * t * t);
-        p0 * (2.0 * t3 - 3.0 * t2 + 1.0)
-            + m0 * (t3 - 2.0 * t2 + t)
-            + p1 * (-2.0 * t3 + 3.0 * t2)
-            + m1 * (t3 - t2)
-    }
-}
-
-impl Track<f32> {
-    pub fn linear(&self, f: u32, base: f32) -> f32 {
-        self.segment(f, base, |a, b, t| a + (b - a) * t)
-    }
-}
-
-impl<T: Copy> Track<T> {
-    fn segment(&self, f: u32, base: T, mix: impl Fn(T, T, f32) -> T) -> T {
-        let k = &self.0;
-        match k.iter().position(|&(kf, _)| kf > f) {
-            None => k.last().map_or(base, |k| k.1),
-            Some(0) => k[0].1,
-            Some(i) => {
-                let (f0, f1) = (k[i - 1].0, k[i].0);
-                mix(k[i - 1].1, k[i].1, (f - f0) as f32 / (f1 - f0) as f32)
-            }
-        }
-    }
-}
 
 #[derive(Debug, Clone, Default)]
 pub struct CameraTracks {
@@ -194,57 +140,6 @@ pub fn light_links(previous: &[u32], current: &[u32], len: usize) -> Vec<LightLi
             to_previous: current.get(k).map_or(NO_LIGHT, |&id| at_prev[id as usize]),
         })
         .collect()
-}
-
-impl Scene {
-    /// The scene at frame f of its animation, with frame f - 1's camera and lights as
-    /// the previous ones (frame 0 is its own previous frame); a still scene is itself.
-    pub fn at(&self, f: u32) -> Cow<'_, Scene> {
-        let Some(a) = &self.animation else {
-            return Cow::Borrowed(self);
-        };
-        // Past the last frame the animation holds: its previous frame is the same frame.
-        let p = f.saturating_sub(1).min(a.frames - 1);
-        let f = f.min(a.frames - 1);
-        let (mut lights, ids) = a.lights(f);
-        let (prev_lights, prev_ids) = a.lights(p);
-        let (light_table, pmf) = crate::lights::alias_table(&crate::emitters::light_power(&lights));
-        for (l, p) in lights.iter_mut().zip(pmf) {
-            l.pmf = p;
-        }
-        let mut s = self.clone();
-        if a.moving_objects {
-            let (cur, prev) = (&a.geometry[f as usize], &a.geometry[p as usize]);
-            let node_offset = cur.bvh.nodes.len() as u32;
-            s.bvh = crate::bvh::Bvh {
-                wide: cur.bvh.wide.clone(),
-                nodes: [&cur.bvh.nodes[..], &prev.bvh.nodes[..]].concat(),
-                bounds: cur.bvh.bounds,
-            };
-            s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
-            s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
-            s.prev_tree = Some(crate::model::PrevTree {
-                wide: prev.bvh.wide.clone(),
-                node_offset,
-                prim_offset: cur.primitives.len() as u32,
-                node_count: prev.bvh.nodes.len() as u32,
-            });
-            s.objects = crate::motion::motions(&cur.poses, &prev.poses);
-            s.moved = crate::motion::moved_bounds(cur, prev);
-        }
-        s.camera = a.camera_at(&self.base_camera, f);
-        s.prev_camera = a.camera_at(&self.base_camera, p);
-        s.light_links = light_links(&prev_ids, &ids, self.max_lights);
-        s.lights = lights;
-        s.prev_lights = prev_lights;
-        s.light_table = light_table;
-        s.frame = f;
-        Cow::Owned(s)
-    }
-
-    pub fn frames(&self) -> Option<u32> {
-        self.animation.as_ref().map(|a| a.frames)
-    }
 }
 
 #[cfg(test)]

@@ -56,52 +56,9 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
                 "give either `file` or `positions` and `triangles`, not both",
             ));
         }
-        let path = dir.join(&file);
-        let fail = |reason: String| c.err(format!("{field}.file"), &file, &reason);
-        let size = std::fs::metadata(&path)
-            .map_err(|e| fail(format!("cannot read {}: {e}", path.display())))?
-            .len();
-        if size > MAX_ASSET_BYTES {
-            return Err(fail(format!(
-                "{size} bytes; assets are read up to {MAX_ASSET_BYTES}"
-            )));
-        }
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_lowercase();
-        let loaded = match ext.as_str() {
-            "obj" => load_obj(&path),
-            "gltf" | "glb" => load_gltf(&path),
-            _ => Err("unknown asset type: .obj, .gltf and .glb are read".to_string()),
-        }
-        .map_err(fail)?;
-        if loaded.triangles.len() > MAX_ASSET_TRIANGLES {
-            return Err(fail(format!(
-                "{} triangles; at most {MAX_ASSET_TRIANGLES}",
-                loaded.triangles.len()
-            )));
-        }
+        let loaded = read(c, &field, &file, &dir.join(&file))?;
         if m.material.is_none() {
-            if loaded.triangle_material.is_empty() {
-                return Err(c.err(
-                    format!("{field}.material"),
-                    "missing",
-                    "an OBJ file's materials are not read: give the mesh a material",
-                ));
-            }
-            let name = |k: Option<usize>| match k {
-                Some(k) => format!("{file}#{k}"),
-                None => format!("{file}#default"),
-            };
-            m.triangle_materials = loaded.triangle_material.iter().map(|&k| name(k)).collect();
-            for (k, mat) in loaded.materials.iter().enumerate() {
-                added.push((name(Some(k)), mat.clone()));
-            }
-            if loaded.triangle_material.contains(&None) {
-                added.push((name(None), gltf_material(None)));
-            }
+            file_materials(c, &field, &file, m, &loaded, &mut added)?;
         }
         place(c, &field, &file, m, loaded)?;
     }
@@ -114,6 +71,69 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
             ));
         }
         f.materials.insert(name, mat);
+    }
+    Ok(())
+}
+
+/// Reads one asset file, refusing files and meshes too large to hold before reading
+/// them whole.
+fn read(c: &Ctx, field: &str, file: &str, path: &Path) -> Result<Loaded, SceneError> {
+    let fail = |reason: String| c.err(format!("{field}.file"), file, &reason);
+    let size = std::fs::metadata(path)
+        .map_err(|e| fail(format!("cannot read {}: {e}", path.display())))?
+        .len();
+    if size > MAX_ASSET_BYTES {
+        return Err(fail(format!(
+            "{size} bytes; assets are read up to {MAX_ASSET_BYTES}"
+        )));
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_lowercase();
+    let loaded = match ext.as_str() {
+        "obj" => load_obj(path),
+        "gltf" | "glb" => load_gltf(path),
+        _ => Err("unknown asset type: .obj, .gltf and .glb are read".to_string()),
+    }
+    .map_err(fail)?;
+    if loaded.triangles.len() > MAX_ASSET_TRIANGLES {
+        return Err(fail(format!(
+            "{} triangles; at most {MAX_ASSET_TRIANGLES}",
+            loaded.triangles.len()
+        )));
+    }
+    Ok(loaded)
+}
+
+/// A mesh without a material takes the glTF file's own: each triangle names one as
+/// `FILE#INDEX`, and the materials go to `added` for the scene (an OBJ has none read).
+fn file_materials(
+    c: &Ctx,
+    field: &str,
+    file: &str,
+    m: &mut MeshFile,
+    loaded: &Loaded,
+    added: &mut Vec<(String, MaterialFile)>,
+) -> Result<(), SceneError> {
+    if loaded.triangle_material.is_empty() {
+        return Err(c.err(
+            format!("{field}.material"),
+            "missing",
+            "an OBJ file's materials are not read: give the mesh a material",
+        ));
+    }
+    let name = |k: Option<usize>| match k {
+        Some(k) => format!("{file}#{k}"),
+        None => format!("{file}#default"),
+    };
+    m.triangle_materials = loaded.triangle_material.iter().map(|&k| name(k)).collect();
+    for (k, mat) in loaded.materials.iter().enumerate() {
+        added.push((name(Some(k)), mat.clone()));
+    }
+    if loaded.triangle_material.contains(&None) {
+        added.push((name(None), gltf_material(None)));
     }
     Ok(())
 }
@@ -167,13 +187,13 @@ fn place(c: &Ctx, field: &str, file: &str, m: &mut MeshFile, a: Loaded) -> Resul
     m.positions = Vec::with_capacity(a.positions.len());
     for (k, p) in a.positions.iter().enumerate() {
         let q = t.transform_point3(*p);
-        if !q.is_finite() || q.abs().max_element() as f64 > crate::file::MAX_COORD {
+        if !q.is_finite() || q.abs().max_element() as f64 > crate::limits::MAX_COORD {
             return Err(c.err(
                 format!("{field}.file"),
                 file,
                 &format!(
                     "vertex {k} is {p} ({q} placed): coordinates must be finite and within {:e}",
-                    crate::file::MAX_COORD
+                    crate::limits::MAX_COORD
                 ),
             ));
         }

@@ -13,11 +13,14 @@ mod format;
 pub mod generate;
 mod keys;
 pub mod lights;
+mod limits;
 mod materials;
 pub mod model;
 pub mod motion;
+mod primitives;
 pub mod read;
 mod split;
+mod track;
 
 pub use camera::{CameraSpec, Projection};
 pub use error::SceneError;

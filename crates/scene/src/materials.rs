@@ -1,8 +1,8 @@
 //! The scene file's materials: Lambertian albedo, an optional checker, and emission.
 
 use crate::error::{Ctx, SceneError};
-use crate::file::MAX_COORD;
 use crate::format::SceneFile;
+use crate::limits::MAX_COORD;
 use glam::Vec3;
 use restir_frame::Material;
 use std::collections::BTreeMap;

@@ -1,9 +1,14 @@
-//! A validated scene, ready to render.
+//! A validated scene, ready to render: the scene at each frame of its animation
+//! (`Scene::at`) and the uniforms of a frame (`Scene::frame_uniforms`). Those are here,
+//! at the top, because they read the animation, the camera and the light tables, which
+//! must not reach back up to the scene.
 
 use crate::camera::CameraSpec;
 use restir_frame::{
-    AliasEntry, Light, LightLink, Material, MovedBox, ObjectMotion, PrimObject, Primitive,
+    AliasEntry, FrameUniforms, Light, LightLink, Material, MovedBox, ObjectMotion, PrimObject,
+    Primitive, Settings, LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
 };
+use std::borrow::Cow;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -82,5 +87,128 @@ impl Scene {
             light_table: self.max_lights as u64,
             objects: self.objects.len() as u64,
         }
+    }
+}
+
+impl Scene {
+    /// The scene at frame f of its animation, with frame f - 1's camera and lights as
+    /// the previous ones (frame 0 is its own previous frame); a still scene is itself.
+    pub fn at(&self, f: u32) -> Cow<'_, Scene> {
+        let Some(a) = &self.animation else {
+            return Cow::Borrowed(self);
+        };
+        // Past the last frame the animation holds: its previous frame is the same frame.
+        let p = f.saturating_sub(1).min(a.frames - 1);
+        let f = f.min(a.frames - 1);
+        let (mut lights, ids) = a.lights(f);
+        let (prev_lights, prev_ids) = a.lights(p);
+        let (light_table, pmf) = crate::lights::alias_table(&crate::emitters::light_power(&lights));
+        for (l, p) in lights.iter_mut().zip(pmf) {
+            l.pmf = p;
+        }
+        let mut s = self.clone();
+        if a.moving_objects {
+            let (cur, prev) = (&a.geometry[f as usize], &a.geometry[p as usize]);
+            let node_offset = cur.bvh.nodes.len() as u32;
+            s.bvh = crate::bvh::Bvh {
+                wide: cur.bvh.wide.clone(),
+                nodes: [&cur.bvh.nodes[..], &prev.bvh.nodes[..]].concat(),
+                bounds: cur.bvh.bounds,
+            };
+            s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
+            s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
+            s.prev_tree = Some(PrevTree {
+                wide: prev.bvh.wide.clone(),
+                node_offset,
+                prim_offset: cur.primitives.len() as u32,
+                node_count: prev.bvh.nodes.len() as u32,
+            });
+            s.objects = crate::motion::motions(&cur.poses, &prev.poses);
+            s.moved = crate::motion::moved_bounds(cur, prev);
+        }
+        s.camera = a.camera_at(&self.base_camera, f);
+        s.prev_camera = a.camera_at(&self.base_camera, p);
+        s.light_links = crate::animation::light_links(&prev_ids, &ids, self.max_lights);
+        s.lights = lights;
+        s.prev_lights = prev_lights;
+        s.light_table = light_table;
+        s.frame = f;
+        Cow::Owned(s)
+    }
+
+    pub fn frames(&self) -> Option<u32> {
+        self.animation.as_ref().map(|a| a.frames)
+    }
+}
+
+impl Scene {
+    /// The uniforms of frame `frame`: the settings' mode fields, this scene's camera, its
+    /// previous camera and counts. `self` is the scene at that frame (`Scene::at`).
+    pub fn frame_uniforms(
+        &self,
+        settings: &Settings,
+        width: u32,
+        height: u32,
+        frame: u32,
+    ) -> FrameUniforms {
+        let camera = self.camera.build(width, height);
+        let (bucket_floor, bucket_extra) =
+            restir_frame::rng::bucket_counts(self.lights.len() as u32);
+        let (light_magic, light_shift) = restir_frame::rng::divisor_magic(self.lights.len() as u32);
+        let mut u = FrameUniforms {
+            bucket_floor,
+            bucket_extra,
+            light_magic,
+            light_shift,
+            camera,
+            prev_camera: self.prev_camera.build(width, height),
+            moved_count: self.moved.len() as u32,
+            width,
+            height,
+            frame,
+            light_count: self.lights.len() as u32,
+            triangle_lights: self
+                .lights
+                .iter()
+                .chain(&self.prev_lights)
+                .rev()
+                .any(|l| l.area.to_bits() != 0) as u32,
+            node_count: self.node_count(),
+            prev_node_offset: self.prev_tree.as_ref().map_or(0, |t| t.node_offset),
+            prev_prim_offset: self.prev_tree.as_ref().map_or(0, |t| t.prim_offset),
+            prev_node_count: self
+                .prev_tree
+                .as_ref()
+                .map_or(self.node_count(), |t| t.node_count),
+            ..settings.mode_uniforms()
+        };
+        // Presampled lights draw from tiles, whose entries are no list index to look up.
+        u.point_targets = (u.triangle_lights == 0
+            && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
+            && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
+            as u32;
+        u.still = self.still_since_previous(&u) as u32;
+        u
+    }
+
+    /// Whether this frame's camera, lights and geometry are bitwise the previous frame's
+    /// (a still scene, frame 0, a pause in an animation) and the temporal neighbour is the
+    /// reprojected pixel itself: then each pixel's G-buffer entry is its previous one, a
+    /// valid temporal source is a twin surface, and the twin shortcut holds for every
+    /// light (`FrameUniforms::still`).
+    fn still_since_previous(&self, u: &FrameUniforms) -> bool {
+        // Where a light is (not its power or pmf, which shadow rays do not see).
+        let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(|v| v.map(f32::to_bits));
+        let lights_stayed = self.lights.len() == self.prev_lights.len()
+            && self.lights.iter().enumerate().all(|(k, l)| {
+                let link = self.light_links[k];
+                link.to_current == k as u32
+                    && link.to_previous == k as u32
+                    && shape(l) == shape(&self.prev_lights[k])
+            });
+        u.temporal_permutation == 0
+            && bytemuck::bytes_of(&u.camera) == bytemuck::bytes_of(&u.prev_camera)
+            && self.moved.is_empty()
+            && lights_stayed
     }
 }

@@ -2,8 +2,8 @@
 //! BVH (rebuilt by obvhs, once per frame at load), with the previous frame's beside them
 //! so that temporal reuse can trace the previous frame's shadow rays exactly.
 
-use crate::animation::Track;
 use crate::bvh::Bvh;
+use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
 use restir_frame::{Light, Material, MovedBox, ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
 
@@ -168,50 +168,6 @@ pub fn object_motion_apply(m: &ObjectMotion, x: Vec3) -> Vec3 {
         glam::Vec4::from(m.row1).dot(h),
         glam::Vec4::from(m.row2).dot(h),
     )
-}
-
-/// The scene's geometry at load: with moving objects every frame's (kept in the animation)
-/// and frame 0's returned; otherwise the one still frame. `prims` are in file order.
-pub(crate) fn scene_geometry(
-    c: &crate::error::Ctx,
-    f: &crate::format::SceneFile,
-    prims: Vec<Primitive>,
-    materials: &[Material],
-    animation: Option<&mut crate::animation::Animation>,
-) -> Result<FrameGeometry, crate::error::SceneError> {
-    let (ns, nq) = (f.spheres.len() as u32, f.quads.len() as u32);
-    let mut object: Vec<u32> = (0..ns + nq).collect();
-    for (m, mesh) in f.meshes.iter().enumerate() {
-        object.extend(std::iter::repeat_n(
-            ns + nq + m as u32,
-            mesh.triangles.len(),
-        ));
-    }
-    let count = (ns + nq) as usize + f.meshes.len();
-    let fail = |reason: String| crate::error::SceneError {
-        file: c.file.to_path_buf(),
-        field: String::new(),
-        value: String::new(),
-        reason,
-    };
-    match animation {
-        Some(a) if a.moving_objects => {
-            let total = a.frames as u64 * prims.len() as u64;
-            if total > MAX_MOVING_PRIMITIVE_FRAMES {
-                return Err(c.err(
-                    "animation.frames",
-                    a.frames,
-                    &format!("with moving objects, frames x primitives may be at most {MAX_MOVING_PRIMITIVE_FRAMES} (every frame's BVH is kept); here {total}"),
-                ));
-            }
-            a.geometry = (0..a.frames)
-                .map(|fr| frame_geometry(&prims, &object, &a.objects, fr, materials))
-                .collect::<Result<_, _>>()
-                .map_err(fail)?;
-            Ok(a.geometry[0].clone())
-        }
-        _ => build(prims, &object, vec![Affine3A::IDENTITY; count], materials).map_err(fail),
-    }
 }
 
 #[cfg(test)]
