@@ -15,7 +15,7 @@
 //!   reference (a biased mode whose bias exceeds 5% there never is).
 
 use restir_eval::luminance;
-use restir_frame::{GBufferEntry, Settings, NO_LIGHT};
+use restir_frame::{FrameUniforms, GBufferEntry, Settings, NO_LIGHT};
 use restir_scene::Scene;
 
 pub const SHIFTS: [usize; 4] = [1, 2, 4, 8];
@@ -96,110 +96,11 @@ impl Tracker {
             .zip(&r)
             .map(|(p, r)| luminance(p) - r)
             .collect();
-        let disoccluded: Vec<bool> = match &self.prev {
-            Some((_, _, g_prev)) if f > 0 => gbuf
-                .iter()
-                .map(|g| {
-                    g.hit != 0
-                        && restir_cpu::temporal_reuse::reprojected(&at, &u, g, g_prev, (0, 0))
-                            .is_none()
-                })
-                .collect(),
-            _ => vec![false; w * h],
-        };
-        let r2: f64 = r.iter().map(|x| x * x).sum();
-        let flicker = self.prev.as_ref().map(|(e_prev, _, _)| {
-            let d: f64 = e.iter().zip(e_prev).map(|(a, b)| (a - b) * (a - b)).sum();
-            if r2 > 0.0 {
-                d / r2
-            } else {
-                0.0
-            }
-        });
-        let e2: f64 = e.iter().map(|x| x * x).sum();
-        let error_autocorrelation = SHIFTS.map(|s| {
-            let mut c = 0.0;
-            for y in 0..h {
-                for x in 0..w {
-                    let i = y * w + x;
-                    if x + s < w {
-                        c += 0.5 * e[i] * e[i + s];
-                    }
-                    if y + s < h {
-                        c += 0.5 * e[i] * e[i + s * w];
-                    }
-                }
-            }
-            if e2 > 0.0 {
-                c / e2
-            } else {
-                0.0
-            }
-        });
-        // A light appeared or vanished: follow the region it lights (lit).
-        if let (true, Some((_, r_prev, g_prev))) = (f > 0, &self.prev) {
-            let light = |g: &GBufferEntry, l: &restir_frame::Light, previous: bool| {
-                let c = restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(g, l, 0))
-                    as f64;
-                // Point lights (emitters never appear or vanish).
-                let pos = restir_cpu::geometry::light_point(l, 0);
-                if c > 0.0 && !restir_cpu::traversal::occluded_from(&at, g, pos, previous) {
-                    c
-                } else {
-                    0.0
-                }
-            };
-            let appeared =
-                (0..at.lights.len()).filter(|&k| at.light_links[k].to_previous == NO_LIGHT);
-            let vanished =
-                (0..at.prev_lights.len()).filter(|&k| at.light_links[k].to_current == NO_LIGHT);
-            let mut changes: Vec<(&'static str, Vec<f64>)> = Vec::new();
-            for k in appeared {
-                changes.push((
-                    "appeared",
-                    gbuf.iter()
-                        .map(|g| light(g, &at.lights[k], false))
-                        .collect(),
-                ));
-            }
-            for k in vanished {
-                changes.push((
-                    "vanished",
-                    g_prev
-                        .iter()
-                        .map(|g| light(g, &at.prev_lights[k], true))
-                        .collect(),
-                ));
-            }
-            for (change, c) in changes {
-                let region: Vec<bool> = (0..w * h)
-                    .map(|i| c[i] > 0.1 * r[i].max(r_prev[i]))
-                    .collect();
-                let n = region.iter().filter(|&&b| b).count();
-                if n > 0 {
-                    let ev = LagEvent {
-                        frame: f + 1,
-                        change,
-                        region_pixels: n,
-                        energy_ratio: Vec::new(),
-                        frames_to_within_5pct: None,
-                    };
-                    self.events.push((ev, region));
-                }
-            }
-        }
-        for (ev, region) in &mut self.events {
-            let (mut img, mut re) = (0.0, 0.0);
-            for i in (0..w * h).filter(|&i| region[i]) {
-                img += e[i] + r[i];
-                re += r[i];
-            }
-            let ratio = if re > 0.0 { img / re } else { 1.0 };
-            if ev.frames_to_within_5pct.is_none() && (ratio - 1.0).abs() <= 0.05 {
-                ev.frames_to_within_5pct = Some(ev.energy_ratio.len() as u32);
-            }
-            ev.energy_ratio.push(ratio);
-        }
+        let disoccluded = self.disoccluded(&at, &u, f, &gbuf);
+        let flicker = self.flicker(&e, &r);
+        let error_autocorrelation = autocorrelation(&e, w, h);
+        self.start_lag_events(&at, f, &gbuf, &r);
+        self.follow_lag_events(&e, &r);
         let out = FrameArtefacts {
             flicker,
             disoccluded_pixels: disoccluded.iter().filter(|&&d| d).count(),
@@ -211,7 +112,145 @@ impl Tracker {
         out
     }
 
+    /// The pixels whose surface the previous frame did not see (none at the first frame).
+    fn disoccluded(
+        &self,
+        at: &Scene,
+        u: &FrameUniforms,
+        f: u32,
+        gbuf: &[GBufferEntry],
+    ) -> Vec<bool> {
+        match &self.prev {
+            Some((_, _, g_prev)) if f > 0 => gbuf
+                .iter()
+                .map(|g| {
+                    g.hit != 0
+                        && restir_cpu::temporal_reuse::reprojected(at, u, g, g_prev, (0, 0))
+                            .is_none()
+                })
+                .collect(),
+            _ => vec![false; self.w as usize * self.h as usize],
+        }
+    }
+
+    fn flicker(&self, e: &[f64], r: &[f64]) -> Option<f64> {
+        let r2: f64 = r.iter().map(|x| x * x).sum();
+        self.prev.as_ref().map(|(e_prev, _, _)| {
+            let d: f64 = e.iter().zip(e_prev).map(|(a, b)| (a - b) * (a - b)).sum();
+            if r2 > 0.0 {
+                d / r2
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// A light appeared or vanished: follow the region it lights (lit).
+    fn start_lag_events(&mut self, at: &Scene, f: u32, gbuf: &[GBufferEntry], r: &[f64]) {
+        let (true, Some((_, r_prev, g_prev))) = (f > 0, &self.prev) else {
+            return;
+        };
+        for (change, c) in light_changes(at, gbuf, g_prev) {
+            let region: Vec<bool> = (0..self.w as usize * self.h as usize)
+                .map(|i| c[i] > 0.1 * r[i].max(r_prev[i]))
+                .collect();
+            let n = region.iter().filter(|&&b| b).count();
+            if n > 0 {
+                let ev = LagEvent {
+                    frame: f + 1,
+                    change,
+                    region_pixels: n,
+                    energy_ratio: Vec::new(),
+                    frames_to_within_5pct: None,
+                };
+                self.events.push((ev, region));
+            }
+        }
+    }
+
+    /// Every event's region energy over its reference's at this frame.
+    fn follow_lag_events(&mut self, e: &[f64], r: &[f64]) {
+        let n = self.w as usize * self.h as usize;
+        for (ev, region) in &mut self.events {
+            let (mut img, mut re) = (0.0, 0.0);
+            for i in (0..n).filter(|&i| region[i]) {
+                img += e[i] + r[i];
+                re += r[i];
+            }
+            let ratio = if re > 0.0 { img / re } else { 1.0 };
+            if ev.frames_to_within_5pct.is_none() && (ratio - 1.0).abs() <= 0.05 {
+                ev.frames_to_within_5pct = Some(ev.energy_ratio.len() as u32);
+            }
+            ev.energy_ratio.push(ratio);
+        }
+    }
+
     pub fn lag(&self) -> Vec<LagEvent> {
         self.events.iter().map(|(e, _)| e.clone()).collect()
     }
+}
+
+/// The error's autocorrelation at SHIFTS pixels, the mean of the horizontal and vertical
+/// shifts.
+fn autocorrelation(e: &[f64], w: usize, h: usize) -> [f64; 4] {
+    let e2: f64 = e.iter().map(|x| x * x).sum();
+    SHIFTS.map(|s| {
+        let mut c = 0.0;
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if x + s < w {
+                    c += 0.5 * e[i] * e[i + s];
+                }
+                if y + s < h {
+                    c += 0.5 * e[i] * e[i + s * w];
+                }
+            }
+        }
+        if e2 > 0.0 {
+            c / e2
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Each light that appeared (lighting this frame's surfaces) or vanished (lighting the
+/// previous frame's), with its unshadowed light per pixel where visible.
+fn light_changes(
+    at: &Scene,
+    gbuf: &[GBufferEntry],
+    g_prev: &[GBufferEntry],
+) -> Vec<(&'static str, Vec<f64>)> {
+    let light = |g: &GBufferEntry, l: &restir_frame::Light, previous: bool| {
+        let c = restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(g, l, 0)) as f64;
+        // Point lights (emitters never appear or vanish).
+        let pos = restir_cpu::geometry::light_point(l, 0);
+        if c > 0.0 && !restir_cpu::traversal::occluded_from(at, g, pos, previous) {
+            c
+        } else {
+            0.0
+        }
+    };
+    let appeared = (0..at.lights.len()).filter(|&k| at.light_links[k].to_previous == NO_LIGHT);
+    let vanished = (0..at.prev_lights.len()).filter(|&k| at.light_links[k].to_current == NO_LIGHT);
+    let mut changes: Vec<(&'static str, Vec<f64>)> = Vec::new();
+    for k in appeared {
+        changes.push((
+            "appeared",
+            gbuf.iter()
+                .map(|g| light(g, &at.lights[k], false))
+                .collect(),
+        ));
+    }
+    for k in vanished {
+        changes.push((
+            "vanished",
+            g_prev
+                .iter()
+                .map(|g| light(g, &at.prev_lights[k], true))
+                .collect(),
+        ));
+    }
+    changes
 }

@@ -7,6 +7,7 @@ use crate::progress::Progress;
 use crate::report::{adapter_of, write_json};
 use anyhow::Result;
 use restir::render::Renderer;
+use restir::verify::{VerifyOutput, VerifyReport};
 use std::process::ExitCode;
 
 pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
@@ -54,28 +55,46 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         .map(|o| o.report.frames)
         .collect();
     if animated {
-        for o in &outs {
-            let r = &o.report;
-            println!(
-                "frame {:>4}  energy {:.5} +- {:.5}  block max |z| {:5.2}  tiles |z| > 4: {:5.2}%  {}",
-                r.frames,
-                r.energy_ratio,
-                r.energy_ratio_se,
-                r.block_z_max_abs,
-                100.0 * r.tile_z_above_4,
-                r.verdict
-            );
-        }
+        print_frames(&outs);
     }
     // The details of the first failing frame, or of the last.
     let out = outs
         .iter()
         .find(|o| o.report.verdict != "PASS")
         .unwrap_or(outs.last().expect("one frame is checked"));
-    let r = &out.report;
     if animated {
-        println!("frame {} in detail:", r.frames);
+        println!("frame {} in detail:", out.report.frames);
     }
+    print_detail(&out.report);
+    let verdict = if failing.is_empty() { "PASS" } else { "FAIL" };
+    write_verdict(&staged, verdict, &failing, &outs, out, animated)?;
+    write_images(&staged, (width, height), out)?;
+    staged.commit()?;
+    Ok(if verdict == "PASS" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+/// An animation's one line per checked frame.
+fn print_frames(outs: &[VerifyOutput]) {
+    for o in outs {
+        let r = &o.report;
+        println!(
+            "frame {:>4}  energy {:.5} +- {:.5}  block max |z| {:5.2}  tiles |z| > 4: {:5.2}%  {}",
+            r.frames,
+            r.energy_ratio,
+            r.energy_ratio_se,
+            r.block_z_max_abs,
+            100.0 * r.tile_z_above_4,
+            r.verdict
+        );
+    }
+}
+
+/// Every number the rule used for one frame, the rule, and its reasons to fail.
+fn print_detail(r: &VerifyReport) {
     println!(
         "energy ratio     {:.5} +- {:.5} (99.9%: {:.5} .. {:.5})",
         r.energy_ratio, r.energy_ratio_se, r.energy_ratio_ci999[0], r.energy_ratio_ci999[1]
@@ -118,7 +137,18 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     for reason in &r.reasons {
         println!("  - {reason}");
     }
-    let verdict = if failing.is_empty() { "PASS" } else { "FAIL" };
+}
+
+/// The verdict line and verify.json: an animation's holds every frame's report, a still
+/// scene's its one report as it is.
+fn write_verdict(
+    staged: &Staged,
+    verdict: &str,
+    failing: &[u32],
+    outs: &[VerifyOutput],
+    out: &VerifyOutput,
+    animated: bool,
+) -> Result<()> {
     if animated {
         println!(
             "verdict: {verdict} ({} of {} frames fail{})",
@@ -130,32 +160,30 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
                 format!(": {failing:?}")
             }
         );
-        let reports: Vec<&restir::verify::VerifyReport> = outs.iter().map(|o| &o.report).collect();
+        let reports: Vec<&VerifyReport> = outs.iter().map(|o| &o.report).collect();
         write_json(
             &staged.path("verify.json"),
             &serde_json::json!({ "verdict": verdict, "failing_frames": failing, "per_frame": reports }),
-        )?;
+        )
     } else {
         println!("verdict: {verdict}");
-        write_json(&staged.path("verify.json"), &out.report)?;
+        write_json(&staged.path("verify.json"), &out.report)
     }
+}
+
+/// The detailed frame's error and z-score images and its mean image.
+fn write_images(staged: &Staged, (width, height): (u32, u32), out: &VerifyOutput) -> Result<()> {
     restir_eval::write_rgb8_png(
         &staged.path("verify_error.png"),
         width,
         height,
-        &restir::verify::error_image(&out),
+        &restir::verify::error_image(out),
     )?;
     restir_eval::write_rgb8_png(
         &staged.path("verify_z.png"),
         width,
         height,
-        &restir::verify::z_image(&out),
+        &restir::verify::z_image(out),
     )?;
-    restir_eval::write_exr(&staged.path("verify_mean.exr"), width, height, &out.mean)?;
-    staged.commit()?;
-    Ok(if verdict == "PASS" {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    restir_eval::write_exr(&staged.path("verify_mean.exr"), width, height, &out.mean)
 }

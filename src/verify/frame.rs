@@ -105,160 +105,24 @@ impl FrameCheck {
     }
 
     pub fn finish(self, runs: u32) -> VerifyOutput {
-        let FrameCheck {
-            w,
-            h,
-            reference,
-            ref_ch,
-            ref_se,
-            lum_ref,
-            image,
-            blocks,
-            tiles,
-            sum,
-            sum2,
-            first,
-            all_equal,
-            rgb_sum,
-            non_finite,
-        } = self;
-        let n = sum.len();
         let k = runs as f64;
-        let mut z = vec![0.0f32; n];
-        let mut mismatch = vec![false; n];
-        let (mut zv_exact, mut zv_mismatch, mut z_pixels, mut above3, mut above4) = (0, 0, 0, 0, 0);
-        let (mut unlit, mut unlit_energy, mut constant_wrong) = (0usize, 0.0f64, 0usize);
-        // A Monte Carlo reference's own error allowed for at the blocks' threshold.
-        let close = |a: f64, b: f64, e: f64| {
-            (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + BLOCK_Z * e + 1e-30
-        };
-        for i in 0..n {
-            if non_finite[i] {
-                continue;
-            }
-            let (mean, se) = stats(sum[i], sum2[i], k);
-            if all_equal[i] || se == 0.0 {
-                // No variance to scale by: equal to the reference within float rounding, or not.
-                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c], ref_se[i][c])) {
-                    zv_exact += 1;
-                } else {
-                    zv_mismatch += 1;
-                    mismatch[i] = true;
-                    if first[i].iter().all(|&v| v == 0.0) {
-                        unlit += 1;
-                        unlit_energy += lum_ref[i];
-                    } else {
-                        constant_wrong += 1;
-                    }
-                }
-                continue;
-            }
-            let zi = z_score(mean, se, lum_ref[i], ref_se[i][0]);
-            z[i] = zi as f32;
-            z_pixels += 1;
-            above3 += (zi.abs() > 3.0) as usize;
-            above4 += (zi.abs() > 4.0) as usize;
-        }
-        let e_ref: f64 = lum_ref.iter().sum();
-        let unlit_energy_share = if e_ref > 0.0 {
-            unlit_energy / e_ref
-        } else {
-            0.0
-        };
-        // Energy ratios per channel: the image region's mean over the reference's.
-        let whole = image.z(k)[0];
-        let ratio = |c: usize| {
-            let (mean, _) = stats(image.sum[0][c], image.sum2[0][c], k);
-            mean / image.reference[0][c]
-        };
-        let ratios: [f64; CHANNELS] = std::array::from_fn(ratio);
-        let ratio_se: [f64; CHANNELS] = std::array::from_fn(|c| whole[c].1);
-        let block_z = blocks.z(k);
-        let block_z_max = block_z
-            .iter()
-            .flatten()
-            .map(|(z, _)| z.abs())
-            .fold(0.0, f64::max);
-        let tile_z = tiles.z(k);
-        let ntiles = tile_z.len();
-        let tile_above: [usize; CHANNELS] =
-            std::array::from_fn(|c| tile_z.iter().filter(|t| t[c].0.abs() > TILE_Z).count());
-        let tile_frac = tile_above
-            .iter()
-            .map(|&a| a as f64 / ntiles.max(1) as f64)
-            .fold(0.0, f64::max);
-        let finite_tiles: Vec<f64> = tile_z
-            .iter()
-            .map(|t| t[0].0)
-            .filter(|z| z.is_finite())
-            .collect();
-        let t_max = tile_z.iter().map(|t| t[0].0.abs()).fold(0.0, f64::max);
-        let mean_img: Vec<[f32; 4]> = rgb_sum
+        let pixels = self.pixel_stats(k);
+        let regions = region_stats(&self.image, &self.blocks, &self.tiles, k);
+        let mean_img: Vec<[f32; 4]> = self
+            .rgb_sum
             .iter()
             .map(|c| [(c[0] / k) as f32, (c[1] / k) as f32, (c[2] / k) as f32, 1.0])
             .collect();
-        let rel_mse = restir_eval::error_metrics(&mean_img, &reference).rel_mse;
-        let non_finite_pixels = non_finite.iter().filter(|&&b| b).count();
-
-        let names = ["luminance", "R", "G", "B"];
-        let mut reasons = Vec::new();
-        if non_finite_pixels > 0 {
-            reasons.push(format!("{non_finite_pixels} pixels hold NaN or Inf"));
-        }
-        for c in 0..CHANNELS {
-            let r = image.reference[0][c];
-            if r > 0.0 && !((ratios[c] - 1.0).abs() <= 4.0 * ratio_se[c] + ENERGY_SLACK) {
-                reasons.push(format!(
-                    "{} energy ratio {:.5} is {:.1} standard errors from 1",
-                    names[c],
-                    ratios[c],
-                    (ratios[c] - 1.0) / ratio_se[c]
-                ));
-            }
-            if r == 0.0 && image.sum[0][c] != 0.0 {
-                reasons.push(format!(
-                    "the reference's {} is black but the mean is not",
-                    names[c]
-                ));
-            }
-            if tile_above[c] > TILE_COUNT && tile_above[c] as f64 > TILE_SHARE * ntiles as f64 {
-                reasons.push(format!(
-                    "{} tiles of {ntiles} have |z| > {TILE_Z} in {}",
-                    tile_above[c], names[c]
-                ));
-            }
-        }
-        for (b, zb) in block_z.iter().enumerate() {
-            if let Some(c) = (0..CHANNELS).find(|&c| zb[c].0.abs() > BLOCK_Z) {
-                reasons.push(format!(
-                    "block ({}, {}) has z = {:.1} in {}",
-                    b as u32 % BLOCKS,
-                    b as u32 / BLOCKS,
-                    zb[c].0,
-                    names[c]
-                ));
-            }
-        }
-        if constant_wrong > 0 {
-            reasons.push(format!(
-                "{constant_wrong} pixels render one value in every run that differs from the reference"
-            ));
-        }
-        if unlit_energy_share > UNLIT_SHARE {
-            reasons.push(format!(
-                "{unlit} pixels ({:.2}% of the energy) stay black in every run",
-                100.0 * unlit_energy_share
-            ));
-        }
-        let block_rel_se: Vec<f64> = block_z
-            .iter()
-            .flat_map(|b| b.iter().map(|(_, s)| *s))
-            .collect();
+        let rel_mse = restir_eval::error_metrics(&mean_img, &self.reference).rel_mse;
+        let non_finite_pixels = self.non_finite.iter().filter(|&&b| b).count();
+        let reasons = reasons(&pixels, &regions, non_finite_pixels);
         let verdict = if reasons.is_empty() { "PASS" } else { "FAIL" };
+        let (ratios, ratio_se) = (regions.ratios, regions.ratio_se);
+        let z_pixels = pixels.z_pixels;
         let report = VerifyReport {
             scene: String::new(),
-            width: w,
-            height: h,
+            width: self.w,
+            height: self.h,
             runs,
             frames: 0,
             settings: Settings::default(),
@@ -271,23 +135,23 @@ impl FrameCheck {
                 ratios[0] - 3.29 * ratio_se[0],
                 ratios[0] + 3.29 * ratio_se[0],
             ],
-            block_z_max_abs: block_z_max,
+            block_z_max_abs: regions.block_z_max,
             detectable_uniform_bias: uniform_power(&ratio_se),
-            detectable_block_bias: block_power(&block_rel_se),
-            unlit_pixels: unlit,
-            unlit_energy_share,
-            pixels: n,
-            zero_variance_exact: zv_exact,
-            zero_variance_mismatch: zv_mismatch,
+            detectable_block_bias: block_power(&regions.block_rel_se()),
+            unlit_pixels: pixels.unlit,
+            unlit_energy_share: pixels.unlit_energy_share,
+            pixels: self.sum.len(),
+            zero_variance_exact: pixels.zv_exact,
+            zero_variance_mismatch: pixels.zv_mismatch,
             z_pixels,
-            z_above_3: above3 as f64 / z_pixels.max(1) as f64,
-            z_above_4: above4 as f64 / z_pixels.max(1) as f64,
+            z_above_3: pixels.above3 as f64 / z_pixels.max(1) as f64,
+            z_above_4: pixels.above4 as f64 / z_pixels.max(1) as f64,
             normal_above_3: NORMAL_ABOVE_3,
             normal_above_4: NORMAL_ABOVE_4,
-            tiles: ntiles,
-            tile_z_above_4: tile_frac,
-            tile_z_mean: finite_tiles.iter().sum::<f64>() / finite_tiles.len().max(1) as f64,
-            tile_z_max_abs: t_max,
+            tiles: regions.ntiles,
+            tile_z_above_4: regions.tile_frac,
+            tile_z_mean: regions.tile_z_mean,
+            tile_z_max_abs: regions.tile_z_max,
             rel_mse_of_mean: rel_mse,
             non_finite_pixels,
             verdict: verdict.into(),
@@ -296,10 +160,200 @@ impl FrameCheck {
         };
         VerifyOutput {
             report,
-            reference: lum_ref,
-            z,
-            zero_variance_mismatch: mismatch,
+            reference: self.lum_ref,
+            z: pixels.z,
+            zero_variance_mismatch: pixels.mismatch,
             mean: mean_img,
         }
     }
+
+    /// Every pixel's z-score, or, where the runs leave no variance to scale by, whether
+    /// its one value is the reference's.
+    fn pixel_stats(&self, k: f64) -> PixelStats {
+        let n = self.sum.len();
+        let mut p = PixelStats {
+            z: vec![0.0f32; n],
+            mismatch: vec![false; n],
+            ..PixelStats::default()
+        };
+        let mut unlit_energy = 0.0f64;
+        // A Monte Carlo reference's own error allowed for at the blocks' threshold.
+        let close = |a: f64, b: f64, e: f64| {
+            (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + BLOCK_Z * e + 1e-30
+        };
+        let (ref_ch, ref_se, first) = (&self.ref_ch, &self.ref_se, &self.first);
+        for i in 0..n {
+            if self.non_finite[i] {
+                continue;
+            }
+            let (mean, se) = stats(self.sum[i], self.sum2[i], k);
+            if self.all_equal[i] || se == 0.0 {
+                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c], ref_se[i][c])) {
+                    p.zv_exact += 1;
+                } else {
+                    p.zv_mismatch += 1;
+                    p.mismatch[i] = true;
+                    if first[i].iter().all(|&v| v == 0.0) {
+                        p.unlit += 1;
+                        unlit_energy += self.lum_ref[i];
+                    } else {
+                        p.constant_wrong += 1;
+                    }
+                }
+                continue;
+            }
+            let zi = z_score(mean, se, self.lum_ref[i], ref_se[i][0]);
+            p.z[i] = zi as f32;
+            p.z_pixels += 1;
+            p.above3 += (zi.abs() > 3.0) as usize;
+            p.above4 += (zi.abs() > 4.0) as usize;
+        }
+        let e_ref: f64 = self.lum_ref.iter().sum();
+        p.unlit_energy_share = if e_ref > 0.0 {
+            unlit_energy / e_ref
+        } else {
+            0.0
+        };
+        p
+    }
+}
+
+/// The per-pixel side of the check, gathered in one pass over the pixels.
+#[derive(Default)]
+struct PixelStats {
+    z: Vec<f32>,
+    mismatch: Vec<bool>,
+    zv_exact: usize,
+    zv_mismatch: usize,
+    z_pixels: usize,
+    above3: usize,
+    above4: usize,
+    unlit: usize,
+    unlit_energy_share: f64,
+    constant_wrong: usize,
+}
+
+/// The whole image's, the blocks' and the tiles' side of the check.
+struct RegionStats {
+    /// The image region's sums and reference, per channel.
+    image_sum: [f64; CHANNELS],
+    image_reference: [f64; CHANNELS],
+    ratios: [f64; CHANNELS],
+    ratio_se: [f64; CHANNELS],
+    block_z: Vec<[(f64, f64); CHANNELS]>,
+    block_z_max: f64,
+    ntiles: usize,
+    tile_above: [usize; CHANNELS],
+    tile_frac: f64,
+    tile_z_mean: f64,
+    tile_z_max: f64,
+}
+
+impl RegionStats {
+    fn block_rel_se(&self) -> Vec<f64> {
+        self.block_z
+            .iter()
+            .flat_map(|b| b.iter().map(|(_, s)| *s))
+            .collect()
+    }
+}
+
+fn region_stats(image: &Regions, blocks: &Regions, tiles: &Regions, k: f64) -> RegionStats {
+    // Energy ratios per channel: the image region's mean over the reference's.
+    let whole = image.z(k)[0];
+    let ratio = |c: usize| {
+        let (mean, _) = stats(image.sum[0][c], image.sum2[0][c], k);
+        mean / image.reference[0][c]
+    };
+    let block_z = blocks.z(k);
+    let block_z_max = block_z
+        .iter()
+        .flatten()
+        .map(|(z, _)| z.abs())
+        .fold(0.0, f64::max);
+    let tile_z = tiles.z(k);
+    let ntiles = tile_z.len();
+    let tile_above: [usize; CHANNELS] =
+        std::array::from_fn(|c| tile_z.iter().filter(|t| t[c].0.abs() > TILE_Z).count());
+    let tile_frac = tile_above
+        .iter()
+        .map(|&a| a as f64 / ntiles.max(1) as f64)
+        .fold(0.0, f64::max);
+    let finite_tiles: Vec<f64> = tile_z
+        .iter()
+        .map(|t| t[0].0)
+        .filter(|z| z.is_finite())
+        .collect();
+    RegionStats {
+        image_sum: image.sum[0],
+        image_reference: image.reference[0],
+        ratios: std::array::from_fn(ratio),
+        ratio_se: std::array::from_fn(|c| whole[c].1),
+        block_z,
+        block_z_max,
+        ntiles,
+        tile_above,
+        tile_frac,
+        tile_z_mean: finite_tiles.iter().sum::<f64>() / finite_tiles.len().max(1) as f64,
+        tile_z_max: tile_z.iter().map(|t| t[0].0.abs()).fold(0.0, f64::max),
+    }
+}
+
+/// The rule applied: one line per condition that fails, none for a pass.
+fn reasons(p: &PixelStats, g: &RegionStats, non_finite_pixels: usize) -> Vec<String> {
+    let names = ["luminance", "R", "G", "B"];
+    let (ratios, ratio_se, ntiles) = (&g.ratios, &g.ratio_se, g.ntiles);
+    let mut reasons = Vec::new();
+    if non_finite_pixels > 0 {
+        reasons.push(format!("{non_finite_pixels} pixels hold NaN or Inf"));
+    }
+    for c in 0..CHANNELS {
+        let r = g.image_reference[c];
+        if r > 0.0 && !((ratios[c] - 1.0).abs() <= 4.0 * ratio_se[c] + ENERGY_SLACK) {
+            reasons.push(format!(
+                "{} energy ratio {:.5} is {:.1} standard errors from 1",
+                names[c],
+                ratios[c],
+                (ratios[c] - 1.0) / ratio_se[c]
+            ));
+        }
+        if r == 0.0 && g.image_sum[c] != 0.0 {
+            reasons.push(format!(
+                "the reference's {} is black but the mean is not",
+                names[c]
+            ));
+        }
+        let above = g.tile_above[c];
+        if above > TILE_COUNT && above as f64 > TILE_SHARE * ntiles as f64 {
+            reasons.push(format!(
+                "{above} tiles of {ntiles} have |z| > {TILE_Z} in {}",
+                names[c]
+            ));
+        }
+    }
+    for (b, zb) in g.block_z.iter().enumerate() {
+        if let Some(c) = (0..CHANNELS).find(|&c| zb[c].0.abs() > BLOCK_Z) {
+            reasons.push(format!(
+                "block ({}, {}) has z = {:.1} in {}",
+                b as u32 % BLOCKS,
+                b as u32 / BLOCKS,
+                zb[c].0,
+                names[c]
+            ));
+        }
+    }
+    if p.constant_wrong > 0 {
+        reasons.push(format!(
+            "{} pixels render one value in every run that differs from the reference",
+            p.constant_wrong
+        ));
+    }
+    if p.unlit_energy_share > UNLIT_SHARE {
+        reasons.push(format!(
+            "{} pixels ({:.2}% of the energy) stay black in every run",
+            p.unlit,
+            100.0 * p.unlit_energy_share
+        ));
+    }
+    reasons
 }
