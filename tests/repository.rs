@@ -110,3 +110,119 @@ fn the_design_holds_the_pass_graph_of_the_tables() {
         "docs/design.md section 2 differs from the tables; it should read:\n{graph}"
     );
 }
+
+/// Every code name that docs/ cites in backticks exists: a file path (`x/y.rs`, or its
+/// end), a test or function in it (`tests/x.rs::name`), and each segment of a Rust path
+/// (`restir_scene::emitters::falloff_floor`, `FrameUniforms::still`) as a word of the code
+/// (comments left out). Names that were (history) go to CHANGELOG.md.
+#[test]
+fn every_code_name_the_docs_cite_exists() {
+    let mut all = Vec::new();
+    for d in [
+        "crates", "src", "shaders", "tests", "benches", "scripts", "scenes", "docs", ".ci",
+    ] {
+        files(&repo().join(d), &mut all);
+    }
+    for f in ["Cargo.toml", "README.md", "CHANGELOG.md"] {
+        all.push(repo().join(f));
+    }
+    let rel: Vec<String> = all
+        .iter()
+        .map(|p| {
+            p.strip_prefix(repo())
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    let code: String = sources()
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .flat_map(|t| {
+            t.lines()
+                .map(|l| l.split("//").next().unwrap().to_string())
+                .collect::<Vec<_>>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let is_word = |w: &str| {
+        code.match_indices(w).any(|(i, _)| {
+            let b = code[..i].chars().next_back();
+            let a = code[i + w.len()..].chars().next();
+            let ident = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+            !ident(b) && !ident(a)
+        })
+    };
+    // The hypothetical pass of docs/design.md's worked example, and its naming pattern.
+    let examples = ["FinalVisibility", "final_visibility", "Type"];
+    let mut docs = Vec::new();
+    files(&repo().join("docs"), &mut docs);
+    let (mut checked, mut missing) = (0, Vec::new());
+    for d in docs
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+    {
+        let text = std::fs::read_to_string(d).unwrap();
+        for (k, quoted) in text.split('`').enumerate() {
+            // Outputs, devices and options are no files of the repository.
+            let elsewhere = ["/", "OUT/", "out/", "target/", "--", "[", "\""];
+            if k % 2 == 0 || quoted.contains(' ') || elsewhere.iter().any(|p| quoted.starts_with(p))
+            {
+                continue;
+            }
+            if examples.iter().any(|e| quoted.contains(e)) {
+                continue;
+            }
+            let name = quoted.split('(').next().unwrap();
+            let (file, item) = match name.split_once(".rs::") {
+                Some((f, i)) => (Some(format!("{f}.rs")), Some(i)),
+                None => (None, None),
+            };
+            let is_file = |n: &str| {
+                let exts = [".rs", ".wgsl", ".toml", ".sh", ".md", ".c"];
+                n.contains('/') || exts.iter().any(|e| n.ends_with(e)) && !n.contains("::")
+            };
+            let what = d.strip_prefix(repo()).unwrap().display();
+            if let Some(f) = file.or_else(|| is_file(name).then(|| name.to_string())) {
+                checked += 1;
+                // A folder (`scenes/hard/`) by itself, a file by its path or its end.
+                let dir = f.ends_with('/') && repo().join(&f).is_dir();
+                let found = rel
+                    .iter()
+                    .find(|r| dir || **r == f || r.ends_with(&format!("/{f}")));
+                match (found, item) {
+                    (None, _) => missing.push(format!("{what}: `{quoted}`: no such file")),
+                    (Some(r), Some(item)) => {
+                        let t = std::fs::read_to_string(repo().join(r)).unwrap();
+                        if !t.contains(&format!("fn {item}(")) {
+                            missing.push(format!("{what}: `{quoted}`: no fn {item} in {r}"));
+                        }
+                    }
+                    _ => {}
+                }
+            } else if name.contains("::")
+                && name
+                    .chars()
+                    .all(|c| c.is_alphanumeric() || c == '_' || c == ':')
+            {
+                checked += 1;
+                for seg in name.split("::").filter(|s| !s.is_empty()) {
+                    let krate = seg.strip_prefix("restir_").map(|c| format!("crates/{c}"));
+                    let ok = match krate {
+                        Some(c) => repo().join(c).is_dir(),
+                        None => is_word(seg),
+                    };
+                    if !ok {
+                        missing.push(format!("{what}: `{quoted}`: `{seg}` is in no code"));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "docs cite names that do not exist:\n{}",
+        missing.join("\n")
+    );
+    assert!(checked > 50, "only {checked} names checked");
+}
