@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command: makes sure a Vulkan driver is present (Mesa's lavapipe, a CPU Vulkan,
-# when the machine has none), then runs every test. GPU tests fail, not skip, without one.
+# when the machine has none), then runs every test, the heavy statistical ones included.
+# GPU tests fail, not skip, without one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,7 +22,10 @@ fi
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 log="$(mktemp)"
 status=0
-cargo test --workspace --no-fail-fast "$@" 2>&1 | tee "$log" || status=$?
+# The heavy statistical runs (`#[ignore = "heavy ..."]`: verify of every unbiased mode on
+# each scene, and at every frame of each animation) run here too; a plain `cargo test`
+# leaves them out to stay quick.
+cargo test --workspace --no-fail-fast "$@" -- --include-ignored 2>&1 | tee "$log" || status=$?
 # `cargo test` does not build the benches: check that they still compile (a changed
 # shared struct broke `cargo bench` once without a failing test).
 cargo test --workspace --benches --no-run -q 2>&1 | tail -n 20 || status=$?

@@ -75,6 +75,7 @@ fn all_pass(file: &str, s: &Settings, runs: u32) {
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
 /// targets at the previous surfaces.
 #[test]
+#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
 fn moving_camera_passes_at_every_frame() {
     let file = "scenes/moving_camera.toml";
     all_pass(file, &unbiased(), 384);
@@ -101,6 +102,7 @@ fn moving_camera_passes_at_every_frame() {
 /// Every frame of the moving lights, the frames right after a light switches off, on,
 /// appears or vanishes included (frames 4, 5, 9, 11 of 16).
 #[test]
+#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
 fn moving_lights_pass_at_every_frame() {
     let file = "scenes/moving_lights.toml";
     all_pass(file, &unbiased(), 384);
@@ -135,6 +137,7 @@ fn moving_lights_pass_at_every_frame() {
 /// moving shadows and disocclusions, the previous frame's shadow rays through the
 /// previous frame's BVH.
 #[test]
+#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
 fn moving_objects_pass_at_every_frame() {
     let file = "scenes/moving_objects.toml";
     all_pass(file, &unbiased(), 384);
@@ -167,6 +170,7 @@ fn moving_objects_pass_at_every_frame() {
 /// (`restir verify --scene scenes/moving_emitter.toml --size 32x24 --frames 6 --runs 1536
 /// --backend cpu --spatial-radius 5 --unbiased --seed 5000`: 0.99954 +- 0.00073).
 #[test]
+#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
 fn moving_emitter_passes_at_every_frame() {
     let file = "scenes/moving_emitter.toml";
     all_pass(file, &unbiased(), 1536);

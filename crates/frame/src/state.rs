@@ -31,6 +31,22 @@ pub struct FrameState {
     pub light_tiles: Vec<Light>,
 }
 
+/// The state's buffers with their roles, listed once for `buffers` (`&`) and
+/// `buffers_mut` (`&mut`).
+macro_rules! by_role {
+    ($s:ident, $cast:path, $($r:tt)+) => {
+        [
+            (Role::Binding("gbuffer_current"), $cast($($r)+ $s.gbuffer_current)),
+            (Role::Binding("gbuffer_previous"), $cast($($r)+ $s.gbuffer_previous)),
+            (Role::Binding("stored"), $cast($($r)+ $s.stored)),
+            (Role::Binding("image"), $cast($($r)+ $s.image)),
+            (Role::Binding("light_tiles"), $cast($($r)+ $s.light_tiles)),
+            (Role::Slot(Slot::A), $cast($($r)+ $s.a)),
+            (Role::Slot(Slot::B), $cast($($r)+ $s.b)),
+        ]
+    };
+}
+
 impl FrameState {
     pub fn new(width: u32, height: u32) -> Self {
         let n = (width * height) as usize;
@@ -62,35 +78,11 @@ impl FrameState {
     /// Every buffer as bytes, with what it mirrors: the GPU's state transfer goes
     /// through this list.
     pub fn buffers(&self) -> [(Role, &[u8]); 7] {
-        use bytemuck::cast_slice as b;
-        [
-            (Role::Binding("gbuffer_current"), b(&self.gbuffer_current)),
-            (Role::Binding("gbuffer_previous"), b(&self.gbuffer_previous)),
-            (Role::Binding("stored"), b(&self.stored)),
-            (Role::Binding("image"), b(&self.image)),
-            (Role::Binding("light_tiles"), b(&self.light_tiles)),
-            (Role::Slot(Slot::A), b(&self.a)),
-            (Role::Slot(Slot::B), b(&self.b)),
-        ]
+        by_role!(self, bytemuck::cast_slice, &)
     }
     /// The same list, writable.
     pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 7] {
-        use bytemuck::cast_slice_mut as b;
-        [
-            (
-                Role::Binding("gbuffer_current"),
-                b(&mut self.gbuffer_current),
-            ),
-            (
-                Role::Binding("gbuffer_previous"),
-                b(&mut self.gbuffer_previous),
-            ),
-            (Role::Binding("stored"), b(&mut self.stored)),
-            (Role::Binding("image"), b(&mut self.image)),
-            (Role::Binding("light_tiles"), b(&mut self.light_tiles)),
-            (Role::Slot(Slot::A), b(&mut self.a)),
-            (Role::Slot(Slot::B), b(&mut self.b)),
-        ]
+        by_role!(self, bytemuck::cast_slice_mut, &mut)
     }
     pub fn slot_mut(&mut self, s: Slot) -> &mut Vec<Reservoir> {
         match s {
