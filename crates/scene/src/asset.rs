@@ -9,12 +9,17 @@
 
 use crate::error::{Ctx, SceneError};
 use crate::format::{MaterialFile, MeshFile, SceneFile, F3, I3};
-use glam::{Affine3A, Mat3, Mat4, Vec3};
+use glam::{Affine3A, Mat3, Vec3};
 use std::path::Path;
 
-/// Largest asset file read (bytes, buffers of a glTF included).
+mod gltf_check;
+mod gltf_file;
+mod obj;
+pub(crate) mod source;
+
+/// Largest asset file read (bytes): a glTF file and its buffers together.
 pub const MAX_ASSET_BYTES: u64 = 512 << 20;
-/// Most triangles one asset may hold.
+/// Most triangles one asset may hold (a glTF file's: after its nodes' instancing).
 pub const MAX_ASSET_TRIANGLES: usize = 1 << 24;
 
 /// One asset's triangles, in the asset's own coordinates.
@@ -75,27 +80,28 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// Reads one asset file, refusing files and meshes too large to hold before reading
-/// them whole.
+/// Reads one asset file (a regular file, through the asset cap), refusing meshes too
+/// large to hold.
 fn read(c: &Ctx, field: &str, file: &str, path: &Path) -> Result<Loaded, SceneError> {
     let fail = |reason: String| c.err(format!("{field}.file"), file, &reason);
-    let size = std::fs::metadata(path)
-        .map_err(|e| fail(format!("cannot read {}: {e}", path.display())))?
-        .len();
-    if size > MAX_ASSET_BYTES {
-        return Err(fail(format!(
-            "{size} bytes; assets are read up to {MAX_ASSET_BYTES}"
-        )));
-    }
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_lowercase();
-    let loaded = match ext.as_str() {
-        "obj" => load_obj(path),
-        "gltf" | "glb" => load_gltf(path),
-        _ => Err("unknown asset type: .obj, .gltf and .glb are read".to_string()),
+    let kind = match ext.as_str() {
+        "obj" | "gltf" | "glb" => ext.as_str(),
+        _ => {
+            source::regular_file(path).map_err(fail)?;
+            return Err(fail(
+                "unknown asset type: .obj, .gltf and .glb are read".to_string(),
+            ));
+        }
+    };
+    let bytes = source::read_capped(path, MAX_ASSET_BYTES).map_err(fail)?;
+    let loaded = match kind {
+        "obj" => obj::load_obj(&bytes),
+        _ => gltf_file::load_gltf(path, bytes),
     }
     .map_err(fail)?;
     if loaded.triangles.len() > MAX_ASSET_TRIANGLES {
@@ -205,118 +211,4 @@ fn place(c: &Ctx, field: &str, file: &str, m: &mut MeshFile, a: Loaded) -> Resul
         .map(|t| I3([t[0] as i64, t[1] as i64, t[2] as i64]))
         .collect();
     Ok(())
-}
-
-/// Every model of an OBJ file, triangulated, as one mesh.
-fn load_obj(path: &Path) -> Result<Loaded, String> {
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    // Its materials are not read (the mesh's `material` is used), so a missing .mtl is no error.
-    let (models, _materials) =
-        tobj::load_obj(path, &opts).map_err(|e| format!("not a readable OBJ file: {e}"))?;
-    let mut out = Loaded {
-        positions: Vec::new(),
-        triangles: Vec::new(),
-        triangle_material: Vec::new(),
-        materials: Vec::new(),
-    };
-    for model in &models {
-        let mesh = &model.mesh;
-        let base = out.positions.len() as u32;
-        let n = (mesh.positions.len() / 3) as u32;
-        out.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
-            if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
-                return Err(format!(
-                    "model '{}' triangle {t}: no vertex {bad} (it has {n})",
-                    model.name
-                ));
-            }
-            out.triangles
-                .push([base + tri[0], base + tri[1], base + tri[2]]);
-        }
-    }
-    if out.triangles.is_empty() {
-        return Err("the OBJ file holds no faces".into());
-    }
-    Ok(out)
-}
-
-/// The triangles of every mesh of a glTF file's default scene (or its first), moved by
-/// their nodes' transforms.
-fn load_gltf(path: &Path) -> Result<Loaded, String> {
-    let gltf = gltf::Gltf::open(path).map_err(|e| format!("not a readable glTF file: {e}"))?;
-    let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone())
-        .map_err(|e| format!("its buffers cannot be read: {e}"))?;
-    let scene = gltf
-        .document
-        .default_scene()
-        .or_else(|| gltf.document.scenes().next())
-        .ok_or("the glTF file has no scene")?;
-    let mut out = Loaded {
-        positions: Vec::new(),
-        triangles: Vec::new(),
-        triangle_material: Vec::new(),
-        materials: gltf
-            .document
-            .materials()
-            .map(|m| gltf_material(Some(&m)))
-            .collect(),
-    };
-    let mut todo: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
-    while let Some((node, parent)) = todo.pop() {
-        let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        todo.extend(node.children().map(|c| (c, m)));
-        let Some(mesh) = node.mesh() else { continue };
-        let name = format!("node {} mesh '{}'", node.index(), mesh.name().unwrap_or(""));
-        for (k, prim) in mesh.primitives().enumerate() {
-            let at = format!("{name} primitive {k}");
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                return Err(format!(
-                    "{at}: mode {:?}; only triangles are read",
-                    prim.mode()
-                ));
-            }
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let positions: Vec<Vec3> = reader
-                .read_positions()
-                .ok_or(format!(
-                    "{at}: no readable POSITION attribute (none, or its accessor reaches past its buffer)"
-                ))?
-                .map(|p| m.transform_point3(Vec3::from(p)))
-                .collect();
-            let n = positions.len() as u32;
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..n).collect(),
-            };
-            if indices.len() % 3 != 0 {
-                return Err(format!(
-                    "{at}: {} indices, not a whole number of triangles",
-                    indices.len()
-                ));
-            }
-            let base = out.positions.len() as u32;
-            for (t, tri) in indices.chunks_exact(3).enumerate() {
-                if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
-                    return Err(format!("{at} triangle {t}: no vertex {bad} (it has {n})"));
-                }
-                out.triangles
-                    .push([base + tri[0], base + tri[1], base + tri[2]]);
-                out.triangle_material.push(prim.material().index());
-            }
-            out.positions.extend(positions);
-        }
-    }
-    if out.triangles.is_empty() {
-        return Err("the glTF scene holds no triangles".into());
-    }
-    Ok(out)
 }

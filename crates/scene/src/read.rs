@@ -23,10 +23,14 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         value: String::new(),
         reason,
     };
+    // Only a regular file: opening a FIFO would block until something writes to it, and
+    // a device such as /dev/zero has no end.
+    crate::asset::source::regular_size(path)
+        .map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
     let mut file =
         std::fs::File::open(path).map_err(|e| fail(format!("cannot read the scene file: {e}")))?;
-    // Read in pieces, at most one byte past the limit: a device such as /dev/zero has no
-    // length, and a NUL byte (never valid in TOML) stops the read at once.
+    // Read in pieces, at most one byte past the limit (the file may grow meanwhile); a
+    // NUL byte (never valid in TOML) stops the read at once.
     let mut bytes = Vec::new();
     let mut piece = vec![0u8; 1 << 16];
     loop {
