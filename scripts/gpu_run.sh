@@ -74,10 +74,13 @@ measure() {
         mkdir -p "$(dirname "$built_in")" && ln -s "$(pwd -P)" "$built_in"
     fi
     export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
-    for mode in unbiased biased pairwise; do
-        local flags="--unbiased"
-        [ $mode = biased ] && flags=""
-        [ $mode = pairwise ] && flags="--unbiased --mis pairwise"
+    # The default (unbiased, pairwise MIS, temporal reuse), and with spatial reuse: 1/Z,
+    # the biased 1/M and pairwise.
+    for mode in default unbiased biased pairwise; do
+        local flags=""
+        [ $mode = unbiased ] && flags="--mis one-over-z --spatial"
+        [ $mode = biased ] && flags="--biased --spatial"
+        [ $mode = pairwise ] && flags="--spatial"
         # shellcheck disable=SC2086
         step "frames $mode" 90 "$g/restir" --frames 16 --size "$size" $flags --out "$res/$mode"
         cp "$res/$mode/report.json" "$out/$mode.json"
@@ -92,7 +95,7 @@ measure() {
     python3 - "$res" "$size" <<'PY' | tee "$out/summary.txt"
 import json, os, sys
 res, size = sys.argv[1:]
-for mode in ("unbiased", "biased", "pairwise"):
+for mode in ("default", "unbiased", "biased", "pairwise"):
     try:
         r = json.load(open(os.path.join(res, mode, "report.json")))
     except OSError:

@@ -23,13 +23,13 @@ PY
 }
 echo "| MODE | ms/frame (median) | relMSE frame 1 | relMSE frame 8 | energy frame 8 |"
 row '`--ris-only`' "$out/ris" --ris-only
-row '`--biased` (default)' "$out/biased" --biased
-row '`--unbiased` (1/Z)' "$out/unbiased" --unbiased
-row '`--unbiased --mis balance`' "$out/balance" --unbiased --mis balance
-row '`--unbiased --reuse-visibility`' "$out/reusevis" --unbiased --reuse-visibility
-row '`--unbiased --mis pairwise`' "$out/pairwise" --unbiased --mis pairwise
-row '`--unbiased --mis pairwise --no-spatial`' "$out/pairwise_t" --unbiased --mis pairwise --no-spatial
-row '`--no-spatial` (biased, temporal only)' "$out/temporal" --no-spatial
+row '`--biased --spatial` (1/M)' "$out/biased" --biased --spatial
+row '`--mis one-over-z --spatial` (1/Z)' "$out/unbiased" --mis one-over-z --spatial
+row '`--mis balance --spatial`' "$out/balance" --mis balance --spatial
+row '`--mis one-over-z --spatial --reuse-visibility`' "$out/reusevis" --mis one-over-z --spatial --reuse-visibility
+row '`--spatial` (pairwise)' "$out/pairwise" --spatial
+row '(none: the default, pairwise, temporal only)' "$out/pairwise_t"
+row '`--biased` (1/M, temporal only)' "$out/temporal" --biased
 cp "$out/unbiased/reference.png" "$out/images/seed_reference.png"
 cp "$out/unbiased/final.png" "$out/images/seed_unbiased_1overZ.png"
 cp "$out/pairwise/final.png" "$out/images/seed_unbiased_pairwise.png"
@@ -37,14 +37,14 @@ cp "$out/biased/final.png" "$out/images/seed_biased.png"
 
 echo
 echo "bias table, seed column (200x150, radius 7.5, 32 runs x 8 frames, seed 100):"
-for s in "--ris-only" "--no-spatial" "--no-temporal" "--no-temporal --spatial-iterations 3" ""; do
+for s in "--ris-only" "" "--spatial --no-temporal" "--spatial --no-temporal --spatial-iterations 3" "--spatial"; do
     # shellcheck disable=SC2086
     "$bin" verify --biased --runs 32 --frames 8 --seed 100 $s --scene scenes/seed_checker.toml \
         --size 200x150 --spatial-radius 7.5 --out "$out/bias" >"$out/bias.txt" || true
-    echo "${s:-(both, the default)}: $(grep -m1 '^energy ratio' "$out/bias.txt") $(grep '^verdict' "$out/bias.txt")"
+    echo "${s:-(temporal only, the default)}: $(grep -m1 '^energy ratio' "$out/bias.txt") $(grep '^verdict' "$out/bias.txt")"
 done
 
 echo
 echo "verify power (96x72, radius 4, 128 runs x 2 frames, unbiased, CPU twin):"
-"$bin" verify --backend cpu --size 96x72 --spatial-radius 4 --runs 128 --frames 2 --unbiased \
+"$bin" verify --backend cpu --size 96x72 --spatial-radius 4 --runs 128 --frames 2 --mis one-over-z --spatial \
     --out "$out/power" | grep "^energy ratio\|^power\|^block z\|^verdict"

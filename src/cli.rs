@@ -85,7 +85,7 @@ pub struct RenderArgs {
     /// every frame as OUT/frames/NNNN.png, and the sequence as the animated PNG
     /// OUT/preview.png, beside its reference with --reference). Past an animation's end its
     /// last frame holds.
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub frames: u32,
     /// Image size WxH, overriding the scene's film.
     #[arg(long, value_parser = parse_size)]
@@ -111,11 +111,11 @@ pub struct VerifyArgs {
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Independent sequences (seeds --seed, --seed + 1, ...).
-    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..))]
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..=100_000))]
     pub runs: u32,
     /// Frames per sequence; the last one is compared (an animated scene: every one, each
     /// against its own reference).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub frames: u32,
     /// Image size WxH, overriding the scene's film.
     #[arg(long, value_parser = parse_size)]
@@ -136,7 +136,7 @@ pub struct SweepArgs {
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Frames per ReSTIR run.
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub frames: u32,
     /// Sweep an animated scene: every method renders every frame of the animation (MC and
     /// RIS afresh each frame), each frame against its own reference; the table compares
@@ -175,20 +175,27 @@ pub struct ModeArgs {
     /// Disable temporal reuse.
     #[arg(long)]
     pub no_temporal: bool,
-    /// Disable spatial reuse.
-    #[arg(long)]
+    /// Spatial reuse (k neighbours in a disk, n iterations): off by default, since at equal
+    /// time temporal reuse alone had less error on every scene measured (docs/results.md).
+    #[arg(long, overrides_with = "no_spatial")]
+    pub spatial: bool,
+    /// No spatial reuse (the default).
+    #[arg(long, overrides_with = "spatial")]
     pub no_spatial: bool,
     /// RIS only: no temporal and no spatial reuse.
     #[arg(long)]
     pub ris_only: bool,
-    /// Biased 1/M combination of reservoirs (the default).
+    /// Bitterli et al.'s biased 1/M combination: cheaper, but it darkens, more each frame
+    /// (a sample's confidence M is counted for neighbours that cannot produce it, and the
+    /// stored reservoirs carry the loss on): 0.53 of the reference's energy at frame 16 on
+    /// the seed scene with --spatial, 0.79 on scenes/moving_camera.toml.
     #[arg(long, conflicts_with = "unbiased")]
     pub biased: bool,
-    /// Unbiased, visibility-aware combination (a shadow ray per combined reservoir).
+    /// Unbiased, visibility-aware combination (the default).
     #[arg(long)]
     pub unbiased: bool,
     /// MIS weights of the unbiased combination.
-    #[arg(long, value_enum, default_value = "one-over-z")]
+    #[arg(long, value_enum, default_value = "pairwise")]
     pub mis: Mis,
     /// Select reused samples with the shadowed target p_hat * V at the receiving pixel
     /// (one shadow ray per reused candidate) instead of the unshadowed p_hat (docs/estimators.md).
@@ -250,8 +257,8 @@ impl ModeArgs {
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
             temporal: !(self.no_temporal || self.ris_only),
-            spatial: !(self.no_spatial || self.ris_only),
-            unbiased: self.unbiased,
+            spatial: self.spatial && !self.ris_only,
+            unbiased: !self.biased,
             mis: self.mis,
             reuse_visibility: self.reuse_visibility,
             temporal_permutation: self.temporal_permutation,

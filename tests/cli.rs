@@ -182,7 +182,7 @@ fn bad_options_exit_2() {
         &["--frames", "0"],
         &["--candidates", "0", "--backend", "cpu"],
         &["--biased", "--unbiased"],
-        &["--spatial-iterations", "17", "--backend", "cpu"],
+        &["--spatial", "--spatial-iterations", "17", "--backend", "cpu"],
         &["--spatial-neighbors", "33", "--backend", "cpu"],
         &["--candidates", "16777217", "--backend", "cpu"],
     ] {
@@ -245,8 +245,9 @@ fn cpu_run_writes_png_exr_and_report_with_reference_error() {
 /// A run on `backend` reports a time above 0 for every pass of the table.
 fn reports_per_pass_times(backend: &str) {
     let out = tmp(&format!("passes_{backend}")).join("out");
-    // Presampled lights, so that every pass of the table runs.
-    let args = format!("--light-sampler presampled --backend {backend} --size 40x30 --frames 2");
+    // Presampled lights and spatial reuse, so that every pass of the table runs.
+    let args =
+        format!("--light-sampler presampled --spatial --backend {backend} --size 40x30 --frames 2");
     let mut args: Vec<&str> = args.split(' ').collect();
     args.extend(["--out", out.to_str().unwrap()]);
     let o = restir(&args);
@@ -279,8 +280,8 @@ fn cpu_run_reports_per_pass_times() {
 fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
     let dir = tmp("verify");
     for (args, code) in [
-        (&["--unbiased"][..], 0),
-        (&["--unbiased", "--defect", "no-neighbor-w"], 3),
+        (&["--mis", "one-over-z", "--spatial"][..], 0),
+        (&["--mis", "one-over-z", "--spatial", "--defect", "no-neighbor-w"], 3),
     ] {
         let out = dir.join(format!("out{code}"));
         let mut all = vec![

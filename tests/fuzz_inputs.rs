@@ -265,7 +265,7 @@ fn bad_flag_combinations_are_refused_cleanly() {
         (vec!["--spatial-radius", "nan"], "--spatial-radius"),
         (vec!["--temporal-cap", "0"], "--temporal-cap"),
         (vec!["--temporal-cap", "inf"], "--temporal-cap"),
-        (vec!["--spatial-iterations", "17"], "--spatial-iterations"),
+        (vec!["--spatial", "--spatial-iterations", "17"], "--spatial-iterations"),
         (vec!["--max-memory", "0"], "--max-memory"),
         (vec!["--max-memory", "1K"], "--max-memory"),
         (vec!["--mis", "fancy"], "--mis"),
@@ -315,9 +315,9 @@ fn bad_flag_combinations_are_refused_cleanly() {
 fn devices_are_neither_read_without_end_nor_replaced() {
     let (_dir, out) = folder("devices");
     let o = out.to_str().unwrap();
-    // /dev/zero has no end: its first NUL byte stops the read.
+    // /dev/zero has no end: only a regular file is read (a FIFO would block the read).
     let r = run(&["--scene", "/dev/zero", "--backend", "cpu", "--out", o]);
-    refused("--scene /dev/zero", &r, "a NUL byte at byte 0", &out);
+    refused("--scene /dev/zero", &r, "not a regular file", &out);
     // A device as the output file is refused, and stays a device.
     use std::os::unix::fs::FileTypeExt;
     let r = run(&["gen-many-lights", "--count", "4", "--out", "/dev/full"]);

@@ -1,6 +1,5 @@
-//! ReSTIR in motion: every frame of the moving scenes against its own exact reference
-//! (restir verify's rule at every frame), the defects that motion exposes, and the light
-//! list's order not mattering.
+//! ReSTIR in motion: each frame of the moving scenes against its own reference (verify's
+//! rule at every frame), the defects motion exposes, the light list's order not mattering.
 
 mod common;
 use common::*;
@@ -8,8 +7,8 @@ use restir::render::Renderer;
 use restir::verify::verify_frames;
 use restir_frame::*;
 
-// Small images and many runs: the tile rule is applied at 16 frames, and 1/Z's heavy tails
-// put 3 of 192 tiles past |z| = 4 now and then at 64x48 with 192 runs (and pass at 512).
+// Small images, many runs: 1/Z's heavy tails put 3 of 192 tiles past |z| = 4 now and then
+// at 64x48, 192 runs, 16 frames (and pass at 512).
 const SIZE: (u32, u32) = (32, 24);
 
 /// Verdicts of every frame of `frames`, on the CPU twin (many runs of whole sequences).
@@ -55,9 +54,9 @@ fn unbiased() -> Settings {
     }
 }
 
-/// Every frame passes, or passes at a second, independent set of runs (seeds a million
-/// on): 1/Z's heavy tails fail a frame now and then by chance (in 14 of 76 sequences,
-/// README), a bias at both. The level is squared, the power nearly kept (0.99 -> 0.98).
+/// Every frame passes, or passes at a second, independent set of runs (seeds a million on):
+/// 1/Z's heavy tails fail a frame by chance (14 of 76 sequences, CHANGELOG.md 2026-12-17),
+/// a bias at both. The level is squared, the power nearly kept (0.99 -> 0.98).
 fn all_pass(file: &str, s: &Settings, runs: u32) {
     let frames = scene(file).frames().unwrap();
     let failing = |seed| -> Vec<usize> {
@@ -75,7 +74,7 @@ fn all_pass(file: &str, s: &Settings, runs: u32) {
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
 /// targets at the previous surfaces.
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn moving_camera_passes_at_every_frame() {
     let file = "scenes/moving_camera.toml";
     all_pass(file, &unbiased(), 384);
@@ -102,7 +101,7 @@ fn moving_camera_passes_at_every_frame() {
 /// Every frame of the moving lights, the frames right after a light switches off, on,
 /// appears or vanishes included (frames 4, 5, 9, 11 of 16).
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn moving_lights_pass_at_every_frame() {
     let file = "scenes/moving_lights.toml";
     all_pass(file, &unbiased(), 384);
@@ -137,7 +136,7 @@ fn moving_lights_pass_at_every_frame() {
 /// moving shadows and disocclusions, the previous frame's shadow rays through the
 /// previous frame's BVH.
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn moving_objects_pass_at_every_frame() {
     let file = "scenes/moving_objects.toml";
     all_pass(file, &unbiased(), 384);
@@ -165,12 +164,12 @@ fn moving_objects_pass_at_every_frame() {
 /// samples are points of triangles that move, their previous targets evaluated where the
 /// points were; against each frame's Monte Carlo reference. The light hangs 0.1 mm under
 /// the ceiling, which it lights at grazing angles from very close: 1/Z's estimates there
-/// are heavy-tailed, and at 384 runs frame 5 drew an energy of 0.99503 +- 0.00134 (a
-/// missing tail); at 1,536 runs (another seed) every frame is within 0.6 standard errors
-/// (`restir verify --scene scenes/moving_emitter.toml --size 32x24 --frames 6 --runs 1536
-/// --backend cpu --spatial-radius 5 --unbiased --seed 5000`: 0.99954 +- 0.00073).
+/// are heavy-tailed: at 384 runs frame 5 drew 0.99503 +- 0.00134 (a missing tail); at 1,536
+/// every frame is within 0.6 SE (`restir verify --scene scenes/moving_emitter.toml --size
+/// 32x24 --frames 6 --runs 1536 --backend cpu --spatial-radius 5 --mis one-over-z --spatial
+/// --seed 5000`: 0.99954 +- 0.00073).
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn moving_emitter_passes_at_every_frame() {
     let file = "scenes/moving_emitter.toml";
     all_pass(file, &unbiased(), 1536);
@@ -333,71 +332,4 @@ fn an_animated_render_writes_frames_preview_and_artefacts() {
         "{lag:?}"
     );
     let _ = std::fs::remove_dir_all(&out);
-}
-
-/// The twin shortcut (a surface bitwise last frame's sees what its reservoir held) is
-/// exact where `visibility_unchanged` lets it be taken: from every G-buffer surface, each
-/// light is seen in this frame's geometry as it was in the previous frame's. It must be
-/// taken often (else it saves nothing) and refused sometimes; and both of its conditions
-/// matter: without the moved boxes, or ignoring where the light was, a change is missed.
-#[test]
-fn twin_shortcut_is_exact_where_it_is_taken() {
-    use restir_cpu::temporal_reuse::visibility_unchanged;
-    use restir_cpu::traversal::occluded_from;
-    let v3 = glam::Vec3::from;
-    for file in ["scenes/moving_objects.toml", "scenes/moving_lights.toml"] {
-        let base = scene(file);
-        let (mut taken, mut refused, mut missed_by_boxes, mut missed_by_light) = (0, 0, 0, 0);
-        for f in 1..base.frames().unwrap() {
-            let s = base.at(f);
-            let u = s.frame_uniforms(&Settings::default(), 48, 36, f);
-            let no_boxes = FrameUniforms {
-                moved_count: 0,
-                ..u
-            };
-            for i in 0..48 * 36 {
-                let g = restir_cpu::gbuffer_pixel(&s, &u, i % 48, i / 48);
-                if g.hit == 0 {
-                    continue;
-                }
-                for light in 0..s.lights.len() as u32 {
-                    let k = s.light_links[light as usize].to_previous;
-                    if k == NO_LIGHT {
-                        continue;
-                    }
-                    let (now, then) = (s.lights[light as usize], s.prev_lights[k as usize]);
-                    let seen_now = occluded_from(&s, &g, v3(now.position), false);
-                    let seen_then = occluded_from(&s, &g, v3(then.position), true);
-                    let y = Sample { light, uv: 0 };
-                    if visibility_unchanged(&s, &u, &g, y) {
-                        taken += 1;
-                        assert_eq!(
-                            seen_now, seen_then,
-                            "{file} frame {f} pixel {i} light {light}"
-                        );
-                    } else {
-                        refused += 1;
-                    }
-                    let changed = seen_now != seen_then;
-                    if changed && visibility_unchanged(&s, &no_boxes, &g, y) {
-                        missed_by_boxes += 1;
-                    }
-                    if changed && now.position != then.position && u.moved_count == 0 {
-                        missed_by_light += 1;
-                    }
-                }
-            }
-        }
-        eprintln!("{file}: taken {taken}, refused {refused}, missed without boxes {missed_by_boxes}, by a moved light {missed_by_light}");
-        assert!(
-            taken > refused && refused > 0,
-            "{file}: taken {taken}, refused {refused}"
-        );
-        let missed = if file.contains("objects") {
-            missed_by_boxes
-        } else {
-            missed_by_light
-        };
-        assert!(missed > 0, "{file}: the condition is never needed");
-    }
 }

@@ -125,21 +125,21 @@ fn all_pass(file: &str, size: (u32, u32)) {
 }
 
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_modes_pass_on_the_seed_scene() {
     all_pass("scenes/seed_checker.toml", (64, 48));
 }
 
 /// A real scanned mesh (scenes/assets/bunny.obj): thin ears, creases, self-shadowing.
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_modes_pass_on_the_bunny() {
     all_pass("scenes/bunny.toml", (64, 48));
 }
 
 /// Emissive triangles, against the Monte Carlo reference and its standard errors.
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_modes_pass_on_the_cornell_box() {
     all_pass("scenes/cornell_box.toml", (48, 48));
 }
@@ -155,7 +155,7 @@ fn unbiased_modes_pass_on_the_cornell_box() {
 /// --size 64x36 --unbiased --light-sampler presampled --spatial-radius 2.4 --runs 384`):
 /// too slow for this suite.
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_modes_pass_on_many_emitters() {
     let ctx = gpu();
     let file = "scenes/many_emitters.toml";
@@ -177,13 +177,13 @@ fn unbiased_modes_pass_on_many_emitters() {
 }
 
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_modes_pass_on_the_bias_exposing_scene() {
     all_pass("scenes/bias_edges.toml", (96, 72));
 }
 
 #[test]
-#[ignore = "heavy statistical run: scripts/test.sh (and CI) run it, as does cargo test -- --include-ignored"]
+#[ignore = "heavy: scripts/test.sh runs it"]
 fn unbiased_power_and_presampled_sampling_pass_on_many_lights() {
     let ctx = gpu();
     for (name, s, frames) in [

@@ -61,7 +61,7 @@ pub enum LightSamplerKind {
     Presampled,
 }
 
-/// Renderer settings (the command line's defaults are those of `Settings::default`).
+/// Renderer settings (the command line's defaults are `Settings::default_mode`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Settings {
     pub candidates: u32,
@@ -110,6 +110,20 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The mode the command line gives without mode flags: unbiased, pairwise MIS,
+    /// temporal reuse alone. At equal time it had the least error of the modes measured on
+    /// every scene, still and moving, and it keeps its energy (docs/results.md, "The
+    /// default mode"; tests/default_mode.rs). `Settings::default()` stays the biased 1/M
+    /// base with spatial reuse that the tests build their cases on.
+    pub fn default_mode() -> Settings {
+        Settings {
+            unbiased: true,
+            mis: Mis::Pairwise,
+            spatial: false,
+            ..Settings::default()
+        }
+    }
+
     /// Checks ranges the renderer relies on; the message names the option.
     pub fn validate(&self) -> Result<(), String> {
         if self.candidates == 0 || self.candidates > MAX_CANDIDATES {
