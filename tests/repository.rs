@@ -1,6 +1,7 @@
-//! The repository keeps its shape: no source file over 400 lines, the README's layout is
-//! the tree, docs/design.md holds the pass graph the tables give, and nothing cites a
-//! design document outside the repository.
+//! The repository keeps its shape: no source file over 400 lines and no function over 80,
+//! the README's layout is the tree, docs/design.md holds the pass graph the tables give,
+//! the docs cite only names that exist, and nothing cites a design document outside the
+//! repository.
 
 use std::path::{Path, PathBuf};
 
@@ -225,4 +226,91 @@ fn every_code_name_the_docs_cite_exists() {
         missing.join("\n")
     );
     assert!(checked > 50, "only {checked} names checked");
+}
+
+/// (line, indent, name) of each `fn` that has a body, and the line of its closing brace
+/// (the next line with a `}` at its indent).
+fn functions(text: &str) -> Vec<(String, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let t = l.trim_start();
+        let indent = l.len() - t.len();
+        let t = ["pub(crate) ", "pub(super) ", "pub ", "const ", "unsafe "]
+            .iter()
+            .fold(t, |t, p| t.strip_prefix(p).unwrap_or(t));
+        let Some(rest) = t.strip_prefix("fn ") else {
+            continue;
+        };
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let Some(open) = (i..lines.len()).find(|&j| lines[j].trim_end().ends_with(['{', ';']))
+        else {
+            continue;
+        };
+        if lines[open].trim_end().ends_with(';') {
+            continue;
+        }
+        let close = (open + 1..lines.len()).find(|&k| {
+            let l = lines[k];
+            l.len() > indent && l[..indent].trim().is_empty() && l[indent..].starts_with('}')
+        });
+        if let Some(close) = close {
+            out.push((name, close - i + 1));
+        }
+    }
+    out
+}
+
+/// No function of the crates or the program is over 80 lines: short functions, each one
+/// step. The ones still longer may not grow (and leave this list when split).
+#[test]
+fn no_function_is_over_80_lines() {
+    let still_long = [
+        ("crates/eval/src/plot.rs", "write_png", 105),
+        ("src/sweep/tables.rs", "tables", 104),
+        ("src/sweep/mod.rs", "methods", 100),
+        ("crates/gpu/src/resources.rs", "new", 95),
+        ("crates/cpu/src/initial_ris.rs", "initial_ris_pixel", 84),
+        ("crates/cpu/src/reuse.rs", "reuse_listed", 82),
+        ("crates/cpu/src/initial_ris/select.rs", "select_avx2", 82),
+        ("crates/cpu/src/traversal.rs", "trace_in", 81),
+    ];
+    let mut all = Vec::new();
+    for d in ["crates", "src"] {
+        files(&repo().join(d), &mut all);
+    }
+    let (mut counted, mut long) = (0, Vec::new());
+    for p in all
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
+    {
+        let rel = p
+            .strip_prefix(repo())
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        if rel.ends_with("tests.rs") || rel.contains("/tests/") {
+            continue;
+        }
+        for (name, n) in functions(&std::fs::read_to_string(p).unwrap()) {
+            counted += 1;
+            let cap = still_long
+                .iter()
+                .find(|(f, fn_name, _)| *f == rel && *fn_name == name)
+                .map_or(80, |s| s.2);
+            if n > cap {
+                long.push(format!("{rel}: fn {name} has {n} lines (at most {cap})"));
+            }
+        }
+    }
+    assert!(counted > 300, "only {counted} functions found");
+    assert!(long.is_empty(), "functions too long:\n{}", long.join("\n"));
+    let text = "fn a() {\n    x;\n}\n    pub fn b() -> u32 {\n        if y {\n        }\n    }\n";
+    assert_eq!(
+        functions(text),
+        [("a".to_string(), 3), ("b".to_string(), 4)]
+    );
 }
