@@ -114,9 +114,9 @@ pub struct VerifyArgs {
     #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(2..=100_000))]
     pub runs: u32,
     /// Frames per sequence; the last one is compared (an animated scene: every one, each
-    /// against its own reference).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-    pub frames: u32,
+    /// against its own reference) [default: an animation's frame count, else 4].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub frames: Option<u32>,
     /// Image size WxH, overriding the scene's film.
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,

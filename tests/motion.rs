@@ -333,3 +333,36 @@ fn an_animated_render_writes_frames_preview_and_artefacts() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `restir verify` on an animation checks all of its frames unless told otherwise (it had
+/// checked 4 of 16).
+#[test]
+fn verify_checks_every_frame_of_an_animation_by_default() {
+    let out = std::env::temp_dir().join(format!("restir-verify-frames-{}", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
+        .args([
+            "verify",
+            "--backend",
+            "cpu",
+            "--runs",
+            "2",
+            "--size",
+            "16x12",
+            "--scene",
+        ])
+        .arg(repo().join("scenes/moving_lights.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
+    let want = scene("scenes/moving_lights.toml").frames().unwrap() as usize;
+    assert_eq!(v["per_frame"].as_array().unwrap().len(), want);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -23,18 +23,20 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let progress = Progress::new(args.runs as usize, "runs");
-    // An animation is checked at every frame, each against its own reference.
+    // An animation is checked at every frame, each against its own reference: all of its
+    // frames unless told otherwise.
     let animated = scene.animation.is_some();
+    let frames = args.frames.unwrap_or_else(|| scene.frames().unwrap_or(4));
     let check: Vec<u32> = match animated {
-        true => (0..args.frames).collect(),
-        false => vec![args.frames - 1],
+        true => (0..frames).collect(),
+        false => vec![frames - 1],
     };
     let outs = restir::verify::verify_frames(
         &mut renderer,
         &scene,
         &settings,
         args.runs,
-        args.frames,
+        frames,
         (width, height),
         &check,
         |r| progress.set(r as usize),
@@ -46,7 +48,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         width,
         height,
         args.runs,
-        args.frames,
+        frames,
         adapter_of(&ctx)
     );
     let failing: Vec<u32> = outs
