@@ -320,4 +320,11 @@ fn gen_mesh_writes_the_bench_mesh() {
         assert_eq!(o.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&o.stderr).contains("--triangles"));
     }
+    // An --out in a folder that is not there is a wrong argument, for every generator.
+    for gen in ["gen-mesh", "gen-many-lights", "gen-many-emitters"] {
+        let o = run(&[gen, "--out", "/nonexistent-restir/x.toml"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{gen}: {err}");
+        assert!(err.contains("/nonexistent-restir is not a folder"), "{gen}: {err}");
+    }
 }

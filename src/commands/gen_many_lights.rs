@@ -33,6 +33,19 @@ fn write_scene(out: Option<PathBuf>, text: impl FnOnce() -> String) -> Result<()
             ))
             .into());
         }
+        // A folder that is not there is a wrong argument (exit 2), as render's --out is; a
+        // write that fails in a folder that is there is the environment's (exit 1).
+        let parent = std::path::absolute(p)
+            .ok()
+            .and_then(|a| a.parent().map(|d| d.to_path_buf()));
+        if let Some(d) = parent.filter(|d| !d.is_dir()) {
+            return Err(UsageError(format!(
+                "--out {}: {} is not a folder",
+                p.display(),
+                d.display()
+            ))
+            .into());
+        }
     }
     let text = text();
     match out {
