@@ -101,6 +101,11 @@ pub struct RenderArgs {
     /// An animated scene: also write every frame as linear OUT/frames/NNNN.exr.
     #[arg(long)]
     pub frames_exr: bool,
+    /// A still view converges: while nothing changes (camera, lights, materials,
+    /// geometry) the image written and measured is the mean of the frames since the last
+    /// change, which starts the mean again.
+    #[arg(long)]
+    pub accumulate: bool,
     #[command(flatten)]
     pub mode: ModeArgs,
 }

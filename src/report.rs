@@ -16,6 +16,9 @@ pub struct FrameReport {
     pub passes_ms: BTreeMap<&'static str, f64>,
     #[serde(flatten)]
     pub error: Option<ErrorMetrics>,
+    /// With `--accumulate`: how many frames the image is the mean of.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accumulated: Option<u32>,
     /// An animated scene with `--reference`: this frame's temporal artefacts.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub artefacts: Option<restir::artefacts::FrameArtefacts>,

@@ -9,6 +9,7 @@ use restir_frame::{Defect, Settings};
 use restir_scene::Scene;
 use std::path::{Path, PathBuf};
 
+pub mod accumulate;
 pub mod gen_many_lights;
 pub mod render;
 pub mod sweep;

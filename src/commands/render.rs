@@ -42,6 +42,8 @@ struct Sequence {
     /// The sequence as one animated PNG, beside its reference with --reference.
     preview: Vec<Vec<u8>>,
     tracker: Option<Tracker>,
+    /// With --accumulate, the mean since the last change.
+    mean: Option<super::accumulate::Accumulator>,
 }
 
 pub fn render(cli: RenderArgs) -> Result<()> {
@@ -139,6 +141,7 @@ impl Job<'_> {
             preview: Vec::new(),
             tracker: (self.animated && self.cli.reference)
                 .then(|| Tracker::new(self.width, self.height, self.settings)),
+            mean: self.cli.accumulate.then(Default::default),
         };
         if let Some(a) = self.scene.animation.as_ref().filter(|a| a.moving_objects) {
             let mut ms: Vec<f64> = a.geometry.iter().map(|g| g.build_ms).collect();
@@ -175,8 +178,13 @@ impl Job<'_> {
     ) -> Result<FrameReport> {
         let last = frame + 1 == self.cli.frames;
         let ft = renderer.frame(self.scene, self.settings, frame)?;
-        if last || reference.is_some() || self.animated {
+        let mut accumulated = None;
+        if last || reference.is_some() || self.animated || seq.mean.is_some() {
             seq.image = renderer.image()?;
+        }
+        if let Some(mean) = &mut seq.mean {
+            let (image, n) = mean.add(&self.scene.at(frame), &seq.image);
+            (seq.image, accumulated) = (image, Some(n));
         }
         if self.animated {
             self.write_frame(frame, &seq.image)?;
@@ -204,6 +212,7 @@ impl Job<'_> {
             ms: ft.ms,
             passes_ms: ft.passes_ms,
             error,
+            accumulated,
             artefacts,
         })
     }
