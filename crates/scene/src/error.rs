@@ -12,24 +12,27 @@ pub struct SceneError {
     pub reason: String,
 }
 
-/// `s` cut to at most `max` characters, saying how long it was: a message never echoes
-/// a whole 50 MB value.
+/// `s` cut to about `max` characters, saying how long it was: a message never echoes a
+/// whole 50 MB value. Its start and its end are kept, since the end is what names the
+/// thing in a path (the file) or a field (the leaf).
 pub fn cut(s: &str, max: usize) -> String {
-    if s.chars().count() <= max {
+    let n = s.chars().count();
+    if n <= max {
         return s.to_string();
     }
-    let head: String = s.chars().take(max).collect();
-    format!("{head}... ({} bytes)", s.len())
+    let head: String = s.chars().take(max / 2).collect();
+    let tail: String = s.chars().skip(n - max / 2).collect();
+    format!("{head}...{tail} ({} bytes)", s.len())
 }
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let file = cut(&self.file.display().to_string(), 80);
-        let reason = cut(&self.reason, 160);
+        let file = cut(&self.file.display().to_string(), 120);
+        let reason = cut(&self.reason, 300);
         if self.field.is_empty() {
             write!(f, "{file}: {reason}")
         } else {
-            let (field, value) = (cut(&self.field, 40), cut(&self.value, 40));
+            let (field, value) = (cut(&self.field, 80), cut(&self.value, 40));
             write!(f, "{file}: field `{field}` = {value}: {reason}")
         }
     }
@@ -94,5 +97,21 @@ impl Ctx<'_> {
             }
         }
         Ok(v.map(|c| c as f32))
+    }
+}
+
+#[cfg(test)]
+mod cut_tests {
+    use super::cut;
+
+    #[test]
+    fn a_cut_keeps_both_ends() {
+        assert_eq!(cut("short", 10), "short");
+        let path = format!("/{}/scene.toml", "d".repeat(200));
+        let c = cut(&path, 40);
+        assert!(c.starts_with("/dddd"), "{c}");
+        assert!(c.contains("scene.toml ("), "the file name is kept: {c}");
+        assert!(c.ends_with(&format!("({} bytes)", path.len())), "{c}");
+        assert!(c.chars().count() < 60, "{c}");
     }
 }
