@@ -283,3 +283,6 @@ pub fn side_by_side(width: u32, height: u32, left: &[u8], right: &[u8]) -> Vec<u
     }
     out
 }
+
+#[cfg(test)]
+mod tests;
