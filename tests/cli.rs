@@ -182,7 +182,13 @@ fn bad_options_exit_2() {
         &["--frames", "0"],
         &["--candidates", "0", "--backend", "cpu"],
         &["--biased", "--unbiased"],
-        &["--spatial", "--spatial-iterations", "17", "--backend", "cpu"],
+        &[
+            "--spatial",
+            "--spatial-iterations",
+            "17",
+            "--backend",
+            "cpu",
+        ],
         &["--spatial-neighbors", "33", "--backend", "cpu"],
         &["--candidates", "16777217", "--backend", "cpu"],
     ] {
@@ -281,7 +287,16 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
     let dir = tmp("verify");
     for (args, code) in [
         (&["--mis", "one-over-z", "--spatial"][..], 0),
-        (&["--mis", "one-over-z", "--spatial", "--defect", "no-neighbor-w"], 3),
+        (
+            &[
+                "--mis",
+                "one-over-z",
+                "--spatial",
+                "--defect",
+                "no-neighbor-w",
+            ],
+            3,
+        ),
     ] {
         let out = dir.join(format!("out{code}"));
         let mut all = vec![

@@ -265,7 +265,10 @@ fn bad_flag_combinations_are_refused_cleanly() {
         (vec!["--spatial-radius", "nan"], "--spatial-radius"),
         (vec!["--temporal-cap", "0"], "--temporal-cap"),
         (vec!["--temporal-cap", "inf"], "--temporal-cap"),
-        (vec!["--spatial", "--spatial-iterations", "17"], "--spatial-iterations"),
+        (
+            vec!["--spatial", "--spatial-iterations", "17"],
+            "--spatial-iterations",
+        ),
         (vec!["--max-memory", "0"], "--max-memory"),
         (vec!["--max-memory", "1K"], "--max-memory"),
         (vec!["--mis", "fancy"], "--mis"),

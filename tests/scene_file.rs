@@ -325,6 +325,9 @@ fn gen_mesh_writes_the_bench_mesh() {
         let o = run(&[gen, "--out", "/nonexistent-restir/x.toml"]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{gen}: {err}");
-        assert!(err.contains("/nonexistent-restir is not a folder"), "{gen}: {err}");
+        assert!(
+            err.contains("/nonexistent-restir is not a folder"),
+            "{gen}: {err}"
+        );
     }
 }
