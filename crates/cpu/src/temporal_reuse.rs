@@ -195,6 +195,60 @@ mod tests {
     use crate::run_dispatch;
     use restir_frame::*;
 
+    /// The moved-box test answers "meets" for every shadow ray that meets a box: the ray
+    /// starts `hit_eps` off the surface and ends `ray_eps` short of the light, so each of
+    /// its points is within `hit_eps` of the segment x-y, which the margin of twice the
+    /// ray's offset holds. Without the margin the test misses some of them.
+    #[test]
+    fn the_moved_box_margin_holds_every_shadow_ray_that_meets_the_box() {
+        use super::segment_meets_box;
+        use crate::geometry::{hit_eps, ray_eps, v3};
+        use glam::Vec3;
+        let f = |i: u32, k: u32| restir_frame::rng::rng_f32(i, k);
+        let v = |i: u32, k: u32, s: f32| {
+            Vec3::new(f(i, k) - 0.5, f(i, k + 1) - 0.5, f(i, k + 2) - 0.5) * s
+        };
+        let (mut met, mut missed_without) = (0, 0);
+        for i in 0..100_000 {
+            let g = GBufferEntry {
+                position: v(i, 0, 4.0).into(),
+                normal: v(i, 3, 1.0).normalize().into(),
+                depth: 1.0 + 9.0 * f(i, 6),
+                hit: 1,
+                ..Default::default()
+            };
+            let (x, y) = (v3(g.position), v(i, 7, 20.0));
+            let o = x + v3(g.normal) * hit_eps(&g);
+            let (to, e) = (y - o, ray_eps(&g, y));
+            let tmax = to.length() - e;
+            if !(tmax > 0.0) {
+                continue;
+            }
+            let end = o + to.normalize() * tmax;
+            // A box of up to one offset across, up to 1.5 offsets off the ray.
+            let c = o.lerp(end, f(i, 10)) + v(i, 11, 3.0 * e);
+            let half = Vec3::splat(0.5 * e * f(i, 14));
+            let m = MovedBox {
+                min: (c - half).into(),
+                max: (c + half).into(),
+                ..Default::default()
+            };
+            if segment_meets_box(o, end, &m, 0.0) {
+                met += 1;
+                assert!(
+                    segment_meets_box(x, y, &m, 2.0 * e),
+                    "ray {i} meets the box; the test missed it"
+                );
+                missed_without += !segment_meets_box(x, y, &m, 0.0) as u32;
+            }
+        }
+        eprintln!("{met} rays met boxes, {missed_without} missed without the margin");
+        assert!(
+            met > 5_000 && missed_without > 100,
+            "{met} rays met boxes, {missed_without} missed without the margin"
+        );
+    }
+
     /// Every buffer after each of 4 frames of `file` at 40x30, `still` forced to the value
     /// given; and whether `Scene::frame_uniforms` set it in every frame.
     fn frames(file: &str, settings: &Settings, still: bool) -> (Vec<Vec<u8>>, bool) {
