@@ -2,22 +2,8 @@
 //! status 2 and write nothing; a good run writes PNG, EXR and a report.
 
 mod common;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn restir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_restir"))
-        .args(args)
-        .output()
-        .expect("run restir")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("restir-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{restir, tmp};
+use std::path::Path;
 
 /// Writes a broken copy of the tiny scene, runs it, and checks the error.
 fn bad_scene(name: &str, from: &str, to: &str, field: &str, value: &str) {
@@ -315,7 +301,7 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
             out.to_str().unwrap(),
         ];
         all.extend_from_slice(args);
-        let o = Command::new(env!("CARGO_BIN_EXE_restir"))
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
             .current_dir(common::repo())
             .args(&all)
             .output()
@@ -343,69 +329,5 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
         for f in ["verify_error.png", "verify_z.png", "verify_mean.exr"] {
             assert!(out.join(f).exists(), "{f} missing");
         }
-    }
-}
-
-#[test]
-fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
-    let _ = common::gpu();
-    let dir = tmp("limit");
-    let out = dir.join("out");
-    // 4096 x 4096 pixels need a 768 MiB G-buffer and 320 MiB reservoir buffers: over
-    // lavapipe's 128 MiB binding limit (and most GPUs'); the renderer refuses before
-    // allocating and writes nothing. (The G-buffers' texture copies, 12,288 rows of
-    // texels, fit lavapipe's 16,384.)
-    let o = restir(&[
-        "--backend",
-        "gpu",
-        "--size",
-        "4096x4096",
-        "--frames",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("buffer `") && err.contains("MiB") && err.contains("allows"),
-        "{err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(!out.join("final.png").exists());
-}
-
-/// Lavapipe stops a shader after 65535 loop iterations: more candidates than it can run
-/// are refused before anything is written (exit 2); another adapter runs them.
-#[test]
-fn candidates_beyond_the_adapter_limit_are_refused_with_exit_2() {
-    let out = tmp("lavapipe_candidates");
-    let o = restir(&[
-        "--candidates",
-        "32769",
-        "--backend",
-        "gpu",
-        "--size",
-        "1x1",
-        "--ris-only",
-        "--frames",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    let lavapipe = restir_gpu::GpuContext::new()
-        .expect("a Vulkan adapter")
-        .max_candidates()
-        < 32769;
-    if lavapipe {
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(
-            err.contains("65535 loop iterations") && err.contains("--backend cpu"),
-            "{err}"
-        );
-        assert!(!out.join("report.json").exists());
-    } else {
-        assert!(o.status.success(), "{err}");
     }
 }

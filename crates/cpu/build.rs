@@ -18,8 +18,8 @@ fn main() {
         );
         println!("cargo:rerun-if-changed={}", file.display());
         // Declared in lib.rs, not here: a `mod` in an included file would be looked for
-        // beside OUT_DIR, which only an absolute #[path] fixes (and a copied tree then
-        // compiled the original's files).
+        // beside OUT_DIR, which only an absolute path attribute fixes (and a copied tree
+        // then compiled the original's files).
         assert!(
             lib.contains(&format!("\npub mod {name};\n")),
             "pass `{name}`: declare its twin in crates/cpu/src/lib.rs as `pub mod {name};`"

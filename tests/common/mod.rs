@@ -21,6 +21,22 @@ pub fn scene_from(text: &str) -> Scene {
     parse_scene(Path::new("inline.toml"), text).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Runs the program with `args`.
+pub fn restir(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_restir"))
+        .args(args)
+        .output()
+        .expect("run restir")
+}
+
+/// A fresh folder under the system's temporary one.
+pub fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("restir-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
 /// The GPU context. A GPU test never passes silently without an adapter: it fails and
 /// says how to get one.
 pub fn gpu() -> restir_gpu::GpuContext {
