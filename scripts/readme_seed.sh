@@ -31,8 +31,8 @@ row '`--spatial` (pairwise)' "$out/pairwise" --spatial
 row '(none: the default, pairwise, temporal only)' "$out/pairwise_t"
 row '`--biased` (1/M, temporal only)' "$out/temporal" --biased
 cp "$out/unbiased/reference.png" "$out/images/seed_reference.png"
-cp "$out/unbiased/final.png" "$out/images/seed_unbiased_1overZ.png"
-cp "$out/pairwise/final.png" "$out/images/seed_unbiased_pairwise.png"
+cp "$out/pairwise_t/final.png" "$out/images/seed_default.png"
+cp "$out/pairwise/final.png" "$out/images/seed_pairwise_spatial.png"
 cp "$out/biased/final.png" "$out/images/seed_biased.png"
 
 echo
