@@ -221,7 +221,8 @@ pub struct ModeArgs {
     #[arg(long, value_enum, default_value = "uniform")]
     pub light_sampler: LightSamplerKind,
     /// Most host memory a run may need, e.g. 8G or 512M (estimated before allocating)
-    /// [default: 3/4 of this machine's RAM].
+    /// [default: 3/4 of this machine's RAM or the cgroup's memory.max; RLIMIT_AS and
+    /// RLIMIT_DATA bind too].
     #[arg(long, value_parser = crate::limits::parse_bytes)]
     pub max_memory: Option<u64>,
     /// A deliberately broken estimator (CPU twin only), to see the checks fail.

@@ -50,12 +50,7 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
     let out = Staged::begin(&cli.out)?;
     let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
-    crate::limits::check(
-        &scene,
-        (width, height),
-        crate::limits::RENDER_IMAGE_BYTES,
-        cli.mode.max_memory,
-    )?;
+    crate::limits::check(&scene, (width, height), crate::limits::Work::Render(&cli))?;
     let ctx = cli.mode.gpu()?;
     let adapter = adapter_of(&ctx);
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;

@@ -15,12 +15,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         (scene.film.width / 4).max(1),
         (scene.film.height / 4).max(1),
     ));
-    crate::limits::check(
-        &scene,
-        (width, height),
-        crate::limits::RENDER_IMAGE_BYTES,
-        args.mode.max_memory,
-    )?;
+    crate::limits::check(&scene, (width, height), crate::limits::Work::Sweep(&args))?;
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let methods = match (args.animated, scene.frames()) {

@@ -14,12 +14,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let (scene, settings) = prepare(&args.scene, &args.mode)?;
     let staged = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
-    crate::limits::check(
-        &scene,
-        (width, height),
-        crate::limits::VERIFY_IMAGE_BYTES,
-        args.mode.max_memory,
-    )?;
+    crate::limits::check(&scene, (width, height), crate::limits::Work::Verify(&args))?;
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let progress = Progress::new(args.runs as usize, "runs");
