@@ -112,8 +112,9 @@ impl Default for Settings {
 impl Settings {
     /// The mode the command line gives without mode flags: unbiased, pairwise MIS,
     /// temporal reuse alone. At equal time it had the least error of the modes measured on
-    /// every scene, still and moving, and it keeps its energy (docs/results.md, "The
-    /// default mode"; tests/default_mode.rs). `Settings::default()` stays the biased 1/M
+    /// five of six scenes, still and moving (on the sixth the biased mode, which loses 3%
+    /// of the light), and it keeps its energy (docs/results.md, "The default mode";
+    /// tests/default_mode.rs). `Settings::default()` stays the biased 1/M
     /// base with spatial reuse that the tests build their cases on.
     pub fn default_mode() -> Settings {
         Settings {
