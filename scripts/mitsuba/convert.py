@@ -1,0 +1,493 @@
+#!/usr/bin/env python3
+"""Convert a restir scene (TOML, docs/scene-format.md) to a Mitsuba 3 scene.
+
+Usage:
+    scripts/mitsuba/convert.py SCENE.toml [--size WxH] [--frame F] [--spp N]
+                               [--mesh-dir DIR] > scene.xml
+
+Writes Mitsuba 3 XML to standard output; the triangle geometry goes to binary PLY files
+in --mesh-dir (default out/mitsuba/meshes/<scene name>), named in the XML by absolute
+path. From Python, `convert.mitsuba_dict(path, ...)` gives the same scene as a dict for
+`mi.load_dict` (to_world as 4x4 row-major lists: pass it through `for_load_dict`).
+
+What is converted, and how (each as restir computes it, crates/scene/src):
+  * spheres: the `sphere` shape; quads (origin, edge_u, edge_v) as two triangles
+    (o, o+u, o+u+v), (o, o+u+v, o+v), facing u x v; inline meshes (positions,
+    triangles) and Wavefront OBJ meshes (`file` = *.obj, read here: every face, fan-
+    triangulated as tobj does, placed by scale, then rotation x, y, z, then
+    translation). All triangle geometry of one material goes into one PLY mesh with
+    face normals (restir shades with the geometric normal).
+  * materials: Lambertian, both sides (`twosided` + `diffuse`, as restir's quads and
+    triangles face the viewer); a `checker` as Mitsuba's `checkerboard` texture on
+    per-triangle uvs (u, v) = (a |edge_u|, b |edge_v|) / (2 size), which puts color0
+    (the material's `albedo`) where floor(a|u|/s) + floor(b|v|/s) is even, as
+    restir_cpu::geometry::checker_albedo does. Checkers on spheres (restir's 3-D
+    world-axis checker) have no Mitsuba counterpart: refused.
+  * emission: a one-sided `area` emitter of radiance emission * emission_strength *
+    light_scale on the side edge_u x edge_v faces (counter-clockwise vertices).
+  * point lights: `point` emitters of intensity color * intensity * light_scale (W/sr,
+    which is what Mitsuba's point `intensity` is).
+  * camera: `perspective` (fov_y, fov_axis y) or `orthographic` (view_width; the height
+    follows the aspect, as in restir), from position, look_at and up.
+  * integrator: `direct` (direct illumination only: one emitter sample and one BSDF
+    sample, combined by MIS), `independent` sampler, `hdrfilm` with a box filter.
+    Mitsuba jitters each sample over the pixel's area; restir shoots one ray through
+    each pixel centre. scripts/mitsuba/compare.py therefore renders through
+    pixel-centre rays itself (render_centres); a plain `mitsuba scene.xml` averages
+    over the pixel (differs from restir on edges only).
+  * animation (`[animation]`): --frame F evaluates the scene at frame F as restir does
+    (crates/scene/src/animation.rs, track.rs, motion.rs): camera position and look_at
+    on Catmull-Rom Hermite curves, up / fov_y / view_width and light position, colour,
+    intensity linear, `present` ranges, object translation and rotation (about the
+    object's centre) linear; past the last frame it holds.
+
+Refused, with a message naming the field: glTF meshes (.gltf/.glb: their node
+transforms and materials are not read here), checker materials on spheres, and keys on
+a mesh read from a file (its turning centre is the mean of tobj's vertex list).
+"""
+
+import argparse
+import math
+import os
+import sys
+import tomllib
+
+import numpy as np
+
+
+class ConvertError(Exception):
+    """A scene this converter cannot translate faithfully; the message names the field."""
+
+
+# ---------------------------------------------------------------------------------------
+# Tracks (crates/scene/src/track.rs)
+
+
+def _segment(keys, f, base, mix):
+    if not keys:
+        return base
+    for i, (kf, _) in enumerate(keys):
+        if kf > f:
+            if i == 0:
+                return keys[0][1]
+            (f0, a), (f1, b) = keys[i - 1], keys[i]
+            return mix(a, b, (f - f0) / (f1 - f0))
+    return keys[-1][1]
+
+
+def track_linear(keys, f, base):
+    return _segment(keys, f, base, lambda a, b, t: a + (b - a) * t)
+
+
+def track_smooth(keys, f, base):
+    """Cubic Hermite with Catmull-Rom tangents (Track::smooth)."""
+    if not keys:
+        return base
+    i = next((j for j, (kf, _) in enumerate(keys) if kf > f), None)
+    if i is None:
+        return keys[-1][1]
+    if i == 0:
+        return keys[0][1]
+
+    def tangent(j):
+        a, b = max(j - 1, 0), min(j + 1, len(keys) - 1)
+        return (keys[b][1] - keys[a][1]) / float(keys[b][0] - keys[a][0])
+
+    (f0, p0), (f1, p1) = keys[i - 1], keys[i]
+    h = float(f1 - f0)
+    m0, m1 = tangent(i - 1) * h, tangent(i) * h
+    t = (f - f0) / h
+    t2, t3 = t * t, t * t * t
+    return (p0 * (2 * t3 - 3 * t2 + 1) + m0 * (t3 - 2 * t2 + t) + p1 * (-2 * t3 + 3 * t2)
+            + m1 * (t3 - t2))
+
+
+def _keys(table, name):
+    """(frame, value) of every key of `table` that gives `name`, in file order."""
+    out = []
+    for k in table.get("keys", []):
+        if name in k:
+            v = k[name]
+            out.append((int(k["frame"]), np.array(v, float) if isinstance(v, list) else float(v)))
+    return out
+
+
+def rotation_matrix(deg):
+    """Rotation about x, then y, then z (Mat3::from_rotation_z * y * x), degrees."""
+    rx, ry, rz = np.radians(np.asarray(deg, float))
+    cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
+    x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return z @ y @ x
+
+
+# ---------------------------------------------------------------------------------------
+# Reading the scene
+
+
+def _obj(path, field):
+    """Every face of an OBJ file, fan-triangulated (tobj's triangulate), as positions and
+    triangles; positions are the file's `v` lines (unreferenced ones are harmless)."""
+    verts, tris = [], []
+    try:
+        text = open(path, "rb").read().decode("utf-8", "replace")
+    except OSError as e:
+        raise ConvertError(f"{field}.file: cannot read {path}: {e}")
+    for n, line in enumerate(text.splitlines(), 1):
+        w = line.split()
+        if not w:
+            continue
+        if w[0] == "v":
+            verts.append([float(x) for x in w[1:4]])
+        elif w[0] == "f":
+            idx = []
+            for t in w[1:]:
+                i = int(t.split("/")[0])
+                idx.append(i - 1 if i > 0 else len(verts) + i)
+            if len(idx) < 3:
+                raise ConvertError(f"{field}.file: {path}: line {n}: a face of {len(idx)} vertices")
+            for k in range(1, len(idx) - 1):
+                tris.append([idx[0], idx[k], idx[k + 1]])
+        elif w[0] in ("l", "p"):
+            raise ConvertError(f"{field}.file: {path}: line {n}: `{w[0]}` is not rendered by restir")
+    return np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3)
+
+
+def _placed(m, field, scene_dir):
+    """A mesh's positions and triangles: inline, or read from its OBJ file and placed."""
+    if "file" not in m:
+        pos = np.array(m.get("positions", []), float).reshape(-1, 3)
+        tri = np.array(m.get("triangles", []), np.int64).reshape(-1, 3)
+        return pos, tri
+    file = m["file"]
+    ext = os.path.splitext(file)[1].lower()
+    if ext in (".gltf", ".glb"):
+        raise ConvertError(
+            f"{field}.file = {file!r}: glTF meshes are not converted (their node transforms "
+            "and file materials are not read here); convert the mesh to OBJ or inline it")
+    if ext != ".obj":
+        raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
+    if m.get("keys"):
+        raise ConvertError(
+            f"{field}.keys: keys on a mesh read from a file are not supported (restir turns it "
+            "about the mean of tobj's vertex list)")
+    if "material" not in m:
+        raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
+    pos, tri = _obj(os.path.join(scene_dir, file), field)
+    s = float(m.get("scale", 1.0))
+    r = rotation_matrix(m.get("rotation", [0, 0, 0]))
+    t = np.array(m.get("translation", [0, 0, 0]), float)
+    return pos @ (r * s).T + t, tri
+
+
+def _pose(obj, centre, frame):
+    """(rotation, translation) of a file object at `frame` (ObjectTracks::pose)."""
+    t = track_linear(_keys(obj, "translation"), frame, np.zeros(3))
+    r = rotation_matrix(track_linear(_keys(obj, "rotation"), frame, np.zeros(3)))
+    # x -> centre + t + R (x - centre)
+    return r, centre + t - r @ centre
+
+
+def read_scene(path, frame=None):
+    """The scene at `frame` (None: frame 0 of an animation) in plain arrays."""
+    with open(path, "rb") as fh:
+        try:
+            f = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as e:
+            raise ConvertError(f"not a TOML file: {e}")
+    scene_dir = os.path.dirname(os.path.abspath(path))
+    anim = f.get("animation")
+    if anim is None:
+        if frame not in (None, 0):
+            raise ConvertError(f"--frame {frame}: the scene has no [animation]")
+        fr = 0
+    else:
+        fr = min(int(frame or 0), int(anim["frames"]) - 1)
+    light_scale = float(f.get("light_scale", 1.0))
+    cam = f["camera"]
+    cam_out = {
+        "projection": cam["projection"],
+        "position": track_smooth(_keys(cam, "position"), fr, np.array(cam["position"], float)),
+        "look_at": track_smooth(_keys(cam, "look_at"), fr, np.array(cam["look_at"], float)),
+        "up": track_linear(_keys(cam, "up"), fr, np.array(cam["up"], float)),
+    }
+    if cam["projection"] == "perspective":
+        cam_out["fov_y"] = track_linear(_keys(cam, "fov_y"), fr, float(cam["fov_y"]))
+    else:
+        cam_out["view_width"] = track_linear(_keys(cam, "view_width"), fr, float(cam["view_width"]))
+
+    materials = {}
+    for name, m in f.get("materials", {}).items():
+        e = m.get("emission")
+        emission = None
+        if e is not None:
+            emission = np.array(e, float) * float(m.get("emission_strength", 1.0)) * light_scale
+            if not emission.any():
+                emission = None
+        ch = m.get("checker")
+        materials[name] = {
+            "albedo": np.array(m["albedo"], float),
+            "checker": None if ch is None else (np.array(ch["albedo"], float), float(ch["size"])),
+            "emission": emission,
+        }
+
+    spheres = []
+    for i, s in enumerate(f.get("spheres", [])):
+        c = np.array(s["center"], float)
+        if materials[s["material"]]["checker"] is not None:
+            raise ConvertError(
+                f"spheres[{i}].material = {s['material']!r}: a checker on a sphere (restir's "
+                "world-axis 3-D checker) has no Mitsuba texture here")
+        # Rotation is about the centre: only the translation moves a sphere.
+        r, t = _pose(s, c, fr)
+        spheres.append({"center": r @ c + t, "radius": float(s["radius"]), "material": s["material"]})
+
+    # Triangles: (material, p, u, v) per triangle, plus each object's pose.
+    tris = []
+    for i, q in enumerate(f.get("quads", [])):
+        o, u, v = (np.array(q[k], float) for k in ("origin", "edge_u", "edge_v"))
+        r, t = _pose(q, o + 0.5 * (u + v), fr)
+        o, u, v = r @ o + t, r @ u, r @ v
+        tris.append((q["material"], o, u, v, True))
+    for i, m in enumerate(f.get("meshes", [])):
+        field = f"meshes[{i}]"
+        pos, tri = _placed(m, field, scene_dir)
+        if len(tri) and (tri.min() < 0 or tri.max() >= len(pos)):
+            raise ConvertError(f"{field}.triangles: an index past the end of positions")
+        if "material" not in m:
+            raise ConvertError(f"{field}.material: missing")
+        centre = pos.mean(axis=0) if len(pos) else np.zeros(3)
+        r, t = _pose(m, centre, fr)
+        pos = pos @ r.T + t
+        for a, b, c in tri:
+            tris.append((m["material"], pos[a], pos[b] - pos[a], pos[c] - pos[a], False))
+
+    lights = []
+    for i, l in enumerate(f.get("lights", [])):
+        present = l.get("present")
+        if present and not any(a <= fr <= b for a, b in present):
+            continue
+        p = track_linear(_keys(l, "position"), fr, np.array(l["position"], float))
+        col = track_linear(_keys(l, "color"), fr, np.array(l["color"], float))
+        inten = track_linear(_keys(l, "intensity"), fr, float(l["intensity"]))
+        rgb = col * inten * light_scale
+        if rgb.any():
+            lights.append({"position": p, "intensity": rgb})
+
+    film = f["film"]
+    return {
+        "path": path, "frame": fr, "animated": anim is not None,
+        "size": (int(film["width"]), int(film["height"])), "exposure": float(film["exposure"]),
+        "camera": cam_out, "materials": materials, "spheres": spheres,
+        "triangles": tris, "lights": lights,
+    }
+
+
+# ---------------------------------------------------------------------------------------
+# Mitsuba scene
+
+
+def look_at_matrix(origin, target, up):
+    """Mitsuba's Transform4f.look_at: columns (left, up', dir, origin)."""
+    d = target - origin
+    d = d / np.linalg.norm(d)
+    left = np.cross(up, d)
+    left = left / np.linalg.norm(left)
+    new_up = np.cross(d, left)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = left, new_up, d, origin
+    return m
+
+
+def write_ply(path, positions, faces, uvs=None):
+    """Binary little-endian PLY: float x y z [u v], faces as uchar-int lists."""
+    positions = np.asarray(positions, "<f4")
+    faces = np.asarray(faces, "<i4")
+    head = ["ply", "format binary_little_endian 1.0", f"element vertex {len(positions)}",
+            "property float x", "property float y", "property float z"]
+    if uvs is not None:
+        head += ["property float u", "property float v"]
+    head += [f"element face {len(faces)}", "property list uchar int vertex_indices", "end_header"]
+    vert = positions if uvs is None else np.hstack([positions, np.asarray(uvs, "<f4")])
+    face = np.zeros(len(faces), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    face["n"], face["i"] = 3, faces
+    tmp = path + ".tmp"
+    with open(tmp, "wb") as fh:
+        fh.write(("\n".join(head) + "\n").encode())
+        fh.write(np.ascontiguousarray(vert, "<f4").tobytes())
+        fh.write(face.tobytes())
+    os.replace(tmp, path)
+
+
+def _rgb(v):
+    return {"type": "rgb", "value": [float(x) for x in v]}
+
+
+def _bsdf(m):
+    if m["checker"] is None:
+        refl = _rgb(m["albedo"])
+    else:
+        refl = {"type": "checkerboard", "color0": _rgb(m["albedo"]), "color1": _rgb(m["checker"][0])}
+    return {"type": "twosided", "material": {"type": "diffuse", "reflectance": refl}}
+
+
+def _material_mesh(m, items):
+    """One material's triangles as (positions, faces, uvs or None)."""
+    if m["checker"] is not None:
+        # Unshared vertices: each triangle has its own uvs, (a |u|, b |v|) / (2 s).
+        s = m["checker"][1]
+        pos, uv = [], []
+        for _, o, u, v, quad in items:
+            lu, lv = np.linalg.norm(u) / (2 * s), np.linalg.norm(v) / (2 * s)
+            if quad:
+                pos += [o, o + u, o + u + v, o, o + u + v, o + v]
+                uv += [(0, 0), (lu, 0), (lu, lv), (0, 0), (lu, lv), (0, lv)]
+            else:
+                pos += [o, o + u, o + v]
+                uv += [(0, 0), (lu, 0), (0, lv)]
+        n = len(pos)
+        return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float)
+    pos = []
+    for _, o, u, v, quad in items:
+        if quad:
+            pos += [o, o + u, o + u + v, o, o + u + v, o + v]
+        else:
+            pos += [o, o + u, o + v]
+    n = len(pos)
+    return np.array(pos), np.arange(n).reshape(-1, 3), None
+
+
+def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None):
+    """The scene as a Mitsuba 3 dict (to_world as 4x4 lists; see for_load_dict)."""
+    sc = scene or read_scene(path, frame)
+    w, h = size or sc["size"]
+    stem = os.path.splitext(os.path.basename(path))[0]
+    mesh_dir = os.path.abspath(mesh_dir or os.path.join("out", "mitsuba", "meshes", stem))
+    os.makedirs(mesh_dir, exist_ok=True)
+    cam = sc["camera"]
+    world = look_at_matrix(cam["position"], cam["look_at"], cam["up"])
+    # Scene extent, for the clip planes.
+    pts = [cam["position"]] + [s["center"] for s in sc["spheres"]] + [t[1] for t in sc["triangles"]]
+    pts += [l["position"] for l in sc["lights"]]
+    extent = max(1e-6, float(np.max(np.abs(np.array(pts) - cam["position"]))) * 4 + 1.0)
+    sensor = {
+        "type": "perspective" if cam["projection"] == "perspective" else "orthographic",
+        "near_clip": extent * 1e-7, "far_clip": extent * 10,
+        "sampler": {"type": "independent", "sample_count": int(spp)},
+        "film": {"type": "hdrfilm", "width": int(w), "height": int(h), "pixel_format": "rgb",
+                 "rfilter": {"type": "box"}},
+    }
+    if cam["projection"] == "perspective":
+        sensor["fov"], sensor["fov_axis"] = float(cam["fov_y"]), "y"
+    else:
+        half = cam["view_width"] / 2
+        world = world @ np.diag([half, half, 1.0, 1.0])
+    sensor["to_world"] = world.tolist()
+    d = {"type": "scene", "integrator": {"type": "direct"}, "sensor": sensor}
+    for k, s in enumerate(sc["spheres"]):
+        m = sc["materials"][s["material"]]
+        d[f"sphere_{k}"] = {"type": "sphere", "center": [float(x) for x in s["center"]],
+                            "radius": s["radius"], "bsdf": _bsdf(m)}
+    by_mat = {}
+    for t in sc["triangles"]:
+        by_mat.setdefault(t[0], []).append(t)
+    for k, (name, items) in enumerate(sorted(by_mat.items())):
+        m = sc["materials"][name]
+        pos, faces, uv = _material_mesh(m, items)
+        safe = "".join(c if c.isalnum() else "_" for c in name)
+        file = os.path.join(mesh_dir, f"{k:03d}_{safe}.ply")
+        write_ply(file, pos, faces, uv)
+        shape = {"type": "ply", "filename": file, "face_normals": True, "bsdf": _bsdf(m)}
+        if m["emission"] is not None:
+            shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
+        d[f"mesh_{k:03d}_{safe}"] = shape
+    for k, l in enumerate(sc["lights"]):
+        d[f"light_{k}"] = {"type": "point", "position": [float(x) for x in l["position"]],
+                           "intensity": _rgb(l["intensity"])}
+    return d
+
+
+def for_load_dict(d, mi):
+    """Turns the 4x4 `to_world` lists into mi.ScalarTransform4f, in place."""
+    for k, v in d.items():
+        if isinstance(v, dict):
+            for_load_dict(v, mi)
+        elif k == "to_world":
+            d[k] = mi.ScalarTransform4f(v)
+    return d
+
+
+def to_xml(d):
+    """Mitsuba 3 XML (version 3.0.0) of a dict from mitsuba_dict."""
+    out = ['<?xml version="1.0" encoding="utf-8"?>', '<scene version="3.0.0">']
+
+    def fmt(x):
+        return repr(float(x))
+
+    def emit(name, v, ind):
+        pad = "    " * ind
+        nm = f' name="{name}"' if name else ""
+        if isinstance(v, dict) and v.get("type") == "rgb":
+            out.append(f'{pad}<rgb{nm} value="{", ".join(fmt(x) for x in v["value"])}"/>')
+        elif isinstance(v, dict):
+            tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
+                   "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
+                   "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf",
+                   "checkerboard": "texture", "area": "emitter", "point": "emitter",
+                   "sphere": "shape", "ply": "shape"}[v["type"]]
+            out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')
+            for k, x in v.items():
+                if k != "type":
+                    emit(k, x, ind + 1)
+            out.append(f"{pad}</{tag}>")
+        elif name == "to_world":
+            flat = " ".join(fmt(x) for row in v for x in row)
+            out.append(f'{pad}<transform{nm}><matrix value="{flat}"/></transform>')
+        elif isinstance(v, bool):
+            out.append(f'{pad}<boolean{nm} value="{str(v).lower()}"/>')
+        elif isinstance(v, int):
+            out.append(f'{pad}<integer{nm} value="{v}"/>')
+        elif isinstance(v, float):
+            out.append(f'{pad}<float{nm} value="{fmt(v)}"/>')
+        elif isinstance(v, str):
+            out.append(f'{pad}<string{nm} value="{v}"/>')
+        elif isinstance(v, list):
+            out.append(f'{pad}<point{nm} x="{fmt(v[0])}" y="{fmt(v[1])}" z="{fmt(v[2])}"/>')
+        else:
+            raise TypeError(f"{name}: {v!r}")
+
+    for k, v in d.items():
+        if k != "type":
+            emit(None, v, 1)
+    out.append("</scene>")
+    return "\n".join(out) + "\n"
+
+
+def parse_size(s):
+    try:
+        w, h = (int(x) for x in s.lower().split("x"))
+        assert w > 0 and h > 0
+        return w, h
+    except (ValueError, AssertionError):
+        raise argparse.ArgumentTypeError(f"--size {s!r}: expected WxH, e.g. 128x128")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scene")
+    ap.add_argument("--size", type=parse_size, help="image size WxH (default: the scene's film)")
+    ap.add_argument("--frame", type=int, help="frame of an animated scene (default 0)")
+    ap.add_argument("--spp", type=int, default=64, help="samples per pixel in the XML (default 64)")
+    ap.add_argument("--mesh-dir", help="where the PLY meshes go (default out/mitsuba/meshes/NAME)")
+    a = ap.parse_args(argv)
+    try:
+        d = mitsuba_dict(a.scene, a.size, a.frame, a.spp, a.mesh_dir)
+    except (ConvertError, OSError, KeyError) as e:
+        sys.exit(f"convert.py: {a.scene}: {e}")
+    sys.stdout.write(to_xml(d))
+
+
+if __name__ == "__main__":
+    main()
