@@ -7,6 +7,9 @@
 //! `bad_flag_combinations_are_refused_cleanly` in `tests/fuzz_inputs.rs` (`--max-memory
 //! 1K`), not repeated here.
 
+#[allow(dead_code)]
+mod hostile;
+
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -62,25 +65,9 @@ fn refused(
     let o = command(args, limit).output().expect("the binary runs");
     let took = start.elapsed();
     let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{what}: exit {:?}: {err}",
-        o.status
-    );
-    assert!(!err.contains("panicked"), "{what}: {err}");
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{what}: not one line: {err}");
-    assert!(
-        lines[0].len() < 300,
-        "{what}: {} characters",
-        lines[0].len()
-    );
-    for n in names {
-        assert!(lines[0].contains(n), "{what}: `{n}` not named: {err}");
-    }
+    let line = hostile::one_line_refusal(what, o.status.code(), &err, names);
     assert!(took < Duration::from_secs(3), "{what}: took {took:?}");
-    lines[0].to_string()
+    line
 }
 
 /// A 8000x8000 run (about 12 GiB on the twin) under 1 GiB of address space or data, on

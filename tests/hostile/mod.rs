@@ -105,6 +105,14 @@ pub fn refused_args(what: &str, args: &[&str], names: &[&str]) {
     ));
     let (code, err, took) = run(what, args, &log);
     let _ = std::fs::remove_file(&log);
+    let line = one_line_refusal(what, code, &err, names);
+    assert!(took < PROMPT, "{what}: took {took:?}");
+    println!("{what} ({took:.0?}): {line}");
+}
+
+/// Exit 2, no panic, and one line under 300 characters holding every one of `names`:
+/// that line.
+pub fn one_line_refusal(what: &str, code: Option<i32>, err: &str, names: &[&str]) -> String {
     assert_eq!(code, Some(2), "{what}: exit {code:?}: {err}");
     assert!(!err.contains("panicked"), "{what}: {err}");
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
@@ -117,8 +125,7 @@ pub fn refused_args(what: &str, args: &[&str], names: &[&str]) {
     for name in names {
         assert!(lines[0].contains(name), "{what}: `{name}` not named: {err}");
     }
-    assert!(took < PROMPT, "{what}: took {took:?}");
-    println!("{what} ({took:.0?}): {}", lines[0]);
+    lines[0].to_string()
 }
 
 /// `refused_args` for a render of the scene in `dir`.
