@@ -39,6 +39,10 @@ pub enum Command {
     /// SSIM), OUT/sweep.md (equal-error, same-candidate-count and equal-time tables) and
     /// PNG plots.
     Sweep(SweepArgs),
+    /// Combine the shard folders of one `verify --shard K/N` or `sweep --shard K/N` (all
+    /// N of them, any order) into exactly the result one run would have written
+    /// (docs/sharding.md: the shards as a Kubernetes Indexed Job or a Slurm job array).
+    Merge(MergeArgs),
     /// Write the many-lights scene (scenes/many_lights.toml has 4,096 lights) with any
     /// number of lights, for scaling runs, to standard output or --out.
     GenManyLights {
@@ -128,6 +132,10 @@ pub struct VerifyArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Do only shard K of N (0 <= K < N) of the work and write it to --out for
+    /// `restir merge`: each shard can run on its own machine (docs/sharding.md).
+    #[arg(long, value_parser = restir::shard::parse, value_name = "K/N")]
+    pub shard: Option<restir::shard::Shard>,
     #[command(flatten)]
     pub mode: ModeArgs,
 }
@@ -151,8 +159,22 @@ pub struct SweepArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Do only shard K of N (0 <= K < N) of the work and write it to --out for
+    /// `restir merge`: each shard can run on its own machine (docs/sharding.md).
+    #[arg(long, value_parser = restir::shard::parse, value_name = "K/N")]
+    pub shard: Option<restir::shard::Shard>,
     #[command(flatten)]
     pub mode: ModeArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The shard folders (each one's --out).
+    #[arg(required = true, num_args = 1..)]
+    pub shards: Vec<PathBuf>,
+    /// Output folder: what the unsharded command writes there.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug)]

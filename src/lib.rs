@@ -3,5 +3,6 @@
 
 pub mod artefacts;
 pub mod render;
+pub mod shard;
 pub mod sweep;
 pub mod verify;

@@ -45,6 +45,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Verify(args)) => commands::verify::verify(args),
         Some(Command::Sweep(args)) => commands::sweep::sweep(args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Merge(args)) => commands::merge::merge(args),
         Some(Command::GenManyLights {
             count,
             out,

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 pub mod accumulate;
 pub mod gen_many_lights;
+pub mod merge;
 pub mod render;
 pub mod sweep;
 pub mod verify;

@@ -4,10 +4,13 @@ use super::prepare;
 use crate::cli::VerifyArgs;
 use crate::output::Staged;
 use crate::progress::Progress;
+use crate::report::UsageError;
 use crate::report::{adapter_of, write_json};
 use anyhow::Result;
 use restir::render::Renderer;
-use restir::verify::{VerifyOutput, VerifyReport};
+use restir::shard::Manifest;
+use restir::verify::shard::VerifyMeta;
+use restir::verify::{Checked, FrameCheck, Sums, VerifyOutput, VerifyReport, Work, BLOCK_RUNS};
 use std::process::ExitCode;
 
 pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
@@ -15,9 +18,16 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let staged = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Verify(&args))?;
+    let blocks = restir::verify::block_count(args.runs);
+    if let Some(s) = args.shard.filter(|s| s.count > blocks) {
+        return Err(UsageError(format!(
+            "--shard {}/{}: {} runs make {blocks} blocks of {BLOCK_RUNS}, at most one a shard",
+            s.index, s.count, args.runs
+        ))
+        .into());
+    }
     let ctx = args.mode.gpu()?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
-    let progress = Progress::new(args.runs as usize, "runs");
     // An animation is checked at every frame, each against its own reference: all of its
     // frames unless told otherwise.
     let animated = scene.animation.is_some();
@@ -26,25 +36,94 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         true => (0..frames).collect(),
         false => vec![frames - 1],
     };
-    let outs = restir::verify::verify_frames(
-        &mut renderer,
-        &scene,
-        &settings,
-        args.runs,
-        frames,
-        (width, height),
-        &check,
-        |r| progress.set(r as usize),
-    )?;
-    progress.finish();
-    println!(
-        "{} {}x{}, {} runs x {} frames on {}",
-        scene.path.display(),
+    let meta = VerifyMeta {
+        checked: Checked {
+            scene: scene.path.display().to_string(),
+            settings: settings.clone(),
+            backend: renderer.backend(),
+            check,
+        },
         width,
         height,
-        args.runs,
+        runs: args.runs,
         frames,
-        adapter_of(&ctx)
+        animated,
+    };
+    let adapter = adapter_of(&ctx);
+    let work = Work {
+        settings: &settings,
+        runs: args.runs,
+        frames,
+        check: &meta.checked.check,
+        blocks: args.shard.map_or(0..blocks, |s| s.part(blocks)),
+    };
+    let checks = restir::verify::frame_checks(&scene, &settings, (width, height), work.check);
+    let runs = work.blocks.start * BLOCK_RUNS..(work.blocks.end * BLOCK_RUNS).min(args.runs);
+    let progress = Progress::new(runs.len(), "runs");
+    let mut kept: Vec<Vec<Sums>> = Vec::new();
+    let mut totals: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
+    let sharded = args.shard.is_some();
+    restir::verify::render_blocks(
+        &mut renderer,
+        &scene,
+        &work,
+        &checks,
+        |r| progress.set(r as usize),
+        |k, b| match sharded {
+            true if k == 0 => kept.push(vec![b]),
+            true => kept.last_mut().expect("a block").push(b),
+            false => totals[k].combine(&b),
+        },
+    )?;
+    progress.finish();
+    if let Some(shard) = args.shard {
+        let m = Manifest {
+            command: "verify".into(),
+            shard,
+            version: env!("CARGO_PKG_VERSION").into(),
+            adapter,
+            meta,
+        };
+        return write_shard(staged, &m, (&checks, &kept), runs, &args.out);
+    }
+    let outs = restir::verify::outputs(&meta.checked, &checks, &totals);
+    conclude(staged, &meta, &adapter, &outs)
+}
+
+/// A shard's folder: its runs' sums and references, for `restir merge`.
+fn write_shard(
+    staged: Staged,
+    m: &Manifest<VerifyMeta>,
+    (checks, kept): (&[FrameCheck], &[Vec<Sums>]),
+    runs: std::ops::Range<u32>,
+    out: &std::path::Path,
+) -> Result<ExitCode> {
+    restir::verify::shard::write(staged.dir(), m, checks, kept)?;
+    staged.commit()?;
+    println!(
+        "shard {}/{}: runs {}..{} of {} written to {}; combine the shards with `restir merge`",
+        m.shard.index,
+        m.shard.count,
+        runs.start,
+        runs.end,
+        m.meta.runs,
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints and writes the check of every frame (a run's, or merged shards'); exits 0 on
+/// PASS, 3 on FAIL.
+pub fn conclude(
+    staged: Staged,
+    meta: &VerifyMeta,
+    adapter: &str,
+    outs: &[VerifyOutput],
+) -> Result<ExitCode> {
+    let animated = meta.animated;
+    println!(
+        "{} {}x{}, {} runs x {} frames on {}",
+        meta.checked.scene, meta.width, meta.height, meta.runs, meta.frames, adapter
     );
     let failing: Vec<u32> = outs
         .iter()
@@ -52,7 +131,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         .map(|o| o.report.frames)
         .collect();
     if animated {
-        print_frames(&outs);
+        print_frames(outs);
     }
     // The details of the first failing frame, or of the last.
     let out = outs
@@ -64,8 +143,8 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     }
     print_detail(&out.report);
     let verdict = if failing.is_empty() { "PASS" } else { "FAIL" };
-    write_verdict(&staged, verdict, &failing, &outs, out, animated)?;
-    write_images(&staged, (width, height), out)?;
+    write_verdict(&staged, verdict, &failing, outs, out, animated)?;
+    write_images(&staged, (meta.width, meta.height), out)?;
     staged.commit()?;
     Ok(if verdict == "PASS" {
         ExitCode::SUCCESS

@@ -50,11 +50,15 @@ const GPU_FIXED: u64 = 160 * MIB;
 /// render at 16x16 (cold shader cache).
 const SWEEP_PIPELINES: u64 = 64 * MIB;
 /// One checked frame of `restir verify` (`src/verify/frame.rs`, `FrameCheck`): the
-/// reference (16), its four f64 channels and their standard errors (2 x 32), the
-/// luminance (8), three region indices (3 x 8), the f64 sum and sum of squares (16),
-/// the first run's channels (32), the RGB sums (24) and two flags; then what its result
-/// adds (the mean image, z-scores and mismatch flags: 21) while the others still stand.
-const VERIFY_FRAME: u64 = 208;
+/// reference and its standard errors (2 x 16), their four f64 channels (2 x 32), the
+/// luminance (8), three region indices (3 x 8); the runs' sums in total and of the block
+/// being rendered (2 x `VERIFY_SUMS`); then what its result adds (the mean image, z-scores
+/// and mismatch flags: 21) while the others still stand.
+const VERIFY_FRAME: u64 = 128 + 2 * VERIFY_SUMS + 21;
+/// A block's sums (`src/verify/sums.rs`, `Sums`): the f64 sum and sum of squares (16),
+/// the first run's channels (32), the RGB sums (24) and two flags. A shard keeps each of
+/// its blocks' and their bytes for the file, and the references' (64).
+const VERIFY_SUMS: u64 = 74;
 /// ... and the largest passing allocation: reading the cached reference (its file's
 /// bytes and their copy, 2 x 32, and the image and standard errors split off, 32).
 const VERIFY_TRANSIENT: u64 = 96;
@@ -118,7 +122,11 @@ pub fn estimate(
                 true => a.frames.or(scene.frames()).unwrap_or(4) as u64,
                 false => 1,
             };
-            readback + checked * VERIFY_FRAME + VERIFY_TRANSIENT
+            let blocks = a.shard.map_or(0, |k| {
+                k.part(restir::verify::block_count(a.runs)).len() as u64
+            });
+            let shard = a.shard.map_or(0, |_| 2 * blocks * VERIFY_SUMS + 64);
+            readback + checked * (VERIFY_FRAME + shard) + VERIFY_TRANSIENT
         }
         Work::Sweep(a) => {
             // A reference for each frame of an animation, the frame's accumulated image

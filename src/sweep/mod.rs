@@ -9,6 +9,7 @@ use restir_frame::{Mis, Settings};
 use restir_scene::Scene;
 
 pub mod animated;
+pub mod shard;
 mod tables;
 pub use tables::{tables, write, write_rows};
 
@@ -24,7 +25,7 @@ pub struct Method {
     pub frames: u32,
 }
 
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Row {
     pub method: String,
     pub family: String,

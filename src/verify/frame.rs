@@ -3,32 +3,28 @@
 
 use super::regions::{channels, channels_se, Regions, CHANNELS};
 use super::rule::*;
+use super::sums::Sums;
 use super::*;
 
-pub(super) struct FrameCheck {
+pub struct FrameCheck {
     w: u32,
     h: u32,
     reference: Vec<[f32; 4]>,
+    std_error: Vec<[f32; 4]>,
     ref_ch: Vec<[f64; CHANNELS]>,
     ref_se: Vec<[f64; CHANNELS]>,
     lum_ref: Vec<f64>,
     image: Regions,
     blocks: Regions,
     tiles: Regions,
-    sum: Vec<f64>,
-    sum2: Vec<f64>,
-    first: Vec<[f64; CHANNELS]>,
-    all_equal: Vec<bool>,
-    rgb_sum: Vec<[f64; 3]>,
-    non_finite: Vec<bool>,
 }
 
 impl FrameCheck {
     pub fn new(r: restir_cpu::reference::Reference, w: u32, h: u32) -> Self {
         let n = (w * h) as usize;
-        let reference = r.image;
+        let (reference, std_error) = (r.image, r.std_error);
         let ref_ch: Vec<[f64; CHANNELS]> = reference.iter().map(channels).collect();
-        let ref_se: Vec<[f64; CHANNELS]> = r.std_error.iter().map(channels_se).collect();
+        let ref_se: Vec<[f64; CHANNELS]> = std_error.iter().map(channels_se).collect();
         let lum_ref: Vec<f64> = ref_ch.iter().map(|c| c[0]).collect();
         let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
         let (bw, bh) = (w.div_ceil(BLOCKS), h.div_ceil(BLOCKS));
@@ -54,67 +50,49 @@ impl FrameCheck {
             &ref_ch,
             &ref_se,
         );
-        let (sum, sum2) = (vec![0.0f64; n], vec![0.0f64; n]);
-        let first = vec![[0.0f64; CHANNELS]; n];
-        let all_equal = vec![true; n];
-        let rgb_sum = vec![[0.0f64; 3]; n];
-        let non_finite = vec![false; n];
         FrameCheck {
             w,
             h,
             reference,
+            std_error,
             ref_ch,
             ref_se,
             lum_ref,
             image,
             blocks,
             tiles,
-            sum,
-            sum2,
-            first,
-            all_equal,
-            rgb_sum,
-            non_finite,
         }
     }
 
-    pub fn add_run(&mut self, r: u32, img: &[[f32; 4]]) {
-        let n = self.sum.len();
-        let mut values = vec![[0.0f64; CHANNELS]; n];
-        for (i, p) in img.iter().enumerate() {
-            if !p.iter().all(|c| c.is_finite()) {
-                self.non_finite[i] = true;
-                continue;
-            }
-            let v = channels(p);
-            self.sum[i] += v[0];
-            self.sum2[i] += v[0] * v[0];
-            if r == 0 {
-                self.first[i] = v;
-            } else if v != self.first[i] {
-                self.all_equal[i] = false;
-            }
-            for c in 0..3 {
-                self.rgb_sum[i][c] += p[c] as f64;
-            }
-            values[i] = v;
-        }
-        self.image.add_run(&values);
-        self.blocks.add_run(&values);
-        self.tiles.add_run(&values);
+    /// The reference the runs are checked against: image and standard errors.
+    pub fn reference(&self) -> [&[[f32; 4]]; 2] {
+        [&self.reference, &self.std_error]
     }
 
-    pub fn finish(self, runs: u32) -> VerifyOutput {
+    /// Empty sums for this frame's runs.
+    pub fn sums(&self) -> Sums {
+        Sums::new(self.lum_ref.len(), [&self.image, &self.blocks, &self.tiles])
+    }
+
+    pub fn add_run(&self, s: &mut Sums, img: &[[f32; 4]]) {
+        let values = s.add_pixels(img);
+        self.image.add_run(&mut s.image, &values);
+        self.blocks.add_run(&mut s.blocks, &values);
+        self.tiles.add_run(&mut s.tiles, &values);
+    }
+
+    pub fn finish(&self, s: &Sums) -> VerifyOutput {
+        let runs = s.runs;
         let k = runs as f64;
-        let pixels = self.pixel_stats(k);
-        let regions = region_stats(&self.image, &self.blocks, &self.tiles, k);
-        let mean_img: Vec<[f32; 4]> = self
+        let pixels = self.pixel_stats(s, k);
+        let regions = region_stats([&self.image, &self.blocks, &self.tiles], s, k);
+        let mean_img: Vec<[f32; 4]> = s
             .rgb_sum
             .iter()
             .map(|c| [(c[0] / k) as f32, (c[1] / k) as f32, (c[2] / k) as f32, 1.0])
             .collect();
         let rel_mse = restir_eval::error_metrics(&mean_img, &self.reference).rel_mse;
-        let non_finite_pixels = self.non_finite.iter().filter(|&&b| b).count();
+        let non_finite_pixels = s.non_finite.iter().filter(|&&b| b).count();
         let reasons = reasons(&pixels, &regions, non_finite_pixels);
         let verdict = if reasons.is_empty() { "PASS" } else { "FAIL" };
         let (ratios, ratio_se) = (regions.ratios, regions.ratio_se);
@@ -140,7 +118,7 @@ impl FrameCheck {
             detectable_block_bias: block_power(&regions.block_rel_se()),
             unlit_pixels: pixels.unlit,
             unlit_energy_share: pixels.unlit_energy_share,
-            pixels: self.sum.len(),
+            pixels: s.sum.len(),
             zero_variance_exact: pixels.zv_exact,
             zero_variance_mismatch: pixels.zv_mismatch,
             z_pixels,
@@ -160,7 +138,7 @@ impl FrameCheck {
         };
         VerifyOutput {
             report,
-            reference: self.lum_ref,
+            reference: self.lum_ref.clone(),
             z: pixels.z,
             zero_variance_mismatch: pixels.mismatch,
             mean: mean_img,
@@ -169,8 +147,8 @@ impl FrameCheck {
 
     /// Every pixel's z-score, or, where the runs leave no variance to scale by, whether
     /// its one value is the reference's.
-    fn pixel_stats(&self, k: f64) -> PixelStats {
-        let n = self.sum.len();
+    fn pixel_stats(&self, s: &Sums, k: f64) -> PixelStats {
+        let n = s.sum.len();
         let mut p = PixelStats {
             z: vec![0.0f32; n],
             mismatch: vec![false; n],
@@ -181,13 +159,13 @@ impl FrameCheck {
         let close = |a: f64, b: f64, e: f64| {
             (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + BLOCK_Z * e + 1e-30
         };
-        let (ref_ch, ref_se, first) = (&self.ref_ch, &self.ref_se, &self.first);
+        let (ref_ch, ref_se, first) = (&self.ref_ch, &self.ref_se, &s.first);
         for i in 0..n {
-            if self.non_finite[i] {
+            if s.non_finite[i] {
                 continue;
             }
-            let (mean, se) = stats(self.sum[i], self.sum2[i], k);
-            if self.all_equal[i] || se == 0.0 {
+            let (mean, se) = stats(s.sum[i], s.sum2[i], k);
+            if s.all_equal[i] || se == 0.0 {
                 if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c], ref_se[i][c])) {
                     p.zv_exact += 1;
                 } else {
@@ -258,20 +236,20 @@ impl RegionStats {
     }
 }
 
-fn region_stats(image: &Regions, blocks: &Regions, tiles: &Regions, k: f64) -> RegionStats {
+fn region_stats([image, blocks, tiles]: [&Regions; 3], s: &Sums, k: f64) -> RegionStats {
     // Energy ratios per channel: the image region's mean over the reference's.
-    let whole = image.z(k)[0];
+    let whole = image.z(&s.image, k)[0];
     let ratio = |c: usize| {
-        let (mean, _) = stats(image.sum[0][c], image.sum2[0][c], k);
+        let (mean, _) = stats(s.image.sum[0][c], s.image.sum2[0][c], k);
         mean / image.reference[0][c]
     };
-    let block_z = blocks.z(k);
+    let block_z = blocks.z(&s.blocks, k);
     let block_z_max = block_z
         .iter()
         .flatten()
         .map(|(z, _)| z.abs())
         .fold(0.0, f64::max);
-    let tile_z = tiles.z(k);
+    let tile_z = tiles.z(&s.tiles, k);
     let ntiles = tile_z.len();
     let tile_above: [usize; CHANNELS] =
         std::array::from_fn(|c| tile_z.iter().filter(|t| t[c].0.abs() > TILE_Z).count());
@@ -285,7 +263,7 @@ fn region_stats(image: &Regions, blocks: &Regions, tiles: &Regions, k: f64) -> R
         .filter(|z| z.is_finite())
         .collect();
     RegionStats {
-        image_sum: image.sum[0],
+        image_sum: s.image.sum[0],
         image_reference: image.reference[0],
         ratios: std::array::from_fn(ratio),
         ratio_se: std::array::from_fn(|c| whole[c].1),

@@ -13,11 +13,14 @@ use restir_scene::Scene;
 pub mod cache;
 mod frame;
 mod images;
-use frame::FrameCheck;
+pub use frame::FrameCheck;
 mod regions;
 pub mod rule;
+pub mod shard;
+mod sums;
 pub use images::{error_image, z_image, ERROR_SCALE};
 pub use rule::RULE;
+pub use sums::{Sums, BLOCK_RUNS};
 
 /// Side of the square tiles whose means give the tile z-scores.
 pub const TILE: u32 = 4;
@@ -119,14 +122,65 @@ pub fn verify_frames(
     settings: &Settings,
     runs: u32,
     frames: u32,
+    size: (u32, u32),
+    check: &[u32],
+    progress: impl FnMut(u32),
+) -> Result<Vec<VerifyOutput>> {
+    let checks = frame_checks(scene, settings, size, check);
+    let mut totals: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
+    let work = Work {
+        settings,
+        runs,
+        frames,
+        check,
+        blocks: 0..block_count(runs),
+    };
+    render_blocks(renderer, scene, &work, &checks, progress, |k, b| {
+        totals[k].combine(&b)
+    })?;
+    let meta = Checked {
+        scene: scene.path.display().to_string(),
+        settings: settings.clone(),
+        backend: renderer.backend(),
+        check: check.to_vec(),
+    };
+    Ok(outputs(&meta, &checks, &totals))
+}
+
+/// What a checked frame's report names besides its numbers.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Checked {
+    pub scene: String,
+    pub settings: Settings,
+    pub backend: crate::render::Backend,
+    /// The checked frames (indices).
+    pub check: Vec<u32>,
+}
+
+/// The check of every frame from its runs' sums.
+pub fn outputs(meta: &Checked, checks: &[FrameCheck], totals: &[Sums]) -> Vec<VerifyOutput> {
+    checks
+        .iter()
+        .zip(totals)
+        .zip(&meta.check)
+        .map(|((c, t), &f)| {
+            let mut out = c.finish(t);
+            let rep = &mut out.report;
+            (rep.scene, rep.runs, rep.frames) = (meta.scene.clone(), t.runs, f + 1);
+            (rep.settings, rep.backend) = (meta.settings.clone(), meta.backend);
+            out
+        })
+        .collect()
+}
+
+/// Each checked frame's reference, as the runs will be checked against it.
+pub fn frame_checks(
+    scene: &Scene,
+    settings: &Settings,
     (w, h): (u32, u32),
     check: &[u32],
-    mut progress: impl FnMut(u32),
-) -> Result<Vec<VerifyOutput>> {
-    if runs < 2 {
-        bail!("--runs must be at least 2 to estimate a variance");
-    }
-    let mut checks: Vec<FrameCheck> = check
+) -> Vec<FrameCheck> {
+    check
         .iter()
         .map(|&f| {
             let at = scene.at(f);
@@ -134,32 +188,55 @@ pub fn verify_frames(
             let r = cache::reference_cached(&at, &u, REFERENCE_SAMPLES);
             FrameCheck::new(r, w, h)
         })
-        .collect();
-    for r in 0..runs {
-        let s = Settings {
-            seed: settings.seed.wrapping_add(r),
-            ..settings.clone()
-        };
-        renderer.reset()?;
-        for f in 0..frames {
-            renderer.frame(scene, &s, f)?;
-            if let Some(k) = check.iter().position(|&c| c == f) {
-                let img = renderer.image()?;
-                checks[k].add_run(r, &img);
-            }
-        }
-        progress(r + 1);
+        .collect()
+}
+
+/// The runs one process renders: the blocks of `BLOCK_RUNS` runs in `blocks`.
+pub struct Work<'a> {
+    pub settings: &'a Settings,
+    pub runs: u32,
+    pub frames: u32,
+    pub check: &'a [u32],
+    pub blocks: std::ops::Range<u32>,
+}
+
+/// The number of blocks `runs` runs make (the last may be short).
+pub fn block_count(runs: u32) -> u32 {
+    runs.div_ceil(BLOCK_RUNS)
+}
+
+/// Renders the runs of `work.blocks`, handing every block's sums of checked frame k to
+/// `keep(k, sums)`, in block order.
+pub fn render_blocks(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    work: &Work,
+    checks: &[FrameCheck],
+    mut progress: impl FnMut(u32),
+    mut keep: impl FnMut(usize, Sums),
+) -> Result<()> {
+    if work.runs < 2 {
+        bail!("--runs must be at least 2 to estimate a variance");
     }
-    let backend = renderer.backend();
-    Ok(checks
-        .into_iter()
-        .zip(check)
-        .map(|(c, &f)| {
-            let mut out = c.finish(runs);
-            let rep = &mut out.report;
-            (rep.scene, rep.runs, rep.frames) = (scene.path.display().to_string(), runs, f + 1);
-            (rep.settings, rep.backend) = (settings.clone(), backend);
-            out
-        })
-        .collect())
+    let mut done = 0;
+    for b in work.blocks.clone() {
+        let mut sums: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
+        for r in b * BLOCK_RUNS..((b + 1) * BLOCK_RUNS).min(work.runs) {
+            let s = Settings {
+                seed: work.settings.seed.wrapping_add(r),
+                ..work.settings.clone()
+            };
+            renderer.reset()?;
+            for f in 0..work.frames {
+                renderer.frame(scene, &s, f)?;
+                if let Some(k) = work.check.iter().position(|&c| c == f) {
+                    checks[k].add_run(&mut sums[k], &renderer.image()?);
+                }
+            }
+            done += 1;
+            progress(done);
+        }
+        sums.into_iter().enumerate().for_each(|(k, s)| keep(k, s));
+    }
+    Ok(())
 }

@@ -6,13 +6,11 @@ use super::rule::{stats, z_score};
 /// The channels ruled on: luminance, then R, G, B.
 pub const CHANNELS: usize = 4;
 
-/// Per-run means over regions (the image, blocks or tiles) in every channel, summed over
-/// runs.
+/// A partition of the image into regions (the image, blocks or tiles) with each region's
+/// reference mean in every channel.
 pub struct Regions {
     of: Vec<usize>,
     count: Vec<f64>,
-    pub sum: Vec<[f64; CHANNELS]>,
-    pub sum2: Vec<[f64; CHANNELS]>,
     pub reference: Vec<[f64; CHANNELS]>,
     /// The variance of each region's reference mean (pixels' errors independent).
     pub ref_var: Vec<[f64; CHANNELS]>,
@@ -28,8 +26,6 @@ impl Regions {
     ) -> Regions {
         let mut r = Regions {
             count: vec![0.0; regions],
-            sum: vec![[0.0; CHANNELS]; regions],
-            sum2: vec![[0.0; CHANNELS]; regions],
             reference: vec![[0.0; CHANNELS]; regions],
             ref_var: vec![[0.0; CHANNELS]; regions],
             of,
@@ -51,7 +47,16 @@ impl Regions {
         }
         r
     }
-    pub fn add_run(&mut self, values: &[[f64; CHANNELS]]) {
+    pub fn sums(&self) -> RegionSums {
+        let zero = vec![[0.0; CHANNELS]; self.count.len()];
+        RegionSums {
+            sum: zero.clone(),
+            sum2: zero,
+        }
+    }
+
+    /// Adds one run's region means (from its pixels' `values`) to `s`.
+    pub fn add_run(&self, s: &mut RegionSums, values: &[[f64; CHANNELS]]) {
         let mut run = vec![[0.0; CHANNELS]; self.count.len()];
         for (i, v) in values.iter().enumerate() {
             for c in 0..CHANNELS {
@@ -61,18 +66,18 @@ impl Regions {
         for (g, m) in run.iter().enumerate() {
             for c in 0..CHANNELS {
                 let mean = m[c] / self.count[g].max(1.0);
-                self.sum[g][c] += mean;
-                self.sum2[g][c] += mean * mean;
+                s.sum[g][c] += mean;
+                s.sum2[g][c] += mean * mean;
             }
         }
     }
     /// (z, relative standard error of the runs' mean over the reference) of every region
     /// and channel; both count the reference's error too.
-    pub fn z(&self, k: f64) -> Vec<[(f64, f64); CHANNELS]> {
+    pub fn z(&self, s: &RegionSums, k: f64) -> Vec<[(f64, f64); CHANNELS]> {
         (0..self.count.len())
             .map(|g| {
                 std::array::from_fn(|c| {
-                    let (mean, se) = stats(self.sum[g][c], self.sum2[g][c], k);
+                    let (mean, se) = stats(s.sum[g][c], s.sum2[g][c], k);
                     let (r, r_se) = (self.reference[g][c], self.ref_var[g][c].sqrt());
                     // The ratio mean / r near 1: its standard error counts the reference's.
                     (
@@ -86,6 +91,25 @@ impl Regions {
                 })
             })
             .collect()
+    }
+}
+
+/// Each region's per-run means in every channel, summed over runs (and their squares).
+#[derive(Clone)]
+pub struct RegionSums {
+    pub sum: Vec<[f64; CHANNELS]>,
+    pub sum2: Vec<[f64; CHANNELS]>,
+}
+
+impl RegionSums {
+    pub fn combine(&mut self, o: &RegionSums) {
+        for (a, b) in [(&mut self.sum, &o.sum), (&mut self.sum2, &o.sum2)] {
+            for (x, y) in a.iter_mut().zip(b) {
+                for c in 0..CHANNELS {
+                    x[c] += y[c];
+                }
+            }
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use crate::consts::*;
 use crate::shared::FrameUniforms;
 
 /// How unbiased reuse weighs its sources (`--mis`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Mis {
@@ -21,7 +21,7 @@ pub enum Mis {
 
 /// A deliberately broken estimator, implemented in the CPU twin only, so that tests and
 /// `restir verify --defect` can show that the unbiasedness check rejects it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Defect {
@@ -47,7 +47,7 @@ pub enum Defect {
 }
 
 /// How RIS draws its candidate lights (the source pdf; `lights`; `--light-sampler`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum LightSamplerKind {
@@ -62,7 +62,7 @@ pub enum LightSamplerKind {
 }
 
 /// Renderer settings (the command line's defaults are `Settings::default_mode`).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     pub candidates: u32,
     pub spatial_neighbors: u32,
