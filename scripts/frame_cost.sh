@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The cost of a moving frame against a still one of the same scene: each moving scene beside
-# a still copy of itself (its keys, `present` ranges and [animation] removed), rendered in
+# itself held still at its first frame (`--still`: its animation dropped), rendered in
 # turn ROUNDS times (lavapipe, 200x150, 16 frames, --unbiased plus FLAGS) and compared by
 # median frame time and per pass. BVH builds happen at load and are not in the frame time.
 # About 2 minutes on 2 cores. Compare rows of one run only.
@@ -14,22 +14,12 @@ out=target/frame_cost
 rounds="${1:-3}"
 shift || true
 mkdir -p "$out"
-for s in moving_objects moving_lights; do
-    python3 - "scenes/$s.toml" "$out/still_$s.toml" <<'PY'
-import re, sys
-s = open(sys.argv[1]).read()
-s = re.sub(r', keys = \[.*?\] \}\] \}', ' }', s)
-s = re.sub(r'\nkeys = \[\n(.*\n)*?\]\n', '\n', s)
-s = re.sub(r'\npresent = .*\n', '\n', s)
-open(sys.argv[2], 'w').write(s[:s.index('[animation]')])
-PY
-done
 for r in $(seq "$rounds"); do
     for s in moving_objects moving_lights; do
-        for scene in "$out/still_$s.toml" "scenes/$s.toml"; do
-            "$bin" --scene "$scene" --size 200x150 --frames 16 --unbiased "$@" \
-                --out "$out/run_$(basename "$scene" .toml)_$r" >/dev/null 2>&1
-        done
+        "$bin" --scene "scenes/$s.toml" --still --size 200x150 --frames 16 --unbiased "$@" \
+            --out "$out/run_still_${s}_$r" >/dev/null 2>&1
+        "$bin" --scene "scenes/$s.toml" --size 200x150 --frames 16 --unbiased "$@" \
+            --out "$out/run_${s}_$r" >/dev/null 2>&1
     done
 done
 python3 - "$out" "$rounds" <<'PY'

@@ -110,6 +110,11 @@ pub struct RenderArgs {
     /// change, which starts the mean again.
     #[arg(long)]
     pub accumulate: bool,
+    /// An animated scene held at its first frame, its animation dropped (a still scene of
+    /// frame 0's geometry, camera and lights): for timing moving frames against still ones
+    /// (scripts/frame_cost.sh).
+    #[arg(long)]
+    pub still: bool,
     #[command(flatten)]
     pub mode: ModeArgs,
 }

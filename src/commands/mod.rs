@@ -41,6 +41,24 @@ pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
     Ok((scene, settings))
 }
 
+/// `--still`: the scene at its first frame with its animation dropped, as a still scene
+/// of that frame's geometry (one BVH, no previous tree), camera and lights.
+pub fn held_still(scene: Scene) -> Scene {
+    let Some(a) = scene.animation.clone() else {
+        return scene;
+    };
+    let mut s = scene.at(0).into_owned();
+    if a.moving_objects {
+        let g = &a.geometry[0];
+        (s.bvh, s.primitives) = (g.bvh.clone(), g.primitives.clone());
+        s.prim_objects = g.objects.clone();
+        s.objects = restir_scene::motion::motions(&g.poses, &g.poses);
+        (s.prev_tree, s.moved) = (None, Vec::new());
+    }
+    s.animation = None;
+    s
+}
+
 /// Finds the scene: as given, or (for the default) beside this program's sources.
 pub fn resolve_scene(p: &Path) -> PathBuf {
     if !p.exists() && p == Path::new(DEFAULT_SCENE) {

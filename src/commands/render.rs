@@ -48,6 +48,11 @@ struct Sequence {
 
 pub fn render(cli: RenderArgs) -> Result<()> {
     let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
+    let scene = if cli.still {
+        super::held_still(scene)
+    } else {
+        scene
+    };
     let out = Staged::begin(&cli.out)?;
     let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Render(&cli))?;
