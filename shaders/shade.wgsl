@@ -26,7 +26,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var color = vec3<f32>(0.0);
     if g.hit != 0u && r.light != NO_LIGHT {
         let f = unshadowed(g, lights_at(r.light), r.uv);
-        // Without biased unshadowed reuse, W > 0 implies visible (see mis_add_unless_ray); with it,
+        // Without biased unshadowed reuse, W > 0 implies visible (see mis_sum_add_unless_ray); with it,
         // a ray where the combination could not tell.
         if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, sample_of(r))) {
             color = f * r.w;

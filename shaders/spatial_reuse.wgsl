@@ -15,13 +15,13 @@ fn source_light(n: u32, light: u32) -> SourceLight {
     return SourceLight(true, lights_at(light), false);
 }
 
-// No spatial source is the receiver's twin, so this hook is never asked.
+// No spatial source is the receiver's unchanged surface, so this hook is never asked.
 fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
     return false;
 }
 
 // Neighbours are other surfaces, which may need shadow rays.
-fn twin_sources_only() -> bool {
+fn unchanged_sources_only() -> bool {
     return false;
 }
 

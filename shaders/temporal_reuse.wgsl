@@ -52,7 +52,7 @@ fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox, margin: f32) -> bo
 // Whether this frame's visibility of sample y from surface g is the previous frame's: its
 // light is where it was (corner and edges bitwise, so the point is too) and the segment,
 // widened by twice the ray's offset, meets no object that moved. Then a reservoir of a
-// twin surface (bitwise last frame's) that holds the sample tells this surface sees it.
+// surface unchanged (bitwise last frame's) that holds the sample tells this surface sees it.
 fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
     let k = light_links[y.light].to_previous;
     if k == NO_LIGHT {
@@ -75,9 +75,9 @@ fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
 
 // In a still frame (`STILL`: nothing moved, no permutation) the reprojected pixel's surface
 // is the receiver's, bitwise; a source that is not (never seen) is rejected, so that every
-// valid source is a twin and no combination needs a shadow ray: the pipeline is built
+// valid source is unchanged and no combination needs a shadow ray: the pipeline is built
 // without them (lavapipe runs an untaken branch's rays, masked: 35% of this pass).
-fn twin_sources_only() -> bool {
+fn unchanged_sources_only() -> bool {
     return STILL;
 }
 
@@ -110,8 +110,8 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
         let gp = gbuffer_previous_at(j);
         // A surface bitwise last frame's sees what it saw where nothing moved
         // (`visibility_unchanged`, asked per light).
-        s.twin = same_surface(q.g, gp);
-        if similar(q.g, gp, pr.z) && gp.object == q.g.object && (s.twin || !twin_sources_only()) {
+        s.unchanged = same_surface(q.g, gp);
+        if similar(q.g, gp, pr.z) && gp.object == q.g.object && (s.unchanged || !unchanged_sources_only()) {
             s.valid = true;
             s.g = gp;
             s.r = translated(stored[j]);

@@ -54,8 +54,8 @@ impl<'c> Renderer<'c> {
     pub fn reset(&mut self) -> Result<()> {
         match self {
             Renderer::Gpu(g) => g.reset(),
-            Renderer::Cpu(s) => {
-                *s = FrameState::new(s.width, s.height);
+            Renderer::Cpu(state) => {
+                *state = FrameState::new(state.width, state.height);
                 Ok(())
             }
         }
@@ -77,8 +77,8 @@ impl<'c> Renderer<'c> {
                     passes_ms,
                 })
             }
-            Renderer::Cpu(s) => {
-                let per_pass = restir_cpu::render_frame(scene, settings, frame, s);
+            Renderer::Cpu(state) => {
+                let per_pass = restir_cpu::render_frame(scene, settings, frame, state);
                 Ok(FrameTime {
                     ms: t.elapsed().as_secs_f64() * 1e3,
                     passes_ms: per_pass.into_iter().map(|(p, ms)| (p.name(), ms)).collect(),
@@ -91,7 +91,7 @@ impl<'c> Renderer<'c> {
     pub fn image(&self) -> Result<Vec<[f32; 4]>> {
         match self {
             Renderer::Gpu(g) => g.read_image(),
-            Renderer::Cpu(s) => Ok(s.image.clone()),
+            Renderer::Cpu(state) => Ok(state.image.clone()),
         }
     }
 }

@@ -256,7 +256,7 @@ fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
     assert_eq!(flag(&cornell, Uniform, 32), 0, "triangles");
 }
 
-/// `still` (temporal reuse takes only twin sources and its pipeline traces no ray) holds
+/// `still` (temporal reuse takes only unchanged sources and its pipeline traces no ray) holds
 /// exactly where nothing moved since the previous frame and no permutation moves the
 /// temporal neighbour: every frame of a still scene and frame 0 of an animation (its own
 /// previous frame), no later frame of a moving camera, lights or objects.

@@ -25,12 +25,17 @@ fn main() {
             "pass `{name}`: declare its twin in crates/cpu/src/lib.rs as `pub mod {name};`"
         );
         writeln!(out, "pub use {name}::{name};").unwrap();
-        writeln!(arms, "        {:?} => {name}::run(scene, u, d, s),", name).unwrap();
+        writeln!(
+            arms,
+            "        {:?} => {name}::run(scene, u, d, state),",
+            name
+        )
+        .unwrap();
     }
     writeln!(
         out,
         "/// Runs one dispatch of the schedule on the CPU state.\n\
-         pub fn run_dispatch(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {{\n    \
+         pub fn run_dispatch(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {{\n    \
          match d.pass.name() {{\n{arms}        other => unreachable!(\"no CPU twin for pass {{other}}\"),\n    }}\n}}"
     )
     .unwrap();

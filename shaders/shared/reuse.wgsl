@@ -60,7 +60,7 @@ fn sees(r: Reservoir, y: Sample) -> bool {
 }
 
 // The visibility-aware MIS sums of step 3.
-struct Mis {
+struct MisSum {
     z: f32,
     denom: f32,
     p_from: f32,
@@ -69,7 +69,7 @@ struct Mis {
 
 // Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where its
 // shadow ray to the selected sample hit.
-fn mis_add(acc: ptr<function, Mis>, m: f32, p: f32, index: u32, c: Combine) {
+fn mis_sum_add(acc: ptr<function, MisSum>, m: f32, p: f32, index: u32, c: Combine) {
     if p > 0.0 {
         (*acc).z += m;
         (*acc).denom += m * p;
@@ -88,23 +88,23 @@ fn mis_add(acc: ptr<function, Mis>, m: f32, p: f32, index: u32, c: Combine) {
 // visibility pass, this combination and shading keep that invariant), so a source that
 // holds the selected sample (the one it came from, at least) needs no ray. The target is
 // computed once either way.
-fn mis_add_unless_ray(acc: ptr<function, Mis>, src: GBufferEntry, r: Reservoir, index: u32,
-                      c: Combine, has_twin: bool, twin: Reservoir) -> bool {
+fn mis_sum_add_unless_ray(acc: ptr<function, MisSum>, src: GBufferEntry, r: Reservoir, index: u32,
+                      c: Combine, has_unchanged: bool, unchanged_res: Reservoir) -> bool {
     // With reuse visibility the selected sample is also known to be visible at the pixel
-    // itself (index 0). `twin` is the reservoir of a source with a bitwise identical
+    // itself (index 0). `unchanged_res` is the reservoir of a source with a bitwise identical
     // surface (temporal reuse under a still camera): what it holds, this surface sees too,
     // where nothing that moved is in the way (`visibility_unchanged`, a hook of the pass).
     let known = holds(r, c.y) || (REUSE_VISIBILITY && index == 0u)
-        || (has_twin && holds(twin, c.y) && visibility_unchanged(src, c.y));
+        || (has_unchanged && holds(unchanged_res, c.y) && visibility_unchanged(src, c.y));
     let p = source_target(src, index, c.y);
     if !known && p > 0.0 {
         return true;
     }
-    mis_add(acc, r.m, p, index, c);
+    mis_sum_add(acc, r.m, p, index, c);
     return false;
 }
 
-fn mis_finish(acc: Mis, c: Combine) -> Reservoir {
+fn mis_sum_finish(acc: MisSum, c: Combine) -> Reservoir {
     var w = 0.0;
     if c.y.light != NO_LIGHT && acc.canonical_sees {
         if MIS == MIS_BALANCE {
@@ -171,7 +171,7 @@ fn bits_first(b: vec4<u32>) -> u32 {
 // names (bit n: from source n's surface to sample y as source n's frame saw it) and adds
 // each of those sources to the MIS sums, at target 0 where its ray hit, in the order of
 // n: adding it right after its ray lists the source once for both.
-fn trace_sources(acc: ptr<function, Mis>, q: Receiver, need: vec4<u32>, c: Combine) {
+fn trace_sources(acc: ptr<function, MisSum>, q: Receiver, need: vec4<u32>, c: Combine) {
     var left = need;
     loop {
         let n = bits_first(left);
@@ -187,7 +187,7 @@ fn trace_sources(acc: ptr<function, Mis>, q: Receiver, need: vec4<u32>, c: Combi
         if !occluded_from(s.g, light_point(sl.light, c.y.uv), sl.previous) {
             p = source_target(s.g, n, c.y);
         }
-        mis_add(acc, s.r.m, p, n, c);
+        mis_sum_add(acc, s.r.m, p, n, c);
     }
 }
 
@@ -212,7 +212,7 @@ struct Source {
     // The draw of the receiver's key that decides whether its sample is selected.
     draw: u32,
     // Its surface is bitwise the receiver's: each sees what the other holds.
-    twin: bool,
+    unchanged: bool,
 }
 
 // The pixel that receives the combination.
@@ -227,7 +227,7 @@ struct Receiver {
 // this file lists its sources with `fn reuse_source(q: Receiver, n: u32) -> Source`:
 // n = 0 is the pixel's own (canonical) reservoir, 1..count the reused ones. It is called
 // again rather than kept in a per-thread array (which lavapipe zeroes per invocation).
-// The pass's `fn twin_sources_only() -> bool` says that every valid source is a twin whose
+// The pass's `fn unchanged_sources_only() -> bool` says that every valid source is unchanged and whose
 // visibility is unchanged: then no source needs a ray, and the tracing is compiled out.
 fn reuse(q: Receiver, count: u32) -> Reservoir {
     let own = reuse_source(q, 0u);
@@ -239,11 +239,11 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
             let s = reuse_source(q, n);
             if s.valid {
                 k += 1u;
-                pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.twin);
+                pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.unchanged);
             }
         }
         var blocked = vec4<u32>(0u);
-        if !twin_sources_only() {
+        if !unchanged_sources_only() {
             blocked = trace_pairs(q, need, own.r);
         }
         var pw = pairwise_new(k, q.key);
@@ -258,44 +258,44 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     var c = combine_new(q.key);
     combine_add(&c, q.g, own.r, 0u, own.draw);
     // A source on the receiver's own surface (temporal reuse under a still camera).
-    var has_twin = false;
-    var twin = own.r;
+    var has_unchanged = false;
+    var unchanged_res = own.r;
     for (var n = 1u; n < count; n++) {
         let s = reuse_source(q, n);
         if s.valid {
             combine_add(&c, q.g, s.r, n, s.draw);
-            if s.twin {
-                has_twin = true;
-                twin = s.r;
+            if s.unchanged {
+                has_unchanged = true;
+                unchanged_res = s.r;
             }
         }
     }
     if !UNBIASED {
-        // Known where the sample is the pixel's own light, or comes from its twin surface
+        // Known where the sample is the pixel's own light, or comes from its unchanged surface
         // that saw it.
         let known = REUSE_VISIBILITY || sees(own.r, c.y)
-            || (has_twin && sees(twin, c.y) && visibility_unchanged(q.g, c.y));
+            || (has_unchanged && sees(unchanged_res, c.y) && visibility_unchanged(q.g, c.y));
         return combine_biased(c, known);
     }
-    var mis = Mis(0.0, 0.0, 0.0, false);
+    var mis = MisSum(0.0, 0.0, 0.0, false);
     if c.y.light != NO_LIGHT {
         // Sources that need no shadow ray join the sums now; those that need one after
         // the trace, at target 0 where it hit.
         var need = vec4<u32>(0u);
-        if mis_add_unless_ray(&mis, q.g, own.r, 0u, c, has_twin, twin) {
+        if mis_sum_add_unless_ray(&mis, q.g, own.r, 0u, c, has_unchanged, unchanged_res) {
             bits_set(&need, 0u);
         }
         for (var n = 1u; n < count; n++) {
             let s = reuse_source(q, n);
-            if s.valid && mis_add_unless_ray(&mis, s.g, s.r, n, c, s.twin, own.r) {
+            if s.valid && mis_sum_add_unless_ray(&mis, s.g, s.r, n, c, s.unchanged, own.r) {
                 bits_set(&need, n);
             }
         }
-        if !twin_sources_only() {
+        if !unchanged_sources_only() {
             trace_sources(&mis, q, need, c);
         }
     }
-    return mis_finish(mis, c);
+    return mis_sum_finish(mis, c);
 }
 
 // The whole of a reuse pass at one thread: a sky pixel keeps its reservoir, any other

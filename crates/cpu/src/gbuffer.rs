@@ -56,6 +56,6 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, s: &mut FrameState) {
-    gbuffer(scene, u, &mut s.gbuffer_current);
+pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, state: &mut FrameState) {
+    gbuffer(scene, u, &mut state.gbuffer_current);
 }

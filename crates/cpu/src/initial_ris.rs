@@ -185,10 +185,16 @@ fn point_ris(
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
-    let mut out = std::mem::take(s.slot_mut(d.output));
-    initial_ris(scene, u, &s.gbuffer_current, &s.light_tiles, &mut out);
-    *s.slot_mut(d.output) = out;
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
+    let mut out = std::mem::take(state.slot_mut(d.output));
+    initial_ris(
+        scene,
+        u,
+        &state.gbuffer_current,
+        &state.light_tiles,
+        &mut out,
+    );
+    *state.slot_mut(d.output) = out;
 }
 
 #[cfg(test)]

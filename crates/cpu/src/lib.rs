@@ -39,15 +39,15 @@ pub fn render_frame(
     scene: &Scene,
     settings: &Settings,
     frame: u32,
-    s: &mut FrameState,
+    state: &mut FrameState,
 ) -> Vec<(Pass, f64)> {
     let scene = &*scene.at(frame);
-    let u = scene.frame_uniforms(settings, s.width, s.height, frame);
-    s.begin_frame();
+    let u = scene.frame_uniforms(settings, state.width, state.height, frame);
+    state.begin_frame();
     let mut times = Vec::new();
     for d in settings.schedule() {
         let t = std::time::Instant::now();
-        run_dispatch(scene, &u, &d, s);
+        run_dispatch(scene, &u, &d, state);
         times.push((d.pass, t.elapsed().as_secs_f64() * 1e3));
     }
     ms_per_pass(times)

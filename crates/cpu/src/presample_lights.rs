@@ -24,6 +24,6 @@ pub fn presample_lights(scene: &Scene, u: &FrameUniforms, tiles: &mut [Light]) {
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, s: &mut FrameState) {
-    presample_lights(scene, u, &mut s.light_tiles);
+pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, state: &mut FrameState) {
+    presample_lights(scene, u, &mut state.light_tiles);
 }

@@ -159,12 +159,12 @@ pub struct Source {
     /// The draw of the receiver's key that decides whether its sample is selected.
     pub draw: u32,
     /// Its surface is bitwise the receiver's: each sees what the other holds.
-    pub twin: bool,
+    pub unchanged: bool,
 }
 
 /// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
 /// `source(n)` lists them: n = 0 is the pixel's own (canonical) reservoir, 1..count the
-/// reused ones. `twins_only`: every valid source is a twin whose visibility is unchanged,
+/// reused ones. `unchanged_only`: every valid source is unchanged and whose visibility is unchanged,
 /// so none needs a ray (the shader compiles its tracing out; here it is checked).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse(
@@ -173,19 +173,19 @@ pub fn reuse(
     gq: &GBufferEntry,
     key: u32,
     count: u32,
-    twins_only: bool,
+    unchanged_only: bool,
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
     // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
     // per-thread array for every thread): listing them at each use (neighbour offsets,
     // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%. The list
     // is the thread's scratch, not a new one each pixel. With the memo of targets and
-    // p_sel for the pixel's own target (all twin-only: same values, fewer evaluations),
+    // p_sel for the pixel's own target (all unchanged: same values, fewer evaluations),
     // the twin's unbiased spatial pass took 0.89x the time, temporal 0.93x.
     SCRATCH.with_borrow_mut(|(listed, targets)| {
         listed.clear();
         listed.extend((0..count).map(&source));
-        reuse_listed(ctx, u, gq, key, twins_only, listed, targets)
+        reuse_listed(ctx, u, gq, key, unchanged_only, listed, targets)
     })
 }
 
@@ -198,7 +198,7 @@ thread_local! {
 /// `shaders/shared/reuse.wgsl` calls and each pass file defines.
 pub trait ReuseHooks: Sync {
     /// Whether this frame's visibility of sample y from surface g is the previous
-    /// frame's, so that a twin source's reservoir tells what g sees.
+    /// frame's, so that an unchanged source's reservoir tells what g sees.
     fn visibility_unchanged(
         &self,
         scene: &Scene,
@@ -217,7 +217,7 @@ fn reuse_listed(
     u: &FrameUniforms,
     gq: &GBufferEntry,
     key: u32,
-    twins_only: bool,
+    unchanged_only: bool,
     listed: &[Source],
     targets: &mut Vec<f32>,
 ) -> Reservoir {
@@ -233,7 +233,7 @@ fn reuse_listed(
             k += 1;
             pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, source(n), n);
         }
-        assert_no_rays(u, twins_only, need);
+        assert_no_rays(u, unchanged_only, need);
         let blocked = trace_pairs(scene, u, listed, need, &own.r);
         let mut pw = Pairwise::new(k, key);
         for n in 1..count {
@@ -247,25 +247,26 @@ fn reuse_listed(
     let mut c = Combine::new(key, points.map(|p| p.targets(gq)));
     c.add(scene, u, gq, &own.r, 0, own.draw);
     // A source on the receiver's own surface (temporal reuse under a still camera).
-    let mut twin = None;
+    let mut unchanged_res = None;
     for n in 1..count {
         let s = source(n);
         if s.valid {
             c.add(scene, u, gq, &s.r, n, s.draw);
-            if s.twin {
-                twin = Some(s.r);
+            if s.unchanged {
+                unchanged_res = Some(s.r);
             }
         }
     }
     if u.unbiased == 0 {
-        // Known where the sample is the pixel's own light, or comes from its twin surface
+        // Known where the sample is the pixel's own light, or comes from its unchanged surface
         // that saw it.
         let known = u.reuse_visibility != 0
             || sees(&own.r, c.y)
-            || twin.is_some_and(|t| sees(&t, c.y) && hooks.visibility_unchanged(scene, u, gq, c.y));
+            || unchanged_res
+                .is_some_and(|t| sees(&t, c.y) && hooks.visibility_unchanged(scene, u, gq, c.y));
         return c.biased(known);
     }
-    let mut mis = Mis::default();
+    let mut mis = MisSum::default();
     if c.y.light != NO_LIGHT {
         // Sources that need no shadow ray join the sums now; those that need one after
         // the trace, at target 0 where it hit.
@@ -273,33 +274,46 @@ fn reuse_listed(
         // The pixel's own target at y is p_sel: `target_fn` at the pixel, so the same bits.
         targets.clear();
         targets.push(c.p_sel);
-        if mis.add_unless_ray((scene, hooks), u, gq, c.p_sel, &own.r, 0, &c, twin.as_ref()) {
+        if mis.add_unless_ray(
+            (scene, hooks),
+            u,
+            gq,
+            c.p_sel,
+            &own.r,
+            0,
+            &c,
+            unchanged_res.as_ref(),
+        ) {
             need.set(0);
         }
         for n in 1..count {
             let s = source(n);
-            let twin = s.twin.then_some(&own.r);
+            let unchanged_res = s.unchanged.then_some(&own.r);
             let p = if s.valid {
                 source_target(scene, &s.g, s.previous, c.y)
             } else {
                 0.0
             };
             targets.push(p);
-            if s.valid && mis.add_unless_ray((scene, hooks), u, &s.g, p, &s.r, n, &c, twin) {
+            if s.valid && mis.add_unless_ray((scene, hooks), u, &s.g, p, &s.r, n, &c, unchanged_res)
+            {
                 need.set(n);
             }
         }
-        assert_no_rays(u, twins_only, need);
+        assert_no_rays(u, unchanged_only, need);
         trace_sources(scene, u, &mut mis, (listed, targets), need, &c);
     }
     mis.finish(u, &c)
 }
 
-/// With `twins_only` no ray is listed, unless a defect broke the invariant that makes
-/// twins need none (a reservoir with W > 0 sees its sample).
-fn assert_no_rays(u: &FrameUniforms, twins_only: bool, need: Bits) {
-    let free = !twins_only || u.defect != Defect::None as u32;
-    debug_assert!(free || need.first().is_none(), "a twin needs a ray");
+/// With `unchanged_only` no ray is listed, unless a defect broke the invariant that makes
+/// unchanged sources need none (a reservoir with W > 0 sees its sample).
+fn assert_no_rays(u: &FrameUniforms, unchanged_only: bool, need: Bits) {
+    let free = !unchanged_only || u.defect != Defect::None as u32;
+    debug_assert!(
+        free || need.first().is_none(),
+        "an unchanged source needs a ray"
+    );
 }
 
 /// The pixel that receives a combination.
@@ -311,7 +325,7 @@ pub struct Receiver {
 
 /// The whole of a reuse pass at pixel i: a sky pixel keeps its reservoir, any other
 /// combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
-/// `key` (the pixel's `rng_key` for its pass; `twins_only` as in [`reuse`]).
+/// `key` (the pixel's `rng_key` for its pass; `unchanged_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
     ctx: ReuseCtx,
@@ -321,7 +335,7 @@ pub fn reuse_pixel(
     input: &[Reservoir],
     key: u32,
     count: u32,
-    twins_only: bool,
+    unchanged_only: bool,
     source: impl Fn(&Receiver, u32) -> Source,
 ) -> Reservoir {
     let g = gbuf[i];
@@ -330,11 +344,11 @@ pub fn reuse_pixel(
         return own;
     }
     let q = Receiver { g, key, own };
-    reuse(ctx, u, &g, q.key, count, twins_only, |n| source(&q, n))
+    reuse(ctx, u, &g, q.key, count, unchanged_only, |n| source(&q, n))
 }
 
 mod mis;
-use mis::{trace_sources, Mis};
+use mis::{trace_sources, MisSum};
 
 mod pairwise;
 pub use pairwise::pair_share;

@@ -28,7 +28,7 @@ pub fn shade(
             let mut color = Vec3::ZERO;
             if g.hit != 0 && r.light != NO_LIGHT {
                 let f = unshadowed(g, &scene.lights[r.light as usize], r.uv);
-                // Without biased unshadowed reuse, W > 0 implies visible (see Mis::add_unless_ray);
+                // Without biased unshadowed reuse, W > 0 implies visible (see MisSum::add_unless_ray);
                 // with it, a ray where the combination could not tell.
                 let shade = luminance(f) > 0.0 && r.w > 0.0;
                 if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample()))
@@ -63,15 +63,15 @@ pub fn emitted(scene: &Scene, g: &GBufferEntry) -> Vec3 {
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
-    let input = s.slot(d.input).to_vec();
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
+    let input = state.slot(d.input).to_vec();
     shade(
         scene,
         u,
-        &s.gbuffer_current,
+        &state.gbuffer_current,
         &input,
-        &mut s.image,
-        &mut s.stored,
+        &mut state.image,
+        &mut state.stored,
     );
 }
 

@@ -98,7 +98,7 @@ pub fn spatial_reuse(
                 previous: false,
                 r: q.own,
                 draw: 2 * neighbor_count(u, &q.own) + n,
-                twin: false,
+                unchanged: false,
             };
             if n == 0 {
                 return s;
@@ -123,7 +123,7 @@ pub fn spatial_reuse(
 pub struct SpatialHooks;
 
 impl ReuseHooks for SpatialHooks {
-    /// No spatial source is the receiver's twin, so this hook is never asked.
+    /// No spatial source is the receiver's unchanged surface, so this hook is never asked.
     fn visibility_unchanged(
         &self,
         _: &Scene,
@@ -155,17 +155,17 @@ fn prefetch<T>(v: &T) {
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
-    let mut out = std::mem::take(s.slot_mut(d.output));
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
+    let mut out = std::mem::take(state.slot_mut(d.output));
     spatial_reuse(
         scene,
         u,
         d.iteration,
-        &s.gbuffer_current,
-        s.slot(d.input),
+        &state.gbuffer_current,
+        state.slot(d.input),
         &mut out,
     );
-    *s.slot_mut(d.output) = out;
+    *state.slot_mut(d.output) = out;
 }
 
 #[cfg(test)]

@@ -72,7 +72,7 @@ pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox, margin: f32) -> bool {
 /// Whether this frame's visibility of sample y from surface g is the previous frame's:
 /// its light is where it was (corner and edges bitwise, so the point is too) and the
 /// segment, widened by twice the ray's offset, meets no object that moved. Then a
-/// reservoir of a twin surface (bitwise last frame's) that holds the sample tells this
+/// reservoir of an unchanged surface (bitwise last frame's) that holds the sample tells this
 /// surface sees it.
 pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
     let k = scene.light_links[y.light as usize].to_previous;
@@ -112,9 +112,9 @@ impl ReuseHooks for TemporalHooks {
 
 /// In a still frame (`FrameUniforms::still`: nothing moved, no permutation) the
 /// reprojected pixel's surface is the receiver's, bitwise; a source that is not (never
-/// seen) is rejected, so that every valid source is a twin and no combination needs a
+/// seen) is rejected, so that every valid source is unchanged and no combination needs a
 /// shadow ray (the shader's pipeline is then built without them).
-pub fn twin_sources_only(u: &FrameUniforms) -> bool {
+pub fn unchanged_sources_only(u: &FrameUniforms) -> bool {
     u.still != 0
 }
 
@@ -140,7 +140,7 @@ pub fn temporal_reuse(
 ) {
     // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
     // its confidence capped at `temporal_cap` times the pixel's own.
-    let twins_only = twin_sources_only(u);
+    let unchanged_only = unchanged_sources_only(u);
     let source = |q: &Receiver, n: u32| {
         let mut s = Source {
             valid: true,
@@ -148,7 +148,7 @@ pub fn temporal_reuse(
             previous: false,
             r: q.own,
             draw: 0,
-            twin: false,
+            unchanged: false,
         };
         if n == 0 {
             return s;
@@ -158,8 +158,8 @@ pub fn temporal_reuse(
         let j = reprojected(scene, u, &q.g, gbuf_prev, permutation(u, q.key));
         // A surface bitwise last frame's sees what it saw where nothing moved
         // (`visibility_unchanged`, asked per light).
-        let twin = j.is_some_and(|j| same_surface(&q.g, &gbuf_prev[j]));
-        if let Some(j) = j.filter(|_| twin || !twins_only) {
+        let unchanged = j.is_some_and(|j| same_surface(&q.g, &gbuf_prev[j]));
+        if let Some(j) = j.filter(|_| unchanged || !unchanged_only) {
             s.valid = true;
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];
@@ -169,7 +169,7 @@ pub fn temporal_reuse(
             }
             s.r = translated(scene, u, stored[j]);
             s.r.m = s.r.m.min(u.temporal_cap * q.own.m);
-            s.twin = twin;
+            s.unchanged = unchanged;
         }
         s
     };
@@ -178,16 +178,24 @@ pub fn temporal_reuse(
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
         let (x, y) = crate::pixel(u, i);
         let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
-        *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, twins_only, source);
+        *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, unchanged_only, source);
     });
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
-    let mut out = std::mem::take(s.slot_mut(d.output));
-    let (g, gp) = (&s.gbuffer_current, &s.gbuffer_previous);
-    temporal_reuse(scene, u, g, gp, &s.stored, s.slot(d.input), &mut out);
-    *s.slot_mut(d.output) = out;
+pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
+    let mut out = std::mem::take(state.slot_mut(d.output));
+    let (g, gp) = (&state.gbuffer_current, &state.gbuffer_previous);
+    temporal_reuse(
+        scene,
+        u,
+        g,
+        gp,
+        &state.stored,
+        state.slot(d.input),
+        &mut out,
+    );
+    *state.slot_mut(d.output) = out;
 }
 
 #[cfg(test)]
@@ -271,11 +279,11 @@ mod tests {
         (out, set)
     }
 
-    /// `still` forced on frames whose lights move: twin sources then need rays, and the
+    /// `still` forced on frames whose lights move: unchanged sources then need rays, and the
     /// CPU twin's check says so (debug builds, as tests are).
     #[test]
     #[cfg(debug_assertions)]
-    #[should_panic(expected = "a twin needs a ray")]
+    #[should_panic(expected = "an unchanged source needs a ray")]
     fn still_forced_where_lights_move_is_caught() {
         let settings = Settings {
             unbiased: true,
@@ -285,7 +293,7 @@ mod tests {
         frames("moving_lights.toml", &settings, true);
     }
 
-    /// In a still frame taking only twin temporal sources rejects none that the general
+    /// In a still frame taking only unchanged temporal sources rejects none that the general
     /// combination takes, and (debug assertions) none of them needs a ray: every buffer
     /// is bitwise the same.
     #[test]

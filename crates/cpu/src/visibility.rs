@@ -21,8 +21,8 @@ pub fn visibility(scene: &Scene, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
-pub fn run(scene: &Scene, _u: &FrameUniforms, d: &Dispatch, s: &mut FrameState) {
-    let mut out = std::mem::take(s.slot_mut(d.output));
-    visibility(scene, &s.gbuffer_current, &mut out);
-    *s.slot_mut(d.output) = out;
+pub fn run(scene: &Scene, _u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
+    let mut out = std::mem::take(state.slot_mut(d.output));
+    visibility(scene, &state.gbuffer_current, &mut out);
+    *state.slot_mut(d.output) = out;
 }

@@ -245,7 +245,7 @@ gpu_struct! {
         pub light_shift: u32 => "u32",
         /// How many entries of `moved` (the bounds of the objects that moved since the
         /// previous frame) hold: a shadow ray that meets none of them, to a light that
-        /// stayed, sees in this frame what it saw in the previous one (the `twin` shortcut).
+        /// stayed, sees in this frame what it saw in the previous one (the unchanged-surface shortcut).
         pub moved_count: u32 => "u32",
         /// Where the previous frame's BVH and primitives start in `nodes` and `primitives`
         /// (0 for still geometry: they are the current ones), and its node count.
@@ -265,7 +265,7 @@ gpu_struct! {
         pub point_targets: u32 => "u32",
         /// 1: nothing moved since the previous frame (camera, lights, objects) and the
         /// temporal neighbour is the reprojected pixel itself (no permutation): temporal
-        /// reuse then takes the previous reservoir only from a twin surface, which needs
+        /// reuse then takes the previous reservoir only from an unchanged surface, which needs
         /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
         pub still: u32 => "u32",
         /// WGSL rounds a uniform struct up to 16 bytes.

@@ -9,7 +9,7 @@ use restir_scene::Scene;
 
 /// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
 #[derive(Clone, Copy, Default)]
-pub(super) struct Mis {
+pub(super) struct MisSum {
     /// Sum of M_i over sources with p'_i(y) > 0.
     z: f32,
     /// Sum of M_i p'_i(y).
@@ -28,7 +28,7 @@ pub(super) struct Mis {
 pub(super) fn trace_sources(
     scene: &Scene,
     u: &FrameUniforms,
-    mis: &mut Mis,
+    mis: &mut MisSum,
     (listed, targets): (&[Source], &[f32]),
     need: Bits,
     c: &Combine,
@@ -51,7 +51,7 @@ pub(super) fn trace_sources(
     }
 }
 
-impl Mis {
+impl MisSum {
     /// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where
     /// its shadow ray to the selected sample hit.
     fn add(&mut self, u: &FrameUniforms, m: f32, p: f32, index: u32, c: &Combine) {
@@ -84,15 +84,15 @@ impl Mis {
         r: &Reservoir,
         index: u32,
         c: &Combine,
-        twin: Option<&Reservoir>,
+        unchanged_res: Option<&Reservoir>,
     ) -> bool {
         // With reuse visibility the selected sample is also known to be visible at the
-        // pixel itself (index 0). `twin` is the reservoir of a source with a bitwise
+        // pixel itself (index 0). `unchanged_res` is the reservoir of a source with a bitwise
         // identical surface (temporal reuse under a still camera): what it holds, this
         // surface sees too, where nothing that moved is in the way.
         let known = holds(r, c.y)
             || (u.reuse_visibility != 0 && index == 0)
-            || twin
+            || unchanged_res
                 .is_some_and(|t| holds(t, c.y) && hooks.visibility_unchanged(scene, u, src, c.y));
         if !known && p > 0.0 {
             return true;

@@ -17,11 +17,11 @@ pub(super) fn pairwise_needs_rays(
     let (gi, ri) = (&s.g, &s.r);
     // On a bitwise identical surface each side sees what the other holds, where nothing
     // that moved is in the way.
-    let twin_sees = |y| s.twin && hooks.visibility_unchanged(scene, u, gq, y);
+    let unchanged_sees = |y| s.unchanged && hooks.visibility_unchanged(scene, u, gq, y);
     if ri.light != NO_LIGHT
         && ri.w > 0.0
         && !holds(own, ri.sample())
-        && !twin_sees(ri.sample())
+        && !unchanged_sees(ri.sample())
         && source_target(scene, gq, false, ri.sample()) > 0.0
     {
         need.set(2 * index);
@@ -29,7 +29,7 @@ pub(super) fn pairwise_needs_rays(
     if own.light != NO_LIGHT
         && own.w > 0.0
         && !holds(ri, own.sample())
-        && !twin_sees(own.sample())
+        && !unchanged_sees(own.sample())
         && source_target(scene, gi, s.previous, own.sample()) > 0.0
     {
         need.set(2 * index + 1);
@@ -111,7 +111,7 @@ pub fn pair_share(a: f32, b: f32) -> f32 {
 /// reservoirs i and the canonical c (the pixel's own), target t = p_hat_q * V_q and
 /// a_i = M_i p'_i, b = (M_c / k) t: m_i(x) = a_i / (a_i + b) / k for reused samples and
 /// m_c(x) = sum_i b / (a_i + b) / k for the canonical one; they sum to 1 for every x.
-/// A reservoir with W > 0 sees its sample (see Mis::add_unless_ray), so p'_i(y_i) needs no ray.
+/// A reservoir with W > 0 sees its sample (see MisSum::add_unless_ray), so p'_i(y_i) needs no ray.
 pub(super) struct Pairwise {
     c: Combine,
     k: f32,

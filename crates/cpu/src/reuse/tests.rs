@@ -55,14 +55,14 @@ const MODES: [(bool, MisMode); 4] = [
     (true, MisMode::Pairwise),
 ];
 
-fn source(g: GBufferEntry, r: Reservoir, valid: bool, twin: bool) -> Source {
+fn source(g: GBufferEntry, r: Reservoir, valid: bool, unchanged: bool) -> Source {
     Source {
         valid,
         g,
         previous: false,
         r,
         draw: 1,
-        twin,
+        unchanged,
     }
 }
 

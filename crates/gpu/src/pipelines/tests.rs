@@ -242,11 +242,11 @@ const TWIN_ALIASES: [(&str, &[&str]); 9] = [
     // `reuse::source_light` takes that instead of the source's number.
     ("source_light", &[]),
     // A hook of the reuse passes: temporal reuse's twin is `visibility_unchanged` in
-    // temporal_reuse.rs; spatial reuse has no twin sources and never asks.
+    // temporal_reuse.rs; spatial reuse has no unchanged sources and never asks.
     ("visibility_unchanged", &[]),
-    // Also a hook: temporal reuse's twin is `twin_sources_only` in temporal_reuse.rs;
+    // Also a hook: temporal reuse's twin is `unchanged_sources_only` in temporal_reuse.rs;
     // spatial reuse passes false to `reuse_pixel`.
-    ("twin_sources_only", &[]),
+    ("unchanged_sources_only", &[]),
     // A reservoir's sample, and whether two samples are one: `Reservoir::sample`
     // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
     ("sample_of", &[]),
@@ -275,10 +275,14 @@ fn missing_twins(wgsl: &str, rust: &str, main_twin: &str) -> Vec<String> {
             n => match TWIN_ALIASES.iter().find(|(w, _)| *w == n) {
                 Some((_, rust_names)) => rust_names.iter().all(|r| has(r)),
                 None => {
+                    // `type_method` twins `Type::method` (`mis_sum_add`: `MisSum::add`).
                     has(n)
-                        || n.split_once('_').is_some_and(|(ty, method)| {
-                            let ty = format!("{}{}", ty[..1].to_uppercase(), &ty[1..]);
-                            rust.contains(&format!("impl {ty} ")) && has(method)
+                        || n.match_indices('_').any(|(i, _)| {
+                            let ty: String = n[..i]
+                                .split('_')
+                                .map(|w| format!("{}{}", w[..1].to_uppercase(), &w[1..]))
+                                .collect();
+                            rust.contains(&format!("impl {ty} ")) && has(&n[i + 1..])
                         })
                 }
             },

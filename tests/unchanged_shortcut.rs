@@ -1,16 +1,16 @@
-//! The temporal pass's twin shortcut against tracing both frames.
+//! The temporal pass's unchanged-surface shortcut against tracing both frames.
 
 mod common;
 use common::*;
 use restir_frame::*;
 
-/// The twin shortcut (a surface bitwise last frame's sees what its reservoir held) is
+/// The unchanged-surface shortcut (a surface bitwise last frame's sees what its reservoir held) is
 /// exact where `visibility_unchanged` lets it be taken: from every G-buffer surface, each
 /// light is seen in this frame's geometry as it was in the previous frame's. It must be
 /// taken often (else it saves nothing) and refused sometimes; and both of its conditions
 /// matter: without the moved boxes, or ignoring where the light was, a change is missed.
 #[test]
-fn twin_shortcut_is_exact_where_it_is_taken() {
+fn unchanged_shortcut_is_exact_where_it_is_taken() {
     use restir_cpu::temporal_reuse::visibility_unchanged;
     use restir_cpu::traversal::occluded_from;
     let v3 = glam::Vec3::from;
