@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command: makes sure a Vulkan driver is present (Mesa's lavapipe, a CPU Vulkan,
-# when the machine has none), then runs every test, the heavy statistical ones included.
+# when the machine has none) and the glTF sample models (assimp-testmodels), then runs
+# every test, the heavy statistical ones included.
 # GPU tests fail, not skip, without one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,6 +17,16 @@ if ! have_vulkan; then
     [ "$(id -u)" -eq 0 ] || sudo="sudo"
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mesa-vulkan-drivers >/dev/null
+fi
+
+# The glTF sample models that scenes/engine.toml and tests/gltf_scene.rs read (Debian's
+# assimp-testmodels: 2CylinderEngine among them).
+if [ ! -d /usr/share/assimp/models ]; then
+    echo "test.sh: no /usr/share/assimp/models; installing assimp-testmodels"
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq assimp-testmodels >/dev/null
 fi
 
 # Mesa's window-system code complains on stderr when this is unset; compute needs no window.

@@ -64,6 +64,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let block = rng_key(id.x / LIGHT_TILE_BLOCK, id.y / LIGHT_TILE_BLOCK, frame.frame, PASS_ID_LIGHT_TILE, frame.seed);
         tile = (rng_u32(block, 0u) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
     }
+    // The light tree's tiles: this pixel's block's own.
+    if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
+        let b = (id.y / frame.tile_block) * frame.tile_blocks_x + id.x / frame.tile_block;
+        tile = b * frame.tile_entries;
+    }
     let m = f32(frame.candidates);
     // Weights are summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
@@ -82,6 +87,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             x = Sample(e.index, e.uv);
             ph = luminance(unshadowed(g, e, e.uv));
             w = ph / (m * source_pdf(e, e.pmf));
+        } else if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
+            // The entry's light, point and pmf, and the light itself from the light list
+            // (texels, as the other samplers read it), not the entry's copy.
+            let j = tile + rng_u32(key, 3u * c) % frame.tile_entries;
+            let light = lights_at(light_tiles[j].index);
+            x = Sample(light_tiles[j].index, light_tiles[j].uv);
+            ph = luminance(unshadowed(g, light, x.uv));
+            w = ph / (m * source_pdf(light, light_tiles[j].pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
             let light = lights_at(l);

@@ -82,7 +82,8 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Scene file (TOML, see docs/scene-format.md).
+    /// Scene file (TOML, see docs/scene-format.md), or a glTF 2.0 file (.gltf, .glb)
+    /// rendered by itself with its own camera and lights.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Number of frames to render; the last one is written (an animated scene also writes
@@ -121,7 +122,8 @@ pub struct RenderArgs {
 
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
-    /// Scene file (TOML, see docs/scene-format.md).
+    /// Scene file (TOML, see docs/scene-format.md), or a glTF 2.0 file (.gltf, .glb)
+    /// rendered by itself with its own camera and lights.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Independent sequences (seeds --seed, --seed + 1, ...).
@@ -147,7 +149,8 @@ pub struct VerifyArgs {
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
-    /// Scene file (TOML, see docs/scene-format.md).
+    /// Scene file (TOML, see docs/scene-format.md), or a glTF 2.0 file (.gltf, .glb)
+    /// rendered by itself with its own camera and lights.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Image size WxH [default: a quarter of the scene's film on each side].
@@ -244,9 +247,16 @@ pub struct ModeArgs {
     /// Where the passes run [default: gpu, falling back to cpu when no Vulkan driver is found].
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
-    /// How RIS draws candidate lights (the source pdf).
-    #[arg(long, value_enum, default_value = "uniform")]
-    pub light_sampler: LightSamplerKind,
+    /// How RIS draws candidate lights (the source pdf) [default: tree for more than 16
+    /// lights; else uniform, or power for a glTF file rendered by itself that has
+    /// emissive triangles].
+    #[arg(long, value_enum)]
+    pub light_sampler: Option<LightSamplerKind>,
+    /// A glTF file rendered by itself (--scene model.glb): which of its cameras, counted
+    /// from 0 in the order of the file's cameras [default: its first; with none, one
+    /// framed from the model's bounds].
+    #[arg(long)]
+    pub camera: Option<u32>,
     /// Most host memory a run may need, e.g. 8G or 512M (estimated before allocating)
     /// [default: 3/4 of this machine's RAM or the cgroup's memory.max; RLIMIT_AS and
     /// RLIMIT_DATA bind too].
@@ -296,7 +306,7 @@ impl ModeArgs {
             reuse_visibility: self.reuse_visibility,
             temporal_permutation: self.temporal_permutation,
             seed: self.seed,
-            light_sampler: self.light_sampler,
+            light_sampler: self.light_sampler.unwrap_or(LightSamplerKind::Uniform),
             defect: self.defect.unwrap_or(Defect::None),
         }
     }

@@ -71,6 +71,12 @@ fn main() -> ExitCode {
                 eprintln!("error: {msg}");
                 return ExitCode::from(2);
             }
+            // A buffer past the adapter's binding limits: the image size or scene the
+            // user chose (the message names the size that fits).
+            if let Some(restir_gpu::LimitError(msg)) = e.downcast_ref::<restir_gpu::LimitError>() {
+                eprintln!("error: {msg}");
+                return ExitCode::from(2);
+            }
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }

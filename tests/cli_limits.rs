@@ -2,35 +2,66 @@
 //! anything is written.
 
 mod common;
+mod hostile;
 use common::{restir, tmp};
 
+/// A size whose buffers the adapter cannot bind is the user's choice: exit 2 with one
+/// line naming the size, the binding, the limit and a size of the same shape that fits
+/// (it was exit 1), before anything is written.
 #[test]
-fn buffers_beyond_the_adapter_limit_are_refused_with_a_message() {
-    let _ = common::gpu();
+fn buffers_beyond_the_adapter_limit_are_refused_with_a_size_that_fits() {
+    let ctx = common::gpu();
     let dir = tmp("limit");
     let out = dir.join("out");
-    // 4096 x 4096 pixels need a 768 MiB G-buffer and 320 MiB reservoir buffers: over
-    // lavapipe's 128 MiB binding limit (and most GPUs'); the renderer refuses before
-    // allocating and writes nothing. (The G-buffers' texture copies, 12,288 rows of
-    // texels, fit lavapipe's 16,384.)
+    // Past the binding limit in the G-buffer (2000 x 1500 on lavapipe's 128 MiB; the
+    // reservoir buffers, or the G-buffers' texture copies, may come first elsewhere).
+    let binding =
+        (ctx.limits.max_storage_buffer_binding_size as u64).min(ctx.limits.max_buffer_size);
+    let entry = std::mem::size_of::<restir_frame::GBufferEntry>() as u64;
+    let side = ((binding / entry) as f64 * 1.1).sqrt() as u64;
+    let (w, h) = (side * 4 / 3, side * 3 / 4);
+    let size = format!("{w}x{h}");
     let o = restir(&[
         "--backend",
         "gpu",
         "--size",
-        "4096x4096",
+        &size,
         "--frames",
         "1",
         "--out",
         out.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("buffer `") && err.contains("MiB") && err.contains("allows"),
-        "{err}"
+    let line = hostile::one_line_refusal(
+        &size,
+        o.status.code(),
+        &err,
+        &[&size, "`", "allows", "pixels fit, as --size "],
     );
-    assert!(!err.contains("panicked"), "{err}");
     assert!(!out.join("final.png").exists());
+    // The size named fits the pixel count named, and keeps the shape.
+    let most: u64 = line
+        .split("at most ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let fits = line
+        .rsplit("--size ")
+        .next()
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    let (fw, fh) = fits.split_once('x').unwrap();
+    let (fw, fh): (u64, u64) = (fw.parse().unwrap(), fh.parse().unwrap());
+    assert!(fw * fh <= most && (fw + 1) * (fh + 1) > most, "{line}");
+    assert!(
+        ((fw as f64 / fh as f64) / (w as f64 / h as f64) - 1.0).abs() < 0.01,
+        "{line}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Lavapipe stops a shader after 65535 loop iterations: more candidates than it can run

@@ -139,7 +139,7 @@ fn presampled_tiles_hold_lights_distributed_by_power() {
     let mut tiles = vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize];
     for frame in 0..8 {
         let u = scene.frame_uniforms(&settings, 8, 8, frame);
-        restir_cpu::presample_lights(&scene, &u, &mut tiles);
+        restir_cpu::presample_lights(&scene, &u, &[], &mut tiles);
         for e in &tiles {
             // The copy adds the light's index and, on a triangle, the drawn point.
             let l = Light {

@@ -120,8 +120,13 @@ fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
                 assert_eq!(same, state.light_tiles.len(), "{what}: light tiles differ");
                 let distinct: std::collections::HashSet<u32> =
                     state.light_tiles.iter().map(|e| e.index).collect();
+                // The tree's tiles hold each block's nearby lights: fewer distinct ones.
+                let share = match settings.light_sampler {
+                    LightSamplerKind::Tree => 4,
+                    _ => 2,
+                };
                 assert!(
-                    distinct.len() * 2 > scene.lights.len(),
+                    distinct.len() * share > scene.lights.len(),
                     "{what}: tiles hold only {} distinct lights: the comparison is too weak",
                     distinct.len()
                 );
@@ -307,6 +312,23 @@ fn per_pass_presampled_lights_on_many_lights_match_cpu_twin() {
                 ..scaled_settings(W, unbiased)
             },
         );
+    }
+}
+
+/// The light tree's tiles (`presample_lights` walking the tree at each block's centre,
+/// `initial_ris` drawing from its block's tile) on point lights and emissive triangles.
+#[test]
+fn per_pass_light_tree_matches_cpu_twin() {
+    for file in ["scenes/many_lights.toml", "scenes/cornell_box.toml"] {
+        for unbiased in [true, false] {
+            per_pass(
+                file,
+                Settings {
+                    light_sampler: LightSamplerKind::Tree,
+                    ..scaled_settings(W, unbiased)
+                },
+            );
+        }
     }
 }
 

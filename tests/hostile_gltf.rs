@@ -1,8 +1,10 @@
 //! Hostile glTF files through the binary: node cycles, instancing past the triangle
 //! cap (2^30 instances; a 100k-triangle mesh under 3,000 nodes), buffers past the
-//! 512 MiB cap, accessors outside their views or of the wrong type (float indices made
-//! the gltf crate panic). Each ends at once with exit 2 and one line naming the file and
-//! the node, buffer or accessor at fault (`hostile/mod.rs` bounds time and memory).
+//! 512 MiB cap or missing, accessors outside their views or of the wrong type (float
+//! indices made the gltf crate panic; types are named as the file writes them, not as
+//! the crate's enums), glTF 1.0 files. Each ends at once with exit 2 and one line naming
+//! the file and the node, buffer or accessor at fault (`hostile/mod.rs` bounds time and
+//! memory).
 
 mod hostile;
 use hostile::*;
@@ -131,7 +133,7 @@ fn accessors_outside_their_views_and_float_indices_are_refused() {
                 "\"byteOffset\": 36, \"byteLength\": 6",
                 "\"byteOffset\": 32, \"byteLength\": 12",
             ),
-            vec!["indices accessor 1", "F32"],
+            vec!["indices accessor 1", "componentType 5126 (FLOAT)", "5125"],
         ),
         // 30 indices in a view of 6 bytes (the reader gave none, and every vertex in order).
         (
@@ -152,7 +154,7 @@ fn accessors_outside_their_views_and_float_indices_are_refused() {
                 "\"componentType\": 5126, \"count\": 3, \"type\": \"VEC3\"",
                 "\"componentType\": 5123, \"count\": 3, \"type\": \"VEC3\"",
             ),
-            vec!["POSITION accessor 0", "U16"],
+            vec!["POSITION accessor 0", "componentType 5123"],
         ),
     ];
     for (k, (json, names)) in cases.into_iter().enumerate() {
@@ -167,4 +169,74 @@ fn accessors_outside_their_views_and_float_indices_are_refused() {
             &[&names[..], &["t.gltf"]].concat(),
         );
     }
+}
+
+/// glTF 1.0, declared (`asset.version`), in 1.0's form (dictionaries by id) or as a
+/// version-1 binary, in a scene file or by itself, is named as such (it was serde's
+/// "invalid type: map, expected a sequence", or "could not completely read the object").
+#[test]
+fn gltf_1_files_are_refused_as_gltf_1() {
+    let says = "glTF 1.0 is not supported (glTF 2.0 only)";
+    let declared = gltf(ONE_NODE, "[0]").replace("\"2.0\"", "\"1.0\"");
+    let dictionaries = r#"{"scene": "s", "scenes": {"s": {"nodes": ["n"]}},
+  "nodes": {"n": {"meshes": ["m"]}}, "meshes": {"m": {"primitives": []}}}"#;
+    let mut glb = b"glTF".to_vec();
+    for word in [1u32, 40, 20, 0] {
+        glb.extend(word.to_le_bytes());
+    }
+    glb.extend(b"{\"asset\": {}}      ");
+    for (k, (name, bytes)) in [
+        ("t.gltf", declared.into_bytes()),
+        ("t.gltf", dictionaries.as_bytes().to_vec()),
+        ("t.glb", glb),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let files = vec![
+            (name, Content::Bytes(bytes)),
+            ("tri.bin", Content::Bytes(tri_bin())),
+        ];
+        let dir = folder(&format!("v1-{k}"), &format!("file = \"{name}\""), files);
+        let (file, out) = (dir.join(name), dir.join("out"));
+        let direct = [
+            "--scene",
+            file.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let line = refused_args(
+            &format!("glTF 1.0 case {k} by itself"),
+            &direct,
+            &[name, says],
+        );
+        assert!(!line.contains("invalid type"), "{line}");
+        refused(
+            &format!("glTF 1.0 case {k}"),
+            &dir,
+            &[name, says, "meshes[0].file"],
+        );
+    }
+}
+
+/// A buffer's file that is not there is named as resolved (beside the glTF file,
+/// percent-decoded, absolute), with its index and uri; it was the io error's
+/// "No such file or directory (os error 2)".
+#[test]
+fn a_missing_buffer_file_is_named_with_its_buffer() {
+    let json = gltf(ONE_NODE, "[0]").replace("tri.bin", "gone%20tri.bin");
+    let files = vec![("t.gltf", Content::Bytes(json.into_bytes()))];
+    let dir = folder("missing-buffer", "file = \"t.gltf\"", files);
+    let resolved = format!("`{}`", dir.join("gone tri.bin").display());
+    let names = [
+        "t.gltf",
+        "buffer 0",
+        resolved.as_str(),
+        "uri \"gone%20tri.bin\"",
+        "does not exist",
+    ];
+    let line = refused("a missing buffer file", &dir, &names);
+    assert!(!line.contains("os error"), "{line}");
 }

@@ -274,7 +274,6 @@ fn no_function_is_over_80_lines() {
         ("src/sweep/mod.rs", "methods", 100),
         ("crates/gpu/src/resources.rs", "new", 95),
         ("crates/cpu/src/initial_ris.rs", "initial_ris_pixel", 84),
-        ("crates/cpu/src/reuse.rs", "reuse_listed", 82),
         ("crates/cpu/src/initial_ris/select.rs", "select_avx2", 82),
         ("crates/cpu/src/traversal.rs", "trace_in", 81),
     ];

@@ -160,14 +160,16 @@ fn unbiased_modes_pass_on_many_emitters() {
     let ctx = gpu();
     let file = "scenes/many_emitters.toml";
     let mut failed = Vec::new();
-    for (name, s, frames) in combinations(64) {
+    let samplers = [LightSamplerKind::Presampled, LightSamplerKind::Tree];
+    for ((name, s, frames), light_sampler) in combinations(64)
+        .into_iter()
+        .flat_map(|c| samplers.map(|l| (c.clone(), l)))
+    {
         if !["RIS only", "temporal only", "pairwise MIS"].contains(&name) {
             continue;
         }
-        let s = Settings {
-            light_sampler: LightSamplerKind::Presampled,
-            ..s
-        };
+        let s = Settings { light_sampler, ..s };
+        let name = format!("{name}, {light_sampler:?}");
         let rep = run_k(Some(&ctx), file, (64, 36), &s, frames, 128);
         if rep.verdict != "PASS" {
             failed.push(format!("{name}: {:?}", rep.reasons));
@@ -200,7 +202,12 @@ fn unbiased_power_and_presampled_sampling_pass_on_many_lights() {
     ]
     .into_iter()
     .flat_map(|(name, s, frames)| {
-        [LightSamplerKind::Power, LightSamplerKind::Presampled].map(|light_sampler| {
+        [
+            LightSamplerKind::Power,
+            LightSamplerKind::Presampled,
+            LightSamplerKind::Tree,
+        ]
+        .map(|light_sampler| {
             (
                 format!("{name}, {light_sampler:?}"),
                 Settings {

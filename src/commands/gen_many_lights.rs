@@ -25,6 +25,7 @@ pub fn gen_mesh(triangles: u32, out: Option<PathBuf>) -> Result<()> {
 /// Writes the scene `text` makes to `out` (atomically) or to standard output.
 fn write_scene(out: Option<PathBuf>, text: impl FnOnce() -> String) -> Result<()> {
     if let Some(p) = &out {
+        refuse_dangling_link(p)?;
         // Never replace a device, a folder or a pipe with a text file.
         if p.exists() && !p.is_file() {
             return Err(UsageError(format!(
@@ -48,6 +49,9 @@ fn write_scene(out: Option<PathBuf>, text: impl FnOnce() -> String) -> Result<()
         }
     }
     let text = text();
+    // A link to a file is written through: its target gets the scene and the link
+    // stays (the atomic rename would replace the link itself).
+    let out = out.map(|p| std::fs::canonicalize(&p).unwrap_or(p));
     match out {
         Some(p) => restir_eval::write_atomic(&p, |tmp| {
             std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))
@@ -61,4 +65,28 @@ fn write_scene(out: Option<PathBuf>, text: impl FnOnce() -> String) -> Result<()
                 .context("cannot write the scene to standard output")
         }
     }
+}
+
+/// Refuses an --out that is a symbolic link to nothing. Written through, it would create
+/// a file where the command line does not show (the target may be in another folder,
+/// left by a move or a deleted checkout), and replaced, the link would be lost; a link
+/// to nothing is most often a stale one, and the refusal costs one `rm` where a write in
+/// the wrong place cannot be undone. A link to a file is written through (`write_scene`).
+fn refuse_dangling_link(p: &std::path::Path) -> Result<()> {
+    let is_link = std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink());
+    let e = match std::fs::metadata(p) {
+        Err(e) if is_link => e,
+        _ => return Ok(()),
+    };
+    let target = std::fs::read_link(p).unwrap_or_default();
+    let why = match e.kind() {
+        std::io::ErrorKind::NotFound => "which does not exist".to_string(),
+        _ => format!("which cannot be followed ({e})"),
+    };
+    Err(UsageError(format!(
+        "--out {}: a symbolic link to {}, {why} (give the target itself, or remove the link)",
+        p.display(),
+        target.display()
+    ))
+    .into())
 }

@@ -5,7 +5,7 @@ use crate::cli::{ModeArgs, DEFAULT_SCENE};
 use crate::report::UsageError;
 use anyhow::Result;
 use restir::render::Backend;
-use restir_frame::{Defect, Settings};
+use restir_frame::{Defect, LightSamplerKind, Settings};
 use restir_scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -19,13 +19,22 @@ pub mod verify;
 /// Loads the scene and checks the settings: everything that can fail on user input,
 /// before anything is written.
 pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
-    let scene = restir_scene::load_scene(&resolve_scene(scene))?;
-    let settings = mode.settings();
+    let opts = restir_scene::LoadOptions {
+        camera: mode.camera,
+    };
+    let scene = restir_scene::load_scene_with(&resolve_scene(scene), opts)?;
+    let mut settings = mode.settings();
+    if mode.light_sampler.is_none() {
+        settings.light_sampler = default_light_sampler(&scene);
+    }
     settings.validate().map_err(UsageError)?;
     if settings.defect != Defect::None && mode.backend != Some(Backend::Cpu) {
         return Err(
             UsageError("--defect exists in the CPU twin only: add --backend cpu".into()).into(),
         );
+    }
+    for line in &scene.notes {
+        eprintln!("{line}");
     }
     if scene.primitives.is_empty() {
         eprintln!(
@@ -39,6 +48,17 @@ pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
         );
     }
     Ok((scene, settings))
+}
+
+/// The light sampler without `--light-sampler`: the light tree for more lights than
+/// `initial_ris` weighs all at once (`POINT_TARGET_TABLE`), where at equal time it had a
+/// third to a half of the power sampler's error (docs/results.md, "The light tree"); else
+/// what the scene asks for (a glTF file with emitters: power), else uniform.
+fn default_light_sampler(scene: &Scene) -> LightSamplerKind {
+    if scene.lights.len() > restir_frame::POINT_TARGET_TABLE as usize {
+        return LightSamplerKind::Tree;
+    }
+    scene.light_sampler.unwrap_or(LightSamplerKind::Uniform)
 }
 
 /// `--still`: the scene at its first frame with its animation dropped, as a still scene

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod broken_animation;
+pub mod gltf;
 pub mod hard;
 
 use restir_frame::*;

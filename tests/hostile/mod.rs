@@ -96,8 +96,9 @@ pub fn run(what: &str, args: &[&str], stderr: &Path) -> (Option<i32>, String, Du
     (status.code(), err, start.elapsed())
 }
 
-/// Exit 2, promptly, with one line under 300 characters holding every one of `names`.
-pub fn refused_args(what: &str, args: &[&str], names: &[&str]) {
+/// Exit 2, promptly, with one line under 300 characters holding every one of `names`:
+/// that line.
+pub fn refused_args(what: &str, args: &[&str], names: &[&str]) -> String {
     let log = std::env::temp_dir().join(format!(
         "restir-hostile-{}-{}.err",
         std::process::id(),
@@ -108,6 +109,7 @@ pub fn refused_args(what: &str, args: &[&str], names: &[&str]) {
     let line = one_line_refusal(what, code, &err, names);
     assert!(took < PROMPT, "{what}: took {took:?}");
     println!("{what} ({took:.0?}): {line}");
+    line
 }
 
 /// Exit 2, no panic, and one line under 300 characters holding every one of `names`:
@@ -128,8 +130,8 @@ pub fn one_line_refusal(what: &str, code: Option<i32>, err: &str, names: &[&str]
     lines[0].to_string()
 }
 
-/// `refused_args` for a render of the scene in `dir`.
-pub fn refused(what: &str, dir: &Path, names: &[&str]) {
+/// `refused_args` for a render of the scene in `dir` (removed after): the line.
+pub fn refused(what: &str, dir: &Path, names: &[&str]) -> String {
     let scene = dir.join("scene.toml");
     let out = dir.join("out");
     let args = [
@@ -142,8 +144,9 @@ pub fn refused(what: &str, dir: &Path, names: &[&str]) {
         "--out",
         out.to_str().unwrap(),
     ];
-    refused_args(what, &args, names);
+    let line = refused_args(what, &args, names);
     std::fs::remove_dir_all(dir).unwrap();
+    line
 }
 
 /// A glTF file of one triangle (POSITION accessor 0, u16 indices accessor 1, both in

@@ -65,45 +65,24 @@ fn initial_ris_pixel(
         return point_ris(scene, u, (draw, points, pmf), g, key);
     }
     // The light tile of this pixel's 8 x 8 block, when lights are presampled.
-    let tile = (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
-        let (bx, by) = (x / LIGHT_TILE_BLOCK, y / LIGHT_TILE_BLOCK);
-        let block = rng_key(bx, by, u.frame, PASS_ID_LIGHT_TILE, u.seed);
-        let first = (rng_u32(block, 0) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
-        &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
-    });
+    let tile = light_tile(u, tiles, x, y);
     let m = u.candidates as f32;
     // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
     let (mut w_total, mut w_block, mut w_sum) = (0.0f32, 0.0f32, 0.0f32);
     let mut y = Sample::NONE;
     let mut p_sel = 0.0f32;
-    // Otherwise a point light's target, once per light (direct-mapped by light index):
-    // scenes with many lights repeat some.
     let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
-            let e = &tile[(rng_u32(key, 3 * c) % LIGHT_TILE_SIZE) as usize];
+            let e = &tile[(rng_u32(key, 3 * c) % tile.len() as u32) as usize];
             let x = Sample {
                 light: e.index,
                 uv: e.uv,
             };
             (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv)))
         } else {
-            let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-            let light = &scene.lights[l as usize];
-            // A triangle's point from draws past the candidates' (point lights draw none).
-            let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
-            let x = Sample { light: l, uv };
-            let ph = if light.area == 0.0 {
-                let known = &mut target_cache[(l % POINT_TARGET_TABLE) as usize];
-                if known.0 != l {
-                    *known = (l, target_fn(scene, g, x));
-                }
-                known.1
-            } else {
-                target_fn(scene, g, x)
-            };
-            (x, source_pdf(light, light_pmf(scene, u, l)), ph)
+            candidate(scene, u, draw, g, (key, c), &mut target_cache)
         };
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         let w = ph / (m * pdf);
@@ -131,6 +110,50 @@ fn initial_ris_pixel(
         m: u.candidates as f32,
         visible: 0,
     }
+}
+
+/// The light tile pixel (x, y) draws its candidates from: under presampling its 8 x 8
+/// block's random one, under the light tree its block's own; None otherwise.
+fn light_tile<'a>(u: &FrameUniforms, tiles: &'a [Light], x: u32, y: u32) -> Option<&'a [Light]> {
+    if u.light_sampler == LIGHT_SAMPLER_TREE {
+        let b = (y / u.tile_block) * u.tile_blocks_x + x / u.tile_block;
+        let first = (b * u.tile_entries) as usize;
+        return Some(&tiles[first..first + u.tile_entries as usize]);
+    }
+    (u.light_sampler == LIGHT_SAMPLER_PRESAMPLED).then(|| {
+        let (bx, by) = (x / LIGHT_TILE_BLOCK, y / LIGHT_TILE_BLOCK);
+        let block = rng_key(bx, by, u.frame, PASS_ID_LIGHT_TILE, u.seed);
+        let first = (rng_u32(block, 0) % LIGHT_TILE_COUNT) * LIGHT_TILE_SIZE;
+        &tiles[first as usize..(first + LIGHT_TILE_SIZE) as usize]
+    })
+}
+
+/// Candidate c of the pixel of `key` from the light sampler: the sample, its source pdf
+/// and its target (a point light's once per light: `target_cache`, direct-mapped by light
+/// index, since scenes with many lights repeat some).
+fn candidate(
+    scene: &Scene,
+    u: &FrameUniforms,
+    draw: &LightDraw,
+    g: &GBufferEntry,
+    (key, c): (u32, u32),
+    target_cache: &mut [(u32, f32); POINT_TARGET_TABLE as usize],
+) -> (Sample, f32, f32) {
+    let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
+    let light = &scene.lights[l as usize];
+    // A triangle's point from draws past the candidates' (point lights draw none).
+    let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
+    let x = Sample { light: l, uv };
+    let ph = if light.area == 0.0 {
+        let known = &mut target_cache[(l % POINT_TARGET_TABLE) as usize];
+        if known.0 != l {
+            *known = (l, target_fn(scene, g, x));
+        }
+        known.1
+    } else {
+        target_fn(scene, g, x)
+    };
+    (x, source_pdf(light, light_pmf(scene, u, l)), ph)
 }
 
 /// Streaming RIS over M point-light candidates, grouped by light (`point_targets`: at most

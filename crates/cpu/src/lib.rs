@@ -3,7 +3,9 @@
 //! file `shaders/shared/<stem>.wgsl` as `<stem>.rs` (docs/design.md section 5); plus the
 //! exact reference integrator.
 
+pub mod fast;
 pub mod geometry;
+pub mod light_tree;
 pub mod lights;
 pub mod point_lights;
 pub mod reference;

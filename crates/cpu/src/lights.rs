@@ -54,7 +54,7 @@ impl LightDraw<'_> {
         #[cfg(target_arch = "x86_64")]
         if f.light_sampler == LIGHT_SAMPLER_UNIFORM
             && (2..=POINT_TARGET_TABLE).contains(&f.light_count)
-            && crate::traversal::has_avx2()
+            && crate::fast::on(crate::fast::Path::LightCounts)
         {
             // SAFETY: the CPU has AVX2 (checked above).
             unsafe {

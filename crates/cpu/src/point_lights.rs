@@ -22,7 +22,7 @@ impl PointLights {
     /// Where every light is a point, there are at most 16, and the CPU has AVX2.
     pub fn new(scene: &Scene) -> Option<PointLights> {
         #[cfg(target_arch = "x86_64")]
-        if crate::traversal::has_avx2()
+        if crate::fast::on(crate::fast::Path::PointLights)
             && scene.lights.len() <= 16
             && scene.lights.iter().all(|l| l.area == 0.0)
         {

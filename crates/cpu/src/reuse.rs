@@ -78,6 +78,9 @@ impl Combine {
         if let Some(t) = &self.points {
             return t[y.light as usize];
         }
+        if !crate::fast::on(crate::fast::Path::TargetMemo) {
+            return target_fn(scene, gq, y);
+        }
         let memo = &self.memo[..self.memo_len];
         if let Some(&(_, p)) = memo.iter().find(|(m, _)| *m == y) {
             return p;
@@ -211,6 +214,34 @@ pub trait ReuseHooks: Sync {
 /// A reuse pass's scene, its point lights' wide targets and its hooks.
 pub type ReuseCtx<'a> = (&'a Scene, Option<&'a PointLights>, &'a dyn ReuseHooks);
 
+/// `reuse_listed` with pairwise MIS.
+fn pairwise_listed(
+    (scene, hooks): (&Scene, &dyn ReuseHooks),
+    u: &FrameUniforms,
+    gq: &GBufferEntry,
+    key: u32,
+    unchanged_only: bool,
+    listed: &[Source],
+) -> Reservoir {
+    let (own, count) = (&listed[0], listed.len() as u32);
+    // The valid neighbours are counted in the loop that lists their rays.
+    let (mut k, mut need) = (0, Bits::default());
+    for n in (1..count).filter(|&n| listed[n as usize].valid) {
+        k += 1;
+        let s = &listed[n as usize];
+        pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, s, n);
+    }
+    assert_no_rays(u, unchanged_only, need);
+    let blocked = trace_pairs(scene, u, listed, need, &own.r);
+    let mut pw = Pairwise::new(k, key);
+    for (n, s) in listed.iter().enumerate().skip(1) {
+        if s.valid {
+            pw.neighbor(scene, gq, &own.r, s, n as u32, blocked);
+        }
+    }
+    pw.finish(scene, gq, &own.r, own.draw)
+}
+
 /// `reuse` over its listed sources; `targets` is scratch for p_n(y).
 fn reuse_listed(
     (scene, points, hooks): ReuseCtx,
@@ -227,22 +258,7 @@ fn reuse_listed(
     let source = |n: u32| &listed[n as usize];
     let own = source(0);
     if u.unbiased != 0 && u.mis == MIS_PAIRWISE {
-        // The valid neighbours are counted in the loop that lists their rays.
-        let (mut k, mut need) = (0, Bits::default());
-        for n in (1..count).filter(|&n| source(n).valid) {
-            k += 1;
-            pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, source(n), n);
-        }
-        assert_no_rays(u, unchanged_only, need);
-        let blocked = trace_pairs(scene, u, listed, need, &own.r);
-        let mut pw = Pairwise::new(k, key);
-        for n in 1..count {
-            let s = source(n);
-            if s.valid {
-                pw.neighbor(scene, gq, &own.r, s, n, blocked);
-            }
-        }
-        return pw.finish(scene, gq, &own.r, own.draw);
+        return pairwise_listed((scene, hooks), u, gq, key, unchanged_only, listed);
     }
     let mut c = Combine::new(key, points.map(|p| p.targets(gq)));
     c.add(scene, u, gq, &own.r, 0, own.draw);

@@ -67,6 +67,7 @@ pub fn spatial_reuse(
     };
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref(), &SpatialHooks as &dyn ReuseHooks);
+    let prefetching = crate::fast::on(crate::fast::Path::Prefetch);
     crate::par_pixels_tiled(out, u.width as usize, |i| {
         // This pixel's first draws, planned by the pixel before it where that was the one
         // before in memory; each pixel asks the cache for the next one's neighbours, whose
@@ -77,7 +78,7 @@ pub fn spatial_reuse(
             (pk, pr, d) if (pk, pr) == (k, radius.to_bits()) => d,
             _ => first_offsets(k, radius),
         };
-        if i + 1 < gbuf.len() && gbuf[i + 1].hit != 0 {
+        if i + 1 < gbuf.len() && gbuf[i + 1].hit != 0 && prefetching {
             let next_key = key(i + 1);
             let next = first_offsets(next_key, radius);
             let n = (neighbor_count(u, &input[i + 1]) as usize).min(8);

@@ -118,17 +118,11 @@ fn trace(
     any: bool,
 ) -> Option<(u32, f32)> {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2() {
+    if crate::fast::on(crate::fast::Path::TraversalAvx2) {
         // SAFETY: the CPU has the features `trace_avx2` is compiled for.
         return unsafe { trace_avx2(bvh, prims, o, d, tmax, any) };
     }
     trace_in::<false>(bvh, prims, o, d, tmax, any)
-}
-
-/// Whether this CPU runs `trace_avx2` (std caches the answer).
-#[cfg(target_arch = "x86_64")]
-pub(crate) fn has_avx2() -> bool {
-    std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
 }
 
 /// `trace` compiled for AVX2 (the build targets baseline x86-64, SSE2), chosen at run time
@@ -179,6 +173,12 @@ fn prefetch_next(bvh: &CwBvh, prims: &[Primitive], n: &CwBvhNode, mask: u32) {
 /// core's L2 cache, where a small tree stays and a prefetch is only work).
 const NEAR_BYTES: usize = 512 << 10;
 
+/// Whether a ray through this tree prefetches its next nodes: a large tree's.
+fn prefetched(bvh: &CwBvh, prims: &[Primitive]) -> bool {
+    std::mem::size_of_val(&bvh.nodes[..]) + std::mem::size_of_val(prims) > NEAR_BYTES
+        && crate::fast::on(crate::fast::Path::Prefetch)
+}
+
 /// `trace`'s body, inlined into both builds of it with everything it calls; `WIDE` (only
 /// from `trace_avx2`) tests nodes with `node_hits8`.
 #[inline(always)]
@@ -197,7 +197,7 @@ fn trace_in<const WIDE: bool>(
     let oct = octant_inv4(d);
     #[cfg(target_arch = "x86_64")]
     let planes = Planes::new(inv);
-    let far = std::mem::size_of_val(&bvh.nodes[..]) + std::mem::size_of_val(prims) > NEAR_BYTES;
+    let far = prefetched(bvh, prims);
     let hits = |n: &CwBvhNode, tmax: f32| {
         #[cfg(target_arch = "x86_64")]
         let mask = if WIDE {

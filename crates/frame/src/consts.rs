@@ -61,6 +61,11 @@ shared_consts! {
     LIGHT_SAMPLER_POWER: u32 => "u32" = 1;
     /// By power, presampled each frame into light tiles (pass `presample_lights`).
     LIGHT_SAMPLER_PRESAMPLED: u32 => "u32" = 2;
+    /// Down a tree of the lights by each node's power over its squared distance
+    /// (`light_tree`; Conty Estevez and Kulla 2018, without orientation cones).
+    LIGHT_SAMPLER_TREE: u32 => "u32" = 3;
+    /// `LightNode::child` of a leaf: this bit, and the light's index below it.
+    LIGHT_TREE_LEAF: u32 => "u32" = 0x8000_0000;
     /// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,
     /// `LIGHT_TILE_COUNT` tiles of `LIGHT_TILE_SIZE` lights drawn by power, copied whole so
     /// that RIS reads a 64 KiB tile instead of the scene's light list at random.

@@ -57,8 +57,14 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         name: "presample_lights",
         workgroup: [64, 1, 1],
         grid: Grid::LightTiles,
-        shared: &["rng", "lights"],
-        reads: &["frame", "lights", "light_table"],
+        shared: &["rng", "lights", "light_tree"],
+        reads: &[
+            "frame",
+            "lights",
+            "light_table",
+            "light_tree",
+            "gbuffer_current",
+        ],
         writes: &["light_tiles"],
     },
     PassInfo {

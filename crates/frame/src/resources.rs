@@ -39,6 +39,7 @@ pub enum Count {
     Objects,
     Lights,
     LightTable,
+    LightTree,
 }
 
 /// The buffer a binding is bound to.
@@ -113,7 +114,7 @@ impl GpuShared for Rgba {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 20] = [
+pub const RESOURCES: [Resource; 21] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -126,6 +127,7 @@ pub const RESOURCES: [Resource; 20] = [
     row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
     // At most one entry per object; `frame.moved_count` of them hold.
     row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
+    row!("light_tree", 0, 10, Read, LightNode, LightTree, Own, "light tree"),
     row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
     // `gbuffer` writes (`gbuffer_out`), made after it.
@@ -151,6 +153,7 @@ pub struct Sizes {
     pub materials: u64,
     pub lights: u64,
     pub light_table: u64,
+    pub light_tree: u64,
     pub objects: u64,
 }
 
@@ -166,6 +169,7 @@ impl Resource {
             Count::Objects => s.objects,
             Count::Lights => s.lights,
             Count::LightTable => s.light_table,
+            Count::LightTree => s.light_tree,
         }
     }
     /// Bytes of the buffer behind this binding; an empty array still gets one element,

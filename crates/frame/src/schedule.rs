@@ -57,7 +57,10 @@ impl Settings {
             output,
         };
         let mut out = vec![d(Pass::Gbuffer, 0, Slot::A, Slot::A)];
-        if self.light_sampler == LightSamplerKind::Presampled {
+        if matches!(
+            self.light_sampler,
+            LightSamplerKind::Presampled | LightSamplerKind::Tree
+        ) {
             out.push(d(Pass::PresampleLights, 0, Slot::A, Slot::A));
         }
         out.push(d(Pass::InitialRis, 0, Slot::A, Slot::A));

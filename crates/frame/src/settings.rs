@@ -59,7 +59,31 @@ pub enum LightSamplerKind {
     /// block draws from one tile (coherent reads: use it for many lights). Every
     /// candidate is still distributed by power, so RIS stays unbiased.
     Presampled,
+    /// Down a tree of the lights, at each node by its power over the squared distance to
+    /// it (zero where the whole node is behind the surface): the lights near a pixel are
+    /// drawn more, with the exact pmf of the path (many local emitters).
+    Tree,
 }
+
+/// The light tree's tiles at an image size (`LightSamplerKind::Tree`): square blocks of
+/// 16 pixels, or of 32, 64, ... where that many would leave a block fewer than 64 of the
+/// light-tile buffer's entries; each block gets an equal share of the buffer, at most
+/// `TREE_TILE_ENTRIES` (a tree draw costs about 24 node weights: more entries cost more
+/// than the candidates they spare correlating). Returns (block side, blocks a row,
+/// entries a block).
+pub fn tree_tiles(width: u32, height: u32) -> (u32, u32, u32) {
+    let total = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64;
+    let mut side = 16u32;
+    let blocks = |s: u32| width.div_ceil(s) as u64 * height.div_ceil(s) as u64;
+    while blocks(side) * 64 > total {
+        side *= 2;
+    }
+    let entries = (total / blocks(side).max(1)).min(TREE_TILE_ENTRIES as u64) as u32;
+    (side, width.div_ceil(side), entries)
+}
+
+/// Most entries of a light-tree tile.
+pub const TREE_TILE_ENTRIES: u32 = 128;
 
 /// Renderer settings (the command line's defaults are `Settings::default_mode`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -190,6 +214,7 @@ impl Settings {
                 LightSamplerKind::Uniform => LIGHT_SAMPLER_UNIFORM,
                 LightSamplerKind::Power => LIGHT_SAMPLER_POWER,
                 LightSamplerKind::Presampled => LIGHT_SAMPLER_PRESAMPLED,
+                LightSamplerKind::Tree => LIGHT_SAMPLER_TREE,
             },
             ..Default::default()
         }

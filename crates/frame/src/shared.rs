@@ -167,6 +167,18 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// A node of the light tree (`restir_scene::light_tree`): the box of its lights'
+    /// points and their total power (the power sampler's weight); an inner node's
+    /// children are `child` and `child + 1`, a leaf is `LIGHT_TREE_LEAF | light`.
+    pub struct LightNode {
+        pub lo: [f32; 3] => "vec3<f32>",
+        pub power: f32 => "f32",
+        pub hi: [f32; 3] => "vec3<f32>",
+        pub child: u32 => "u32",
+    }
+}
+
+gpu_struct! {
     /// obvhs's `CwBvhNode` (a compressed wide node: 8 children, boxes quantised to a byte
     /// per plane in the node's grid), 80 bytes, the same bytes with the byte arrays read as
     /// words: child c's byte is byte c % 4 of word c / 4.
@@ -233,7 +245,8 @@ gpu_struct! {
         /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
         /// that the statistical checks can fail. The GPU refuses anything but 0.
         pub defect: u32 => "u32",
-        /// `LIGHT_SAMPLER_UNIFORM`, `LIGHT_SAMPLER_POWER` or `LIGHT_SAMPLER_PRESAMPLED`.
+        /// `LIGHT_SAMPLER_UNIFORM`, `LIGHT_SAMPLER_POWER`, `LIGHT_SAMPLER_PRESAMPLED` or
+        /// `LIGHT_SAMPLER_TREE`.
         pub light_sampler: u32 => "u32",
         /// `rng::bucket_counts(light_count)`: floor(2^32 / N) and 2^32 mod N, so that the
         /// uniform pmf of a light costs no integer division per candidate.
@@ -268,10 +281,12 @@ gpu_struct! {
         /// reuse then takes the previous reservoir only from an unchanged surface, which needs
         /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
         pub still: u32 => "u32",
-        /// WGSL rounds a uniform struct up to 16 bytes.
-        pub pad1: u32 => "u32",
-        pub pad2: u32 => "u32",
-        pub pad3: u32 => "u32",
+        /// The light tree's tiles (`LIGHT_SAMPLER_TREE`, `tree_tiles`): one per square
+        /// block of `tile_block` pixels, `tile_blocks_x` blocks a row, `tile_entries`
+        /// entries each; 0 under the other samplers.
+        pub tile_block: u32 => "u32",
+        pub tile_blocks_x: u32 => "u32",
+        pub tile_entries: u32 => "u32",
     }
 }
 
@@ -344,6 +359,7 @@ pub fn wgsl_structs() -> String {
         Light::wgsl_decl(),
         Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),
+        LightNode::wgsl_decl(),
         LightLink::wgsl_decl(),
         PrimObject::wgsl_decl(),
         ObjectMotion::wgsl_decl(),

@@ -35,7 +35,7 @@ pub(crate) const ANY: Dispatch = Dispatch {
 impl<'c> GpuRenderer<'c> {
     pub fn new(ctx: &'c GpuContext, scene: &Scene, width: u32, height: u32) -> Result<Self> {
         let sizes = scene.sizes(width, height);
-        resources::check_limits(ctx, scene, &sizes)?;
+        crate::limits::check_limits(ctx, scene, (width, height), &sizes)?;
         let device = &ctx.device;
         let (buffers, layouts, pipeline_layout) = ctx.checked("allocating the buffers", || {
             let buffers = Buffers::new(ctx, scene, &sizes);

@@ -3,6 +3,7 @@
 
 mod context;
 mod encode;
+mod limits;
 pub mod pipelines;
 mod resources;
 mod texels;
@@ -11,6 +12,7 @@ pub mod transfer;
 
 pub use context::{one_line, GpuContext, INSTALL_HINT, LAVAPIPE_MAX_CANDIDATES};
 pub use encode::GpuRenderer;
+pub use limits::LimitError;
 pub use pipelines::{shader_source, Mode};
 pub use timing::{DispatchTime, Timings};
 pub use transfer::StateTransfer;

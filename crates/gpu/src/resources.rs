@@ -2,8 +2,8 @@
 //! (`restir_frame::resources`): no binding is listed a second time here.
 
 use crate::{texels, GpuContext};
-use anyhow::{bail, Result};
-use restir_frame::resources::{Access, Backing, Count, Resource, Sizes, RESOURCES, TEXEL_ROW};
+use anyhow::Result;
+use restir_frame::resources::{Access, Backing, Resource, Sizes, RESOURCES, TEXEL_ROW};
 use restir_frame::*;
 use restir_scene::Scene;
 use std::collections::HashMap;
@@ -25,52 +25,19 @@ pub struct Buffers {
     pub per_iteration: Vec<wgpu::Buffer>,
 }
 
-/// Refuses, before anything is allocated, a buffer larger than the adapter can bind.
-pub fn check_limits(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<()> {
-    for r in &RESOURCES {
-        if r.access == Access::Texels {
-            let rows = r.texel_rows(s);
-            let max_rows = ctx.limits.max_texture_dimension_2d as u64;
-            if rows > max_rows {
-                bail!(
-                    "the {} `{}` of {} needs a texture of {rows} rows of {TEXEL_ROW} texels; adapter {} allows {max_rows} (try a smaller {})",
-                    r.what,
-                    r.name,
-                    scene.path.display(),
-                    ctx.info.name,
-                    if r.count == Count::Pixels { "--size" } else { "scene" },
-                );
-            }
-            continue;
-        }
-        let (binding_max, kind) = match r.access {
-            Access::Uniform => (ctx.limits.max_uniform_buffer_binding_size as u64, "uniform"),
-            _ => (ctx.limits.max_storage_buffer_binding_size as u64, "storage"),
-        };
-        let max = binding_max.min(ctx.limits.max_buffer_size);
-        let bytes = r.bytes(s);
-        if bytes > max {
-            bail!(
-                "the {} buffer `{}` of {} needs {:.1} MiB in one {kind} binding; adapter {} allows {:.1} MiB (try a smaller --size or scene)",
-                r.what,
-                r.name,
-                scene.path.display(),
-                bytes as f64 / 1048576.0,
-                ctx.info.name,
-                max as f64 / 1048576.0
-            );
-        }
-    }
-    Ok(())
-}
-
 fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
     bytemuck::cast_slice(v)
 }
 
 /// The scene rows that change between the frames of an animation, and those that change
 /// too when objects move.
-pub const ANIMATED_ROWS: [&str; 4] = ["lights", "light_table", "lights_previous", "light_links"];
+pub const ANIMATED_ROWS: [&str; 5] = [
+    "lights",
+    "light_table",
+    "light_tree",
+    "lights_previous",
+    "light_links",
+];
 pub const MOVING_ROWS: [&str; 5] = ["nodes", "primitives", "prim_objects", "objects", "moved"];
 
 impl Buffers {
@@ -100,6 +67,7 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "materials" => bytes_of(&scene.materials),
         "lights" => bytes_of(&scene.lights),
         "light_table" => bytes_of(&scene.light_table),
+        "light_tree" => bytes_of(&scene.light_tree),
         "lights_previous" => bytes_of(&scene.prev_lights),
         "light_links" => bytes_of(&scene.light_links),
         "prim_objects" => bytes_of(&scene.prim_objects),
@@ -310,34 +278,4 @@ pub fn bind_group(
         layout,
         entries: &entries,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A scene table taller than the adapter's largest texture is refused before anything
-    /// is allocated, by a message that names the table and the scene.
-    #[test]
-    fn a_texel_table_taller_than_the_adapter_allows_is_refused_by_name() {
-        let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
-        let path = std::path::Path::new("tall.toml");
-        let scene = restir_scene::parse_scene(path, &restir_scene::generate::mesh_scene(2))
-            .unwrap_or_else(|e| panic!("{e}"));
-        let rows = ctx.limits.max_texture_dimension_2d as u64 + 1;
-        let s = Sizes {
-            pixels: 1,
-            // Four texels a light.
-            lights: rows * TEXEL_ROW / 4,
-            ..Default::default()
-        };
-        let err = check_limits(&ctx, &scene, &s).unwrap_err().to_string();
-        assert!(
-            err.contains("light list `lights`")
-                && err.contains("tall.toml")
-                && err.contains(&format!("{rows} rows"))
-                && err.contains(&format!("allows {}", rows - 1)),
-            "{err}"
-        );
-    }
 }

@@ -1,41 +1,138 @@
 //! Meshes from asset files: `[[meshes]] file = "..."` (Wavefront OBJ through `tobj`, glTF
 //! 2.0 through `gltf`, with its node transforms), read into the mesh's `positions` and
 //! `triangles` before the scene is validated, placed by the mesh's `scale`, `rotation` and
-//! `translation`. Every triangle gets the mesh's `material`; a glTF file read without one
-//! brings its own (base colour factor as albedo, emissive factor times
-//! `KHR_materials_emissive_strength` as emission; textures are not read), added to the
-//! scene's materials as `FILE#INDEX`. Errors name the scene field, the asset file and the
-//! mesh, node, primitive or material at fault.
+//! `translation`. Every triangle gets the mesh's `material`; a file read without one
+//! brings its own (`own`: a glTF file's base colour and emissive colour, an OBJ file's
+//! `Kd` and `Ke` from its `mtllib`, each times its texture's mean colour), added to the
+//! scene's materials as `FILE#INDEX`. A glTF file rendered by itself is a scene of one
+//! such mesh whose film, camera and lights come from the file (`direct`). What a file
+//! holds that is not read is warned of, once per feature (`notes`). Errors name the
+//! scene field, the asset file and the mesh, node, primitive or material at fault.
 
 use crate::error::{Ctx, SceneError};
-use crate::format::{MaterialFile, MeshFile, SceneFile, F3, I3};
-use glam::{Affine3A, Mat3, Vec3};
+use crate::format::{MaterialFile, SceneFile};
+use glam::Vec3;
+use gltf_extras::{FileCamera, FileLight};
+use notes::{Counts, Notes};
+use restir_frame::LightSamplerKind;
 use std::path::Path;
 
+pub(crate) mod direct;
 mod gltf_check;
+mod gltf_extras;
 mod gltf_file;
+mod gltf_material;
+mod gltf_prim;
+mod gltf_version;
+mod mtl;
+mod notes;
 mod obj;
+mod own;
+mod place;
 pub(crate) mod source;
+mod texture;
 
 /// Largest asset file read (bytes): a glTF file and its buffers together.
 pub const MAX_ASSET_BYTES: u64 = 512 << 20;
 /// Most triangles one asset may hold (a glTF file's: after its nodes' instancing).
 pub const MAX_ASSET_TRIANGLES: usize = 1 << 24;
 
-/// One asset's triangles, in the asset's own coordinates.
-struct Loaded {
+/// One asset's triangles, in the asset's own coordinates, and what else it holds.
+pub(crate) struct Loaded {
     positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
-    /// glTF: each triangle's material index (None: the default material), and the file's
-    /// materials.
+    /// Each triangle's material index into `materials` (None: the default material).
     triangle_material: Vec<Option<usize>>,
     materials: Vec<MaterialFile>,
+    /// Whether the file brings materials a mesh without `material` may take: a glTF
+    /// file always (its default one at least), an OBJ file those of its `mtllib`.
+    own_materials: bool,
+    /// The cameras and point lights its nodes place (glTF), cameras in `--camera` order.
+    cameras: Vec<FileCamera>,
+    lights: Vec<FileLight>,
+    /// Every light placed, of any kind.
+    light_count: usize,
+    textures: usize,
+    notes: Notes,
 }
 
-/// Reads every mesh's asset file into its positions and triangles.
-pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
+impl Loaded {
+    fn new(textures: usize) -> Self {
+        Loaded {
+            positions: Vec::new(),
+            triangles: Vec::new(),
+            triangle_material: Vec::new(),
+            materials: Vec::new(),
+            own_materials: true,
+            cameras: Vec::new(),
+            lights: Vec::new(),
+            light_count: 0,
+            textures,
+            notes: Notes::default(),
+        }
+    }
+}
+
+/// What reading the assets found: the lines to print when the scene loads (a summary per
+/// asset, then its warnings), and the light sampler a glTF file rendered by itself asks
+/// for when `--light-sampler` is not given.
+#[derive(Default)]
+pub(crate) struct Resolved {
+    pub notes: Vec<String>,
+    pub light_sampler: Option<LightSamplerKind>,
+}
+
+/// One asset as read, for the summary and for a glTF file rendered by itself.
+struct Found {
+    file: String,
+    counts: Counts,
+    /// Whether its own materials are used (the mesh has no `material`).
+    own: bool,
+    warnings: Vec<String>,
+    cameras: Vec<FileCamera>,
+    lights: Vec<FileLight>,
+}
+
+/// Reads every mesh's asset file into its positions and triangles; a glTF file rendered
+/// by itself (`SceneFile::direct`) also gives the film, the camera and the lights.
+pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<Resolved, SceneError> {
+    let Some(d) = f.direct else {
+        let found = resolve_meshes(c, f)?;
+        let mut out = Resolved::default();
+        for a in found {
+            let mut line = format!("{}: {}", a.file, a.counts.phrase());
+            if !a.own {
+                line += "; every triangle takes the mesh's material";
+            }
+            if a.counts.cameras + a.counts.lights > 0 {
+                line += "; its cameras and lights are not used (the scene file gives its own)";
+            }
+            out.notes.push(line);
+            out.notes.extend(a.warnings);
+        }
+        return Ok(out);
+    };
+    // The file is the scene: its errors name it, not the mesh it stands in.
+    let mut found = resolve_meshes(c, f).map_err(|mut e| {
+        e.field.clear();
+        e.value.clear();
+        e
+    })?;
+    let a = found.remove(0);
+    let (said, light_sampler) = direct::complete(c, f, d, &a)?;
+    let mut notes = vec![format!("{}: {}; {said}", a.file, a.counts.phrase())];
+    notes.extend(a.warnings);
+    Ok(Resolved {
+        notes,
+        light_sampler,
+    })
+}
+
+/// `resolve` for every mesh with a `file`: each asset read and placed.
+fn resolve_meshes(c: &Ctx, f: &mut SceneFile) -> Result<Vec<Found>, SceneError> {
     let dir = c.file.parent().unwrap_or(Path::new("."));
     let mut added: Vec<(String, MaterialFile)> = Vec::new();
+    let mut found = Vec::new();
     for (i, m) in f.meshes.iter_mut().enumerate() {
         let field = format!("meshes[{i}]");
         let Some(file) = m.file.clone() else {
@@ -62,22 +159,39 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<(), SceneError> {
             ));
         }
         let loaded = read(c, &field, &file, &dir.join(&file))?;
-        if m.material.is_none() {
-            file_materials(c, &field, &file, m, &loaded, &mut added)?;
+        let own = m.material.is_none();
+        if own {
+            own::file_materials(c, &field, &file, m, &loaded, &mut added)?;
         }
-        place(c, &field, &file, m, loaded)?;
+        let emitters = own::emitters(&loaded, m.material.as_ref().map(|n| f.materials.get(n)));
+        place::place(c, &field, &file, m, &loaded)?;
+        found.push(Found {
+            counts: Counts {
+                triangles: loaded.triangles.len(),
+                emitters,
+                materials: loaded.materials.len(),
+                textures: loaded.textures,
+                cameras: loaded.cameras.len(),
+                lights: loaded.light_count,
+            },
+            own,
+            warnings: loaded.notes.lines(&file, own),
+            file,
+            cameras: loaded.cameras,
+            lights: loaded.lights,
+        });
     }
     for (name, mat) in added {
         if f.materials.contains_key(&name) {
             return Err(c.err(
                 format!("materials.{name}"),
                 &name,
-                "names a material the glTF file brings too: rename it",
+                "names a material the asset file brings too: rename it",
             ));
         }
         f.materials.insert(name, mat);
     }
-    Ok(())
+    Ok(found)
 }
 
 /// Reads one asset file (a regular file, through the asset cap), refusing meshes too
@@ -100,7 +214,7 @@ fn read(c: &Ctx, field: &str, file: &str, path: &Path) -> Result<Loaded, SceneEr
     };
     let bytes = source::read_capped(path, MAX_ASSET_BYTES).map_err(fail)?;
     let loaded = match kind {
-        "obj" => obj::load_obj(&bytes),
+        "obj" => obj::load_obj(path, &bytes),
         _ => gltf_file::load_gltf(path, bytes),
     }
     .map_err(fail)?;
@@ -111,104 +225,4 @@ fn read(c: &Ctx, field: &str, file: &str, path: &Path) -> Result<Loaded, SceneEr
         )));
     }
     Ok(loaded)
-}
-
-/// A mesh without a material takes the glTF file's own: each triangle names one as
-/// `FILE#INDEX`, and the materials go to `added` for the scene (an OBJ has none read).
-fn file_materials(
-    c: &Ctx,
-    field: &str,
-    file: &str,
-    m: &mut MeshFile,
-    loaded: &Loaded,
-    added: &mut Vec<(String, MaterialFile)>,
-) -> Result<(), SceneError> {
-    if loaded.triangle_material.is_empty() {
-        return Err(c.err(
-            format!("{field}.material"),
-            "missing",
-            "an OBJ file's materials are not read: give the mesh a material",
-        ));
-    }
-    let name = |k: Option<usize>| match k {
-        Some(k) => format!("{file}#{k}"),
-        None => format!("{file}#default"),
-    };
-    m.triangle_materials = loaded.triangle_material.iter().map(|&k| name(k)).collect();
-    for (k, mat) in loaded.materials.iter().enumerate() {
-        added.push((name(Some(k)), mat.clone()));
-    }
-    if loaded.triangle_material.contains(&None) {
-        added.push((name(None), gltf_material(None)));
-    }
-    Ok(())
-}
-
-/// A glTF material as the scene's: base colour factor (clamped to 0..1) as albedo,
-/// emissive factor and strength as emission; None: glTF's default (white, no emission).
-fn gltf_material(m: Option<&gltf::Material>) -> MaterialFile {
-    let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
-    let Some(m) = m else {
-        return MaterialFile {
-            albedo: F3([1.0; 3]),
-            checker: None,
-            emission: None,
-            emission_strength: None,
-        };
-    };
-    let b = m.pbr_metallic_roughness().base_color_factor();
-    let e = m.emissive_factor();
-    let emissive = e.iter().any(|&x| x != 0.0);
-    MaterialFile {
-        albedo: f3([b[0], b[1], b[2]].map(|x| x.clamp(0.0, 1.0))),
-        checker: None,
-        emission: emissive.then(|| f3(e)),
-        emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
-    }
-}
-
-/// Moves the asset's vertices by the mesh's placement into its positions and triangles.
-fn place(c: &Ctx, field: &str, file: &str, m: &mut MeshFile, a: Loaded) -> Result<(), SceneError> {
-    let scale = match m.scale {
-        Some(s) if !(s > 0.0 && s.is_finite() && s < 1e30) => {
-            return Err(c.err(
-                format!("{field}.scale"),
-                s,
-                "must be a positive finite number",
-            ))
-        }
-        s => s.unwrap_or(1.0) as f32,
-    };
-    let vec = |v: Option<F3>, name: &str| -> Result<Vec3, SceneError> {
-        let v = v.map_or([0.0; 3], |v| v.0);
-        if v.iter().any(|x| !x.is_finite() || x.abs() > 1e30) {
-            return Err(c.err(format!("{field}.{name}"), v, "must be finite numbers"));
-        }
-        Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
-    };
-    let r = vec(m.rotation, "rotation")? * (std::f32::consts::PI / 180.0);
-    let rot = Mat3::from_rotation_z(r.z) * Mat3::from_rotation_y(r.y) * Mat3::from_rotation_x(r.x);
-    let t = Affine3A::from_translation(vec(m.translation, "translation")?)
-        * Affine3A::from_mat3(rot * scale);
-    m.positions = Vec::with_capacity(a.positions.len());
-    for (k, p) in a.positions.iter().enumerate() {
-        let q = t.transform_point3(*p);
-        if !q.is_finite() || q.abs().max_element() as f64 > crate::limits::MAX_COORD {
-            return Err(c.err(
-                format!("{field}.file"),
-                file,
-                &format!(
-                    "vertex {k} is {p} ({q} placed): coordinates must be finite and within {:e}",
-                    crate::limits::MAX_COORD
-                ),
-            ));
-        }
-        m.positions.push(F3([q.x as f64, q.y as f64, q.z as f64]));
-    }
-    m.triangles = a
-        .triangles
-        .iter()
-        .map(|t| I3([t[0] as i64, t[1] as i64, t[2] as i64]))
-        .collect();
-    Ok(())
 }

@@ -13,12 +13,11 @@ use crate::primitives::Materials;
 use restir_frame::*;
 use std::path::Path;
 
-pub use crate::limits::MAX_COORD;
-pub const MAX_IMAGE_SIDE: u32 = 16384;
+pub use crate::limits::{MAX_COORD, MAX_IMAGE_SIDE};
 
 pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneError> {
     let c = Ctx { file: path };
-    crate::asset::resolve(&c, &mut f)?;
+    let assets = crate::asset::resolve(&c, &mut f)?;
     let light_scale = match f.light_scale {
         Some(s) => c.positive("light_scale", s, 1e30)?,
         None => 1.0,
@@ -69,6 +68,7 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             lights,
             light_table,
             animation,
+            assets,
         },
     );
     Ok(match scene.animation {
@@ -236,15 +236,40 @@ fn brightest(
     let mut bright: Vec<(String, f64, f64)> = bound_power
         .iter()
         .enumerate()
-        .map(|(i, &b)| (format!("lights[{i}].intensity"), f.lights[i].intensity, b))
+        .map(|(i, &b)| {
+            let l = &f.lights[i];
+            let (field, value) = culprit(
+                &format!("lights[{i}]"),
+                ("color", *l.color),
+                ("intensity", Some(l.intensity)),
+            );
+            (field, value, b)
+        })
         .collect();
     for ((name, m), &b) in f.materials.iter().zip(emitter_bright) {
         if b > 0.0 {
-            let strength = m.emission_strength.unwrap_or(1.0);
-            bright.push((format!("materials.{name}.emission_strength"), strength, b));
+            let colour = m.emission.map_or([0.0; 3], |e| e.0);
+            let strength = ("emission_strength", m.emission_strength);
+            let (field, value) =
+                culprit(&format!("materials.{name}"), ("emission", colour), strength);
+            bright.push((field, value, b));
         }
     }
     bright
+}
+
+/// Which field a refusal of a too bright light names, with its value as written: of a
+/// colour and the factor that multiplies it, the factor where it is given and at least
+/// every channel, else the colour's largest channel, by its index (`emission = [1e30, 1,
+/// 1]` is `emission[0]` = 1e30, not the `emission_strength` it does not give). The
+/// brightness is linear in either, so the "at most" of the refusal holds for that value.
+fn culprit(table: &str, colour: (&str, [f64; 3]), factor: (&str, Option<f64>)) -> (String, f64) {
+    let c = colour.1;
+    let k = (0..3).fold(0, |k, j| if c[j] > c[k] { j } else { k });
+    match factor.1 {
+        Some(s) if s >= c[k] => (format!("{table}.{}", factor.0), s),
+        _ => (format!("{table}.{}[{k}]", colour.0), c[k]),
+    }
 }
 
 /// `emitters::falloff_floor` over every frame: lights and camera move, and the weights
@@ -268,6 +293,7 @@ struct Parts {
     lights: Vec<Light>,
     light_table: Vec<AliasEntry>,
     animation: Option<Animation>,
+    assets: crate::asset::Resolved,
 }
 
 /// The scene at frame 0 as if it were still (its own previous frame); `Scene::at(0)`
@@ -299,6 +325,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         max_nodes,
         max_prims,
         prev_lights: p.lights.clone(),
+        light_tree: crate::light_tree::build(&p.lights),
         lights: p.lights,
         light_table: p.light_table,
         bvh: p.geometry.bvh,
@@ -314,5 +341,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         max_lights: n,
         base_camera: p.camera,
         animation: p.animation.map(std::sync::Arc::new),
+        notes: p.assets.notes,
+        light_sampler: p.assets.light_sampler,
     }
 }

@@ -4,8 +4,10 @@ use crate::camera::Projection;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
-/// Exactly three numbers: TOML arrays of any other length are refused, not cut.
-#[derive(Deserialize, Debug, Clone, Copy)]
+/// Exactly three numbers: TOML arrays of any other length are refused, not cut. Its
+/// Debug form, which messages print (`Ctx::err`), is the array as a scene file writes
+/// it: `[0.0, 0.0, 10.0]`, never `F3([...])`.
+#[derive(Deserialize, Clone, Copy)]
 #[serde(try_from = "Vec<f64>", expecting = "an array of three numbers")]
 pub(crate) struct F3(pub [f64; 3]);
 impl TryFrom<Vec<f64>> for F3 {
@@ -14,6 +16,12 @@ impl TryFrom<Vec<f64>> for F3 {
         <[f64; 3]>::try_from(v.as_slice())
             .map(F3)
             .map_err(|_| format!("expected an array of exactly 3 numbers, got {}", v.len()))
+    }
+}
+
+impl std::fmt::Debug for F3 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
     }
 }
 
@@ -29,8 +37,8 @@ impl std::ops::Deref for F3 {
     }
 }
 
-/// Exactly three integers (a triangle's vertex indices).
-#[derive(Deserialize, Debug, Clone, Copy)]
+/// Exactly three integers (a triangle's vertex indices); Debug prints the array, as F3's.
+#[derive(Deserialize, Clone, Copy)]
 #[serde(try_from = "Vec<i64>", expecting = "an array of three vertex indices")]
 pub(crate) struct I3(pub [i64; 3]);
 impl TryFrom<Vec<i64>> for I3 {
@@ -42,6 +50,11 @@ impl TryFrom<Vec<i64>> for I3 {
                 v.len()
             )
         })
+    }
+}
+impl std::fmt::Debug for I3 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
     }
 }
 impl std::ops::Deref for I3 {
@@ -71,6 +84,18 @@ pub(crate) struct SceneFile {
     pub meshes: Vec<MeshFile>,
     #[serde(default)]
     pub lights: Vec<LightFile>,
+    /// Set for a glTF file rendered by itself (`asset::direct`): its one mesh is the
+    /// file, and the film, camera and lights come from the file once it is read.
+    #[serde(skip)]
+    pub direct: Option<DirectFile>,
+}
+
+/// What a glTF file rendered without a scene file asks for beyond the file.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct DirectFile {
+    /// Which of the file's cameras (`--camera`); None: the first, else one framed from
+    /// the bounds.
+    pub camera: Option<u32>,
 }
 
 #[derive(Deserialize, Debug)]

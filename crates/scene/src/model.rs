@@ -5,8 +5,8 @@
 
 use crate::camera::CameraSpec;
 use restir_frame::{
-    AliasEntry, FrameUniforms, Light, LightLink, Material, MovedBox, ObjectMotion, PrimObject,
-    Primitive, Settings, LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
+    AliasEntry, FrameUniforms, Light, LightLink, LightNode, LightSamplerKind, Material, MovedBox,
+    ObjectMotion, PrimObject, Primitive, Settings, LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
 };
 use std::borrow::Cow;
 use std::path::PathBuf;
@@ -31,6 +31,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
     pub light_table: Vec<AliasEntry>,
+    /// The light tree over `lights` (`light_tree`), for `LightSamplerKind::Tree`.
+    pub light_tree: Vec<LightNode>,
     pub bvh: crate::bvh::Bvh,
     /// The frame this is, and the previous frame's camera and lights (a still scene's
     /// are its own).
@@ -57,6 +59,13 @@ pub struct Scene {
     /// The most nodes and primitives any frame holds (both trees): what buffers hold.
     pub max_nodes: usize,
     pub max_prims: usize,
+    /// What loading found to say, one line each, for standard error: a summary line per
+    /// asset file, then its warnings (features read in part or not at all).
+    pub notes: Vec<String>,
+    /// The light sampler the scene asks for where `--light-sampler` is not given: power
+    /// for a glTF file rendered by itself that has emissive triangles, whose thousands
+    /// of small emitters a uniform choice would draw far more often than their light.
+    pub light_sampler: Option<LightSamplerKind>,
 }
 
 /// The previous frame's BVH, stored after the current one.
@@ -85,6 +94,7 @@ impl Scene {
             materials: self.materials.len() as u64,
             lights: self.max_lights as u64,
             light_table: self.max_lights as u64,
+            light_tree: (2 * self.max_lights).saturating_sub(1) as u64,
             objects: self.objects.len() as u64,
         }
     }
@@ -132,6 +142,7 @@ impl Scene {
         s.lights = lights;
         s.prev_lights = prev_lights;
         s.light_table = light_table;
+        s.light_tree = crate::light_tree::build(&s.lights);
         s.frame = f;
         Cow::Owned(s)
     }
@@ -185,16 +196,21 @@ impl Scene {
         // Presampled lights draw from tiles, whose entries are no list index to look up.
         u.point_targets = (u.triangle_lights == 0
             && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
+            && u.light_sampler != restir_frame::LIGHT_SAMPLER_TREE
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
         u.still = self.still_since_previous(&u) as u32;
+        if u.light_sampler == restir_frame::LIGHT_SAMPLER_TREE {
+            (u.tile_block, u.tile_blocks_x, u.tile_entries) =
+                restir_frame::tree_tiles(width, height);
+        }
         u
     }
 
     /// Whether this frame's camera, lights and geometry are bitwise the previous frame's
     /// (a still scene, frame 0, a pause in an animation) and the temporal neighbour is the
     /// reprojected pixel itself: then each pixel's G-buffer entry is its previous one, a
-    /// valid temporal source is a twin surface, and the twin shortcut holds for every
+    /// valid temporal source is an unchanged surface, and the unchanged-surface shortcut holds for every
     /// light (`FrameUniforms::still`).
     fn still_since_previous(&self, u: &FrameUniforms) -> bool {
         // Where a light is (not its power or pmf, which shadow rays do not see).

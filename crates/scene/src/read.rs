@@ -14,8 +14,36 @@ pub const MAX_SCENE_BYTES: u64 = 1536 << 20;
 /// takes about 26 times the text's size.
 pub const MAX_DOCUMENT_BYTES: usize = 256 << 20;
 
+/// How a scene is loaded beyond its file.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LoadOptions {
+    /// A glTF file rendered by itself: which of its cameras (`--camera`).
+    pub camera: Option<u32>,
+}
+
 /// Reads, parses and validates a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+    load_scene_with(path, LoadOptions::default())
+}
+
+/// `load_scene` with `opts`. A `.gltf` or `.glb` file is a scene by itself: one mesh, the
+/// file, whose film, camera and lights come from it (`asset::direct`).
+pub fn load_scene_with(path: &Path, opts: LoadOptions) -> Result<Scene, SceneError> {
+    if crate::asset::direct::is_gltf(path) {
+        return validate(path, crate::asset::direct::scene_file(path, opts.camera));
+    }
+    if let Some(k) = opts.camera {
+        return Err(SceneError {
+            file: path.to_path_buf(),
+            field: String::new(),
+            value: String::new(),
+            reason: format!("--camera {k} picks a camera of a glTF file rendered by itself; this scene file's camera is its [camera] table"),
+        });
+    }
+    load_toml(path)
+}
+
+fn load_toml(path: &Path) -> Result<Scene, SceneError> {
     use std::io::Read;
     let fail = |reason: String| SceneError {
         file: path.to_path_buf(),

@@ -22,7 +22,7 @@ pub struct Lights<'a> {
 /// `NO_LIGHT`), its target and the sum.
 pub fn select(lights: &Lights, key: u32) -> (u32, f32, f32) {
     #[cfg(target_arch = "x86_64")]
-    if crate::traversal::has_avx2() {
+    if crate::fast::on(crate::fast::Path::RisSelect) {
         // SAFETY: the CPU has AVX2 and FMA (checked above).
         return unsafe { select_avx2(lights, key) };
     }
@@ -146,7 +146,7 @@ mod tests {
     /// `bernoulli`'s further words, and huge ones.
     #[test]
     fn wide_selection_is_the_scalar_one() {
-        if !crate::traversal::has_avx2() {
+        if !crate::fast::has_avx2() {
             eprintln!("no AVX2 here: the scalar selection is used, nothing to compare");
             return;
         }

@@ -34,7 +34,7 @@ thread_local! {
 /// from Rust's saturating cast only outside it).
 pub fn neighbor_offset_wide(key: u32, k: u32, radius: f32) -> (i32, i32) {
     #[cfg(target_arch = "x86_64")]
-    if crate::traversal::has_avx2() && radius.abs() < (1 << 20) as f32 {
+    if crate::fast::on(crate::fast::Path::SpatialOffsets) && radius.abs() < (1 << 20) as f32 {
         let first = k & !3;
         return LAST.with(|last| {
             let mut f = last.get();
@@ -59,7 +59,7 @@ pub fn neighbor_offset_wide(key: u32, k: u32, radius: f32) -> (i32, i32) {
 /// `neighbor_offset_wide` would take them.
 pub fn first_offsets(key: u32, radius: f32) -> [(i32, i32); 8] {
     #[cfg(target_arch = "x86_64")]
-    if crate::traversal::has_avx2() && radius.abs() < (1 << 20) as f32 {
+    if crate::fast::on(crate::fast::Path::SpatialOffsets) && radius.abs() < (1 << 20) as f32 {
         // SAFETY: the CPU has AVX2 and FMA (checked above).
         let (a, b) = unsafe { (offsets4(key, 0, radius), offsets4(key, 4, radius)) };
         return std::array::from_fn(|k| if k < 4 { a[k] } else { b[k - 4] });
@@ -190,7 +190,7 @@ mod tests {
 
     #[test]
     fn wide_sin_cos_is_libms_for_every_angle() {
-        if !crate::traversal::has_avx2() {
+        if !crate::fast::has_avx2() {
             eprintln!("no AVX2 here: the scalar offsets are used, nothing to compare");
             return;
         }

@@ -9,7 +9,7 @@ use super::*;
 #[cfg(target_arch = "x86_64")]
 fn avx2_traversal_is_the_baseline_one() {
     assert!(
-        has_avx2(),
+        crate::fast::has_avx2(),
         "this CPU has no AVX2: there is only the baseline traversal to test"
     );
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");

@@ -3,10 +3,13 @@
 //! vertices than an asset may hold (counted from the accessors' counts, shared children
 //! counted once for each path to them), and every accessor read lies, with its type,
 //! within its buffer view and the view within its buffer, so that the gltf crate's
-//! readers neither panic nor stop short.
+//! readers neither panic nor stop short. A strip or fan of n corners holds n - 2
+//! triangles.
 
+use super::gltf_prim::is_triangles;
 use super::MAX_ASSET_TRIANGLES;
 use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
 use gltf::{Accessor, Document, Primitive};
 
 /// Most vertices the nodes of one glTF file may place: three for each triangle.
@@ -70,11 +73,9 @@ fn mesh_size(mesh: &gltf::Mesh, at: &str) -> Result<(u64, u64), String> {
     let (mut triangles, mut vertices) = (0u64, 0u64);
     for (k, prim) in mesh.primitives().enumerate() {
         let at = format!("{at} primitive {k}");
-        if prim.mode() != gltf::mesh::Mode::Triangles {
-            return Err(format!(
-                "{at}: mode {:?}; only triangles are read",
-                prim.mode()
-            ));
+        // Points and lines are left out (`gltf_prim`), their accessors never read.
+        if !is_triangles(prim.mode()) {
+            continue;
         }
         let (t, v) = primitive_size(&prim, &at)?;
         triangles = triangles.saturating_add(t);
@@ -91,9 +92,9 @@ fn primitive_size(prim: &Primitive, at: &str) -> Result<(u64, u64), String> {
     check_accessor(&positions, at, "POSITION", &[DataType::F32])?;
     if positions.dimensions() != Dimensions::Vec3 {
         return Err(format!(
-            "{at}: POSITION accessor {} holds {:?}; positions are Vec3",
+            "{at}: POSITION accessor {} has type {}; positions are \"VEC3\"",
             positions.index(),
-            positions.dimensions()
+            type_name(positions.dimensions())
         ));
     }
     let n = positions.count() as u64;
@@ -103,21 +104,25 @@ fn primitive_size(prim: &Primitive, at: &str) -> Result<(u64, u64), String> {
             check_accessor(&i, at, "indices", &unsigned)?;
             if i.dimensions() != Dimensions::Scalar {
                 return Err(format!(
-                    "{at}: index accessor {} holds {:?}; indices are Scalar",
+                    "{at}: index accessor {} has type {}; indices are \"SCALAR\"",
                     i.index(),
-                    i.dimensions()
+                    type_name(i.dimensions())
                 ));
             }
             i.count() as u64
         }
         None => n,
     };
-    if corners % 3 != 0 {
-        return Err(format!(
+    match prim.mode() {
+        Mode::Triangles if corners % 3 != 0 => Err(format!(
             "{at}: {corners} indices, not a whole number of triangles"
-        ));
+        )),
+        Mode::Triangles => Ok((corners / 3, n)),
+        mode if corners < 3 => Err(format!(
+            "{at}: a {mode:?} of {corners} vertices; it needs at least 3"
+        )),
+        _ => Ok((corners - 2, n)),
     }
-    Ok((corners / 3, n))
 }
 
 /// An accessor of one of `types` with at least one element, lying within its buffer
@@ -125,9 +130,12 @@ fn primitive_size(prim: &Primitive, at: &str) -> Result<(u64, u64), String> {
 fn check_accessor(a: &Accessor, at: &str, what: &str, types: &[DataType]) -> Result<(), String> {
     let at = format!("{at}: {what} accessor {}", a.index());
     if !types.contains(&a.data_type()) {
+        let allowed: Vec<String> = types.iter().map(|t| t.as_gl_enum().to_string()).collect();
         return Err(format!(
-            "{at}: component type {:?}; {what} must be one of {types:?}",
-            a.data_type()
+            "{at}: componentType {} ({}); {what} must be {}",
+            a.data_type().as_gl_enum(),
+            component_name(a.data_type()),
+            allowed.join(" or ")
         ));
     }
     if a.count() == 0 {
@@ -163,6 +171,24 @@ fn check_accessor(a: &Accessor, at: &str, what: &str, types: &[DataType]) -> Res
         )?;
     }
     Ok(())
+}
+
+/// An accessor's `type` as the file writes it ("VEC3", "SCALAR"), not the gltf crate's
+/// variant name.
+fn type_name(d: Dimensions) -> String {
+    format!("\"{}\"", format!("{d:?}").to_uppercase())
+}
+
+/// A componentType's name in the glTF specification.
+fn component_name(t: DataType) -> &'static str {
+    match t {
+        DataType::I8 => "BYTE",
+        DataType::U8 => "UNSIGNED_BYTE",
+        DataType::I16 => "SHORT",
+        DataType::U16 => "UNSIGNED_SHORT",
+        DataType::U32 => "UNSIGNED_INT",
+        DataType::F32 => "FLOAT",
+    }
 }
 
 /// `count` elements of `size` bytes from `offset` in `view`, at its stride, end within

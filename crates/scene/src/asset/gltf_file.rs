@@ -1,13 +1,18 @@
 //! glTF 2.0 assets through `gltf`: the triangles of every mesh of the file's default
-//! scene (or its first), moved by their nodes' transforms. The document is checked
+//! scene (or its first), moved by their nodes' transforms, with its materials, cameras
+//! and point lights. The document is checked
 //! (`gltf_check`) before its buffers are read; the buffers are read here, as regular
 //! files through the asset cap (the file and its buffers together); and a panic in the
 //! gltf crate, should one still come, is an error naming the file.
 
 use super::gltf_check::{check_meshes, placements};
+use super::gltf_extras::{camera, document_notes, light};
+use super::gltf_material::{material, Images};
+use super::gltf_prim::add_primitive;
+use super::gltf_version;
 use super::source::{buffer_path, read_capped};
-use super::{gltf_material, Loaded, MAX_ASSET_BYTES};
-use glam::{Mat4, Vec3};
+use super::{Loaded, MAX_ASSET_BYTES};
+use glam::Mat4;
 use std::cell::Cell;
 use std::path::Path;
 
@@ -52,9 +57,14 @@ pub(super) fn load_gltf(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
 
 fn load(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
     let mut budget = MAX_ASSET_BYTES.saturating_sub(bytes.len() as u64);
-    let gltf::Gltf { document, mut blob } =
-        gltf::Gltf::from_slice(&bytes).map_err(|e| format!("not a readable glTF file: {e}"))?;
+    // glTF 1.0 is named as such, not by serde's complaint about its first dictionary.
+    let gltf::Gltf { document, mut blob } = gltf::Gltf::from_slice(&bytes).map_err(|e| {
+        gltf_version::older(&bytes).unwrap_or_else(|| format!("not a readable glTF file: {e}"))
+    })?;
     drop(bytes);
+    if let Some(why) = gltf_version::declared(&document.as_json().asset.version) {
+        return Err(why);
+    }
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -69,35 +79,37 @@ fn load(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
             .map_err(|e| format!("its buffers cannot be read: buffer {}: {e}", b.index()))?;
         buffers.push(data);
     }
-    let mut out = Loaded {
-        positions: Vec::new(),
-        triangles: Vec::new(),
-        triangle_material: Vec::new(),
-        materials: document
-            .materials()
-            .map(|m| gltf_material(Some(&m)))
-            .collect(),
-    };
+    let mut out = Loaded::new(document.textures().len());
+    let mut images = Images::new(&buffers, dir, budget);
+    for m in document.materials() {
+        let mat = material(&m, &mut images, &mut out.notes);
+        out.materials.push(mat);
+    }
+    document_notes(&document, &mut out.notes);
+    place_nodes(&mut out, &scene, &buffers)?;
+    if out.triangles.is_empty() {
+        return Err("the glTF scene holds no triangles (points and lines are not rendered)".into());
+    }
+    out.cameras.sort_by_key(|c| (c.index, c.node));
+    Ok(out)
+}
+
+/// Every node of `scene` with its world transform: its primitives' triangles, its
+/// camera and its light into `out`.
+fn place_nodes(out: &mut Loaded, scene: &gltf::Scene, buffers: &[Vec<u8>]) -> Result<(), String> {
     let mut todo: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = todo.pop() {
         let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         todo.extend(node.children().map(|c| (c, m)));
+        out.cameras.extend(camera(&node, m));
+        out.light_count += light(&node, m, &mut out.lights, &mut out.notes) as usize;
         let Some(mesh) = node.mesh() else { continue };
         let name = format!("node {} mesh '{}'", node.index(), mesh.name().unwrap_or(""));
         for (k, prim) in mesh.primitives().enumerate() {
-            add_primitive(
-                &mut out,
-                &prim,
-                &buffers,
-                m,
-                &format!("{name} primitive {k}"),
-            )?;
+            add_primitive(out, &prim, buffers, m, &format!("{name} primitive {k}"))?;
         }
     }
-    if out.triangles.is_empty() {
-        return Err("the glTF scene holds no triangles".into());
-    }
-    Ok(out)
+    Ok(())
 }
 
 /// One buffer's bytes: the binary chunk, a `data:` URI, or a regular file beside the
@@ -118,7 +130,20 @@ fn read_buffer(
     let data = match b.source() {
         gltf::buffer::Source::Bin => blob.take().ok_or("no binary chunk holds it")?,
         gltf::buffer::Source::Uri(uri) => match buffer_path(dir, uri)? {
-            Some(file) => read_capped(&file, *budget)?,
+            Some(file) => {
+                let missing = std::io::ErrorKind::NotFound;
+                if matches!(std::fs::metadata(&file), Err(e) if e.kind() == missing) {
+                    // The path as resolved (beside the glTF file, percent-decoded, made
+                    // absolute), with the uri that gave it.
+                    let at = std::path::absolute(&file).unwrap_or(file);
+                    return Err(format!(
+                        "its file `{}` (uri \"{}\") does not exist",
+                        at.display(),
+                        crate::error::cut(uri, 40)
+                    ));
+                }
+                read_capped(&file, *budget)?
+            }
             None => {
                 gltf::buffer::Data::from_source(b.source(), None)
                     .map_err(|e| format!("its data URI: {e}"))?
@@ -134,45 +159,6 @@ fn read_buffer(
     }
     *budget -= (data.len() as u64).min(*budget);
     Ok(data)
-}
-
-/// Adds one (checked) primitive's triangles, moved by `m`, to `out`.
-fn add_primitive(
-    out: &mut Loaded,
-    prim: &gltf::Primitive,
-    buffers: &[Vec<u8>],
-    m: Mat4,
-    at: &str,
-) -> Result<(), String> {
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
-    let positions: Vec<Vec3> = reader
-        .read_positions()
-        .ok_or(format!("{at}: no readable POSITION attribute"))?
-        .map(|p| m.transform_point3(Vec3::from(p)))
-        .collect();
-    let n = positions.len() as u32;
-    let indices: Vec<u32> = match reader.read_indices() {
-        Some(i) => i.into_u32().collect(),
-        None if prim.indices().is_some() => return Err(format!("{at}: unreadable indices")),
-        None => (0..n).collect(),
-    };
-    if indices.len() % 3 != 0 {
-        return Err(format!(
-            "{at}: {} indices, not a whole number of triangles",
-            indices.len()
-        ));
-    }
-    let base = out.positions.len() as u32;
-    for (t, tri) in indices.chunks_exact(3).enumerate() {
-        if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
-            return Err(format!("{at} triangle {t}: no vertex {bad} (it has {n})"));
-        }
-        out.triangles
-            .push([base + tri[0], base + tri[1], base + tri[2]]);
-        out.triangle_material.push(prim.material().index());
-    }
-    out.positions.extend(positions);
-    Ok(())
 }
 
 #[cfg(test)]

@@ -1,10 +1,13 @@
-//! Wavefront OBJ assets through `tobj`: every model, triangulated, as one mesh. The text
-//! is read here (through the asset cap) and scanned first, so that what tobj would drop
-//! or blow up is refused naming its line; `mtllib` files are never opened (the mesh's
-//! `material` is used).
+//! Wavefront OBJ assets through `tobj`: every model, triangulated, as one mesh, with the
+//! materials of its `mtllib` files (`mtl`). The text is read here (through the asset
+//! cap) and scanned first, so that what tobj would drop or blow up is refused naming its
+//! line.
 
-use super::{Loaded, MAX_ASSET_TRIANGLES};
+use super::mtl::{self, Mtl};
+use super::{Loaded, MAX_ASSET_BYTES, MAX_ASSET_TRIANGLES};
 use glam::Vec3;
+use std::cell::Cell;
+use std::path::Path;
 
 /// Refuses, naming the line, what would not be drawn as written: a face (`f`) of fewer
 /// than 3 vertices (tobj drops it), lines (`l`) and points (`p`), which are not rendered,
@@ -43,48 +46,74 @@ fn scan(text: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Every model of an OBJ file's text, triangulated, as one mesh.
-pub(super) fn load_obj(text: &[u8]) -> Result<Loaded, String> {
+/// Every model of the OBJ file `path` (whose bytes are `text`), triangulated, as one
+/// mesh, with the materials of its `mtllib`s.
+pub(super) fn load_obj(path: &Path, text: &[u8]) -> Result<Loaded, String> {
     scan(text)?;
     let opts = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
-    // Its materials are not read (the mesh's `material` is used): no .mtl is opened, so
-    // a missing one is no error and a device or FIFO named there is never read.
-    let (models, _materials) = tobj::load_obj_buf(&mut &text[..], &opts, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| format!("not a readable OBJ file: {e}"))?;
-    let mut out = Loaded {
-        positions: Vec::new(),
-        triangles: Vec::new(),
-        triangle_material: Vec::new(),
-        materials: Vec::new(),
+    let mtl = Mtl {
+        dir: path.parent().unwrap_or(Path::new(".")),
+        notes: Default::default(),
+        budget: Cell::new(MAX_ASSET_BYTES.saturating_sub(text.len() as u64)),
     };
+    let (models, materials) = tobj::load_obj_buf(&mut &text[..], &opts, |p| mtl.load(p))
+        .map_err(|e| format!("not a readable OBJ file: {e}"))?;
+    // A library that could not be read is already warned of.
+    let materials = materials.unwrap_or_default();
+    let mut out = Loaded::new(mtl::textures(&materials));
+    out.materials = materials
+        .iter()
+        .enumerate()
+        .map(|(k, m)| mtl.material(m, k))
+        .collect();
+    out.own_materials = !materials.is_empty();
+    out.notes = mtl.notes.into_inner();
     for model in &models {
-        let mesh = &model.mesh;
-        let base = out.positions.len() as u32;
-        let n = (mesh.positions.len() / 3) as u32;
-        out.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
-            if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
-                return Err(format!(
-                    "model '{}' triangle {t}: no vertex {bad} (it has {n})",
-                    model.name
-                ));
-            }
-            out.triangles
-                .push([base + tri[0], base + tri[1], base + tri[2]]);
-        }
+        add_model(&mut out, model)?;
     }
     if out.triangles.is_empty() {
         return Err("the OBJ file holds no faces".into());
     }
     Ok(out)
+}
+
+/// One model's triangles and their materials into `out`.
+fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
+    let mesh = &model.mesh;
+    let at = format!("model '{}'", model.name);
+    if !mesh.normals.is_empty() {
+        out.notes.add(
+            "vn (vertex normals)",
+            &at,
+            "ignored: every triangle is shaded with its own normal (flat)",
+        );
+    }
+    if !mesh.vertex_color.is_empty() {
+        out.notes.add(
+            "vertex colours",
+            &at,
+            "ignored: the material's colour is used",
+        );
+    }
+    let material = mesh.material_id.filter(|&k| k < out.materials.len());
+    let base = out.positions.len() as u32;
+    let n = (mesh.positions.len() / 3) as u32;
+    out.positions.extend(
+        mesh.positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2])),
+    );
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
+            return Err(format!("{at} triangle {t}: no vertex {bad} (it has {n})"));
+        }
+        out.triangles
+            .push([base + tri[0], base + tri[1], base + tri[2]]);
+        out.triangle_material.push(material);
+    }
+    Ok(())
 }

@@ -1,0 +1,174 @@
+//! glTF materials as the scene's Lambertian ones: the base colour as albedo and the
+//! emissive colour as emission, each times its texture's mean colour where it has one
+//! (`texture`; the passes sample no textures yet), and a warning for every part of the
+//! metallic-roughness model the renderer leaves out.
+
+use super::notes::Notes;
+use super::source::{buffer_path, read_capped};
+use super::texture::mean_colour;
+use crate::format::{MaterialFile, F3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Where a glTF file's images are read from: its buffers (already read), files beside
+/// it (through what is left of the asset cap) and `data:` URIs; each image's mean colour
+/// is taken once however many materials use it.
+pub(super) struct Images<'a> {
+    pub buffers: &'a [Vec<u8>],
+    pub dir: &'a Path,
+    pub budget: u64,
+    cache: HashMap<usize, Result<[f32; 3], String>>,
+}
+
+impl<'a> Images<'a> {
+    pub fn new(buffers: &'a [Vec<u8>], dir: &'a Path, budget: u64) -> Self {
+        Images {
+            buffers,
+            dir,
+            budget,
+            cache: HashMap::new(),
+        }
+    }
+
+    /// The mean linear colour of `image` (its texels decoded from sRGB).
+    fn mean(&mut self, image: &gltf::Image) -> Result<[f32; 3], String> {
+        if let Some(r) = self.cache.get(&image.index()) {
+            return r.clone();
+        }
+        let r = self
+            .bytes(image)
+            .and_then(|b| mean_colour(&b, true))
+            .map_err(|e| format!("image {}: {e}", image.index()));
+        self.cache.insert(image.index(), r.clone());
+        r
+    }
+
+    fn bytes(&mut self, image: &gltf::Image) -> Result<Vec<u8>, String> {
+        match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let buffer = &self.buffers[view.buffer().index()];
+                let end = view.offset().saturating_add(view.length());
+                buffer
+                    .get(view.offset()..end)
+                    .map(<[u8]>::to_vec)
+                    .ok_or(format!(
+                        "buffer view {} ends at byte {end}, past its buffer",
+                        view.index()
+                    ))
+            }
+            gltf::image::Source::Uri { uri, .. } => match buffer_path(self.dir, uri)? {
+                Some(file) => {
+                    let bytes = read_capped(&file, self.budget)?;
+                    self.budget -= (bytes.len() as u64).min(self.budget);
+                    Ok(bytes)
+                }
+                None => gltf::buffer::Data::from_source(gltf::buffer::Source::Uri(uri), None)
+                    .map(|d| d.0)
+                    .map_err(|e| format!("its data URI: {e}")),
+            },
+        }
+    }
+}
+
+/// `material 3 'name'`, as warnings name it.
+fn name_of(m: &gltf::Material) -> String {
+    let k = m.index().map_or("default".to_string(), |k| k.to_string());
+    format!("material {k} '{}'", m.name().unwrap_or(""))
+}
+
+/// `factor` times the mean colour of `texture` where there is one, warned as `feature`
+/// with `says`; a texture that cannot be read leaves the factor alone, warned too.
+fn textured(
+    factor: [f32; 3],
+    texture: Option<gltf::texture::Info>,
+    (feature, says): (&str, &str),
+    at: &str,
+    images: &mut Images,
+    notes: &mut Notes,
+) -> [f32; 3] {
+    let Some(t) = texture else { return factor };
+    match images.mean(&t.texture().source()) {
+        Ok(mean) => {
+            notes.add_material(feature, at, says);
+            [0, 1, 2].map(|k| factor[k] * mean[k])
+        }
+        Err(e) => {
+            let feature = format!("{feature} unreadable");
+            notes.add_material(&feature, at, &format!("{e}; its factor alone is used"));
+            factor
+        }
+    }
+}
+
+/// A glTF material as the scene's, warning of what it leaves out.
+pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Notes) -> MaterialFile {
+    let at = name_of(m);
+    let pbr = m.pbr_metallic_roughness();
+    let b = pbr.base_color_factor();
+    let base = [b[0], b[1], b[2]];
+    let albedo = textured(
+        base,
+        pbr.base_color_texture(),
+        (
+            "baseColorTexture",
+            "albedo is the texture's mean colour times baseColorFactor, an approximation (textures are not sampled yet)",
+        ),
+        &at,
+        images,
+        notes,
+    );
+    let e = textured(
+        m.emissive_factor(),
+        m.emissive_texture(),
+        (
+            "emissiveTexture",
+            "emission is the texture's mean colour times emissiveFactor, an approximation (textures are not sampled yet: its bright marks spread over the whole triangle)",
+        ),
+        &at,
+        images,
+        notes,
+    );
+    left_out(m, &at, notes);
+    let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
+    let emissive = e.iter().any(|&x| x != 0.0);
+    MaterialFile {
+        albedo: f3(albedo.map(|x| x.clamp(0.0, 1.0))),
+        checker: None,
+        emission: emissive.then(|| f3(e)),
+        emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
+    }
+}
+
+/// Warns of the parts of `m` the renderer does not model.
+fn left_out(m: &gltf::Material, at: &str, notes: &mut Notes) {
+    let pbr = m.pbr_metallic_roughness();
+    if pbr.metallic_factor() > 0.0 || pbr.metallic_roughness_texture().is_some() {
+        notes.add_material(
+            "metallic-roughness",
+            at,
+            "ignored: every surface is Lambertian (diffuse) with its base colour as albedo",
+        );
+    }
+    if m.normal_texture().is_some() {
+        notes.add_material(
+            "normalTexture",
+            at,
+            "ignored: surfaces are shaded with their triangles' own normals",
+        );
+    }
+    if m.occlusion_texture().is_some() {
+        notes.add_material(
+            "occlusionTexture",
+            at,
+            "ignored: the renderer traces its own shadows",
+        );
+    }
+    let mode = m.alpha_mode();
+    if mode != gltf::material::AlphaMode::Opaque {
+        notes.add_material(
+            &format!("alphaMode {mode:?}"),
+            at,
+            "ignored: every surface is opaque",
+        );
+    }
+}

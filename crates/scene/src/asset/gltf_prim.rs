@@ -1,0 +1,139 @@
+//! One glTF primitive's triangles: triangle lists as they are, strips and fans turned
+//! into lists (with glTF's winding for each), moved by their node's transform; the
+//! attributes the renderer does not read are warned of.
+
+use super::notes::Notes;
+use super::Loaded;
+use glam::{Mat4, Vec3};
+use gltf::mesh::Mode;
+
+/// The triangles of a primitive of `mode` over `indices`, as glTF 2.0 (section 3.7.2.1)
+/// defines them: a strip's triangle i is (i, i + 1, i + 2) for even i and (i, i + 2,
+/// i + 1) for odd i, so that all face one way; a fan's is (i + 1, i + 2, 0). None for a
+/// mode of points or lines.
+pub(crate) fn triangles(mode: Mode, indices: &[u32]) -> Option<Vec<[u32; 3]>> {
+    let n = indices.len();
+    let at = |k: usize| indices[k];
+    Some(match mode {
+        Mode::Triangles => indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect(),
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .map(|i| match i % 2 {
+                0 => [at(i), at(i + 1), at(i + 2)],
+                _ => [at(i), at(i + 2), at(i + 1)],
+            })
+            .collect(),
+        Mode::TriangleFan => (0..n.saturating_sub(2))
+            .map(|i| [at(i + 1), at(i + 2), at(0)])
+            .collect(),
+        _ => return None,
+    })
+}
+
+/// Whether `mode` draws triangles (a list, a strip or a fan).
+pub(crate) fn is_triangles(mode: Mode) -> bool {
+    matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    )
+}
+
+/// Warns of the primitive's attributes that are not read.
+fn attribute_notes(prim: &gltf::Primitive, at: &str, notes: &mut Notes) {
+    use gltf::Semantic;
+    for (semantic, _) in prim.attributes() {
+        let (feature, says) = match semantic {
+            Semantic::Normals => (
+                "NORMAL (vertex normals)",
+                "ignored: every triangle is shaded with its own normal (flat)",
+            ),
+            Semantic::Colors(_) => (
+                "COLOR_n (vertex colours)",
+                "ignored: the material's colour is used",
+            ),
+            Semantic::Joints(_) | Semantic::Weights(_) => (
+                "JOINTS_n/WEIGHTS_n (skinning)",
+                "ignored: the mesh renders in its bind pose",
+            ),
+            _ => continue,
+        };
+        notes.add(feature, at, says);
+    }
+    if prim.morph_targets().next().is_some() {
+        notes.add(
+            "morph targets",
+            at,
+            "ignored: the mesh renders with its base positions",
+        );
+    }
+}
+
+/// Adds one (checked) primitive's triangles, moved by `m`, to `out`.
+pub(super) fn add_primitive(
+    out: &mut Loaded,
+    prim: &gltf::Primitive,
+    buffers: &[Vec<u8>],
+    m: Mat4,
+    at: &str,
+) -> Result<(), String> {
+    if !is_triangles(prim.mode()) {
+        out.notes.add(
+            "points and lines",
+            at,
+            &format!("mode {:?} is not rendered: left out", prim.mode()),
+        );
+        return Ok(());
+    }
+    attribute_notes(prim, at, &mut out.notes);
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or(format!("{at}: no readable POSITION attribute"))?
+        .map(|p| m.transform_point3(Vec3::from(p)))
+        .collect();
+    let n = positions.len() as u32;
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None if prim.indices().is_some() => return Err(format!("{at}: unreadable indices")),
+        None => (0..n).collect(),
+    };
+    if prim.mode() == Mode::Triangles && indices.len() % 3 != 0 {
+        return Err(format!(
+            "{at}: {} indices, not a whole number of triangles",
+            indices.len()
+        ));
+    }
+    // A mirroring transform turns counter-clockwise into clockwise (glTF 2.0, 3.7.4):
+    // swapping two corners keeps the front, which one-sided emitters light, where it was.
+    let mirrored = m.determinant() < 0.0;
+    let base = out.positions.len() as u32;
+    let tris = triangles(prim.mode(), &indices).unwrap_or_default();
+    for (t, tri) in tris.into_iter().enumerate() {
+        if let Some(&bad) = tri.iter().find(|&&i| i >= n) {
+            return Err(format!("{at} triangle {t}: no vertex {bad} (it has {n})"));
+        }
+        let [a, b, c] = tri.map(|i| base + i);
+        out.triangles
+            .push(if mirrored { [a, c, b] } else { [a, b, c] });
+        out.triangle_material.push(prim.material().index());
+    }
+    out.positions.extend(positions);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_become_triangles_facing_one_way() {
+        let strip = triangles(Mode::TriangleStrip, &[0, 1, 2, 3, 4]).unwrap();
+        assert_eq!(strip, [[0, 1, 2], [1, 3, 2], [2, 3, 4]]);
+        let fan = triangles(Mode::TriangleFan, &[0, 1, 2, 3]).unwrap();
+        assert_eq!(fan, [[1, 2, 0], [2, 3, 0]]);
+        assert!(triangles(Mode::TriangleStrip, &[0, 1]).unwrap().is_empty());
+        assert!(triangles(Mode::Lines, &[0, 1]).is_none());
+    }
+}

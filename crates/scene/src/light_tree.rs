@@ -1,0 +1,154 @@
+//! The light tree of `LightSamplerKind::Tree` (Conty Estevez and Kulla 2018, "Importance
+//! Sampling of Many Lights with Adaptive Tree Splitting", without the orientation cones):
+//! a binary tree over the scene's lights, each node the box of its lights' points and
+//! their total power. RIS walks it down from the root per candidate, choosing a child by
+//! its power over the squared distance to it (`restir_cpu::lights::sample_tree`, twin of
+//! `shaders/shared/lights.wgsl`); the pmf is the product of the choices made.
+
+use restir_frame::{Light, LightNode, LIGHT_TREE_LEAF};
+
+/// The tree over `lights`, root first: 2 n - 1 nodes for n lights (none for none).
+/// Each inner node splits its lights at the median of their centres along the widest
+/// axis of the centres' box: deterministic, and balanced (depth ceil(log2 n)).
+pub fn build(lights: &[Light]) -> Vec<LightNode> {
+    if lights.is_empty() {
+        return Vec::new();
+    }
+    assert!(
+        lights.len() < LIGHT_TREE_LEAF as usize,
+        "too many lights for the tree"
+    );
+    let power = crate::emitters::light_power(lights);
+    let mut order: Vec<u32> = (0..lights.len() as u32).collect();
+    let mut nodes = vec![LightNode::default(); 2 * lights.len() - 1];
+    let mut next = 1;
+    fill(lights, &power, &mut order, 0, &mut nodes, &mut next);
+    nodes
+}
+
+/// A light's points' box.
+fn light_box(l: &Light) -> ([f32; 3], [f32; 3]) {
+    let p = l.position;
+    let mut b = (p, p);
+    if l.area > 0.0 {
+        for e in [l.edge1, l.edge2] {
+            for k in 0..3 {
+                b.0[k] = b.0[k].min(p[k] + e[k]);
+                b.1[k] = b.1[k].max(p[k] + e[k]);
+            }
+        }
+    }
+    b
+}
+
+/// Node `at` over the lights `order`; its children go to `next` and `next + 1`.
+fn fill(
+    lights: &[Light],
+    power: &[f64],
+    order: &mut [u32],
+    at: usize,
+    nodes: &mut [LightNode],
+    next: &mut usize,
+) -> f64 {
+    let boxes: Vec<_> = order
+        .iter()
+        .map(|&l| light_box(&lights[l as usize]))
+        .collect();
+    let (mut lo, mut hi) = boxes[0];
+    for (a, b) in &boxes {
+        for k in 0..3 {
+            (lo[k], hi[k]) = (lo[k].min(a[k]), hi[k].max(b[k]));
+        }
+    }
+    if let [l] = order {
+        let p = power[*l as usize];
+        nodes[at] = LightNode {
+            lo,
+            hi,
+            power: p as f32,
+            child: LIGHT_TREE_LEAF | *l,
+        };
+        return p;
+    }
+    let centre = |l: u32| {
+        let (a, b) = light_box(&lights[l as usize]);
+        [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]))
+    };
+    let (mut clo, mut chi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for &l in order.iter() {
+        let c = centre(l);
+        for k in 0..3 {
+            (clo[k], chi[k]) = (clo[k].min(c[k]), chi[k].max(c[k]));
+        }
+    }
+    let axis = (0..3)
+        .max_by(|&a, &b| (chi[a] - clo[a]).total_cmp(&(chi[b] - clo[b])))
+        .expect("three axes");
+    // Ties broken by index: the same tree on every machine.
+    order.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b)));
+    let child = *next;
+    *next += 2;
+    let half = order.len() / 2;
+    let (left, right) = order.split_at_mut(half);
+    let p = fill(lights, power, left, child, nodes, next)
+        + fill(lights, power, right, child + 1, nodes, next);
+    nodes[at] = LightNode {
+        lo,
+        hi,
+        power: p as f32,
+        child: child as u32,
+    };
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every light is in one leaf; each node's box holds its children's and its power is
+    /// theirs; the depth is the balanced one.
+    #[test]
+    fn the_tree_holds_every_light_once_in_boxes_that_nest() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        for file in [
+            "many_emitters.toml",
+            "cornell_box.toml",
+            "seed_checker.toml",
+        ] {
+            let s = crate::load_scene(&root.join(file)).unwrap();
+            let t = build(&s.lights);
+            assert_eq!(t.len(), 2 * s.lights.len() - 1, "{file}");
+            let mut seen = vec![0; s.lights.len()];
+            let mut todo = vec![(0usize, 0u32)];
+            let mut deepest = 0;
+            while let Some((at, depth)) = todo.pop() {
+                let n = &t[at];
+                deepest = deepest.max(depth);
+                if n.child & LIGHT_TREE_LEAF != 0 {
+                    seen[(n.child & !LIGHT_TREE_LEAF) as usize] += 1;
+                    continue;
+                }
+                let (a, b) = (&t[n.child as usize], &t[n.child as usize + 1]);
+                for k in 0..3 {
+                    assert!(n.lo[k] <= a.lo[k].min(b.lo[k]) && n.hi[k] >= a.hi[k].max(b.hi[k]));
+                }
+                let sum = a.power + b.power;
+                assert!(
+                    (n.power - sum).abs() <= 1e-5 * sum,
+                    "{file}: power {} of {sum}",
+                    n.power
+                );
+                todo.extend([
+                    (n.child as usize, depth + 1),
+                    (n.child as usize + 1, depth + 1),
+                ]);
+            }
+            assert!(
+                seen.iter().all(|&c| c == 1),
+                "{file}: a light is not in one leaf"
+            );
+            let balanced = (s.lights.len() as f64).log2().ceil() as u32;
+            assert_eq!(deepest, balanced, "{file}");
+        }
+    }
+}
