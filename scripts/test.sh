@@ -40,6 +40,20 @@ cargo test --workspace --no-fail-fast "$@" -- --include-ignored 2>&1 | tee "$log
 # `cargo test` does not build the benches: check that they still compile (a changed
 # shared struct broke `cargo bench` once without a failing test).
 cargo test --workspace --benches --no-run -q 2>&1 | tail -n 20 || status=$?
+# The product's build has no deliberately broken estimators (restir-frame's `defects`
+# feature is the tests' only): a release binary refuses `--defect`.
+if cargo build --release -q 2>&1 | tail -n 20; then
+    refusal="$(target/release/restir --defect scale-image --backend cpu --size 8x8 \
+        --out "$(mktemp -d)/out" 2>&1 >/dev/null)" && code=0 || code=$?
+    if [ "$code" -ne 2 ] || ! grep -q "defects" <<<"$refusal"; then
+        echo "test.sh: the release build took --defect (exit $code): $refusal"
+        status=1
+    else
+        echo "test.sh: the release build refuses --defect: $refusal"
+    fi
+else
+    status=1
+fi
 # One closing line over every test binary (cargo prints one result line per binary).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "tests: %d passed, %d failed\n", p, f }' "$log"

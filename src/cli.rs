@@ -262,7 +262,8 @@ pub struct ModeArgs {
     /// RLIMIT_DATA bind too].
     #[arg(long, value_parser = crate::limits::parse_bytes)]
     pub max_memory: Option<u64>,
-    /// A deliberately broken estimator (CPU twin only), to see the checks fail.
+    /// A deliberately broken estimator (CPU twin only, in the tests' builds), to see the
+    /// checks fail.
     #[arg(long, value_enum, hide = true)]
     pub defect: Option<Defect>,
 }

@@ -114,3 +114,15 @@ mod tests {
         }
     }
 }
+
+/// The frame's deliberately broken estimator (`Defect`), read where the twin implements
+/// each: the constant 0 (none) in builds without restir-frame's `defects` feature, so that
+/// no release build takes any of their branches.
+#[inline(always)]
+pub fn defect(u: &FrameUniforms) -> u32 {
+    if restir_frame::DEFECTS {
+        u.defect
+    } else {
+        0
+    }
+}

@@ -64,7 +64,7 @@ impl Combine {
         }
         let ph = self.target(scene, gq, r.sample());
         let mut w = ph * r.w * r.m;
-        if u.defect == Defect::NoNeighborW as u32 && index != 0 {
+        if crate::defect(u) == Defect::NoNeighborW as u32 && index != 0 {
             w = ph * r.m;
         }
         if u.reuse_visibility != 0 && index != 0 && w > 0.0 && occluded(scene, gq, r.sample()) {
@@ -325,7 +325,7 @@ fn reuse_listed(
 /// With `unchanged_only` no ray is listed, unless a defect broke the invariant that makes
 /// unchanged sources need none (a reservoir with W > 0 sees its sample).
 fn assert_no_rays(u: &FrameUniforms, unchanged_only: bool, need: Bits) {
-    let free = !unchanged_only || u.defect != Defect::None as u32;
+    let free = !unchanged_only || crate::defect(u) != Defect::None as u32;
     debug_assert!(
         free || need.first().is_none(),
         "an unchanged source needs a ray"

@@ -80,7 +80,7 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
 fn defect_scale(u: &FrameUniforms, i: usize) -> f32 {
     let (x, y) = (i as u32 % u.width, i as u32 / u.width);
     let in_region = x < u.width.div_ceil(4) && y < u.height.div_ceil(4);
-    match u.defect {
+    match crate::defect(u) {
         d if d == Defect::ScaleImage as u32 => 1.005,
         d if d == Defect::ScaleRegion as u32 && in_region => 1.05,
         _ => 1.0,

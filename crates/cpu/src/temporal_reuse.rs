@@ -18,7 +18,7 @@ pub fn translated(scene: &Scene, u: &FrameUniforms, r: Reservoir) -> Reservoir {
     if r.light == NO_LIGHT {
         return r;
     }
-    r.light = if u.defect == Defect::NoLightTranslation as u32 {
+    r.light = if crate::defect(u) == Defect::NoLightTranslation as u32 {
         // The previous index read as a current one (and past the list's end, as none).
         if r.light < u.light_count {
             r.light
@@ -164,7 +164,7 @@ pub fn temporal_reuse(
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];
             s.previous = true;
-            if u.defect == Defect::PrevTargetAtCurrent as u32 {
+            if crate::defect(u) == Defect::PrevTargetAtCurrent as u32 {
                 (s.g, s.previous) = (q.g, false);
             }
             s.r = translated(scene, u, stored[j]);

@@ -19,8 +19,14 @@ pub enum Mis {
     Pairwise,
 }
 
+/// Whether this build has the deliberately broken estimators (the `defects` feature: the
+/// tests' builds, never a release).
+pub const DEFECTS: bool = cfg!(feature = "defects");
+
 /// A deliberately broken estimator, implemented in the CPU twin only, so that tests and
-/// `restir verify --defect` can show that the unbiasedness check rejects it.
+/// `restir verify --defect` can show that the unbiasedness check rejects it. They take
+/// effect only where `DEFECTS` (`FrameUniforms::defect` is 0 elsewhere, and every read of
+/// it in the twin is then the constant 0: `restir_cpu::defect`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
@@ -151,6 +157,12 @@ impl Settings {
 
     /// Checks ranges the renderer relies on; the message names the option.
     pub fn validate(&self) -> Result<(), String> {
+        if self.defect != Defect::None && !DEFECTS {
+            return Err(
+                "--defect exists only in builds with the `defects` feature (the tests'): this is a release build"
+                    .into(),
+            );
+        }
         if self.candidates == 0 || self.candidates > MAX_CANDIDATES {
             return Err(format!(
                 "--candidates must be between 1 and {MAX_CANDIDATES} (the confidence M is counted in f32, exact to 2^24), got {}",
@@ -209,7 +221,7 @@ impl Settings {
             temporal_permutation: self.temporal_permutation as u32,
             shade_ray: (!self.unbiased && !self.reuse_visibility && (self.temporal || self.spatial))
                 as u32,
-            defect: self.defect as u32,
+            defect: if DEFECTS { self.defect as u32 } else { 0 },
             light_sampler: match self.light_sampler {
                 LightSamplerKind::Uniform => LIGHT_SAMPLER_UNIFORM,
                 LightSamplerKind::Power => LIGHT_SAMPLER_POWER,

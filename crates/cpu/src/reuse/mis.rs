@@ -41,7 +41,7 @@ pub(super) fn trace_sources(
         let s = listed[n as usize];
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
-            s.previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+            s.previous && crate::defect(u) != Defect::PrevVisibilityCurrentGeometry as u32;
         let p = if occluded_from(scene, &s.g, light_point(l, y.uv), geometry_previous) {
             0.0
         } else {
@@ -55,7 +55,7 @@ impl MisSum {
     /// Adds source `index` (its reservoir's M is `m`) at target p = p'_index(y): 0 where
     /// its shadow ray to the selected sample hit.
     fn add(&mut self, u: &FrameUniforms, m: f32, p: f32, index: u32, c: &Combine) {
-        if p > 0.0 || u.defect == Defect::ZWithoutVisibility as u32 {
+        if p > 0.0 || crate::defect(u) == Defect::ZWithoutVisibility as u32 {
             self.z += m;
         }
         if p > 0.0 {

@@ -59,7 +59,7 @@ pub(super) fn trace_pairs(
         };
         let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
         let geometry_previous =
-            previous && u.defect != Defect::PrevVisibilityCurrentGeometry as u32;
+            previous && crate::defect(u) != Defect::PrevVisibilityCurrentGeometry as u32;
         let shared = b & 1 == 0 && l.area == 0.0 && y.light < 32;
         let bit = if shared { 1u32 << y.light } else { 0 };
         let occluded = if asked & bit != 0 {
