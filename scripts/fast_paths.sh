@@ -35,17 +35,15 @@ def best(scene, p, key):
     rs = [json.load(open(f"{out}/run_{scene}_{p}_{r}/report.json")) for r in range(1, rounds + 1)]
     return min(r["median_frame_ms"] if key == "frame" else r["median_pass_ms"].get(key, 0.0) for r in rs)
 passes = ["gbuffer", "initial_ris", "visibility", "temporal_reuse", "spatial_reuse", "shade", "frame"]
-print(f"CPU twin, 400x300, --unbiased --spatial, fastest of {rounds} rounds: ms with every path,")
-print("and the time with the named path off over it (per pass; 1.00 = that path gains nothing).\n")
+print(f"CPU twin, 400x300, --unbiased --spatial, fastest of {rounds} rounds: ms with every path")
+print("on, and the time with the named path off over that (1.00: the path gains nothing).\n")
+print("| scene | path off | " + " | ".join(passes) + " |")
+print("|---|---" + "|---:" * len(passes) + "|")
 for s in scenes:
     name = os.path.basename(s)[:-5]
-    print(f"{name}:\n")
-    print("| path off | " + " | ".join(passes) + " |")
-    print("|---" * (len(passes) + 1) + "|")
     base = {k: best(name, "none", k) for k in passes}
-    print("| (none: ms) | " + " | ".join(f"{base[k]:.1f}" for k in passes) + " |")
+    print(f"| {name} | (none: ms) | " + " | ".join(f"{base[k]:.1f}" for k in passes) + " |")
     for p in paths[1:]:
         row = [best(name, p, k) / base[k] if base[k] > 0 else float("nan") for k in passes]
-        print(f"| {p} | " + " | ".join(f"{v:.2f}" for v in row) + " |")
-    print()
+        print(f"| {name} | {p} | " + " | ".join(f"{v:.2f}" for v in row) + " |")
 PY

@@ -14,22 +14,27 @@ row() { # name, out dir, flags...
     local name="$1" dir="$2"
     shift 2
     "$bin" --frames 8 --reference "$@" --out "$dir" >/dev/null
-    python3 - "$dir/report.json" "$name" <<'PY'
+    python3 - "$dir/report.json" "$name" "$out/ris/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); f = r["per_frame"]
+ris = json.load(open(sys.argv[3]))["per_frame"][-1]["rel_mse"]
+energy = f[-1]["energy_ratio"]
+shown = f"**{energy:.3f}**" if abs(energy - 1) > 0.05 else f"{energy:.3f}"
+ratio = ris / f[-1]["rel_mse"]
 print(f"| {sys.argv[2]} | {r['median_frame_ms']:.0f} | {f[0]['rel_mse']:.3f} | "
-      f"{f[-1]['rel_mse']:.3f} | {f[-1]['energy_ratio']:.3f} |")
+      f"{f[-1]['rel_mse']:.3f} | {shown} | {ratio:.3g}x |")
 PY
 }
-echo "| MODE | ms/frame (median) | relMSE frame 1 | relMSE frame 8 | energy frame 8 |"
+echo "| MODE | ms/frame (median) | relMSE frame 1 | relMSE frame 8 | energy frame 8 | vs RIS |"
+echo "|---|---:|---:|---:|---:|---:|"
 row '`--ris-only`' "$out/ris" --ris-only
-row '`--biased --spatial` (1/M)' "$out/biased" --biased --spatial
+row '(none: the default, pairwise, temporal only)' "$out/pairwise_t"
+row '`--biased` (1/M, temporal only)' "$out/temporal" --biased
+row '`--spatial` (pairwise)' "$out/pairwise" --spatial
 row '`--mis one-over-z --spatial` (1/Z)' "$out/unbiased" --mis one-over-z --spatial
 row '`--mis balance --spatial`' "$out/balance" --mis balance --spatial
 row '`--mis one-over-z --spatial --reuse-visibility`' "$out/reusevis" --mis one-over-z --spatial --reuse-visibility
-row '`--spatial` (pairwise)' "$out/pairwise" --spatial
-row '(none: the default, pairwise, temporal only)' "$out/pairwise_t"
-row '`--biased` (1/M, temporal only)' "$out/temporal" --biased
+row '`--biased --spatial` (1/M)' "$out/biased" --biased --spatial
 cp "$out/unbiased/reference.png" "$out/images/seed_reference.png"
 cp "$out/pairwise_t/final.png" "$out/images/seed_default.png"
 cp "$out/pairwise/final.png" "$out/images/seed_pairwise_spatial.png"

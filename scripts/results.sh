@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Regenerates the measured tables of docs/results.md and the README: every block between
+# `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
+# only those) of its command's output, run now, under a line naming the command, the
+# date and the commit. Each command is one of the measurement scripts. Everything takes
+# about 35 minutes on 2 cores; name blocks to rerun only those.
+#   scripts/results.sh [NAME...]   (default: every block)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+declare -A cmd=(
+    [readme_seed]="scripts/readme_seed.sh"
+    [default_mode]="scripts/default_mode.sh"
+    [light_tree]="scripts/light_tree.sh"
+    [fast_paths]="scripts/fast_paths.sh"
+)
+# Not yet blocks (their tables merge several runs or come from benches, each with its
+# command beside it in docs/results.md): frame_cost.sh, the Mitsuba comparison
+# (scripts/mitsuba/), `cargo bench --bench rays`.
+order=(readme_seed default_mode light_tree fast_paths)
+names=("$@")
+[ ${#names[@]} -gt 0 ] || names=("${order[@]}")
+commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+for name in "${names[@]}"; do
+    [ -n "${cmd[$name]:-}" ] || { echo "results.sh: no block '$name' (${order[*]})" >&2; exit 2; }
+    echo "results.sh: $name: ${cmd[$name]}"
+    output="$(mktemp)"
+    eval "${cmd[$name]}" | tee "$output"
+    python3 - "$name" "${cmd[$name]}" "$commit" "$output" <<'PY'
+import datetime, sys
+name, command, commit, output = sys.argv[1:5]
+table = [l for l in open(output).read().splitlines() if l.startswith("|")]
+begin, end = f"<!-- results.sh {name} -->", f"<!-- /results.sh {name} -->"
+stamp = f"<!-- {command}, {datetime.date.today()}, commit {commit} -->"
+for path in ["README.md", "docs/results.md"]:
+    text = open(path).read()
+    if begin not in text:
+        continue
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    open(path, "w").write(head + begin + "\n" + stamp + "\n" + "\n".join(table) + "\n" + end + tail)
+    print(f"results.sh: {name}: {len(table)} table lines into {path}")
+    break
+else:
+    sys.exit(f"results.sh: no {begin} in README.md or docs/results.md")
+PY
+    rm -f "$output"
+done
