@@ -3,7 +3,7 @@
 # the twin with every path against the twin with one path off (RESTIR_TWIN_PLAIN=<path>)
 # and with all off, per pass (median of frames) and per frame, runs taking turns ROUNDS
 # times (fastest round kept). Scenes: the seed (7 point lights: the lane paths), the bunny
-# (a mesh: the traversal), the Cornell box (emissive triangles: the target memo) and the
+# (a mesh: the traversal), the Cornell box (emissive triangles) and the
 # 1M-triangle mesh (prefetching), --unbiased --spatial (every pass runs) at 400x300.
 # About 5 minutes on 2 cores. Ratios over 1 are what a path saves.
 #   scripts/fast_paths.sh [ROUNDS]   (default 3)
@@ -15,7 +15,7 @@ out=target/fast_paths
 rounds="${1:-3}"
 mkdir -p "$out"
 [ -f "$out/mesh.toml" ] || "$bin" gen-mesh --out "$out/mesh.toml" >/dev/null
-paths="none point-lights light-counts ris-select spatial-offsets traversal-avx2 prefetch target-memo all"
+paths="none point-lights light-counts ris-select spatial-offsets traversal-avx2 prefetch all"
 scenes="scenes/seed_checker.toml scenes/bunny.toml scenes/cornell_box.toml $out/mesh.toml"
 for r in $(seq "$rounds"); do
     for s in $scenes; do

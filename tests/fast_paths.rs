@@ -42,7 +42,7 @@ fn the_speed_paths_give_the_plain_twin_s_images() {
         &["--mis", "balance", "--spatial", "--light-sampler", "power"],
     ];
     // Point lights (lane targets, counts and selection), a mesh (the AVX2 traversal), many
-    // lights, emissive triangles (the target memo), moving objects (two trees).
+    // lights, emissive triangles, moving objects (two trees).
     let scenes = [
         "scenes/seed_checker.toml",
         "scenes/bunny.toml",

@@ -143,34 +143,30 @@ fn strips_and_fans_give_the_triangles_gltf_defines() {
         [0.0, 1.0, 0.0],
         [1.0, 1.0, 0.0],
     ];
-    let strip = Prim {
-        positions: &q,
-        mode: 5,
-        material: None,
+    // The triangles of one primitive of `mode` over `positions`, as loaded.
+    let loaded = |name: &str, positions: &[[f32; 3]], mode: u32| {
+        let prim = Prim {
+            positions,
+            mode,
+            material: None,
+        };
+        let path = gltf(&dir, name, &[prim], r#"[{"mesh": 0}]"#, "[0]", "");
+        triangles(&load_scene(&path).unwrap_or_else(|e| panic!("{e}")))
     };
-    let path = gltf(&dir, "strip.gltf", &[strip], r#"[{"mesh": 0}]"#, "[0]", "");
-    let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
     let k = |v: [f32; 3]| v.map(|x| (x * 1e4).round() as i64);
     // (v0, v1, v2) and, the second turned to face the same way, (v1, v3, v2).
     let mut want = vec![[k(q[0]), k(q[1]), k(q[2])], [k(q[1]), k(q[3]), k(q[2])]];
     want.sort();
-    assert_eq!(triangles(&s), want);
+    assert_eq!(loaded("strip.gltf", &q, 5), want);
     let f = [
         [0.0, 0.0, 0.0],
         [1.0, 0.0, 0.0],
         [1.0, 1.0, 0.0],
         [0.0, 1.0, 0.0],
     ];
-    let fan = Prim {
-        positions: &f,
-        mode: 6,
-        material: None,
-    };
-    let path = gltf(&dir, "fan.gltf", &[fan], r#"[{"mesh": 0}]"#, "[0]", "");
-    let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut want = vec![[k(f[1]), k(f[2]), k(f[0])], [k(f[2]), k(f[3]), k(f[0])]];
     want.sort();
-    assert_eq!(triangles(&s), want);
+    assert_eq!(loaded("fan.gltf", &f, 6), want);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

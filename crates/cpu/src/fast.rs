@@ -17,10 +17,10 @@
 //! | `spatial-offsets`: a pixel's first eight neighbour offsets at once | `spatial_reuse/offsets.rs` | `spatial_reuse` 0.88x (with `prefetch`) | `wide_offsets_are_the_scalar_ones`, `wide_sin_cos_is_libms_for_every_angle` |
 //! | `traversal-avx2`: the traversal compiled for AVX2, eight child boxes a test | `traversal/avx2.rs` | traversal 0.64-0.90x | `avx2_traversal_is_the_baseline_one` |
 //! | `prefetch`: the next nodes of large trees, the next pixel's neighbours | `traversal.rs`, `spatial_reuse.rs` | 1M-triangle shadow rays 0.8x | (changes no value) |
-//! | `target-memo`: a receiver's target of each distinct sample computed once | `reuse.rs`, `Combine::target` | `spatial_reuse` 0.89x, `temporal_reuse` 0.93x (with the scratch source list) | (changes no value) |
 //!
 //! `RESTIR_TWIN_PLAIN=all` (or a comma-separated list of the names above) runs the plain
-//! port instead, for measuring and for the whole-frame comparison.
+//! port instead, for measuring and for the whole-frame comparison. Removed by that
+//! measure: a memo of reuse's targets by sample (0-3% of the reuse passes on 2026-12-23).
 
 use std::sync::OnceLock;
 
@@ -33,17 +33,15 @@ pub enum Path {
     SpatialOffsets,
     TraversalAvx2,
     Prefetch,
-    TargetMemo,
 }
 
-pub const PATHS: [(Path, &str); 7] = [
+pub const PATHS: [(Path, &str); 6] = [
     (Path::PointLights, "point-lights"),
     (Path::LightCounts, "light-counts"),
     (Path::RisSelect, "ris-select"),
     (Path::SpatialOffsets, "spatial-offsets"),
     (Path::TraversalAvx2, "traversal-avx2"),
     (Path::Prefetch, "prefetch"),
-    (Path::TargetMemo, "target-memo"),
 ];
 
 /// Whether the CPU has what the lane paths are compiled for (std caches the answer).
@@ -76,6 +74,6 @@ fn plain() -> u32 {
 /// Whether the twin takes speed path `p` here.
 pub fn on(p: Path) -> bool {
     let k = PATHS.iter().position(|(q, _)| *q == p).expect("listed");
-    let lanes = !matches!(p, Path::Prefetch | Path::TargetMemo);
+    let lanes = p != Path::Prefetch;
     (!lanes || has_avx2()) && plain() & (1 << k) == 0
 }

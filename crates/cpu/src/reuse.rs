@@ -30,11 +30,6 @@ struct Combine {
     /// Where every light is a point (at most 16), the receiver's target of each, computed
     /// at once (`PointLights`).
     points: Option<[f32; 16]>,
-    /// Otherwise its targets computed so far, by sample: sources often hold the same
-    /// sample, and the twin computes each once (the shader again for each, to the same
-    /// bits).
-    memo: [(Sample, f32); 8],
-    memo_len: usize,
 }
 
 impl Combine {
@@ -72,25 +67,14 @@ impl Combine {
         }
         self.stream(r.sample(), w, ph, index, draw);
     }
-    /// The receiver's target p_hat_q(y): from the point lights' table, else the memo,
-    /// else computed (and remembered).
-    fn target(&mut self, scene: &Scene, gq: &GBufferEntry, y: Sample) -> f32 {
+    /// The receiver's target p_hat_q(y): from the point lights' table, else computed. (A
+    /// memo of the targets by sample, for sources holding the same one, gained the
+    /// twin's reuse passes 0-3% by 2026-12-23, `scripts/fast_paths.sh`: removed.)
+    fn target(&self, scene: &Scene, gq: &GBufferEntry, y: Sample) -> f32 {
         if let Some(t) = &self.points {
             return t[y.light as usize];
         }
-        if !crate::fast::on(crate::fast::Path::TargetMemo) {
-            return target_fn(scene, gq, y);
-        }
-        let memo = &self.memo[..self.memo_len];
-        if let Some(&(_, p)) = memo.iter().find(|(m, _)| *m == y) {
-            return p;
-        }
-        let p = target_fn(scene, gq, y);
-        if self.memo_len < self.memo.len() {
-            self.memo[self.memo_len] = (y, p);
-            self.memo_len += 1;
-        }
-        p
+        target_fn(scene, gq, y)
     }
     /// Streaming weighted reservoir sampling of one candidate, kept with probability
     /// w / w_sum exactly.
@@ -182,9 +166,8 @@ pub fn reuse(
     // Listed once here (the shader lists them again at each use, since lavapipe zeroes a
     // per-thread array for every thread): listing them at each use (neighbour offsets,
     // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%. The list
-    // is the thread's scratch, not a new one each pixel. With the memo of targets and
-    // p_sel for the pixel's own target (all unchanged: same values, fewer evaluations),
-    // the twin's unbiased spatial pass took 0.89x the time, temporal 0.93x.
+    // is the thread's scratch, not a new one each pixel; the pixel's own target of the
+    // selected sample is p_sel (the same value, one evaluation fewer).
     SCRATCH.with_borrow_mut(|(listed, targets)| {
         listed.clear();
         listed.extend((0..count).map(&source));
