@@ -18,12 +18,31 @@ pub fn build(lights: &[Light]) -> Vec<LightNode> {
         lights.len() < LIGHT_TREE_LEAF as usize,
         "too many lights for the tree"
     );
+    // Every light's box, centre and power once: `Scene::at` rebuilds the tree each frame
+    // of an animation.
     let power = crate::emitters::light_power(lights);
+    let boxes: Vec<_> = lights.iter().map(light_box).collect();
+    let centres: Vec<[f32; 3]> = boxes
+        .iter()
+        .map(|(a, b)| [0, 1, 2].map(|k| 0.5 * (a[k] + b[k])))
+        .collect();
+    let parts = Parts {
+        power: &power,
+        boxes: &boxes,
+        centres: &centres,
+    };
     let mut order: Vec<u32> = (0..lights.len() as u32).collect();
     let mut nodes = vec![LightNode::default(); 2 * lights.len() - 1];
     let mut next = 1;
-    fill(lights, &power, &mut order, 0, &mut nodes, &mut next);
+    fill(&parts, &mut order, 0, &mut nodes, &mut next);
     nodes
+}
+
+/// Each light's power, box and centre.
+struct Parts<'a> {
+    power: &'a [f64],
+    boxes: &'a [([f32; 3], [f32; 3])],
+    centres: &'a [[f32; 3]],
 }
 
 /// A light's points' box.
@@ -41,64 +60,50 @@ fn light_box(l: &Light) -> ([f32; 3], [f32; 3]) {
     b
 }
 
-/// Node `at` over the lights `order`; its children go to `next` and `next + 1`.
-fn fill(
-    lights: &[Light],
-    power: &[f64],
-    order: &mut [u32],
-    at: usize,
-    nodes: &mut [LightNode],
-    next: &mut usize,
-) -> f64 {
-    let boxes: Vec<_> = order
-        .iter()
-        .map(|&l| light_box(&lights[l as usize]))
-        .collect();
-    let (mut lo, mut hi) = boxes[0];
-    for (a, b) in &boxes {
+/// The box of `order`'s boxes (`of`: each light's), or of their centres.
+fn union(order: &[u32], of: impl Fn(u32) -> ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for &l in order {
+        let (a, b) = of(l);
         for k in 0..3 {
             (lo[k], hi[k]) = (lo[k].min(a[k]), hi[k].max(b[k]));
         }
     }
+    (lo, hi)
+}
+
+/// Node `at` over the lights `order`; its children go to `next` and `next + 1`. Returns
+/// the node's power.
+fn fill(p: &Parts, order: &mut [u32], at: usize, nodes: &mut [LightNode], next: &mut usize) -> f64 {
+    let (lo, hi) = union(order, |l| p.boxes[l as usize]);
     if let [l] = order {
-        let p = power[*l as usize];
+        let power = p.power[*l as usize];
         nodes[at] = LightNode {
             lo,
             hi,
-            power: p as f32,
+            power: power as f32,
             child: LIGHT_TREE_LEAF | *l,
         };
-        return p;
+        return power;
     }
-    let centre = |l: u32| {
-        let (a, b) = light_box(&lights[l as usize]);
-        [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]))
-    };
-    let (mut clo, mut chi) = ([f32::MAX; 3], [f32::MIN; 3]);
-    for &l in order.iter() {
-        let c = centre(l);
-        for k in 0..3 {
-            (clo[k], chi[k]) = (clo[k].min(c[k]), chi[k].max(c[k]));
-        }
-    }
+    let (clo, chi) = union(order, |l| (p.centres[l as usize], p.centres[l as usize]));
     let axis = (0..3)
         .max_by(|&a, &b| (chi[a] - clo[a]).total_cmp(&(chi[b] - clo[b])))
         .expect("three axes");
     // Ties broken by index: the same tree on every machine.
-    order.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b)));
+    let key = |l: &u32| p.centres[*l as usize][axis];
+    order.sort_unstable_by(|a, b| key(a).total_cmp(&key(b)).then(a.cmp(b)));
     let child = *next;
     *next += 2;
-    let half = order.len() / 2;
-    let (left, right) = order.split_at_mut(half);
-    let p = fill(lights, power, left, child, nodes, next)
-        + fill(lights, power, right, child + 1, nodes, next);
+    let (left, right) = order.split_at_mut(order.len() / 2);
+    let power = fill(p, left, child, nodes, next) + fill(p, right, child + 1, nodes, next);
     nodes[at] = LightNode {
         lo,
         hi,
-        power: p as f32,
+        power: power as f32,
         child: child as u32,
     };
-    p
+    power
 }
 
 #[cfg(test)]
