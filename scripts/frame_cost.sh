@@ -22,16 +22,16 @@ for r in $(seq "$rounds"); do
             --out "$out/run_${s}_$r" >/dev/null 2>&1
     done
 done
-python3 - "$out" "$rounds" <<'PY'
+python3 - "$out" "$rounds" "--unbiased $*" <<'PY'
 import json, statistics, sys
-out, rounds = sys.argv[1], int(sys.argv[2])
+out, rounds, flags = sys.argv[1], int(sys.argv[2]), sys.argv[3].strip()
 def med(name, key=None):
     rs = [json.load(open(f"{out}/run_{name}_{r}/report.json")) for r in range(1, rounds + 1)]
     return statistics.median(r["median_frame_ms"] if key is None else r["median_pass_ms"][key] for r in rs)
 print("| scene | still ms | moving ms | ratio | temporal_reuse still / moving ms |")
-print("|---|---|---|---|---|")
+print("|---|---:|---:|---:|---:|")
 for s in ["moving_objects", "moving_lights"]:
     a, b = med(f"still_{s}"), med(s)
     ta, tb = med(f"still_{s}", "temporal_reuse"), med(s, "temporal_reuse")
-    print(f"| {s} | {a:.1f} | {b:.1f} | {b / a:.3f} | {ta:.1f} / {tb:.1f} |")
+    print(f"| {s}, `{flags}` | {a:.1f} | {b:.1f} | {b / a:.2f} | {ta:.1f} / {tb:.1f} |")
 PY

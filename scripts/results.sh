@@ -3,7 +3,7 @@
 # `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
 # only those) of its command's output, run now, under a line naming the command, the
 # date and the commit. Each command is one of the measurement scripts. Everything takes
-# about 35 minutes on 2 cores; name blocks to rerun only those.
+# about 40 minutes on 2 cores; name blocks to rerun only those.
 #   scripts/results.sh [NAME...]   (default: every block)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,11 +12,13 @@ declare -A cmd=(
     [default_mode]="scripts/default_mode.sh"
     [light_tree]="scripts/light_tree.sh"
     [fast_paths]="scripts/fast_paths.sh"
+    [frame_cost]="scripts/frame_cost.sh 3"
+    [frame_cost_spatial]="scripts/frame_cost.sh 3 --spatial"
 )
 # Not yet blocks (their tables merge several runs or come from benches, each with its
-# command beside it in docs/results.md): frame_cost.sh, the Mitsuba comparison
-# (scripts/mitsuba/), `cargo bench --bench rays`.
-order=(readme_seed default_mode light_tree fast_paths)
+# command beside it in docs/results.md): the Mitsuba comparison (scripts/mitsuba/),
+# `cargo bench --bench rays`, motion, area lights, many lights and the sweep.
+order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
