@@ -35,6 +35,9 @@ pub struct Report {
     pub backend: Backend,
     pub adapter: String,
     pub timing_source: &'static str,
+    /// The CPU twin's speed paths this run took (`restir_cpu::fast`; none under
+    /// `RESTIR_TWIN_PLAIN=all`); empty on the GPU.
+    pub twin_speed_paths: Vec<&'static str>,
     pub median_frame_ms: f64,
     pub median_pass_ms: BTreeMap<&'static str, f64>,
     /// With moving objects: the BVH build of each animation frame (obvhs, at load), ms.

@@ -24,6 +24,17 @@ fn render(scene: &str, mode: &[&str], plain: bool, out: &std::path::Path) -> Vec
     }
     let o = cmd.output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The switch took: the plain run took no speed path, the other every one.
+    let report = std::fs::read_to_string(out.join("report.json")).unwrap();
+    let r: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let took = r["twin_speed_paths"].as_array().unwrap().len();
+    let all = restir_cpu::fast::PATHS.len();
+    assert_eq!(
+        took,
+        if plain { 0 } else { all },
+        "{}: speed paths taken: {took}",
+        scene.display()
+    );
     std::fs::read(out.join("final.exr")).unwrap()
 }
 

@@ -7,7 +7,7 @@ use crate::progress::Progress;
 use crate::report::*;
 use anyhow::Result;
 use restir::artefacts::{FrameArtefacts, Tracker};
-use restir::render::Renderer;
+use restir::render::{Backend, Renderer};
 use restir_frame::{Pass, Settings};
 use restir_scene::Scene;
 use std::borrow::Cow;
@@ -279,6 +279,10 @@ impl Job<'_> {
             backend: renderer.backend(),
             adapter,
             timing_source,
+            twin_speed_paths: match renderer.backend() {
+                Backend::Cpu => restir_cpu::fast::enabled(),
+                Backend::Gpu => Vec::new(),
+            },
             median_frame_ms,
             median_pass_ms,
             bvh_build_ms: scene

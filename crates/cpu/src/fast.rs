@@ -24,15 +24,15 @@
 
 use std::sync::OnceLock;
 
-/// One of the speed paths (their names in `RESTIR_TWIN_PLAIN`).
+/// One of the speed paths (their names in `RESTIR_TWIN_PLAIN`), numbered as in `PATHS`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Path {
-    PointLights,
-    LightCounts,
-    RisSelect,
-    SpatialOffsets,
-    TraversalAvx2,
-    Prefetch,
+    PointLights = 0,
+    LightCounts = 1,
+    RisSelect = 2,
+    SpatialOffsets = 3,
+    TraversalAvx2 = 4,
+    Prefetch = 5,
 }
 
 pub const PATHS: [(Path, &str); 6] = [
@@ -54,26 +54,40 @@ pub fn has_avx2() -> bool {
 
 /// The paths `RESTIR_TWIN_PLAIN` turns off, as a bit set over `PATHS`.
 fn plain() -> u32 {
-    static PLAIN: OnceLock<u32> = OnceLock::new();
-    *PLAIN.get_or_init(|| {
-        let Ok(v) = std::env::var("RESTIR_TWIN_PLAIN") else {
-            return 0;
-        };
-        let mut bits = 0;
-        for name in v.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-            match PATHS.iter().position(|(_, n)| *n == name) {
-                Some(k) => bits |= 1 << k,
-                None if name == "all" => bits = u32::MAX,
-                None => eprintln!("warning: RESTIR_TWIN_PLAIN: no speed path '{name}'"),
-            }
+    let Ok(v) = std::env::var("RESTIR_TWIN_PLAIN") else {
+        return 0;
+    };
+    let mut bits = 0;
+    for name in v.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        match PATHS.iter().position(|(_, n)| *n == name) {
+            Some(k) => bits |= 1 << k,
+            None if name == "all" => bits = u32::MAX,
+            None => eprintln!("warning: RESTIR_TWIN_PLAIN: no speed path '{name}'"),
         }
-        bits
-    })
+    }
+    bits
 }
 
-/// Whether the twin takes speed path `p` here.
+/// Whether the twin takes speed path `p` here: one bit of a set made once (the traversal
+/// asks for every ray).
+#[inline]
 pub fn on(p: Path) -> bool {
-    let k = PATHS.iter().position(|(q, _)| *q == p).expect("listed");
-    let lanes = p != Path::Prefetch;
-    (!lanes || has_avx2()) && plain() & (1 << k) == 0
+    static ON: OnceLock<u32> = OnceLock::new();
+    let on = ON.get_or_init(|| {
+        let (off, lanes) = (plain(), has_avx2());
+        PATHS.iter().enumerate().fold(0, |bits, (k, (q, _))| {
+            let here = (lanes || *q == Path::Prefetch) && off & (1 << k) == 0;
+            bits | (here as u32) << k
+        })
+    });
+    on & (1 << p as u32) != 0
+}
+
+/// The names of the paths the twin takes here.
+pub fn enabled() -> Vec<&'static str> {
+    PATHS
+        .iter()
+        .filter(|(p, _)| on(*p))
+        .map(|(_, n)| *n)
+        .collect()
 }
