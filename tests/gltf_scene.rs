@@ -24,17 +24,22 @@ const CAMERA_NODES: &str = r#"[{"mesh": 0},
     {"translation": [1.0, 2.0, 10.0], "rotation": [0.0, 0.70710678, 0.0, 0.70710678], "camera": 0},
     {"translation": [0.0, 0.0, 5.0], "camera": 1}]"#;
 
-#[test]
-fn the_files_camera_arrives_with_the_files_numbers() {
-    let dir = tmp("gltf-camera");
-    let path = gltf(
-        &dir,
+/// `cam.gltf` in `dir`: one triangle and the two cameras of `CAMERAS` on their nodes.
+fn with_cameras(dir: &std::path::Path) -> std::path::PathBuf {
+    gltf(
+        dir,
         "cam.gltf",
         &[triangle()],
         CAMERA_NODES,
         "[0, 1, 2]",
         CAMERAS,
-    );
+    )
+}
+
+#[test]
+fn the_files_camera_arrives_with_the_files_numbers() {
+    let dir = tmp("gltf-camera");
+    let path = with_cameras(&dir);
     let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
     let c = s.camera;
     assert_eq!(c.projection, Projection::Perspective);
@@ -248,14 +253,7 @@ fn the_summary_line_counts_what_the_file_holds() {
 #[test]
 fn a_camera_out_of_range_is_one_line_naming_the_file_and_its_cameras() {
     let dir = tmp("gltf-camera99");
-    let path = gltf(
-        &dir,
-        "cam.gltf",
-        &[triangle()],
-        CAMERA_NODES,
-        "[0, 1, 2]",
-        CAMERAS,
-    );
+    let path = with_cameras(&dir);
     let scene = path.to_str().unwrap();
     let out = dir.join("out");
     let o = restir(&[
