@@ -1,7 +1,8 @@
 //! `cargo bench --bench rays`: million rays per second for primary rays (closest hit),
 //! coherent shadow rays (every pixel to light 0) and incoherent shadow rays (every pixel to
-//! a light drawn by a hash of its index), on the seed scene, the Stanford bunny and a
-//! 1M-triangle mesh, for
+//! a light, and a point of an area light, drawn by a hash of its index), on the scenes of
+//! `SCENE_FILES` (the seed, the Stanford bunny, the Cornell box, many_emitters, the glTF
+//! engine) and a 1M-triangle mesh, for
 //! the WGSL traversal on the adapter (pass `gbuffer` and pass `visibility`, GPU timestamps),
 //! for the CPU twin's traversal (the same passes on the CPU, wall clock) and, where Embree 3
 //! is installed (Debian's libembree-dev), for Embree tracing the same rays over the same
@@ -9,13 +10,16 @@
 //! ray at a time and in packets of 8, OpenMP over every core). Median of `--repeats` runs
 //! after one warm-up, the tracers taking turns (round r runs every tracer over every set
 //! once), so that the machine's drift over the minute moves all of them alike and their
-//! ratios hold. Writes target/bench/rays.csv and prints the table; then, per pass of
-//! a real seed-scene frame (biased, 1/Z, pairwise), rays per pixel and ms per million rays
+//! ratios hold. Each row's hits beside the twin's (`- twin's`: 0 where the tracers agree).
+//! Writes target/bench/rays.csv and prints the table; then, per pass of
+//! a real seed-scene frame in five modes (the default temporal reuse, biased and unbiased;
+//! spatial and temporal, biased, unbiased 1/Z and pairwise), rays per pixel and ms per million rays
 //! on both backends (target/bench/rays_per_pass.csv). Beside them the obvhs CWBVH row: the
 //! same rays through obvhs's 8-wide compressed BVH on the CPU, what a wide layout would give.
 //!
 //! Options (after `--`): `--size WxH` (800x600), `--triangles N` (1,000,000),
-//! `--repeats R` (5).
+//! `--repeats R` (5), `--scenes A,B` (the scenes whose names start so; `mesh` for the
+//! generated one).
 
 mod cwbvh;
 mod embree;
@@ -27,6 +31,18 @@ use std::path::Path;
 use std::time::Instant;
 
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The scene files traced (scenes/NAME.toml), before the generated mesh: the seed's
+/// spheres and parallelograms, a scanned mesh, the Cornell box and the 4,096 emissive
+/// triangles of many_emitters (area lights: shadow rays end on a light's surface) and a
+/// real glTF asset (assimp-testmodels' 2CylinderEngine, 121,496 triangles, in a scene).
+const SCENE_FILES: [&str; 5] = [
+    "seed_checker",
+    "bunny",
+    "cornell_box",
+    "many_emitters",
+    "engine",
+];
 
 /// One set of rays: what our passes trace, written out for Embree.
 struct RaySet {
@@ -79,24 +95,29 @@ fn main() {
         ctx.adapter_description()
     );
     let mut csv = String::from("scene,tracer,set,rays,hits,median_ms,mrays_per_s\n");
-    let scenes: Vec<(String, restir_scene::Scene)> = vec![
-        (
-            "seed_checker".into(),
-            restir_scene::load_scene(&Path::new(REPO).join("scenes/seed_checker.toml"))
-                .unwrap_or_else(|e| panic!("{e}")),
-        ),
-        (
-            "bunny".into(),
-            restir_scene::load_scene(&Path::new(REPO).join("scenes/bunny.toml"))
-                .unwrap_or_else(|e| panic!("{e}")),
-        ),
-        {
-            let text = restir_scene::generate::mesh_scene(triangles);
-            let s = restir_scene::parse_scene(Path::new("generated.toml"), &text)
-                .unwrap_or_else(|e| panic!("{e}"));
-            (format!("mesh_{}", s.primitives.len()), s)
-        },
-    ];
+    let only = arg("--scenes");
+    let wanted = |name: &str| {
+        only.as_deref()
+            .is_none_or(|o| o.split(',').any(|w| name.starts_with(w)))
+    };
+    let mut scenes: Vec<(String, restir_scene::Scene)> = SCENE_FILES
+        .iter()
+        .filter(|f| wanted(f))
+        .filter_map(|f| {
+            let path = Path::new(REPO).join("scenes").join(format!("{f}.toml"));
+            // The engine's file comes with assimp-testmodels (scripts/test.sh installs it).
+            restir_scene::load_scene(&path)
+                .inspect_err(|e| println!("scene {f} skipped: {e}"))
+                .ok()
+                .map(|s| (f.to_string(), s))
+        })
+        .collect();
+    if wanted("mesh") {
+        let text = restir_scene::generate::mesh_scene(triangles);
+        let s = restir_scene::parse_scene(Path::new("generated.toml"), &text)
+            .unwrap_or_else(|e| panic!("{e}"));
+        scenes.push((format!("mesh_{}", s.primitives.len()), s));
+    }
     for (name, scene) in &scenes {
         println!(
             "\nscene {name}: {} primitives, {} lights",
@@ -116,8 +137,10 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("rays.csv");
     std::fs::write(&path, csv).unwrap();
-    let (name, seed) = &scenes[0];
-    let per = per_pass::per_pass(&ctx, name, seed, w, h);
+    let per = match scenes.iter().find(|(n, _)| n == "seed_checker") {
+        Some((name, seed)) => per_pass::per_pass(&ctx, name, seed, w, h),
+        None => String::new(),
+    };
     let per_path = dir.join("rays_per_pass.csv");
     std::fs::write(
         &per_path,
@@ -189,27 +212,38 @@ fn ours<'a>(
         kind: 0,
         rays: primary,
     }];
-    // Shadow rays: pass visibility, from every surface to its reservoir's light.
+    // Shadow rays: pass visibility, from every surface to its reservoir's sample (light,
+    // point on it): every surface to light 0's first corner, or to a light and (area
+    // lights) a point inside it, both drawn by a hash of the pixel.
     let n = scene.lights.len().max(1) as u64;
-    let shadow: [(&'static str, Box<dyn Fn(usize) -> u32>); 2] = [
-        ("coherent shadow", Box::new(|_| 0)),
+    let hash = |i: usize| (i as u64).wrapping_mul(2654435761);
+    let shadow: [(&'static str, Box<dyn Fn(usize) -> (u32, u32)>); 2] = [
+        ("coherent shadow", Box::new(|_| (0, 0))),
         (
             "incoherent shadow",
-            Box::new(move |i| ((i as u64).wrapping_mul(2654435761) >> 7) as u32 % n as u32),
+            Box::new(move |i| {
+                let light = (hash(i) >> 7) as u32 % n as u32;
+                // a, b below 1/2: inside a triangle light (a + b < 1).
+                let uv = (hash(i ^ 0x5bd1) >> 17) as u32 & 0x7fff_7fff;
+                (light, uv)
+            }),
         ),
     ];
     let mut reservoirs: Vec<Vec<Reservoir>> = Vec::new();
-    for (name, light_of) in shadow {
+    for (name, sample_of) in shadow {
         if scene.lights.is_empty() {
             break;
         }
         let res: Vec<Reservoir> = (0..pixels)
-            .map(|i| Reservoir {
-                light: light_of(i),
-                uv: 0,
-                w: 1.0,
-                m: 1.0,
-                visible: 0,
+            .map(|i| {
+                let (light, uv) = sample_of(i);
+                Reservoir {
+                    light,
+                    uv,
+                    w: 1.0,
+                    m: 1.0,
+                    visible: 0,
+                }
             })
             .collect();
         let rays = gbuf
@@ -217,9 +251,10 @@ fn ours<'a>(
             .zip(&res)
             .filter(|(g, _)| g.hit != 0)
             .map(|(g, r)| {
-                // As `traversal::occluded_from`: from the surface moved along its normal (to
-                // point lights: these scenes have no emitters).
-                let y = glam::Vec3::from(scene.lights[r.light as usize].position);
+                // As `traversal::occluded_from`: from the surface moved along its normal
+                // to the sample's point, stopping short of it.
+                let l = &scene.lights[r.light as usize];
+                let y = restir_cpu::geometry::light_point(l, r.uv);
                 let o = glam::Vec3::from(g.position)
                     + glam::Vec3::from(g.normal) * restir_cpu::geometry::hit_eps(g);
                 let to = y - o;
@@ -295,20 +330,28 @@ fn ours<'a>(
 
 fn print_rows(scene: &str, sets: &[RaySet], rows: &[Row], csv: &mut String) {
     println!(
-        "{:<18} {:<15} {:>9} {:>9} {:>10} {:>9} {:>14}",
-        "set", "tracer", "rays", "hits", "median ms", "Mrays/s", "Embree single/"
+        "{:<18} {:<15} {:>9} {:>9} {:>9} {:>10} {:>9} {:>14}",
+        "set", "tracer", "rays", "hits", "- twin's", "median ms", "Mrays/s", "Embree single/"
     );
     for s in sets {
         let of = |t: &str| rows.iter().find(|r| r.set == s.name && r.tracer == t);
         let embree = of("Embree single").map(|r| r.rays as f64 / r.ms);
+        let twin = of("CPU twin").map_or(0, |r| r.hits as i64);
         for r in rows.iter().filter(|r| r.set == s.name) {
             let rate = r.rays as f64 / r.ms / 1e3;
             let ratio = embree.map_or("-".into(), |e| {
                 format!("{:.2}x", e / (r.rays as f64 / r.ms))
             });
             println!(
-                "{:<18} {:<15} {:>9} {:>9} {:>10.2} {:>9.2} {:>14}",
-                s.name, r.tracer, r.rays, r.hits, r.ms, rate, ratio
+                "{:<18} {:<15} {:>9} {:>9} {:>9} {:>10.2} {:>9.2} {:>14}",
+                s.name,
+                r.tracer,
+                r.rays,
+                r.hits,
+                r.hits as i64 - twin,
+                r.ms,
+                rate,
+                ratio
             );
             csv.push_str(&format!(
                 "{scene},{},{},{},{},{:.4},{:.4}\n",

@@ -21,17 +21,29 @@ pub fn per_pass(
     h: u32,
 ) -> String {
     let mut csv = String::new();
+    let temporal_only = Settings {
+        spatial: false,
+        ..Settings::default()
+    };
     let modes = [
-        ("biased", Settings::default()),
+        ("default", temporal_only.clone()),
         (
-            "unbiased",
+            "unbiased temporal",
+            Settings {
+                unbiased: true,
+                ..temporal_only
+            },
+        ),
+        ("biased spatial", Settings::default()),
+        (
+            "unbiased spatial",
             Settings {
                 unbiased: true,
                 ..Settings::default()
             },
         ),
         (
-            "pairwise",
+            "pairwise spatial",
             Settings {
                 unbiased: true,
                 mis: Mis::Pairwise,
