@@ -154,7 +154,7 @@ fn bench(ctx: &GpuContext, case: &Case, frames: u32, csv: &mut String) {
             let times = restir_cpu::render_frame(&scene, &settings, f, &mut st);
             if f > 0 {
                 cpu.push(t.elapsed().as_secs_f64() * 1e3);
-                add_times(&mut cpu_passes, times);
+                add_times(&mut cpu_passes, times.ms);
             }
         }
         rows.extend(

@@ -28,6 +28,8 @@ pub enum Renderer<'c> {
 pub struct FrameTime {
     pub ms: f64,
     pub passes_ms: BTreeMap<&'static str, f64>,
+    /// Rays each pass traced (counted in WGSL, or by the twin).
+    pub rays: BTreeMap<&'static str, u64>,
 }
 
 impl<'c> Renderer<'c> {
@@ -75,13 +77,15 @@ impl<'c> Renderer<'c> {
                 Ok(FrameTime {
                     ms: timings.total_ms.unwrap_or(wall),
                     passes_ms,
+                    rays: named(timings.rays),
                 })
             }
             Renderer::Cpu(state) => {
-                let per_pass = restir_cpu::render_frame(scene, settings, frame, state);
+                let run = restir_cpu::render_frame(scene, settings, frame, state);
                 Ok(FrameTime {
                     ms: t.elapsed().as_secs_f64() * 1e3,
-                    passes_ms: per_pass.into_iter().map(|(p, ms)| (p.name(), ms)).collect(),
+                    passes_ms: named(run.ms),
+                    rays: named(run.rays),
                 })
             }
         }
@@ -94,4 +98,9 @@ impl<'c> Renderer<'c> {
             Renderer::Cpu(state) => Ok(state.image.clone()),
         }
     }
+}
+
+/// Per-pass values by pass name.
+fn named<T>(per_pass: Vec<(restir_frame::Pass, T)>) -> BTreeMap<&'static str, T> {
+    per_pass.into_iter().map(|(p, v)| (p.name(), v)).collect()
 }

@@ -14,6 +14,10 @@ pub struct FrameReport {
     pub ms: f64,
     /// Milliseconds per pass: GPU timestamp queries, or the CPU twin's wall clock.
     pub passes_ms: BTreeMap<&'static str, f64>,
+    /// Rays per pixel each pass traced (counted by `trace`, in WGSL or in the twin), and
+    /// their sum over the frame.
+    pub rays_per_pixel: BTreeMap<&'static str, f64>,
+    pub frame_rays_per_pixel: f64,
     #[serde(flatten)]
     pub error: Option<ErrorMetrics>,
     /// With `--accumulate`: how many frames the image is the mean of.

@@ -12,8 +12,8 @@
 //! once), so that the machine's drift over the minute moves all of them alike and their
 //! ratios hold. Each row's hits beside the twin's (`- twin's`: 0 where the tracers agree).
 //! Writes target/bench/rays.csv and prints the table; then, per pass of
-//! a real seed-scene frame in five modes (the default temporal reuse, biased and unbiased;
-//! spatial and temporal, biased, unbiased 1/Z and pairwise), rays per pixel and ms per million rays
+//! a real seed-scene frame in five modes (temporal reuse: the default, unbiased pairwise,
+//! and biased; spatiotemporal: biased, unbiased 1/Z and pairwise), rays per pixel and ms per million rays
 //! on both backends (target/bench/rays_per_pass.csv). Beside them the obvhs CWBVH row: the
 //! same rays through obvhs's 8-wide compressed BVH on the CPU, what a wide layout would give.
 //!

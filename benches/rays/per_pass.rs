@@ -21,16 +21,19 @@ pub fn per_pass(
     h: u32,
 ) -> String {
     let mut csv = String::new();
+    // The command line's default mode: unbiased, pairwise MIS, temporal reuse only.
     let temporal_only = Settings {
         spatial: false,
+        unbiased: true,
+        mis: Mis::Pairwise,
         ..Settings::default()
     };
     let modes = [
         ("default", temporal_only.clone()),
         (
-            "unbiased temporal",
+            "biased temporal",
             Settings {
-                unbiased: true,
+                unbiased: false,
                 ..temporal_only
             },
         ),

@@ -99,6 +99,9 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
     if tree.node_count == 0u {
         return hit;
     }
+    // One of the pass's counters, by the origin's low bits (twin: `count_ray`).
+    let counter = PASS_INDEX * RAY_COUNT_SPREAD + (bitcast<u32>(o.x) & (RAY_COUNT_SPREAD - 1u));
+    atomicAdd(&ray_counts[counter], 1u);
     let inv = ray_inverse(d);
     let oct_inv4 = select(0x04040404u, 0u, d.x < 0.0) | select(0x02020202u, 0u, d.y < 0.0)
         | select(0x01010101u, 0u, d.z < 0.0);

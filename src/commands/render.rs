@@ -207,10 +207,18 @@ impl Job<'_> {
             (Some(t), Some(r)) => Some(t.frame(self.scene, frame, &seq.image, r)),
             _ => None,
         };
+        let pixels = (self.width * self.height) as f64;
+        let rays_per_pixel: BTreeMap<&'static str, f64> = ft
+            .rays
+            .iter()
+            .map(|(&p, &n)| (p, n as f64 / pixels))
+            .collect();
         Ok(FrameReport {
             frame: frame + 1,
             ms: ft.ms,
             passes_ms: ft.passes_ms,
+            frame_rays_per_pixel: rays_per_pixel.values().sum(),
+            rays_per_pixel,
             error,
             accumulated,
             artefacts,

@@ -34,25 +34,41 @@ pub(crate) fn pixel(u: &FrameUniforms, i: usize) -> (u32, u32) {
     (i as u32 % u.width, i as u32 / u.width)
 }
 
+/// What a frame of the twin took: each pass's wall-clock milliseconds and rays (spatial
+/// iterations summed), in schedule order.
+pub struct FrameRun {
+    pub ms: Vec<(Pass, f64)>,
+    pub rays: Vec<(Pass, u64)>,
+}
+
 /// One whole frame: swap G-buffers, then run the schedule.
-/// Frame `frame` of the scene's animation (a still scene: any frame). Returns the wall-clock
-/// milliseconds of each pass (spatial iterations summed), in schedule order.
+/// Frame `frame` of the scene's animation (a still scene: any frame).
 pub fn render_frame(
     scene: &Scene,
     settings: &Settings,
     frame: u32,
     state: &mut FrameState,
-) -> Vec<(Pass, f64)> {
+) -> FrameRun {
     let scene = &*scene.at(frame);
     let u = scene.frame_uniforms(settings, state.width, state.height, frame);
     state.begin_frame();
     let mut times = Vec::new();
+    let mut rays: Vec<(Pass, u64)> = Vec::new();
     for d in settings.schedule() {
+        traversal::take_ray_count();
         let t = std::time::Instant::now();
         run_dispatch(scene, &u, &d, state);
         times.push((d.pass, t.elapsed().as_secs_f64() * 1e3));
+        let n = traversal::take_ray_count();
+        match rays.iter_mut().find(|(p, _)| *p == d.pass) {
+            Some((_, sum)) => *sum += n,
+            None => rays.push((d.pass, n)),
+        }
     }
-    ms_per_pass(times)
+    FrameRun {
+        ms: ms_per_pass(times),
+        rays,
+    }
 }
 
 /// `out[i] = f(i)` for every pixel i of a `width`-wide image, in parallel, over bands of

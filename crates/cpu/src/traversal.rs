@@ -32,6 +32,8 @@ pub(crate) fn take_thread_rays() -> u64 {
     RAYS.with(|c| c.take())
 }
 
+/// A ray `trace` is asked for (not one into a tree without geometry): the rays WGSL's
+/// `trace` adds to `ray_counts`, report.json's rays per pixel on either backend.
 fn count_ray() {
     RAYS.with(|c| c.set(c.get() + 1));
 }

@@ -49,8 +49,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         workgroup: PIXELS,
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
-        reads: &["nodes", "primitives", "frame", "materials", "prim_objects"],
-        writes: &["gbuffer_out"],
+        reads: &[
+            "nodes",
+            "primitives",
+            "frame",
+            "materials",
+            "prim_objects",
+            "ray_counts",
+        ],
+        writes: &["gbuffer_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::PresampleLights,
@@ -95,8 +102,9 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "lights",
             "gbuffer_current",
             "reservoirs_out",
+            "ray_counts",
         ],
-        writes: &["reservoirs_out"],
+        writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::TemporalReuse,
@@ -117,8 +125,9 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "gbuffer_previous",
             "stored",
             "reservoirs_in",
+            "ray_counts",
         ],
-        writes: &["reservoirs_out"],
+        writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::SpatialReuse,
@@ -134,8 +143,9 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "gbuffer_current",
             "pass_params",
             "reservoirs_in",
+            "ray_counts",
         ],
-        writes: &["reservoirs_out"],
+        writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::Shade,
@@ -151,8 +161,9 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "lights",
             "gbuffer_current",
             "reservoirs_in",
+            "ray_counts",
         ],
-        writes: &["image", "stored"],
+        writes: &["image", "stored", "ray_counts"],
     },
 ];
 

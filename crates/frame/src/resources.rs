@@ -4,7 +4,7 @@
 //! Bind groups go by change rate: 0 = the scene (uploaded once), 1 = the frame, 2 = one
 //! dispatch (docs/design.md section 2).
 
-use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
+use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE, RAY_COUNT_SPREAD};
 use crate::pass::Pass;
 use crate::shared::*;
 use std::mem::size_of;
@@ -40,6 +40,8 @@ pub enum Count {
     Lights,
     LightTable,
     LightTree,
+    /// `RAY_COUNT_SPREAD` ray counters for each pass.
+    RayCounts,
 }
 
 /// The buffer a binding is bound to.
@@ -112,9 +114,27 @@ impl GpuShared for Rgba {
     }
 }
 
+/// A ray counter (`array<atomic<u32>>`): `trace` adds each ray it is asked for to one of
+/// its pass's `RAY_COUNT_SPREAD` counters, which the host sums after the frame.
+#[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub struct RayCount(pub u32);
+impl GpuShared for RayCount {
+    const WGSL_NAME: &'static str = "atomic<u32>";
+    fn wgsl_decl() -> String {
+        String::new()
+    }
+    fn rust_fields() -> Vec<(&'static str, usize)> {
+        Vec::new()
+    }
+    fn wgsl_types() -> Vec<&'static str> {
+        Vec::new()
+    }
+}
+
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 21] = [
+pub const RESOURCES: [Resource; 22] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -139,6 +159,8 @@ pub const RESOURCES: [Resource; 21] = [
     // This frame's light tiles (`presample_lights`), tile after tile.
     row!("light_tiles", 1, 5, ReadWrite, Light, LightTiles, Own, "light-tile"),
     row!("gbuffer_out", 1, 6, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
+    // Cleared before each submission, read back after it (report.json's rays per pixel).
+    row!("ray_counts", 1, 7, ReadWrite, RayCount, RayCounts, Own, "ray counter"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),
@@ -170,6 +192,7 @@ impl Resource {
             Count::Lights => s.lights,
             Count::LightTable => s.light_table,
             Count::LightTree => s.light_tree,
+            Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD) as u64,
         }
     }
     /// Bytes of the buffer behind this binding; an empty array still gets one element,

@@ -105,9 +105,11 @@ mod tests {
             ..Default::default()
         };
         let bufs = st.buffers();
+        // The ray counters are cleared and read by the host around each submission,
+        // not state of a frame (the twin counts its rays per thread).
         for r in RESOURCES
             .iter()
-            .filter(|r| !r.is_scene() && r.access != Access::Uniform)
+            .filter(|r| !r.is_scene() && r.access != Access::Uniform && r.name != "ray_counts")
         {
             let len = match r.backing {
                 Backing::SlotIn | Backing::SlotOut => bufs

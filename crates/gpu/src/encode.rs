@@ -2,6 +2,7 @@
 //! dispatches, with a timestamp pair around each.
 
 use crate::pipelines::{Mode, Pipelines};
+use crate::rays::RayCounts;
 use crate::resources::{self, Buffers};
 use crate::timing::{self, Queries, Timings};
 use crate::{label, GpuContext};
@@ -20,6 +21,7 @@ pub struct GpuRenderer<'c> {
     frame_groups: [wgpu::BindGroup; 2],
     pass_groups: HashMap<(Slot, Slot, u32), wgpu::BindGroup>,
     queries: Option<Queries>,
+    rays: RayCounts,
     /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
     pub(crate) parity: usize,
 }
@@ -82,6 +84,7 @@ impl<'c> GpuRenderer<'c> {
             frame_groups,
             pass_groups,
             queries: ctx.timestamps.then(|| Queries::new(device)),
+            rays: RayCounts::new(device),
             parity: 0,
         })
     }
@@ -121,13 +124,20 @@ impl<'c> GpuRenderer<'c> {
         let what = format!("running passes {}", names.join(", "));
         let ctx = self.ctx;
         ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode))??;
+        let words: Vec<u32> = self.map_read(&self.rays.readback, crate::rays::BYTES)?;
+        let rays = crate::rays::per_pass(&words, dispatches);
         let Some(q) = &self.queries else {
-            self.wait()?;
-            return Ok(Timings::default());
+            return Ok(Timings {
+                rays,
+                ..Timings::default()
+            });
         };
         let ticks: Vec<u64> = self.map_read(&q.readback, dispatches.len() as u64 * 16)?;
         let period = self.ctx.queue.get_timestamp_period() as f64;
-        Ok(timing::timings(&ticks, period, dispatches))
+        Ok(Timings {
+            rays,
+            ..timing::timings(&ticks, period, dispatches)
+        })
     }
 
     fn encode_and_submit(
@@ -143,6 +153,8 @@ impl<'c> GpuRenderer<'c> {
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("restir.frame"),
         });
+        let counters = &self.buffers.own["ray_counts"];
+        enc.clear_buffer(counters, 0, None);
         for (k, d) in dispatches.iter().enumerate() {
             if d.iteration >= MAX_SPATIAL_ITERATIONS {
                 bail!(
@@ -190,6 +202,7 @@ impl<'c> GpuRenderer<'c> {
                 self.buffers.copy_gbuffer(&mut enc, self.parity);
             }
         }
+        self.rays.copy(&mut enc, counters);
         if let Some(q) = &self.queries {
             q.resolve(&mut enc, dispatches.len() as u32 * 2);
         }

@@ -5,6 +5,7 @@ mod context;
 mod encode;
 mod limits;
 pub mod pipelines;
+pub mod rays;
 mod resources;
 mod texels;
 pub mod timing;

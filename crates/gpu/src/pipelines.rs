@@ -38,6 +38,8 @@ pub fn shader_source(pass: Pass) -> String {
     let mut s = String::new();
     s.push_str(&wgsl_consts());
     s.push_str(&rng::wgsl_rng_consts());
+    // Which of `ray_counts`' groups the pass's rays are counted in.
+    s.push_str(&format!("const PASS_INDEX: u32 = {}u;\n", pass as u32));
     s.push('\n');
     s.push_str(&wgsl_structs());
     s.push('\n');

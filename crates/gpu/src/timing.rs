@@ -15,10 +15,13 @@ pub struct DispatchTime {
 }
 
 /// Timings of one run of dispatches; `total_ms` spans the first start to the last end.
+/// `rays`: the rays each pass traced (`restir_gpu::rays`), whether or not the adapter
+/// has timestamps.
 #[derive(Clone, Debug, Default)]
 pub struct Timings {
     pub dispatches: Vec<DispatchTime>,
     pub total_ms: Option<f64>,
+    pub rays: Vec<(Pass, u64)>,
 }
 
 impl Timings {
@@ -94,6 +97,7 @@ pub fn timings(ticks: &[u64], period_ns: f64, dispatches: &[restir_frame::Dispat
             })
             .collect(),
         total_ms: Some(ms(ticks[0], ticks[2 * dispatches.len() - 1])),
+        rays: Vec::new(),
     }
 }
 

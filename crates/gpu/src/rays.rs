@@ -1,0 +1,46 @@
+//! The passes' ray counts (`ray_counts`, added to by `trace` in WGSL): cleared before a
+//! submission, copied out after it and summed per pass, report.json's rays per pixel.
+
+use restir_frame::{Dispatch, Pass, RAY_COUNT_SPREAD};
+
+/// Bytes of the counters: `RAY_COUNT_SPREAD` u32s for each pass.
+pub const BYTES: u64 = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 4) as u64;
+
+pub struct RayCounts {
+    pub readback: wgpu::Buffer,
+}
+
+impl RayCounts {
+    pub fn new(device: &wgpu::Device) -> RayCounts {
+        RayCounts {
+            readback: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("restir.ray_counts.readback"),
+                size: BYTES,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+        }
+    }
+
+    /// After the dispatches: the counters into the readback buffer.
+    pub fn copy(&self, enc: &mut wgpu::CommandEncoder, counters: &wgpu::Buffer) {
+        enc.copy_buffer_to_buffer(counters, 0, &self.readback, 0, BYTES);
+    }
+}
+
+/// Rays per pass of `dispatches` (spatial iterations together, schedule order) from the
+/// counters' words.
+pub fn per_pass(words: &[u32], dispatches: &[Dispatch]) -> Vec<(Pass, u64)> {
+    let mut out: Vec<(Pass, u64)> = Vec::new();
+    for d in dispatches {
+        if out.iter().all(|(p, _)| *p != d.pass) {
+            let k = (d.pass as u32 * RAY_COUNT_SPREAD) as usize;
+            let rays = words[k..k + RAY_COUNT_SPREAD as usize]
+                .iter()
+                .map(|&w| w as u64)
+                .sum();
+            out.push((d.pass, rays));
+        }
+    }
+    out
+}
