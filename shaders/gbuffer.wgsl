@@ -1,5 +1,6 @@
 // Pass `gbuffer` (docs/design.md section 2): primary rays through the BVH, closest hit,
-// surface attributes for the resampling passes. Twin: restir_cpu::gbuffer.
+// surface attributes for the resampling passes. Twin: restir_cpu::gbuffer. Its rays are
+// not counted here: one a pixel, wherever the scene has geometry (`restir_gpu::rays`).
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

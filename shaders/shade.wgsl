@@ -16,7 +16,12 @@ fn emitted(g: GBufferEntry) -> vec3<f32> {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    shade_pixel(id);
+    count_rays(wg);
+}
+
+fn shade_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
     }

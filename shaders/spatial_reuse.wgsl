@@ -76,4 +76,5 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: v
     let id = vec3<u32>(swizzled(wg, groups) * 8u + local.xy, 0u);
     let i = min(id.y * frame.width + id.x, frame.width * frame.height - 1u);
     reuse_pixel(id, PASS_ID_SPATIAL + pass_params.iteration, neighbor_count(reservoirs_in[i]) + 1u);
+    count_rays(wg);
 }

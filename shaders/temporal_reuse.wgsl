@@ -122,6 +122,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     reuse_pixel(id, PASS_ID_TEMPORAL, 2u);
+    count_rays(wg);
 }

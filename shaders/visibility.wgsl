@@ -3,7 +3,12 @@
 // Twin: restir_cpu::visibility.
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    visibility_pixel(id);
+    count_rays(wg);
+}
+
+fn visibility_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
     }

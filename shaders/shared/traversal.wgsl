@@ -14,6 +14,21 @@ fn ray_inverse(d: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(1.0) / select(d, tiny, abs(d) < vec3<f32>(1e-20));
 }
 
+// The rays this thread traced (twin: `count_ray`), added as it ends to one of its pass's
+// `ray_counts` (twin: `take_ray_count`), a 64-byte line apiece chosen by the workgroup, so
+// that a GPU's threads rarely wait on one address. On lavapipe an atomic add is a loop
+// over the lanes, as a storage read is: an add a thread cost the bunny's G-buffer pass
+// 1.07x its time (why `gbuffer` counts none), a workgroup's sum after a barrier 1.3-1.5x,
+// an add a thread to a workgroup counter 1.15x the shading pass, which traces no ray.
+var<private> rays_traced: u32;
+
+fn count_rays(wg: vec3<u32>) {
+    if rays_traced != 0u {
+        let line = PASS_INDEX * RAY_COUNT_SPREAD + (wg.x + 3u * wg.y) % RAY_COUNT_SPREAD;
+        atomicAdd(&ray_counts[16u * line], rays_traced);
+    }
+}
+
 struct Hit {
     t: f32,
     prim: u32,
@@ -99,9 +114,7 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
     if tree.node_count == 0u {
         return hit;
     }
-    // One of the pass's counters, by the origin's low bits (twin: `count_ray`).
-    let counter = PASS_INDEX * RAY_COUNT_SPREAD + (bitcast<u32>(o.x) & (RAY_COUNT_SPREAD - 1u));
-    atomicAdd(&ray_counts[counter], 1u);
+    rays_traced += 1u;
     let inv = ray_inverse(d);
     let oct_inv4 = select(0x04040404u, 0u, d.x < 0.0) | select(0x02020202u, 0u, d.y < 0.0)
         | select(0x01010101u, 0u, d.z < 0.0);

@@ -22,28 +22,33 @@ pub fn shade(
         .par_iter_mut()
         .zip(stored.par_iter_mut())
         .enumerate()
-        .for_each(|(i, (px, st))| {
-            let g = &gbuf[i];
-            let mut r = input[i];
-            let mut color = Vec3::ZERO;
-            if g.hit != 0 && r.light != NO_LIGHT {
-                let f = unshadowed(g, &scene.lights[r.light as usize], r.uv);
-                // Without biased unshadowed reuse, W > 0 implies visible (see MisSum::add_unless_ray);
-                // with it, a ray where the combination could not tell.
-                let shade = luminance(f) > 0.0 && r.w > 0.0;
-                if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample()))
-                {
-                    color = f * r.w;
-                } else {
-                    r.w = 0.0;
-                }
-                r.visible = 1;
-            }
-            color += emitted(scene, g);
-            color *= defect_scale(u, i);
-            *px = [color.x, color.y, color.z, 1.0];
-            *st = r;
-        });
+        .for_each(|(i, (px, st))| (*px, *st) = shade_pixel(scene, u, &gbuf[i], input[i], i));
+}
+
+/// Pixel i (surface g, reservoir r): its colour and the reservoir kept.
+pub fn shade_pixel(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: &GBufferEntry,
+    mut r: Reservoir,
+    i: usize,
+) -> ([f32; 4], Reservoir) {
+    let mut color = Vec3::ZERO;
+    if g.hit != 0 && r.light != NO_LIGHT {
+        let f = unshadowed(g, &scene.lights[r.light as usize], r.uv);
+        // Without biased unshadowed reuse, W > 0 implies visible (see MisSum::add_unless_ray);
+        // with it, a ray where the combination could not tell.
+        let shade = luminance(f) > 0.0 && r.w > 0.0;
+        if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample())) {
+            color = f * r.w;
+        } else {
+            r.w = 0.0;
+        }
+        r.visible = 1;
+    }
+    color += emitted(scene, g);
+    color *= defect_scale(u, i);
+    ([color.x, color.y, color.z, 1.0], r)
 }
 
 /// The radiance the surface itself emits toward the camera: its material's emission where

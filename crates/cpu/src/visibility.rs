@@ -9,15 +9,19 @@ use restir_scene::Scene;
 /// W := 0 where the selected light is occluded, so that a reservoir only holds samples its
 /// own surface sees.
 pub fn visibility(scene: &Scene, gbuf: &[GBufferEntry], res: &mut [Reservoir]) {
-    res.par_iter_mut().enumerate().for_each(|(i, r)| {
-        let g = &gbuf[i];
-        if g.hit != 0 && r.light != NO_LIGHT {
-            if r.w > 0.0 && occluded(scene, g, r.sample()) {
-                r.w = 0.0;
-            }
-            r.visible = 1;
+    res.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, r)| visibility_pixel(scene, &gbuf[i], r));
+}
+
+/// One pixel's reservoir `r` at its surface `g`.
+pub fn visibility_pixel(scene: &Scene, g: &GBufferEntry, r: &mut Reservoir) {
+    if g.hit != 0 && r.light != NO_LIGHT {
+        if r.w > 0.0 && occluded(scene, g, r.sample()) {
+            r.w = 0.0;
         }
-    });
+        r.visible = 1;
+    }
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).

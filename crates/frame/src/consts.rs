@@ -84,9 +84,9 @@ shared_consts! {
     /// Depth of the BVH traversal stack (node groups of the wide BVH, one per level at
     /// most); deeper trees are refused when the scene is loaded.
     BVH_STACK: u32 => "u32" = 32;
-    /// Counters a pass's rays are spread over (`ray_counts`, chosen by the ray's origin),
-    /// so that a GPU's threads do not all wait on one address.
-    RAY_COUNT_SPREAD: u32 => "u32" = 32;
+    /// Counters a pass's rays are spread over (`ray_counts`: each the first word of a
+    /// 64-byte line, chosen by the workgroup), so that threads do not wait on one address.
+    RAY_COUNT_SPREAD: u32 => "u32" = 64;
     /// Reuse is rejected when normals are more than 25 degrees apart (docs/design.md section 3)...
     COS_NORMAL_THRESHOLD: f32 => "f32" = 0.906_307_8;
     /// ... or view depths more than 10% apart.

@@ -49,15 +49,8 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         workgroup: PIXELS,
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
-        reads: &[
-            "nodes",
-            "primitives",
-            "frame",
-            "materials",
-            "prim_objects",
-            "ray_counts",
-        ],
-        writes: &["gbuffer_out", "ray_counts"],
+        reads: &["nodes", "primitives", "frame", "materials", "prim_objects"],
+        writes: &["gbuffer_out"],
     },
     PassInfo {
         pass: Pass::PresampleLights,

@@ -40,7 +40,7 @@ pub enum Count {
     Lights,
     LightTable,
     LightTree,
-    /// `RAY_COUNT_SPREAD` ray counters for each pass.
+    /// `RAY_COUNT_SPREAD` ray counters for each pass, a 64-byte line each.
     RayCounts,
 }
 
@@ -114,8 +114,9 @@ impl GpuShared for Rgba {
     }
 }
 
-/// A ray counter (`array<atomic<u32>>`): `trace` adds each ray it is asked for to one of
-/// its pass's `RAY_COUNT_SPREAD` counters, which the host sums after the frame.
+/// A word of the ray counters (`array<atomic<u32>>`): each thread adds the rays it traced
+/// to one of its pass's `RAY_COUNT_SPREAD` counters (every 16th word), which the host
+/// sums after the submission.
 #[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct RayCount(pub u32);
@@ -192,7 +193,7 @@ impl Resource {
             Count::Lights => s.lights,
             Count::LightTable => s.light_table,
             Count::LightTree => s.light_tree,
-            Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD) as u64,
+            Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 16) as u64,
         }
     }
     /// Bytes of the buffer behind this binding; an empty array still gets one element,

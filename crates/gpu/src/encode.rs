@@ -22,6 +22,8 @@ pub struct GpuRenderer<'c> {
     pass_groups: HashMap<(Slot, Slot, u32), wgpu::BindGroup>,
     queries: Option<Queries>,
     rays: RayCounts,
+    /// Rays pass `gbuffer` traces: one a pixel where the scene has geometry.
+    primary_rays: u64,
     /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
     pub(crate) parity: usize,
 }
@@ -85,6 +87,10 @@ impl<'c> GpuRenderer<'c> {
             pass_groups,
             queries: ctx.timestamps.then(|| Queries::new(device)),
             rays: RayCounts::new(device),
+            primary_rays: match scene.primitives.is_empty() {
+                true => 0,
+                false => width as u64 * height as u64,
+            },
             parity: 0,
         })
     }
@@ -125,7 +131,7 @@ impl<'c> GpuRenderer<'c> {
         let ctx = self.ctx;
         ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode))??;
         let words: Vec<u32> = self.map_read(&self.rays.readback, crate::rays::BYTES)?;
-        let rays = crate::rays::per_pass(&words, dispatches);
+        let rays = crate::rays::per_pass(&words, dispatches, self.primary_rays);
         let Some(q) = &self.queries else {
             return Ok(Timings {
                 rays,

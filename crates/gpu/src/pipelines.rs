@@ -39,7 +39,10 @@ pub fn shader_source(pass: Pass) -> String {
     s.push_str(&wgsl_consts());
     s.push_str(&rng::wgsl_rng_consts());
     // Which of `ray_counts`' groups the pass's rays are counted in.
+    // and how many threads its workgroups have.
     s.push_str(&format!("const PASS_INDEX: u32 = {}u;\n", pass as u32));
+    let [x, y, z] = pass.info().workgroup;
+    s.push_str(&format!("const WORKGROUP_THREADS: u32 = {}u;\n", x * y * z));
     s.push('\n');
     s.push_str(&wgsl_structs());
     s.push('\n');

@@ -3,8 +3,9 @@
 
 use restir_frame::{Dispatch, Pass, RAY_COUNT_SPREAD};
 
-/// Bytes of the counters: `RAY_COUNT_SPREAD` u32s for each pass.
-pub const BYTES: u64 = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 4) as u64;
+/// Bytes of the counters: `RAY_COUNT_SPREAD` lines of 16 words for each pass, the first
+/// word of each the count.
+pub const BYTES: u64 = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
 
 pub struct RayCounts {
     pub readback: wgpu::Buffer,
@@ -29,13 +30,16 @@ impl RayCounts {
 }
 
 /// Rays per pass of `dispatches` (spatial iterations together, schedule order) from the
-/// counters' words.
-pub fn per_pass(words: &[u32], dispatches: &[Dispatch]) -> Vec<(Pass, u64)> {
+/// counters' words. Pass `gbuffer` traces `primary` (one ray a pixel, none without
+/// geometry) and counts none: an add a thread cost lavapipe 1.07x its time there.
+pub fn per_pass(words: &[u32], dispatches: &[Dispatch], primary: u64) -> Vec<(Pass, u64)> {
     let mut out: Vec<(Pass, u64)> = Vec::new();
     for d in dispatches {
-        if out.iter().all(|(p, _)| *p != d.pass) {
-            let k = (d.pass as u32 * RAY_COUNT_SPREAD) as usize;
-            let rays = words[k..k + RAY_COUNT_SPREAD as usize]
+        if d.pass == Pass::Gbuffer {
+            out.push((d.pass, primary));
+        } else if out.iter().all(|(p, _)| *p != d.pass) {
+            let k = (d.pass as u32 * RAY_COUNT_SPREAD * 16) as usize;
+            let rays = words[k..k + 16 * RAY_COUNT_SPREAD as usize]
                 .iter()
                 .map(|&w| w as u64)
                 .sum();

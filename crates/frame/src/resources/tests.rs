@@ -45,7 +45,7 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
     // Each G-buffer's texture copy is a whole row of texels.
     let copies = 2 * 16 * TEXEL_ROW;
-    let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 4) as u64;
+    let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
     assert_eq!(
         total,
         100 * (2 * 48 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts

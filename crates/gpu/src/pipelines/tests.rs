@@ -231,7 +231,10 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 9] = [
+const TWIN_ALIASES: [(&str, &[&str]); 10] = [
+    // A workgroup's rays into its pass's counter: the twin counts per thread
+    // (`count_ray`) and sums the threads' counts after the pass (`take_ray_count`).
+    ("count_rays", &["count_ray", "take_ray_count"]),
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
     ("tree_of", &["any_hit_in"]),
     // The host computes object motions (restir_scene::motion, which also applies them).
