@@ -3,7 +3,7 @@
 # `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
 # only those) of its command's output, run now, under a line naming the command, the
 # date and the commit. Each command is one of the measurement scripts. Everything takes
-# about 40 minutes on 2 cores; name blocks to rerun only those.
+# about 45 minutes on 2 cores; name blocks to rerun only those.
 #   scripts/results.sh [NAME...]   (default: every block)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,11 +14,13 @@ declare -A cmd=(
     [fast_paths]="scripts/fast_paths.sh"
     [frame_cost]="scripts/frame_cost.sh 3"
     [frame_cost_spatial]="scripts/frame_cost.sh 3 --spatial"
+    [rays]="scripts/rays.sh 3"
+    [sky_cost]="scripts/sky_cost.sh 8"
 )
 # Not yet blocks (their tables merge several runs or come from benches, each with its
 # command beside it in docs/results.md): the Mitsuba comparison (scripts/mitsuba/),
-# `cargo bench --bench rays`, motion, area lights, many lights and the sweep.
-order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial)
+# motion, area lights, many lights and the sweep.
+order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
@@ -30,7 +32,16 @@ for name in "${names[@]}"; do
     python3 - "$name" "${cmd[$name]}" "$commit" "$output" <<'PY'
 import datetime, sys
 name, command, commit, output = sys.argv[1:5]
-table = [l for l in open(output).read().splitlines() if l.startswith("|")]
+# The table lines; tables apart in the output stay apart (a blank line between them).
+table, gap = [], False
+for l in open(output).read().splitlines():
+    if l.startswith("|"):
+        if gap and table:
+            table.append("")
+        table.append(l)
+        gap = False
+    else:
+        gap = True
 begin, end = f"<!-- results.sh {name} -->", f"<!-- /results.sh {name} -->"
 stamp = f"<!-- {command}, {datetime.date.today()}, commit {commit} -->"
 for path in ["README.md", "docs/results.md"]:

@@ -130,6 +130,10 @@ pub fn per_pass(
             total_gpu / (total_rays / 1e6),
             total_cpu / (total_rays / 1e6)
         );
+        csv.push_str(&format!(
+            "{name},{mode},frame,{:.4},{total_gpu:.3},{total_cpu:.3}\n",
+            total_rays / pixels
+        ));
     }
     csv
 }
