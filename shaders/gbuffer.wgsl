@@ -2,8 +2,40 @@
 // surface attributes for the resampling passes. Twin: restir_cpu::gbuffer. Its rays are
 // not counted here: one a pixel, wherever the scene has geometry (`restir_gpu::rays`).
 
+// Adds pixel i to the list of pixels that see geometry, and a workgroup to the dispatch of
+// the passes that run over it at each ACTIVE_WORKGROUP-th entry.
+fn list_active(i: u32) {
+    let slot = atomicAdd(&active_pixels[3], 1u);
+    if slot % ACTIVE_WORKGROUP == 0u {
+        atomicAdd(&active_pixels[0], 1u);
+    }
+    atomicStore(&active_pixels[ACTIVE_HEADER + slot], i + 1u);
+}
+
+// The tile of workgroup `wg`: lavapipe's threads take workgroups in dispatch order, x
+// first; mapped down the columns of bands SWIZZLE_BAND tiles (64 pixels) tall, so that the
+// list of pixels that see geometry goes so too, and the passes after this one, taking its
+// entries in order, read overlapping neighbourhoods one after another, which stay in cache
+// (rows of whole tiles swept them past it: spatial reuse 0.95x the time; the twin walks
+// its pixels so, restir_cpu::par_pixels_tiled). A bijection on the grid, the last band's
+// rows included.
+const SWIZZLE_BAND: u32 = 8u;
+
+fn swizzled(wg: vec3<u32>, groups: vec3<u32>) -> vec2<u32> {
+    let linear = wg.y * groups.x + wg.x;
+    let band = linear / (groups.x * SWIZZLE_BAND);
+    let rows = min(SWIZZLE_BAND, groups.y - band * SWIZZLE_BAND);
+    let r = linear - band * groups.x * SWIZZLE_BAND;
+    return vec2<u32>(r / rows, band * SWIZZLE_BAND + r % rows);
+}
+
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+        @builtin(local_invocation_id) local: vec3<u32>) {
+    gbuffer_pixel(vec3<u32>(swizzled(wg, groups) * 8u + local.xy, 0u));
+}
+
+fn gbuffer_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
     }
@@ -13,8 +45,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var g: GBufferEntry;
     if h.prim == NO_PRIM {
         gbuffer_out[i] = g;
+        // The passes after this one see only the pixels it lists: this one's image is
+        // black (what `shade` wrote where no geometry is).
+        image[i] = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         return;
     }
+    list_active(i);
     let p = primitives_at(h.prim);
     let pos = ray.o + ray.d * h.t;
     var n: vec3<f32>;

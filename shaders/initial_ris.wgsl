@@ -42,8 +42,15 @@ fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
     return Reservoir(y, 0u, big_w, m, 0u);
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+@compute @workgroup_size(ACTIVE_WORKGROUP)
+fn main(@builtin(global_invocation_id) slot: vec3<u32>) {
+    let p = active_pixel(slot.x);
+    if p.valid {
+        initial_ris_pixel(p.id);
+    }
+}
+
+fn initial_ris_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
     }

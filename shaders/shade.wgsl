@@ -15,9 +15,12 @@ fn emitted(g: GBufferEntry) -> vec3<f32> {
     return materials[p.material].emission;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
-    shade_pixel(id);
+@compute @workgroup_size(ACTIVE_WORKGROUP)
+fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    let p = active_pixel(slot.x);
+    if p.valid {
+        shade_pixel(p.id);
+    }
     count_rays(wg);
 }
 

@@ -55,26 +55,12 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     return s;
 }
 
-// The tile of workgroup `wg`: lavapipe's threads take workgroups in dispatch order, x
-// first; mapped down the columns of bands SWIZZLE_BAND tiles (64 pixels) tall, the
-// workgroups one after another read overlapping neighbourhoods, which stay in cache (rows
-// of whole tiles swept them past it: the pass 0.95x the time; the twin walks its pixels so,
-// restir_cpu::par_pixels_tiled). A bijection on the grid, the last band's rows included.
-const SWIZZLE_BAND: u32 = 8u;
-
-fn swizzled(wg: vec3<u32>, groups: vec3<u32>) -> vec2<u32> {
-    let linear = wg.y * groups.x + wg.x;
-    let band = linear / (groups.x * SWIZZLE_BAND);
-    let rows = min(SWIZZLE_BAND, groups.y - band * SWIZZLE_BAND);
-    let r = linear - band * groups.x * SWIZZLE_BAND;
-    return vec2<u32>(r / rows, band * SWIZZLE_BAND + r % rows);
-}
-
-@compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
-        @builtin(local_invocation_id) local: vec3<u32>) {
-    let id = vec3<u32>(swizzled(wg, groups) * 8u + local.xy, 0u);
-    let i = min(id.y * frame.width + id.x, frame.width * frame.height - 1u);
-    reuse_pixel(id, PASS_ID_SPATIAL + pass_params.iteration, neighbor_count(reservoirs_in[i]) + 1u);
+@compute @workgroup_size(ACTIVE_WORKGROUP)
+fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    let p = active_pixel(slot.x);
+    if p.valid {
+        let own = reservoirs_in[p.id.y * frame.width + p.id.x];
+        reuse_pixel(p.id, PASS_ID_SPATIAL + pass_params.iteration, neighbor_count(own) + 1u);
+    }
     count_rays(wg);
 }

@@ -121,8 +121,11 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     return s;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
-    reuse_pixel(id, PASS_ID_TEMPORAL, 2u);
+@compute @workgroup_size(ACTIVE_WORKGROUP)
+fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    let p = active_pixel(slot.x);
+    if p.valid {
+        reuse_pixel(p.id, PASS_ID_TEMPORAL, 2u);
+    }
     count_rays(wg);
 }

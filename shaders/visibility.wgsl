@@ -2,9 +2,12 @@
 // light is occluded, so that a reservoir only holds samples its own surface sees.
 // Twin: restir_cpu::visibility.
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
-    visibility_pixel(id);
+@compute @workgroup_size(ACTIVE_WORKGROUP)
+fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    let p = active_pixel(slot.x);
+    if p.valid {
+        visibility_pixel(p.id);
+    }
     count_rays(wg);
 }
 

@@ -176,3 +176,16 @@ fn similar(g: GBufferEntry, other: GBufferEntry, depth: f32) -> bool {
     return other.hit != 0u && dot(g.normal, other.normal) >= COS_NORMAL_THRESHOLD
         && abs(other.depth - depth) <= DEPTH_THRESHOLD * abs(depth);
 }
+
+// The pixel (x, y) that thread `slot` of a pass over the pixels that see geometry takes,
+// from the list `gbuffer` writes (`active_pixels`, each pixel + 1), or none (false) past its end.
+struct ActivePixel {
+    id: vec3<u32>,
+    valid: bool,
+}
+
+fn active_pixel(slot: u32) -> ActivePixel {
+    let e = atomicLoad(&active_pixels[ACTIVE_HEADER + slot]);
+    let i = max(e, 1u) - 1u;
+    return ActivePixel(vec3<u32>(i % frame.width, i / frame.width, 0u), e != 0u);
+}

@@ -58,4 +58,11 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
 pub fn run(scene: &Scene, u: &FrameUniforms, _d: &Dispatch, state: &mut FrameState) {
     gbuffer(scene, u, &mut state.gbuffer_current);
+    // The passes after this one run over the pixels that see geometry alone (the
+    // shader's list, `active_pixels`): the others' image is black here, as shading made it.
+    for (px, g) in state.image.iter_mut().zip(&state.gbuffer_current) {
+        if g.hit == 0 {
+            *px = [0.0, 0.0, 0.0, 1.0];
+        }
+    }
 }

@@ -34,10 +34,15 @@ pub fn initial_ris(
         }
     });
     let pl = (&draw, points.as_ref(), &pmf);
-    out.par_iter_mut().enumerate().for_each(|(i, r)| {
-        let (x, y) = pixel(u, i);
-        *r = initial_ris_pixel(scene, u, pl, &gbuf[i], tiles, x, y);
-    });
+    // The shader runs over the pixels that see geometry alone (`active_pixels`).
+    let active = |&(i, _): &(usize, &mut Reservoir)| gbuf[i].hit != 0;
+    out.par_iter_mut()
+        .enumerate()
+        .filter(active)
+        .for_each(|(i, r)| {
+            let (x, y) = pixel(u, i);
+            *r = initial_ris_pixel(scene, u, pl, &gbuf[i], tiles, x, y);
+        });
 }
 
 use crate::point_lights::PointLights;

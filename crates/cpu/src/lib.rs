@@ -71,13 +71,18 @@ pub fn render_frame(
     }
 }
 
-/// `out[i] = f(i)` for every pixel i of a `width`-wide image, in parallel, over bands of
+/// `out[i] = f(i)` for every pixel i of a `width`-wide image where `f` gives a value (the
+/// others are left: a pass's pixels that see no geometry), in parallel, over bands of
 /// `BAND` rows, each walked in blocks of `BLOCK` columns: a pass that reads neighbours
 /// within a radius (spatial reuse: 30 pixels) then finds most of them in the cache, where
 /// whole rows swept the neighbourhoods past it (the seed at 800x600: the twin's spatial
-/// pass 0.93x the time; the shader's workgroups go the same way, `swizzled` in
-/// spatial_reuse.wgsl).
-pub fn par_pixels_tiled<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize) -> T + Sync) {
+/// pass 0.93x the time; the shaders' list of pixels goes the same way, `swizzled` in
+/// gbuffer.wgsl).
+pub fn par_pixels_tiled<T: Send>(
+    out: &mut [T],
+    width: usize,
+    f: impl Fn(usize) -> Option<T> + Sync,
+) {
     use rayon::prelude::*;
     const BAND: usize = 64;
     const BLOCK: usize = 32;
@@ -96,7 +101,9 @@ pub fn par_pixels_tiled<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize) 
                     let i = y * width + x;
                     // SAFETY: the units cover each pixel of `out` once (its rows, the band's;
                     // its columns, the block's), so no two threads write one element.
-                    unsafe { *at.get().add(i) = f(i) };
+                    if let Some(v) = f(i) {
+                        unsafe { *at.get().add(i) = v };
+                    }
                 }
             }
         });
@@ -123,7 +130,7 @@ mod tests {
             let mut out = vec![usize::MAX; w * h];
             super::par_pixels_tiled(&mut out, w, |i| {
                 calls.fetch_add(1, Ordering::Relaxed);
-                i
+                Some(i)
             });
             assert_eq!(calls.into_inner(), w * h, "{w}x{h}");
             assert!(out.iter().enumerate().all(|(i, &v)| v == i), "{w}x{h}");

@@ -22,6 +22,9 @@ pub fn shade(
         .par_iter_mut()
         .zip(stored.par_iter_mut())
         .enumerate()
+        // The shader runs over the pixels that see geometry alone (`active_pixels`); the
+        // G-buffer pass blackens the others' image.
+        .filter(|(i, _)| gbuf[*i].hit != 0)
         .for_each(|(i, (px, st))| (*px, *st) = shade_pixel(scene, u, &gbuf[i], input[i], i));
 }
 

@@ -69,6 +69,10 @@ pub fn spatial_reuse(
     let sp = (scene, points.as_ref(), &SpatialHooks as &dyn ReuseHooks);
     let prefetching = crate::fast::on(crate::fast::Path::Prefetch);
     crate::par_pixels_tiled(out, u.width as usize, |i| {
+        // The shader runs over the pixels that see geometry alone (`active_pixels`).
+        if gbuf[i].hit == 0 {
+            return None;
+        }
         // This pixel's first draws, planned by the pixel before it where that was the one
         // before in memory; each pixel asks the cache for the next one's neighbours, whose
         // G-buffer and reservoir loads had stalled 9% of a frame (perf).
@@ -116,7 +120,7 @@ pub fn spatial_reuse(
             s
         };
         let count = neighbor_count(u, &input[i]) + 1;
-        reuse_pixel(sp, u, i, gbuf, input, k, count, false, source)
+        Some(reuse_pixel(sp, u, i, gbuf, input, k, count, false, source))
     });
 }
 

@@ -175,11 +175,16 @@ pub fn temporal_reuse(
     };
     let points = PointLights::new(scene);
     let sp = (scene, points.as_ref(), &TemporalHooks as &dyn ReuseHooks);
-    out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let (x, y) = crate::pixel(u, i);
-        let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
-        *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, unchanged_only, source);
-    });
+    // The shader runs over the pixels that see geometry alone (`active_pixels`).
+    let active = |&(i, _): &(usize, &mut Reservoir)| gbuf[i].hit != 0;
+    out.par_iter_mut()
+        .enumerate()
+        .filter(active)
+        .for_each(|(i, o)| {
+            let (x, y) = crate::pixel(u, i);
+            let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
+            *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, unchanged_only, source);
+        });
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).

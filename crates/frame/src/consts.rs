@@ -87,6 +87,11 @@ shared_consts! {
     /// Counters a pass's rays are spread over (`ray_counts`: each the first word of a
     /// 64-byte line, chosen by the workgroup), so that threads do not wait on one address.
     RAY_COUNT_SPREAD: u32 => "u32" = 64;
+    /// The list of pixels that see geometry (`active_pixels`): its first words, the indirect
+    /// dispatch of the passes that run over it (workgroups x, y, z) and its length...
+    ACTIVE_HEADER: u32 => "u32" = 4;
+    /// ... and the workgroup size of those passes.
+    ACTIVE_WORKGROUP: u32 => "u32" = 64;
     /// Reuse is rejected when normals are more than 25 degrees apart (docs/design.md section 3)...
     COS_NORMAL_THRESHOLD: f32 => "f32" = 0.906_307_8;
     /// ... or view depths more than 10% apart.

@@ -21,6 +21,9 @@ pub enum Pass {
 pub enum Grid {
     /// One thread per pixel.
     Pixels,
+    /// One thread per pixel that sees geometry, from the list `gbuffer` writes (`active_pixels`),
+    /// in an indirect dispatch of its length.
+    ActivePixels,
     /// One thread per light-tile entry.
     LightTiles,
 }
@@ -41,6 +44,7 @@ pub struct PassInfo {
 }
 
 const PIXELS: [u32; 3] = [8, 8, 1];
+const ACTIVE: [u32; 3] = [crate::consts::ACTIVE_WORKGROUP, 1, 1];
 
 pub const PASS_TABLE: [PassInfo; 7] = [
     PassInfo {
@@ -49,8 +53,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
         workgroup: PIXELS,
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
-        reads: &["nodes", "primitives", "frame", "materials", "prim_objects"],
-        writes: &["gbuffer_out"],
+        reads: &[
+            "nodes",
+            "primitives",
+            "frame",
+            "materials",
+            "prim_objects",
+            "active_pixels",
+        ],
+        writes: &["gbuffer_out", "image", "active_pixels"],
     },
     PassInfo {
         pass: Pass::PresampleLights,
@@ -70,8 +81,8 @@ pub const PASS_TABLE: [PassInfo; 7] = [
     PassInfo {
         pass: Pass::InitialRis,
         name: "initial_ris",
-        workgroup: PIXELS,
-        grid: Grid::Pixels,
+        workgroup: ACTIVE,
+        grid: Grid::ActivePixels,
         shared: &["rng", "lights", "geometry"],
         reads: &[
             "frame",
@@ -79,14 +90,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "light_table",
             "gbuffer_current",
             "light_tiles",
+            "active_pixels",
         ],
         writes: &["reservoirs_out"],
     },
     PassInfo {
         pass: Pass::Visibility,
         name: "visibility",
-        workgroup: PIXELS,
-        grid: Grid::Pixels,
+        workgroup: ACTIVE,
+        grid: Grid::ActivePixels,
         shared: &["geometry", "traversal"],
         reads: &[
             "nodes",
@@ -96,14 +108,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "gbuffer_current",
             "reservoirs_out",
             "ray_counts",
+            "active_pixels",
         ],
         writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::TemporalReuse,
         name: "temporal_reuse",
-        workgroup: PIXELS,
-        grid: Grid::Pixels,
+        workgroup: ACTIVE,
+        grid: Grid::ActivePixels,
         shared: &["rng", "geometry", "traversal", "reuse", "reuse_pairwise"],
         reads: &[
             "nodes",
@@ -119,14 +132,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "stored",
             "reservoirs_in",
             "ray_counts",
+            "active_pixels",
         ],
         writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::SpatialReuse,
         name: "spatial_reuse",
-        workgroup: PIXELS,
-        grid: Grid::Pixels,
+        workgroup: ACTIVE,
+        grid: Grid::ActivePixels,
         shared: &["rng", "geometry", "traversal", "reuse", "reuse_pairwise"],
         reads: &[
             "nodes",
@@ -137,14 +151,15 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "pass_params",
             "reservoirs_in",
             "ray_counts",
+            "active_pixels",
         ],
         writes: &["reservoirs_out", "ray_counts"],
     },
     PassInfo {
         pass: Pass::Shade,
         name: "shade",
-        workgroup: PIXELS,
-        grid: Grid::Pixels,
+        workgroup: ACTIVE,
+        grid: Grid::ActivePixels,
         shared: &["geometry", "traversal"],
         reads: &[
             "nodes",
@@ -155,6 +170,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "gbuffer_current",
             "reservoirs_in",
             "ray_counts",
+            "active_pixels",
         ],
         writes: &["image", "stored", "ray_counts"],
     },

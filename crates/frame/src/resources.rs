@@ -4,7 +4,7 @@
 //! Bind groups go by change rate: 0 = the scene (uploaded once), 1 = the frame, 2 = one
 //! dispatch (docs/design.md section 2).
 
-use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE, RAY_COUNT_SPREAD};
+use crate::consts::{ACTIVE_HEADER, LIGHT_TILE_COUNT, LIGHT_TILE_SIZE, RAY_COUNT_SPREAD};
 use crate::pass::Pass;
 use crate::shared::*;
 use std::mem::size_of;
@@ -42,6 +42,9 @@ pub enum Count {
     LightTree,
     /// `RAY_COUNT_SPREAD` ray counters for each pass, a 64-byte line each.
     RayCounts,
+    /// `ACTIVE_HEADER` words (an indirect dispatch's workgroups x, y, z and the list's
+    /// length), then one a pixel.
+    Active,
 }
 
 /// The buffer a binding is bound to.
@@ -114,13 +117,13 @@ impl GpuShared for Rgba {
     }
 }
 
-/// A word of the ray counters (`array<atomic<u32>>`): each thread adds the rays it traced
-/// to one of its pass's `RAY_COUNT_SPREAD` counters (every 16th word), which the host
-/// sums after the submission.
+/// A word of an `array<atomic<u32>>`: the ray counters (each thread adds the rays it
+/// traced to one of its pass's `RAY_COUNT_SPREAD` counters, every 16th word, which the
+/// host sums after the submission) and the list of pixels that see geometry.
 #[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
-pub struct RayCount(pub u32);
-impl GpuShared for RayCount {
+pub struct AtomicU32(pub u32);
+impl GpuShared for AtomicU32 {
     const WGSL_NAME: &'static str = "atomic<u32>";
     fn wgsl_decl() -> String {
         String::new()
@@ -135,7 +138,7 @@ impl GpuShared for RayCount {
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 22] = [
+pub const RESOURCES: [Resource; 23] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -161,7 +164,11 @@ pub const RESOURCES: [Resource; 22] = [
     row!("light_tiles", 1, 5, ReadWrite, Light, LightTiles, Own, "light-tile"),
     row!("gbuffer_out", 1, 6, ReadWrite, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
     // Cleared before each submission, read back after it (report.json's rays per pixel).
-    row!("ray_counts", 1, 7, ReadWrite, RayCount, RayCounts, Own, "ray counter"),
+    row!("ray_counts", 1, 7, ReadWrite, AtomicU32, RayCounts, Own, "ray counter"),
+    // The pixels that see geometry, listed by `gbuffer` (each + 1, in no fixed order) for
+    // the passes after it, which run over them alone: on lavapipe a pixel that returns at
+    // once still pays for the masked rest of a pass (docs/design.md section 2).
+    row!("active_pixels", 1, 8, ReadWrite, AtomicU32, Active, Own, "active-pixel list"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),
@@ -194,6 +201,7 @@ impl Resource {
             Count::LightTable => s.light_table,
             Count::LightTree => s.light_tree,
             Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 16) as u64,
+            Count::Active => s.pixels + ACTIVE_HEADER as u64,
         }
     }
     /// Bytes of the buffer behind this binding; an empty array still gets one element,

@@ -105,11 +105,13 @@ mod tests {
             ..Default::default()
         };
         let bufs = st.buffers();
-        // The ray counters are cleared and read by the host around each submission,
-        // not state of a frame (the twin counts its rays per thread).
+        // The ray counters are cleared and read by the host around each submission, and
+        // the list of pixels that see geometry is the G-buffer's (the twin walks every
+        // pixel and skips the others): neither is state of a frame.
+        let derived = ["ray_counts", "active_pixels"];
         for r in RESOURCES
             .iter()
-            .filter(|r| !r.is_scene() && r.access != Access::Uniform && r.name != "ray_counts")
+            .filter(|r| !r.is_scene() && r.access != Access::Uniform && !derived.contains(&r.name))
         {
             let len = match r.backing {
                 Backing::SlotIn | Backing::SlotOut => bufs

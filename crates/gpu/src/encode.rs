@@ -24,6 +24,8 @@ pub struct GpuRenderer<'c> {
     rays: RayCounts,
     /// Rays pass `gbuffer` traces: one a pixel where the scene has geometry.
     primary_rays: u64,
+    /// The dispatch of the passes over the pixels that see geometry (`crate::active`).
+    pub(crate) active_args: wgpu::Buffer,
     /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
     pub(crate) parity: usize,
 }
@@ -87,6 +89,7 @@ impl<'c> GpuRenderer<'c> {
             pass_groups,
             queries: ctx.timestamps.then(|| Queries::new(device)),
             rays: RayCounts::new(device),
+            active_args: crate::active::args_buffer(device),
             primary_rays: match scene.primitives.is_empty() {
                 true => 0,
                 false => width as u64 * height as u64,
@@ -161,6 +164,10 @@ impl<'c> GpuRenderer<'c> {
         });
         let counters = &self.buffers.own["ray_counts"];
         enc.clear_buffer(counters, 0, None);
+        let active = &self.buffers.own["active_pixels"];
+        if dispatches.iter().any(|d| d.pass == Pass::Gbuffer) {
+            crate::active::reset(&self.ctx.queue, &mut enc, active);
+        }
         for (k, d) in dispatches.iter().enumerate() {
             if d.iteration >= MAX_SPATIAL_ITERATIONS {
                 bail!(
@@ -192,20 +199,23 @@ impl<'c> GpuRenderer<'c> {
             pass.set_bind_group(1, &self.frame_groups[self.parity], &[]);
             pass.set_bind_group(2, &self.pass_groups[&(input, output, d.iteration)], &[]);
             let info = d.pass.info();
-            let (gx, gy) = match info.grid {
-                Grid::Pixels => (
+            match info.grid {
+                Grid::Pixels => pass.dispatch_workgroups(
                     self.width.div_ceil(info.workgroup[0]),
                     self.height.div_ceil(info.workgroup[1]),
-                ),
-                Grid::LightTiles => (
-                    (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE).div_ceil(info.workgroup[0]),
                     1,
                 ),
-            };
-            pass.dispatch_workgroups(gx, gy, 1);
+                Grid::ActivePixels => pass.dispatch_workgroups_indirect(&self.active_args, 0),
+                Grid::LightTiles => pass.dispatch_workgroups(
+                    (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE).div_ceil(info.workgroup[0]),
+                    1,
+                    1,
+                ),
+            }
             drop(pass);
             if d.pass == Pass::Gbuffer {
                 self.buffers.copy_gbuffer(&mut enc, self.parity);
+                crate::active::copy_args(&mut enc, active, &self.active_args);
             }
         }
         self.rays.copy(&mut enc, counters);

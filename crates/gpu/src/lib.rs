@@ -1,6 +1,7 @@
 //! The wgpu side: one context, pipelines and buffers built from the pass and resource
 //! tables of `restir-frame`, timestamp queries per dispatch, device errors as messages.
 
+mod active;
 mod context;
 mod encode;
 mod limits;

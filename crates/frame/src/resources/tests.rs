@@ -46,9 +46,10 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     // Each G-buffer's texture copy is a whole row of texels.
     let copies = 2 * 16 * TEXEL_ROW;
     let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
+    let active = 4 * (100 + ACTIVE_HEADER as u64);
     assert_eq!(
         total,
-        100 * (2 * 48 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts
+        100 * (2 * 48 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts + active
     );
 }
 

@@ -231,7 +231,11 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 10] = [
+const TWIN_ALIASES: [(&str, &[&str]); 12] = [
+    // The list of pixels that see geometry, which the passes after `gbuffer` run over:
+    // the twin walks every pixel and skips the others (`par_pixels_tiled`, `filter`).
+    ("active_pixel", &[]),
+    ("list_active", &[]),
     // A workgroup's rays into its pass's counter: the twin counts per thread
     // (`count_ray`) and sums the threads' counts after the pass (`take_ray_count`).
     ("count_rays", &["count_ray", "take_ray_count"]),
