@@ -178,7 +178,8 @@ fn similar(g: GBufferEntry, other: GBufferEntry, depth: f32) -> bool {
 }
 
 // The pixel (x, y) that thread `slot` of a pass over the pixels that see geometry takes,
-// from the list `gbuffer` writes (`active_pixels`, each pixel + 1), or none (false) past its end.
+// from the list `gbuffer` writes (`active_pixels`, each pixel + 1), or none (`valid`
+// false) past the list's end.
 struct ActivePixel {
     id: vec3<u32>,
     valid: bool,
