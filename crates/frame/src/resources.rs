@@ -100,41 +100,38 @@ macro_rules! row {
     };
 }
 
-/// Linear HDR radiance, RGBA (`array<vec4<f32>>`).
-#[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-pub struct Rgba(pub [f32; 4]);
-impl GpuShared for Rgba {
-    const WGSL_NAME: &'static str = "vec4<f32>";
-    fn wgsl_decl() -> String {
-        String::new()
-    }
-    fn rust_fields() -> Vec<(&'static str, usize)> {
-        Vec::new()
-    }
-    fn wgsl_types() -> Vec<&'static str> {
-        Vec::new()
-    }
+/// A buffer element that is a WGSL type of its own, no struct to declare.
+macro_rules! plain_element {
+    ($(#[$m:meta])* $name:ident($inner:ty) => $wgsl:literal) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+        #[repr(C)]
+        pub struct $name(pub $inner);
+        impl GpuShared for $name {
+            const WGSL_NAME: &'static str = $wgsl;
+            fn wgsl_decl() -> String {
+                String::new()
+            }
+            fn rust_fields() -> Vec<(&'static str, usize)> {
+                Vec::new()
+            }
+            fn wgsl_types() -> Vec<&'static str> {
+                Vec::new()
+            }
+        }
+    };
 }
 
-/// A word of an `array<atomic<u32>>`: the ray counters (each thread adds the rays it
-/// traced to one of its pass's `RAY_COUNT_SPREAD` counters, every 16th word, which the
-/// host sums after the submission) and the list of pixels that see geometry.
-#[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-pub struct AtomicU32(pub u32);
-impl GpuShared for AtomicU32 {
-    const WGSL_NAME: &'static str = "atomic<u32>";
-    fn wgsl_decl() -> String {
-        String::new()
-    }
-    fn rust_fields() -> Vec<(&'static str, usize)> {
-        Vec::new()
-    }
-    fn wgsl_types() -> Vec<&'static str> {
-        Vec::new()
-    }
-}
+plain_element!(
+    /// Linear HDR radiance, RGBA (`array<vec4<f32>>`).
+    Rgba([f32; 4]) => "vec4<f32>"
+);
+plain_element!(
+    /// A word of an `array<atomic<u32>>`: the ray counters (each thread adds the rays it
+    /// traced to one of its pass's `RAY_COUNT_SPREAD` counters, every 16th word, which the
+    /// host sums after the submission) and the list of pixels that see geometry.
+    AtomicU32(u32) => "atomic<u32>"
+);
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
