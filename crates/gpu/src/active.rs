@@ -9,8 +9,9 @@ use restir_frame::{GBufferEntry, ACTIVE_HEADER, ACTIVE_WORKGROUP};
 /// `ACTIVE_WORKGROUP` entries), one in y and z, length 0.
 const EMPTY: [u32; ACTIVE_HEADER as usize] = [0, 1, 1, 0];
 
-/// The indirect dispatch's own buffer, a copy of the list's first three words: a buffer
-/// bound as writable storage cannot also hold a dispatch's arguments (wgpu's usage rule).
+/// The indirect dispatch's own buffer, a copy of the list's header (the dispatch reads its
+/// first three words): a buffer bound as writable storage cannot also hold a dispatch's
+/// arguments (wgpu's usage rule).
 pub fn args_buffer(device: &wgpu::Device) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("restir.active_pixels.dispatch"),

@@ -1,5 +1,6 @@
-//! The passes' ray counts (`ray_counts`, added to by `trace` in WGSL): cleared before a
-//! submission, copied out after it and summed per pass, report.json's rays per pixel.
+//! The passes' ray counts (`ray_counts`, to which each WGSL thread adds the rays it traced
+//! as it ends, `count_rays` in traversal.wgsl): cleared before a submission, copied out
+//! after it and summed per pass, report.json's rays per pixel.
 
 use restir_frame::{Dispatch, Pass, RAY_COUNT_SPREAD};
 

@@ -86,18 +86,17 @@ impl GpuRenderer<'_> {
                 .queue
                 .write_buffer(self.state_buffer(role), 0, bytes);
         }
-        let list = crate::active::from_gbuffer(&s.gbuffer_current);
-        self.ctx.queue.write_buffer(
-            &self.buffers.own["active_pixels"],
-            0,
-            bytemuck::cast_slice(&list),
-        );
+        // The list of pixels that see geometry is the uploaded G-buffer's.
+        let list = &self.buffers.own["active_pixels"];
+        let words = crate::active::from_gbuffer(&s.gbuffer_current);
+        self.ctx
+            .queue
+            .write_buffer(list, 0, bytemuck::cast_slice(&words));
         // The passes read the G-buffers' texture copies, and are dispatched by the list.
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         for k in 0..2 {
             self.buffers.copy_gbuffer(&mut enc, k);
         }
-        let list = &self.buffers.own["active_pixels"];
         crate::active::copy_args(&mut enc, list, &self.active_args);
         self.ctx.queue.submit([enc.finish()]);
         self.wait()
