@@ -2,12 +2,16 @@
 // surface attributes for the resampling passes. Twin: restir_cpu::gbuffer. Its rays are
 // not counted here: one a pixel, wherever the scene has geometry (`restir_gpu::rays`).
 
-// Adds pixel i to the list of pixels that see geometry, and a workgroup to the dispatch of
-// the passes that run over it at each ACTIVE_WORKGROUP-th entry.
+// Adds pixel i to the list of pixels that see geometry, and at each ACTIVE_WORKGROUP-th
+// entry a workgroup k to the dispatch of the passes that run over it: rows of ACTIVE_ROW
+// (x, at most that many), as many rows as it takes (y). Maxima, not sums, so that the
+// order of the threads' adds does not matter.
 fn list_active(i: u32) {
     let slot = atomicAdd(&active_pixels[3], 1u);
     if slot % ACTIVE_WORKGROUP == 0u {
-        atomicAdd(&active_pixels[0], 1u);
+        let k = slot / ACTIVE_WORKGROUP;
+        atomicMax(&active_pixels[0], min(k + 1u, ACTIVE_ROW));
+        atomicMax(&active_pixels[1], k / ACTIVE_ROW + 1u);
     }
     atomicStore(&active_pixels[ACTIVE_HEADER + slot], i + 1u);
 }

@@ -177,15 +177,17 @@ fn similar(g: GBufferEntry, other: GBufferEntry, depth: f32) -> bool {
         && abs(other.depth - depth) <= DEPTH_THRESHOLD * abs(depth);
 }
 
-// The pixel (x, y) that thread `slot` of a pass over the pixels that see geometry takes,
-// from the list `gbuffer` writes (`active_pixels`, each pixel + 1), or none (`valid`
-// false) past the list's end.
+// The pixel (x, y) that the thread with global id `gid` of a pass over the pixels that see
+// geometry takes, from the list `gbuffer` writes (`active_pixels`, each pixel + 1; rows of
+// ACTIVE_ROW workgroups), or none (`valid` false) past the list's end.
 struct ActivePixel {
     id: vec3<u32>,
     valid: bool,
 }
 
-fn active_pixel(slot: u32) -> ActivePixel {
+fn active_pixel(gid: vec3<u32>) -> ActivePixel {
+    // The last row's workgroups run past the list: its entries end at the pixel count.
+    let slot = min(gid.y * (ACTIVE_ROW * ACTIVE_WORKGROUP) + gid.x, frame.width * frame.height);
     let e = atomicLoad(&active_pixels[ACTIVE_HEADER + slot]);
     let i = max(e, 1u) - 1u;
     return ActivePixel(vec3<u32>(i % frame.width, i / frame.width, 0u), e != 0u);

@@ -90,8 +90,11 @@ shared_consts! {
     /// The list of pixels that see geometry (`active_pixels`): its first words, the indirect
     /// dispatch of the passes that run over it (workgroups x, y, z) and its length...
     ACTIVE_HEADER: u32 => "u32" = 4;
-    /// ... and the workgroup size of those passes.
+    /// ... the workgroup size of those passes ...
     ACTIVE_WORKGROUP: u32 => "u32" = 64;
+    /// ... and the most workgroups a row of their dispatch holds (every adapter allows
+    /// 65,535 in x; a longer list takes more rows, y: 4K is 130,000 workgroups).
+    ACTIVE_ROW: u32 => "u32" = 65535;
     /// Reuse is rejected when normals are more than 25 degrees apart (docs/design.md section 3)...
     COS_NORMAL_THRESHOLD: f32 => "f32" = 0.906_307_8;
     /// ... or view depths more than 10% apart.
