@@ -298,8 +298,8 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     return mis_sum_finish(mis, c);
 }
 
-// The whole of a reuse pass at one thread: a sky pixel keeps its reservoir, any other
-// combines `count` sources with the random numbers of `pass_id`.
+// The whole of a reuse pass at one thread: the pixel (one that sees geometry: the passes
+// run over `gbuffer`'s list) combines `count` sources with the random numbers of `pass_id`.
 fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
@@ -307,10 +307,6 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let i = id.y * frame.width + id.x;
     let g = gbuffer_current_at(i);
     let own = reservoirs_in[i];
-    if g.hit == 0u {
-        reservoirs_out[i] = own;
-        return;
-    }
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
     reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own), count);
 }

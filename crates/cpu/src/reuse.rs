@@ -322,8 +322,8 @@ pub struct Receiver {
     pub own: Reservoir,
 }
 
-/// The whole of a reuse pass at pixel i: a sky pixel keeps its reservoir, any other
-/// combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
+/// The whole of a reuse pass at pixel i, one that sees geometry (the callers skip the
+/// others, as the shaders run over `gbuffer`'s list): it combines `count` sources, listed by `source(receiver, n)`, with the random numbers of
 /// `key` (the pixel's `rng_key` for its pass; `unchanged_only` as in [`reuse`]).
 #[allow(clippy::too_many_arguments)]
 pub fn reuse_pixel(
@@ -339,9 +339,6 @@ pub fn reuse_pixel(
 ) -> Reservoir {
     let g = gbuf[i];
     let own = input[i];
-    if g.hit == 0 {
-        return own;
-    }
     let q = Receiver { g, key, own };
     reuse(ctx, u, &g, q.key, count, unchanged_only, |n| source(&q, n))
 }
