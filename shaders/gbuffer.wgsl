@@ -36,6 +36,7 @@ fn swizzled(wg: vec3<u32>, groups: vec3<u32>) -> vec2<u32> {
 @compute @workgroup_size(8, 8)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
         @builtin(local_invocation_id) local: vec3<u32>) {
+    load_frame();
     gbuffer_pixel(vec3<u32>(swizzled(wg, groups) * 8u + local.xy, 0u));
 }
 

@@ -44,6 +44,7 @@ fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
 
 @compute @workgroup_size(ACTIVE_WORKGROUP)
 fn main(@builtin(global_invocation_id) slot: vec3<u32>) {
+    load_frame();
     let p = active_pixel(slot);
     if p.valid {
         initial_ris_pixel(p.id);

@@ -21,6 +21,7 @@ fn tree_entry(k: u32, key: u32) -> LightPick {
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_frame();
     let k = id.x;
     if k >= LIGHT_TILE_COUNT * LIGHT_TILE_SIZE || frame.light_count == 0u {
         return;

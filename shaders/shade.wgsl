@@ -17,6 +17,7 @@ fn emitted(g: GBufferEntry) -> vec3<f32> {
 
 @compute @workgroup_size(ACTIVE_WORKGROUP)
 fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    load_frame();
     let p = active_pixel(slot);
     if p.valid {
         shade_pixel(p.id);

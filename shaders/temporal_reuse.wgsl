@@ -123,6 +123,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
 
 @compute @workgroup_size(ACTIVE_WORKGROUP)
 fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    load_frame();
     let p = active_pixel(slot);
     if p.valid {
         reuse_pixel(p.id, PASS_ID_TEMPORAL, 2u);

@@ -4,6 +4,7 @@
 
 @compute @workgroup_size(ACTIVE_WORKGROUP)
 fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    load_frame();
     let p = active_pixel(slot);
     if p.valid {
         visibility_pixel(p.id);

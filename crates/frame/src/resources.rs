@@ -31,6 +31,8 @@ pub const TEXEL_ROW: u64 = 4096;
 pub enum Count {
     /// One struct (uniforms).
     One,
+    /// Two structs, of which the passes read the first (`frame_block`: `FRAME_COPY`).
+    Two,
     Pixels,
     LightTiles,
     Nodes,
@@ -149,7 +151,8 @@ pub const RESOURCES: [Resource; 23] = [
     // At most one entry per object; `frame.moved_count` of them hold.
     row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
     row!("light_tree", 0, 10, Read, LightNode, LightTree, Own, "light tree"),
-    row!("frame", 1, 0, Uniform, FrameUniforms, One, Own, "frame uniform"),
+    // Read through `load_frame` into the private `frame` (`FRAME_COPY`).
+    row!("frame_block", 1, 0, Uniform, FrameUniforms, Two, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
     // `gbuffer` writes (`gbuffer_out`), made after it.
     row!("gbuffer_current", 1, 1, Texels, GBufferEntry, Pixels, GbufferCurrent, "G-buffer"),
@@ -188,6 +191,7 @@ impl Resource {
     pub fn elements(&self, s: &Sizes) -> u64 {
         match self.count {
             Count::One => 1,
+            Count::Two => 2,
             Count::Pixels => s.pixels,
             Count::LightTiles => (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64,
             Count::Nodes => s.nodes,
@@ -228,6 +232,7 @@ impl Resource {
         };
         let ty = match self.count {
             Count::One => self.ty.to_string(),
+            Count::Two => format!("array<{}, 2>", self.ty),
             _ => format!("array<{}>", self.ty),
         };
         format!(
@@ -314,8 +319,29 @@ pub fn resource(name: &str) -> &'static Resource {
 
 /// The WGSL declarations of every binding.
 pub fn wgsl_bindings() -> String {
-    RESOURCES.iter().map(Resource::wgsl).collect()
+    RESOURCES
+        .iter()
+        .map(Resource::wgsl)
+        .chain([FRAME_COPY.into()])
+        .collect()
 }
+
+/// The frame's uniforms as the passes read them: a private copy that each pass's `main`
+/// loads first, from `frame_block[pass_params.frame_slot & 1u]` (always the first).
+/// Lavapipe (Mesa 22.3) specialises a pipeline on the uniform-buffer words that its
+/// branches test, reading them at each bind and rebuilding the pipeline's code from
+/// them: with `frame` itself the uniform buffer, `gbuffer` was rebuilt at every frame of
+/// the Cornell box and the many-lights scenes, 3-5 ms a frame from Mesa's shader cache and
+/// 250-430 ms without it (every frame of a moving camera, whose words are new each time).
+/// A word read at an offset the compiler cannot know is not one it specialises on: a
+/// two-element array (a one-element one's index is clamped to the constant 0) indexed by
+/// a uniform the host keeps at 0.
+const FRAME_COPY: &str = "var<private> frame: FrameUniforms;
+
+fn load_frame() {
+    frame = frame_block[pass_params.frame_slot & 1u];
+}
+";
 
 /// Storage buffers one compute stage binds (the adapter must offer as many).
 pub fn storage_buffers_per_stage() -> u32 {

@@ -294,7 +294,10 @@ gpu_struct! {
     /// Per-dispatch parameters (the resource table's `pass_params`).
     pub struct PassUniforms {
         pub iteration: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// Always 0: which of `frame_block`'s two copies the passes read (`load_frame`), a
+        /// value the shader compiler cannot see, so that lavapipe does not specialise a
+        /// pipeline on the frame's uniforms and rebuild it every frame.
+        pub frame_slot: u32 => "u32",
         pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
     }

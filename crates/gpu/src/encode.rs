@@ -158,7 +158,7 @@ impl<'c> GpuRenderer<'c> {
         let device = &self.ctx.device;
         self.ctx
             .queue
-            .write_buffer(&self.buffers.own["frame"], 0, bytemuck::bytes_of(u));
+            .write_buffer(&self.buffers.own["frame_block"], 0, bytemuck::bytes_of(u));
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("restir.frame"),
         });

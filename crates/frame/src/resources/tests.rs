@@ -42,7 +42,7 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     };
     let total: u64 = frame_memory(&s).iter().map(|(_, b)| b).sum();
     let tiles = (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as u64 * 64;
-    let uniforms = (size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
+    let uniforms = (2 * size_of::<FrameUniforms>() + size_of::<PassUniforms>()) as u64;
     // Each G-buffer's texture copy is a whole row of texels.
     let copies = 2 * 16 * TEXEL_ROW;
     let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
@@ -63,8 +63,8 @@ fn declarations_name_group_binding_access_and_type() {
         .wgsl()
         .starts_with("@group(1) @binding(2) var gbuffer_previous: texture_2d<u32>;\n"));
     assert_eq!(
-        resource("frame").wgsl(),
-        "@group(1) @binding(0) var<uniform> frame: FrameUniforms;\n"
+        resource("frame_block").wgsl(),
+        "@group(1) @binding(0) var<uniform> frame_block: array<FrameUniforms, 2>;\n"
     );
 }
 
