@@ -15,6 +15,8 @@ pub mod state;
 pub use consts::*;
 pub use pass::{Grid, Pass, PassInfo, PASS_TABLE};
 pub use schedule::{ms_per_pass, Dispatch, Slot, MAX_DISPATCHES};
-pub use settings::{tree_tiles, Defect, LightSamplerKind, Mis, Settings, DEFECTS};
+pub use settings::{
+    light_tile_entries, tree_tiles, Defect, LightSamplerKind, Mis, Settings, DEFECTS,
+};
 pub use shared::*;
 pub use state::{FrameState, Role};

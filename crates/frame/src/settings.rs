@@ -91,6 +91,17 @@ pub fn tree_tiles(width: u32, height: u32) -> (u32, u32, u32) {
 /// Most entries of a light-tree tile.
 pub const TREE_TILE_ENTRIES: u32 = 128;
 
+/// The light-tile entries `presample_lights` writes in frame `u`: under the light tree,
+/// its blocks' (`tree_tiles`), often a small part of the buffer; otherwise all of them.
+/// The GPU dispatches those alone: on lavapipe the 131,072 entries' threads cost about 4
+/// ms a frame even where all but 128 returned at once (an 8x8 image).
+pub fn light_tile_entries(u: &FrameUniforms) -> u32 {
+    if u.light_sampler != LIGHT_SAMPLER_TREE {
+        return LIGHT_TILE_COUNT * LIGHT_TILE_SIZE;
+    }
+    u.tile_blocks_x * u.height.div_ceil(u.tile_block.max(1)) * u.tile_entries
+}
+
 /// Renderer settings (the command line's defaults are `Settings::default_mode`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {

@@ -207,7 +207,7 @@ impl<'c> GpuRenderer<'c> {
                 ),
                 Grid::ActivePixels => pass.dispatch_workgroups_indirect(&self.active_args, 0),
                 Grid::LightTiles => pass.dispatch_workgroups(
-                    (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE).div_ceil(info.workgroup[0]),
+                    light_tile_entries(u).div_ceil(info.workgroup[0]).max(1),
                     1,
                     1,
                 ),
