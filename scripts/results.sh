@@ -3,7 +3,7 @@
 # `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
 # only those) of its command's output, run now, under a line naming the command, the
 # date and the commit. Each command is one of the measurement scripts. Everything takes
-# about 45 minutes on 2 cores; name blocks to rerun only those.
+# about 65 minutes on 2 cores; name blocks to rerun only those.
 #   scripts/results.sh [NAME...]   (default: every block)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,11 +16,15 @@ declare -A cmd=(
     [frame_cost_spatial]="scripts/frame_cost.sh 3 --spatial"
     [rays]="scripts/rays.sh 3"
     [sky_cost]="scripts/sky_cost.sh 8"
+    [mitsuba_cornell]="python3 scripts/mitsuba/compare.py --scene scenes/cornell_box.toml --size 128x128 --gt-spp 16384 --frames 1,2,4,8,16,32,64,128,256 --spp 1,2,4,8,16,32,64,128,256,512,1024,2048 --configs default,accumulate"
+    [mitsuba_seed]="python3 scripts/mitsuba/compare.py --scene scenes/seed_checker.toml --size 320x240 --gt-spp 8192 --frames 1,2,4,8,16,32,64,128 --configs default,accumulate"
+    [mitsuba_many_emitters]="python3 scripts/mitsuba/compare.py --scene scenes/many_emitters.toml --size 320x180 --gt-spp 4096 --frames 1,2,4,8,16,32,64 --spp 1,2,4,8,16,32,64,128,256,512 --configs default,accumulate"
 )
 # Not yet blocks (their tables merge several runs or come from benches, each with its
-# command beside it in docs/results.md): the Mitsuba comparison (scripts/mitsuba/),
-# motion, area lights, many lights and the sweep.
-order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost)
+# command beside it in docs/results.md): motion, area lights, many lights and the sweep.
+# The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
+order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
+    mitsuba_cornell mitsuba_seed mitsuba_many_emitters)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
