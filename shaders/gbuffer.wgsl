@@ -16,14 +16,17 @@ fn list_active(i: u32) {
     atomicStore(&active_pixels[ACTIVE_HEADER + slot], i + 1u);
 }
 
-// The tile of workgroup `wg`: lavapipe's threads take workgroups in dispatch order, x
-// first; mapped down the columns of bands SWIZZLE_BAND tiles (64 pixels) tall, so that the
-// list of pixels that see geometry goes so too, and the passes after this one, taking its
-// entries in order, read overlapping neighbourhoods one after another, which stay in cache
-// (rows of whole tiles swept them past it: spatial reuse 0.95x the time; the twin walks
-// its pixels so, restir_cpu::par_pixels_tiled). A bijection on the grid, the last band's
-// rows included.
-const SWIZZLE_BAND: u32 = 8u;
+// The strip of workgroup `wg` (64 x 1 pixels, `.x` in strips, `.y` in rows): lavapipe's
+// threads take workgroups in dispatch order, x first; mapped down the columns of bands
+// SWIZZLE_BAND rows tall, so that the list of pixels that see geometry goes so too, and
+// the passes after this one, taking its entries in order, read overlapping
+// neighbourhoods one after another, which stay in cache (rows of whole strips swept them
+// past it: spatial reuse 1.03-1.12x the time at 800x600; the twin walks its pixels alike,
+// restir_cpu::par_pixels_tiled). Strips, not the 8 x 8 tiles before: the list of a tile's
+// rows, two threads' adds interleaved, cost every later pass of the default mode (seed
+// at 800x600: the frame's passes 0.94x the time, shading 0.79x). A bijection on the grid,
+// the last band's rows included.
+const SWIZZLE_BAND: u32 = 64u;
 
 fn swizzled(wg: vec3<u32>, groups: vec3<u32>) -> vec2<u32> {
     let linear = wg.y * groups.x + wg.x;
@@ -33,11 +36,12 @@ fn swizzled(wg: vec3<u32>, groups: vec3<u32>) -> vec2<u32> {
     return vec2<u32>(r / rows, band * SWIZZLE_BAND + r % rows);
 }
 
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(64, 1)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
         @builtin(local_invocation_id) local: vec3<u32>) {
     load_frame();
-    gbuffer_pixel(vec3<u32>(swizzled(wg, groups) * 8u + local.xy, 0u));
+    let s = swizzled(wg, groups);
+    gbuffer_pixel(vec3<u32>(s.x * 64u + local.x, s.y, 0u));
 }
 
 fn gbuffer_pixel(id: vec3<u32>) {

@@ -366,9 +366,9 @@ fn per_pass_with_triangle_lights_matches_cpu_twin() {
     );
 }
 
-/// Sizes that are not multiples of the 8x8 workgroup: every pixel is written, the edge
-/// ones included, and the run matches the CPU twin. 100x75 has a full band of spatial
-/// reuse's swizzled tiles and a part of one (`swizzled`, 8 tile rows a band).
+/// Sizes that are not multiples of `gbuffer`'s 64x1 strips: every pixel is written, the
+/// edge ones included, and the run matches the CPU twin. 100x75 has a full band of
+/// `gbuffer`'s swizzled strips and a part of one (`swizzled`, 64 rows a band).
 #[test]
 fn odd_image_sizes_match_cpu_twin() {
     let ctx = gpu();

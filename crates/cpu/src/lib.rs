@@ -76,8 +76,8 @@ pub fn render_frame(
 /// `BAND` rows, each walked in blocks of `BLOCK` columns: a pass that reads neighbours
 /// within a radius (spatial reuse: 30 pixels) then finds most of them in the cache, where
 /// whole rows swept the neighbourhoods past it (the seed at 800x600: the twin's spatial
-/// pass 0.93x the time; the shaders' list of pixels goes the same way, `swizzled` in
-/// gbuffer.wgsl).
+/// pass 0.93x the time; the shaders' list of pixels goes down bands of 64 rows too, in
+/// strips of 64 columns, `swizzled` in gbuffer.wgsl).
 pub fn par_pixels_tiled<T: Send>(
     out: &mut [T],
     width: usize,

@@ -43,14 +43,15 @@ pub struct PassInfo {
     pub writes: &'static [&'static str],
 }
 
-const PIXELS: [u32; 3] = [8, 8, 1];
+/// `gbuffer`'s strips of 64 x 1 pixels (`swizzled` in gbuffer.wgsl).
+const STRIP: [u32; 3] = [64, 1, 1];
 const ACTIVE: [u32; 3] = [crate::consts::ACTIVE_WORKGROUP, 1, 1];
 
 pub const PASS_TABLE: [PassInfo; 7] = [
     PassInfo {
         pass: Pass::Gbuffer,
         name: "gbuffer",
-        workgroup: PIXELS,
+        workgroup: STRIP,
         grid: Grid::Pixels,
         shared: &["geometry", "traversal"],
         reads: &[
