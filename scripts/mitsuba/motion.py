@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""Equal time per frame under motion: restir's animation against Mitsuba 3 rendering each
+frame afresh (as a user without temporal reuse would), on one animated scene.
+
+Usage:
+    scripts/mitsuba/motion.py --scene scenes/moving_camera.toml [--size WxH]
+        [--from 2] [--spp 1,2,4,8,16,32,64] [--reps 2] [--gt-spp 1024] [--gt-batches 8]
+        [--variant llvm_ad_rgb] [--restir target/release/restir] [--restir-arg=...] [--out DIR]
+
+What it does (the same pixel-centre rays as scripts/mitsuba/compare.py, whose functions
+it uses):
+  1. for every frame F of the animation, converts the scene at F (convert.py) and renders
+     a converged Mitsuba image of it, that frame's ground truth (cached in DIR/gt_F.npz);
+  2. runs restir over the whole animation (`--frames N --frames-exr`, seeds 0..reps-1) and
+     measures each frame's relMSE against its ground truth, from frame --from on (1-based;
+     frame 1 has no history); restir's time per frame is the mean of those frames' ms
+     (report.json, GPU timestamps), the minimum over the runs;
+  3. renders every frame with Mitsuba at each --spp (kernels compiled first), its time per
+     frame the mean over the same frames, the minimum over --reps rounds;
+  4. prints the match: the Mitsuba spp whose mean relMSE over those frames equals restir's
+     (relMSE ~ 1/spp interpolated as compare.py does), the time per frame it takes, and
+     the speed-up, Mitsuba's time per frame over restir's (above 1 restir is faster at
+     equal error per frame).
+
+relMSE is compare.py's (luminance, restir_eval::error_metrics's); each frame's ground
+truth noise is subtracted before the mean. Writes DIR/results.json and DIR/table.md (DIR
+defaults to out/mitsuba/motion_<scene>_<W>x<H>). A benchmark, not a test.
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare  # noqa: E402
+import convert  # noqa: E402
+
+
+def frame_scene(mi, a, f):
+    sc = convert.read_scene(a.scene, f)
+    d = convert.for_load_dict(convert.mitsuba_dict(a.scene, a.size, frame=f, scene=sc,
+                                                   mesh_dir=os.path.join(a.out, "meshes")), mi)
+    return mi.load_dict(d)
+
+
+def ground_truths(mi, dr, a, n):
+    """Per frame (mean image, its relMSE noise), cached per frame."""
+    out = []
+    for f in range(n):
+        cache = os.path.join(a.out, f"gt_{f}.npz")
+        key = "|".join([compare.file_hash(a.scene), f"{a.size}", f"{a.gt_spp}", f"{a.gt_batches}",
+                        mi.__version__, a.variant])
+        if os.path.exists(cache) and str(np.load(cache)["key"]) == key:
+            z = np.load(cache)
+            out.append((z["mean"], float(z["noise"])))
+            continue
+        scene = frame_scene(mi, a, f)
+        per = max(1, a.gt_spp // a.gt_batches)
+        s = sl = sll = 0
+        for b in range(a.gt_batches):
+            img = compare.render_centres(mi, dr, scene, per, seed=1_000_003 + 7919 * b + 104_729 * f)
+            s, l = s + img, compare.lum(img)
+            sl, sll = sl + l, sll + l * l
+        k = a.gt_batches
+        mean = s / k
+        se2 = np.maximum(sll / k - (sl / k) ** 2, 0) / max(k - 1, 1)
+        eps = compare.REL_MSE_EPS * compare.lum(mean).mean() ** 2
+        noise = float(np.mean(se2 / (compare.lum(mean) ** 2 + eps)))
+        np.savez(cache, key=key, mean=mean, noise=noise)
+        print(f"ground truth: frame {f + 1}/{n} ({a.gt_spp} spp), noise {noise:.2e}", file=sys.stderr)
+        out.append((mean, noise))
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scene", required=True)
+    ap.add_argument("--size", type=convert.parse_size)
+    ap.add_argument("--from", dest="first", type=int, default=2, help="first frame measured (1-based)")
+    ap.add_argument("--spp", type=compare.parse_list, default=compare.parse_list("1,2,4,8,16,32,64"))
+    ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--gt-spp", type=int, default=1024)
+    ap.add_argument("--gt-batches", type=int, default=8)
+    ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--restir", default="target/release/restir")
+    ap.add_argument("--restir-arg", action="append", default=[], help="extra restir argument (repeatable)")
+    ap.add_argument("--out")
+    a = ap.parse_args()
+    try:
+        sc = convert.read_scene(a.scene)
+    except (convert.ConvertError, OSError, KeyError) as e:
+        compare.die(f"{a.scene}: {e}")
+    if not sc["animated"]:
+        compare.die(f"{a.scene}: not animated; scripts/mitsuba/compare.py compares still scenes")
+    import tomllib
+    n = int(tomllib.load(open(a.scene, "rb"))["animation"]["frames"])
+    if not 1 <= a.first <= n:
+        compare.die(f"--from {a.first}: the animation has frames 1 to {n}")
+    a.size = a.size or sc["size"]
+    stem = os.path.splitext(os.path.basename(a.scene))[0]
+    a.out = a.out or os.path.join("out", "mitsuba", f"motion_{stem}_{a.size[0]}x{a.size[1]}")
+    os.makedirs(a.out, exist_ok=True)
+    mi, dr = compare.load_mitsuba(a.variant)
+    gts = ground_truths(mi, dr, a, n)
+    measured = range(a.first - 1, n)
+
+    # restir: the whole animation per run.
+    r_err, r_ms = [], []
+    for seed in range(a.reps):
+        out = os.path.join(a.out, "runs", f"restir_{seed}")
+        report, _, _ = compare.run_restir(a, out, n, ["--frames-exr"], seed=seed)
+        errs = []
+        for f in measured:
+            img = compare.read_exr(os.path.join(out, "frames", f"{f + 1:04}.exr"))
+            errs.append(compare.rel_mse(img, gts[f][0])[0] - gts[f][1])
+        r_err.append(float(np.mean(errs)))
+        r_ms.append(float(np.mean([report["per_frame"][f]["ms"] for f in measured])))
+    adapter = report["adapter"]
+
+    # Mitsuba: every frame afresh at each spp.
+    scenes = [frame_scene(mi, a, f) for f in range(n)]
+    for f in measured:
+        for s in a.spp:
+            compare.render_centres(mi, dr, scenes[f], s, seed=999)
+    m_err = {s: [] for s in a.spp}
+    m_ms = {s: [] for s in a.spp}
+    for r in range(a.reps):
+        for s in a.spp:
+            errs, times = [], []
+            for f in measured:
+                t = time.perf_counter()
+                img = compare.render_centres(mi, dr, scenes[f], s, seed=r * 100_003 + s * 31 + f)
+                times.append((time.perf_counter() - t) * 1e3)
+                errs.append(compare.rel_mse(img, gts[f][0])[0] - gts[f][1])
+            m_err[s].append(float(np.mean(errs)))
+            m_ms[s].append(float(np.mean(times)))
+        print(f"round {r + 1}/{a.reps} done, load {os.getloadavg()}", file=sys.stderr)
+
+    spp = list(a.spp)
+    me = [float(np.mean(m_err[s])) for s in spp]
+    mt = [min(m_ms[s]) for s in spp]
+    err, ms = float(np.mean(r_err)), min(r_ms)
+    s, t, extra = compare.mitsuba_time_for(err, spp, me, mt)
+    mark = "~" if extra else ""
+    lines = [f"{a.scene} at {a.size[0]}x{a.size[1]}, frames {a.first}-{n}: Mitsuba {mi.__version__} "
+             f"`{a.variant}` renders each frame afresh; restir on {adapter}.", "",
+             "| Mitsuba spp | ms a frame | mean relMSE |", "|---:|---:|---:|"]
+    lines += [f"| {x} | {y:.1f} | {e:.4g} |" for x, y, e in zip(spp, mt, me)]
+    lines += ["", "| restir | ms a frame | mean relMSE | Mitsuba spp to match | Mitsuba ms a frame | speed-up |",
+              "|---|---:|---:|---:|---:|---:|",
+              f"| {' '.join(a.restir_arg) or 'default'} | {ms:.1f} | {err:.4g} | {mark}{s:.1f} | {mark}{t:.1f} "
+              f"| {mark}{t / ms:.2f}x |"]
+    table = "\n".join(lines)
+    print(table)
+    json.dump({"scene": a.scene, "size": a.size, "command": " ".join(sys.argv), "frames": [a.first, n],
+               "restir": {"ms_per_frame_each_run": r_ms, "rel_mse_each_run": r_err, "args": a.restir_arg},
+               "mitsuba": [{"spp": x, "ms_each_round": m_ms[x], "rel_mse_each_round": m_err[x]} for x in spp],
+               "match": {"spp": s, "ms": t, "extrapolated": bool(extra), "speedup": t / ms},
+               "env": {"mitsuba": mi.__version__, "variant": a.variant, "restir_adapter": adapter,
+                       "loadavg_end": os.getloadavg()}},
+              open(os.path.join(a.out, "results.json"), "w"), indent=1)
+    with open(os.path.join(a.out, "table.md"), "w") as fh:
+        fh.write(table + "\n")
+
+
+if __name__ == "__main__":
+    main()
