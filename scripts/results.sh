@@ -19,12 +19,14 @@ declare -A cmd=(
     [mitsuba_cornell]="python3 scripts/mitsuba/compare.py --scene scenes/cornell_box.toml --size 128x128 --gt-spp 16384 --frames 1,2,4,8,16,32,64,128,256 --spp 1,2,4,8,16,32,64,128,256,512,1024,2048 --configs default,accumulate"
     [mitsuba_seed]="python3 scripts/mitsuba/compare.py --scene scenes/seed_checker.toml --size 320x240 --gt-spp 8192 --frames 1,2,4,8,16,32,64,128 --configs default,accumulate"
     [mitsuba_many_emitters]="python3 scripts/mitsuba/compare.py --scene scenes/many_emitters.toml --size 320x180 --gt-spp 4096 --frames 1,2,4,8,16,32,64 --spp 1,2,4,8,16,32,64,128,256,512 --configs default,accumulate"
+    [mitsuba_motion_camera]="python3 scripts/mitsuba/motion.py --scene scenes/moving_camera.toml --size 200x150"
+    [mitsuba_motion_emitter]="python3 scripts/mitsuba/motion.py --scene scenes/moving_emitter.toml --size 200x200"
 )
 # Not yet blocks (their tables merge several runs or come from benches, each with its
 # command beside it in docs/results.md): motion, area lights, many lights and the sweep.
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
 order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
-    mitsuba_cornell mitsuba_seed mitsuba_many_emitters)
+    mitsuba_cornell mitsuba_seed mitsuba_many_emitters mitsuba_motion_camera mitsuba_motion_emitter)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

@@ -15,8 +15,9 @@ it uses):
      measures each frame's relMSE against its ground truth, from frame --from on (1-based;
      frame 1 has no history); restir's time per frame is the mean of those frames' ms
      (report.json, GPU timestamps), the minimum over the runs;
-  3. renders every frame with Mitsuba at each --spp (kernels compiled first), its time per
-     frame the mean over the same frames, the minimum over --reps rounds;
+  3. renders every frame with Mitsuba at each --spp (one frame's scene loaded at a time,
+     its kernels compiled first), its time per frame the mean over the same frames, the
+     minimum over --reps rounds;
   4. prints the match: the Mitsuba spp whose mean relMSE over those frames equals restir's
      (relMSE ~ 1/spp interpolated as compare.py does), the time per frame it takes, and
      the speed-up, Mitsuba's time per frame over restir's (above 1 restir is faster at
@@ -28,6 +29,7 @@ defaults to out/mitsuba/motion_<scene>_<W>x<H>). A benchmark, not a test.
 """
 
 import argparse
+import gc
 import json
 import os
 import sys
@@ -72,6 +74,8 @@ def ground_truths(mi, dr, a, n):
         eps = compare.REL_MSE_EPS * compare.lum(mean).mean() ** 2
         noise = float(np.mean(se2 / (compare.lum(mean) ** 2 + eps)))
         np.savez(cache, key=key, mean=mean, noise=noise)
+        del scene
+        gc.collect()
         print(f"ground truth: frame {f + 1}/{n} ({a.gt_spp} spp), noise {noise:.2e}", file=sys.stderr)
         out.append((mean, noise))
     return out
@@ -122,23 +126,28 @@ def main():
         r_ms.append(float(np.mean([report["per_frame"][f]["ms"] for f in measured])))
     adapter = report["adapter"]
 
-    # Mitsuba: every frame afresh at each spp.
-    scenes = [frame_scene(mi, a, f) for f in range(n)]
-    for f in measured:
-        for s in a.spp:
-            compare.render_centres(mi, dr, scenes[f], s, seed=999)
+    # Mitsuba: every frame afresh at each spp. One frame's scene loaded at a time: every
+    # loaded scene's objects join the kernels' virtual-call dispatch (16 loaded frames made
+    # a 4-spp frame 12x slower), and each scene's kernels are compiled before its timing.
     m_err = {s: [] for s in a.spp}
     m_ms = {s: [] for s in a.spp}
     for r in range(a.reps):
-        for s in a.spp:
-            errs, times = [], []
-            for f in measured:
+        errs = {s: [] for s in a.spp}
+        times = {s: [] for s in a.spp}
+        for f in measured:
+            scene = frame_scene(mi, a, f)
+            for s in a.spp:
+                compare.render_centres(mi, dr, scene, s, seed=999)
+            for s in a.spp:
                 t = time.perf_counter()
-                img = compare.render_centres(mi, dr, scenes[f], s, seed=r * 100_003 + s * 31 + f)
-                times.append((time.perf_counter() - t) * 1e3)
-                errs.append(compare.rel_mse(img, gts[f][0])[0] - gts[f][1])
-            m_err[s].append(float(np.mean(errs)))
-            m_ms[s].append(float(np.mean(times)))
+                img = compare.render_centres(mi, dr, scene, s, seed=r * 100_003 + s * 31 + f)
+                times[s].append((time.perf_counter() - t) * 1e3)
+                errs[s].append(compare.rel_mse(img, gts[f][0])[0] - gts[f][1])
+            del scene
+            gc.collect()
+        for s in a.spp:
+            m_err[s].append(float(np.mean(errs[s])))
+            m_ms[s].append(float(np.mean(times[s])))
         print(f"round {r + 1}/{a.reps} done, load {os.getloadavg()}", file=sys.stderr)
 
     spp = list(a.spp)
