@@ -1,8 +1,8 @@
 // Pass `initial_ris` (Bitterli et al. 2020, sec. 2-3, Alg. 1-3): streaming RIS over
 // `candidates` lights drawn by the light sampler (a uniform point on a triangle); target
 // p_hat = unshadowed luminance.
-// Presampled lights (Wyman and Panteleev 2021, sec. 4.1): the 8 x 8 block of pixels of a
-// workgroup draws uniformly from one light tile, whose entries are drawn by power.
+// Presampled lights (Wyman and Panteleev 2021, sec. 4.1): each 8 x 8 block of pixels
+// draws uniformly from one light tile, whose entries are drawn by power.
 // Twin: restir_cpu::initial_ris.
 
 // With at most POINT_TARGET_TABLE lights, all of them points (the `POINT_TARGETS`

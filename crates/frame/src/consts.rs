@@ -71,7 +71,7 @@ shared_consts! {
     /// that RIS reads a 64 KiB tile instead of the scene's light list at random.
     LIGHT_TILE_COUNT: u32 => "u32" = 128;
     LIGHT_TILE_SIZE: u32 => "u32" = 1024;
-    /// Pixels in 8 x 8 blocks (one workgroup) share a light tile.
+    /// Pixels in 8 x 8 blocks share a light tile.
     LIGHT_TILE_BLOCK: u32 => "u32" = 8;
     /// RIS sums candidate weights in blocks of this many (a power of two), and the block
     /// sums into a total, so that at 2^24 candidates no weight falls below half an ulp
