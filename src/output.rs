@@ -51,9 +51,10 @@ impl Staged {
         remove_stale(&dir, &prefix);
         let staging = dir.join(format!("{prefix}{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&staging);
+        // Listed before it exists: a signal between the two would otherwise leave it.
+        LIVE.lock().unwrap().push(staging.clone());
         std::fs::create_dir(&staging)
             .map_err(|e| bad(format!("cannot write in {}: {e}", dir.display())))?;
-        LIVE.lock().unwrap().push(staging.clone());
         Ok(Staged {
             target: abs,
             staging,
@@ -252,12 +253,25 @@ pub fn watch_signals() {
             if libc::sigwait(&set, &mut sig) == 0 {
                 let live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
                 for p in live.iter() {
-                    let _ = std::fs::remove_dir_all(p);
+                    remove_while_written(p);
                 }
                 eprintln!("restir: stopped by signal {sig}; --out was left as it was");
                 std::process::exit(128 + sig);
             }
         });
+    }
+}
+
+/// Removes folder `p`, which the other threads may still be writing files into: a file
+/// made during the removal makes it fail (the folder not empty), so it tries again, for
+/// up to about a second. Once the folder is gone their writes fail, nothing makes it
+/// again (no writer creates parent folders).
+fn remove_while_written(p: &Path) {
+    for _ in 0..500 {
+        if std::fs::remove_dir_all(p).is_ok() || !p.exists() {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
     }
 }
 

@@ -133,7 +133,9 @@ impl Job<'_> {
     fn frames(&self, renderer: &mut Renderer, reference: Option<&Reference>) -> Result<Sequence> {
         let progress = Progress::new(self.cli.frames as usize, "frames").without_log_lines();
         if self.animated {
-            std::fs::create_dir_all(self.out.path("frames"))?;
+            // Not `create_dir_all`: after a signal removed the staging folder, that would
+            // make it again, and leave it behind.
+            std::fs::create_dir(self.out.path("frames"))?;
         }
         let mut seq = Sequence {
             per_frame: Vec::new(),
