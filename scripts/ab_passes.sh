@@ -5,6 +5,7 @@
 # of alternating runs, not in one run's medians. Save a build first, e.g.
 #   cp target/release/restir /tmp/before; (change, cargo build --release)
 #   scripts/ab_passes.sh "--unbiased --scene scenes/bunny.toml" /tmp/before target/release/restir
+# The last lines: each build's fastest frame per pass over every round, and their sum.
 # Environment: ROUNDS (2), FRAMES (10).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ for _ in $(seq "${ROUNDS:-2}"); do
         # shellcheck disable=SC2086
         "$b" --frames "${FRAMES:-10}" $args --out "$out/run" >"$out/log" 2>&1 \
             || { echo "$b failed:"; tail -3 "$out/log"; exit 1; }
-        python3 - "$out/run/report.json" "$b" <<'PY'
+        python3 - "$out/run/report.json" "$b" <<'PY' | tee -a "$out/rounds"
 import json, sys
 r = json.load(open(sys.argv[1]))
 frames = r["per_frame"][1:] or r["per_frame"]
@@ -29,3 +30,17 @@ print(f"{sys.argv[2]}: frame {r['median_frame_ms']:.0f} ms (median); fastest: {f
 PY
     done
 done
+# Each build's fastest frame per pass over all rounds, and their sum: the line to compare
+# on a busy machine (a round that ran while something else did only raises its own).
+python3 - "$out/rounds" <<'PY'
+import collections, re, sys
+best = collections.defaultdict(dict)
+for line in open(sys.argv[1]):
+    m = re.match(r"(\S+): frame .*fastest: (.*)", line)
+    for kv in m.group(2).split() if m else []:
+        k, v = kv.split("=")
+        best[m.group(1)][k] = min(best[m.group(1)].get(k, float("inf")), float(v))
+for b, d in best.items():
+    print(f"best of rounds, {b}: " + " ".join(f"{k}={v:.1f}" for k, v in sorted(d.items()))
+          + f"; sum {sum(d.values()):.1f} ms")
+PY
