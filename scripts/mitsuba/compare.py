@@ -147,10 +147,11 @@ def render_centres(mi, dr, scene, spp, seed):
     return np.array(img, np.float64).reshape(h, w, 3)
 
 
-def ground_truth(mi, dr, scene, a, key):
-    """(mean image, per-pixel luminance standard error), cached under `key`."""
-    cache = os.path.join(a.out, "ground_truth.npz")
-    if os.path.exists(cache) and not a.fresh_gt:
+def ground_truth(mi, dr, scene, a, key, cache=None, seed=1_000_003):
+    """(mean image, per-pixel luminance standard error, seconds), cached under `key` in
+    `cache` (default DIR/ground_truth.npz); batch b is seeded seed + 7919 b."""
+    cache = cache or os.path.join(a.out, "ground_truth.npz")
+    if os.path.exists(cache) and not getattr(a, "fresh_gt", False):
         z = np.load(cache)
         if str(z["key"]) == key:
             print(f"ground truth: reusing {cache}", file=sys.stderr)
@@ -159,7 +160,7 @@ def ground_truth(mi, dr, scene, a, key):
     t = time.perf_counter()
     s = sl = sll = 0
     for b in range(a.gt_batches):
-        img = render_centres(mi, dr, scene, per, seed=1_000_003 + 7919 * b)
+        img = render_centres(mi, dr, scene, per, seed=seed + 7919 * b)
         s, l = s + img, lum(img)
         sl, sll = sl + l, sll + l * l
         print(f"ground truth: batch {b + 1}/{a.gt_batches} ({per} spp)", file=sys.stderr)
@@ -169,7 +170,7 @@ def ground_truth(mi, dr, scene, a, key):
     se = np.sqrt(var / k)
     seconds = time.perf_counter() - t
     np.savez(cache, key=key, mean=mean, se=se, seconds=seconds)
-    write_exr(os.path.join(a.out, "ground_truth.exr"), mean)
+    write_exr(cache[:-len(".npz")] + ".exr", mean)
     return mean, se, seconds
 
 

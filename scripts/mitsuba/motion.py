@@ -51,33 +51,19 @@ def frame_scene(mi, a, f):
 
 
 def ground_truths(mi, dr, a, n):
-    """Per frame (mean image, its relMSE noise), cached per frame."""
+    """Per frame (mean image, its relMSE noise): compare.py's ground truth of each frame's
+    scene, cached per frame (DIR/gt_F.npz)."""
     out = []
     for f in range(n):
-        cache = os.path.join(a.out, f"gt_{f}.npz")
-        key = "|".join([compare.file_hash(a.scene), f"{a.size}", f"{a.gt_spp}", f"{a.gt_batches}",
-                        mi.__version__, a.variant])
-        if os.path.exists(cache) and str(np.load(cache)["key"]) == key:
-            z = np.load(cache)
-            out.append((z["mean"], float(z["noise"])))
-            continue
+        key = "|".join([compare.file_hash(a.scene), f"frame{f}", f"{a.size}", f"{a.gt_spp}",
+                        f"{a.gt_batches}", mi.__version__, a.variant])
         scene = frame_scene(mi, a, f)
-        per = max(1, a.gt_spp // a.gt_batches)
-        s = sl = sll = 0
-        for b in range(a.gt_batches):
-            img = compare.render_centres(mi, dr, scene, per, seed=1_000_003 + 7919 * b + 104_729 * f)
-            s, l = s + img, compare.lum(img)
-            sl, sll = sl + l, sll + l * l
-        k = a.gt_batches
-        mean = s / k
-        se2 = np.maximum(sll / k - (sl / k) ** 2, 0) / max(k - 1, 1)
-        eps = compare.REL_MSE_EPS * compare.lum(mean).mean() ** 2
-        noise = float(np.mean(se2 / (compare.lum(mean) ** 2 + eps)))
-        np.savez(cache, key=key, mean=mean, noise=noise)
+        mean, se, _ = compare.ground_truth(mi, dr, scene, a, key, cache=os.path.join(a.out, f"gt_{f}.npz"),
+                                           seed=1_000_003 + 104_729 * f)
         del scene
         gc.collect()
-        print(f"ground truth: frame {f + 1}/{n} ({a.gt_spp} spp), noise {noise:.2e}", file=sys.stderr)
-        out.append((mean, noise))
+        eps = compare.REL_MSE_EPS * compare.lum(mean).mean() ** 2
+        out.append((mean, float(np.mean(se ** 2 / (compare.lum(mean) ** 2 + eps)))))
     return out
 
 
