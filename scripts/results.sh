@@ -2,8 +2,9 @@
 # Regenerates the measured tables of docs/results.md and the README: every block between
 # `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
 # only those) of its command's output, run now, under a line naming the command, the
-# date and the commit. Each command is one of the measurement scripts. Everything takes
-# about 65 minutes on 2 cores; name blocks to rerun only those.
+# date and the commit, in every file that has the block. Each command is one of the
+# measurement scripts. Everything takes about 2 hours on 2 cores; name blocks to rerun
+# only those.
 #   scripts/results.sh [NAME...]   (default: every block)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,17 +17,26 @@ declare -A cmd=(
     [frame_cost_spatial]="scripts/frame_cost.sh 3 --spatial"
     [rays]="scripts/rays.sh 3"
     [sky_cost]="scripts/sky_cost.sh 8"
+    [bench_passes]="scripts/bench_tables.sh passes"
+    [bench_scaling]="scripts/bench_tables.sh scaling"
+    [motion_artefacts]="scripts/motion_artefacts.sh"
+    [area_lights]="scripts/area_lights.sh"
+    [sweep_seed]="scripts/sweep.sh seed"
+    [sweep_many_lights]="scripts/sweep.sh many_lights"
+    [sweep_many_emitters]="scripts/sweep.sh many_emitters"
+    [sweep_many_moving]="scripts/sweep.sh many_moving"
+    [sweep_many_moving_boost]="scripts/sweep.sh many_moving_boost"
     [mitsuba_cornell]="python3 scripts/mitsuba/compare.py --scene scenes/cornell_box.toml --size 128x128 --gt-spp 16384 --frames 1,2,4,8,16,32,64,128,256 --spp 1,2,4,8,16,32,64,128,256,512,1024,2048 --configs default,accumulate"
     [mitsuba_seed]="python3 scripts/mitsuba/compare.py --scene scenes/seed_checker.toml --size 320x240 --gt-spp 8192 --frames 1,2,4,8,16,32,64,128 --configs default,accumulate"
     [mitsuba_many_emitters]="python3 scripts/mitsuba/compare.py --scene scenes/many_emitters.toml --size 320x180 --gt-spp 4096 --frames 1,2,4,8,16,32,64 --spp 1,2,4,8,16,32,64,128,256,512 --configs default,accumulate"
     [mitsuba_motion_camera]="python3 scripts/mitsuba/motion.py --scene scenes/moving_camera.toml --size 200x150"
     [mitsuba_motion_emitter]="python3 scripts/mitsuba/motion.py --scene scenes/moving_emitter.toml --size 200x200"
 )
-# Not yet blocks (their tables merge several runs or come from benches, each with its
-# command beside it in docs/results.md): motion, area lights, many lights and the sweep.
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
 order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
-    mitsuba_cornell mitsuba_seed mitsuba_many_emitters mitsuba_motion_camera mitsuba_motion_emitter)
+    bench_passes bench_scaling motion_artefacts area_lights sweep_seed sweep_many_lights
+    sweep_many_emitters sweep_many_moving sweep_many_moving_boost mitsuba_cornell mitsuba_seed
+    mitsuba_many_emitters mitsuba_motion_camera mitsuba_motion_emitter)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
@@ -50,6 +60,9 @@ for l in open(output).read().splitlines():
         gap = True
 begin, end = f"<!-- results.sh {name} -->", f"<!-- /results.sh {name} -->"
 stamp = f"<!-- {command}, {datetime.date.today()}, commit {commit} -->"
+if not table:
+    sys.exit(f"results.sh: {name}: its command printed no table")
+found = False
 for path in ["README.md", "docs/results.md"]:
     text = open(path).read()
     if begin not in text:
@@ -58,8 +71,8 @@ for path in ["README.md", "docs/results.md"]:
     _, tail = rest.split(end, 1)
     open(path, "w").write(head + begin + "\n" + stamp + "\n" + "\n".join(table) + "\n" + end + tail)
     print(f"results.sh: {name}: {len(table)} table lines into {path}")
-    break
-else:
+    found = True
+if not found:
     sys.exit(f"results.sh: no {begin} in README.md or docs/results.md")
 PY
     rm -f "$output"
