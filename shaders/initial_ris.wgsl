@@ -90,19 +90,25 @@ fn initial_ris_pixel(id: vec3<u32>) {
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         var w: f32;
         var ph: f32;
-        if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED {
-            let e = light_tiles[tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE];
-            x = Sample(e.index, e.uv);
-            ph = luminance(unshadowed(g, e, e.uv));
-            w = ph / (m * source_pdf(e, e.pmf));
-        } else if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
+        if LIGHT_SAMPLER == LIGHT_SAMPLER_PRESAMPLED || LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
             // The entry's light, point and pmf, and the light itself from the light list
-            // (texels, as the other samplers read it), not the entry's copy.
-            let j = tile + rng_u32(key, 3u * c) % frame.tile_entries;
+            // (texels, as the other samplers read it), not the entry's copy: lavapipe
+            // loads a storage buffer at divergent indices lane by lane, a word at a time,
+            // so the whole 16-word entry cost presampled RIS 3-4x the power sampler's.
+            // Presampled entries are drawn by power, the pmf the light carries; a tree
+            // entry's pmf is its own.
+            var j = tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE;
+            if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
+                j = tile + rng_u32(key, 3u * c) % frame.tile_entries;
+            }
             let light = lights_at(light_tiles[j].index);
             x = Sample(light_tiles[j].index, light_tiles[j].uv);
+            var pmf = light.pmf;
+            if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
+                pmf = light_tiles[j].pmf;
+            }
             ph = luminance(unshadowed(g, light, x.uv));
-            w = ph / (m * source_pdf(light, light_tiles[j].pmf));
+            w = ph / (m * source_pdf(light, pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
             let light = lights_at(l);

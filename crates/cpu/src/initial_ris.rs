@@ -71,6 +71,19 @@ fn initial_ris_pixel(
     }
     // The light tile of this pixel's 8 x 8 block, when lights are presampled.
     let tile = light_tile(u, tiles, x, y);
+    ris_stream(scene, u, draw, g, tile, key)
+}
+
+/// The candidate loop of `initial_ris_pixel`: each candidate from the tile or the light
+/// sampler, streamed through one reservoir.
+fn ris_stream(
+    scene: &Scene,
+    u: &FrameUniforms,
+    draw: &LightDraw,
+    g: &GBufferEntry,
+    tile: Option<&[Light]>,
+    key: u32,
+) -> Reservoir {
     let m = u.candidates as f32;
     // Weights summed in blocks of RIS_BLOCK, each block sum added to a total: one f32
     // running sum would swallow the weights of later candidates at large M.
@@ -80,12 +93,25 @@ fn initial_ris_pixel(
     let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
+            // The entry's light and point; the light itself from the list, as the shader
+            // reads it (not the entry's copy); presampled entries are drawn by power, the
+            // pmf the light carries, a tree entry's pmf is its own.
             let e = &tile[(rng_u32(key, 3 * c) % tile.len() as u32) as usize];
+            let light = &scene.lights[e.index as usize];
             let x = Sample {
                 light: e.index,
                 uv: e.uv,
             };
-            (x, source_pdf(e, e.pmf), luminance(unshadowed(g, e, e.uv)))
+            let pmf = if u.light_sampler == LIGHT_SAMPLER_TREE {
+                e.pmf
+            } else {
+                light.pmf
+            };
+            (
+                x,
+                source_pdf(light, pmf),
+                luminance(unshadowed(g, light, e.uv)),
+            )
         } else {
             candidate(scene, u, draw, g, (key, c), &mut target_cache)
         };
