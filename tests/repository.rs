@@ -265,18 +265,10 @@ fn functions(text: &str) -> Vec<(String, usize)> {
 }
 
 /// No function of the crates or the program is over 80 lines: short functions, each one
-/// step. The ones still longer may not grow (and leave this list when split).
+/// step. (A function that has to be longer would be listed in `still_long` with its cap.)
 #[test]
 fn no_function_is_over_80_lines() {
-    let still_long = [
-        ("crates/eval/src/plot.rs", "write_png", 105),
-        ("src/sweep/tables.rs", "tables", 104),
-        ("src/sweep/mod.rs", "methods", 100),
-        ("crates/gpu/src/resources.rs", "new", 95),
-        ("crates/cpu/src/initial_ris.rs", "initial_ris_pixel", 84),
-        ("crates/cpu/src/initial_ris/select.rs", "select_avx2", 82),
-        ("crates/cpu/src/traversal.rs", "trace_in", 81),
-    ];
+    let still_long: [(&str, &str, usize); 0] = [];
     let mut all = Vec::new();
     for d in ["crates", "src"] {
         files(&repo().join(d), &mut all);

@@ -66,7 +66,14 @@ pub fn ris_only(base: &Settings) -> Settings {
 
 /// The default grid; `base` supplies the seed, radius and light sampler.
 pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
-    let ris = ris_only(base);
+    let mut out = baselines(&ris_only(base));
+    out.extend(restir_methods(base, frames));
+    out
+}
+
+/// MC at 1 to 256 spp, RIS at M = 1 to 8192, and RIS at each ReSTIR candidate count
+/// averaged over K frames; all one frame, from `ris`.
+fn baselines(ris: &Settings) -> Vec<Method> {
     let mut out = Vec::new();
     for spp in [1, 4, 16, 64, 256] {
         let s = Settings {
@@ -117,6 +124,13 @@ pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
             });
         }
     }
+    out
+}
+
+/// ReSTIR biased and unbiased with spatial, temporal or both reuse, and pairwise MIS with
+/// both, at each candidate count, `frames` frames each.
+fn restir_methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let mut out = Vec::new();
     for unbiased in [false, true] {
         for (reuse, temporal, spatial) in [
             ("spatial", false, true),

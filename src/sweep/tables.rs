@@ -7,7 +7,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// One point per method: (median ms per frame, last frame's relMSE, its SSIM), by family.
-fn curves(rows: &[Row]) -> Vec<(String, Vec<(u32, f64, f64, f64)>)> {
+fn curves(rows: &[Row]) -> Curves {
     let mut out: Vec<(String, Vec<(u32, f64, f64, f64)>)> = Vec::new();
     let mut names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
     names.dedup();
@@ -33,7 +33,7 @@ fn curves(rows: &[Row]) -> Vec<(String, Vec<(u32, f64, f64, f64)>)> {
 }
 
 /// Every ReSTIR run as (family, C, ms per frame, relMSE), by family, then C.
-fn restir_runs(cs: &[(String, Vec<(u32, f64, f64, f64)>)]) -> Vec<(&str, u32, f64, f64)> {
+fn restir_runs(cs: &Curves) -> Vec<(&str, u32, f64, f64)> {
     let mut out = Vec::new();
     for (family, v) in cs.iter().filter(|(f, _)| f.starts_with("ReSTIR")) {
         let mut v = v.clone();
@@ -73,17 +73,35 @@ fn time_to(points: &[(f64, f64)], target: f64) -> Option<f64> {
         })
 }
 
-/// The equal-error and equal-time tables (Markdown).
+type Curves = Vec<(String, Vec<(u32, f64, f64, f64)>)>;
+
+/// A family's (ms, relMSE) points, in order of time; none for a family not in the grid.
+fn pts(cs: &Curves, family: &str) -> Vec<(f64, f64)> {
+    cs.iter()
+        .find(|(n, _)| n == family)
+        .map(|(_, v)| v.iter().map(|p| (p.1, p.2)).collect())
+        .unwrap_or_default()
+}
+
+/// The slowest time a family reached in the grid (0 for none).
+fn slowest(cs: &Curves, family: &str) -> f64 {
+    pts(cs, family).iter().map(|p| p.0).fold(0.0, f64::max)
+}
+
+/// The equal-error, same-candidate-count and equal-time tables (Markdown).
 pub fn tables(rows: &[Row], frames: u32) -> String {
     let cs = curves(rows);
-    let pts = |f: &str| -> Vec<(f64, f64)> {
-        cs.iter()
-            .find(|(n, _)| n == f)
-            .map(|(_, v)| v.iter().map(|p| (p.1, p.2)).collect())
-            .unwrap_or_default()
-    };
+    let mut s = String::new();
+    equal_error(&mut s, &cs, frames);
+    same_candidates(&mut s, &cs, frames);
+    equal_time(&mut s, &cs, frames);
+    s
+}
+
+/// ms per frame to reach each relMSE target within the grid's range, against MC and RIS.
+fn equal_error(s: &mut String, cs: &Curves, frames: u32) {
     let (mut lo, mut hi) = (f64::MAX, 0.0f64);
-    for (_, v) in &cs {
+    for (_, v) in cs {
         for p in v {
             lo = lo.min(p.2);
             hi = hi.max(p.2);
@@ -93,7 +111,6 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         .into_iter()
         .filter(|t| *t >= lo && *t <= hi)
         .collect();
-    let mut s = String::new();
     let _ = writeln!(
         s,
         "Equal error: ms per frame to reach a relMSE (ReSTIR: at frame {frames}; log-log interpolation between \
@@ -105,31 +122,26 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
     }
     let _ = writeln!(s);
     let _ = writeln!(s, "|---|{}", "---:|---:|---:|".repeat(targets.len()));
-    for (family, _) in &cs {
+    for (family, _) in cs {
         let _ = write!(s, "| {family} |");
         for &t in &targets {
-            let me = time_to(&pts(family), t);
-            let mc = time_to(&pts("MC"), t);
-            let ris = time_to(&pts("RIS"), t);
+            let me = time_to(&pts(cs, family), t);
             let cell = |v: Option<f64>| v.map(|v| format!("{v:.1}")).unwrap_or("-".into());
             // A baseline that never reaches the target took at least its slowest point's
             // time: the speedup is then a lower bound.
-            let slowest = |f: &str| pts(f).iter().map(|p| p.0).fold(0.0, f64::max);
-            let ratio = |base: Option<f64>, f: &str| match (base, me) {
+            let ratio = |f: &str| match (time_to(&pts(cs, f), t), me) {
                 (Some(b), Some(m)) => format!("{:.1}x", b / m),
-                (None, Some(m)) if slowest(f) > 0.0 => format!(">{:.1}x", slowest(f) / m),
+                (None, Some(m)) if slowest(cs, f) > 0.0 => format!(">{:.1}x", slowest(cs, f) / m),
                 _ => "-".into(),
             };
-            let _ = write!(
-                s,
-                " {} | {} | {} |",
-                cell(me),
-                ratio(mc, "MC"),
-                ratio(ris, "RIS")
-            );
+            let _ = write!(s, " {} | {} | {} |", cell(me), ratio("MC"), ratio("RIS"));
         }
         let _ = writeln!(s);
     }
+}
+
+/// Each ReSTIR run against RIS with M = C averaged over K frames, at the run's relMSE.
+fn same_candidates(s: &mut String, cs: &Curves, frames: u32) {
     let _ = writeln!(
         s,
         "\nSame candidate count: each ReSTIR run (C candidates, relMSE at frame {frames}) against RIS with M = C, \
@@ -141,18 +153,22 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         "| method | C | ms per frame | relMSE | RIS M=C averaged, ms | ratio |"
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
-    for (family, c, ms, e) in restir_runs(&cs) {
-        let base = pts(&averaged_family(c));
-        let slowest = base.iter().map(|p| p.0).fold(0.0, f64::max);
-        let (t, ratio) = match time_to(&base, e) {
+    for (family, c, ms, e) in restir_runs(cs) {
+        let base = averaged_family(c);
+        let (t, ratio) = match time_to(&pts(cs, &base), e) {
             Some(t) => (format!("{t:.1}"), format!("{:.1}x", t / ms)),
-            None if slowest > 0.0 => ("-".into(), format!(">{:.1}x", slowest / ms)),
+            None if slowest(cs, &base) > 0.0 => {
+                ("-".into(), format!(">{:.1}x", slowest(cs, &base) / ms))
+            }
             None => ("-".into(), "-".into()),
         };
         let _ = writeln!(s, "| {family} | {c} | {ms:.1} | {e:.4} | {t} | {ratio} |");
     }
-    // Equal time at each ReSTIR run's own cost: ReSTIR's ms per frame hardly varies with
-    // C (its fixed passes dominate), so fixed budgets would rarely fall inside its range.
+}
+
+/// Equal time at each ReSTIR run's own cost: ReSTIR's ms per frame hardly varies with C
+/// (its fixed passes dominate), so fixed budgets would rarely fall inside its range.
+fn equal_time(s: &mut String, cs: &Curves, frames: u32) {
     let _ = writeln!(
         s,
         "\nEqual time: each ReSTIR run's relMSE at frame {frames} against what RIS and MC reach in the same ms per frame \
@@ -163,8 +179,8 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
         "| method | C | ms per frame | relMSE | RIS relMSE | ratio | MC relMSE | ratio |"
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
-    for (family, c, ms, e) in restir_runs(&cs) {
-        let at = |f: &str| interp(&pts(f), ms);
+    for (family, c, ms, e) in restir_runs(cs) {
+        let at = |f: &str| interp(&pts(cs, f), ms);
         let cell = |b: Option<f64>| match b {
             Some(b) => format!("{b:.4} | {:.1}x", b / e),
             None => "- | -".into(),
@@ -176,7 +192,6 @@ pub fn tables(rows: &[Row], frames: u32) -> String {
             cell(at("MC"))
         );
     }
-    s
 }
 
 /// sweep.csv, the tables (sweep.md) and the plots.

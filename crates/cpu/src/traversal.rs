@@ -183,6 +183,15 @@ fn prefetched(bvh: &CwBvh, prims: &[Primitive]) -> bool {
 
 /// `trace`'s body, inlined into both builds of it with everything it calls; `WIDE` (only
 /// from `trace_avx2`) tests nodes with `node_hits8`.
+///
+/// The loop is obvhs's `traverse!`, step for step: node groups (first child index, hit
+/// bits of inner children in the high byte by traversal order, the node's imask below)
+/// and primitive groups (first index, hit bits), the highest bit first. obvhs pops the
+/// stack in two places (at once where a node leaves no primitives to test, else after
+/// testing them, by way of an empty node step) and pushes a group only if it has children
+/// left; this loop pops in one, after the primitives, which gives the same order, and
+/// pushes every group, keeping it only if it has children left (an add, not a branch).
+/// One group a level; the scene loader keeps the tree at most BVH_STACK levels deep.
 #[inline(always)]
 fn trace_in<const WIDE: bool>(
     bvh: &CwBvh,
@@ -215,14 +224,7 @@ fn trace_in<const WIDE: bool>(
         }
         mask
     };
-    // obvhs's `traverse!` loop, step for step: node groups (first child index, hit bits of
-    // inner children in the high byte by traversal order, the node's imask below) and
-    // primitive groups (first index, hit bits), the highest bit first. obvhs pops the stack
-    // in two places (at once where a node leaves no primitives to test, else after testing
-    // them, by way of an empty node step) and pushes a group only if it has children left;
-    // this loop pops in one, after the primitives, which gives the same order, and pushes
-    // every group, keeping it only if it has children left (an add, not a branch). One
-    // group a level; the scene loader keeps the tree at most BVH_STACK levels deep.
+    // obvhs's `traverse!` loop, step for step (the doc comment above).
     let mut stack = [UVec2::ZERO; BVH_STACK as usize];
     let mut depth = 0;
     let mut current = UVec2::new(0, 0x8000_0000);

@@ -80,110 +80,152 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
+/// The data range of each axis (in log10 where the axis is logarithmic) and its mapping
+/// to pixels.
+struct Axes {
+    x: (f64, f64),
+    y: (f64, f64),
+    log_x: bool,
+    log_y: bool,
+}
+
+impl Axes {
+    fn px(&self, x: f64) -> f64 {
+        L as f64 + (x - self.x.0) / (self.x.1 - self.x.0) * (W - L - R) as f64
+    }
+    fn py(&self, y: f64) -> f64 {
+        T as f64 + (1.0 - (y - self.y.0) / (self.y.1 - self.y.0)) * (H - T - B) as f64
+    }
+    /// Whether a data point can be drawn (finite, and positive on a log axis).
+    fn shows(&self, (x, y): (f64, f64)) -> bool {
+        x.is_finite() && y.is_finite() && (!self.log_x || x > 0.0) && (!self.log_y || y > 0.0)
+    }
+    /// A data point in pixels.
+    fn at(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        (self.px(tx(x, self.log_x)), self.py(tx(y, self.log_y)))
+    }
+}
+
+fn tx(v: f64, log: bool) -> f64 {
+    if log {
+        v.log10()
+    } else {
+        v
+    }
+}
+
+/// Whole decades on a log axis, 5% margins on a linear one.
+fn pad(a: f64, b: f64, log: bool) -> (f64, f64) {
+    if log {
+        (a.floor(), b.ceil().max(a.floor() + 1.0))
+    } else {
+        let d = (b - a).max(1e-9) * 0.05;
+        (a - d, b + d)
+    }
+}
+
+/// Grid and ticks: decades on log axes, ten steps on linear ones.
+fn ticks((a, b): (f64, f64), log: bool) -> Vec<f64> {
+    if log {
+        (a as i64..=b as i64).map(|e| e as f64).collect()
+    } else {
+        (0..=10).map(|k| a + (b - a) * k as f64 / 10.0).collect()
+    }
+}
+
+const BLACK: [u8; 3] = [0, 0, 0];
+const GREY: [u8; 3] = [220, 220, 220];
+
 impl Plot {
     pub fn write_png(&self, path: &Path) -> Result<()> {
         let mut c = Canvas(vec![255u8; (W * H * 3) as usize]);
-        let tx = |v: f64, log: bool| if log { v.log10() } else { v };
+        let axes = self.axes();
+        self.draw_frame(&mut c, &axes);
+        for (k, s) in self.series.iter().enumerate() {
+            draw_series(&mut c, &axes, k, s);
+        }
+        crate::write_rgb8_png(path, W, H, &c.0)
+    }
+
+    /// The axes that hold every drawable point ([0, 1] each when there is none).
+    fn axes(&self) -> Axes {
+        let mut axes = Axes {
+            x: (f64::MAX, f64::MIN),
+            y: (f64::MAX, f64::MIN),
+            log_x: self.log_x,
+            log_y: self.log_y,
+        };
         let pts: Vec<(f64, f64)> = self
             .series
             .iter()
             .flat_map(|s| s.points.iter().copied())
-            .filter(|(x, y)| {
-                x.is_finite()
-                    && y.is_finite()
-                    && (!self.log_x || *x > 0.0)
-                    && (!self.log_y || *y > 0.0)
-            })
+            .filter(|&p| axes.shows(p))
             .map(|(x, y)| (tx(x, self.log_x), tx(y, self.log_y)))
             .collect();
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for (x, y) in &pts {
-            x0 = x0.min(*x);
-            x1 = x1.max(*x);
-            y0 = y0.min(*y);
-            y1 = y1.max(*y);
+            axes.x = (axes.x.0.min(*x), axes.x.1.max(*x));
+            axes.y = (axes.y.0.min(*y), axes.y.1.max(*y));
         }
         if pts.is_empty() {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+            (axes.x, axes.y) = ((0.0, 1.0), (0.0, 1.0));
         }
-        let pad = |a: f64, b: f64, log: bool| {
-            if log {
-                (a.floor(), b.ceil().max(a.floor() + 1.0))
-            } else {
-                let d = (b - a).max(1e-9) * 0.05;
-                (a - d, b + d)
-            }
-        };
-        (x0, x1) = pad(x0, x1, self.log_x);
-        (y0, y1) = pad(y0, y1, self.log_y);
-        let (pw, ph) = ((W - L - R) as f64, (H - T - B) as f64);
-        let px = |x: f64| L as f64 + (x - x0) / (x1 - x0) * pw;
-        let py = |y: f64| T as f64 + (1.0 - (y - y0) / (y1 - y0)) * ph;
-        let black = [0, 0, 0];
-        let grey = [220, 220, 220];
-        // Grid and ticks: decades on log axes, ten steps on linear ones.
-        let ticks = |a: f64, b: f64, log: bool| -> Vec<f64> {
-            if log {
-                (a as i64..=b as i64).map(|e| e as f64).collect()
-            } else {
-                (0..=10).map(|k| a + (b - a) * k as f64 / 10.0).collect()
-            }
-        };
-        for t in ticks(x0, x1, self.log_x) {
-            c.line((px(t), T as f64), (px(t), (H - B) as f64), grey);
+        axes.x = pad(axes.x.0, axes.x.1, self.log_x);
+        axes.y = pad(axes.y.0, axes.y.1, self.log_y);
+        axes
+    }
+
+    /// Grid, tick labels, the two axis lines, the title and the axis labels.
+    fn draw_frame(&self, c: &mut Canvas, a: &Axes) {
+        for t in ticks(a.x, self.log_x) {
+            c.line((a.px(t), T as f64), (a.px(t), (H - B) as f64), GREY);
             let v = if self.log_x {
                 10f64.powf(t)
             } else {
                 (t * 100.0).round() / 100.0
             };
-            c.text(px(t) as i64 - 12, (H - B + 8) as i64, &fmt_tick(v), black);
+            c.text(a.px(t) as i64 - 12, (H - B + 8) as i64, &fmt_tick(v), BLACK);
         }
-        for t in ticks(y0, y1, self.log_y) {
-            c.line((L as f64, py(t)), ((W - R) as f64, py(t)), grey);
+        for t in ticks(a.y, self.log_y) {
+            c.line((L as f64, a.py(t)), ((W - R) as f64, a.py(t)), GREY);
             let v = if self.log_y {
                 10f64.powf(t)
             } else {
                 (t * 1000.0).round() / 1000.0
             };
-            c.text(8, py(t) as i64 - 4, &fmt_tick(v), black);
+            c.text(8, a.py(t) as i64 - 4, &fmt_tick(v), BLACK);
         }
-        c.line((L as f64, T as f64), (L as f64, (H - B) as f64), black);
+        c.line((L as f64, T as f64), (L as f64, (H - B) as f64), BLACK);
         c.line(
             (L as f64, (H - B) as f64),
             ((W - R) as f64, (H - B) as f64),
-            black,
+            BLACK,
         );
-        c.text(L as i64, 12, &self.title, black);
-        c.text((L + 200) as i64, (H - 24) as i64, &self.x_label, black);
-        c.text(8, (T - 16) as i64, &self.y_label, black);
-        for (k, s) in self.series.iter().enumerate() {
-            let col = COLOURS[k % COLOURS.len()];
-            let mut prev: Option<(f64, f64)> = None;
-            for &(x, y) in &s.points {
-                if !(x.is_finite() && y.is_finite())
-                    || (self.log_x && x <= 0.0)
-                    || (self.log_y && y <= 0.0)
-                {
-                    continue;
-                }
-                let p = (px(tx(x, self.log_x)), py(tx(y, self.log_y)));
-                for d in -2..=2 {
-                    c.put(p.0 as i64 + d, p.1 as i64, col);
-                    c.put(p.0 as i64, p.1 as i64 + d, col);
-                }
-                if let Some(q) = prev {
-                    c.line(q, p, col);
-                }
-                prev = Some(p);
-            }
-            let ly = (T + 12 * k as u32) as i64;
-            c.line(
-                ((W - R + 10) as f64, ly as f64 + 4.0),
-                ((W - R + 26) as f64, ly as f64 + 4.0),
-                col,
-            );
-            c.text((W - R + 30) as i64, ly, &s.name, black);
-        }
-        crate::write_rgb8_png(path, W, H, &c.0)
+        c.text(L as i64, 12, &self.title, BLACK);
+        c.text((L + 200) as i64, (H - 24) as i64, &self.x_label, BLACK);
+        c.text(8, (T - 16) as i64, &self.y_label, BLACK);
     }
+}
+
+/// Series `k`: its points as crosses joined by lines, and its legend entry.
+fn draw_series(c: &mut Canvas, a: &Axes, k: usize, s: &Series) {
+    let col = COLOURS[k % COLOURS.len()];
+    let mut prev: Option<(f64, f64)> = None;
+    for &q in s.points.iter().filter(|&&q| a.shows(q)) {
+        let p = a.at(q);
+        for d in -2..=2 {
+            c.put(p.0 as i64 + d, p.1 as i64, col);
+            c.put(p.0 as i64, p.1 as i64 + d, col);
+        }
+        if let Some(q) = prev {
+            c.line(q, p, col);
+        }
+        prev = Some(p);
+    }
+    let ly = (T + 12 * k as u32) as i64;
+    c.line(
+        ((W - R + 10) as f64, ly as f64 + 4.0),
+        ((W - R + 26) as f64, ly as f64 + 4.0),
+        col,
+    );
+    c.text((W - R + 30) as i64, ly, &s.name, BLACK);
 }

@@ -59,6 +59,59 @@ impl Buffers {
     }
 }
 
+/// A scene row held in texel rows (at least the table's, more if the data needs them).
+fn scene_texture(
+    ctx: &GpuContext,
+    label: &str,
+    r: &Resource,
+    s: &Sizes,
+    data: &[u8],
+) -> wgpu::Texture {
+    let rows = r
+        .texel_rows(s)
+        .max(data.len().div_ceil(16 * TEXEL_ROW as usize) as u64);
+    let t = texels::texture(&ctx.device, label, rows);
+    texels::write(ctx, &t, data);
+    t
+}
+
+/// A scene row's storage buffer, holding `data`.
+fn scene_buffer(
+    ctx: &GpuContext,
+    label: &str,
+    r: &Resource,
+    s: &Sizes,
+    data: &[u8],
+) -> wgpu::Buffer {
+    // Sized for the largest frame of an animation (`Sizes`); a binding cannot be empty:
+    // an empty list gets one zeroed element.
+    let b = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: r.bytes(s).max(r.elem_bytes).max(data.len() as u64),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    ctx.queue.write_buffer(&b, 0, data);
+    b
+}
+
+/// One uniform buffer of pass uniforms for each spatial iteration.
+fn iteration_uniforms(device: &wgpu::Device, label: &str) -> Vec<wgpu::Buffer> {
+    (0..MAX_SPATIAL_ITERATIONS)
+        .map(|it| {
+            let params = PassUniforms {
+                iteration: it,
+                ..Default::default()
+            };
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+        })
+        .collect()
+}
+
 /// The scene's data for a scene row, or None for a frame row.
 fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
     Some(match r.name {
@@ -80,8 +133,9 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
 impl Buffers {
     pub fn new(ctx: &GpuContext, scene: &Scene, s: &Sizes) -> Result<Buffers> {
         let device = &ctx.device;
-        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-        let frame_storage = storage | wgpu::BufferUsages::COPY_SRC;
+        let frame_storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         let create = |label: String, r: &Resource, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -99,24 +153,10 @@ impl Buffers {
             let label = format!("restir.{}", r.name);
             match (r.backing, scene_data(scene, r)) {
                 (Backing::Own, Some(data)) if r.access == Access::Texels => {
-                    let rows = r
-                        .texel_rows(s)
-                        .max(data.len().div_ceil(16 * TEXEL_ROW as usize) as u64);
-                    let t = texels::texture(device, &label, rows);
-                    texels::write(ctx, &t, data);
-                    textures.insert(r.name, t);
+                    textures.insert(r.name, scene_texture(ctx, &label, r, s, data));
                 }
                 (Backing::Own, Some(data)) => {
-                    // Sized for the largest frame of an animation (`Sizes`); a binding
-                    // cannot be empty: an empty list gets one zeroed element.
-                    let b = device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(&label),
-                        size: r.bytes(s).max(r.elem_bytes).max(data.len() as u64),
-                        usage: storage,
-                        mapped_at_creation: false,
-                    });
-                    ctx.queue.write_buffer(&b, 0, data);
-                    own.insert(r.name, b);
+                    own.insert(r.name, scene_buffer(ctx, &label, r, s, data));
                 }
                 (Backing::Own, None) => {
                     let usage = if r.access == Access::Uniform {
@@ -142,20 +182,7 @@ impl Buffers {
                         slots.push(create(format!("restir.reservoirs_{k}"), r, frame_storage));
                     }
                 }
-                (Backing::PerIteration, _) => {
-                    for it in 0..MAX_SPATIAL_ITERATIONS {
-                        let params = PassUniforms {
-                            iteration: it,
-                            ..Default::default()
-                        };
-                        let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some(&label),
-                            contents: bytemuck::bytes_of(&params),
-                            usage: wgpu::BufferUsages::UNIFORM,
-                        });
-                        per_iteration.push(b);
-                    }
-                }
+                (Backing::PerIteration, _) => per_iteration = iteration_uniforms(device, &label),
                 // The partners of the pairs above.
                 (Backing::GbufferPrevious | Backing::SlotOut, _) => {}
             }

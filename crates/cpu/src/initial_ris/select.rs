@@ -120,7 +120,23 @@ fn select_avx2(lights: &Lights, key: u32) -> (u32, f32, f32) {
         tail |= mask(_mm256_and_si256(lit, deep));
     }
     let lanes = if n >= 32 { u32::MAX } else { (1u32 << n) - 1 };
-    let (mut kept, mut tail) = (kept & lanes, tail & lanes);
+    let kept = settle_deep_trials(kept & lanes, tail & lanes, (&w, &before, &sum), key);
+    if kept == 0 {
+        return (NO_LIGHT, 0.0, s);
+    }
+    let y = 31 - kept.leading_zeros();
+    (y, ph[y as usize], s)
+}
+
+/// The lights whose trial the 8 lanes could not settle (`tail`: bernoulli needs its
+/// further words) trialled one by one with `replaces`, the plain path.
+#[cfg(target_arch = "x86_64")]
+fn settle_deep_trials(
+    mut kept: u32,
+    mut tail: u32,
+    (w, before, sum): (&[f32; 16], &[f32; 16], &[f32; 16]),
+    key: u32,
+) -> u32 {
     while tail != 0 {
         let l = tail.trailing_zeros() as usize;
         tail &= tail - 1;
@@ -129,11 +145,7 @@ fn select_avx2(lights: &Lights, key: u32) -> (u32, f32, f32) {
             kept |= 1 << l;
         }
     }
-    if kept == 0 {
-        return (NO_LIGHT, 0.0, s);
-    }
-    let y = 31 - kept.leading_zeros();
-    (y, ph[y as usize], s)
+    kept
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
