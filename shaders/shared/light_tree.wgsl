@@ -48,12 +48,12 @@ fn sample_tree(p: vec3<f32>, near: bool, key: u32) -> LightPick {
     var pmf = 1.0;
     var level = 0u;
     loop {
-        let n = light_tree[at];
+        let n = light_tree_at(at);
         if (n.child & LIGHT_TREE_LEAF) != 0u {
             return LightPick(n.child & ~LIGHT_TREE_LEAF, pmf);
         }
-        let t = tree_threshold(tree_weight(light_tree[n.child], p, near),
-                               tree_weight(light_tree[n.child + 1u], p, near));
+        let t = tree_threshold(tree_weight(light_tree_at(n.child), p, near),
+                               tree_weight(light_tree_at(n.child + 1u), p, near));
         if (rng_u32(key, level) >> 8u) < t {
             at = n.child;
             pmf *= f32(t) * (1.0 / 16777216.0);

@@ -150,7 +150,7 @@ pub const RESOURCES: [Resource; 23] = [
     row!("objects", 0, 8, Read, ObjectMotion, Objects, Own, "object-motion list"),
     // At most one entry per object; `frame.moved_count` of them hold.
     row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
-    row!("light_tree", 0, 10, Read, LightNode, LightTree, Own, "light tree"),
+    row!("light_tree", 0, 10, Texels, LightNode, LightTree, Own, "light tree"),
     // Read through `load_frame` into the private `frame` (`FRAME_COPY`).
     row!("frame_block", 1, 0, Uniform, FrameUniforms, Two, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
