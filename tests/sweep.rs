@@ -219,3 +219,42 @@ fn animated_sweep_measures_each_frame_against_its_own_reference() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--animated needs an animated scene"));
 }
+
+/// Every ReSTIR family of both grids sets the reuse and MIS its name says, whatever mode
+/// the command line gives (its default mode has no spatial reuse and pairwise MIS: the
+/// still grid's "unbiased" families once inherited pairwise MIS from it and its "pairwise
+/// both" family was temporal reuse alone).
+#[test]
+fn sweep_families_set_what_their_names_say() {
+    use restir_frame::{Mis, Settings};
+    for base in [Settings::default_mode(), Settings::default()] {
+        let grids = [
+            restir::sweep::methods(&base, 4),
+            restir::sweep::animated::methods(&base, 4),
+        ];
+        let mut checked = 0;
+        for m in grids
+            .iter()
+            .flatten()
+            .filter(|m| m.family.starts_with("ReSTIR"))
+        {
+            let words: Vec<&str> = m.family.split(' ').collect();
+            let s = &m.settings;
+            let (mode, reuse) = (words[1], words[2]);
+            assert_eq!(s.temporal, reuse != "spatial", "{}", m.name);
+            assert_eq!(s.spatial, reuse != "temporal", "{}", m.name);
+            assert_eq!(s.unbiased, mode != "biased", "{}", m.name);
+            if s.unbiased {
+                let mis = if mode == "pairwise" {
+                    Mis::Pairwise
+                } else {
+                    Mis::OneOverZ
+                };
+                assert_eq!(s.mis, mis, "{}", m.name);
+            }
+            assert_eq!(m.name, format!("{} C={}", m.family, s.candidates));
+            checked += 1;
+        }
+        assert_eq!(checked, 8 * 4 + 4 * 3, "families x candidate counts");
+    }
+}

@@ -127,55 +127,44 @@ fn baselines(ris: &Settings) -> Vec<Method> {
     out
 }
 
-/// ReSTIR biased and unbiased with spatial, temporal or both reuse, and pairwise MIS with
-/// both, at each candidate count, `frames` frames each.
+/// ReSTIR biased (1/M) and unbiased (1/Z) with spatial, temporal or both reuse, and
+/// pairwise MIS with both and with temporal reuse alone (the command line's default mode),
+/// at each candidate count, `frames` frames each. Every family sets its own reuse and MIS:
+/// the base is the command line's mode, which has neither spatial reuse nor 1/Z.
 fn restir_methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let reuses = [
+        ("spatial", false, true),
+        ("temporal", true, false),
+        ("both", true, true),
+    ];
+    let mut families = Vec::new();
+    for (mode, unbiased, mis) in [
+        ("biased", false, Mis::OneOverZ),
+        ("unbiased", true, Mis::OneOverZ),
+    ] {
+        families.extend(reuses.map(|(reuse, t, sp)| (mode, unbiased, mis, reuse, t, sp)));
+    }
+    families.push(("pairwise", true, Mis::Pairwise, "both", true, true));
+    families.push(("pairwise", true, Mis::Pairwise, "temporal", true, false));
     let mut out = Vec::new();
-    for unbiased in [false, true] {
-        for (reuse, temporal, spatial) in [
-            ("spatial", false, true),
-            ("temporal", true, false),
-            ("both", true, true),
-        ] {
-            for c in CANDIDATES {
-                let mode = if unbiased { "unbiased" } else { "biased" };
-                let s = Settings {
+    for (mode, unbiased, mis, reuse, temporal, spatial) in families {
+        for c in CANDIDATES {
+            out.push(Method {
+                name: format!("ReSTIR {mode} {reuse} C={c}"),
+                family: format!("ReSTIR {mode} {reuse}"),
+                param: c,
+                settings: Settings {
                     candidates: c,
                     temporal,
                     spatial,
                     unbiased,
+                    mis,
                     ..base.clone()
-                };
-                out.push(Method {
-                    name: format!("ReSTIR {mode} {reuse} C={c}"),
-                    family: format!("ReSTIR {mode} {reuse}"),
-                    param: c,
-                    settings: s,
-                    spp: 1,
-                    frames,
-                });
-            }
+                },
+                spp: 1,
+                frames,
+            });
         }
-    }
-    for c in CANDIDATES {
-        let s = Settings {
-            candidates: c,
-            unbiased: true,
-            mis: Mis::Pairwise,
-            ..base.clone()
-        };
-        let (family, name) = (
-            "ReSTIR pairwise both".to_string(),
-            format!("ReSTIR pairwise both C={c}"),
-        );
-        out.push(Method {
-            name,
-            family,
-            param: c,
-            settings: s,
-            spp: 1,
-            frames,
-        });
     }
     out
 }
