@@ -34,8 +34,9 @@ pub enum Command {
     Verify(VerifyArgs),
     /// Error against time over a grid of methods: plain Monte Carlo light sampling (1 to
     /// 256 spp), RIS alone (M = 1 to 8192, and M = C averaged over 1 to 64 frames), ReSTIR
-    /// biased and unbiased with spatial, temporal or both reuse at C = 1, 10, 50, 100
-    /// candidates, and pairwise MIS. Writes OUT/sweep.csv (every frame: time, relMSE, MSE,
+    /// biased (1/M) and unbiased (1/Z) with spatial, temporal or both reuse, and pairwise
+    /// MIS with both and with temporal reuse alone (the default mode), at C = 1, 10, 50,
+    /// 100 candidates. Writes OUT/sweep.csv (every frame: time, relMSE, MSE,
     /// SSIM), OUT/sweep.md (equal-error, same-candidate-count and equal-time tables) and
     /// PNG plots.
     Sweep(SweepArgs),
