@@ -324,10 +324,11 @@ fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
         points,
     };
     let [power, presampled] = [lights[0].clone(), lights[1].clone()];
-    for (file, what, series) in [
+    for (file, what, x_label, series) in [
         (
             "scaling_lights.png",
             "point lights (many_lights, 640x360)",
+            "point lights",
             vec![
                 series("power sampling", power),
                 series("presampled light tiles", presampled),
@@ -336,11 +337,13 @@ fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
         (
             "scaling_triangles.png",
             "triangles (height-field mesh, 640x360, presampled)",
+            "triangles",
             vec![series("biased, defaults", tris)],
         ),
         (
             "scaling_pixels.png",
             "pixels (seed scene, uniform)",
+            "pixels",
             vec![series("biased, defaults", pixels)],
         ),
     ] {
@@ -349,7 +352,7 @@ fn scaling(ctx: &GpuContext, frames: u32, axis: Option<String>) {
         }
         Plot {
             title: format!("frame ms against {what}"),
-            x_label: what.split(' ').next().unwrap().into(),
+            x_label: x_label.into(),
             y_label: "ms per frame".into(),
             log_x: true,
             log_y: true,

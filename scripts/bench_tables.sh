@@ -31,6 +31,10 @@ if what == "passes":
     for r in rows:
         if r["row"] not in names and (r["row"] == "frame (cpu twin)" or "cpu twin" not in r["row"]):
             names.append(r["row"])
+    # Passes in frame order (a pass only some cases run first appears in a later case).
+    order = ["gbuffer", "presample_lights", "initial_ris", "visibility", "temporal_reuse",
+             "spatial_reuse", "shade", "frame (gpu)", "frame (cpu twin)"]
+    names.sort(key=lambda n: order.index(n) if n in order else len(order))
     cell = {(r["scene"], r["light_sampler"], r["mode"], r["row"]): r for r in rows}
     head = " | ".join(f"{s} {w} {m}" if s != "seed_checker" else f"seed {m}" for s, w, m in cols)
     print(f"| pass | {head} |")

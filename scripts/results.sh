@@ -19,6 +19,8 @@ declare -A cmd=(
     [sky_cost]="scripts/sky_cost.sh 8"
     [bench_passes]="scripts/bench_tables.sh passes"
     [bench_scaling]="scripts/bench_tables.sh scaling"
+    [accumulate]="scripts/accumulate.sh"
+    [bias_table]="scripts/bias_table.sh"
     [motion_artefacts]="scripts/motion_artefacts.sh"
     [area_lights]="scripts/area_lights.sh"
     [sweep_seed]="scripts/sweep.sh seed"
@@ -34,9 +36,10 @@ declare -A cmd=(
 )
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
 order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
-    bench_passes bench_scaling motion_artefacts area_lights sweep_seed sweep_many_lights
-    sweep_many_emitters sweep_many_moving sweep_many_moving_boost mitsuba_cornell mitsuba_seed
-    mitsuba_many_emitters mitsuba_motion_camera mitsuba_motion_emitter)
+    accumulate bias_table bench_passes bench_scaling motion_artefacts area_lights sweep_seed
+    sweep_many_lights sweep_many_emitters sweep_many_moving sweep_many_moving_boost
+    mitsuba_cornell mitsuba_seed mitsuba_many_emitters mitsuba_motion_camera
+    mitsuba_motion_emitter)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

@@ -29,7 +29,10 @@ echo "restir sweep $args --out $out" >&2
 # shellcheck disable=SC2086
 target/release/restir sweep $args --out "$out" >&2
 cat "$out/sweep.md"
-cp "$out/sweep_relmse_vs_ms.png" "docs/images/sweep_${name}_relmse_vs_ms.png"
+# An animated sweep draws error against frame, not against time.
+if [ -f "$out/sweep_relmse_vs_ms.png" ]; then
+    cp "$out/sweep_relmse_vs_ms.png" "docs/images/sweep_${name}_relmse_vs_ms.png"
+fi
 if [ "$name" = seed ]; then
     cp "$out/sweep_relmse_vs_candidates.png" docs/images/sweep_seed_relmse_vs_candidates.png
     cp "$out/sweep_ssim_vs_candidates.png" docs/images/sweep_seed_ssim_vs_candidates.png
