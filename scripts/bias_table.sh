@@ -15,9 +15,11 @@ settings=("--ris-only" "" "--spatial --no-temporal" "--spatial --no-temporal --s
 names=("\`--ris-only\`" "(none: temporal reuse alone)" "\`--spatial --no-temporal\` (n = 1)"
     "\`--spatial --no-temporal --spatial-iterations 3\`" "\`--spatial\` (both)")
 cell() {
-    python3 -c 'import json, sys
+    python3 - "$1/verify.json" <<'PY'
+import json, sys
 r = json.load(open(sys.argv[1]))
-print(f"{r[\"energy_ratio\"]:.4f} +- {r[\"energy_ratio_se\"]:.4f} ({r[\"verdict\"]})")' "$1/verify.json"
+print(f"{r['energy_ratio']:.4f} +- {r['energy_ratio_se']:.4f} ({r['verdict']})")
+PY
 }
 echo "| SETTING (with \`--biased\`) | seed scene energy | bias_edges energy |"
 echo "|---|---:|---:|"
