@@ -188,6 +188,36 @@ fn bad_options_exit_2() {
     }
 }
 
+/// --disocclusion-neighbors without --spatial (the default mode has none) would change
+/// nothing: the run says so, and says nothing once spatial reuse is on.
+#[test]
+fn a_boost_without_spatial_reuse_is_noticed() {
+    let dir = tmp("boost_notice");
+    let file = dir.join("tiny.toml");
+    std::fs::write(&file, common::TINY).unwrap();
+    let notice = "--disocclusion-neighbors acts in spatial reuse only";
+    for (extra, expected) in [(&[][..], true), (&["--spatial"][..], false)] {
+        let out = dir.join("out");
+        let mut args = vec![
+            "--scene",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--frames",
+            "1",
+            "--backend",
+            "cpu",
+            "--disocclusion-neighbors",
+            "8",
+        ];
+        args.extend(extra);
+        let o = restir(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {err}");
+        assert_eq!(err.contains(notice), expected, "{args:?}: {err}");
+    }
+}
+
 fn check_outputs(out: &Path, w: u32, h: u32) -> serde_json::Value {
     let png = image::open(out.join("final.png")).expect("final.png opens");
     assert_eq!((png.width(), png.height()), (w, h));

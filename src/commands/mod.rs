@@ -36,6 +36,13 @@ pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
     for line in &scene.notes {
         eprintln!("{line}");
     }
+    if settings.disocclusion_neighbors > 0 && !settings.spatial {
+        // The boost sets how many neighbours spatial reuse takes; without it there are none.
+        eprintln!(
+            "notice: --disocclusion-neighbors acts in spatial reuse only: add --spatial \
+             (sweep applies it to its spatial families)"
+        );
+    }
     if scene.primitives.is_empty() {
         eprintln!(
             "notice: {} has no geometry: the image is black",
