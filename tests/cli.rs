@@ -5,6 +5,23 @@ mod common;
 use common::{restir, tmp};
 use std::path::Path;
 
+/// One frame of `file` on the CPU twin into `out`, with `extra` arguments.
+fn one_cpu_frame(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let (file, out) = (file.to_str().unwrap(), out.to_str().unwrap());
+    let mut args = vec![
+        "--scene",
+        file,
+        "--out",
+        out,
+        "--frames",
+        "1",
+        "--backend",
+        "cpu",
+    ];
+    args.extend(extra);
+    restir(&args)
+}
+
 /// Writes a broken copy of the tiny scene, runs it, and checks the error.
 fn bad_scene(name: &str, from: &str, to: &str, field: &str, value: &str) {
     let dir = tmp(name);
@@ -13,16 +30,7 @@ fn bad_scene(name: &str, from: &str, to: &str, field: &str, value: &str) {
     let file = dir.join(format!("{name}.toml"));
     std::fs::write(&file, text).unwrap();
     let out = dir.join("out");
-    let o = restir(&[
-        "--scene",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--frames",
-        "1",
-        "--backend",
-        "cpu",
-    ]);
+    let o = one_cpu_frame(&file, &out, &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(
         o.status.code(),
@@ -196,22 +204,9 @@ fn a_boost_without_spatial_reuse_is_noticed() {
     let file = dir.join("tiny.toml");
     std::fs::write(&file, common::TINY).unwrap();
     let notice = "--disocclusion-neighbors acts in spatial reuse only";
-    for (extra, expected) in [(&[][..], true), (&["--spatial"][..], false)] {
-        let out = dir.join("out");
-        let mut args = vec![
-            "--scene",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--frames",
-            "1",
-            "--backend",
-            "cpu",
-            "--disocclusion-neighbors",
-            "8",
-        ];
-        args.extend(extra);
-        let o = restir(&args);
+    for (spatial, expected) in [(&[][..], true), (&["--spatial"][..], false)] {
+        let args = [&["--disocclusion-neighbors", "8"][..], spatial].concat();
+        let o = one_cpu_frame(&file, &dir.join("out"), &args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{args:?}: {err}");
         assert_eq!(err.contains(notice), expected, "{args:?}: {err}");
