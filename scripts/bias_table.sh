@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The biased 1/M mode's energy per reuse setting: `restir verify --biased --runs 32
-# --frames 8 --seed 100 SETTING` on the seed scene at 200x150 (radius 7.5: the default 30
+# --max-runs 32 --frames 8 --seed 100 SETTING` (no runs added: it fails) on the seed scene at 200x150 (radius 7.5: the default 30
 # scaled to a quarter of the film) and on scenes/bias_edges.toml (radius 4), lavapipe.
 # Prints energy ratio +- standard error and the verdict. About 6 minutes on 2 cores.
 #   scripts/bias_table.sh
@@ -25,11 +25,11 @@ echo "| SETTING (with \`--biased\`) | seed scene energy | bias_edges energy |"
 echo "|---|---:|---:|"
 for k in "${!settings[@]}"; do
     # shellcheck disable=SC2086
-    target/release/restir verify --biased --runs 32 --frames 8 --seed 100 ${settings[$k]} \
+    target/release/restir verify --biased --runs 32 --max-runs 32 --frames 8 --seed 100 ${settings[$k]} \
         --scene scenes/seed_checker.toml --size 200x150 --spatial-radius 7.5 \
         --out "$out/seed_$k" >/dev/null 2>&1 || true
     # shellcheck disable=SC2086
-    target/release/restir verify --biased --runs 32 --frames 8 --seed 100 ${settings[$k]} \
+    target/release/restir verify --biased --runs 32 --max-runs 32 --frames 8 --seed 100 ${settings[$k]} \
         --scene scenes/bias_edges.toml --spatial-radius 4 --out "$out/edges_$k" >/dev/null 2>&1 || true
     echo "| ${names[$k]} | $(cell "$out/seed_$k") | $(cell "$out/edges_$k") |"
 done

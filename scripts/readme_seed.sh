@@ -44,7 +44,7 @@ echo
 echo "bias table, seed column (200x150, radius 7.5, 32 runs x 8 frames, seed 100):"
 for s in "--ris-only" "" "--spatial --no-temporal" "--spatial --no-temporal --spatial-iterations 3" "--spatial"; do
     # shellcheck disable=SC2086
-    "$bin" verify --biased --runs 32 --frames 8 --seed 100 $s --scene scenes/seed_checker.toml \
+    "$bin" verify --biased --runs 32 --max-runs 32 --frames 8 --seed 100 $s --scene scenes/seed_checker.toml \
         --size 200x150 --spatial-radius 7.5 --out "$out/bias" >"$out/bias.txt" || true
     echo "${s:-(temporal only, the default)}: $(grep -m1 '^energy ratio' "$out/bias.txt") $(grep '^verdict' "$out/bias.txt")"
 done

@@ -185,6 +185,24 @@ fn bad_options_exit_2() {
         ],
         &["--spatial-neighbors", "33", "--backend", "cpu"],
         &["--candidates", "16777217", "--backend", "cpu"],
+        &[
+            "verify",
+            "--runs",
+            "32",
+            "--max-runs",
+            "16",
+            "--backend",
+            "cpu",
+        ],
+        &[
+            "verify",
+            "--max-runs",
+            "64",
+            "--shard",
+            "0/2",
+            "--backend",
+            "cpu",
+        ],
     ] {
         let o = restir(args);
         assert_eq!(
@@ -349,7 +367,14 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap())
                 .unwrap();
-        assert_eq!(report["runs"], 16);
+        // A failing check adds runs, doubling them, up to 8 x --runs.
+        let (runs, failed_at) = match code {
+            0 => (16, serde_json::json!([])),
+            _ => (128, serde_json::json!([16, 32, 64])),
+        };
+        assert_eq!(report["runs"], runs);
+        assert_eq!(report["failed_at_runs"], failed_at);
+        assert_eq!(stdout.contains("FAIL at 16 runs"), code != 0, "{stdout}");
         assert!(report["rule"].as_str().unwrap().starts_with("PASS iff"));
         for f in ["verify_error.png", "verify_z.png", "verify_mean.exr"] {
             assert!(out.join(f).exists(), "{f} missing");

@@ -7,7 +7,7 @@ mod common;
 use common::hard::*;
 use common::*;
 use restir::render::Renderer;
-use restir::verify::verify;
+use restir::verify::{verify, Runs};
 use restir_frame::*;
 use restir_gpu::{GpuRenderer, StateTransfer};
 
@@ -63,7 +63,7 @@ fn image_sizes_off_the_workgroup_grid() {
     let scene = scene("scenes/hard/odd_size.toml");
     let s = unbiased(1);
     let mut r = Renderer::new(Some(&ctx), &scene, 1, 1).unwrap();
-    let rep = verify(&mut r, &scene, &s, 32, 4, (1, 1), |_| {})
+    let rep = verify(&mut r, &scene, &s, Runs::from(32), 4, (1, 1), |_, _| {})
         .unwrap()
         .report;
     assert_eq!(rep.verdict, "PASS", "1x1: {:?}", rep.reasons);
@@ -183,7 +183,7 @@ fn a_thousand_frames_of_temporal_reuse() {
     let cpu = cpu_frames(&scene, &s, w, h, 1000);
     agree("after 1000 frames", &got.image, &cpu.image, 0.95);
     let mut r = Renderer::new(None, &scene, w, h).unwrap();
-    let rep = verify(&mut r, &scene, &s, 16, 1000, (w, h), |_| {})
+    let rep = verify(&mut r, &scene, &s, Runs::from(16), 1000, (w, h), |_, _| {})
         .unwrap()
         .report;
     assert_eq!(rep.verdict, "PASS", "{:?}", rep.reasons);

@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use restir::render::Renderer;
-use restir::verify::verify_frames;
+use restir::verify::{verify_frames, Runs};
 use restir_frame::*;
 
 // Small images, many runs: 1/Z's heavy tails put 3 of 192 tiles past |z| = 4 now and then
@@ -12,7 +12,7 @@ use restir_frame::*;
 const SIZE: (u32, u32) = (32, 24);
 
 /// Verdicts of every frame of `frames`, on the CPU twin (many runs of whole sequences).
-fn verdicts(file: &str, s: &Settings, runs: u32, frames: u32) -> Vec<String> {
+fn verdicts(file: &str, s: &Settings, runs: Runs, frames: u32) -> Vec<String> {
     verdicts_of(&scene(file), file, s, runs, frames)
 }
 
@@ -20,12 +20,12 @@ fn verdicts_of(
     scene: &restir_scene::Scene,
     file: &str,
     s: &Settings,
-    runs: u32,
+    runs: Runs,
     frames: u32,
 ) -> Vec<String> {
     let mut r = Renderer::new(None, scene, SIZE.0, SIZE.1).unwrap();
     let all: Vec<u32> = (0..frames).collect();
-    verify_frames(&mut r, scene, s, runs, frames, SIZE, &all, |_| {})
+    verify_frames(&mut r, scene, s, runs, frames, SIZE, &all, |_, _| {})
         .unwrap()
         .into_iter()
         .map(|o| {
@@ -54,21 +54,21 @@ fn unbiased() -> Settings {
     }
 }
 
-/// Every frame passes, or passes at a second, independent set of runs (seeds a million on):
-/// 1/Z's heavy tails fail a frame by chance (14 of 76 sequences, CHANGELOG.md 2026-12-17),
-/// a bias at both. The level is squared, the power nearly kept (0.99 -> 0.98).
+/// Every frame passes, at `runs` runs or, where a frame fails, at twice as many (verify's
+/// rule with --max-runs 2 x --runs: 1/Z's heavy tails fail a frame by chance, 14 of 76
+/// sequences at one count, CHANGELOG.md 2026-12-17; a bias at both).
 fn all_pass(file: &str, s: &Settings, runs: u32) {
     let frames = scene(file).frames().unwrap();
-    let failing = |seed| -> Vec<usize> {
-        let v = verdicts(file, &Settings { seed, ..s.clone() }, runs, frames);
-        (1..=v.len()).filter(|&f| v[f - 1] != "PASS").collect()
-    };
-    let mut both = failing(s.seed);
-    if !both.is_empty() {
-        let again = failing(s.seed + 1_000_000);
-        both.retain(|f| again.contains(f));
+    let v = verdicts(file, s, up_to_twice(runs), frames);
+    let failing: Vec<usize> = (1..=v.len()).filter(|&f| v[f - 1] != "PASS").collect();
+    assert!(failing.is_empty(), "{file} {s:?}: frames {failing:?} fail");
+}
+
+fn up_to_twice(runs: u32) -> Runs {
+    Runs {
+        first: runs,
+        most: 2 * runs,
     }
-    assert!(both.is_empty(), "{file} {s:?}: frames {both:?} fail twice");
 }
 
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
@@ -202,7 +202,8 @@ fn motion_defects_fail() {
                 defect,
                 ..unbiased()
             },
-            128,
+            // Exactly 128: a bias fails at every count, and more would only cost.
+            Runs::exactly(128),
             16,
         );
         let failing = v.iter().filter(|v| *v != "PASS").count();
@@ -268,7 +269,7 @@ fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
         mis: Mis::Pairwise,
         ..unbiased()
     };
-    let v = verdicts_of(&b, "moving_lights in file order", &s, 384, 16);
+    let v = verdicts_of(&b, "moving_lights in file order", &s, up_to_twice(384), 16);
     assert!(v.iter().all(|v| v == "PASS"), "in file order: {v:?}");
 }
 

@@ -48,7 +48,9 @@ fn same_files(one: &Path, merged: &Path) {
 }
 
 fn verify_args<'a>(scene: &'a str, size: &'a str, runs: &'a str, out: &'a str) -> Vec<&'a str> {
+    // --max-runs = --runs: one process would add runs to a failing check, shards cannot.
     let mut a = vec!["verify", "--scene", scene, "--size", size, "--runs", runs];
+    a.extend(["--max-runs", runs]);
     a.extend(["--backend", "cpu", "--unbiased", "--out", out]);
     a
 }

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use restir::render::Renderer;
-use restir::verify::{verify, VerifyReport};
+use restir::verify::{verify, Runs, VerifyReport};
 use restir_frame::*;
 
 const RUNS: u32 = 32;
@@ -20,6 +20,7 @@ fn run(
     run_k(ctx, file, size, s, frames, RUNS)
 }
 
+/// verify as the command runs it: `runs` runs, and up to 8 times as many while it fails.
 fn run_k(
     ctx: Option<&restir_gpu::GpuContext>,
     file: &str,
@@ -28,13 +29,24 @@ fn run_k(
     frames: u32,
     runs: u32,
 ) -> VerifyReport {
+    run_runs(ctx, file, size, s, frames, Runs::from(runs))
+}
+
+fn run_runs(
+    ctx: Option<&restir_gpu::GpuContext>,
+    file: &str,
+    size: (u32, u32),
+    s: &Settings,
+    frames: u32,
+    runs: Runs,
+) -> VerifyReport {
     let scene = scene(file);
     let mut r = Renderer::new(ctx, &scene, size.0, size.1).unwrap();
-    let out = verify(&mut r, &scene, s, runs, frames, size, |_| {}).unwrap();
+    let out = verify(&mut r, &scene, s, runs, frames, size, |_, _| {}).unwrap();
     let rep = out.report;
     eprintln!(
-        "{file} {:?} {frames} frames: energy {:.5} +- {:.5}, tiles |z|>4 {:.2}%, pixels |z|>4 {:.3}% -> {}",
-        s, rep.energy_ratio, rep.energy_ratio_se, 100.0 * rep.tile_z_above_4, 100.0 * rep.z_above_4, rep.verdict
+        "{file} {:?} {frames} frames: energy {:.5} +- {:.5}, tiles |z|>4 {:.2}%, max tile |z| {:.1}, pixels |z|>4 {:.3}% -> {} at {} runs (failed at {:?})",
+        s, rep.energy_ratio, rep.energy_ratio_se, 100.0 * rep.tile_z_above_4, rep.tile_z_max_abs, 100.0 * rep.z_above_4, rep.verdict, rep.runs, rep.failed_at_runs
     );
     rep
 }
@@ -290,18 +302,50 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
         "block power {}",
         rep.detectable_block_bias
     );
+    // Up to twice the runs, not eight times: a bias whose z passes the limit at 176 runs
+    // has about 1.4 times that z at 352, and the full default would cost a minute here
+    // (the tests below take it).
     for defect in [Defect::ScaleImage, Defect::ScaleRegion] {
-        let rep = run_k(
-            None,
-            file,
-            (96, 72),
-            &Settings {
-                defect,
-                ..s.clone()
-            },
-            2,
-            176,
-        );
+        let s = Settings {
+            defect,
+            ..s.clone()
+        };
+        let runs = Runs {
+            first: 176,
+            most: 352,
+        };
+        let rep = run_runs(None, file, (96, 72), &s, 2, runs);
         assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
+        assert_eq!(rep.failed_at_runs, [176]);
     }
+}
+
+/// Three 4x4 tiles scaled by 1.2 (a bias in 0.7% of the image, too little for the blocks
+/// and the energy) fail by the tile limit alone: the rule before 2026-12-24, which let
+/// max(2, 1%) tiles pass |z| 4 whatever their z, passed them at |z| 20. Light from one
+/// side of the Cornell box's emitter scaled by 1.05 fails too. Both at the command's
+/// default runs (32, and up to 256 while failing).
+#[test]
+fn a_few_scaled_tiles_and_one_side_of_an_emitter_fail() {
+    let s = Settings {
+        unbiased: true,
+        spatial_radius: 4.0,
+        defect: Defect::ScaleTiles,
+        ..Settings::default()
+    };
+    let rep = run_k(None, "scenes/seed_checker.toml", (96, 72), &s, 4, RUNS);
+    assert_eq!(rep.verdict, "FAIL", "three scaled tiles passed verify");
+    assert_eq!(rep.failed_at_runs, [32, 64, 128]);
+    assert!(
+        rep.reasons.len() == 1 && rep.reasons[0].starts_with("tile ("),
+        "the tile limit alone should fail them: {:?}",
+        rep.reasons
+    );
+    let s = Settings {
+        defect: Defect::EmitterSide,
+        spatial_radius: 2.0,
+        ..s
+    };
+    let rep = run_k(None, "scenes/cornell_box.toml", (48, 48), &s, 4, RUNS);
+    assert_eq!(rep.verdict, "FAIL", "one side of an emitter passed verify");
 }

@@ -10,10 +10,13 @@ use anyhow::Result;
 use restir::render::Renderer;
 use restir::shard::Manifest;
 use restir::verify::shard::VerifyMeta;
-use restir::verify::{Checked, FrameCheck, Sums, VerifyOutput, VerifyReport, Work, BLOCK_RUNS};
+use restir::verify::{
+    Checked, FrameCheck, Runs, Sums, VerifyOutput, VerifyReport, Work, BLOCK_RUNS,
+};
 use std::process::ExitCode;
 
 pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
+    check_max_runs(&args)?;
     let (scene, settings) = prepare(&args.scene, &args.mode)?;
     let staged = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
@@ -50,44 +53,92 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         animated,
     };
     let adapter = adapter_of(&ctx);
+    let part = args.shard.map_or(0..blocks, |s| s.part(blocks));
+    let check = meta.checked.check.clone();
     let work = Work {
         settings: &settings,
-        runs: args.runs,
+        runs: part.start * BLOCK_RUNS..(part.end * BLOCK_RUNS).min(args.runs),
         frames,
-        check: &meta.checked.check,
-        blocks: args.shard.map_or(0..blocks, |s| s.part(blocks)),
+        check: &check,
     };
     let checks = restir::verify::frame_checks(&scene, &settings, (width, height), work.check);
-    let runs = work.blocks.start * BLOCK_RUNS..(work.blocks.end * BLOCK_RUNS).min(args.runs);
-    let progress = Progress::new(runs.len(), "runs");
+    let Some(shard) = args.shard else {
+        let most = args.max_runs.unwrap_or(Runs::from(args.runs).most);
+        let outs = check_all(&mut renderer, &scene, (&work, most), (&meta, &checks))?;
+        return conclude(staged, &meta, &adapter, &outs);
+    };
+    let progress = Progress::new(work.runs.len(), "runs");
     let mut kept: Vec<Vec<Sums>> = Vec::new();
-    let mut totals: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
-    let sharded = args.shard.is_some();
+    let first = work.runs.start;
     restir::verify::render_blocks(
         &mut renderer,
         &scene,
         &work,
         &checks,
-        |r| progress.set(r as usize),
-        |k, b| match sharded {
-            true if k == 0 => kept.push(vec![b]),
-            true => kept.last_mut().expect("a block").push(b),
-            false => totals[k].combine(&b),
+        |r| progress.set((r - first) as usize),
+        |k, b| match k {
+            0 => kept.push(vec![b]),
+            _ => kept.last_mut().expect("a block").push(b),
         },
     )?;
     progress.finish();
-    if let Some(shard) = args.shard {
-        let m = Manifest {
-            command: "verify".into(),
-            shard,
-            version: env!("CARGO_PKG_VERSION").into(),
-            adapter,
-            meta,
-        };
-        return write_shard(staged, &m, (&checks, &kept), runs, &args.out);
+    let m = Manifest {
+        command: "verify".into(),
+        shard,
+        version: env!("CARGO_PKG_VERSION").into(),
+        adapter,
+        meta,
+    };
+    write_shard(staged, &m, (&checks, &kept), work.runs.clone(), &args.out)
+}
+
+/// The whole check in this process, runs added while it fails (up to `most`), with a bar
+/// per count and a line at each count that failed.
+fn check_all(
+    renderer: &mut Renderer,
+    scene: &restir_scene::Scene,
+    (work, most): (&Work, u32),
+    (meta, checks): (&VerifyMeta, &[FrameCheck]),
+) -> Result<Vec<VerifyOutput>> {
+    // The runs of the count being checked: from..at.
+    let (mut from, mut at) = (0, work.runs.end);
+    let mut progress = Progress::new(at as usize, "runs");
+    let outs = restir::verify::check_runs(
+        renderer,
+        scene,
+        (work, most),
+        (&meta.checked, checks),
+        |done, target| {
+            if target != at {
+                progress.finish();
+                println!("FAIL at {at} runs: checking again at {target} (the {at} kept)");
+                (from, at) = (at, target);
+                progress = Progress::new((at - from) as usize, "runs");
+            }
+            progress.set((done - from) as usize);
+        },
+    )?;
+    progress.finish();
+    Ok(outs)
+}
+
+/// `--max-runs`: at least `--runs`, and with `--shard` only `--runs` itself.
+fn check_max_runs(args: &VerifyArgs) -> Result<()> {
+    if let (Some(_), Some(m)) = (args.shard, args.max_runs.filter(|&m| m != args.runs)) {
+        return Err(UsageError(format!(
+            "--max-runs {m} with --shard: a sharded check takes exactly --runs (merge the \
+             shards, and shard again with more runs if it fails)"
+        ))
+        .into());
     }
-    let outs = restir::verify::outputs(&meta.checked, &checks, &totals);
-    conclude(staged, &meta, &adapter, &outs)
+    if let Some(m) = args.max_runs.filter(|&m| m < args.runs) {
+        return Err(UsageError(format!(
+            "--max-runs {m} is below --runs {}: a check adds runs, never drops them",
+            args.runs
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// A shard's folder: its runs' sums and references, for `restir merge`.
@@ -123,8 +174,12 @@ pub fn conclude(
     let animated = meta.animated;
     println!(
         "{} {}x{}, {} runs x {} frames on {}",
-        meta.checked.scene, meta.width, meta.height, meta.runs, meta.frames, adapter
+        meta.checked.scene, meta.width, meta.height, outs[0].report.runs, meta.frames, adapter
     );
+    let failed_at = &outs[0].report.failed_at_runs;
+    if !failed_at.is_empty() {
+        println!("(it failed at {failed_at:?} runs, and runs were added)");
+    }
     let failing: Vec<u32> = outs
         .iter()
         .filter(|o| o.report.verdict != "PASS")
@@ -197,17 +252,19 @@ fn print_detail(r: &VerifyReport) {
         r.block_z_max_abs
     );
     println!(
-        "tile z-scores    |z| > 4: {:.2}% of {} tiles, mean z {:.3}, max |z| {:.2}",
+        "tile z-scores    |z| > 4: {:.2}% of {} tiles, mean z {:.3}, max |z| {:.2} (luminance; no tile may pass {:.2})",
         100.0 * r.tile_z_above_4,
         r.tiles,
         r.tile_z_mean,
-        r.tile_z_max_abs
+        r.tile_z_max_abs,
+        r.tile_z_limit
     );
     println!("relMSE of mean   {:.6}", r.rel_mse_of_mean);
     println!(
-        "power            detects with 99% probability a uniform bias of {:.3}% and one of {:.2}% in one block (1/16 of the image, median block)",
+        "power            detects with 99% probability a uniform bias of {:.3}%, one of {:.2}% in one block (1/16 of the image, median block) and one of {:.1}% in one 4x4 tile (median tile)",
         100.0 * r.detectable_uniform_bias,
-        100.0 * r.detectable_block_bias
+        100.0 * r.detectable_block_bias,
+        100.0 * r.detectable_tile_bias
     );
     println!("rule: {}", r.rule);
     for reason in &r.reasons {

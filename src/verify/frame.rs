@@ -85,7 +85,8 @@ impl FrameCheck {
         let runs = s.runs;
         let k = runs as f64;
         let pixels = self.pixel_stats(s, k);
-        let regions = region_stats([&self.image, &self.blocks, &self.tiles], s, k);
+        let tile_columns = self.w.div_ceil(TILE) as usize;
+        let regions = region_stats([&self.image, &self.blocks, &self.tiles], s, k, tile_columns);
         let mean_img: Vec<[f32; 4]> = s
             .rgb_sum
             .iter()
@@ -115,7 +116,8 @@ impl FrameCheck {
             ],
             block_z_max_abs: regions.block_z_max,
             detectable_uniform_bias: uniform_power(&ratio_se),
-            detectable_block_bias: block_power(&regions.block_rel_se()),
+            detectable_block_bias: region_power(BLOCK_Z, &regions.block_rel_se()),
+            detectable_tile_bias: region_power(regions.tile_z_limit, &regions.tile_rel_se),
             unlit_pixels: pixels.unlit,
             unlit_energy_share: pixels.unlit_energy_share,
             pixels: s.sum.len(),
@@ -130,11 +132,13 @@ impl FrameCheck {
             tile_z_above_4: regions.tile_frac,
             tile_z_mean: regions.tile_z_mean,
             tile_z_max_abs: regions.tile_z_max,
+            tile_z_limit: regions.tile_z_limit,
             rel_mse_of_mean: rel_mse,
             non_finite_pixels,
             verdict: verdict.into(),
             rule: RULE,
             reasons,
+            failed_at_runs: Vec::new(),
         };
         VerifyOutput {
             report,
@@ -225,6 +229,12 @@ struct RegionStats {
     tile_frac: f64,
     tile_z_mean: f64,
     tile_z_max: f64,
+    /// The |z| no tile may pass, and the worst tile: (index, z, channel).
+    tile_z_limit: f64,
+    worst_tile: (usize, f64, usize),
+    tile_columns: usize,
+    /// Luminance relative standard errors of the tiles.
+    tile_rel_se: Vec<f64>,
 }
 
 impl RegionStats {
@@ -236,7 +246,12 @@ impl RegionStats {
     }
 }
 
-fn region_stats([image, blocks, tiles]: [&Regions; 3], s: &Sums, k: f64) -> RegionStats {
+fn region_stats(
+    [image, blocks, tiles]: [&Regions; 3],
+    s: &Sums,
+    k: f64,
+    tile_columns: usize,
+) -> RegionStats {
     // Energy ratios per channel: the image region's mean over the reference's.
     let whole = image.z(&s.image, k)[0];
     let ratio = |c: usize| {
@@ -257,6 +272,14 @@ fn region_stats([image, blocks, tiles]: [&Regions; 3], s: &Sums, k: f64) -> Regi
         .iter()
         .map(|&a| a as f64 / ntiles.max(1) as f64)
         .fold(0.0, f64::max);
+    let mut worst_tile = (0, 0.0f64, 0);
+    for (i, t) in tile_z.iter().enumerate() {
+        for (c, (z, _)) in t.iter().enumerate() {
+            if z.abs() > worst_tile.1.abs() {
+                worst_tile = (i, *z, c);
+            }
+        }
+    }
     let finite_tiles: Vec<f64> = tile_z
         .iter()
         .map(|t| t[0].0)
@@ -274,6 +297,10 @@ fn region_stats([image, blocks, tiles]: [&Regions; 3], s: &Sums, k: f64) -> Regi
         tile_frac,
         tile_z_mean: finite_tiles.iter().sum::<f64>() / finite_tiles.len().max(1) as f64,
         tile_z_max: tile_z.iter().map(|t| t[0].0.abs()).fold(0.0, f64::max),
+        tile_z_limit: tile_z_max(ntiles * CHANNELS),
+        worst_tile,
+        tile_columns,
+        tile_rel_se: tile_z.iter().map(|t| t[0].1).collect(),
     }
 }
 
@@ -308,6 +335,16 @@ fn reasons(p: &PixelStats, g: &RegionStats, non_finite_pixels: usize) -> Vec<Str
                 names[c]
             ));
         }
+    }
+    let (tile, z, c) = g.worst_tile;
+    if !(z.abs() <= g.tile_z_limit) {
+        reasons.push(format!(
+            "tile ({}, {}) has z = {z:.1} in {} (no tile may pass {:.2})",
+            tile % g.tile_columns,
+            tile / g.tile_columns,
+            names[c],
+            g.tile_z_limit
+        ));
     }
     for (b, zb) in g.block_z.iter().enumerate() {
         if let Some(c) = (0..CHANNELS).find(|&c| zb[c].0.abs() > BLOCK_Z) {

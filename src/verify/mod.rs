@@ -51,6 +51,8 @@ pub struct VerifyReport {
     /// the rule detects with 99% probability at this run's standard errors (relative).
     pub detectable_uniform_bias: f64,
     pub detectable_block_bias: f64,
+    /// The same for one 4x4 tile (the median tile, luminance), at the tile limit.
+    pub detectable_tile_bias: f64,
     /// Pixels every run left black while the reference is not, and their energy share.
     pub unlit_pixels: usize,
     pub unlit_energy_share: f64,
@@ -72,11 +74,15 @@ pub struct VerifyReport {
     pub tile_z_above_4: f64,
     pub tile_z_mean: f64,
     pub tile_z_max_abs: f64,
+    /// The |z| no tile may pass in any channel (rule 4).
+    pub tile_z_limit: f64,
     pub rel_mse_of_mean: f64,
     pub non_finite_pixels: usize,
     pub verdict: String,
     pub rule: &'static str,
     pub reasons: Vec<String>,
+    /// The run counts at which the check failed before runs were added, in order.
+    pub failed_at_runs: Vec<u32>,
 }
 
 pub struct VerifyOutput {
@@ -89,15 +95,42 @@ pub struct VerifyOutput {
     pub mean: Vec<[f32; 4]>,
 }
 
-/// Runs the check on the last frame; `progress` is called after every run.
+/// How many runs a check takes: `first`, and after a FAIL twice as many (the runs so far
+/// kept), up to `most` ([`rule::MAX_RUNS_FACTOR`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Runs {
+    pub first: u32,
+    pub most: u32,
+}
+
+impl Runs {
+    /// `first` runs, and on a FAIL up to `MAX_RUNS_FACTOR` times as many (the default).
+    pub fn from(first: u32) -> Runs {
+        Runs {
+            first,
+            most: first.saturating_mul(rule::MAX_RUNS_FACTOR),
+        }
+    }
+    /// Exactly `n` runs, whatever the verdict.
+    pub fn exactly(n: u32) -> Runs {
+        Runs { first: n, most: n }
+    }
+    /// The run count after a FAIL at `runs`, if more are allowed.
+    pub fn after(&self, runs: u32) -> Option<u32> {
+        (runs < self.most).then(|| runs.saturating_mul(2).min(self.most))
+    }
+}
+
+/// Runs the check on the last frame; `progress` is called after every run with the runs
+/// done and the count the check is at.
 pub fn verify(
     renderer: &mut Renderer,
     scene: &Scene,
     settings: &Settings,
-    runs: u32,
+    runs: Runs,
     frames: u32,
     size: (u32, u32),
-    progress: impl FnMut(u32),
+    progress: impl FnMut(u32, u32),
 ) -> Result<VerifyOutput> {
     let last = frames.saturating_sub(1);
     let mut v = verify_frames(
@@ -114,37 +147,87 @@ pub fn verify(
 }
 
 /// Runs the check on each of `check` (frame indices below `frames`), every one against the
-/// exact reference of its own frame; `progress` is called after every run.
+/// exact reference of its own frame.
 #[allow(clippy::too_many_arguments)]
 pub fn verify_frames(
     renderer: &mut Renderer,
     scene: &Scene,
     settings: &Settings,
-    runs: u32,
+    runs: Runs,
     frames: u32,
     size: (u32, u32),
     check: &[u32],
-    progress: impl FnMut(u32),
+    progress: impl FnMut(u32, u32),
 ) -> Result<Vec<VerifyOutput>> {
     let checks = frame_checks(scene, settings, size, check);
-    let mut totals: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
-    let work = Work {
-        settings,
-        runs,
-        frames,
-        check,
-        blocks: 0..block_count(runs),
-    };
-    render_blocks(renderer, scene, &work, &checks, progress, |k, b| {
-        totals[k].combine(&b)
-    })?;
     let meta = Checked {
         scene: scene.path.display().to_string(),
         settings: settings.clone(),
         backend: renderer.backend(),
         check: check.to_vec(),
     };
-    Ok(outputs(&meta, &checks, &totals))
+    let work = Work {
+        settings,
+        runs: 0..runs.first,
+        frames,
+        check,
+    };
+    check_runs(
+        renderer,
+        scene,
+        (&work, runs.most),
+        (&meta, &checks),
+        progress,
+    )
+}
+
+/// Renders `work`'s runs, and while a frame fails and runs may be added (up to `most`),
+/// doubles them; every checked frame's result at the last count, with the counts that
+/// failed before it.
+pub fn check_runs(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    (work, most): (&Work, u32),
+    (meta, checks): (&Checked, &[FrameCheck]),
+    mut progress: impl FnMut(u32, u32),
+) -> Result<Vec<VerifyOutput>> {
+    if work.runs.end < 2 {
+        bail!("--runs must be at least 2 to estimate a variance");
+    }
+    let runs = Runs {
+        first: work.runs.end,
+        most: most.max(work.runs.end),
+    };
+    let mut totals: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
+    let mut failed_at_runs = Vec::new();
+    let mut stage = Work {
+        runs: work.runs.clone(),
+        ..*work
+    };
+    loop {
+        let target = stage.runs.end;
+        render_blocks(
+            renderer,
+            scene,
+            &stage,
+            checks,
+            |r| progress(r, target),
+            |k, b| totals[k].combine(&b),
+        )?;
+        let mut outs = outputs(meta, checks, &totals);
+        let failed = outs.iter().any(|o| o.report.verdict != "PASS");
+        match runs.after(target).filter(|_| failed) {
+            Some(next) => {
+                failed_at_runs.push(target);
+                stage.runs = target..next;
+            }
+            None => {
+                outs.iter_mut()
+                    .for_each(|o| o.report.failed_at_runs = failed_at_runs.clone());
+                return Ok(outs);
+            }
+        }
+    }
 }
 
 /// What a checked frame's report names besides its numbers.
@@ -191,13 +274,13 @@ pub fn frame_checks(
         .collect()
 }
 
-/// The runs one process renders: the blocks of `BLOCK_RUNS` runs in `blocks`.
+/// The runs one process renders (run r has seed `settings.seed + r`), in blocks of
+/// `BLOCK_RUNS` runs that start at multiples of it.
 pub struct Work<'a> {
     pub settings: &'a Settings,
-    pub runs: u32,
+    pub runs: std::ops::Range<u32>,
     pub frames: u32,
     pub check: &'a [u32],
-    pub blocks: std::ops::Range<u32>,
 }
 
 /// The number of blocks `runs` runs make (the last may be short).
@@ -205,8 +288,8 @@ pub fn block_count(runs: u32) -> u32 {
     runs.div_ceil(BLOCK_RUNS)
 }
 
-/// Renders the runs of `work.blocks`, handing every block's sums of checked frame k to
-/// `keep(k, sums)`, in block order.
+/// Renders the runs of `work`, handing every block's sums of checked frame k to
+/// `keep(k, sums)`, in block order; `progress` gets the runs done.
 pub fn render_blocks(
     renderer: &mut Renderer,
     scene: &Scene,
@@ -215,13 +298,11 @@ pub fn render_blocks(
     mut progress: impl FnMut(u32),
     mut keep: impl FnMut(usize, Sums),
 ) -> Result<()> {
-    if work.runs < 2 {
-        bail!("--runs must be at least 2 to estimate a variance");
-    }
-    let mut done = 0;
-    for b in work.blocks.clone() {
+    let mut start = work.runs.start;
+    while start < work.runs.end {
+        let end = ((start / BLOCK_RUNS + 1) * BLOCK_RUNS).min(work.runs.end);
         let mut sums: Vec<Sums> = checks.iter().map(FrameCheck::sums).collect();
-        for r in b * BLOCK_RUNS..((b + 1) * BLOCK_RUNS).min(work.runs) {
+        for r in start..end {
             let s = Settings {
                 seed: work.settings.seed.wrapping_add(r),
                 ..work.settings.clone()
@@ -233,10 +314,10 @@ pub fn render_blocks(
                     checks[k].add_run(&mut sums[k], &renderer.image()?);
                 }
             }
-            done += 1;
-            progress(done);
+            progress(r + 1);
         }
         sums.into_iter().enumerate().for_each(|(k, s)| keep(k, s));
+        start = end;
     }
     Ok(())
 }

@@ -11,23 +11,73 @@ pub const ENERGY_SLACK: f64 = 1e-4;
 /// distribution exceeds it somewhere with probability 4e-4).
 pub const BLOCK_Z: f64 = 4.5;
 /// |z| above which a 4x4 tile counts, and the share of tiles (or the count, if larger)
-/// that may.
+/// that may: a bias spread thinly over many tiles.
 pub const TILE_Z: f64 = 4.0;
 pub const TILE_SHARE: f64 = 0.01;
 pub const TILE_COUNT: usize = 2;
+/// The chance that one of the image's tiles, in some channel, passes [`tile_z_max`] with
+/// normal statistics: a bias in a few tiles fails however few they are.
+pub const TILE_ALPHA: f64 = 1e-3;
 /// Pixels that no run lit while the reference does (a light no run sampled: with few runs
 /// and rare lights there are many, but they hold little energy) may hold at most this
 /// share of the reference energy.
 pub const UNLIT_SHARE: f64 = 0.01;
 /// The one-sided normal quantile of 99% power.
 pub const Z_POWER: f64 = 2.326;
+/// A failing check adds runs (doubling them) up to this multiple of the runs asked for,
+/// by default, and the verdict is that of the last count: estimators with long tails
+/// (rare large values: RIS over thousands of lights, 1/Z beside small emitters) put
+/// tiles and blocks far below the reference when few runs drew no tail, and a bias stays
+/// at every count. The level can only fall (a correct estimator fails only if it fails at
+/// every count) and the power at the first count is nearly kept (a bias's z grows with
+/// the runs).
+pub const MAX_RUNS_FACTOR: u32 = 8;
 
 pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each of R, G, B: |energy ratio - 1| <= 4 standard \
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
-4x4-pixel tiles (or 2, if more) have |z| > 4; (5) no pixel renders one value in every run that differs from the reference, \
+4x4-pixel tiles (or 2, if more) have |z| > 4, and none has |z| above the level that T normal tiles in 4 channels pass \
+with probability 1e-3 (5.0 for T = 432); (5) no pixel renders one value in every run that differs from the reference, \
 except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
 energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
-a constant pixel matches within 4.5 of the reference's standard errors.";
+a constant pixel matches within 4.5 of the reference's standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
+(the runs so far kept) up to the most runs allowed; the verdict is the last count's.";
+
+/// P(|Z| > z) of a standard normal Z: erfc(z / sqrt 2), from Numerical Recipes' Chebyshev
+/// fit of erfc (relative error under 1.2e-7 everywhere).
+pub fn normal_two_sided(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.5 * x);
+    let c = [
+        -1.26551223,
+        1.00002368,
+        0.37409196,
+        0.09678418,
+        -0.18628806,
+        0.27886807,
+        -1.13520398,
+        1.48851587,
+        -0.82215223,
+        0.17087277,
+    ];
+    let poly = c.iter().rev().fold(0.0, |acc, &k| acc * t + k);
+    t * (-x * x + poly).exp()
+}
+
+/// The |z| that one of `tests` normal z-scores passes with probability [`TILE_ALPHA`]
+/// (Bonferroni: each at TILE_ALPHA / tests), by bisection.
+pub fn tile_z_max(tests: usize) -> f64 {
+    let p = TILE_ALPHA / tests.max(1) as f64;
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        (lo, hi) = if normal_two_sided(mid) > p {
+            (mid, hi)
+        } else {
+            (lo, mid)
+        };
+    }
+    hi
+}
 
 /// Mean and standard error of K samples given their sum and sum of squares.
 pub fn stats(sum: f64, sum2: f64, k: f64) -> (f64, f64) {
@@ -60,15 +110,15 @@ pub fn uniform_power(ratio_se: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The smallest relative bias of one block that (3) detects with 99% probability, for
-/// the median block (relative standard errors of the blocks).
-pub fn block_power(rel_se: &[f64]) -> f64 {
+/// The smallest relative bias of one region that a |z| limit `z_limit` detects with 99%
+/// probability, for the median region (relative standard errors of the regions).
+pub fn region_power(z_limit: f64, rel_se: &[f64]) -> f64 {
     let mut v: Vec<f64> = rel_se.iter().copied().filter(|v| v.is_finite()).collect();
     if v.is_empty() {
         return f64::NAN;
     }
     v.sort_by(f64::total_cmp);
-    (BLOCK_Z + Z_POWER) * v[v.len() / 2]
+    (z_limit + Z_POWER) * v[v.len() / 2]
 }
 
 #[cfg(test)]
@@ -83,7 +133,7 @@ mod tests {
         let b = uniform_power(&[2.0 * se, se, f64::NAN]);
         assert!(((b - ENERGY_SLACK) / se - (4.0 + Z_POWER)).abs() < 1e-9);
         assert_eq!(
-            block_power(&[0.01, f64::NAN, 0.03, 0.02]),
+            region_power(BLOCK_Z, &[0.01, f64::NAN, 0.03, 0.02]),
             (BLOCK_Z + Z_POWER) * 0.02
         );
         assert_eq!(z_score(1.0, 0.0, 1.0, 0.0), 0.0);
@@ -93,5 +143,19 @@ mod tests {
         );
         // The reference's own error counts like the run's.
         assert!((z_score(1.1, 0.03, 1.0, 0.04) - 2.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn normal_tails_and_the_tile_limit() {
+        use crate::verify::{NORMAL_ABOVE_3, NORMAL_ABOVE_4};
+        for (z, p) in [(3.0, NORMAL_ABOVE_3), (4.0, NORMAL_ABOVE_4), (0.0, 1.0)] {
+            assert!((normal_two_sided(z) / p - 1.0).abs() < 1e-4, "{z}");
+        }
+        // 5.7330e-7 = P(|Z| > 5): the RULE's example, 432 tiles (96x72) in 4 channels.
+        assert!((normal_two_sided(5.0) / 5.7330e-7 - 1.0).abs() < 1e-4);
+        let z = tile_z_max(432 * 4);
+        assert!((z - 5.0).abs() < 0.01, "{z}");
+        assert!((normal_two_sided(z) * 432.0 * 4.0 / TILE_ALPHA - 1.0).abs() < 1e-6);
+        assert!(tile_z_max(10) < z && z < tile_z_max(100_000));
     }
 }

@@ -3,7 +3,7 @@
 
 use super::*;
 use restir::render::Renderer;
-use restir::verify::verify;
+use restir::verify::{verify, Runs};
 use restir_gpu::{GpuRenderer, StateTransfer};
 
 pub fn unbiased(w: u32) -> Settings {
@@ -61,7 +61,7 @@ pub fn hard_case_runs(file: &str, s: &Settings, runs: u32, on_cpu: bool) {
     let (w, h) = (scene.film.width, scene.film.height);
     finite_and_agree(file, s);
     let mut r = Renderer::new((!on_cpu).then_some(&ctx), &scene, w, h).unwrap();
-    let rep = verify(&mut r, &scene, s, runs, 4, (w, h), |_| {})
+    let rep = verify(&mut r, &scene, s, Runs::from(runs), 4, (w, h), |_, _| {})
         .unwrap()
         .report;
     eprintln!(

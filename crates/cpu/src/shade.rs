@@ -43,7 +43,7 @@ pub fn shade_pixel(
         // with it, a ray where the combination could not tell.
         let shade = luminance(f) > 0.0 && r.w > 0.0;
         if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample())) {
-            color = f * r.w;
+            color = f * r.w * emitter_side_scale(u, g, &scene.lights[r.light as usize]);
         } else {
             r.w = 0.0;
         }
@@ -83,14 +83,30 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
     );
 }
 
-/// The deliberate biases of `Defect::ScaleImage` and `Defect::ScaleRegion` (the CPU twin
-/// only), which `restir verify` must detect.
+/// The deliberate biases of `Defect::ScaleImage`, `ScaleRegion` and `ScaleTiles` (the
+/// CPU twin only), which `restir verify` must detect.
 fn defect_scale(u: &FrameUniforms, i: usize) -> f32 {
     let (x, y) = (i as u32 % u.width, i as u32 / u.width);
     let in_region = x < u.width.div_ceil(4) && y < u.height.div_ceil(4);
+    let tile_row = u.height / 8 * 4;
+    let in_tile = |at: u32| (at / 4 * 4..at / 4 * 4 + 4).contains(&x);
+    let in_tiles = (tile_row..tile_row + 4).contains(&y)
+        && [u.width / 4, u.width / 2, 3 * u.width / 4]
+            .into_iter()
+            .any(in_tile);
     match crate::defect(u) {
         d if d == Defect::ScaleImage as u32 => 1.005,
         d if d == Defect::ScaleRegion as u32 && in_region => 1.05,
+        d if d == Defect::ScaleTiles as u32 && in_tiles => 1.2,
         _ => 1.0,
+    }
+}
+
+/// `Defect::EmitterSide`'s scale of light l at surface g.
+fn emitter_side_scale(u: &FrameUniforms, g: &GBufferEntry, l: &Light) -> f32 {
+    let side = l.area > 0.0 && g.position[0] > l.position[0];
+    match crate::defect(u) == Defect::EmitterSide as u32 && side {
+        true => 1.05,
+        false => 1.0,
     }
 }

@@ -50,6 +50,13 @@ pub enum Defect {
     /// Temporal reuse traces the previous reservoir's shadow rays through the current
     /// geometry (the approximation that keeping the previous BVH avoids).
     PrevVisibilityCurrentGeometry = 7,
+    /// Three 4x4 tiles (on the middle row of tiles, at a quarter, a half and three
+    /// quarters of the width) scaled by 1.2: a bias too small in area for blocks and the
+    /// energy, which the tile limit must see.
+    ScaleTiles = 8,
+    /// Light from an emissive triangle scaled by 1.05 at points on one side of it (x
+    /// above its first vertex's): a bias that follows an emitter, not the image's grid.
+    EmitterSide = 9,
 }
 
 /// How RIS draws its candidate lights (the source pdf; `lights`; `--light-sampler`).

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""How often `restir verify` fails an estimator that is correct: the check repeated on
+SETS independent seed sets (set j starts at seed 1,000,000 + j * 65,536, so no two share a
+run), on the CPU twin, two at a time. Prints one Markdown table row per case, with the
+share that failed, its one-sided 95% upper bound (Clopper-Pearson), the runs the checks
+took (verify adds runs to a failing check, up to --max-runs) and what the failures named.
+
+  scripts/false_alarms.py SETS CASE...      a CASE is `NAME: verify flags`
+  scripts/false_alarms.py SETS --tests      the unbiased cases the tests check
+
+Without a verify binary it builds one (cargo build --release)."""
+
+import collections
+import concurrent.futures
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+BIN = os.environ.get("BIN", "target/release/restir")
+STRIDE = 65536
+
+# The unbiased modes of tests/verify.rs (its `combinations`, radius 30 px per 800 px,
+# at least 2) and of tests/motion.rs, at the tests' sizes, frames and runs.
+MODES = [
+    ("RIS only", "--ris-only", 1),
+    ("temporal only", "--no-spatial", 4),
+    ("spatial only, n = 1", "--spatial --no-temporal", 1),
+    ("spatial only, n = 3", "--spatial --no-temporal --spatial-iterations 3", 1),
+    ("temporal + spatial", "--spatial", 8),
+    ("balance heuristic", "--spatial --mis balance", 4),
+    ("pairwise MIS", "--spatial --mis pairwise", 4),
+    ("1/Z, reuse visibility", "--spatial --reuse-visibility", 4),
+]
+STILL = [
+    ("seed_checker", "64x48"),
+    ("bunny", "64x48"),
+    ("cornell_box", "48x48"),
+    ("bias_edges", "96x72"),
+]
+
+
+def test_cases():
+    cases = []
+    for scene, size in STILL:
+        w = int(size.split("x")[0])
+        radius = max(2.0, 30.0 * w / 800.0)
+        for name, flags, frames in MODES:
+            cases.append(
+                (
+                    f"{scene} {size}, {name}",
+                    f"--scene scenes/{scene}.toml --size {size} --mis one-over-z "
+                    f"--light-sampler uniform --spatial-radius {radius:g} --runs 32 "
+                    f"--frames {frames} {flags}",
+                )
+            )
+    return cases
+
+
+def run_one(args, seed, work):
+    out = os.path.join(work, str(seed))
+    cmd = [BIN, "verify", *args.split(), "--backend", "cpu", "--seed", str(seed), "--out", out]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode not in (0, 3):
+        sys.exit(f"false_alarms.py: {' '.join(cmd)} exited {p.returncode}:\n{p.stderr}")
+    with open(os.path.join(out, "verify.json")) as f:
+        v = json.load(f)
+    shutil.rmtree(out)
+    reports = v.get("per_frame", [v])
+    reasons = [r for rep in reports for r in rep["reasons"]]
+    return v["verdict"], max(rep["runs"] for rep in reports), reasons
+
+
+def kind(reason):
+    for pattern, name in [
+        ("energy ratio", "energy"),
+        ("^block", "block"),
+        ("tiles of", "tiles"),
+        ("a tile|tile \\(", "one tile"),
+        ("stay black", "unlit"),
+        ("one value", "constant"),
+        ("NaN", "NaN"),
+    ]:
+        if re.search(pattern, reason):
+            return name
+    return "other"
+
+
+def upper95(k, n):
+    """One-sided 95% Clopper-Pearson upper bound on a rate seen k times in n."""
+    lo, hi = k / n, 1.0
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        # P(X <= k) for X ~ Binomial(n, mid)
+        p, term = 0.0, (1 - mid) ** n
+        for i in range(k + 1):
+            p += term
+            term *= (n - i) / (i + 1) * mid / (1 - mid) if mid < 1 else 0
+        lo, hi = (mid, hi) if p > 0.05 else (lo, mid)
+    return hi
+
+
+def measure(name, args, sets):
+    work = tempfile.mkdtemp(prefix="restir-false-alarms-")
+    seeds = [1_000_000 + j * STRIDE for j in range(sets)]
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda s: run_one(args, s, work), seeds))
+    shutil.rmtree(work, ignore_errors=True)
+    fails = [r for r in results if r[0] != "PASS"]
+    kinds = collections.Counter(x for r in fails for x in set(map(kind, r[2])))
+    runs = [r[1] for r in results]
+    named = ", ".join(f"{k} {n}" for k, n in kinds.most_common()) or "-"
+    print(
+        f"| {name} | {len(fails)} of {sets} | {100 * len(fails) / sets:.1f}% "
+        f"| {100 * upper95(len(fails), sets):.1f}% | {sum(runs) / sets:.0f} / {max(runs)} "
+        f"| {named} |",
+        flush=True,
+    )
+    return len(fails)
+
+
+def main():
+    if len(sys.argv) < 3 or not sys.argv[1].isdigit():
+        sys.exit(__doc__)
+    if not os.path.exists(BIN) or "BIN" not in os.environ:
+        subprocess.run(["cargo", "build", "--release", "-q"], check=True)
+    sets = int(sys.argv[1])
+    cases = test_cases() if sys.argv[2] == "--tests" else [c.split(":", 1) for c in sys.argv[2:]]
+    print(f"verify on {sets} independent seed sets per case (CPU twin; `{' '.join(sys.argv)}`):")
+    print()
+    print("| case (verify flags in the script) | failed | rate | 95% upper bound | runs mean / max | failures named |")
+    print("|---|---|---|---|---|---|")
+    for name, args in cases:
+        measure(name.strip(), args.strip(), sets)
+
+
+if __name__ == "__main__":
+    main()
