@@ -7,8 +7,10 @@ took (verify adds runs to a failing check, up to --max-runs) and what the failur
 
   scripts/false_alarms.py SETS CASE...      a CASE is `NAME: verify flags`
   scripts/false_alarms.py SETS --tests      the unbiased cases the tests check
+  scripts/false_alarms.py SETS --defects    the broken estimators: how often they fail
 
-Without a verify binary it builds one (cargo build --release)."""
+It builds the binary it runs (cargo build --release; for --defects the tests' build,
+target/debug/restir, which has restir-frame's `defects` feature), unless BIN names one."""
 
 import collections
 import concurrent.futures
@@ -20,7 +22,7 @@ import subprocess
 import sys
 import tempfile
 
-BIN = os.environ.get("BIN", "target/release/restir")
+BIN = os.environ.get("BIN", "")
 STRIDE = 65536
 
 # The unbiased modes of tests/verify.rs (its `combinations`, radius 30 px per 800 px,
@@ -43,6 +45,51 @@ STILL = [
 ]
 
 
+# tests/verify.rs: many_emitters (RIS only, temporal only and pairwise MIS, each with
+# the presampled and the tree sampler) and many_lights (RIS only and temporal + spatial,
+# each with the power, presampled and tree samplers), 128 runs at 64x36.
+MANY = [
+    ("many_emitters", "RIS only", "--ris-only", 1, "2.4", ["presampled", "tree"]),
+    ("many_emitters", "temporal only", "--no-spatial", 4, "2.4", ["presampled", "tree"]),
+    ("many_emitters", "pairwise MIS", "--spatial --mis pairwise", 4, "2.4", ["presampled", "tree"]),
+    ("many_lights", "RIS only", "--ris-only", 1, "3", ["power", "presampled", "tree"]),
+    ("many_lights", "temporal + spatial", "--spatial", 4, "3", ["power", "presampled", "tree"]),
+]
+# Long tails at fewer runs than the tests take: the issue's cases.
+STRESS = [
+    (
+        "many_lights 64x36, RIS only, power, 32 runs",
+        "--scene scenes/many_lights.toml --size 64x36 --ris-only --light-sampler power --runs 32 --frames 1",
+    ),
+    (
+        "moving_lights 128x96, 1/Z temporal + spatial, 32 runs x 8 frames",
+        "--scene scenes/moving_lights.toml --size 128x96 --mis one-over-z --spatial "
+        "--spatial-radius 5 --runs 32 --frames 8",
+    ),
+]
+SEED96 = "--scene scenes/seed_checker.toml --size 96x72 --mis one-over-z --spatial --spatial-radius 4 --light-sampler uniform"
+EDGES = "--scene scenes/bias_edges.toml --size 96x72 --mis one-over-z --spatial --spatial-radius 4 --light-sampler uniform"
+MOVING = "--scene scenes/moving_lights.toml --size 32x24 --mis one-over-z --spatial --spatial-radius 5 --runs 128 --frames 16"
+# The tests' defects (tests/verify.rs, tests/motion.rs), at their sizes and first runs.
+DEFECTS = [
+    ("the image x 1.005 (scale-image)", f"{SEED96} --runs 176 --frames 2 --defect scale-image"),
+    ("the top-left block x 1.05 (scale-region)", f"{SEED96} --runs 176 --frames 2 --defect scale-region"),
+    ("three tiles x 1.2 (scale-tiles)", f"{SEED96} --runs 32 --frames 4 --defect scale-tiles"),
+    (
+        "one side of the emitter x 1.05 (emitter-side, Cornell box 48x48)",
+        "--scene scenes/cornell_box.toml --size 48x48 --mis one-over-z --spatial --spatial-radius 2 "
+        "--light-sampler uniform --runs 32 --frames 4 --defect emitter-side",
+    ),
+    ("reuse without the neighbour's W (no-neighbor-w)", f"{EDGES} --runs 32 --frames 4 --defect no-neighbor-w"),
+    ("Z without visibility (z-without-visibility)", f"{EDGES} --runs 32 --frames 4 --defect z-without-visibility"),
+    ("the biased 1/M mode (--biased)", f"{EDGES.replace('--mis one-over-z ', '')} --runs 32 --frames 4 --biased"),
+    (
+        "the previous target at the current surface (prev-target-at-current, moving_lights 32x24, 16 frames)",
+        f"{MOVING} --defect prev-target-at-current",
+    ),
+]
+
+
 def test_cases():
     cases = []
     for scene, size in STILL:
@@ -57,7 +104,17 @@ def test_cases():
                     f"--frames {frames} {flags}",
                 )
             )
-    return cases
+    for scene, name, flags, frames, radius, samplers in MANY:
+        for sampler in samplers:
+            cases.append(
+                (
+                    f"{scene} 64x36, {name}, {sampler}",
+                    f"--scene scenes/{scene}.toml --size 64x36 --mis one-over-z "
+                    f"--light-sampler {sampler} --spatial-radius {radius} --runs 128 "
+                    f"--frames {frames} {flags}",
+                )
+            )
+    return cases + STRESS
 
 
 def run_one(args, seed, work):
@@ -71,7 +128,7 @@ def run_one(args, seed, work):
     shutil.rmtree(out)
     reports = v.get("per_frame", [v])
     reasons = [r for rep in reports for r in rep["reasons"]]
-    return v["verdict"], max(rep["runs"] for rep in reports), reasons
+    return v["verdict"], max(rep["runs"] for rep in reports), reasons, seed
 
 
 def kind(reason):
@@ -113,6 +170,8 @@ def measure(name, args, sets):
     kinds = collections.Counter(x for r in fails for x in set(map(kind, r[2])))
     runs = [r[1] for r in results]
     named = ", ".join(f"{k} {n}" for k, n in kinds.most_common()) or "-"
+    for _, used, reasons, seed in fails:
+        print(f"{name}: --seed {seed} failed at {used} runs: {reasons}", file=sys.stderr)
     print(
         f"| {name} | {len(fails)} of {sets} | {100 * len(fails) / sets:.1f}% "
         f"| {100 * upper95(len(fails), sets):.1f}% | {sum(runs) / sets:.0f} / {max(runs)} "
@@ -125,10 +184,17 @@ def measure(name, args, sets):
 def main():
     if len(sys.argv) < 3 or not sys.argv[1].isdigit():
         sys.exit(__doc__)
-    if not os.path.exists(BIN) or "BIN" not in os.environ:
-        subprocess.run(["cargo", "build", "--release", "-q"], check=True)
+    global BIN
+    defects = sys.argv[2] == "--defects"
+    if not BIN:
+        build = ["cargo", "build", "--release", "-q"]
+        if defects:
+            build = ["cargo", "test", "--no-run", "-q", "--test", "cli"]
+        subprocess.run(build, check=True)
+        BIN = "target/debug/restir" if defects else "target/release/restir"
     sets = int(sys.argv[1])
-    cases = test_cases() if sys.argv[2] == "--tests" else [c.split(":", 1) for c in sys.argv[2:]]
+    named = {"--tests": test_cases(), "--defects": DEFECTS}
+    cases = named.get(sys.argv[2]) or [c.split(":", 1) for c in sys.argv[2:]]
     print(f"verify on {sets} independent seed sets per case (CPU twin; `{' '.join(sys.argv)}`):")
     print()
     print("| case (verify flags in the script) | failed | rate | 95% upper bound | runs mean / max | failures named |")

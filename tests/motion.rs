@@ -54,22 +54,17 @@ fn unbiased() -> Settings {
     }
 }
 
-/// Every frame passes, at `runs` runs or, where a frame fails, at twice as many (verify's
-/// rule with --max-runs 2 x --runs: 1/Z's heavy tails fail a frame by chance, 14 of 76
-/// sequences at one count, CHANGELOG.md 2026-12-17; a bias at both).
+/// Every frame passes, at `runs` runs or, where a frame fails, with runs added as verify
+/// adds them (up to 8x: 1/Z's heavy tails fail a frame by chance, 14 of 76 sequences at
+/// one count, CHANGELOG.md 2026-12-17; moving_lights at 32x24 put a tile at |z| 7.5 at
+/// 768 runs and none past 3.4 at 3,072, `--seed 123`; a bias at every count).
 fn all_pass(file: &str, s: &Settings, runs: u32) {
     let frames = scene(file).frames().unwrap();
-    let v = verdicts(file, s, up_to_twice(runs), frames);
+    let v = verdicts(file, s, Runs::from(runs), frames);
     let failing: Vec<usize> = (1..=v.len()).filter(|&f| v[f - 1] != "PASS").collect();
     assert!(failing.is_empty(), "{file} {s:?}: frames {failing:?} fail");
 }
 
-fn up_to_twice(runs: u32) -> Runs {
-    Runs {
-        first: runs,
-        most: 2 * runs,
-    }
-}
 
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
 /// targets at the previous surfaces.
@@ -269,7 +264,7 @@ fn reordering_the_light_list_changes_nothing_but_the_random_streams() {
         mis: Mis::Pairwise,
         ..unbiased()
     };
-    let v = verdicts_of(&b, "moving_lights in file order", &s, up_to_twice(384), 16);
+    let v = verdicts_of(&b, "moving_lights in file order", &s, Runs::from(384), 16);
     assert!(v.iter().all(|v| v == "PASS"), "in file order: {v:?}");
 }
 

@@ -229,9 +229,9 @@ struct RegionStats {
     tile_frac: f64,
     tile_z_mean: f64,
     tile_z_max: f64,
-    /// The |z| no tile may pass, and the worst tile: (index, z, channel).
+    /// The |z| no tile may pass in luminance, and the worst tile there: (index, z).
     tile_z_limit: f64,
-    worst_tile: (usize, f64, usize),
+    worst_tile: (usize, f64),
     tile_columns: usize,
     /// Luminance relative standard errors of the tiles.
     tile_rel_se: Vec<f64>,
@@ -272,12 +272,12 @@ fn region_stats(
         .iter()
         .map(|&a| a as f64 / ntiles.max(1) as f64)
         .fold(0.0, f64::max);
-    let mut worst_tile = (0, 0.0f64, 0);
+    // In luminance: a tile's R, G or B alone, lit by one coloured light, has the longest
+    // tails (every correct estimator's tile past the limit measured was in one of them).
+    let mut worst_tile = (0, 0.0f64);
     for (i, t) in tile_z.iter().enumerate() {
-        for (c, (z, _)) in t.iter().enumerate() {
-            if z.abs() > worst_tile.1.abs() {
-                worst_tile = (i, *z, c);
-            }
+        if t[0].0.abs() > worst_tile.1.abs() {
+            worst_tile = (i, t[0].0);
         }
     }
     let finite_tiles: Vec<f64> = tile_z
@@ -297,7 +297,7 @@ fn region_stats(
         tile_frac,
         tile_z_mean: finite_tiles.iter().sum::<f64>() / finite_tiles.len().max(1) as f64,
         tile_z_max: tile_z.iter().map(|t| t[0].0.abs()).fold(0.0, f64::max),
-        tile_z_limit: tile_z_max(ntiles * CHANNELS),
+        tile_z_limit: tile_z_max(ntiles),
         worst_tile,
         tile_columns,
         tile_rel_se: tile_z.iter().map(|t| t[0].1).collect(),
@@ -336,13 +336,12 @@ fn reasons(p: &PixelStats, g: &RegionStats, non_finite_pixels: usize) -> Vec<Str
             ));
         }
     }
-    let (tile, z, c) = g.worst_tile;
+    let (tile, z) = g.worst_tile;
     if !(z.abs() <= g.tile_z_limit) {
         reasons.push(format!(
-            "tile ({}, {}) has z = {z:.1} in {} (no tile may pass {:.2})",
+            "tile ({}, {}) has z = {z:.1} in luminance (no tile may pass {:.2})",
             tile % g.tile_columns,
             tile / g.tile_columns,
-            names[c],
             g.tile_z_limit
         ));
     }

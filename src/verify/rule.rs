@@ -15,9 +15,13 @@ pub const BLOCK_Z: f64 = 4.5;
 pub const TILE_Z: f64 = 4.0;
 pub const TILE_SHARE: f64 = 0.01;
 pub const TILE_COUNT: usize = 2;
-/// The chance that one of the image's tiles, in some channel, passes [`tile_z_max`] with
+/// The chance that one of the image's tiles passes [`tile_z_max`] in luminance with
 /// normal statistics: a bias in a few tiles fails however few they are.
-pub const TILE_ALPHA: f64 = 1e-3;
+/// 1e-4, not the blocks' 4e-4: ReSTIR's tiles have longer tails than the normal's at any
+/// run count measured (correct estimators' tiles at |z| 5-7.7 at 256-768 runs,
+/// docs/results.md "How often verify cries wolf"), and a few-tile bias that matters
+/// stands far out (three tiles x 1.2: |z| 16 at 256 runs on the seed scene at 96x72).
+pub const TILE_ALPHA: f64 = 1e-4;
 /// Pixels that no run lit while the reference does (a light no run sampled: with few runs
 /// and rare lights there are many, but they hold little energy) may hold at most this
 /// share of the reference energy.
@@ -35,8 +39,8 @@ pub const MAX_RUNS_FACTOR: u32 = 8;
 
 pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each of R, G, B: |energy ratio - 1| <= 4 standard \
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
-4x4-pixel tiles (or 2, if more) have |z| > 4, and none has |z| above the level that T normal tiles in 4 channels pass \
-with probability 1e-3 (5.0 for T = 432); (5) no pixel renders one value in every run that differs from the reference, \
+4x4-pixel tiles (or 2, if more) have |z| > 4, and in luminance none has |z| above the level that T normal tiles pass \
+with probability 1e-4 (5.17 for T = 432); (5) no pixel renders one value in every run that differs from the reference, \
 except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
 energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
 a constant pixel matches within 4.5 of the reference's standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
@@ -151,11 +155,12 @@ mod tests {
         for (z, p) in [(3.0, NORMAL_ABOVE_3), (4.0, NORMAL_ABOVE_4), (0.0, 1.0)] {
             assert!((normal_two_sided(z) / p - 1.0).abs() < 1e-4, "{z}");
         }
-        // 5.7330e-7 = P(|Z| > 5): the RULE's example, 432 tiles (96x72) in 4 channels.
+        // 5.7330e-7 = P(|Z| > 5).
         assert!((normal_two_sided(5.0) / 5.7330e-7 - 1.0).abs() < 1e-4);
-        let z = tile_z_max(432 * 4);
-        assert!((z - 5.0).abs() < 0.01, "{z}");
-        assert!((normal_two_sided(z) * 432.0 * 4.0 / TILE_ALPHA - 1.0).abs() < 1e-6);
+        // The RULE's example: 432 tiles (96x72).
+        let z = tile_z_max(432);
+        assert!((z - 5.17).abs() < 0.005, "{z}");
+        assert!((normal_two_sided(z) * 432.0 / TILE_ALPHA - 1.0).abs() < 1e-6);
         assert!(tile_z_max(10) < z && z < tile_z_max(100_000));
     }
 }
