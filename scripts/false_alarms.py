@@ -55,7 +55,9 @@ MANY = [
     ("many_lights", "RIS only", "--ris-only", 1, "3", ["power", "presampled", "tree"]),
     ("many_lights", "temporal + spatial", "--spatial", 4, "3", ["power", "presampled", "tree"]),
 ]
-# Long tails at fewer runs than the tests take: the cases.
+# Long tails at fewer runs than the tests take: the cases (at most STRESS_SETS
+# seed sets: a failing set of the second renders 256 runs of 8 frames at 128x96).
+STRESS_SETS = 30
 STRESS = [
     (
         "many_lights 64x36, RIS only, power, 32 runs",
@@ -200,7 +202,8 @@ def main():
     print("| case (verify flags in the script) | failed | rate | 95% upper bound | runs mean / max | failures named |")
     print("|---|---|---|---|---|---|")
     for name, args in cases:
-        measure(name.strip(), args.strip(), sets)
+        stress = any(name == n for n, _ in STRESS)
+        measure(name.strip(), args.strip(), min(sets, STRESS_SETS) if stress else sets)
 
 
 if __name__ == "__main__":
