@@ -27,7 +27,8 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Check unbiasedness statistically: render K independent sequences of F frames and
-    /// compare the per-pixel mean of the last frame with the exact reference. Writes
+    /// compare the per-pixel mean of the last frame with the exact reference; a check that
+    /// fails is checked again with twice the runs, up to --max-runs. Writes
     /// OUT/verify.json, OUT/verify_error.png (mean - reference in false colour: red above,
     /// blue below, full at 25%), OUT/verify_z.png (the same as z-scores, full at 5) and
     /// OUT/verify_mean.exr; exits 0 on PASS and 3 on FAIL.

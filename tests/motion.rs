@@ -65,7 +65,6 @@ fn all_pass(file: &str, s: &Settings, runs: u32) {
     assert!(failing.is_empty(), "{file} {s:?}: frames {failing:?} fail");
 }
 
-
 /// Every frame of the moving camera: reprojection, disocclusion behind spheres, previous
 /// targets at the previous surfaces.
 #[test]

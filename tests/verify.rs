@@ -17,22 +17,12 @@ fn run(
     s: &Settings,
     frames: u32,
 ) -> VerifyReport {
-    run_k(ctx, file, size, s, frames, RUNS)
+    run_k(ctx, file, size, s, frames, Runs::from(RUNS))
 }
 
-/// verify as the command runs it: `runs` runs, and up to 8 times as many while it fails.
+/// verify with `runs` (`Runs::from(k)`: k runs, and up to 8 times as many while it fails,
+/// as the command runs it).
 fn run_k(
-    ctx: Option<&restir_gpu::GpuContext>,
-    file: &str,
-    size: (u32, u32),
-    s: &Settings,
-    frames: u32,
-    runs: u32,
-) -> VerifyReport {
-    run_runs(ctx, file, size, s, frames, Runs::from(runs))
-}
-
-fn run_runs(
     ctx: Option<&restir_gpu::GpuContext>,
     file: &str,
     size: (u32, u32),
@@ -182,7 +172,7 @@ fn unbiased_modes_pass_on_many_emitters() {
         }
         let s = Settings { light_sampler, ..s };
         let name = format!("{name}, {light_sampler:?}");
-        let rep = run_k(Some(&ctx), file, (64, 36), &s, frames, 128);
+        let rep = run_k(Some(&ctx), file, (64, 36), &s, frames, Runs::from(128));
         if rep.verdict != "PASS" {
             failed.push(format!("{name}: {:?}", rep.reasons));
         }
@@ -243,7 +233,7 @@ fn unbiased_power_and_presampled_sampling_pass_on_many_lights() {
             (64, 36),
             &s,
             frames,
-            128,
+            Runs::from(128),
         );
         assert_eq!(rep.verdict, "PASS", "{name}: {:?}", rep.reasons);
     }
@@ -290,7 +280,7 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
     };
     let file = "scenes/seed_checker.toml";
     // 176 runs: the seed scene's power is 0.539% at 128 (README), 0.46% here.
-    let rep = run_k(None, file, (96, 72), &s, 2, 176);
+    let rep = run_k(None, file, (96, 72), &s, 2, Runs::from(176));
     assert_eq!(rep.verdict, "PASS", "{:?}", rep.reasons);
     assert!(
         rep.detectable_uniform_bias < 0.005,
@@ -314,7 +304,7 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
             first: 176,
             most: 352,
         };
-        let rep = run_runs(None, file, (96, 72), &s, 2, runs);
+        let rep = run_k(None, file, (96, 72), &s, 2, runs);
         assert_eq!(rep.verdict, "FAIL", "{defect:?} passed verify");
         assert_eq!(rep.failed_at_runs, [176]);
     }
@@ -333,7 +323,14 @@ fn a_few_scaled_tiles_and_one_side_of_an_emitter_fail() {
         defect: Defect::ScaleTiles,
         ..Settings::default()
     };
-    let rep = run_k(None, "scenes/seed_checker.toml", (96, 72), &s, 4, RUNS);
+    let rep = run_k(
+        None,
+        "scenes/seed_checker.toml",
+        (96, 72),
+        &s,
+        4,
+        Runs::from(RUNS),
+    );
     assert_eq!(rep.verdict, "FAIL", "three scaled tiles passed verify");
     assert_eq!(rep.failed_at_runs, [32, 64, 128]);
     assert!(
@@ -346,6 +343,13 @@ fn a_few_scaled_tiles_and_one_side_of_an_emitter_fail() {
         spatial_radius: 2.0,
         ..s
     };
-    let rep = run_k(None, "scenes/cornell_box.toml", (48, 48), &s, 4, RUNS);
+    let rep = run_k(
+        None,
+        "scenes/cornell_box.toml",
+        (48, 48),
+        &s,
+        4,
+        Runs::from(RUNS),
+    );
     assert_eq!(rep.verdict, "FAIL", "one side of an emitter passed verify");
 }
