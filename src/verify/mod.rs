@@ -74,7 +74,7 @@ pub struct VerifyReport {
     pub tile_z_above_4: f64,
     pub tile_z_mean: f64,
     pub tile_z_max_abs: f64,
-    /// The |z| no tile may pass in any channel (rule 4).
+    /// The |z| no tile may pass in luminance (rule 4).
     pub tile_z_limit: f64,
     pub rel_mse_of_mean: f64,
     pub non_finite_pixels: usize,
