@@ -92,6 +92,11 @@ DEFECTS = [
 ]
 
 
+def mis_of(flags):
+    """The tests' 1/Z, unless the mode names its MIS."""
+    return "" if "--mis" in flags else "--mis one-over-z "
+
+
 def test_cases():
     cases = []
     for scene, size in STILL:
@@ -101,7 +106,7 @@ def test_cases():
             cases.append(
                 (
                     f"{scene} {size}, {name}",
-                    f"--scene scenes/{scene}.toml --size {size} --mis one-over-z "
+                    f"--scene scenes/{scene}.toml --size {size} {mis_of(flags)}"
                     f"--light-sampler uniform --spatial-radius {radius:g} --runs 32 "
                     f"--frames {frames} {flags}",
                 )
@@ -111,7 +116,7 @@ def test_cases():
             cases.append(
                 (
                     f"{scene} 64x36, {name}, {sampler}",
-                    f"--scene scenes/{scene}.toml --size 64x36 --mis one-over-z "
+                    f"--scene scenes/{scene}.toml --size 64x36 {mis_of(flags)}"
                     f"--light-sampler {sampler} --spatial-radius {radius} --runs 128 "
                     f"--frames {frames} {flags}",
                 )
