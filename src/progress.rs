@@ -4,14 +4,20 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 
 /// Progress of a long command: a bar on a terminal; in a log (stderr not a terminal,
-/// where the bar would stay hidden) one line per step, unless the command prints its own.
+/// where the bar would stay hidden) a line every few seconds and at the last step, unless
+/// the command prints its own (a line per step made a 384-run check 384 lines).
 pub struct Progress {
     bar: ProgressBar,
     what: &'static str,
     len: usize,
     start: std::time::Instant,
     log_lines: bool,
+    /// When the last log line was printed.
+    logged: std::cell::Cell<Option<std::time::Instant>>,
 }
+
+/// The least time between two log lines.
+const LOG_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
 
 impl Progress {
     pub fn new(len: usize, what: &'static str) -> Self {
@@ -32,6 +38,7 @@ impl Progress {
             len,
             start: std::time::Instant::now(),
             log_lines: true,
+            logged: std::cell::Cell::new(None),
         }
     }
     /// For a command that prints a line per step itself.
@@ -45,9 +52,11 @@ impl Progress {
     }
     pub fn set(&self, done: usize) {
         if self.bar.is_hidden() {
-            if !self.log_lines {
+            let due = self.logged.get().is_none_or(|t| t.elapsed() >= LOG_EVERY);
+            if !self.log_lines || !(due || done >= self.len) {
                 return;
             }
+            self.logged.set(Some(std::time::Instant::now()));
             eprintln!(
                 "{done}/{} {}, {:.0} s elapsed",
                 self.len,
