@@ -6,7 +6,8 @@ share that failed, its one-sided 95% upper bound (Clopper-Pearson), the runs the
 took (verify adds runs to a failing check, up to --max-runs) and what the failures named.
 
   scripts/false_alarms.py SETS CASE...      a CASE is `NAME: verify flags`
-  scripts/false_alarms.py SETS --tests      the unbiased cases the tests check
+  scripts/false_alarms.py SETS --tests      the unbiased cases the tests check (still)
+  scripts/false_alarms.py SETS --motion     those of tests/motion.rs (every frame)
   scripts/false_alarms.py SETS --defects    the broken estimators: how often they fail
 
 It builds the binary it runs (cargo build --release; for --defects the tests' build,
@@ -72,6 +73,36 @@ STRESS = [
 SEED96 = "--scene scenes/seed_checker.toml --size 96x72 --mis one-over-z --spatial --spatial-radius 4 --light-sampler uniform"
 EDGES = "--scene scenes/bias_edges.toml --size 96x72 --mis one-over-z --spatial --spatial-radius 4 --light-sampler uniform"
 MOVING = "--scene scenes/moving_lights.toml --size 32x24 --mis one-over-z --spatial --spatial-radius 5 --runs 128 --frames 16"
+# tests/motion.rs: every frame of each moving scene at 32x24 (unbiased(): 1/Z, radius 5,
+# temporal + spatial), each frame against its own reference; a set fails if any frame
+# does. (The test of the light list in file order is left out: it renders a reordered copy.)
+MOTION_BASE = "--size 32x24 --light-sampler uniform --spatial-radius 5"
+MOTION = [
+    ("moving_camera", "1/Z", "--mis one-over-z --spatial", 384),
+    ("moving_camera", "pairwise, disocclusion boost 12", "--mis pairwise --spatial --disocclusion-neighbors 12", 384),
+    ("moving_camera", "1/Z temporal only", "--mis one-over-z --no-spatial", 384),
+    ("moving_lights", "1/Z", "--mis one-over-z --spatial", 384),
+    ("moving_lights", "pairwise", "--mis pairwise --spatial", 384),
+    ("moving_lights", "balance", "--mis balance --spatial", 384),
+    ("moving_lights", "pairwise temporal only", "--mis pairwise --no-spatial", 384),
+    ("moving_objects", "1/Z", "--mis one-over-z --spatial", 384),
+    ("moving_objects", "pairwise, permutation sampling", "--mis pairwise --spatial --temporal-permutation", 384),
+    ("moving_objects", "pairwise", "--mis pairwise --spatial", 384),
+    ("moving_emitter", "1/Z", "--mis one-over-z --spatial", 1536),
+    ("moving_emitter", "pairwise", "--mis pairwise --spatial", 384),
+]
+
+
+def motion_cases():
+    return [
+        (
+            f"{scene} 32x24, {name}, {runs} runs",
+            f"--scene scenes/{scene}.toml {MOTION_BASE} --runs {runs} {flags}",
+        )
+        for scene, name, flags, runs in MOTION
+    ]
+
+
 # The tests' defects (tests/verify.rs, tests/motion.rs), at their sizes and first runs.
 DEFECTS = [
     ("the image x 1.005 (scale-image)", f"{SEED96} --runs 176 --frames 2 --defect scale-image"),
@@ -200,7 +231,7 @@ def main():
         subprocess.run(build, check=True)
         BIN = "target/debug/restir" if defects else "target/release/restir"
     sets = int(sys.argv[1])
-    named = {"--tests": test_cases(), "--defects": DEFECTS}
+    named = {"--tests": test_cases(), "--motion": motion_cases(), "--defects": DEFECTS}
     cases = named.get(sys.argv[2]) or [c.split(":", 1) for c in sys.argv[2:]]
     print(f"verify on {sets} independent seed sets per case (CPU twin; `{' '.join(sys.argv)}`):")
     print()

@@ -3,7 +3,7 @@
 # `<!-- results.sh NAME -->` and `<!-- /results.sh NAME -->` becomes the table lines (and
 # only those) of its command's output, run now, under a line naming the command, the
 # date and the commit, in every file that has the block. Each command is one of the
-# measurement scripts. Everything takes about 3 hours on 2 cores; name blocks to rerun
+# measurement scripts. Everything takes about 5 hours on 2 cores; name blocks to rerun
 # only those.
 #   scripts/results.sh [NAME...]   (default: every block)
 set -euo pipefail
@@ -24,6 +24,7 @@ declare -A cmd=(
     [motion_artefacts]="scripts/motion_artefacts.sh"
     [area_lights]="scripts/area_lights.sh"
     [verify_false_alarms]="python3 scripts/false_alarms.py 100 --tests"
+    [verify_false_alarms_motion]="python3 scripts/false_alarms.py 100 --motion"
     [verify_power]="python3 scripts/false_alarms.py 10 --defects"
     [sweep_seed]="scripts/sweep.sh seed"
     [sweep_many_lights]="scripts/sweep.sh many_lights"
@@ -39,7 +40,7 @@ declare -A cmd=(
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
 order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
     accumulate bias_table bench_passes bench_scaling motion_artefacts area_lights
-    verify_false_alarms verify_power sweep_seed
+    verify_false_alarms verify_false_alarms_motion verify_power sweep_seed
     sweep_many_lights sweep_many_emitters sweep_many_moving sweep_many_moving_boost
     mitsuba_cornell mitsuba_seed mitsuba_many_emitters mitsuba_motion_camera
     mitsuba_motion_emitter)
