@@ -103,10 +103,11 @@ def motion_cases():
     ]
 
 
-# The tests' defects (tests/verify.rs, tests/motion.rs), at their sizes and first runs.
+# The tests' defects (tests/verify.rs, tests/motion.rs), at their sizes and runs (the
+# power test takes at most twice its 176, the others the default).
 DEFECTS = [
-    ("the image x 1.005 (scale-image)", f"{SEED96} --runs 176 --frames 2 --defect scale-image"),
-    ("the top-left block x 1.05 (scale-region)", f"{SEED96} --runs 176 --frames 2 --defect scale-region"),
+    ("the image x 1.005 (scale-image)", f"{SEED96} --runs 176 --max-runs 352 --frames 2 --defect scale-image"),
+    ("the top-left block x 1.05 (scale-region)", f"{SEED96} --runs 176 --max-runs 352 --frames 2 --defect scale-region"),
     ("three tiles x 1.2 (scale-tiles)", f"{SEED96} --runs 32 --frames 4 --defect scale-tiles"),
     (
         "one side of the emitter x 1.05 (emitter-side, Cornell box 48x48)",

@@ -133,9 +133,9 @@ pub struct VerifyArgs {
     pub runs: u32,
     /// A check that fails is checked again with twice the runs (the first kept), up to
     /// this many; the verdict is the last count's. Estimators with long tails fail at few
-    /// runs by chance, a bias at every count (docs/design.md, section 6) [default: 8 x
+    /// runs by chance, a bias at every count (docs/design.md, section 6) [default: 16 x
     /// --runs; a shard: --runs, and no more].
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=800_000))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=1_600_000))]
     pub max_runs: Option<u32>,
     /// Frames per sequence; the last one is compared (an animated scene: every one, each
     /// against its own reference) [default: an animation's frame count, else 4].

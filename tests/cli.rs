@@ -367,10 +367,10 @@ fn verify_exits_0_on_pass_and_3_on_fail_and_writes_its_files() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap())
                 .unwrap();
-        // A failing check adds runs, doubling them, up to 8 x --runs.
+        // A failing check adds runs, doubling them, up to 16 x --runs.
         let (runs, failed_at) = match code {
             0 => (16, serde_json::json!([])),
-            _ => (128, serde_json::json!([16, 32, 64])),
+            _ => (256, serde_json::json!([16, 32, 64, 128])),
         };
         assert_eq!(report["runs"], runs);
         assert_eq!(report["failed_at_runs"], failed_at);

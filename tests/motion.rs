@@ -55,7 +55,7 @@ fn unbiased() -> Settings {
 }
 
 /// Every frame passes, at `runs` runs or, where a frame fails, with runs added as verify
-/// adds them (up to 8x: 1/Z's heavy tails fail a frame by chance, 14 of 76 sequences at
+/// adds them (up to 16x: 1/Z's heavy tails fail a frame by chance, 14 of 76 sequences at
 /// one count, CHANGELOG.md 2026-12-17; moving_lights at 32x24 put a tile at |z| 7.5 at
 /// 768 runs and none past 3.4 at 3,072, `--seed 123`; a bias at every count).
 fn all_pass(file: &str, s: &Settings, runs: u32) {

@@ -20,7 +20,7 @@ fn run(
     run_k(ctx, file, size, s, frames, Runs::from(RUNS))
 }
 
-/// verify with `runs` (`Runs::from(k)`: k runs, and up to 8 times as many while it fails,
+/// verify with `runs` (`Runs::from(k)`: k runs, and up to 16 times as many while it fails,
 /// as the command runs it).
 fn run_k(
     ctx: Option<&restir_gpu::GpuContext>,
@@ -292,7 +292,7 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
         "block power {}",
         rep.detectable_block_bias
     );
-    // Up to twice the runs, not eight times: a bias whose z passes the limit at 176 runs
+    // Up to twice the runs, not sixteen times: a bias whose z passes the limit at 176 runs
     // has about 1.4 times that z at 352, and the full default would cost a minute here
     // (the tests below take it).
     for defect in [Defect::ScaleImage, Defect::ScaleRegion] {
@@ -314,7 +314,7 @@ fn a_half_percent_image_bias_and_a_five_percent_block_bias_fail() {
 /// and the energy) fail by the tile limit alone: the rule before 2026-12-24, which let
 /// max(2, 1%) tiles pass |z| 4 whatever their z, passed them at |z| 20. Light from one
 /// side of the Cornell box's emitter scaled by 1.05 fails too. Both at the command's
-/// default runs (32, and up to 256 while failing).
+/// default runs (32, and up to 512 while failing).
 #[test]
 fn a_few_scaled_tiles_and_one_side_of_an_emitter_fail() {
     let s = Settings {
@@ -332,7 +332,7 @@ fn a_few_scaled_tiles_and_one_side_of_an_emitter_fail() {
         Runs::from(RUNS),
     );
     assert_eq!(rep.verdict, "FAIL", "three scaled tiles passed verify");
-    assert_eq!(rep.failed_at_runs, [32, 64, 128]);
+    assert_eq!(rep.failed_at_runs, [32, 64, 128, 256]);
     assert!(
         rep.reasons.len() == 1 && rep.reasons[0].starts_with("tile ("),
         "the tile limit alone should fail them: {:?}",

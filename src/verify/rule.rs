@@ -35,7 +35,7 @@ pub const Z_POWER: f64 = 2.326;
 /// at every count. The level can only fall (a correct estimator fails only if it fails at
 /// every count) and the power at the first count is nearly kept (a bias's z grows with
 /// the runs).
-pub const MAX_RUNS_FACTOR: u32 = 8;
+pub const MAX_RUNS_FACTOR: u32 = 16;
 
 pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each of R, G, B: |energy ratio - 1| <= 4 standard \
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
