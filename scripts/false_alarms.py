@@ -57,7 +57,7 @@ MANY = [
     ("many_lights", "temporal + spatial", "--spatial", 4, "3", ["power", "presampled", "tree"]),
 ]
 # Long tails at fewer runs than the tests take: the cases (at most STRESS_SETS
-# seed sets: a failing set of the second renders 256 runs of 8 frames at 128x96).
+# seed sets: a failing set of the second renders 512 runs of 8 frames at 128x96).
 STRESS_SETS = 30
 STRESS = [
     (
