@@ -51,6 +51,32 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
+/// A new render into `out` killed after `delay` (SIGTERM if `term`, else SIGKILL): what it
+/// left in `out`.
+fn kill_after(
+    out: &Path,
+    root: &Path,
+    delay: std::time::Duration,
+    term: bool,
+) -> Vec<(String, Vec<u8>)> {
+    let mut c = render(out, false);
+    std::thread::sleep(delay);
+    if term {
+        unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
+    } else {
+        let _ = c.kill();
+    }
+    let status = c.wait().unwrap();
+    if term && !status.success() {
+        assert!(
+            staging_beside(root).is_empty(),
+            "SIGTERM left {:?}",
+            staging_beside(root)
+        );
+    }
+    snapshot(out)
+}
+
 fn staging_beside(root: &Path) -> Vec<String> {
     std::fs::read_dir(root)
         .unwrap()
@@ -75,34 +101,24 @@ fn a_run_killed_at_any_instant_leaves_the_old_files_or_the_new() {
     assert!(old.len() > new.len() && old.iter().any(|(n, _)| n == "reference.exr"));
     let (mut saw_old, mut saw_new) = (0, 0);
     let tries = 24;
-    for k in 0..tries {
-        let mut c = render(&out, false);
-        // Spread over the run and a little past its usual length.
-        std::thread::sleep(took.mul_f64(1.3 * k as f64 / tries as f64));
-        let term = k % 3 == 2;
-        if term {
-            unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
-        } else {
-            let _ = c.kill();
+    // Spread over the run and a little past its usual length; where the machine is slower
+    // now than for the run timed (a loaded machine), later, until a run finishes first.
+    let delays = (0..tries)
+        .map(|k| took.mul_f64(1.3 * k as f64 / tries as f64))
+        .chain((1..=8).map(|j| took.mul_f64(1.3 * 1.5f64.powi(j))));
+    for (k, delay) in delays.enumerate() {
+        if k >= tries && saw_new > 0 {
+            break;
         }
-        let status = c.wait().unwrap();
-        let now = snapshot(&out);
-        if now == old {
-            saw_old += 1;
-        } else if now == new {
-            saw_new += 1;
-            // Back to the old files for the next try.
-            assert!(render(&out, true).wait().unwrap().success());
-            assert_eq!(snapshot(&out), old);
-        } else {
-            panic!("killed after {k}/{tries} of the run: a mix {now:?}");
-        }
-        if term && !status.success() {
-            assert!(
-                staging_beside(&root).is_empty(),
-                "SIGTERM left {:?}",
-                staging_beside(&root)
-            );
+        match kill_after(&out, &root, delay, k % 3 == 2) {
+            s if s == old => saw_old += 1,
+            s if s == new => {
+                saw_new += 1;
+                // Back to the old files for the next try.
+                assert!(render(&out, true).wait().unwrap().success());
+                assert_eq!(snapshot(&out), old);
+            }
+            s => panic!("killed after {delay:?} (a run took {took:?}): a mix {s:?}"),
         }
     }
     // A run after them all removes what the SIGKILLed runs left.
