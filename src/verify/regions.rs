@@ -1,7 +1,7 @@
 //! Means over regions of the image (the whole image, blocks, tiles), per channel, summed
 //! over runs.
 
-use super::rule::{stats, z_score};
+use super::rule::{mean_skewness, skew_corrected, stats, z_denominator, z_score};
 
 /// The channels ruled on: luminance, then R, G, B.
 pub const CHANNELS: usize = 4;
@@ -51,7 +51,8 @@ impl Regions {
         let zero = vec![[0.0; CHANNELS]; self.count.len()];
         RegionSums {
             sum: zero.clone(),
-            sum2: zero,
+            sum2: zero.clone(),
+            sum3: zero,
         }
     }
 
@@ -68,11 +69,13 @@ impl Regions {
                 let mean = m[c] / self.count[g].max(1.0);
                 s.sum[g][c] += mean;
                 s.sum2[g][c] += mean * mean;
+                s.sum3[g][c] += mean * mean * mean;
             }
         }
     }
     /// (z, relative standard error of the runs' mean over the reference) of every region
-    /// and channel; both count the reference's error too.
+    /// and channel; both count the reference's error too, and z the runs' skewness
+    /// (`skew_corrected`).
     pub fn z(&self, s: &RegionSums, k: f64) -> Vec<[(f64, f64); CHANNELS]> {
         (0..self.count.len())
             .map(|g| {
@@ -80,8 +83,15 @@ impl Regions {
                     let (mean, se) = stats(s.sum[g][c], s.sum2[g][c], k);
                     let (r, r_se) = (self.reference[g][c], self.ref_var[g][c].sqrt());
                     // The ratio mean / r near 1: its standard error counts the reference's.
+                    let a = mean_skewness(
+                        s.sum[g][c],
+                        s.sum2[g][c],
+                        s.sum3[g][c],
+                        k,
+                        z_denominator(se, r, r_se),
+                    );
                     (
-                        z_score(mean, se, r, r_se),
+                        skew_corrected(z_score(mean, se, r, r_se), a),
                         if r > 0.0 {
                             se.hypot(r_se) / r
                         } else {
@@ -94,16 +104,23 @@ impl Regions {
     }
 }
 
-/// Each region's per-run means in every channel, summed over runs (and their squares).
+/// Each region's per-run means in every channel, summed over runs (and their squares and
+/// cubes).
 #[derive(Clone)]
 pub struct RegionSums {
     pub sum: Vec<[f64; CHANNELS]>,
     pub sum2: Vec<[f64; CHANNELS]>,
+    pub sum3: Vec<[f64; CHANNELS]>,
 }
 
 impl RegionSums {
     pub fn combine(&mut self, o: &RegionSums) {
-        for (a, b) in [(&mut self.sum, &o.sum), (&mut self.sum2, &o.sum2)] {
+        let pairs = [
+            (&mut self.sum, &o.sum),
+            (&mut self.sum2, &o.sum2),
+            (&mut self.sum3, &o.sum3),
+        ];
+        for (a, b) in pairs {
             for (x, y) in a.iter_mut().zip(b) {
                 for c in 0..CHANNELS {
                     x[c] += y[c];

@@ -43,7 +43,8 @@ errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any cha
 with probability 1e-4 (5.17 for T = 432); (5) no pixel renders one value in every run that differs from the reference, \
 except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
 energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
-a constant pixel matches within 4.5 of the reference's standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
+a block's or tile's z against the runs' skew (below the reference where rare large values skew them right) is \
+Hall's skewness-corrected z where that is nearer 0; a constant pixel matches within 4.5 of the reference's standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
 (the runs so far kept) up to the most runs allowed; the verdict is the last count's.";
 
 /// P(|Z| > z) of a standard normal Z: erfc(z / sqrt 2), from Numerical Recipes' Chebyshev
@@ -90,11 +91,47 @@ pub fn stats(sum: f64, sum2: f64, k: f64) -> (f64, f64) {
     (mean, (var / k).sqrt())
 }
 
+/// A region's z with the runs' skewness taken into account where it would overstate the
+/// evidence (Hall 1992, "On the removal of skewness by transformation", JRSS B 54: 221-228;
+/// the monotone form of Johnson's 1978 modified t). `a` is the skewness of the statistic
+/// mean - reference: the runs' third central moment over K^2 and the cube of z's
+/// denominator. A right-skewed estimator (rare large values: 1/Z beside the spheres a
+/// moving light grazes, RIS over 4,096 lights) puts its mean below the reference, with a
+/// standard error too small, in the sets that drew little of its tail, and only there:
+/// its z is skewed left, so that a z against the tail (below the reference, for a > 0) is
+/// taken as Hall's g(z) = z + a z^2 / 3 + a^2 z^3 / 27 + a / 6 where that is nearer 0.
+/// z with the tail is left as it is: the correction would raise it, so that side stays as
+/// conservative as before. (moving_lights at 32x24, 1/Z, tile (7, 0) of frame 16: z -6.8
+/// at 6,144 runs where five other seed sets put the tile at -0.2 to +1.0; g(z) -4.8.)
+pub fn skew_corrected(z: f64, a: f64) -> f64 {
+    if !a.is_finite() || a == 0.0 || z * a >= 0.0 {
+        return z;
+    }
+    // The mirror image for a left skew: g(z; a) = -g(-z; -a).
+    let (t, b) = (z * a.signum(), a.abs());
+    let g = t + b * t * t / 3.0 + b * b * t * t * t / 27.0 + b / 6.0;
+    t.max(g) * a.signum()
+}
+
+/// The skewness of the difference between the mean of K runs and the reference: the runs'
+/// third central moment (from the sums of the runs' values, squares and cubes) over K^2,
+/// over `s`^3, s the standard deviation of that difference (z's denominator).
+pub fn mean_skewness(sum: f64, sum2: f64, sum3: f64, k: f64, s: f64) -> f64 {
+    let mean = sum / k;
+    let m3 = sum3 / k - 3.0 * mean * sum2 / k + 2.0 * mean * mean * mean;
+    let a = m3 / (k * k * s * s * s);
+    if a.is_finite() {
+        a
+    } else {
+        0.0
+    }
+}
+
 /// z of a mean against its reference, rounding and the reference's own standard error
 /// `ref_se` (0 for an exact one) included.
 pub fn z_score(mean: f64, se: f64, reference: f64, ref_se: f64) -> f64 {
     let d = mean - reference;
-    let s = se.hypot(ROUNDING * reference.abs()).hypot(ref_se);
+    let s = z_denominator(se, reference, ref_se);
     if s > 0.0 {
         d / s
     } else if d.abs() <= 1e-30 {
@@ -102,6 +139,11 @@ pub fn z_score(mean: f64, se: f64, reference: f64, ref_se: f64) -> f64 {
     } else {
         f64::INFINITY.copysign(d)
     }
+}
+
+/// The standard deviation of mean - reference that z divides by.
+pub fn z_denominator(se: f64, reference: f64, ref_se: f64) -> f64 {
+    se.hypot(ROUNDING * reference.abs()).hypot(ref_se)
 }
 
 /// The smallest relative bias of the whole image (every channel scaled alike) that (2)
@@ -162,5 +204,76 @@ mod tests {
         assert!((z - 5.17).abs() < 0.005, "{z}");
         assert!((normal_two_sided(z) * 432.0 / TILE_ALPHA - 1.0).abs() < 1e-6);
         assert!(tile_z_max(10) < z && z < tile_z_max(100_000));
+    }
+
+    /// z and the skewness `a` of one set of n draws against the true mean.
+    fn set_z(draws: &[f64], truth: f64) -> (f64, f64) {
+        let k = draws.len() as f64;
+        let [s1, s2, s3] = [1, 2, 3].map(|p| draws.iter().map(|x| x.powi(p)).sum::<f64>());
+        let (mean, se) = stats(s1, s2, k);
+        let a = mean_skewness(s1, s2, s3, k, z_denominator(se, truth, 0.0));
+        (z_score(mean, se, truth, 0.0), a)
+    }
+
+    #[test]
+    fn hall_correction_is_monotone_and_only_pulls_against_the_tail_towards_0() {
+        assert_eq!(skew_corrected(-5.6, 0.0), -5.6);
+        assert_eq!(skew_corrected(5.6, 0.1), 5.6, "z with the tail stays");
+        let g = -5.6 + 0.1 * 5.6 * 5.6 / 3.0 - 0.01 * 5.6f64.powi(3) / 27.0 + 0.1 / 6.0;
+        assert!((skew_corrected(-5.6, 0.1) - g).abs() < 1e-12);
+        assert_eq!(skew_corrected(5.6, -0.1), -skew_corrected(-5.6, 0.1));
+        // Far past -9 / a the cubic would overshoot: z stays.
+        assert_eq!(skew_corrected(-100.0, 0.1), -100.0);
+        let grid: Vec<f64> = (0..4000).map(|i| -200.0 + 0.1 * i as f64).collect();
+        for a in [0.02, 0.1, 0.5] {
+            let c: Vec<f64> = grid.iter().map(|&z| skew_corrected(z, a)).collect();
+            assert!(c.windows(2).all(|w| w[0] <= w[1]), "monotone at a = {a}");
+            assert!(grid
+                .iter()
+                .zip(&c)
+                .all(|(z, c)| c.abs() <= z.abs() + a / 6.0));
+        }
+        // Four runs 0, 0, 0, 4: mean 1, third central moment 6, over K^2 = 16.
+        assert!((mean_skewness(4.0, 16.0, 64.0, 4.0, 1.0) - 0.375).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_correction_keeps_a_long_tail_from_crying_wolf_and_a_bias_fails() {
+        // Pareto draws of index 1.8 (the Hill index of the tile that failed, moving_lights
+        // 1/Z): 384 runs, 2,000 sets. Below -4 the plain z falls in 1.8% of sets (the
+        // normal's 0.003%), the corrected z in 0.13% (Python, 3,000 sets).
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (alpha, n, sets) = (1.8, 384, 2000);
+        let truth = alpha / (alpha - 1.0);
+        let (mut plain, mut corrected) = (0, 0);
+        for _ in 0..sets {
+            let v: Vec<f64> = (0..n)
+                .map(|_| (1.0 - uniform()).powf(-1.0 / alpha))
+                .collect();
+            let (z, a) = set_z(&v, truth);
+            plain += (z < -4.0) as u32;
+            corrected += (skew_corrected(z, a) < -4.0) as u32;
+        }
+        assert!(plain >= 15, "the plain z cries wolf in {plain} of {sets}");
+        assert!(corrected <= 8, "the corrected z in {corrected} of {sets}");
+        // A bias of 6 standard errors in normal-like draws (sums of 12 uniforms): the
+        // correction moves z little (sample skewness alone), and 93% of sets fail past 4.5.
+        let mut caught = 0;
+        for _ in 0..50 {
+            let v: Vec<f64> = (0..n)
+                .map(|_| (0..12).map(|_| uniform()).sum::<f64>() - 6.0)
+                .collect();
+            let (z, a) = set_z(&v, 6.0 / (n as f64).sqrt());
+            let c = skew_corrected(z, a);
+            assert!((c - z).abs() < 0.3, "{z} -> {c}");
+            caught += (c < -4.5) as u32;
+        }
+        assert!(caught >= 40, "{caught} of 50");
     }
 }

@@ -96,7 +96,15 @@ impl Sums {
         let flags = self.all_equal.iter().zip(&self.non_finite);
         out.extend(flags.map(|(&e, &f)| e as u8 | (f as u8) << 1));
         for r in [&self.image, &self.blocks, &self.tiles] {
-            put(out, r.sum.iter().chain(&r.sum2).flatten().copied());
+            put(
+                out,
+                r.sum
+                    .iter()
+                    .chain(&r.sum2)
+                    .chain(&r.sum3)
+                    .flatten()
+                    .copied(),
+            );
         }
     }
 
@@ -113,8 +121,8 @@ impl Sums {
         self.non_finite = flags.iter().map(|f| f & 2 != 0).collect();
         for r in [&mut self.image, &mut self.blocks, &mut self.tiles] {
             let g = r.sum.len();
-            let v: Vec<[f64; CHANNELS]> = arrays(&take_f64(input, 2 * CHANNELS * g)?);
-            (r.sum, r.sum2) = (v[..g].to_vec(), v[g..].to_vec());
+            let v: Vec<[f64; CHANNELS]> = arrays(&take_f64(input, 3 * CHANNELS * g)?);
+            (r.sum, r.sum2, r.sum3) = (v[..g].to_vec(), v[g..2 * g].to_vec(), v[2 * g..].to_vec());
         }
         Ok(())
     }
