@@ -51,10 +51,14 @@ impl Staged {
         remove_stale(&dir, &prefix);
         let staging = dir.join(format!("{prefix}{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&staging);
-        // Listed before it exists: a signal between the two would otherwise leave it.
-        LIVE.lock().unwrap().push(staging.clone());
+        // Listed before it exists, and made under the lock: the signal thread, which
+        // exits holding it, removes the folder either after it is made or before it is
+        // listed (and then this thread waits at the lock until the process ends).
+        let mut live = LIVE.lock().unwrap();
+        live.push(staging.clone());
         std::fs::create_dir(&staging)
             .map_err(|e| bad(format!("cannot write in {}: {e}", dir.display())))?;
+        drop(live);
         Ok(Staged {
             target: abs,
             staging,

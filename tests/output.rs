@@ -1,6 +1,7 @@
 //! `--out` is replaced whole (src/output.rs): a run killed at any instant, SIGKILL or
 //! SIGTERM, leaves the folder holding every file of the last finished run or every file
-//! of the new one, and no staging folder outlives the next run (SIGTERM: its own).
+//! of the new one, and no staging folder outlives the next run (a run stopped by SIGTERM
+//! removes its own).
 
 mod common;
 use common::repo;
@@ -67,10 +68,13 @@ fn kill_after(
         let _ = c.kill();
     }
     let status = c.wait().unwrap();
+    // Its own: a SIGTERM before the run reached its staging step (a loaded machine starts
+    // processes slowly) leaves what an earlier SIGKILL left, for the next run to remove.
+    let own = format!(".out.restir-{}", c.id());
     if term && !status.success() {
         assert!(
-            staging_beside(root).is_empty(),
-            "SIGTERM left {:?}",
+            !staging_beside(root).contains(&own),
+            "SIGTERM left its own {own} (beside it: {:?})",
             staging_beside(root)
         );
     }
