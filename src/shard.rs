@@ -38,6 +38,11 @@ pub fn parse(s: &str) -> Result<Shard, String> {
 /// The file naming a shard folder's command, shard and the command's own description.
 pub const MANIFEST: &str = "shard.json";
 
+/// The version a shard is written with and merged at: the program's, and the layout of
+/// its data (2: verify's region sums hold the runs' cubes, 2026-12-24), since a layout
+/// can change within one program version.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+shards.2");
+
 #[derive(serde::Serialize, serde::Deserialize)]
 pub struct Manifest<M> {
     /// "verify" or "sweep".
@@ -57,12 +62,11 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest<serde_json::Value>> {
         .with_context(|| format!("{}: not a shard folder (no {MANIFEST})", dir.display()))?;
     let m: Manifest<serde_json::Value> = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a shard manifest", path.display()))?;
-    if m.version != env!("CARGO_PKG_VERSION") {
+    if m.version != VERSION {
         bail!(
-            "{}: written by restir {}, this is {}",
+            "{}: written by restir {}, this is {VERSION}",
             path.display(),
             m.version,
-            env!("CARGO_PKG_VERSION")
         );
     }
     Ok(m)

@@ -180,6 +180,17 @@ fn folders_that_are_not_one_command_s_shards_are_refused() {
     );
     refused(&["merge", s(&a), s(&other), "--out", &m], "another verify");
     refused(&["merge", s(&dir), "--out", &m], "not a shard folder");
+    // A shard of another program version or data layout (before the region sums held
+    // cubes: "0.1.0").
+    let manifest = b.join("shard.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let old = text.replace(restir::shard::VERSION, "0.1.0");
+    assert_ne!(old, text);
+    std::fs::write(&manifest, old).unwrap();
+    refused(
+        &["merge", s(&a), s(&b), "--out", &m],
+        "written by restir 0.1.0",
+    );
     let mut more = base.to_vec();
     more.extend(["--shard", "2/3", "--out", &m]);
     refused(&more, "16 runs make 2 blocks of 8");

@@ -62,7 +62,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     let Some(shard) = args.shard else {
         return conclude(out, &meta, &adapter, &rows);
     };
-    let version = env!("CARGO_PKG_VERSION").into();
+    let version = restir::shard::VERSION.into();
     let m = Manifest {
         command: "sweep".into(),
         shard,

@@ -85,7 +85,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     let m = Manifest {
         command: "verify".into(),
         shard,
-        version: env!("CARGO_PKG_VERSION").into(),
+        version: restir::shard::VERSION.into(),
         adapter,
         meta,
     };

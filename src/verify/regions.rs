@@ -144,3 +144,27 @@ pub fn channels(p: &[f32; 4]) -> [f64; CHANNELS] {
         p[2] as f64,
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_region_z_is_corrected_by_the_skew_of_its_runs() {
+        // One pixel, reference 2 (exact): runs 0, 0, 0, 4 (mean 1, third central moment
+        // 6: skewed right, the mean below the reference).
+        let r = Regions::new(vec![0], 1, &[[2.0; CHANNELS]], &[[0.0; CHANNELS]]);
+        let mut s = r.sums();
+        for v in [0.0, 0.0, 0.0, 4.0] {
+            r.add_run(&mut s, &[[v; CHANNELS]]);
+        }
+        assert_eq!(s.sum3[0][0], 64.0);
+        let (mean, se) = stats(4.0, 16.0, 4.0);
+        let plain = z_score(mean, se, 2.0, 0.0);
+        let den = z_denominator(se, 2.0, 0.0);
+        let a = 6.0 / (16.0 * den * den * den);
+        let z = r.z(&s, 4.0)[0][0].0;
+        assert!((z - skew_corrected(plain, a)).abs() < 1e-12);
+        assert!(plain < z && z < 0.0, "{plain} -> {z}");
+    }
+}

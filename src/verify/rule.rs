@@ -110,7 +110,8 @@ pub fn skew_corrected(z: f64, a: f64) -> f64 {
     // The mirror image for a left skew: g(z; a) = -g(-z; -a).
     let (t, b) = (z * a.signum(), a.abs());
     let g = t + b * t * t / 3.0 + b * b * t * t * t / 27.0 + b / 6.0;
-    t.max(g) * a.signum()
+    // Within [z, 0]: near 0, g's b / 6 would cross to the other side.
+    t.max(g.min(0.0)) * a.signum()
 }
 
 /// The skewness of the difference between the mean of K runs and the reference: the runs'
@@ -224,15 +225,15 @@ mod tests {
         assert_eq!(skew_corrected(5.6, -0.1), -skew_corrected(-5.6, 0.1));
         // Far past -9 / a the cubic would overshoot: z stays.
         assert_eq!(skew_corrected(-100.0, 0.1), -100.0);
-        let grid: Vec<f64> = (0..4000).map(|i| -200.0 + 0.1 * i as f64).collect();
-        for a in [0.02, 0.1, 0.5] {
+        let grid: Vec<f64> = (0..400_000).map(|i| -200.0 + 0.001 * i as f64).collect();
+        for a in [0.02, 0.1, 0.5, 30.0] {
             let c: Vec<f64> = grid.iter().map(|&z| skew_corrected(z, a)).collect();
             assert!(c.windows(2).all(|w| w[0] <= w[1]), "monotone at a = {a}");
-            assert!(grid
-                .iter()
-                .zip(&c)
-                .all(|(z, c)| c.abs() <= z.abs() + a / 6.0));
+            // Never farther from 0 than z, nor across it: only a FAIL turns into a PASS.
+            let within = |(z, c): (&f64, &f64)| c * z >= 0.0 && c.abs() <= z.abs();
+            assert!(grid.iter().zip(&c).all(within), "a = {a}");
         }
+        assert_eq!(skew_corrected(-0.01, 0.5), 0.0);
         // Four runs 0, 0, 0, 4: mean 1, third central moment 6, over K^2 = 16.
         assert!((mean_skewness(4.0, 16.0, 64.0, 4.0, 1.0) - 0.375).abs() < 1e-12);
     }
