@@ -82,7 +82,6 @@ impl Regions {
                 std::array::from_fn(|c| {
                     let (mean, se) = stats(s.sum[g][c], s.sum2[g][c], k);
                     let (r, r_se) = (self.reference[g][c], self.ref_var[g][c].sqrt());
-                    // The ratio mean / r near 1: its standard error counts the reference's.
                     let a = mean_skewness(
                         s.sum[g][c],
                         s.sum2[g][c],
@@ -90,6 +89,7 @@ impl Regions {
                         k,
                         z_denominator(se, r, r_se),
                     );
+                    // The ratio mean / r near 1: its standard error counts the reference's.
                     (
                         skew_corrected(z_score(mean, se, r, r_se), a),
                         if r > 0.0 {

@@ -241,8 +241,8 @@ mod tests {
     #[test]
     fn the_correction_keeps_a_long_tail_from_crying_wolf_and_a_bias_fails() {
         // Pareto draws of index 1.8 (the Hill index of the tile that failed, moving_lights
-        // 1/Z): 384 runs, 2,000 sets. Below -4 the plain z falls in 1.8% of sets (the
-        // normal's 0.003%), the corrected z in 0.13% (Python, 3,000 sets).
+        // 1/Z): 384 runs, 2,000 sets. Below -4 the plain z falls in 46 of them (the
+        // normal's 0.003%: none), the corrected z in 2.
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut uniform = move || {
             state ^= state << 13;
