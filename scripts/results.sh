@@ -36,6 +36,9 @@ declare -A cmd=(
     [mitsuba_many_emitters]="python3 scripts/mitsuba/compare.py --scene scenes/many_emitters.toml --size 320x180 --gt-spp 4096 --frames 1,2,4,8,16,32,64 --spp 1,2,4,8,16,32,64,128,256,512 --configs default,accumulate"
     [mitsuba_motion_camera]="python3 scripts/mitsuba/motion.py --scene scenes/moving_camera.toml --size 200x150"
     [mitsuba_motion_emitter]="python3 scripts/mitsuba/motion.py --scene scenes/moving_emitter.toml --size 200x200"
+    [mitsuba_motion_cornell]="python3 scripts/mitsuba/motion.py --scene scenes/moving_cornell.toml --size 200x200"
+    [mitsuba_motion_many_emitters]="python3 scripts/mitsuba/motion.py --scene scenes/many_emitters_moving.toml --size 320x180 --spp 1,2,4,8,16,32,64,128"
+    [mitsuba_motion_many_lights]="python3 scripts/mitsuba/motion.py --scene scenes/many_lights_moving.toml --size 320x180 --gt restir --spp 1,4,16,64,256"
 )
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
 order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
@@ -43,7 +46,8 @@ order=(readme_seed default_mode light_tree fast_paths frame_cost frame_cost_spat
     verify_false_alarms verify_false_alarms_motion verify_power sweep_seed
     sweep_many_lights sweep_many_emitters sweep_many_moving sweep_many_moving_boost
     mitsuba_cornell mitsuba_seed mitsuba_many_emitters mitsuba_motion_camera
-    mitsuba_motion_emitter)
+    mitsuba_motion_emitter mitsuba_motion_cornell mitsuba_motion_many_emitters
+    mitsuba_motion_many_lights)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${order[@]}")
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

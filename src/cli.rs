@@ -68,6 +68,9 @@ pub enum Command {
         /// File to write (standard output when absent).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Add a 16-frame camera animation (the many-lights scene's pan and zoom).
+        #[arg(long)]
+        moving_camera: bool,
     },
     /// Write the height-field mesh that `cargo bench --bench rays` traces (a grid of
     /// triangles over the many-lights floor, lit by 64 of its lights), for timing the
@@ -105,7 +108,8 @@ pub struct RenderArgs {
     /// animated scene: against each frame's own reference).
     #[arg(long)]
     pub reference: bool,
-    /// An animated scene: also write every frame as linear OUT/frames/NNNN.exr.
+    /// An animated scene: also write every frame as linear OUT/frames/NNNN.exr (and,
+    /// with --reference, its reference as OUT/frames/NNNN_reference.exr).
     #[arg(long)]
     pub frames_exr: bool,
     /// A still view converges: while nothing changes (camera, lights, materials,

@@ -52,9 +52,12 @@ fn main() -> ExitCode {
             moving_camera,
         }) => commands::gen_many_lights::gen_many_lights(count, out, moving_camera)
             .map(|()| ExitCode::SUCCESS),
-        Some(Command::GenManyEmitters { count, out }) => {
-            commands::gen_many_lights::gen_many_emitters(count, out).map(|()| ExitCode::SUCCESS)
-        }
+        Some(Command::GenManyEmitters {
+            count,
+            out,
+            moving_camera,
+        }) => commands::gen_many_lights::gen_many_emitters(count, out, moving_camera)
+            .map(|()| ExitCode::SUCCESS),
         Some(Command::GenMesh { triangles, out }) => {
             commands::gen_many_lights::gen_mesh(triangles, out).map(|()| ExitCode::SUCCESS)
         }

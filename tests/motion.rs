@@ -174,6 +174,20 @@ fn moving_emitter_passes_at_every_frame() {
     all_pass(file, &pairwise, 384);
 }
 
+/// Every frame of the moving Cornell box (camera and light moving together): the default
+/// mode (pairwise MIS, temporal reuse alone), each sample shifted with its emitter and
+/// reprojected through the moving camera.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn moving_cornell_passes_at_every_frame() {
+    let default_mode = Settings {
+        spatial: false,
+        mis: Mis::Pairwise,
+        ..unbiased()
+    };
+    all_pass("scenes/moving_cornell.toml", &default_mode, 384);
+}
+
 /// The checks can fail: the previous target evaluated at the current surface (invisible
 /// under a still camera, where the surfaces are bitwise equal), and reuse without
 /// light-id translation.
@@ -294,13 +308,13 @@ fn an_animated_render_writes_frames_preview_and_artefacts() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in 1..=6 {
-        for ext in ["png", "exr"] {
-            assert!(
-                out.join(format!("frames/{f:04}.{ext}")).is_file(),
-                "frame {f} {ext}"
-            );
+        for name in [".png", ".exr", "_reference.exr"].map(|e| format!("{f:04}{e}")) {
+            assert!(out.join("frames").join(&name).is_file(), "{name}");
         }
     }
+    // Each frame's reference is that frame's: the lights move.
+    let exr = |name: &str| std::fs::read(out.join("frames").join(name)).unwrap();
+    assert_ne!(exr("0001_reference.exr"), exr("0006_reference.exr"));
     let apng = std::fs::read(out.join("preview.png")).unwrap();
     let count = |tag: &[u8]| apng.windows(4).filter(|w| *w == tag).count();
     assert_eq!(

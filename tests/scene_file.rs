@@ -139,6 +139,13 @@ fn many_emitters_scene_is_the_generator_output() {
         restir_scene::generate::many_emitters(4096),
         "regenerate with `restir gen-many-emitters --out scenes/many_emitters.toml`"
     );
+    let moving = std::fs::read_to_string(repo().join("scenes/many_emitters_moving.toml")).unwrap();
+    assert_eq!(
+        moving,
+        restir_scene::generate::many_emitters_moving(4096),
+        "regenerate with `restir gen-many-emitters --moving-camera --out scenes/many_emitters_moving.toml`"
+    );
+    assert_eq!(scene_from(&moving).frames(), Some(16));
     let s = scene_from(&text);
     assert_eq!(s.lights.len(), 4096);
     assert!(s.lights.iter().all(|l| l.area > 0.0));
@@ -282,7 +289,9 @@ fn still_exactly_where_nothing_moved() {
         "moving_lights.toml",
         "moving_objects.toml",
         "moving_emitter.toml",
+        "moving_cornell.toml",
         "many_lights_moving.toml",
+        "many_emitters_moving.toml",
     ] {
         let s = scene(name);
         assert_eq!(still(&s, 0, false), 1, "{name} frame 0");

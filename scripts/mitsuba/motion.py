@@ -4,13 +4,19 @@ frame afresh (as a user without temporal reuse would), on one animated scene.
 
 Usage:
     scripts/mitsuba/motion.py --scene scenes/moving_camera.toml [--size WxH]
-        [--from 2] [--spp 1,2,4,8,16,32,64] [--reps 2] [--gt-spp 1024] [--gt-batches 8]
+        [--from 2] [--spp 1,2,4,8,16,32,64] [--reps 2] [--gt mitsuba|restir]
+        [--gt-spp 1024] [--gt-batches 8]
         [--variant llvm_ad_rgb] [--restir target/release/restir] [--restir-arg=...] [--out DIR]
 
 What it does (the same pixel-centre rays as scripts/mitsuba/compare.py, whose functions
 it uses):
   1. for every frame F of the animation, converts the scene at F (convert.py) and renders
      a converged Mitsuba image of it, that frame's ground truth (cached in DIR/gt_F.npz);
+     with `--gt restir`, restir's exact reference of each frame instead (`--reference
+     --frames-exr`: frames/NNNN_reference.exr), for scenes of point lights only, where it
+     is a sum over the lights with no noise: 1,024 Mitsuba spp of uniform light sampling
+     over scenes/many_lights_moving.toml's 4,096 lights are themselves dominated by rare
+     bright samples;
   2. runs restir over the whole animation (`--frames N --frames-exr`, seeds 0..reps-1) and
      measures each frame's relMSE against its ground truth, from frame --from on (1-based;
      frame 1 has no history); restir's time per frame is the mean of those frames' ms
@@ -67,6 +73,18 @@ def ground_truths(mi, dr, a, n):
     return out
 
 
+def restir_truths(a, n):
+    """Per frame (restir's exact reference, noise 0): point lights only."""
+    sc = convert.read_scene(a.scene)
+    if any(m["emission"] is not None for m in sc["materials"].values()):
+        compare.die(f"{a.scene}: --gt restir needs a scene of point lights (its reference of "
+                    "emissive triangles is Monte Carlo)")
+    out = os.path.join(a.out, "restir_gt")
+    compare.run_restir(a, out, n, ["--frames-exr"], reference=True)
+    return [(compare.read_exr(os.path.join(out, "frames", f"{f + 1:04}_reference.exr")), 0.0)
+            for f in range(n)]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scene", required=True)
@@ -74,6 +92,8 @@ def main():
     ap.add_argument("--from", dest="first", type=int, default=2, help="first frame measured (1-based)")
     ap.add_argument("--spp", type=compare.parse_list, default=compare.parse_list("1,2,4,8,16,32,64"))
     ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--gt", choices=["mitsuba", "restir"], default="mitsuba",
+                    help="ground truth: converged Mitsuba images, or restir's exact references")
     ap.add_argument("--gt-spp", type=int, default=1024)
     ap.add_argument("--gt-batches", type=int, default=8)
     ap.add_argument("--variant", default="llvm_ad_rgb")
@@ -96,7 +116,7 @@ def main():
     a.out = a.out or os.path.join("out", "mitsuba", f"motion_{stem}_{a.size[0]}x{a.size[1]}")
     os.makedirs(a.out, exist_ok=True)
     mi, dr = compare.load_mitsuba(a.variant)
-    gts = ground_truths(mi, dr, a, n)
+    gts = ground_truths(mi, dr, a, n) if a.gt == "mitsuba" else restir_truths(a, n)
     measured = range(a.first - 1, n)
 
     # restir: the whole animation per run.
@@ -143,7 +163,7 @@ def main():
     s, t, extra = compare.mitsuba_time_for(err, spp, me, mt)
     mark = "~" if extra else ""
     lines = [f"{a.scene} at {a.size[0]}x{a.size[1]}, frames {a.first}-{n}: Mitsuba {mi.__version__} "
-             f"`{a.variant}` renders each frame afresh; restir on {adapter}.", "",
+             f"`{a.variant}` renders each frame afresh; restir on {adapter}; ground truth: {a.gt}.", "",
              "| Mitsuba spp | ms a frame | mean relMSE |", "|---:|---:|---:|"]
     lines += [f"| {x} | {y:.1f} | {e:.4g} |" for x, y, e in zip(spp, mt, me)]
     lines += ["", "| restir | ms a frame | mean relMSE | Mitsuba spp to match | Mitsuba ms a frame | speed-up |",

@@ -14,8 +14,11 @@ pub fn gen_many_lights(count: u32, out: Option<PathBuf>, moving_camera: bool) ->
     })
 }
 
-pub fn gen_many_emitters(count: u32, out: Option<PathBuf>) -> Result<()> {
-    write_scene(out, || restir_scene::generate::many_emitters(count))
+pub fn gen_many_emitters(count: u32, out: Option<PathBuf>, moving_camera: bool) -> Result<()> {
+    write_scene(out, || match moving_camera {
+        true => restir_scene::generate::many_emitters_moving(count),
+        false => restir_scene::generate::many_emitters(count),
+    })
 }
 
 pub fn gen_mesh(triangles: u32, out: Option<PathBuf>) -> Result<()> {

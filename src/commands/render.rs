@@ -198,6 +198,10 @@ impl Job<'_> {
                 true => self.reference_at(frame).into(),
                 false => r.image.as_slice().into(),
             });
+        if let (Some(r), true) = (&frame_reference, self.animated && self.cli.frames_exr) {
+            let name = format!("frames/{:04}_reference.exr", frame + 1);
+            restir_eval::write_exr(&self.out.path(&name), self.width, self.height, r)?;
+        }
         let error = frame_reference
             .as_ref()
             .map(|r| restir_eval::error_metrics(&seq.image, r));

@@ -121,6 +121,16 @@ pub fn many_lights_moving(count: u32) -> String {
            [animation]\nframes = 16\n"
 }
 
+/// The many-emitters scene with a moving camera: the pan and zoom of
+/// [`many_lights_moving`], the camera 5 above the floor as [`many_emitters`] has it.
+pub fn many_emitters_moving(count: u32) -> String {
+    many_emitters(count)
+        + "\n# A moving camera (restir gen-many-emitters --moving-camera): a pan and a zoom.\n\
+           [[camera.keys]]\nframe = 0\nposition = [20.0, 12.0, 5.0]\nlook_at = [20.0, 12.0, 0.0]\nview_width = 40.0\n\n\
+           [[camera.keys]]\nframe = 15\nposition = [44.0, 24.0, 5.0]\nlook_at = [44.0, 24.0, 0.0]\nview_width = 32.0\n\n\
+           [animation]\nframes = 16\n"
+}
+
 /// The many-emitters scene: the many-lights floor, spheres and camera lit by `count`
 /// emissive triangles (one mesh) 0.3 to 3 units above the floor and clear of the spheres'
 /// surfaces, each facing down at a
