@@ -42,6 +42,45 @@ fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
     return Reservoir(y, 0u, big_w, m, 0u);
 }
 
+// Lights 0 to FEW_LIGHTS - 1, read once a pixel where the frame has at most
+// FEW_LIGHTS_MAX lights (the `FEW_LIGHTS` override, their count; 0: more): lavapipe
+// loads a texel a lane at a time, and 32 candidates' four texels each were 31% of the
+// Cornell box's pass. A candidate takes its light from these by selection.
+struct FewLights {
+    l0: Light,
+    l1: Light,
+    l2: Light,
+}
+
+fn few_lights() -> FewLights {
+    var f: FewLights;
+    if FEW_LIGHTS > 0u {
+        f.l0 = lights_at(0u);
+    }
+    if FEW_LIGHTS > 1u {
+        f.l1 = lights_at(1u);
+    }
+    if FEW_LIGHTS > 2u {
+        f.l2 = lights_at(2u);
+    }
+    return f;
+}
+
+// Light l, from `few` where the frame has few lights, else from the list.
+fn candidate_light(few: FewLights, l: u32) -> Light {
+    if FEW_LIGHTS == 0u {
+        return lights_at(l);
+    }
+    var light = few.l0;
+    if FEW_LIGHTS > 1u && l == 1u {
+        light = few.l1;
+    }
+    if FEW_LIGHTS > 2u && l == 2u {
+        light = few.l2;
+    }
+    return light;
+}
+
 @compute @workgroup_size(ACTIVE_WORKGROUP)
 fn main(@builtin(global_invocation_id) slot: vec3<u32>) {
     load_frame();
@@ -85,6 +124,7 @@ fn initial_ris_pixel(id: vec3<u32>) {
     var w_sum = 0.0;
     var y = Sample(NO_LIGHT, 0u);
     var p_sel = 0.0;
+    let few = few_lights();
     for (var c = 0u; c < frame.candidates; c++) {
         var x: Sample;
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
@@ -111,7 +151,7 @@ fn initial_ris_pixel(id: vec3<u32>) {
             w = ph / (m * source_pdf(light, pmf));
         } else {
             let l = sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u));
-            let light = lights_at(l);
+            let light = candidate_light(few, l);
             // A triangle's point from draws past the candidates' (point lights draw none).
             x = Sample(l, sample_point(light, rng_u32(key, 3u * frame.candidates + c)));
             ph = luminance(unshadowed(g, light, x.uv));

@@ -333,6 +333,20 @@ fn per_pass_light_tree_matches_cpu_twin() {
     }
 }
 
+/// Frames of at most FEW_LIGHTS_MAX lights, which `initial_ris` reads once a pixel: the
+/// Cornell box's two triangles, and a quad beside a point light (three lights).
+#[test]
+fn per_pass_few_lights_matches_cpu_twin() {
+    for file in ["scenes/cornell_box.toml", "scenes/hard/far_object.toml"] {
+        per_pass(file, scaled_settings(W, false));
+        let pairwise = Settings {
+            mis: Mis::Pairwise,
+            ..scaled_settings(W, true)
+        };
+        per_pass(file, pairwise);
+    }
+}
+
 #[test]
 fn per_pass_perspective_matches_cpu_twin() {
     per_pass("scenes/seed_perspective.toml", scaled_settings(W, true));

@@ -263,6 +263,32 @@ fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
     assert_eq!(flag(&cornell, Uniform, 32), 0, "triangles");
 }
 
+/// `few_lights` (initial RIS reads every light once a pixel, before its candidates) is the
+/// light count up to FEW_LIGHTS_MAX and 0 past it, frame by frame.
+#[test]
+fn few_lights_is_the_light_count_up_to_its_limit() {
+    let scene = |f: &str| load_scene(&repo().join("scenes").join(f)).unwrap();
+    let count = |s: &Scene, f: u32| {
+        s.at(f)
+            .frame_uniforms(&Settings::default(), 8, 8, f)
+            .few_lights
+    };
+    assert_eq!(
+        count(&scene("cornell_box.toml"), 0),
+        2,
+        "one quad: two triangles"
+    );
+    assert_eq!(count(&scene("moving_cornell.toml"), 9), 2);
+    assert_eq!(
+        count(&scene("hard/far_object.toml"), 0),
+        3,
+        "a quad and a point"
+    );
+    assert_eq!(count(&scene("seed_checker.toml"), 0), 0, "seven lights");
+    assert_eq!(count(&scene("many_emitters.toml"), 0), 0);
+    assert_eq!(restir_frame::FEW_LIGHTS_MAX, 3);
+}
+
 /// `still` (temporal reuse takes only unchanged sources and its pipeline traces no ray) holds
 /// exactly where nothing moved since the previous frame and no permutation moves the
 /// temporal neighbour: every frame of a still scene and frame 0 of an animation (its own

@@ -91,6 +91,7 @@ fn ris_stream(
     let mut y = Sample::NONE;
     let mut p_sel = 0.0f32;
     let mut target_cache = [(NO_LIGHT, 0.0f32); POINT_TARGET_TABLE as usize];
+    let few = few_lights(scene, u);
     for c in 0..u.candidates {
         let (x, pdf, ph) = if let Some(tile) = tile {
             // The entry's light and point; the light itself from the list, as the shader
@@ -113,7 +114,7 @@ fn ris_stream(
                 luminance(unshadowed(g, light, e.uv)),
             )
         } else {
-            candidate(scene, u, draw, g, (key, c), &mut target_cache)
+            candidate(scene, (u, few), draw, g, (key, c), &mut target_cache)
         };
         // w_i = p_hat / (M p_src), kept with probability w_i / w_sum exactly.
         let w = ph / (m * pdf);
@@ -162,16 +163,28 @@ fn light_tile<'a>(u: &FrameUniforms, tiles: &'a [Light], x: u32, y: u32) -> Opti
 /// Candidate c of the pixel of `key` from the light sampler: the sample, its source pdf
 /// and its target (a point light's once per light: `target_cache`, direct-mapped by light
 /// index, since scenes with many lights repeat some).
+/// The lights `initial_ris` reads once a pixel: all of them where the frame has at most
+/// `FEW_LIGHTS_MAX` (`u.few_lights`), else none (the shader reads them before its
+/// candidates, since lavapipe loads texels a lane at a time).
+fn few_lights<'a>(scene: &'a Scene, u: &FrameUniforms) -> &'a [Light] {
+    &scene.lights[..u.few_lights as usize]
+}
+
+/// Light l, from `few` where the frame has few lights, else from the list.
+fn candidate_light<'a>(scene: &'a Scene, few: &'a [Light], l: u32) -> &'a Light {
+    few.get(l as usize).unwrap_or(&scene.lights[l as usize])
+}
+
 fn candidate(
     scene: &Scene,
-    u: &FrameUniforms,
+    (u, few): (&FrameUniforms, &[Light]),
     draw: &LightDraw,
     g: &GBufferEntry,
     (key, c): (u32, u32),
     target_cache: &mut [(u32, f32); POINT_TARGET_TABLE as usize],
 ) -> (Sample, f32, f32) {
     let l = draw.sample(rng_u32(key, 3 * c), rng_u32(key, 3 * c + 1));
-    let light = &scene.lights[l as usize];
+    let light = candidate_light(scene, few, l);
     // A triangle's point from draws past the candidates' (point lights draw none).
     let uv = sample_point(light, rng_u32(key, 3 * u.candidates + c));
     let x = Sample { light: l, uv };

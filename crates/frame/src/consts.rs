@@ -81,6 +81,11 @@ shared_consts! {
     /// once and looks candidates up (point lights only; the `POINT_TARGETS` override);
     /// also the size of the CPU twin's direct-mapped cache of point-light targets.
     POINT_TARGET_TABLE: u32 => "u32" = 16;
+    /// Most lights that `initial_ris` reads once a pixel, before its candidates, each
+    /// candidate then taking its light by selection (the `FEW_LIGHTS` override: the light
+    /// count, 0 past this): lavapipe reads a texel a lane at a time, and a triangle light
+    /// is four.
+    FEW_LIGHTS_MAX: u32 => "u32" = 3;
     /// Depth of the BVH traversal stack (node groups of the wide BVH, one per level at
     /// most); deeper trees are refused when the scene is loaded.
     BVH_STACK: u32 => "u32" = 32;

@@ -287,6 +287,13 @@ gpu_struct! {
         pub tile_block: u32 => "u32",
         pub tile_blocks_x: u32 => "u32",
         pub tile_entries: u32 => "u32",
+        /// The light count where it is at most [`FEW_LIGHTS_MAX`], else 0: `initial_ris`
+        /// then reads every light once a pixel, before its candidates (pipelines
+        /// specialise on it).
+        pub few_lights: u32 => "u32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
     }
 }
 

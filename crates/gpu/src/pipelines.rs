@@ -72,6 +72,7 @@ pub struct Mode {
     pub triangle_lights: bool,
     pub point_targets: bool,
     pub still: bool,
+    pub few_lights: u32,
 }
 
 impl Mode {
@@ -85,10 +86,11 @@ impl Mode {
             triangle_lights: u.triangle_lights != 0,
             point_targets: u.point_targets != 0,
             still: u.still != 0,
+            few_lights: u.few_lights,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 8] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 9] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -99,6 +101,7 @@ impl Mode {
             ("TRIANGLE_LIGHTS", "bool", b(self.triangle_lights)),
             ("POINT_TARGETS", "bool", b(self.point_targets)),
             ("STILL", "bool", b(self.still)),
+            ("FEW_LIGHTS", "u32", self.few_lights as f64),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

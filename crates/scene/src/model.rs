@@ -200,6 +200,10 @@ impl Scene {
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
         u.still = self.still_since_previous(&u) as u32;
+        u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
+            true => u.light_count,
+            false => 0,
+        };
         if u.light_sampler == restir_frame::LIGHT_SAMPLER_TREE {
             (u.tile_block, u.tile_blocks_x, u.tile_entries) =
                 restir_frame::tree_tiles(width, height);
