@@ -53,7 +53,13 @@ fn segment_meets_box(a: vec3<f32>, b: vec3<f32>, m: MovedBox, margin: f32) -> bo
 // light is where it was (corner and edges bitwise, so the point is too) and the segment,
 // widened by twice the ray's offset, meets no object that moved. Then a reservoir of a
 // surface unchanged (bitwise last frame's) that holds the sample tells this surface sees it.
+// In a still frame (`STILL`: every light bitwise where it was, in the same place in the
+// list, nothing moved) the answer is always yes, and said so: lavapipe would run the light
+// reads and the loop over moved boxes below, masked, at every call.
 fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
+    if STILL {
+        return true;
+    }
     let k = light_links[y.light].to_previous;
     if k == NO_LIGHT {
         return false;

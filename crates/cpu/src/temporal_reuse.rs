@@ -75,6 +75,10 @@ pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox, margin: f32) -> bool {
 /// reservoir of an unchanged surface (bitwise last frame's) that holds the sample tells this
 /// surface sees it.
 pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
+    // A still frame: every light where it was, in the same place in the list, nothing moved.
+    if u.still != 0 {
+        return true;
+    }
     let k = scene.light_links[y.light as usize].to_previous;
     if k == NO_LIGHT {
         return false;
