@@ -114,21 +114,23 @@ pub fn mesh_scene(triangles: u32) -> String {
 /// The many-lights scene with a moving camera: over 16 frames the orthographic view pans
 /// from one corner of the floor towards the other and zooms in (view width 40 to 32).
 pub fn many_lights_moving(count: u32) -> String {
-    many_lights(count)
-        + "\n# A moving camera (restir gen-many-lights --moving-camera): a pan and a zoom.\n\
-           [[camera.keys]]\nframe = 0\nposition = [20.0, 12.0, 40.0]\nlook_at = [20.0, 12.0, 0.0]\nview_width = 40.0\n\n\
-           [[camera.keys]]\nframe = 15\nposition = [44.0, 24.0, 40.0]\nlook_at = [44.0, 24.0, 0.0]\nview_width = 32.0\n\n\
-           [animation]\nframes = 16\n"
+    many_lights(count) + &pan_and_zoom("gen-many-lights", 40.0)
 }
 
 /// The many-emitters scene with a moving camera: the pan and zoom of
 /// [`many_lights_moving`], the camera 5 above the floor as [`many_emitters`] has it.
 pub fn many_emitters_moving(count: u32) -> String {
-    many_emitters(count)
-        + "\n# A moving camera (restir gen-many-emitters --moving-camera): a pan and a zoom.\n\
-           [[camera.keys]]\nframe = 0\nposition = [20.0, 12.0, 5.0]\nlook_at = [20.0, 12.0, 0.0]\nview_width = 40.0\n\n\
-           [[camera.keys]]\nframe = 15\nposition = [44.0, 24.0, 5.0]\nlook_at = [44.0, 24.0, 0.0]\nview_width = 32.0\n\n\
-           [animation]\nframes = 16\n"
+    many_emitters(count) + &pan_and_zoom("gen-many-emitters", 5.0)
+}
+
+/// The moving scenes' camera keys, the eye `height` above the floor, and their animation.
+fn pan_and_zoom(command: &str, height: f32) -> String {
+    format!(
+        "\n# A moving camera (restir {command} --moving-camera): a pan and a zoom.\n\
+         [[camera.keys]]\nframe = 0\nposition = [20.0, 12.0, {height:?}]\nlook_at = [20.0, 12.0, 0.0]\nview_width = 40.0\n\n\
+         [[camera.keys]]\nframe = 15\nposition = [44.0, 24.0, {height:?}]\nlook_at = [44.0, 24.0, 0.0]\nview_width = 32.0\n\n\
+         [animation]\nframes = 16\n"
+    )
 }
 
 /// The many-emitters scene: the many-lights floor, spheres and camera lit by `count`
