@@ -160,9 +160,6 @@ fn light_tile<'a>(u: &FrameUniforms, tiles: &'a [Light], x: u32, y: u32) -> Opti
     })
 }
 
-/// Candidate c of the pixel of `key` from the light sampler: the sample, its source pdf
-/// and its target (a point light's once per light: `target_cache`, direct-mapped by light
-/// index, since scenes with many lights repeat some).
 /// The lights `initial_ris` reads once a pixel: all of them where the frame has at most
 /// `FEW_LIGHTS_MAX` (`u.few_lights`), else none (the shader reads them before its
 /// candidates, since lavapipe loads texels a lane at a time).
@@ -175,6 +172,9 @@ fn candidate_light<'a>(scene: &'a Scene, few: &'a [Light], l: u32) -> &'a Light 
     few.get(l as usize).unwrap_or(&scene.lights[l as usize])
 }
 
+/// Candidate c of the pixel of `key` from the light sampler: the sample, its source pdf
+/// and its target (a point light's once per light: `target_cache`, direct-mapped by light
+/// index, since scenes with many lights repeat some).
 fn candidate(
     scene: &Scene,
     (u, few): (&FrameUniforms, &[Light]),
