@@ -76,9 +76,24 @@ pub fn segment_meets_box(a: Vec3, b: Vec3, m: &MovedBox, margin: f32) -> bool {
 /// surface sees it.
 pub fn visibility_unchanged(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, y: Sample) -> bool {
     // A still frame: every light where it was, in the same place in the list, nothing moved.
+    // Debug builds still check, so that a frame wrongly taken as still is caught.
     if u.still != 0 {
+        debug_assert!(
+            light_and_segment_unchanged(scene, u, g, y),
+            "an unchanged source needs a ray: a still frame whose light or objects moved"
+        );
         return true;
     }
+    light_and_segment_unchanged(scene, u, g, y)
+}
+
+/// The test of `visibility_unchanged` outside still frames.
+fn light_and_segment_unchanged(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: &GBufferEntry,
+    y: Sample,
+) -> bool {
     let k = scene.light_links[y.light as usize].to_previous;
     if k == NO_LIGHT {
         return false;
