@@ -219,6 +219,11 @@ pub struct ModeArgs {
     /// Cap on the previous frame's confidence, as a multiple of the current one.
     #[arg(long, default_value_t = 20.0)]
     pub temporal_cap: f32,
+    /// The same cap in a frame where anything moved (camera, lights or objects): a long
+    /// history, gathered where the surface or the light was elsewhere, outweighs the fresh
+    /// candidates (docs/results.md, "A shorter history under motion").
+    #[arg(long, default_value_t = restir_frame::MOTION_TEMPORAL_CAP)]
+    pub motion_temporal_cap: f32,
     /// Disable temporal reuse.
     #[arg(long)]
     pub no_temporal: bool,
@@ -312,6 +317,7 @@ impl ModeArgs {
             spatial_iterations: self.spatial_iterations,
             spatial_radius: self.spatial_radius,
             temporal_cap: self.temporal_cap,
+            motion_temporal_cap: self.motion_temporal_cap,
             temporal: !(self.no_temporal || self.ris_only),
             spatial: self.spatial && !self.ris_only,
             unbiased: !self.biased,

@@ -42,9 +42,11 @@ fn the_command_line_default_is_the_default_mode() {
     let want = serde_json::to_value(Settings::default_mode()).unwrap();
     assert_eq!(reported(&[]), want);
     assert_eq!(reported(&["--unbiased"]), want);
-    // The biased 1/M mode with spatial reuse, the default before, by name.
+    // The biased 1/M mode with spatial reuse, the default before, by name (with the
+    // command line's motion cap, which every mode gets).
     let old = serde_json::to_value(Settings {
         mis: Mis::Pairwise,
+        motion_temporal_cap: MOTION_TEMPORAL_CAP,
         ..Settings::default()
     })
     .unwrap();
@@ -142,4 +144,37 @@ fn the_default_mode_keeps_its_energy_at_every_frame_to_64() {
             assert!(!darkened(&e).is_empty(), "{file}: the biased mode passed");
         }
     }
+}
+
+/// Mean relMSE over frames 2..N of a GPU run of `scene` at 100x75 with `flags`.
+fn mean_error_under_motion(scene: &str, flags: &[&str]) -> f64 {
+    let out = tmp(&format!("motion-cap-{}", flags.len()));
+    let scene = repo().join(scene);
+    let mut a = vec!["--scene", scene.to_str().unwrap(), "--size", "100x75"];
+    a.extend(["--frames", "40", "--reference", "--backend", "gpu", "--out"]);
+    a.push(out.to_str().unwrap());
+    a.extend(flags);
+    let o = restir(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let frames = r["per_frame"].as_array().unwrap();
+    let e: Vec<f64> = frames[1..]
+        .iter()
+        .map(|f| f["rel_mse"].as_f64().unwrap())
+        .collect();
+    e.iter().sum::<f64>() / e.len() as f64
+}
+
+/// Under a camera creeping half a pixel a frame the still view's history cap of 20 lets the
+/// error grow frame by frame; the default mode's motion cap keeps it lower (0.049 against
+/// 0.090 at 100x75, seed 0, 2026-12-24). The runs are deterministic: this fails only if the
+/// motion cap stops acting or stops helping.
+#[test]
+fn under_motion_a_shorter_history_has_less_error() {
+    let scene = "scenes/creeping_camera.toml";
+    let capped = mean_error_under_motion(scene, &[]);
+    let long = mean_error_under_motion(scene, &["--motion-temporal-cap", "20"]);
+    eprintln!("{scene}: mean relMSE over frames 2-40 {capped:.4} (motion cap {MOTION_TEMPORAL_CAP}) against {long:.4} (20)");
+    assert!(capped < 0.75 * long, "{capped} against {long}");
 }

@@ -174,18 +174,18 @@ fn moving_emitter_passes_at_every_frame() {
     all_pass(file, &pairwise, 384);
 }
 
-/// Every frame of the moving Cornell box (camera and light moving together): the default
-/// mode (pairwise MIS, temporal reuse alone), each sample shifted with its emitter and
-/// reprojected through the moving camera.
+/// Every frame of the moving Cornell box (camera and light moving together) and of the
+/// creeping camera: the default mode (pairwise MIS, temporal reuse alone, its motion cap),
+/// each sample shifted with its emitter and reprojected through the moving camera.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]
-fn moving_cornell_passes_at_every_frame() {
+fn the_default_mode_passes_at_every_frame_under_motion() {
     let default_mode = Settings {
-        spatial: false,
-        mis: Mis::Pairwise,
-        ..unbiased()
+        spatial_radius: 5.0,
+        ..Settings::default_mode()
     };
     all_pass("scenes/moving_cornell.toml", &default_mode, 384);
+    all_pass("scenes/creeping_camera.toml", &default_mode, 384);
 }
 
 /// The checks can fail: the previous target evaluated at the current surface (invisible

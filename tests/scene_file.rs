@@ -292,22 +292,30 @@ fn few_lights_is_the_light_count_up_to_its_limit() {
 /// `still` (temporal reuse takes only unchanged sources and its pipeline traces no ray) holds
 /// exactly where nothing moved since the previous frame and no permutation moves the
 /// temporal neighbour: every frame of a still scene and frame 0 of an animation (its own
-/// previous frame), no later frame of a moving camera, lights or objects.
+/// previous frame), no later frame of a moving camera, lights or objects. Those frames, and
+/// those alone, cap the history at the motion cap.
 #[test]
 fn still_exactly_where_nothing_moved() {
     let scene = |f: &str| load_scene(&repo().join("scenes").join(f)).unwrap();
-    let still = |s: &Scene, f: u32, permutation: bool| {
+    let uniforms = |s: &Scene, f: u32, permutation: bool| {
         let settings = Settings {
             temporal_permutation: permutation,
+            temporal_cap: 20.0,
+            motion_temporal_cap: 5.0,
             ..Settings::default()
         };
-        s.at(f).frame_uniforms(&settings, 8, 8, f).still
+        let u = s.at(f).frame_uniforms(&settings, 8, 8, f);
+        (u.still, u.temporal_cap)
     };
     for name in ["seed_checker.toml", "many_lights.toml", "cornell_box.toml"] {
         let s = scene(name);
         for f in 0..3 {
-            assert_eq!(still(&s, f, false), 1, "{name} frame {f}");
-            assert_eq!(still(&s, f, true), 0, "{name} frame {f}, permutation");
+            assert_eq!(uniforms(&s, f, false), (1, 20.0), "{name} frame {f}");
+            assert_eq!(
+                uniforms(&s, f, true),
+                (0, 20.0),
+                "{name} frame {f}, permutation"
+            );
         }
     }
     for name in [
@@ -320,9 +328,9 @@ fn still_exactly_where_nothing_moved() {
         "many_emitters_moving.toml",
     ] {
         let s = scene(name);
-        assert_eq!(still(&s, 0, false), 1, "{name} frame 0");
+        assert_eq!(uniforms(&s, 0, false), (1, 20.0), "{name} frame 0");
         for f in 1..4 {
-            assert_eq!(still(&s, f, false), 0, "{name} frame {f}");
+            assert_eq!(uniforms(&s, f, false), (0, 5.0), "{name} frame {f}");
         }
     }
 }

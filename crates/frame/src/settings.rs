@@ -19,6 +19,12 @@ pub enum Mis {
     Pairwise,
 }
 
+/// The default mode's temporal cap in a frame where anything moved, against 20 in a still
+/// one: on the moving Cornell box and a slow camera the mean error fell by a sixth to a
+/// half, on the other moving scenes it stayed within a few percent (docs/results.md, "A
+/// shorter history under motion").
+pub const MOTION_TEMPORAL_CAP: f32 = 5.0;
+
 /// Whether this build has the deliberately broken estimators (the `defects` feature: the
 /// tests' builds, never a release).
 pub const DEFECTS: bool = cfg!(feature = "defects");
@@ -120,6 +126,11 @@ pub struct Settings {
     pub spatial_iterations: u32,
     pub spatial_radius: f32,
     pub temporal_cap: f32,
+    /// The cap in a frame where anything moved (camera, lights, objects;
+    /// `Scene::frame_uniforms`): a long history, made where the surface and the light
+    /// samples' visibility were different, outweighs the pixel's fresh candidates
+    /// (docs/results.md, "A shorter history under motion").
+    pub motion_temporal_cap: f32,
     pub temporal: bool,
     pub spatial: bool,
     pub unbiased: bool,
@@ -144,6 +155,7 @@ impl Default for Settings {
             spatial_iterations: 1,
             spatial_radius: 30.0,
             temporal_cap: 20.0,
+            motion_temporal_cap: 20.0,
             temporal: true,
             spatial: true,
             unbiased: false,
@@ -162,13 +174,15 @@ impl Settings {
     /// temporal reuse alone. At equal time it had the least error of the modes measured on
     /// five of six scenes, still and moving (on the sixth the biased mode, which loses 3%
     /// of the light), and it keeps its energy (docs/results.md, "The default mode";
-    /// tests/default_mode.rs). `Settings::default()` stays the biased 1/M
+    /// tests/default_mode.rs); under motion its history is shorter
+    /// ([`MOTION_TEMPORAL_CAP`]). `Settings::default()` stays the biased 1/M
     /// base with spatial reuse that the tests build their cases on.
     pub fn default_mode() -> Settings {
         Settings {
             unbiased: true,
             mis: Mis::Pairwise,
             spatial: false,
+            motion_temporal_cap: MOTION_TEMPORAL_CAP,
             ..Settings::default()
         }
     }
@@ -207,6 +221,12 @@ impl Settings {
             return Err(format!(
                 "--temporal-cap must be positive, got {}",
                 self.temporal_cap
+            ));
+        }
+        if !(self.motion_temporal_cap.is_finite() && self.motion_temporal_cap > 0.0) {
+            return Err(format!(
+                "--motion-temporal-cap must be positive, got {}",
+                self.motion_temporal_cap
             ));
         }
         if self.spatial && self.spatial_iterations > MAX_SPATIAL_ITERATIONS {

@@ -199,7 +199,11 @@ impl Scene {
             && u.light_sampler != restir_frame::LIGHT_SAMPLER_TREE
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
-        u.still = self.still_since_previous(&u) as u32;
+        let moved = !self.nothing_moved(&u);
+        u.still = (u.temporal_permutation == 0 && !moved) as u32;
+        if moved {
+            u.temporal_cap = settings.motion_temporal_cap;
+        }
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,
@@ -212,11 +216,12 @@ impl Scene {
     }
 
     /// Whether this frame's camera, lights and geometry are bitwise the previous frame's
-    /// (a still scene, frame 0, a pause in an animation) and the temporal neighbour is the
-    /// reprojected pixel itself: then each pixel's G-buffer entry is its previous one, a
-    /// valid temporal source is an unchanged surface, and the unchanged-surface shortcut holds for every
-    /// light (`FrameUniforms::still`).
-    fn still_since_previous(&self, u: &FrameUniforms) -> bool {
+    /// (a still scene, frame 0, a pause in an animation). With the temporal neighbour the
+    /// reprojected pixel itself (no permutation) the frame is still: each pixel's G-buffer
+    /// entry is its previous one, a valid temporal source is an unchanged surface, and the
+    /// unchanged-surface shortcut holds for every light (`FrameUniforms::still`). Otherwise
+    /// temporal reuse caps the history at `Settings::motion_temporal_cap`.
+    fn nothing_moved(&self, u: &FrameUniforms) -> bool {
         // Where a light is (not its power or pmf, which shadow rays do not see).
         let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(|v| v.map(f32::to_bits));
         let lights_stayed = self.lights.len() == self.prev_lights.len()
@@ -226,8 +231,7 @@ impl Scene {
                     && link.to_previous == k as u32
                     && shape(l) == shape(&self.prev_lights[k])
             });
-        u.temporal_permutation == 0
-            && bytemuck::bytes_of(&u.camera) == bytemuck::bytes_of(&u.prev_camera)
+        bytemuck::bytes_of(&u.camera) == bytemuck::bytes_of(&u.prev_camera)
             && self.moved.is_empty()
             && lights_stayed
     }
