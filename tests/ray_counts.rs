@@ -29,16 +29,22 @@ fn counts_agree(file: &str, s: &Settings, frames: u32) -> Vec<(Pass, u64)> {
             passes,
             "{file} frame {f}: the passes counted"
         );
+        // A still frame after the first holds the GPU's G-buffer (tests/held_gbuffer.rs);
+        // the twin traces it again.
+        let held = f > 0 && scene.at(f).frame_uniforms(s, W, H, f).still == 1;
         for ((pass, n_gpu), (_, n_cpu)) in gpu.iter().zip(&cpu) {
             let what = format!("{file} frame {f} pass {}", pass.name());
             if *pass == Pass::Gbuffer {
-                assert_eq!(*n_gpu, (W * H) as u64, "{what}: one primary ray a pixel");
+                assert_eq!(*n_cpu, (W * H) as u64, "{what}: one primary ray a pixel");
+                let want = if held { 0 } else { *n_cpu };
+                assert_eq!(*n_gpu, want, "{what}: held {held}");
+            } else {
+                let slack = (*n_cpu / 1000).max(2);
+                assert!(
+                    n_gpu.abs_diff(*n_cpu) <= slack,
+                    "{what}: {n_gpu} rays counted in WGSL, {n_cpu} by the twin"
+                );
             }
-            let slack = (*n_cpu / 1000).max(2);
-            assert!(
-                n_gpu.abs_diff(*n_cpu) <= slack,
-                "{what}: {n_gpu} rays counted in WGSL, {n_cpu} by the twin"
-            );
             match total.iter_mut().find(|(p, _)| p == pass) {
                 Some((_, t)) => *t += n_cpu,
                 None => total.push((*pass, *n_cpu)),

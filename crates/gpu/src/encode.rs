@@ -28,6 +28,10 @@ pub struct GpuRenderer<'c> {
     pub(crate) active_args: wgpu::Buffer,
     /// Which G-buffer is current: flips at every frame, like `FrameState::begin_frame`.
     pub(crate) parity: usize,
+    /// The frame and camera whose G-buffer `render_frame` left current, if it did: a still
+    /// frame right after it holds that G-buffer instead of tracing it again.
+    /// (A hash of the camera's bytes; a state written from the host clears it.)
+    pub(crate) gbuffer_of: std::cell::Cell<Option<(u32, u64)>>,
 }
 
 /// A dispatch that only names a parity-independent binding set (groups 0 and 1).
@@ -95,6 +99,7 @@ impl<'c> GpuRenderer<'c> {
                 false => width as u64 * height as u64,
             },
             parity: 0,
+            gbuffer_of: std::cell::Cell::new(None),
         })
     }
 
@@ -113,6 +118,18 @@ impl<'c> GpuRenderer<'c> {
 
     /// Runs `dispatches` with uniforms `u` in one submission and waits for them.
     pub fn run(&mut self, u: &FrameUniforms, dispatches: &[Dispatch]) -> Result<Timings> {
+        self.gbuffer_of.set(None);
+        self.run_holding(u, dispatches, false)
+    }
+
+    /// `run`; with `held`, pass `gbuffer` traces nothing and its G-buffer is the previous
+    /// one, copied (`render_frame` in a still frame).
+    fn run_holding(
+        &mut self,
+        u: &FrameUniforms,
+        dispatches: &[Dispatch],
+        held: bool,
+    ) -> Result<Timings> {
         if dispatches.len() as u32 > MAX_DISPATCHES {
             bail!(
                 "{} dispatches in one frame; at most {MAX_DISPATCHES}",
@@ -132,9 +149,10 @@ impl<'c> GpuRenderer<'c> {
         let names: Vec<&str> = dispatches.iter().map(|d| d.pass.name()).collect();
         let what = format!("running passes {}", names.join(", "));
         let ctx = self.ctx;
-        ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode))??;
+        ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode, held))??;
         let words: Vec<u32> = self.map_read(&self.rays.readback, crate::rays::BYTES)?;
-        let rays = crate::rays::per_pass(&words, dispatches, self.primary_rays);
+        let primary = if held { 0 } else { self.primary_rays };
+        let rays = crate::rays::per_pass(&words, dispatches, primary);
         let Some(q) = &self.queries else {
             return Ok(Timings {
                 rays,
@@ -154,6 +172,7 @@ impl<'c> GpuRenderer<'c> {
         u: &FrameUniforms,
         dispatches: &[Dispatch],
         mode: Mode,
+        held: bool,
     ) -> Result<()> {
         let device = &self.ctx.device;
         self.ctx
@@ -165,7 +184,8 @@ impl<'c> GpuRenderer<'c> {
         let counters = &self.buffers.own["ray_counts"];
         enc.clear_buffer(counters, 0, None);
         let active = &self.buffers.own["active_pixels"];
-        if dispatches.iter().any(|d| d.pass == Pass::Gbuffer) {
+        // A held G-buffer keeps the list of pixels that see geometry too.
+        if !held && dispatches.iter().any(|d| d.pass == Pass::Gbuffer) {
             crate::active::reset(&self.ctx.queue, &mut enc, active);
         }
         for (k, d) in dispatches.iter().enumerate() {
@@ -200,6 +220,8 @@ impl<'c> GpuRenderer<'c> {
             pass.set_bind_group(2, &self.pass_groups[&(input, output, d.iteration)], &[]);
             let info = d.pass.info();
             match info.grid {
+                // Its timestamps still open the frame, so that the copy below is timed.
+                _ if held && d.pass == Pass::Gbuffer => {}
                 Grid::Pixels => pass.dispatch_workgroups(
                     self.width.div_ceil(info.workgroup[0]),
                     self.height.div_ceil(info.workgroup[1]),
@@ -214,6 +236,9 @@ impl<'c> GpuRenderer<'c> {
             }
             drop(pass);
             if d.pass == Pass::Gbuffer {
+                if held {
+                    self.buffers.hold_gbuffer(&mut enc, self.parity);
+                }
                 self.buffers.copy_gbuffer(&mut enc, self.parity);
                 crate::active::copy_args(&mut enc, active, &self.active_args);
             }
@@ -237,6 +262,22 @@ impl<'c> GpuRenderer<'c> {
         self.set_frame(scene);
         let u = scene.frame_uniforms(settings, self.width, self.height, frame);
         self.begin_frame();
-        self.run(&u, &settings.schedule())
+        // Where nothing moved since the frame whose G-buffer is current, this frame's is
+        // that one bit for bit (a pixel's primary ray goes through its centre): copied,
+        // not traced. The CPU twin traces it again, the same bits.
+        let camera = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            bytemuck::bytes_of(&u.camera).hash(&mut h);
+            h.finish()
+        };
+        let held = u.still == 1
+            && frame
+                .checked_sub(1)
+                .is_some_and(|f| self.gbuffer_of.get() == Some((f, camera)));
+        self.gbuffer_of.set(None);
+        let t = self.run_holding(&u, &settings.schedule(), held)?;
+        self.gbuffer_of.set(Some((frame, camera)));
+        Ok(t)
     }
 }

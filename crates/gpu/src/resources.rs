@@ -217,6 +217,13 @@ impl Buffers {
         texels::copy(enc, b, &self.gbuffer_textures[k], b.size());
     }
 
+    /// Records the copy of the previous G-buffer into G-buffer k: a still frame's, which
+    /// `gbuffer` did not trace.
+    pub fn hold_gbuffer(&self, enc: &mut wgpu::CommandEncoder, k: usize) {
+        let b = &self.gbuffers[k];
+        enc.copy_buffer_to_buffer(&self.gbuffers[1 - k], 0, b, 0, b.size());
+    }
+
     /// The buffer behind row `r` for one dispatch.
     pub fn resolve(&self, r: &Resource, parity: usize, d: &Dispatch) -> &wgpu::Buffer {
         match r.backing {

@@ -86,6 +86,8 @@ impl GpuRenderer<'_> {
                 .queue
                 .write_buffer(self.state_buffer(role), 0, bytes);
         }
+        // A still frame after this one traces its G-buffer again.
+        self.gbuffer_of.set(None);
         // The list of pixels that see geometry is the uploaded G-buffer's.
         let list = &self.buffers.own["active_pixels"];
         let words = crate::active::from_gbuffer(&s.gbuffer_current);
