@@ -216,7 +216,8 @@ pub struct ModeArgs {
     /// Radius of the disk that spatial neighbours are drawn from, in pixels.
     #[arg(long, default_value_t = 30.0)]
     pub spatial_radius: f32,
-    /// Cap on the previous frame's confidence, as a multiple of the current one.
+    /// Cap on the previous frame's confidence, as a multiple of the current one, in a
+    /// frame where nothing moved.
     #[arg(long, default_value_t = 20.0)]
     pub temporal_cap: f32,
     /// The same cap in a frame where anything moved (camera, lights or objects): a long

@@ -166,8 +166,8 @@ fn mean_error_under_motion(scene: &str, flags: &[&str]) -> f64 {
     e.iter().sum::<f64>() / e.len() as f64
 }
 
-/// Under a camera creeping half a pixel a frame the still view's history cap of 20 lets the
-/// error grow frame by frame; the default mode's motion cap keeps it lower (0.049 against
+/// Under the creeping camera (a quarter of a pixel a frame at 100x75) the still view's
+/// history cap of 20 lets the error grow frame by frame; the default mode's motion cap keeps it lower (0.049 against
 /// 0.090 at 100x75, seed 0, 2026-12-24). The runs are deterministic: this fails only if the
 /// motion cap stops acting or stops helping.
 #[test]

@@ -20,9 +20,9 @@ pub enum Mis {
 }
 
 /// The default mode's temporal cap in a frame where anything moved, against 20 in a still
-/// one: on the moving Cornell box and a slow camera the mean error fell by a sixth to a
-/// half, on the other moving scenes it stayed within a few percent (docs/results.md, "A
-/// shorter history under motion").
+/// one: on the creeping camera, the moving lights and the moving Cornell box the mean
+/// error fell to 0.45-0.85 of the cap of 20's, on the other moving scenes to 0.93-1.00
+/// (docs/results.md, "A shorter history under motion").
 pub const MOTION_TEMPORAL_CAP: f32 = 5.0;
 
 /// Whether this build has the deliberately broken estimators (the `defects` feature: the
