@@ -236,11 +236,7 @@ impl<'c> GpuRenderer<'c> {
             }
             drop(pass);
             if d.pass == Pass::Gbuffer {
-                if held {
-                    self.buffers.hold_gbuffer(&mut enc, self.parity);
-                }
-                self.buffers.copy_gbuffer(&mut enc, self.parity);
-                crate::active::copy_args(&mut enc, active, &self.active_args);
+                self.after_gbuffer(&mut enc, held);
             }
         }
         self.rays.copy(&mut enc, counters);
@@ -249,6 +245,18 @@ impl<'c> GpuRenderer<'c> {
         }
         self.ctx.queue.submit([enc.finish()]);
         Ok(())
+    }
+
+    /// After pass `gbuffer`: its G-buffer (or, `held`, the previous one) into the current
+    /// buffer's texture, and the list of pixels that see geometry into the dispatch's
+    /// arguments.
+    fn after_gbuffer(&self, enc: &mut wgpu::CommandEncoder, held: bool) {
+        if held {
+            self.buffers.hold_gbuffer(enc, self.parity);
+        }
+        self.buffers.copy_gbuffer(enc, self.parity);
+        let active = &self.buffers.own["active_pixels"];
+        crate::active::copy_args(enc, active, &self.active_args);
     }
 
     /// One whole frame of the schedule.
