@@ -1,7 +1,8 @@
 //! Asset materials in a TOML scene: an OBJ file's `mtllib` gives `Kd` as albedo and `Ke`
-//! as emission (its emissive faces become lights), `map_Kd` and a glTF emissiveTexture
-//! enter as their texture's mean colour times their factor, and every asset gets a
-//! summary line and one warning per feature it holds that is not read.
+//! as emission (its emissive faces become lights), `map_Kd` as a texture (sampled:
+//! tests/textures.rs), a glTF emissiveTexture as its texture's mean colour times its
+//! factor, and every asset gets a summary line and one warning per feature it holds that
+//! is not read.
 
 mod common;
 use common::*;
@@ -48,7 +49,7 @@ newmtl painted\nKd 1 0.5 1\nmap_Kd tex.png
 ";
 
 #[test]
-fn mtl_kd_and_ke_arrive_and_map_kd_is_its_mean() {
+fn mtl_kd_and_ke_arrive_and_map_kd_is_a_texture() {
     let dir = tmp("mtl");
     std::fs::write(dir.join("m.obj"), OBJ).unwrap();
     std::fs::write(dir.join("m.mtl"), MTL).unwrap();
@@ -58,19 +59,24 @@ fn mtl_kd_and_ke_arrive_and_map_kd_is_its_mean() {
     assert_eq!((red.albedo, red.emission), ([0.8, 0.2, 0.1], [0.0; 3]));
     let lamp = material_at(&s, 1.0);
     assert_eq!((lamp.albedo, lamp.emission), ([0.5; 3], [2.0, 3.0, 4.0]));
-    // Half red, half blue in linear terms, times Kd (1, 0.5, 1).
-    assert_eq!(material_at(&s, 2.0).albedo, [0.5, 0.0, 0.5]);
+    // Kd times the texture, which the G-buffer samples.
+    let painted = material_at(&s, 2.0);
+    assert_eq!((painted.albedo, painted.texture), ([1.0, 0.5, 1.0], 1));
+    assert_eq!((red.texture, lamp.texture), (0, 0));
+    assert_eq!(s.textures.len(), 1);
+    assert_eq!((s.textures[0].width, s.textures[0].height), (2, 1));
     assert_eq!(s.lights.len(), 1, "the Ke face is a light");
     assert_eq!(s.lights[0].emission, [2.0, 3.0, 4.0]);
     assert_eq!(
         s.notes[0],
         "m.obj: 3 triangles, 1 emitter, 3 materials, 1 texture, 0 cameras, 0 lights"
     );
-    for w in [
-        "map_Kd (material 2 'painted')",
-        "Ks (specular) (material 0 'red')",
-        "vn (vertex normals)",
-    ] {
+    assert!(
+        !s.notes.iter().any(|n| n.contains("map_Kd")),
+        "{:?}",
+        s.notes
+    );
+    for w in ["Ks (specular) (material 0 'red')", "vn (vertex normals)"] {
         let n = s
             .notes
             .iter()

@@ -212,9 +212,10 @@ fn the_summary_line_counts_what_the_file_holds() {
     let path = gltf(&dir, "all.gltf", &prims, &nodes, "[0, 1, 2, 3, 4]", &extra);
     let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
     let grey = s.materials.iter().find(|m| m.emission == [0.0; 3]).unwrap();
-    assert!(
-        (grey.albedo[0] - 0.5).abs() < 0.01,
-        "the texture's mean: {grey:?}"
+    assert_eq!(
+        (grey.albedo, grey.texture),
+        ([1.0; 3], 1),
+        "the texture: {grey:?}"
     );
     let out = dir.join("out");
     let args = [
@@ -239,7 +240,11 @@ fn the_summary_line_counts_what_the_file_holds() {
     let counts = "3 triangles, 1 emitter, 2 materials, 1 texture, 2 cameras, 2 lights";
     assert!(first.contains(counts), "{first}");
     assert!(first.contains("light sampler: power"), "{first}");
-    for w in ["baseColorTexture (material 0", "spot light 1 'torch'"] {
+    // The triangles give no texture coordinates: the texture is read at (0, 0), and said.
+    for w in [
+        "baseColorTexture without TEXCOORD (",
+        "spot light 1 'torch'",
+    ] {
         let n = err
             .lines()
             .filter(|l| l.starts_with("warning: ") && l.contains(w));

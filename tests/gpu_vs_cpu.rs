@@ -284,6 +284,21 @@ fn per_pass_perspective_matches_cpu_twin() {
     per_pass("scenes/bunny.toml", pairwise);
 }
 
+/// Base-colour textures from a glTF file (mirrored-repeat and clamp-to-edge) and from the
+/// scene file (repeat): the G-buffer's albedo, and every pass after it.
+#[test]
+fn per_pass_with_textures_matches_cpu_twin() {
+    let file = "scenes/textured_box.toml";
+    let s = scene(file);
+    let wraps: Vec<u32> = s.textures.iter().map(|t| t.wrap).collect();
+    let (mirror_clamp, repeat) = (WRAP_MIRROR | WRAP_CLAMP << 2, WRAP_REPEAT);
+    assert!(
+        wraps.contains(&mirror_clamp) && wraps.contains(&repeat),
+        "{wraps:?}"
+    );
+    per_pass(file, scaled_settings(W, true));
+}
+
 /// Emissive triangles (the Cornell box's ceiling light): samples are points on them, drawn
 /// by both twins from the same random numbers, in every sampler and MIS mode.
 #[test]

@@ -49,6 +49,10 @@ shared_consts! {
     PRIM_QUAD: u32 => "u32" = 1;
     /// A triangle (`p` = first vertex, `u`, `v` = edges to the other two).
     PRIM_TRIANGLE: u32 => "u32" = 2;
+    /// How a [`crate::TextureInfo`] axis continues past [0, 1] (glTF's sampler wrap modes).
+    WRAP_REPEAT: u32 => "u32" = 0;
+    WRAP_CLAMP: u32 => "u32" = 1;
+    WRAP_MIRROR: u32 => "u32" = 2;
     /// `light` of an empty reservoir.
     NO_LIGHT: u32 => "u32" = u32::MAX;
     CAMERA_ORTHOGRAPHIC: u32 => "u32" = 0;

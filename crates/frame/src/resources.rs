@@ -42,6 +42,11 @@ pub enum Count {
     Lights,
     LightTable,
     LightTree,
+    /// The scene's base-colour textures, their texel quads, and the triangles' texture
+    /// coordinates (none in a scene without textures).
+    Textures,
+    TexelQuads,
+    PrimUvs,
     /// `RAY_COUNT_SPREAD` ray counters for each pass, a 64-byte line each.
     RayCounts,
     /// `ACTIVE_HEADER` words (an indirect dispatch's workgroups x, y, z and the list's
@@ -137,7 +142,7 @@ plain_element!(
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 23] = [
+pub const RESOURCES: [Resource; 26] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -151,6 +156,10 @@ pub const RESOURCES: [Resource; 23] = [
     // At most one entry per object; `frame.moved_count` of them hold.
     row!("moved", 0, 9, Read, MovedBox, Objects, Own, "moved-object bounds"),
     row!("light_tree", 0, 10, Texels, LightNode, LightTree, Own, "light tree"),
+    // Read by `gbuffer` alone, for a material with a texture.
+    row!("textures", 0, 11, Texels, TextureInfo, Textures, Own, "texture list"),
+    row!("texel_quads", 0, 12, Texels, TexelQuad, TexelQuads, Own, "texture texel"),
+    row!("prim_uvs", 0, 13, Texels, PrimUv, PrimUvs, Own, "texture-coordinate list"),
     // Read through `load_frame` into the private `frame` (`FRAME_COPY`).
     row!("frame_block", 1, 0, Uniform, FrameUniforms, Two, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
@@ -185,6 +194,9 @@ pub struct Sizes {
     pub light_table: u64,
     pub light_tree: u64,
     pub objects: u64,
+    pub textures: u64,
+    pub texel_quads: u64,
+    pub prim_uvs: u64,
 }
 
 impl Resource {
@@ -201,6 +213,9 @@ impl Resource {
             Count::Lights => s.lights,
             Count::LightTable => s.light_table,
             Count::LightTree => s.light_tree,
+            Count::Textures => s.textures,
+            Count::TexelQuads => s.texel_quads,
+            Count::PrimUvs => s.prim_uvs,
             Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 16) as u64,
             Count::Active => s.pixels + ACTIVE_HEADER as u64,
         }
@@ -239,74 +254,6 @@ impl Resource {
             "@group({}) @binding({}) var<{space}> {}: {ty};\n",
             self.group, self.binding, self.name
         )
-    }
-    /// The texture declaration and `fn <name>_at(i)`, which assembles element i from its
-    /// texels: word w of the element is component w % 4 of texel w / 4.
-    fn texel_reader(&self) -> String {
-        assert!(self.elem_bytes % 16 == 0, "`{}`: whole texels", self.name);
-        let n = self.elem_bytes / 16;
-        let mut s = format!(
-            "@group({}) @binding({}) var {}: texture_2d<u32>;\n",
-            self.group, self.binding, self.name
-        );
-        s.push_str(&format!("fn {}_at(i: u32) -> {} {{\n", self.name, self.ty));
-        let fetch = |k: u64| {
-            format!(
-                "textureLoad({0}, vec2<u32>((i * {n}u + {k}u) % {TEXEL_ROW}u, (i * {n}u + {k}u) / {TEXEL_ROW}u), 0)",
-                self.name
-            )
-        };
-        // A point light's texels past the first few are zero: fetched only in a pipeline for
-        // a frame with triangles (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is an override).
-        let whole = match self.ty == Light::WGSL_NAME {
-            true => Light::POINT_TEXELS as u64,
-            false => n,
-        };
-        for k in 0..whole {
-            s.push_str(&format!("    let t{k} = {};\n", fetch(k)));
-        }
-        if whole < n {
-            for k in whole..n {
-                s.push_str(&format!("    var t{k} = vec4<u32>(0u);\n"));
-            }
-            s.push_str("    if TRIANGLE_LIGHTS {\n");
-            for k in whole..n {
-                s.push_str(&format!("        t{k} = {};\n", fetch(k)));
-            }
-            s.push_str("    }\n");
-        }
-        let args: Vec<String> = (self.fields)()
-            .iter()
-            .zip((self.types)())
-            .map(|((_, offset), ty)| {
-                let (len, scalar) = match ty.strip_prefix("vec") {
-                    Some(v) => (v[..1].parse().unwrap(), &v[2..5]),
-                    None => (1, ty),
-                };
-                let words: Vec<String> = (0..len)
-                    .map(|c| {
-                        let w = offset / 4 + c;
-                        format!("t{}[{}]", w / 4, w % 4)
-                    })
-                    .collect();
-                let u = if len == 1 {
-                    words[0].clone()
-                } else {
-                    format!("vec{len}<u32>({})", words.join(", "))
-                };
-                if scalar == "u32" {
-                    u
-                } else {
-                    format!("bitcast<{ty}>({u})")
-                }
-            })
-            .collect();
-        s.push_str(&format!(
-            "    return {}({});\n}}\n",
-            self.ty,
-            args.join(", ")
-        ));
-        s
     }
 }
 
@@ -389,3 +336,4 @@ pub fn pass_graph() -> String {
 
 #[cfg(test)]
 mod tests;
+mod texel_reader;

@@ -40,6 +40,9 @@ macro_rules! gpu_struct {
 
 use crate::consts::NO_LIGHT;
 
+mod textures;
+pub use textures::*;
+
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
     /// `u`, `v` = edges),
@@ -62,7 +65,10 @@ gpu_struct! {
         pub albedo: [f32; 3] => "vec3<f32>",
         pub checker_size: f32 => "f32",
         pub albedo2: [f32; 3] => "vec3<f32>",
-        pub pad0: u32 => "u32",
+        /// 0: none; else 1 + the index in the scene's `textures` of a base-colour texture
+        /// whose colour, at a triangle's or parallelogram's texture coordinates
+        /// (`PrimUv`), multiplies `albedo` (`gbuffer`).
+        pub texture: u32 => "u32",
         pub emission: [f32; 3] => "vec3<f32>",
         pub pad1: u32 => "u32",
     }
@@ -366,6 +372,9 @@ pub fn wgsl_structs() -> String {
     [
         Primitive::wgsl_decl(),
         Material::wgsl_decl(),
+        TextureInfo::wgsl_decl(),
+        TexelQuad::wgsl_decl(),
+        PrimUv::wgsl_decl(),
         Light::wgsl_decl(),
         Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),

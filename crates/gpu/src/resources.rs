@@ -38,7 +38,14 @@ pub const ANIMATED_ROWS: [&str; 5] = [
     "lights_previous",
     "light_links",
 ];
-pub const MOVING_ROWS: [&str; 5] = ["nodes", "primitives", "prim_objects", "objects", "moved"];
+pub const MOVING_ROWS: [&str; 6] = [
+    "nodes",
+    "primitives",
+    "prim_objects",
+    "prim_uvs",
+    "objects",
+    "moved",
+];
 
 impl Buffers {
     /// Writes frame f's lights and light-id translation, and with moving objects both
@@ -126,6 +133,9 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "prim_objects" => bytes_of(&scene.prim_objects),
         "objects" => bytes_of(&scene.objects),
         "moved" => bytes_of(&scene.moved),
+        "textures" => bytes_of(&scene.textures),
+        "texel_quads" => bytes_of(&scene.texel_quads),
+        "prim_uvs" => bytes_of(&scene.prim_uvs),
         _ => return None,
     })
 }

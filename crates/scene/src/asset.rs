@@ -30,7 +30,6 @@ mod obj;
 mod own;
 mod place;
 pub(crate) mod source;
-mod texture;
 
 /// Largest asset file read (bytes): a glTF file and its buffers together.
 pub const MAX_ASSET_BYTES: u64 = 512 << 20;
@@ -40,6 +39,9 @@ pub const MAX_ASSET_TRIANGLES: usize = 1 << 24;
 /// One asset's triangles, in the asset's own coordinates, and what else it holds.
 pub(crate) struct Loaded {
     positions: Vec<Vec3>,
+    /// Each position's texture coordinates, once any vertex has them (zeros for those
+    /// that have none); empty before.
+    uvs: Vec<[f32; 2]>,
     triangles: Vec<[u32; 3]>,
     /// Each triangle's material index into `materials` (None: the default material).
     triangle_material: Vec<Option<usize>>,
@@ -60,6 +62,7 @@ impl Loaded {
     fn new(textures: usize) -> Self {
         Loaded {
             positions: Vec::new(),
+            uvs: Vec::new(),
             triangles: Vec::new(),
             triangle_material: Vec::new(),
             materials: Vec::new(),
@@ -69,6 +72,19 @@ impl Loaded {
             light_count: 0,
             textures,
             notes: Notes::default(),
+        }
+    }
+
+    /// The texture coordinates of the `n` positions about to be added after `base`:
+    /// `uvs`, or zeros where some vertex before had them.
+    fn add_uvs(&mut self, base: usize, n: usize, uvs: Option<Vec<[f32; 2]>>) {
+        match uvs {
+            Some(mut u) => {
+                self.uvs.resize(base, [0.0; 2]);
+                self.uvs.append(&mut u);
+            }
+            None if !self.uvs.is_empty() => self.uvs.resize(base + n, [0.0; 2]),
+            None => {}
         }
     }
 }

@@ -24,19 +24,19 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
     };
     let film = film(&c, &f.film)?;
     let camera = camera(&c, &f.camera)?;
-    let (materials, ids) = crate::materials::materials(&c, &f, light_scale)?;
+    let (materials, ids, textures) = crate::materials::materials(&c, &f, light_scale)?;
     let named = Materials {
         c: &c,
         list: &materials,
         ids: &ids,
     };
-    let prims = crate::primitives::primitives(&f, &named)?;
+    let (prims, uvs) = crate::primitives::primitives(&f, &named)?;
     let mut lights = point_lights(&c, &f, light_scale)?;
     crate::primitives::separable(&c, &f, &prims)?;
     let emitter_bright = crate::emitters::brightest_triangles(&prims, &materials);
     let mut animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
     let geometry =
-        crate::primitives::scene_geometry(&c, &f, prims, &materials, animation.as_mut())?;
+        crate::primitives::scene_geometry(&c, &f, prims, &uvs, &materials, animation.as_mut())?;
     if let Some(a) = animation.as_mut() {
         if !a.moving_objects {
             a.emitters = geometry.emitters.clone();
@@ -64,6 +64,7 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             film,
             camera,
             materials,
+            textures,
             geometry,
             lights,
             light_table,
@@ -288,6 +289,7 @@ struct Parts {
     film: Film,
     camera: CameraSpec,
     materials: Vec<Material>,
+    textures: crate::textures::Textures,
     geometry: FrameGeometry,
     /// Every light with its pmf: the point lights, then the emissive triangles.
     lights: Vec<Light>,
@@ -318,6 +320,9 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         film: p.film,
         camera: p.camera,
         materials: p.materials,
+        textures: p.textures.infos.clone(),
+        texel_quads: p.textures.quads(),
+        prim_uvs: p.geometry.uvs,
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),

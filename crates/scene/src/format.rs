@@ -165,12 +165,20 @@ pub(crate) struct LightKeyFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a material table (albedo, optional checker, emission, emission_strength)"
+    expecting = "a material table (albedo, optional checker, texture, emission, emission_strength)"
 )]
 #[derive(Clone)]
 pub(crate) struct MaterialFile {
     pub albedo: F3,
     pub checker: Option<CheckerFile>,
+    /// A base-colour texture (PNG or JPEG, relative to the scene file, sRGB) whose colour
+    /// multiplies `albedo` on triangles (at their mesh's `uvs`) and parallelograms (at
+    /// their own parameters, edge_u then edge_v; row 0 of the image at v = 0).
+    pub texture: Option<String>,
+    /// Set by `asset` for a texture an asset file holds (glTF's `baseColorTexture`, an
+    /// OBJ material's `map_Kd`), decoded; `texture` then names it for messages.
+    #[serde(skip)]
+    pub image: Option<crate::texture::TextureImage>,
     /// RGB emitted radiance (times `emission_strength`): triangles and quads of this
     /// material are lights.
     pub emission: Option<F3>,
@@ -221,6 +229,11 @@ pub(crate) struct MeshFile {
     pub positions: Vec<F3>,
     #[serde(default)]
     pub triangles: Vec<I3>,
+    /// Each position's texture coordinates (u, v), where its material has a `texture`;
+    /// set by `asset` from a file's (glTF's TEXCOORD, OBJ's `vt` with v flipped, since
+    /// an OBJ's v = 0 is the image's bottom row).
+    #[serde(default)]
+    pub uvs: Vec<[f64; 2]>,
     /// A Wavefront OBJ or glTF 2.0 file (relative to the scene file) whose triangles
     /// replace `positions` and `triangles` (`asset`), placed by `scale`, then `rotation`
     /// (degrees about x, then y, then z), then `translation`.

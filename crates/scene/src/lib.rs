@@ -21,6 +21,8 @@ pub mod motion;
 mod primitives;
 pub mod read;
 mod split;
+mod texture;
+mod textures;
 mod track;
 
 pub use camera::{CameraSpec, Projection};

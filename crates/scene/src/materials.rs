@@ -1,22 +1,33 @@
-//! The scene file's materials: Lambertian albedo, an optional checker, and emission.
+//! The scene file's materials: Lambertian albedo, an optional checker or texture, and
+//! emission.
 
 use crate::error::{Ctx, SceneError};
 use crate::format::SceneFile;
 use crate::limits::MAX_COORD;
+use crate::textures::Textures;
 use glam::Vec3;
 use restir_frame::Material;
 use std::collections::BTreeMap;
 
-/// Every material of the file (in name order) and each name's index.
+/// Every material of the file (in name order), each name's index, and their textures.
 pub(crate) fn materials(
     c: &Ctx,
     f: &SceneFile,
     light_scale: f32,
-) -> Result<(Vec<Material>, BTreeMap<String, u32>), SceneError> {
+) -> Result<(Vec<Material>, BTreeMap<String, u32>, Textures), SceneError> {
     let mut materials = Vec::new();
     let mut material_ids = BTreeMap::new();
+    let mut textures = Textures::default();
     for (name, m) in &f.materials {
         let field = format!("materials.{name}");
+        if m.checker.is_some() && m.texture.is_some() {
+            return Err(c.err(
+                format!("{field}.texture"),
+                m.texture.as_deref().unwrap_or(""),
+                "give a material a checker or a texture, not both",
+            ));
+        }
+        let texture = textures.add(c, &field, m)?;
         let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
         let (albedo2, checker_size) = match &m.checker {
             Some(ch) => (
@@ -70,10 +81,10 @@ pub(crate) fn materials(
             albedo,
             checker_size,
             albedo2,
-            pad0: 0,
+            texture,
             emission: emission.into(),
             pad1: 0,
         });
     }
-    Ok((materials, material_ids))
+    Ok((materials, material_ids, textures))
 }

@@ -6,7 +6,8 @@
 use crate::camera::CameraSpec;
 use restir_frame::{
     AliasEntry, FrameUniforms, Light, LightLink, LightNode, LightSamplerKind, Material, MovedBox,
-    ObjectMotion, PrimObject, Primitive, Settings, LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
+    ObjectMotion, PrimObject, PrimUv, Primitive, Settings, TexelQuad, TextureInfo,
+    LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
 };
 use std::borrow::Cow;
 use std::path::PathBuf;
@@ -27,6 +28,12 @@ pub struct Scene {
     pub film: Film,
     pub camera: CameraSpec,
     pub materials: Vec<Material>,
+    /// The base-colour textures materials name (`Material::texture`), their texels four
+    /// to a quad, and each primitive's texture coordinates in `primitives` order (the
+    /// current tree's only; none in a scene without textures).
+    pub textures: Vec<TextureInfo>,
+    pub texel_quads: Vec<TexelQuad>,
+    pub prim_uvs: Vec<PrimUv>,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
@@ -96,6 +103,9 @@ impl Scene {
             light_table: self.max_lights as u64,
             light_tree: (2 * self.max_lights).saturating_sub(1) as u64,
             objects: self.objects.len() as u64,
+            textures: self.textures.len() as u64,
+            texel_quads: self.texel_quads.len() as u64,
+            prim_uvs: self.prim_uvs.len() as u64,
         }
     }
 }
@@ -127,6 +137,7 @@ impl Scene {
             };
             s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
             s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
+            s.prim_uvs = cur.uvs.clone();
             s.prev_tree = Some(PrevTree {
                 wide: prev.bvh.wide.clone(),
                 node_offset,

@@ -5,7 +5,9 @@
 use crate::bvh::Bvh;
 use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
-use restir_frame::{Light, Material, MovedBox, ObjectMotion, PrimObject, Primitive, PRIM_SPHERE};
+use restir_frame::{
+    Light, Material, MovedBox, ObjectMotion, PrimObject, PrimUv, Primitive, PRIM_SPHERE,
+};
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
 /// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
@@ -39,6 +41,8 @@ pub struct FrameGeometry {
     pub bvh: Bvh,
     pub primitives: Vec<Primitive>,
     pub objects: Vec<PrimObject>,
+    /// Their texture coordinates, in leaf order (none without textures).
+    pub uvs: Vec<PrimUv>,
     pub poses: Vec<Affine3A>,
     /// The emissive triangles, in file order (`emitters::emitters`): their light ids stay
     /// the same from frame to frame.
@@ -47,11 +51,13 @@ pub struct FrameGeometry {
     pub build_ms: f64,
 }
 
-/// Builds the BVH of `prims` (file order; `object[i]` is primitive i's object) and
-/// returns the primitives and their objects in leaf order.
+/// Builds the BVH of `prims` (file order; `object[i]` is primitive i's object, `uvs[i]`
+/// its texture coordinates if there are any) and returns the primitives, their objects
+/// and texture coordinates in leaf order.
 pub fn build(
     prims: Vec<Primitive>,
     object: &[u32],
+    uvs: &[PrimUv],
     poses: Vec<Affine3A>,
     materials: &[Material],
 ) -> Result<FrameGeometry, String> {
@@ -59,20 +65,25 @@ pub fn build(
     let t = std::time::Instant::now();
     let (bvh, primitives) = Bvh::build(prims)?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
-    let objects = match &bvh.wide {
-        Some(b) => b
-            .primitive_indices
-            .iter()
-            .map(|&i| PrimObject {
-                object: object[i as usize],
-            })
-            .collect(),
-        None => Vec::new(),
+    let leaves = bvh
+        .wide
+        .as_ref()
+        .map_or(&[][..], |b| &b.primitive_indices[..]);
+    let objects = leaves
+        .iter()
+        .map(|&i| PrimObject {
+            object: object[i as usize],
+        })
+        .collect();
+    let uvs = match uvs.is_empty() {
+        true => Vec::new(),
+        false => leaves.iter().map(|&i| uvs[i as usize]).collect(),
     };
     Ok(FrameGeometry {
         bvh,
         primitives,
         objects,
+        uvs,
         poses,
         emitters,
         build_ms,
@@ -83,6 +94,7 @@ pub fn build(
 pub fn frame_geometry(
     base: &[Primitive],
     object: &[u32],
+    uvs: &[PrimUv],
     tracks: &[ObjectTracks],
     f: u32,
     materials: &[Material],
@@ -102,7 +114,7 @@ pub fn frame_geometry(
             q
         })
         .collect();
-    build(prims, object, poses, materials).map_err(|e| format!("frame {f}: {e}"))
+    build(prims, object, uvs, poses, materials).map_err(|e| format!("frame {f}: {e}"))
 }
 
 /// previous pose * current pose^-1, per object: where a point of the object was.

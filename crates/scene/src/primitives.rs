@@ -8,7 +8,7 @@ use crate::format::{MeshFile, SceneFile};
 use crate::limits::MAX_COORD;
 use crate::motion::{build, frame_geometry, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES};
 use glam::{Affine3A, Vec3};
-use restir_frame::{Material, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE};
+use restir_frame::{Material, PrimUv, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE};
 use std::collections::BTreeMap;
 
 /// The materials a primitive may name: their values (emission) and each name's index.
@@ -33,15 +33,74 @@ impl Materials<'_> {
 }
 
 /// Every primitive of the file: spheres, then quads, then mesh triangles (an object's
-/// number and the crowded check's field names follow this order).
-pub(crate) fn primitives(f: &SceneFile, m: &Materials) -> Result<Vec<Primitive>, SceneError> {
+/// number and the crowded check's field names follow this order); and where a material
+/// has a texture, each one's texture coordinates (else none).
+pub(crate) fn primitives(
+    f: &SceneFile,
+    m: &Materials,
+) -> Result<(Vec<Primitive>, Vec<PrimUv>), SceneError> {
     let mut prims = Vec::new();
     spheres(f, m, &mut prims)?;
     quads(f, m, &mut prims)?;
+    // A parallelogram's texture coordinates are its own parameters.
+    let corners = PrimUv {
+        uv0: [0.0, 0.0],
+        uv1: [1.0, 0.0],
+        uv2: [0.0, 1.0],
+        pad: [0.0; 2],
+    };
+    let mut uvs = vec![corners; prims.len()];
     for (i, mesh) in f.meshes.iter().enumerate() {
-        triangles(&format!("meshes[{i}]"), mesh, m, &mut prims)?;
+        let field = format!("meshes[{i}]");
+        triangles(&field, mesh, m, &mut prims)?;
+        mesh_uvs(m.c, &field, mesh, &mut uvs)?;
     }
-    Ok(prims)
+    if m.list.iter().all(|mat| mat.texture == 0) {
+        uvs.clear();
+    }
+    Ok((prims, uvs))
+}
+
+/// One mesh's triangles' texture coordinates into `out` (zeros if it gives none).
+fn mesh_uvs(
+    c: &Ctx,
+    field: &str,
+    mesh: &MeshFile,
+    out: &mut Vec<PrimUv>,
+) -> Result<(), SceneError> {
+    if mesh.uvs.is_empty() {
+        out.resize(out.len() + mesh.triangles.len(), PrimUv::default());
+        return Ok(());
+    }
+    if mesh.uvs.len() != mesh.positions.len() {
+        return Err(c.err(
+            format!("{field}.uvs"),
+            mesh.uvs.len(),
+            &format!(
+                "one (u, v) per position: the mesh has {}",
+                mesh.positions.len()
+            ),
+        ));
+    }
+    let mut uvs = Vec::with_capacity(mesh.uvs.len());
+    for (k, t) in mesh.uvs.iter().enumerate() {
+        if t.iter().any(|x| !x.is_finite() || x.abs() > 1e6) {
+            return Err(c.err(
+                format!("{field}.uvs[{k}]"),
+                t,
+                "must be finite numbers within 1e6",
+            ));
+        }
+        uvs.push(t.map(|x| x as f32));
+    }
+    // Triangles' vertices are checked by `triangles`, before this.
+    out.extend(mesh.triangles.iter().map(|t| PrimUv {
+        uv0: uvs[t.0[0] as usize],
+        uv1: uvs[t.0[1] as usize],
+        uv2: uvs[t.0[2] as usize],
+        pad: [0.0; 2],
+    }));
+    Ok(())
 }
 
 fn spheres(f: &SceneFile, m: &Materials, prims: &mut Vec<Primitive>) -> Result<(), SceneError> {
@@ -54,6 +113,13 @@ fn spheres(f: &SceneFile, m: &Materials, prims: &mut Vec<Primitive>) -> Result<(
                 format!("{field}.material"),
                 &s.material,
                 "emissive spheres are not supported (emitters are triangles and quads)",
+            ));
+        }
+        if m.list[material as usize].texture != 0 {
+            return Err(c.err(
+                format!("{field}.material"),
+                &s.material,
+                "textured spheres are not supported (textures go on triangles and quads)",
             ));
         }
         prims.push(Primitive {
@@ -194,6 +260,7 @@ pub(crate) fn scene_geometry(
     c: &Ctx,
     f: &SceneFile,
     prims: Vec<Primitive>,
+    uvs: &[PrimUv],
     materials: &[Material],
     animation: Option<&mut Animation>,
 ) -> Result<FrameGeometry, SceneError> {
@@ -223,11 +290,18 @@ pub(crate) fn scene_geometry(
                 ));
             }
             a.geometry = (0..a.frames)
-                .map(|fr| frame_geometry(&prims, &object, &a.objects, fr, materials))
+                .map(|fr| frame_geometry(&prims, &object, uvs, &a.objects, fr, materials))
                 .collect::<Result<_, _>>()
                 .map_err(fail)?;
             Ok(a.geometry[0].clone())
         }
-        _ => build(prims, &object, vec![Affine3A::IDENTITY; count], materials).map_err(fail),
+        _ => build(
+            prims,
+            &object,
+            uvs,
+            vec![Affine3A::IDENTITY; count],
+            materials,
+        )
+        .map_err(fail),
     }
 }

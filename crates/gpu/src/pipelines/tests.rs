@@ -172,6 +172,9 @@ fn shared_structs_match_naga_layout() {
     layouter.update(m.to_ctx()).unwrap();
     check::<Primitive>(&m, &layouter);
     check::<Material>(&m, &layouter);
+    check::<TextureInfo>(&m, &layouter);
+    check::<TexelQuad>(&m, &layouter);
+    check::<PrimUv>(&m, &layouter);
     check::<Light>(&m, &layouter);
     check::<Sample>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);

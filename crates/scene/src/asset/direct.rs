@@ -51,6 +51,7 @@ pub(crate) fn scene_file(path: &Path, camera: Option<u32>) -> SceneFile {
         meshes: vec![MeshFile {
             positions: Vec::new(),
             triangles: Vec::new(),
+            uvs: Vec::new(),
             file: Some(name),
             scale: None,
             rotation: None,

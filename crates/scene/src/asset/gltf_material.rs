@@ -1,12 +1,12 @@
-//! glTF materials as the scene's Lambertian ones: the base colour as albedo and the
-//! emissive colour as emission, each times its texture's mean colour where it has one
-//! (`texture`; the passes sample no textures yet), and a warning for every part of the
-//! metallic-roughness model the renderer leaves out.
+//! glTF materials as the scene's Lambertian ones: the base colour factor as albedo times
+//! its texture (sampled by `gbuffer`), the emissive colour as emission times its
+//! texture's mean colour (`texture`; emission is not looked up per texel yet), and a
+//! warning for every part of the metallic-roughness model the renderer leaves out.
 
 use super::notes::Notes;
 use super::source::{buffer_path, read_capped};
-use super::texture::mean_colour;
 use crate::format::{MaterialFile, F3};
+use crate::texture::{mean_colour, texture_image, TextureImage};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -18,6 +18,7 @@ pub(super) struct Images<'a> {
     pub dir: &'a Path,
     pub budget: u64,
     cache: HashMap<usize, Result<[f32; 3], String>>,
+    decoded: HashMap<usize, Result<TextureImage, String>>,
 }
 
 impl<'a> Images<'a> {
@@ -27,7 +28,26 @@ impl<'a> Images<'a> {
             dir,
             budget,
             cache: HashMap::new(),
+            decoded: HashMap::new(),
         }
+    }
+
+    /// `texture`'s image decoded, with its sampler's wrap modes (glTF's default sampler
+    /// repeats; its filters are not read: `gbuffer` filters bilinearly, without mipmaps).
+    fn texture(&mut self, texture: &gltf::Texture) -> Result<TextureImage, String> {
+        let image = texture.source();
+        let k = image.index();
+        if !self.decoded.contains_key(&k) {
+            let r = self
+                .bytes(&image)
+                .and_then(|b| texture_image(&b))
+                .map_err(|e| format!("image {k}: {e}"));
+            self.decoded.insert(k, r);
+        }
+        let mut t = self.decoded[&k].clone()?;
+        let sampler = texture.sampler();
+        t.wrap = wrap(sampler.wrap_s()) | wrap(sampler.wrap_t()) << 2;
+        Ok(t)
     }
 
     /// The mean linear colour of `image` (its texels decoded from sRGB).
@@ -70,6 +90,16 @@ impl<'a> Images<'a> {
     }
 }
 
+/// A glTF wrap mode as `TextureInfo::wrap`'s bits for one axis.
+fn wrap(mode: gltf::texture::WrappingMode) -> u32 {
+    use gltf::texture::WrappingMode::*;
+    match mode {
+        ClampToEdge => restir_frame::WRAP_CLAMP,
+        MirroredRepeat => restir_frame::WRAP_MIRROR,
+        Repeat => restir_frame::WRAP_REPEAT,
+    }
+}
+
 /// `material 3 'name'`, as warnings name it.
 fn name_of(m: &gltf::Material) -> String {
     let k = m.index().map_or("default".to_string(), |k| k.to_string());
@@ -106,23 +136,24 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
     let pbr = m.pbr_metallic_roughness();
     let b = pbr.base_color_factor();
     let base = [b[0], b[1], b[2]];
-    let albedo = textured(
-        base,
-        pbr.base_color_texture(),
-        (
-            "baseColorTexture",
-            "albedo is the texture's mean colour times baseColorFactor, an approximation (textures are not sampled yet)",
-        ),
-        &at,
-        images,
-        notes,
-    );
+    let image = pbr.base_color_texture().and_then(|t| {
+        images
+            .texture(&t.texture())
+            .map_err(|e| {
+                notes.add_material(
+                    "baseColorTexture unreadable",
+                    &at,
+                    &format!("{e}; its factor alone is used"),
+                )
+            })
+            .ok()
+    });
     let e = textured(
         m.emissive_factor(),
         m.emissive_texture(),
         (
             "emissiveTexture",
-            "emission is the texture's mean colour times emissiveFactor, an approximation (textures are not sampled yet: its bright marks spread over the whole triangle)",
+            "emission is the texture's mean colour times emissiveFactor, an approximation (emission is not looked up per texel yet: its bright marks spread over the whole triangle)",
         ),
         &at,
         images,
@@ -132,8 +163,10 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
     let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
     let emissive = e.iter().any(|&x| x != 0.0);
     MaterialFile {
-        albedo: f3(albedo.map(|x| x.clamp(0.0, 1.0))),
+        albedo: f3(base.map(|x| x.clamp(0.0, 1.0))),
         checker: None,
+        texture: None,
+        image,
         emission: emissive.then(|| f3(e)),
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
     }

@@ -94,6 +94,7 @@ pub(super) fn add_primitive(
         .map(|p| m.transform_point3(Vec3::from(p)))
         .collect();
     let n = positions.len() as u32;
+    let uvs = texture_coordinates(prim, &reader, n as usize, at, &mut out.notes)?;
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None if prim.indices().is_some() => return Err(format!("{at}: unreadable indices")),
@@ -119,8 +120,44 @@ pub(super) fn add_primitive(
             .push(if mirrored { [a, c, b] } else { [a, b, c] });
         out.triangle_material.push(prim.material().index());
     }
+    out.add_uvs(out.positions.len(), n as usize, uvs);
     out.positions.extend(positions);
     Ok(())
+}
+
+/// The texture coordinates the primitive's base-colour texture reads (its `texCoord`
+/// set), one per position; None without such a texture, and warned of without the set.
+fn texture_coordinates<'a, 's, F>(
+    prim: &gltf::Primitive,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    n: usize,
+    at: &str,
+    notes: &mut Notes,
+) -> Result<Option<Vec<[f32; 2]>>, String>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let material = prim.material();
+    let Some(t) = material.pbr_metallic_roughness().base_color_texture() else {
+        return Ok(None);
+    };
+    let set = t.tex_coord();
+    let Some(uvs) = reader.read_tex_coords(set) else {
+        notes.add(
+            "baseColorTexture without TEXCOORD",
+            at,
+            &format!("no TEXCOORD_{set}: its texture is sampled at (0, 0) alone"),
+        );
+        return Ok(None);
+    };
+    let uvs: Vec<[f32; 2]> = uvs.into_f32().collect();
+    if uvs.len() != n {
+        return Err(format!(
+            "{at}: TEXCOORD_{set} has {} entries for {n} positions",
+            uvs.len()
+        ));
+    }
+    Ok(Some(uvs))
 }
 
 #[cfg(test)]

@@ -1,12 +1,12 @@
-//! An OBJ file's `mtllib` materials as the scene's Lambertian ones: `Kd` as albedo and
-//! `Ke` as emission, each times the mean colour of its texture (`map_Kd`, `map_Ke`)
-//! where it names one. A library that cannot be read is warned of and its materials
+//! An OBJ file's `mtllib` materials as the scene's Lambertian ones: `Kd` as albedo times
+//! its texture (`map_Kd`, sampled), `Ke` as emission times its texture's mean colour
+//! (`map_Ke`). A library that cannot be read is warned of and its materials
 //! left out; it and its textures are read only as regular files, through the asset cap.
 
 use super::notes::Notes;
 use super::source::read_capped;
-use super::texture::mean_colour;
 use crate::format::{MaterialFile, F3};
+use crate::texture::{mean_colour, texture_image, TextureImage};
 use std::cell::{Cell, RefCell};
 use std::path::Path;
 
@@ -41,8 +41,36 @@ impl Mtl<'_> {
         })
     }
 
-    /// `factor` times the mean colour of the texture `map` names (sRGB, as `map_Kd` and
-    /// `map_Ke` are), warned as `feature`.
+    /// The texture file `map` names (its options, as in `-bm 1 file.png`, come before
+    /// the file's name), read as `how`; one that cannot be read is warned of as
+    /// `feature` and left out.
+    fn read_map<T>(
+        &self,
+        map: &str,
+        feature: &str,
+        at: &str,
+        how: impl Fn(&[u8]) -> Result<T, String>,
+    ) -> Option<T> {
+        let file = map.split_whitespace().last().unwrap_or("");
+        let path = self.dir.join(file);
+        let r = read_capped(&path, self.budget.get()).and_then(|b| {
+            self.budget
+                .set(self.budget.get() - (b.len() as u64).min(self.budget.get()));
+            how(&b)
+        });
+        r.map_err(|e| {
+            let feature = format!("{feature} unreadable");
+            self.notes.borrow_mut().add_material(
+                &feature,
+                at,
+                &format!("{e}; its colour alone is used"),
+            );
+        })
+        .ok()
+    }
+
+    /// `factor` times the mean colour of the texture `map` names (sRGB, as `map_Ke` is),
+    /// warned as `feature`.
     fn textured(
         &self,
         factor: [f32; 3],
@@ -50,38 +78,27 @@ impl Mtl<'_> {
         feature: &str,
         at: &str,
     ) -> [f32; 3] {
-        let Some(map) = map else { return factor };
-        // A map's options (`-bm 1 file.png`) come before its file name.
-        let file = map.split_whitespace().last().unwrap_or("");
-        let path = self.dir.join(file);
-        let mean = read_capped(&path, self.budget.get()).and_then(|b| mean_colour(&b, true));
-        let mut notes = self.notes.borrow_mut();
-        match mean {
-            Ok(mean) => {
-                notes.add_material(
-                    feature,
-                    at,
-                    "read as the texture's mean colour times its colour, an approximation (textures are not sampled yet)",
-                );
-                [0, 1, 2].map(|k| factor[k] * mean[k])
-            }
-            Err(e) => {
-                let feature = format!("{feature} unreadable");
-                notes.add_material(&feature, at, &format!("{e}; its colour alone is used"));
-                factor
-            }
-        }
+        let Some(mean) =
+            map.and_then(|map| self.read_map(map, feature, at, |b| mean_colour(b, true)))
+        else {
+            return factor;
+        };
+        self.notes.borrow_mut().add_material(
+            feature,
+            at,
+            "read as the texture's mean colour times its colour, an approximation (emission is not looked up per texel yet)",
+        );
+        [0, 1, 2].map(|k| factor[k] * mean[k])
     }
 
     /// One MTL material as the scene's, warning of what it leaves out.
     pub fn material(&self, m: &tobj::Material, k: usize) -> MaterialFile {
         let at = format!("material {k} '{}'", m.name);
-        let kd = self.textured(
-            m.diffuse.unwrap_or(DEFAULT_KD),
-            m.diffuse_texture.as_ref(),
-            "map_Kd",
-            &at,
-        );
+        let kd = m.diffuse.unwrap_or(DEFAULT_KD);
+        let image: Option<TextureImage> = m
+            .diffuse_texture
+            .as_ref()
+            .and_then(|map| self.read_map(map, "map_Kd", &at, texture_image));
         let ke = self.textured(
             m.emissive.unwrap_or([0.0; 3]),
             m.unknown_param.get("map_Ke"),
@@ -100,6 +117,8 @@ impl Mtl<'_> {
                 }
             })),
             checker: None,
+            texture: None,
+            image,
             emission: emissive.then(|| f3(ke)),
             emission_strength: None,
         }

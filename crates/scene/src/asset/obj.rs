@@ -102,6 +102,14 @@ fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
     let material = mesh.material_id.filter(|&k| k < out.materials.len());
     let base = out.positions.len() as u32;
     let n = (mesh.positions.len() / 3) as u32;
+    // An OBJ's v runs up from the image's bottom row; a texture's rows run down.
+    let uvs = (mesh.texcoords.len() == 2 * n as usize).then(|| {
+        mesh.texcoords
+            .chunks_exact(2)
+            .map(|t| [t[0], 1.0 - t[1]])
+            .collect()
+    });
+    out.add_uvs(base as usize, n as usize, uvs);
     out.positions.extend(
         mesh.positions
             .chunks_exact(3)

@@ -12,6 +12,8 @@ pub(super) fn default_material() -> MaterialFile {
     MaterialFile {
         albedo: F3([1.0; 3]),
         checker: None,
+        texture: None,
+        image: None,
         emission: None,
         emission_strength: None,
     }

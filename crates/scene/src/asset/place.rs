@@ -50,6 +50,7 @@ pub(super) fn place(
         }
         m.positions.push(F3([q.x as f64, q.y as f64, q.z as f64]));
     }
+    m.uvs = a.uvs.iter().map(|t| t.map(|x| x as f64)).collect();
     m.triangles = a
         .triangles
         .iter()

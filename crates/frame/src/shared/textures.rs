@@ -1,0 +1,35 @@
+//! The base-colour textures' tables (`gbuffer` reads them alone).
+
+use super::GpuShared;
+
+gpu_struct! {
+    /// A base-colour texture: `width` x `height` texels, row 0 at the top (glTF's and
+    /// the image file's order), from texel `offset` of the scene's texel list; `wrap`:
+    /// how each axis repeats past [0, 1] (`WRAP_*`, s in bits 0-1, t in bits 2-3).
+    pub struct TextureInfo {
+        pub offset: u32 => "u32",
+        pub width: u32 => "u32",
+        pub height: u32 => "u32",
+        pub wrap: u32 => "u32",
+    }
+}
+
+gpu_struct! {
+    /// Four texels of the scene's texel list, each sRGB-encoded 8-bit RGBA (R in the low
+    /// byte), as the image file holds them: decoded to linear where sampled.
+    pub struct TexelQuad {
+        pub texels: [u32; 4] => "vec4<u32>",
+    }
+}
+
+gpu_struct! {
+    /// A triangle's texture coordinates at its corners p, p + u, p + v (glTF's and OBJ's
+    /// vertex order; a parallelogram's are its own parameters). Only scenes with a
+    /// texture hold them.
+    pub struct PrimUv {
+        pub uv0: [f32; 2] => "vec2<f32>",
+        pub uv1: [f32; 2] => "vec2<f32>",
+        pub uv2: [f32; 2] => "vec2<f32>",
+        pub pad: [f32; 2] => "vec2<f32>",
+    }
+}

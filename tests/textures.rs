@@ -1,0 +1,262 @@
+//! Base-colour textures: the G-buffer's albedo is the material's times its texture's
+//! sRGB texels decoded and filtered bilinearly, row 0 at v = 0, repeating; a quad takes
+//! its own parameters as texture coordinates, a mesh its `uvs`, a glTF file its TEXCOORD
+//! and an OBJ file its `vt` (v flipped), all four alike. Expected values are decoded here
+//! from the texel bytes, not by the renderer's code. GPU = CPU: tests/gpu_vs_cpu.rs.
+
+mod common;
+use common::*;
+use restir_frame::*;
+use restir_scene::*;
+use std::path::Path;
+
+/// 4 x 4 texels, all different, none grey.
+fn texels() -> Vec<[u8; 3]> {
+    (0..16u8)
+        .map(|k| {
+            let (x, y) = (k % 4, k / 4);
+            [20 + 60 * x, 30 + 50 * y, 240 - 25 * x - 30 * y]
+        })
+        .collect()
+}
+
+fn write_png(path: &Path) {
+    let t = texels();
+    image::RgbImage::from_fn(4, 4, |x, y| image::Rgb(t[(y * 4 + x) as usize]))
+        .save(path)
+        .unwrap();
+}
+
+/// The sRGB transfer function undone, in f64 (IEC 61966-2-1).
+fn linear(byte: u8) -> f64 {
+    let c = byte as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+const ALBEDO: [f64; 3] = [0.5, 1.0, 0.8];
+
+const HEAD: &str = "[film]\nwidth = 8\nheight = 8\nexposure = 1.0
+[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]\nview_width = 4.0
+[[lights]]\nposition = [0.0, 0.0, 5.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 1.0
+";
+
+const MATERIAL: &str = "[materials.t]\nalbedo = [0.5, 1.0, 0.8]\ntexture = \"tex.png\"\n";
+
+/// A 4 x 4 parallelogram filling the view, its origin at the top left, edge_u right
+/// and edge_v down: pixel (x, y) of an n x n image sees (u, v) = ((x, y) + 0.5) / n.
+const QUAD: &str = "[[quads]]\norigin = [-2.0, 2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]
+edge_v = [0.0, -4.0, 0.0]\nmaterial = \"t\"\n";
+
+/// The same square as two triangles whose corners carry the quad's parameters.
+const MESH: &str = "[[meshes]]
+positions = [[-2.0, 2.0, 0.0], [2.0, 2.0, 0.0], [-2.0, -2.0, 0.0], [2.0, -2.0, 0.0]]
+triangles = [[0, 1, 2], [1, 3, 2]]
+uvs = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]
+material = \"t\"\n";
+
+/// The scene of `body` in `dir` (with tex.png beside it), loaded.
+fn load(dir: &Path, body: &str) -> Result<Scene, SceneError> {
+    write_png(&dir.join("tex.png"));
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, format!("{HEAD}{body}")).unwrap();
+    load_scene(&path)
+}
+
+/// The CPU twin's G-buffer albedo of an n x n image of `scene`.
+fn albedos(scene: &Scene, n: u32) -> Vec<[f32; 3]> {
+    let u = scene.frame_uniforms(&Settings::default(), n, n, 0);
+    let mut g = vec![GBufferEntry::default(); (n * n) as usize];
+    restir_cpu::gbuffer::gbuffer(scene, &u, &mut g);
+    assert!(g.iter().all(|e| e.hit != 0), "every pixel sees the square");
+    g.iter().map(|e| e.albedo).collect()
+}
+
+fn assert_close(what: &str, got: &[[f32; 3]], want: &[[f64; 3]]) {
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        for c in 0..3 {
+            assert!(
+                (g[c] as f64 - w[c]).abs() < 1e-5,
+                "{what}: pixel {k} channel {c}: {} against {}",
+                g[c],
+                w[c]
+            );
+        }
+    }
+}
+
+/// Pixel (x, y) of the 4 x 4 image sees texel (x, y)'s centre: its colour alone.
+#[test]
+fn each_texel_lands_on_its_pixel_times_the_albedo() {
+    let dir = tmp("texture-texels");
+    let s = load(&dir, &format!("{MATERIAL}{QUAD}")).unwrap_or_else(|e| panic!("{e}"));
+    let t = texels();
+    let want: Vec<[f64; 3]> = t
+        .iter()
+        .map(|b| [0, 1, 2].map(|c| ALBEDO[c] * linear(b[c])))
+        .collect();
+    assert_close("4 x 4", &albedos(&s, 4), &want);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The 8 x 8 image's pixels fall a quarter texel off the texel centres: each is 3/4 of
+/// its nearest texel and 1/4 of the next one on each axis; at the borders the next one
+/// is across the texture (it repeats).
+fn bilinear_8x8() -> Vec<[f64; 3]> {
+    let t = texels();
+    // Pixel p of 8 on an axis: (texel, weight) pairs.
+    let taps = |p: i32| -> [(usize, f64); 2] {
+        let k = p / 2;
+        let other = if p % 2 == 0 { k - 1 } else { k + 1 };
+        [(k as usize, 0.75), (other.rem_euclid(4) as usize, 0.25)]
+    };
+    let mut want = Vec::new();
+    for y in 0..8 {
+        for x in 0..8 {
+            let mut c = [0.0; 3];
+            for (ty, wy) in taps(y) {
+                for (tx, wx) in taps(x) {
+                    for (ch, v) in c.iter_mut().enumerate() {
+                        *v += wx * wy * linear(t[ty * 4 + tx][ch]);
+                    }
+                }
+            }
+            want.push([0, 1, 2].map(|ch| ALBEDO[ch] * c[ch]));
+        }
+    }
+    want
+}
+
+#[test]
+fn between_texel_centres_the_filter_is_bilinear_and_repeats() {
+    let dir = tmp("texture-bilinear");
+    let s = load(&dir, &format!("{MATERIAL}{QUAD}")).unwrap_or_else(|e| panic!("{e}"));
+    assert_close("quad 8 x 8", &albedos(&s, 8), &bilinear_8x8());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The square as a mesh with `uvs`, as an OBJ file (`vt` counts v up from the image's
+/// bottom row) and as a glTF file (TEXCOORD_0, v down) is textured as the quad is.
+#[test]
+fn a_mesh_an_obj_and_a_gltf_file_take_their_texture_coordinates_as_the_quad_does() {
+    let dir = tmp("texture-assets");
+    let want = bilinear_8x8();
+    let mesh = load(&dir, &format!("{MATERIAL}{MESH}")).unwrap_or_else(|e| panic!("{e}"));
+    assert_close("mesh", &albedos(&mesh, 8), &want);
+
+    let obj = "mtllib m.mtl\nv -2 2 0\nv 2 2 0\nv -2 -2 0\nv 2 -2 0
+vt 0 1\nvt 1 1\nvt 0 0\nvt 1 0\nusemtl t\nf 1/1 2/2 3/3\nf 2/2 4/4 3/3\n";
+    std::fs::write(dir.join("m.obj"), obj).unwrap();
+    std::fs::write(
+        dir.join("m.mtl"),
+        "newmtl t\nKd 0.5 1 0.8\nmap_Kd tex.png\n",
+    )
+    .unwrap();
+    let s = load(&dir, "[[meshes]]\nfile = \"m.obj\"\n").unwrap_or_else(|e| panic!("{e}"));
+    assert_close("OBJ", &albedos(&s, 8), &want);
+
+    gltf_square(&dir);
+    let s = load(&dir, "[[meshes]]\nfile = \"sq.gltf\"\n").unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        !s.notes.iter().any(|n| n.contains("baseColorTexture")),
+        "{:?}",
+        s.notes
+    );
+    assert_close("glTF", &albedos(&s, 8), &want);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// sq.gltf in `dir`: the square's four corners, TEXCOORD_0 and six indices, its base
+/// colour (0.5, 1, 0.8) times tex.png.
+fn gltf_square(dir: &Path) {
+    let positions: [[f32; 3]; 4] = [
+        [-2.0, 2.0, 0.0],
+        [2.0, 2.0, 0.0],
+        [-2.0, -2.0, 0.0],
+        [2.0, -2.0, 0.0],
+    ];
+    let uvs: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+    let indices: [u32; 6] = [0, 1, 2, 1, 3, 2];
+    let mut bin: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    bin.extend(uvs.iter().flatten().flat_map(|f| f.to_le_bytes()));
+    bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("sq.bin"), &bin).unwrap();
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+  "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 1.0, 0.8, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}],
+  "textures": [{"source": 0}], "images": [{"uri": "tex.png"}],
+  "buffers": [{"uri": "sq.bin", "byteLength": 104}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+    {"buffer": 0, "byteOffset": 80, "byteLength": 24}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2.0, -2.0, 0.0], "max": [2.0, 2.0, 0.0]},
+    {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+    {"bufferView": 2, "componentType": 5125, "count": 6, "type": "SCALAR"}]}"#;
+    std::fs::write(dir.join("sq.gltf"), json).unwrap();
+}
+
+/// What a texture cannot be given with is refused, naming the field and the value.
+#[test]
+fn bad_textures_and_texture_coordinates_are_refused_by_name() {
+    let dir = tmp("texture-errors");
+    let sphere = "[[spheres]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"t\"\n";
+    let cases = [
+        (
+            format!("{}{QUAD}", MATERIAL.replace("tex.png", "gone.png")),
+            "materials.t.texture",
+            "gone.png",
+        ),
+        (
+            format!("{}{QUAD}", MATERIAL.replace("tex.png", "scene.toml")),
+            "materials.t.texture",
+            "decoded",
+        ),
+        (
+            format!("{MATERIAL}checker = {{ albedo = [0.1, 0.1, 0.1], size = 1.0 }}\n{QUAD}"),
+            "materials.t.texture",
+            "not both",
+        ),
+        (
+            format!("{MATERIAL}{sphere}"),
+            "spheres[0].material",
+            "textured spheres",
+        ),
+        (
+            format!("{MATERIAL}{}", MESH.replace(", [1.0, 1.0]]", "]")),
+            "meshes[0].uvs",
+            "one (u, v) per position",
+        ),
+        (
+            format!("{MATERIAL}{}", MESH.replace("[1.0, 1.0]]", "[1.0, 1e9]]")),
+            "meshes[0].uvs[3]",
+            "finite",
+        ),
+    ];
+    for (body, field, says) in cases {
+        let Err(e) = load(&dir, &body) else {
+            panic!("loaded: {body}");
+        };
+        let e = e.to_string();
+        assert!(e.contains(field) && e.contains(says), "{field}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A scene without textures holds no texture tables: its buffers are as they were.
+#[test]
+fn a_scene_without_textures_holds_no_texture_coordinates() {
+    let s = scene("scenes/cornell_box.toml");
+    assert!(s.textures.is_empty() && s.texel_quads.is_empty() && s.prim_uvs.is_empty());
+    let s = scene("scenes/textured_box.toml");
+    assert_eq!(s.prim_uvs.len(), s.primitives.len());
+    assert_eq!(s.textures.len(), 2, "the box's logo and the floor's");
+}
