@@ -41,9 +41,16 @@ What is converted, and how (each as restir computes it, crates/scene/src):
     intensity linear, `present` ranges, object translation and rotation (about the
     object's centre) linear; past the last frame it holds.
 
-Refused, with a message naming the field: glTF meshes (.gltf/.glb: their node
-transforms and materials are not read here), checker materials on spheres, and keys on
-a mesh read from a file (its turning centre is the mean of tobj's vertex list).
+  * textures: a material's `texture`, or a glTF file's baseColorTexture (glTF meshes
+    are read by scripts/mitsuba/gltf.py: their nodes, TEXCOORD and materials), as
+    Mitsuba's `bitmap` (bilinear, its wrap mode) of a linear PFM image written here:
+    the texels decoded from sRGB and times the albedo, which is what restir filters
+    (crates/cpu/src/gbuffer.rs, texture_colour); quads at their own parameters, mesh
+    triangles at their vertices' uvs.
+
+Refused, with a message naming the field: checker materials on spheres, keys on a mesh
+read from a file (its turning centre is the mean of tobj's vertex list), a texture
+whose two axes wrap differently where that matters, and what gltf.py refuses.
 """
 
 import argparse
@@ -53,6 +60,10 @@ import sys
 import tomllib
 
 import numpy as np
+
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gltf  # noqa: E402
 
 
 class ConvertError(Exception):
@@ -154,31 +165,41 @@ def _obj(path, field):
     return np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3)
 
 
-def _placed(m, field, scene_dir):
-    """A mesh's positions and triangles: inline, or read from its OBJ file and placed."""
+def _placed(m, field, scene_dir, materials):
+    """A mesh's positions, triangles, per-vertex uvs (or None) and per-triangle material
+    names: inline, or read from its OBJ or glTF file and placed (a glTF file's materials
+    added to `materials` as FILE#K, as restir names them)."""
     if "file" not in m:
         pos = np.array(m.get("positions", []), float).reshape(-1, 3)
         tri = np.array(m.get("triangles", []), np.int64).reshape(-1, 3)
-        return pos, tri
+        uvs = np.array(m["uvs"], float).reshape(-1, 2) if "uvs" in m else None
+        return pos, tri, uvs, [m.get("material")] * len(tri)
     file = m["file"]
     ext = os.path.splitext(file)[1].lower()
-    if ext in (".gltf", ".glb"):
-        raise ConvertError(
-            f"{field}.file = {file!r}: glTF meshes are not converted (their node transforms "
-            "and file materials are not read here); convert the mesh to OBJ or inline it")
-    if ext != ".obj":
-        raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
     if m.get("keys"):
         raise ConvertError(
             f"{field}.keys: keys on a mesh read from a file are not supported (restir turns it "
             "about the mean of tobj's vertex list)")
-    if "material" not in m:
-        raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
-    pos, tri = _obj(os.path.join(scene_dir, file), field)
+    if ext in (".gltf", ".glb"):
+        try:
+            pos, tri, uvs, mats, own = gltf.read(os.path.join(scene_dir, file))
+        except (gltf.GltfError, OSError, KeyError, ValueError) as e:
+            raise ConvertError(f"{field}.file = {file!r}: {e}")
+        name = lambda k: f"{file}#{'default' if k is None else k}"  # noqa: E731
+        for k, mat in own.items():
+            materials.setdefault(name(k), mat)
+        names = [m["material"]] * len(tri) if "material" in m else [name(k) for k in mats]
+    elif ext == ".obj":
+        if "material" not in m:
+            raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
+        pos, tri = _obj(os.path.join(scene_dir, file), field)
+        uvs, names = None, [m["material"]] * len(tri)
+    else:
+        raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
     s = float(m.get("scale", 1.0))
     r = rotation_matrix(m.get("rotation", [0, 0, 0]))
     t = np.array(m.get("translation", [0, 0, 0]), float)
-    return pos @ (r * s).T + t, tri
+    return pos @ (r * s).T + t, tri, uvs, names
 
 
 def _pose(obj, centre, frame):
@@ -226,9 +247,12 @@ def read_scene(path, frame=None):
             if not emission.any():
                 emission = None
         ch = m.get("checker")
+        tex = m.get("texture")
         materials[name] = {
             "albedo": np.array(m["albedo"], float),
             "checker": None if ch is None else (np.array(ch["albedo"], float), float(ch["size"])),
+            "texture": None if tex is None else {"file": os.path.join(scene_dir, tex),
+                                                 "wrap": ("repeat", "repeat")},
             "emission": emission,
         }
 
@@ -249,19 +273,20 @@ def read_scene(path, frame=None):
         o, u, v = (np.array(q[k], float) for k in ("origin", "edge_u", "edge_v"))
         r, t = _pose(q, o + 0.5 * (u + v), fr)
         o, u, v = r @ o + t, r @ u, r @ v
-        tris.append((q["material"], o, u, v, True))
+        tris.append((q["material"], o, u, v, True, None))
     for i, m in enumerate(f.get("meshes", [])):
         field = f"meshes[{i}]"
-        pos, tri = _placed(m, field, scene_dir)
+        pos, tri, uvs, names = _placed(m, field, scene_dir, materials)
         if len(tri) and (tri.min() < 0 or tri.max() >= len(pos)):
             raise ConvertError(f"{field}.triangles: an index past the end of positions")
-        if "material" not in m:
+        if None in names:
             raise ConvertError(f"{field}.material: missing")
         centre = pos.mean(axis=0) if len(pos) else np.zeros(3)
         r, t = _pose(m, centre, fr)
         pos = pos @ r.T + t
-        for a, b, c in tri:
-            tris.append((m["material"], pos[a], pos[b] - pos[a], pos[c] - pos[a], False))
+        for (a, b, c), name in zip(tri, names):
+            uv = None if uvs is None else uvs[[a, b, c]]
+            tris.append((name, pos[a], pos[b] - pos[a], pos[c] - pos[a], False, uv))
 
     lights = []
     for i, l in enumerate(f.get("lights", [])):
@@ -324,12 +349,45 @@ def _rgb(v):
     return {"type": "rgb", "value": [float(x) for x in v]}
 
 
-def _bsdf(m):
-    if m["checker"] is None:
+def _bsdf(m, texture=None):
+    """`texture`: the material's bitmap (`_texture`), which already holds its albedo."""
+    if texture is not None:
+        refl = texture
+    elif m["checker"] is None:
         refl = _rgb(m["albedo"])
     else:
         refl = {"type": "checkerboard", "color0": _rgb(m["albedo"]), "color1": _rgb(m["checker"][0])}
     return {"type": "twosided", "material": {"type": "diffuse", "reflectance": refl}}
+
+
+def write_pfm(path, img):
+    """A linear float RGB image (rows from the top) as PFM, whose rows run from the bottom."""
+    h, w, _ = img.shape
+    tmp = path + ".tmp"
+    with open(tmp, "wb") as fh:
+        fh.write(f"PF\n{w} {h}\n-1.0\n".encode())
+        fh.write(np.ascontiguousarray(img[::-1], "<f4").tobytes())
+    os.replace(tmp, path)
+
+
+def _texture(m, uv, file):
+    """Material m's texture as a bitmap of its texels decoded from sRGB times its albedo
+    (written to `file`), with the one wrap mode Mitsuba takes for both axes: the axes'
+    own where they agree, else the one whose difference cannot show (clamp and mirror
+    agree on coordinates in [0, 1])."""
+    from PIL import Image
+    t = m["texture"]
+    c = np.asarray(Image.open(t["file"]).convert("RGB"), float) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    write_pfm(file, lin * m["albedo"])
+    ws, wt = t["wrap"]
+    if ws != wt:
+        inside = lambda a: bool(((uv[:, a] >= 0) & (uv[:, a] <= 1)).all())  # noqa: E731
+        soft = {ws, wt} == {"clamp", "mirror"}
+        if not soft or not (inside(0) or inside(1)):
+            raise ConvertError(f"{t['file']}: wrap modes {ws} and {wt}: Mitsuba takes one for both axes")
+        ws = ws if inside(1) else wt
+    return {"type": "bitmap", "filename": file, "raw": True, "filter_type": "bilinear", "wrap_mode": ws}
 
 
 def _material_mesh(m, items):
@@ -338,7 +396,7 @@ def _material_mesh(m, items):
         # Unshared vertices: each triangle has its own uvs, (a |u|, b |v|) / (2 s).
         s = m["checker"][1]
         pos, uv = [], []
-        for _, o, u, v, quad in items:
+        for _, o, u, v, quad, _ in items:
             lu, lv = np.linalg.norm(u) / (2 * s), np.linalg.norm(v) / (2 * s)
             if quad:
                 pos += [o, o + u, o + u + v, o, o + u + v, o + v]
@@ -348,14 +406,18 @@ def _material_mesh(m, items):
                 uv += [(0, 0), (lu, 0), (0, lv)]
         n = len(pos)
         return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float)
-    pos = []
-    for _, o, u, v, quad in items:
+    pos, uv = [], []
+    for _, o, u, v, quad, tuv in items:
         if quad:
             pos += [o, o + u, o + u + v, o, o + u + v, o + v]
+            # A quad's texture coordinates are its own parameters (a, b).
+            uv += [(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)]
         else:
             pos += [o, o + u, o + v]
+            uv += list(np.zeros((3, 2)) if tuv is None else tuv)
     n = len(pos)
-    return np.array(pos), np.arange(n).reshape(-1, 3), None
+    textured = m.get("texture") is not None
+    return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None
 
 
 def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None):
@@ -398,7 +460,8 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         safe = "".join(c if c.isalnum() else "_" for c in name)
         file = os.path.join(mesh_dir, f"{k:03d}_{safe}.ply")
         write_ply(file, pos, faces, uv)
-        shape = {"type": "ply", "filename": file, "face_normals": True, "bsdf": _bsdf(m)}
+        tex = None if m.get("texture") is None else _texture(m, uv, file[:-4] + ".pfm")
+        shape = {"type": "ply", "filename": file, "face_normals": True, "bsdf": _bsdf(m, tex)}
         if m["emission"] is not None:
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
         d[f"mesh_{k:03d}_{safe}"] = shape
@@ -434,7 +497,7 @@ def to_xml(d):
             tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
                    "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
                    "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf",
-                   "checkerboard": "texture", "area": "emitter", "point": "emitter",
+                   "checkerboard": "texture", "bitmap": "texture", "area": "emitter", "point": "emitter",
                    "sphere": "shape", "ply": "shape"}[v["type"]]
             out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')
             for k, x in v.items():
