@@ -139,6 +139,14 @@ fn unbiased_modes_pass_on_the_bunny() {
     all_pass("scenes/bunny.toml", (64, 48));
 }
 
+/// Base-colour textures (a glTF file's and a scene file's) under an area light and a
+/// point light.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn unbiased_modes_pass_on_the_textured_box() {
+    all_pass("scenes/textured_box.toml", (64, 48));
+}
+
 /// Emissive triangles, against the Monte Carlo reference and its standard errors.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]
