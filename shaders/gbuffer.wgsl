@@ -78,6 +78,9 @@ fn gbuffer_pixel(id: vec3<u32>) {
     if dot(n, ray.d) > 0.0 {
         n = -n;
     }
+    if frame.vertex_normals != 0u && p.kind == PRIM_TRIANGLE {
+        n = shading_normal(prim_normals_at(h.prim), ab, n);
+    }
     let m = materials[p.material];
     var albedo = m.albedo;
     if m.checker_size > 0.0 {
@@ -98,6 +101,31 @@ fn gbuffer_pixel(id: vec3<u32>) {
     g.albedo = albedo;
     g.object = prim_objects[h.prim].object;
     gbuffer_out[i] = g;
+}
+
+// The shading normal at (a, b) = `ab` of a triangle with vertex normals `s`, interpolated,
+// on the side of its own normal `n` (which faces the camera), and turned toward `n` where
+// it leans further than MIN_SHADING_COS from it: the G-buffer's normal, so that shading's
+// cosine is the smooth one while the sides (which face an emitter shows, shade's
+// `emitted`) and a shadow ray's offset stay on the triangle's. `n` itself where the
+// triangle has no vertex normals.
+fn shading_normal(s: PrimNormals, ab: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
+    var m = s.n0 * (1.0 - ab.x - ab.y) + s.n1 * ab.x + s.n2 * ab.y;
+    let len = length(m);
+    if all(s.n0 == vec3<f32>(0.0)) || !(len > 0.0) {
+        return n;
+    }
+    m = m / len;
+    var t = dot(m, n);
+    if t < 0.0 {
+        m = -m;
+        t = -t;
+    }
+    if t < MIN_SHADING_COS {
+        let tangent = normalize(m - n * t);
+        m = n * MIN_SHADING_COS + tangent * sqrt(1.0 - MIN_SHADING_COS * MIN_SHADING_COS);
+    }
+    return m;
 }
 
 // A base-colour texture's linear colour at `uv` (glTF 2.0 section 3.8.4: sRGB texels,

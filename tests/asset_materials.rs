@@ -71,12 +71,15 @@ fn mtl_kd_and_ke_arrive_and_map_kd_is_a_texture() {
         s.notes[0],
         "m.obj: 3 triangles, 1 emitter, 3 materials, 1 texture, 0 cameras, 0 lights"
     );
+    // Textures and vertex normals are read: no warning of them.
     assert!(
-        !s.notes.iter().any(|n| n.contains("map_Kd")),
+        !s.notes
+            .iter()
+            .any(|n| n.contains("map_Kd") || n.contains("vn")),
         "{:?}",
         s.notes
     );
-    for w in ["Ks (specular) (material 0 'red')", "vn (vertex normals)"] {
+    for w in ["Ks (specular) (material 0 'red')"] {
         let n = s
             .notes
             .iter()
@@ -148,7 +151,7 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"
     );
     // Each feature once: the texture, the metallic default (1), the alpha mode, the
-    // normals, the colours.
+    // colours; the normals are read.
     let warnings: Vec<&String> = s
         .notes
         .iter()
@@ -158,7 +161,6 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         "emissiveTexture",
         "metallic-roughness",
         "alphaMode Mask",
-        "NORMAL",
         "COLOR_n",
     ] {
         assert_eq!(
@@ -170,5 +172,14 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
     assert!(warnings
         .iter()
         .any(|n| n.contains("mean colour times emissiveFactor")));
+    assert!(
+        !warnings.iter().any(|n| n.contains("NORMAL")),
+        "{warnings:?}"
+    );
+    assert_eq!(
+        s.prim_normals.len(),
+        1,
+        "NORMAL (the positions' accessor) is read"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -329,11 +329,13 @@ fn the_2cylinder_engine_renders_through_its_own_camera() {
     assert_eq!(s.primitives.len(), 121_496);
     assert_eq!(s.lights.len(), 1, "no lights in the file: the default one");
     assert!(s.notes[0].contains("121496 triangles, 0 emitters, 34 materials"));
+    // Its NORMAL is read: every triangle has vertex normals, and no warning says otherwise.
     assert!(
-        s.notes.iter().any(|n| n.contains("NORMAL")),
+        !s.notes.iter().any(|n| n.contains("NORMAL")),
         "{:?}",
         s.notes
     );
+    assert_eq!(s.prim_normals.len(), s.primitives.len());
     let u = s.frame_uniforms(&restir_frame::Settings::default(), 48, 48, 0);
     let img = restir_cpu::reference(&s, &u);
     let lit = img

@@ -299,6 +299,14 @@ fn per_pass_with_textures_matches_cpu_twin() {
     per_pass(file, scaled_settings(W, true));
 }
 
+/// Vertex normals: the glTF engine's (121,496 triangles), interpolated in `gbuffer`.
+#[test]
+fn per_pass_with_vertex_normals_matches_cpu_twin() {
+    let file = "scenes/engine.toml";
+    assert!(!scene(file).prim_normals.is_empty());
+    per_pass(file, scaled_settings(W, true));
+}
+
 /// Emissive triangles (the Cornell box's ceiling light): samples are points on them, drawn
 /// by both twins from the same random numbers, in every sampler and MIS mode.
 #[test]

@@ -45,6 +45,9 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
     if n.dot(d) > 0.0 {
         n = -n;
     }
+    if u.vertex_normals != 0 && p.kind == PRIM_TRIANGLE {
+        n = shading_normal(&scene.prim_normals[id], ab, n);
+    }
     let m = &scene.materials[p.material as usize];
     let mut albedo = Vec3::from(checker_albedo(m, coord));
     if m.texture != 0 {
@@ -61,6 +64,29 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         albedo: albedo.into(),
         object: scene.prim_objects[id].object,
     }
+}
+
+/// The shading normal at (a, b) = `ab` of a triangle with vertex normals `s`, on the side
+/// of its own normal `n` and within `MIN_SHADING_COS` of it (`shading_normal` in
+/// gbuffer.wgsl); `n` where the triangle has none.
+pub fn shading_normal(s: &PrimNormals, ab: Vec2, n: Vec3) -> Vec3 {
+    let (n0, n1, n2) = (v3(s.n0), v3(s.n1), v3(s.n2));
+    let mut m = n0 * (1.0 - ab.x - ab.y) + n1 * ab.x + n2 * ab.y;
+    let len = m.length();
+    if n0 == Vec3::ZERO || !(len > 0.0) {
+        return n;
+    }
+    m /= len;
+    let mut t = m.dot(n);
+    if t < 0.0 {
+        m = -m;
+        t = -t;
+    }
+    if t < MIN_SHADING_COS {
+        let tangent = (m - n * t).normalize();
+        m = n * MIN_SHADING_COS + tangent * (1.0 - MIN_SHADING_COS * MIN_SHADING_COS).sqrt();
+    }
+    m
 }
 
 /// A base-colour texture's linear colour at `uv`: sRGB texels filtered bilinearly, `uv`

@@ -116,6 +116,10 @@ shared_consts! {
     /// largest coordinate magnitude of the points involved and of the hit's view depth:
     /// the scale of their rounding error, local to each ray (docs/numerics.md).
     RAY_EPS: f32 => "f32" = 1e-4;
+    /// The least cosine between a shading normal (interpolated from vertex normals) and
+    /// its triangle's own: one bent further is brought back to it, so that a shadow ray's
+    /// offset along it still leaves the surface by at least this share (docs/numerics.md).
+    MIN_SHADING_COS: f32 => "f32" = 0.1;
     /// Rec. 709 luminance: the target function's scalar.
     LUMINANCE: [f32; 3] => "vec3<f32>" = [0.2126, 0.7152, 0.0722];
 }

@@ -64,6 +64,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "textures",
             "texel_quads",
             "prim_uvs",
+            "prim_normals",
             "active_pixels",
         ],
         writes: &["gbuffer_out", "image", "active_pixels"],

@@ -297,7 +297,9 @@ gpu_struct! {
         /// then reads every light once a pixel, before its candidates (pipelines
         /// specialise on it).
         pub few_lights: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// 1 where the scene's meshes bring vertex normals (`prim_normals`): `gbuffer`
+        /// then shades with them.
+        pub vertex_normals: u32 => "u32",
         pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
     }
@@ -375,6 +377,7 @@ pub fn wgsl_structs() -> String {
         TextureInfo::wgsl_decl(),
         TexelQuad::wgsl_decl(),
         PrimUv::wgsl_decl(),
+        PrimNormals::wgsl_decl(),
         Light::wgsl_decl(),
         Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),

@@ -38,11 +38,12 @@ pub const ANIMATED_ROWS: [&str; 5] = [
     "lights_previous",
     "light_links",
 ];
-pub const MOVING_ROWS: [&str; 6] = [
+pub const MOVING_ROWS: [&str; 7] = [
     "nodes",
     "primitives",
     "prim_objects",
     "prim_uvs",
+    "prim_normals",
     "objects",
     "moved",
 ];
@@ -136,6 +137,7 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "textures" => bytes_of(&scene.textures),
         "texel_quads" => bytes_of(&scene.texel_quads),
         "prim_uvs" => bytes_of(&scene.prim_uvs),
+        "prim_normals" => bytes_of(&scene.prim_normals),
         _ => return None,
     })
 }

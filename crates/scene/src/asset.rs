@@ -42,6 +42,8 @@ pub(crate) struct Loaded {
     /// Each position's texture coordinates, once any vertex has them (zeros for those
     /// that have none); empty before.
     uvs: Vec<[f32; 2]>,
+    /// Each position's vertex normal, likewise (zeros for those that have none).
+    normals: Vec<[f32; 3]>,
     triangles: Vec<[u32; 3]>,
     /// Each triangle's material index into `materials` (None: the default material).
     triangle_material: Vec<Option<usize>>,
@@ -63,6 +65,7 @@ impl Loaded {
         Loaded {
             positions: Vec::new(),
             uvs: Vec::new(),
+            normals: Vec::new(),
             triangles: Vec::new(),
             triangle_material: Vec::new(),
             materials: Vec::new(),
@@ -75,17 +78,38 @@ impl Loaded {
         }
     }
 
-    /// The texture coordinates of the `n` positions about to be added after `base`:
-    /// `uvs`, or zeros where some vertex before had them.
-    fn add_uvs(&mut self, base: usize, n: usize, uvs: Option<Vec<[f32; 2]>>) {
-        match uvs {
-            Some(mut u) => {
-                self.uvs.resize(base, [0.0; 2]);
-                self.uvs.append(&mut u);
-            }
-            None if !self.uvs.is_empty() => self.uvs.resize(base + n, [0.0; 2]),
-            None => {}
+    /// The texture coordinates and normals of the `n` positions about to be added after
+    /// `base`: those given, or zeros where some vertex before had them.
+    fn add_attributes(
+        &mut self,
+        base: usize,
+        n: usize,
+        uvs: Option<Vec<[f32; 2]>>,
+        normals: Option<Vec<[f32; 3]>>,
+    ) {
+        extend(&mut self.uvs, base, n, uvs);
+        extend(&mut self.normals, base, n, normals);
+    }
+}
+
+/// A vertex normal as read, or zero (none: flat shading) where it is not finite.
+fn finite_or_zero(v: Vec3) -> [f32; 3] {
+    match v.is_finite() {
+        true => v.to_array(),
+        false => [0.0; 3],
+    }
+}
+
+/// `list` (one per vertex, or empty while no vertex has one) with the `n` vertices from
+/// `base` on given `values` (zeros for none), kept empty while none are given.
+fn extend<T: Copy + Default>(list: &mut Vec<T>, base: usize, n: usize, values: Option<Vec<T>>) {
+    match values {
+        Some(mut v) => {
+            list.resize(base, T::default());
+            list.append(&mut v);
         }
+        None if !list.is_empty() => list.resize(base + n, T::default()),
+        None => {}
     }
 }
 

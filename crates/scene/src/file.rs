@@ -30,13 +30,19 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         list: &materials,
         ids: &ids,
     };
-    let (prims, uvs) = crate::primitives::primitives(&f, &named)?;
+    let (prims, attributes) = crate::primitives::primitives(&f, &named)?;
     let mut lights = point_lights(&c, &f, light_scale)?;
     crate::primitives::separable(&c, &f, &prims)?;
     let emitter_bright = crate::emitters::brightest_triangles(&prims, &materials);
     let mut animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
-    let geometry =
-        crate::primitives::scene_geometry(&c, &f, prims, &uvs, &materials, animation.as_mut())?;
+    let geometry = crate::primitives::scene_geometry(
+        &c,
+        &f,
+        prims,
+        &attributes,
+        &materials,
+        animation.as_mut(),
+    )?;
     if let Some(a) = animation.as_mut() {
         if !a.moving_objects {
             a.emitters = geometry.emitters.clone();
@@ -323,6 +329,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         textures: p.textures.infos.clone(),
         texel_quads: p.textures.quads(),
         prim_uvs: p.geometry.uvs,
+        prim_normals: p.geometry.normals,
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),

@@ -234,6 +234,11 @@ pub(crate) struct MeshFile {
     /// an OBJ's v = 0 is the image's bottom row).
     #[serde(default)]
     pub uvs: Vec<[f64; 2]>,
+    /// Each position's vertex normal, for shading (the triangle's own normal still decides
+    /// its sides and where shadow rays start); set by `asset` from a file's (glTF's
+    /// NORMAL, OBJ's `vn`), moved with the mesh.
+    #[serde(default)]
+    pub normals: Vec<F3>,
     /// A Wavefront OBJ or glTF 2.0 file (relative to the scene file) whose triangles
     /// replace `positions` and `triangles` (`asset`), placed by `scale`, then `rotation`
     /// (degrees about x, then y, then z), then `translation`.

@@ -6,7 +6,7 @@
 use crate::camera::CameraSpec;
 use restir_frame::{
     AliasEntry, FrameUniforms, Light, LightLink, LightNode, LightSamplerKind, Material, MovedBox,
-    ObjectMotion, PrimObject, PrimUv, Primitive, Settings, TexelQuad, TextureInfo,
+    ObjectMotion, PrimNormals, PrimObject, PrimUv, Primitive, Settings, TexelQuad, TextureInfo,
     LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
 };
 use std::borrow::Cow;
@@ -34,6 +34,8 @@ pub struct Scene {
     pub textures: Vec<TextureInfo>,
     pub texel_quads: Vec<TexelQuad>,
     pub prim_uvs: Vec<PrimUv>,
+    /// Each primitive's vertex normals, likewise (none where no mesh brings them).
+    pub prim_normals: Vec<PrimNormals>,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
@@ -106,6 +108,7 @@ impl Scene {
             textures: self.textures.len() as u64,
             texel_quads: self.texel_quads.len() as u64,
             prim_uvs: self.prim_uvs.len() as u64,
+            prim_normals: self.prim_normals.len() as u64,
         }
     }
 }
@@ -138,6 +141,7 @@ impl Scene {
             s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
             s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
             s.prim_uvs = cur.uvs.clone();
+            s.prim_normals = cur.normals.clone();
             s.prev_tree = Some(PrevTree {
                 wide: prev.bvh.wide.clone(),
                 node_offset,
@@ -215,6 +219,7 @@ impl Scene {
         if moved {
             u.temporal_cap = settings.motion_temporal_cap;
         }
+        u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,

@@ -6,8 +6,17 @@ use crate::bvh::Bvh;
 use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
 use restir_frame::{
-    Light, Material, MovedBox, ObjectMotion, PrimObject, PrimUv, Primitive, PRIM_SPHERE,
+    Light, Material, MovedBox, ObjectMotion, PrimNormals, PrimObject, PrimUv, Primitive,
+    PRIM_SPHERE,
 };
+
+/// The primitives' vertex attributes in file order, each list empty where the scene has
+/// none of them (`primitives::primitives`).
+#[derive(Clone, Default)]
+pub struct Attributes {
+    pub uvs: Vec<PrimUv>,
+    pub normals: Vec<PrimNormals>,
+}
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
 /// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
@@ -41,8 +50,10 @@ pub struct FrameGeometry {
     pub bvh: Bvh,
     pub primitives: Vec<Primitive>,
     pub objects: Vec<PrimObject>,
-    /// Their texture coordinates, in leaf order (none without textures).
+    /// Their texture coordinates and vertex normals, in leaf order (none where the scene
+    /// has no textures, or no vertex normals).
     pub uvs: Vec<PrimUv>,
+    pub normals: Vec<PrimNormals>,
     pub poses: Vec<Affine3A>,
     /// The emissive triangles, in file order (`emitters::emitters`): their light ids stay
     /// the same from frame to frame.
@@ -51,13 +62,13 @@ pub struct FrameGeometry {
     pub build_ms: f64,
 }
 
-/// Builds the BVH of `prims` (file order; `object[i]` is primitive i's object, `uvs[i]`
-/// its texture coordinates if there are any) and returns the primitives, their objects
-/// and texture coordinates in leaf order.
+/// Builds the BVH of `prims` (file order; `object[i]` is primitive i's object, `a` their
+/// vertex attributes if there are any) and returns the primitives, their objects and
+/// attributes in leaf order.
 pub fn build(
     prims: Vec<Primitive>,
     object: &[u32],
-    uvs: &[PrimUv],
+    a: &Attributes,
     poses: Vec<Affine3A>,
     materials: &[Material],
 ) -> Result<FrameGeometry, String> {
@@ -75,15 +86,22 @@ pub fn build(
             object: object[i as usize],
         })
         .collect();
-    let uvs = match uvs.is_empty() {
-        true => Vec::new(),
-        false => leaves.iter().map(|&i| uvs[i as usize]).collect(),
-    };
+    let uvs = leaves
+        .iter()
+        .filter_map(|&i| a.uvs.get(i as usize))
+        .copied()
+        .collect();
+    let normals = leaves
+        .iter()
+        .filter_map(|&i| a.normals.get(i as usize))
+        .copied()
+        .collect();
     Ok(FrameGeometry {
         bvh,
         primitives,
         objects,
         uvs,
+        normals,
         poses,
         emitters,
         build_ms,
@@ -94,7 +112,7 @@ pub fn build(
 pub fn frame_geometry(
     base: &[Primitive],
     object: &[u32],
-    uvs: &[PrimUv],
+    a: &Attributes,
     tracks: &[ObjectTracks],
     f: u32,
     materials: &[Material],
@@ -114,7 +132,27 @@ pub fn frame_geometry(
             q
         })
         .collect();
-    build(prims, object, uvs, poses, materials).map_err(|e| format!("frame {f}: {e}"))
+    // A pose is rigid: it turns normals as it turns edges.
+    let normals = a
+        .normals
+        .iter()
+        .zip(object)
+        .map(|(n, &o)| {
+            let m = &poses[o as usize];
+            let turn = |v: [f32; 3]| m.transform_vector3(Vec3::from(v)).into();
+            PrimNormals {
+                n0: turn(n.n0),
+                n1: turn(n.n1),
+                n2: turn(n.n2),
+                ..*n
+            }
+        })
+        .collect();
+    let moved = Attributes {
+        uvs: a.uvs.clone(),
+        normals,
+    };
+    build(prims, object, &moved, poses, materials).map_err(|e| format!("frame {f}: {e}"))
 }
 
 /// previous pose * current pose^-1, per object: where a point of the object was.

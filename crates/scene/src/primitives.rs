@@ -6,9 +6,13 @@ use crate::animation::Animation;
 use crate::error::{Ctx, SceneError};
 use crate::format::{MeshFile, SceneFile};
 use crate::limits::MAX_COORD;
-use crate::motion::{build, frame_geometry, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES};
+use crate::motion::{
+    build, frame_geometry, Attributes, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES,
+};
 use glam::{Affine3A, Vec3};
-use restir_frame::{Material, PrimUv, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE};
+use restir_frame::{
+    Material, PrimNormals, PrimUv, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE,
+};
 use std::collections::BTreeMap;
 
 /// The materials a primitive may name: their values (emission) and each name's index.
@@ -33,12 +37,12 @@ impl Materials<'_> {
 }
 
 /// Every primitive of the file: spheres, then quads, then mesh triangles (an object's
-/// number and the crowded check's field names follow this order); and where a material
-/// has a texture, each one's texture coordinates (else none).
+/// number and the crowded check's field names follow this order); and each one's texture
+/// coordinates where a material has a texture, its vertex normals where a mesh has them.
 pub(crate) fn primitives(
     f: &SceneFile,
     m: &Materials,
-) -> Result<(Vec<Primitive>, Vec<PrimUv>), SceneError> {
+) -> Result<(Vec<Primitive>, Attributes), SceneError> {
     let mut prims = Vec::new();
     spheres(f, m, &mut prims)?;
     quads(f, m, &mut prims)?;
@@ -50,15 +54,62 @@ pub(crate) fn primitives(
         pad: [0.0; 2],
     };
     let mut uvs = vec![corners; prims.len()];
+    let mut normals = vec![PrimNormals::default(); prims.len()];
     for (i, mesh) in f.meshes.iter().enumerate() {
         let field = format!("meshes[{i}]");
         triangles(&field, mesh, m, &mut prims)?;
         mesh_uvs(m.c, &field, mesh, &mut uvs)?;
+        mesh_normals(m.c, &field, mesh, &mut normals)?;
     }
     if m.list.iter().all(|mat| mat.texture == 0) {
         uvs.clear();
     }
-    Ok((prims, uvs))
+    if f.meshes.iter().all(|mesh| mesh.normals.is_empty()) {
+        normals.clear();
+    }
+    Ok((prims, Attributes { uvs, normals }))
+}
+
+/// One mesh's triangles' vertex normals into `out`, each of unit length; zeros (the
+/// triangle shaded flat) where the mesh gives none or a corner's is zero.
+fn mesh_normals(
+    c: &Ctx,
+    field: &str,
+    mesh: &MeshFile,
+    out: &mut Vec<PrimNormals>,
+) -> Result<(), SceneError> {
+    if mesh.normals.is_empty() {
+        out.resize(out.len() + mesh.triangles.len(), PrimNormals::default());
+        return Ok(());
+    }
+    if mesh.normals.len() != mesh.positions.len() {
+        return Err(c.err(
+            format!("{field}.normals"),
+            mesh.normals.len(),
+            &format!(
+                "one normal per position: the mesh has {}",
+                mesh.positions.len()
+            ),
+        ));
+    }
+    let mut unit = Vec::with_capacity(mesh.normals.len());
+    for (k, n) in mesh.normals.iter().enumerate() {
+        let v = c.vec3(&format!("{field}.normals[{k}]"), *n, 1e30)?;
+        unit.push(v.normalize_or_zero());
+    }
+    out.extend(mesh.triangles.iter().map(|t| {
+        let [a, b, c] = t.0.map(|k| unit[k as usize]);
+        match a == Vec3::ZERO || b == Vec3::ZERO || c == Vec3::ZERO {
+            true => PrimNormals::default(),
+            false => PrimNormals {
+                n0: a.into(),
+                n1: b.into(),
+                n2: c.into(),
+                ..Default::default()
+            },
+        }
+    }));
+    Ok(())
 }
 
 /// One mesh's triangles' texture coordinates into `out` (zeros if it gives none).
@@ -260,7 +311,7 @@ pub(crate) fn scene_geometry(
     c: &Ctx,
     f: &SceneFile,
     prims: Vec<Primitive>,
-    uvs: &[PrimUv],
+    attributes: &Attributes,
     materials: &[Material],
     animation: Option<&mut Animation>,
 ) -> Result<FrameGeometry, SceneError> {
@@ -290,7 +341,7 @@ pub(crate) fn scene_geometry(
                 ));
             }
             a.geometry = (0..a.frames)
-                .map(|fr| frame_geometry(&prims, &object, uvs, &a.objects, fr, materials))
+                .map(|fr| frame_geometry(&prims, &object, attributes, &a.objects, fr, materials))
                 .collect::<Result<_, _>>()
                 .map_err(fail)?;
             Ok(a.geometry[0].clone())
@@ -298,7 +349,7 @@ pub(crate) fn scene_geometry(
         _ => build(
             prims,
             &object,
-            uvs,
+            attributes,
             vec![Affine3A::IDENTITY; count],
             materials,
         )

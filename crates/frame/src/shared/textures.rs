@@ -1,4 +1,5 @@
-//! The base-colour textures' tables (`gbuffer` reads them alone).
+//! The tables `gbuffer` alone reads: base-colour textures and the triangles' vertex
+//! attributes (texture coordinates, normals).
 
 use super::GpuShared;
 
@@ -31,5 +32,19 @@ gpu_struct! {
         pub uv1: [f32; 2] => "vec2<f32>",
         pub uv2: [f32; 2] => "vec2<f32>",
         pub pad: [f32; 2] => "vec2<f32>",
+    }
+}
+
+gpu_struct! {
+    /// A triangle's vertex normals at its corners p, p + u, p + v (unit length, in world
+    /// space; all zero: the triangle has none and is shaded flat). Only scenes whose
+    /// meshes bring normals hold them (`FrameUniforms::vertex_normals`).
+    pub struct PrimNormals {
+        pub n0: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+        pub n1: [f32; 3] => "vec3<f32>",
+        pub pad1: u32 => "u32",
+        pub n2: [f32; 3] => "vec3<f32>",
+        pub pad2: u32 => "u32",
     }
 }

@@ -175,6 +175,7 @@ fn shared_structs_match_naga_layout() {
     check::<TextureInfo>(&m, &layouter);
     check::<TexelQuad>(&m, &layouter);
     check::<PrimUv>(&m, &layouter);
+    check::<PrimNormals>(&m, &layouter);
     check::<Light>(&m, &layouter);
     check::<Sample>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);

@@ -52,6 +52,7 @@ pub(crate) fn scene_file(path: &Path, camera: Option<u32>) -> SceneFile {
             positions: Vec::new(),
             triangles: Vec::new(),
             uvs: Vec::new(),
+            normals: Vec::new(),
             file: Some(name),
             scale: None,
             rotation: None,

@@ -45,10 +45,6 @@ fn attribute_notes(prim: &gltf::Primitive, at: &str, notes: &mut Notes) {
     use gltf::Semantic;
     for (semantic, _) in prim.attributes() {
         let (feature, says) = match semantic {
-            Semantic::Normals => (
-                "NORMAL (vertex normals)",
-                "ignored: every triangle is shaded with its own normal (flat)",
-            ),
             Semantic::Colors(_) => (
                 "COLOR_n (vertex colours)",
                 "ignored: the material's colour is used",
@@ -95,6 +91,7 @@ pub(super) fn add_primitive(
         .collect();
     let n = positions.len() as u32;
     let uvs = texture_coordinates(prim, &reader, n as usize, at, &mut out.notes)?;
+    let normals = vertex_normals(&reader, m, n as usize, at)?;
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None if prim.indices().is_some() => return Err(format!("{at}: unreadable indices")),
@@ -120,9 +117,36 @@ pub(super) fn add_primitive(
             .push(if mirrored { [a, c, b] } else { [a, b, c] });
         out.triangle_material.push(prim.material().index());
     }
-    out.add_uvs(out.positions.len(), n as usize, uvs);
+    out.add_attributes(out.positions.len(), n as usize, uvs, normals);
     out.positions.extend(positions);
     Ok(())
+}
+
+/// The primitive's vertex normals (NORMAL), moved by `m` (its inverse transpose, which
+/// keeps them normal under a scale that differs by axis); None where it has none.
+fn vertex_normals<'a, 's, F>(
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    m: Mat4,
+    n: usize,
+    at: &str,
+) -> Result<Option<Vec<[f32; 3]>>, String>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let Some(normals) = reader.read_normals() else {
+        return Ok(None);
+    };
+    let turn = m.inverse().transpose();
+    let normals: Vec<[f32; 3]> = normals
+        .map(|v| super::finite_or_zero(turn.transform_vector3(Vec3::from(v))))
+        .collect();
+    if normals.len() != n {
+        return Err(format!(
+            "{at}: NORMAL has {} entries for {n} positions",
+            normals.len()
+        ));
+    }
+    Ok(Some(normals))
 }
 
 /// The texture coordinates the primitive's base-colour texture reads (its `texCoord`

@@ -85,13 +85,6 @@ pub(super) fn load_obj(path: &Path, text: &[u8]) -> Result<Loaded, String> {
 fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
     let mesh = &model.mesh;
     let at = format!("model '{}'", model.name);
-    if !mesh.normals.is_empty() {
-        out.notes.add(
-            "vn (vertex normals)",
-            &at,
-            "ignored: every triangle is shaded with its own normal (flat)",
-        );
-    }
     if !mesh.vertex_color.is_empty() {
         out.notes.add(
             "vertex colours",
@@ -109,7 +102,13 @@ fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
             .map(|t| [t[0], 1.0 - t[1]])
             .collect()
     });
-    out.add_uvs(base as usize, n as usize, uvs);
+    let normals = (mesh.normals.len() == 3 * n as usize).then(|| {
+        mesh.normals
+            .chunks_exact(3)
+            .map(|v| super::finite_or_zero(Vec3::new(v[0], v[1], v[2])))
+            .collect()
+    });
+    out.add_attributes(base as usize, n as usize, uvs, normals);
     out.positions.extend(
         mesh.positions
             .chunks_exact(3)

@@ -51,6 +51,15 @@ pub(super) fn place(
         m.positions.push(F3([q.x as f64, q.y as f64, q.z as f64]));
     }
     m.uvs = a.uvs.iter().map(|t| t.map(|x| x as f64)).collect();
+    // A uniform scale leaves a normal's direction as it was; the rotation turns it.
+    m.normals = a
+        .normals
+        .iter()
+        .map(|v| {
+            let n = rot * Vec3::from(*v);
+            F3([n.x as f64, n.y as f64, n.z as f64])
+        })
+        .collect();
     m.triangles = a
         .triangles
         .iter()
