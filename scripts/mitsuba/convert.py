@@ -15,8 +15,11 @@ What is converted, and how (each as restir computes it, crates/scene/src):
     (o, o+u, o+u+v), (o, o+u+v, o+v), facing u x v; inline meshes (positions,
     triangles) and Wavefront OBJ meshes (`file` = *.obj, read here: every face, fan-
     triangulated as tobj does, placed by scale, then rotation x, y, z, then
-    translation). All triangle geometry of one material goes into one PLY mesh with
-    face normals (restir shades with the geometric normal).
+    translation). All triangle geometry of one material goes into one PLY mesh, with
+    face normals, or with vertex normals where a mesh brings them (`normals`, OBJ `vn`,
+    glTF NORMAL), which restir interpolates too; it also keeps them on the triangle's
+    seen side and within MIN_SHADING_COS = 0.1 of its normal, Mitsuba does not: the two
+    differ where a mesh's normals lean that far.
   * materials: Lambertian, both sides (`twosided` + `diffuse`, as restir's quads and
     triangles face the viewer); a `checker` as Mitsuba's `checkerboard` texture on
     per-triangle uvs (u, v) = (a |edge_u|, b |edge_v|) / (2 size), which puts color0
@@ -138,9 +141,10 @@ def rotation_matrix(deg):
 
 
 def _obj(path, field):
-    """Every face of an OBJ file, fan-triangulated (tobj's triangulate), as positions and
-    triangles; positions are the file's `v` lines (unreferenced ones are harmless)."""
-    verts, tris = [], []
+    """Every face of an OBJ file, fan-triangulated (tobj's triangulate), as positions,
+    triangles and each triangle's corners' `vn` normals (zeros where a corner names none);
+    positions are the file's `v` lines (unreferenced ones are harmless)."""
+    verts, tris, normals, corners = [], [], [], []
     try:
         text = open(path, "rb").read().decode("utf-8", "replace")
     except OSError as e:
@@ -151,29 +155,38 @@ def _obj(path, field):
             continue
         if w[0] == "v":
             verts.append([float(x) for x in w[1:4]])
+        elif w[0] == "vn":
+            normals.append([float(x) for x in w[1:4]])
         elif w[0] == "f":
-            idx = []
+            idx, nrm = [], []
             for t in w[1:]:
-                i = int(t.split("/")[0])
+                parts = t.split("/")
+                i = int(parts[0])
                 idx.append(i - 1 if i > 0 else len(verts) + i)
+                j = int(parts[2]) if len(parts) > 2 and parts[2] else 0
+                nrm.append(normals[j - 1 if j > 0 else len(normals) + j] if j else [0.0] * 3)
             if len(idx) < 3:
                 raise ConvertError(f"{field}.file: {path}: line {n}: a face of {len(idx)} vertices")
             for k in range(1, len(idx) - 1):
                 tris.append([idx[0], idx[k], idx[k + 1]])
+                corners.append([nrm[0], nrm[k], nrm[k + 1]])
         elif w[0] in ("l", "p"):
             raise ConvertError(f"{field}.file: {path}: line {n}: `{w[0]}` is not rendered by restir")
-    return np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3)
+    return (np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3),
+            np.array(corners, float).reshape(-1, 3, 3) if normals else None)
 
 
 def _placed(m, field, scene_dir, materials):
-    """A mesh's positions, triangles, per-vertex uvs (or None) and per-triangle material
-    names: inline, or read from its OBJ or glTF file and placed (a glTF file's materials
-    added to `materials` as FILE#K, as restir names them)."""
+    """A mesh's positions, triangles, per-vertex uvs (or None), per-triangle corner
+    normals (or None) and per-triangle material names: inline, or read from its OBJ or
+    glTF file and placed (a glTF file's materials added to `materials` as FILE#K, as
+    restir names them)."""
     if "file" not in m:
         pos = np.array(m.get("positions", []), float).reshape(-1, 3)
         tri = np.array(m.get("triangles", []), np.int64).reshape(-1, 3)
         uvs = np.array(m["uvs"], float).reshape(-1, 2) if "uvs" in m else None
-        return pos, tri, uvs, [m.get("material")] * len(tri)
+        nrm = np.array(m["normals"], float).reshape(-1, 3)[tri] if "normals" in m else None
+        return pos, tri, uvs, nrm, [m.get("material")] * len(tri)
     file = m["file"]
     ext = os.path.splitext(file)[1].lower()
     if m.get("keys"):
@@ -182,7 +195,8 @@ def _placed(m, field, scene_dir, materials):
             "about the mean of tobj's vertex list)")
     if ext in (".gltf", ".glb"):
         try:
-            pos, tri, uvs, mats, own = gltf.read(os.path.join(scene_dir, file))
+            pos, tri, uvs, nrm, mats, own = gltf.read(os.path.join(scene_dir, file))
+            nrm = nrm[tri] if nrm.any() else None
         except (gltf.GltfError, OSError, KeyError, ValueError) as e:
             raise ConvertError(f"{field}.file = {file!r}: {e}")
         name = lambda k: f"{file}#{'default' if k is None else k}"  # noqa: E731
@@ -192,14 +206,24 @@ def _placed(m, field, scene_dir, materials):
     elif ext == ".obj":
         if "material" not in m:
             raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
-        pos, tri = _obj(os.path.join(scene_dir, file), field)
+        pos, tri, nrm = _obj(os.path.join(scene_dir, file), field)
         uvs, names = None, [m["material"]] * len(tri)
     else:
         raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
     s = float(m.get("scale", 1.0))
     r = rotation_matrix(m.get("rotation", [0, 0, 0]))
     t = np.array(m.get("translation", [0, 0, 0]), float)
-    return pos @ (r * s).T + t, tri, uvs, names
+    # A uniform scale leaves a normal's direction; the rotation turns it.
+    return pos @ (r * s).T + t, tri, uvs, None if nrm is None else nrm @ r.T, names
+
+
+def _corner_normals(n):
+    """A triangle's corner normals, normalised, as restir takes them (crates/scene/src/
+    primitives.rs, mesh_normals): None (flat) where it has none or one is zero."""
+    if n is None:
+        return None
+    length = np.linalg.norm(n, axis=1)
+    return None if (length == 0).any() else n / length[:, None]
 
 
 def _pose(obj, centre, frame):
@@ -273,10 +297,10 @@ def read_scene(path, frame=None):
         o, u, v = (np.array(q[k], float) for k in ("origin", "edge_u", "edge_v"))
         r, t = _pose(q, o + 0.5 * (u + v), fr)
         o, u, v = r @ o + t, r @ u, r @ v
-        tris.append((q["material"], o, u, v, True, None))
+        tris.append((q["material"], o, u, v, True, None, None))
     for i, m in enumerate(f.get("meshes", [])):
         field = f"meshes[{i}]"
-        pos, tri, uvs, names = _placed(m, field, scene_dir, materials)
+        pos, tri, uvs, nrm, names = _placed(m, field, scene_dir, materials)
         if len(tri) and (tri.min() < 0 or tri.max() >= len(pos)):
             raise ConvertError(f"{field}.triangles: an index past the end of positions")
         if None in names:
@@ -284,9 +308,10 @@ def read_scene(path, frame=None):
         centre = pos.mean(axis=0) if len(pos) else np.zeros(3)
         r, t = _pose(m, centre, fr)
         pos = pos @ r.T + t
-        for (a, b, c), name in zip(tri, names):
+        for k, ((a, b, c), name) in enumerate(zip(tri, names)):
             uv = None if uvs is None else uvs[[a, b, c]]
-            tris.append((name, pos[a], pos[b] - pos[a], pos[c] - pos[a], False, uv))
+            tris.append((name, pos[a], pos[b] - pos[a], pos[c] - pos[a], False, uv,
+                         _corner_normals(None if nrm is None else nrm[k] @ r.T)))
 
     lights = []
     for i, l in enumerate(f.get("lights", [])):
@@ -325,16 +350,18 @@ def look_at_matrix(origin, target, up):
     return m
 
 
-def write_ply(path, positions, faces, uvs=None):
-    """Binary little-endian PLY: float x y z [u v], faces as uchar-int lists."""
+def write_ply(path, positions, faces, uvs=None, normals=None):
+    """Binary little-endian PLY: float x y z [nx ny nz] [u v], faces as uchar-int lists."""
     positions = np.asarray(positions, "<f4")
     faces = np.asarray(faces, "<i4")
     head = ["ply", "format binary_little_endian 1.0", f"element vertex {len(positions)}",
             "property float x", "property float y", "property float z"]
+    if normals is not None:
+        head += ["property float nx", "property float ny", "property float nz"]
     if uvs is not None:
         head += ["property float u", "property float v"]
     head += [f"element face {len(faces)}", "property list uchar int vertex_indices", "end_header"]
-    vert = positions if uvs is None else np.hstack([positions, np.asarray(uvs, "<f4")])
+    vert = np.hstack([positions] + [np.asarray(x, "<f4") for x in (normals, uvs) if x is not None])
     face = np.zeros(len(faces), dtype=[("n", "u1"), ("i", "<i4", 3)])
     face["n"], face["i"] = 3, faces
     tmp = path + ".tmp"
@@ -391,33 +418,34 @@ def _texture(m, uv, file):
 
 
 def _material_mesh(m, items):
-    """One material's triangles as (positions, faces, uvs or None)."""
-    if m["checker"] is not None:
-        # Unshared vertices: each triangle has its own uvs, (a |u|, b |v|) / (2 s).
-        s = m["checker"][1]
-        pos, uv = [], []
-        for _, o, u, v, quad, _ in items:
-            lu, lv = np.linalg.norm(u) / (2 * s), np.linalg.norm(v) / (2 * s)
-            if quad:
-                pos += [o, o + u, o + u + v, o, o + u + v, o + v]
-                uv += [(0, 0), (lu, 0), (lu, lv), (0, 0), (lu, lv), (0, lv)]
-            else:
-                pos += [o, o + u, o + v]
-                uv += [(0, 0), (lu, 0), (0, lv)]
-        n = len(pos)
-        return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float)
-    pos, uv = [], []
-    for _, o, u, v, quad, tuv in items:
+    """One material's triangles as (positions, faces, uvs or None, normals or None), each
+    triangle with vertices of its own. uvs: a checker's (a |u|, b |v|) / (2 s), or a
+    texture's coordinates (a quad's own parameters); normals where any triangle has
+    vertex normals (the others' their face's)."""
+    checker = m["checker"]
+    smooth = any(t[6] is not None for t in items)
+    pos, uv, nrm = [], [], []
+    for _, o, u, v, quad, tuv, tn in items:
+        if checker is not None:
+            lu, lv = np.linalg.norm(u) / (2 * checker[1]), np.linalg.norm(v) / (2 * checker[1])
+        else:
+            lu, lv = 1.0, 1.0
         if quad:
             pos += [o, o + u, o + u + v, o, o + u + v, o + v]
-            # A quad's texture coordinates are its own parameters (a, b).
-            uv += [(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)]
+            uv += [(0, 0), (lu, 0), (lu, lv), (0, 0), (lu, lv), (0, lv)]
         else:
             pos += [o, o + u, o + v]
-            uv += list(np.zeros((3, 2)) if tuv is None else tuv)
+            if checker is None and tuv is not None:
+                uv += list(tuv)
+            else:
+                uv += [(0, 0), (lu, 0), (0, lv)] if checker is not None else list(np.zeros((3, 2)))
+        face = np.cross(u, v)
+        face = face / np.linalg.norm(face) if np.linalg.norm(face) > 0 else np.array([0, 0, 1.0])
+        nrm += list(tn) if tn is not None else [face] * (6 if quad else 3)
     n = len(pos)
-    textured = m.get("texture") is not None
-    return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None
+    textured = checker is not None or m.get("texture") is not None
+    return (np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None,
+            np.array(nrm, float) if smooth else None)
 
 
 def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None):
@@ -456,12 +484,12 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         by_mat.setdefault(t[0], []).append(t)
     for k, (name, items) in enumerate(sorted(by_mat.items())):
         m = sc["materials"][name]
-        pos, faces, uv = _material_mesh(m, items)
+        pos, faces, uv, nrm = _material_mesh(m, items)
         safe = "".join(c if c.isalnum() else "_" for c in name)
         file = os.path.join(mesh_dir, f"{k:03d}_{safe}.ply")
-        write_ply(file, pos, faces, uv)
+        write_ply(file, pos, faces, uv, nrm)
         tex = None if m.get("texture") is None else _texture(m, uv, file[:-4] + ".pfm")
-        shape = {"type": "ply", "filename": file, "face_normals": True, "bsdf": _bsdf(m, tex)}
+        shape = {"type": "ply", "filename": file, "face_normals": nrm is None, "bsdf": _bsdf(m, tex)}
         if m["emission"] is not None:
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
         d[f"mesh_{k:03d}_{safe}"] = shape

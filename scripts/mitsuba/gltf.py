@@ -1,8 +1,8 @@
 """A glTF 2.0 file's triangles, texture coordinates and materials, read here for
 convert.py without restir's code (an independent reading, as the rest of the converter
 is): the default scene's nodes (matrix or translation, rotation, scale) down from its
-roots, triangle-list primitives (indexed or not), POSITION and the TEXCOORD set the base
-colour texture names, and each material's baseColorFactor, baseColorTexture (its image
+roots, triangle-list primitives (indexed or not), POSITION, NORMAL (through the node's
+inverse transpose) and the TEXCOORD set the base colour texture names, and each material's baseColorFactor, baseColorTexture (its image
 file and its sampler's wrap modes), emissiveFactor and KHR_materials_emissive_strength.
 
 Refused, naming the element: strips, fans, points and lines, non-float attributes
@@ -100,12 +100,12 @@ def _material(doc, path, k):
 
 
 def read(path):
-    """(positions, triangles, per-vertex uvs (zeros where none), per-triangle material
-    index (None: the default), materials by index) of the default scene, placed by its
-    nodes."""
+    """(positions, triangles, per-vertex uvs and normals (zeros where none), per-triangle
+    material index (None: the default), materials by index) of the default scene, placed
+    by its nodes."""
     doc, buffers = _load(path)
     scene = doc["scenes"][doc.get("scene", 0)]
-    pos, uvs, tris, mats = [], [], [], []
+    pos, uvs, nrm, tris, mats = [], [], [], [], []
     stack = [(n, np.eye(4)) for n in scene["nodes"]]
     while stack:
         k, parent = stack.pop()
@@ -126,13 +126,18 @@ def read(path):
                 uv = _accessor(doc, buffers, p["attributes"][f"TEXCOORD_{mat['texture']['set']}"])
                 if uv.dtype != np.float32:
                     raise GltfError(f"{at}: quantized texture coordinates are not converted")
+            nv = np.zeros((n, 3))
+            if "NORMAL" in p["attributes"]:
+                nv = _accessor(doc, buffers, p["attributes"]["NORMAL"]).astype(float) @ np.linalg.inv(m[:3, :3])
             idx = _accessor(doc, buffers, p["indices"]).reshape(-1) if "indices" in p else np.arange(n)
             t = idx.reshape(-1, 3).astype(np.int64) + len(pos)
             if np.linalg.det(m[:3, :3]) < 0:
                 t = t[:, [0, 2, 1]]
             pos += list(x.astype(float) @ m[:3, :3].T + m[:3, 3])
             uvs += list(uv.astype(float))
+            nrm += list(nv)
             tris += list(t)
             mats += [p.get("material")] * len(t)
     materials = {k: _material(doc, path, k) for k in set(mats)}
-    return np.array(pos), np.array(tris, np.int64).reshape(-1, 3), np.array(uvs), mats, materials
+    return (np.array(pos), np.array(tris, np.int64).reshape(-1, 3), np.array(uvs),
+            np.array(nrm).reshape(-1, 3), mats, materials)
