@@ -81,6 +81,19 @@ fn gbuffer_pixel(id: vec3<u32>) {
     if frame.vertex_normals != 0u && p.kind == PRIM_TRIANGLE {
         n = shading_normal(prim_normals_at(h.prim), ab, n);
     }
+    g.position = pos;
+    g.depth = dot(pos - frame.camera.position, frame.camera.forward);
+    g.normal = n;
+    g.hit = h.prim + 1u;
+    g.albedo = albedo_at(p, h.prim, coord, ab);
+    g.object = prim_objects[h.prim].object;
+    gbuffer_out[i] = g;
+}
+
+// The albedo of primitive `p` (index `k`) at the hit: its material's, or its checker's at
+// `coord`, times its texture at its texture coordinates and its vertex colours, both
+// interpolated at (a, b) = `ab`.
+fn albedo_at(p: Primitive, k: u32, coord: vec3<f32>, ab: vec2<f32>) -> vec3<f32> {
     let m = materials[p.material];
     var albedo = m.albedo;
     if m.checker_size > 0.0 {
@@ -90,17 +103,15 @@ fn gbuffer_pixel(id: vec3<u32>) {
         }
     }
     if m.texture != 0u {
-        let t = prim_uvs_at(h.prim);
+        let t = prim_uvs_at(k);
         let uv = t.uv0 + (t.uv1 - t.uv0) * ab.x + (t.uv2 - t.uv0) * ab.y;
         albedo = albedo * texture_colour(m.texture - 1u, uv);
     }
-    g.position = pos;
-    g.depth = dot(pos - frame.camera.position, frame.camera.forward);
-    g.normal = n;
-    g.hit = h.prim + 1u;
-    g.albedo = albedo;
-    g.object = prim_objects[h.prim].object;
-    gbuffer_out[i] = g;
+    if frame.vertex_colors != 0u && p.kind == PRIM_TRIANGLE {
+        let c = prim_colors_at(k);
+        albedo = albedo * (c.c0 * (1.0 - ab.x - ab.y) + c.c1 * ab.x + c.c2 * ab.y);
+    }
+    return albedo;
 }
 
 // The shading normal at (a, b) = `ab` of a triangle with vertex normals `s`, interpolated,

@@ -150,19 +150,14 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         s.notes[0],
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"
     );
-    // Each feature once: the texture, the metallic default (1), the alpha mode, the
-    // colours; the normals are read.
+    // Each feature once: the texture, the metallic default (1), the alpha mode; the
+    // normals and colours are read.
     let warnings: Vec<&String> = s
         .notes
         .iter()
         .filter(|n| n.starts_with("warning: t.gltf: "))
         .collect();
-    for w in [
-        "emissiveTexture",
-        "metallic-roughness",
-        "alphaMode Mask",
-        "COLOR_n",
-    ] {
+    for w in ["emissiveTexture", "metallic-roughness", "alphaMode Mask"] {
         assert_eq!(
             warnings.iter().filter(|n| n.contains(w)).count(),
             1,

@@ -285,7 +285,7 @@ fn per_pass_perspective_matches_cpu_twin() {
 }
 
 /// Base-colour textures from a glTF file (mirrored-repeat and clamp-to-edge) and from the
-/// scene file (repeat): the G-buffer's albedo, and every pass after it.
+/// scene file (repeat), and vertex colours: the G-buffer's albedo, and every pass after it.
 #[test]
 fn per_pass_with_textures_matches_cpu_twin() {
     let file = "scenes/textured_box.toml";

@@ -142,9 +142,10 @@ def rotation_matrix(deg):
 
 def _obj(path, field):
     """Every face of an OBJ file, fan-triangulated (tobj's triangulate), as positions,
-    triangles and each triangle's corners' `vn` normals (zeros where a corner names none);
-    positions are the file's `v` lines (unreferenced ones are harmless)."""
-    verts, tris, normals, corners = [], [], [], []
+    triangles, each triangle's corners' `vn` normals (zeros where a corner names none)
+    and the vertices' colours (`v x y z r g b`; None if no vertex has one); positions are
+    the file's `v` lines (unreferenced ones are harmless)."""
+    verts, tris, normals, corners, colours = [], [], [], [], []
     try:
         text = open(path, "rb").read().decode("utf-8", "replace")
     except OSError as e:
@@ -155,6 +156,7 @@ def _obj(path, field):
             continue
         if w[0] == "v":
             verts.append([float(x) for x in w[1:4]])
+            colours.append([float(x) for x in w[4:7]] if len(w) >= 7 else [1.0] * 3)
         elif w[0] == "vn":
             normals.append([float(x) for x in w[1:4]])
         elif w[0] == "f":
@@ -172,8 +174,10 @@ def _obj(path, field):
                 corners.append([nrm[0], nrm[k], nrm[k + 1]])
         elif w[0] in ("l", "p"):
             raise ConvertError(f"{field}.file: {path}: line {n}: `{w[0]}` is not rendered by restir")
+    coloured = any(len(line.split()) >= 7 and line.split()[0] == "v" for line in text.splitlines())
     return (np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3),
-            np.array(corners, float).reshape(-1, 3, 3) if normals else None)
+            np.array(corners, float).reshape(-1, 3, 3) if normals else None,
+            np.clip(np.array(colours, float), 0, 1) if coloured else None)
 
 
 def _placed(m, field, scene_dir, materials):
@@ -186,7 +190,8 @@ def _placed(m, field, scene_dir, materials):
         tri = np.array(m.get("triangles", []), np.int64).reshape(-1, 3)
         uvs = np.array(m["uvs"], float).reshape(-1, 2) if "uvs" in m else None
         nrm = np.array(m["normals"], float).reshape(-1, 3)[tri] if "normals" in m else None
-        return pos, tri, uvs, nrm, [m.get("material")] * len(tri)
+        col = np.array(m["colors"], float).reshape(-1, 3) if "colors" in m else None
+        return pos, tri, uvs, nrm, col, [m.get("material")] * len(tri)
     file = m["file"]
     ext = os.path.splitext(file)[1].lower()
     if m.get("keys"):
@@ -195,7 +200,7 @@ def _placed(m, field, scene_dir, materials):
             "about the mean of tobj's vertex list)")
     if ext in (".gltf", ".glb"):
         try:
-            pos, tri, uvs, nrm, mats, own = gltf.read(os.path.join(scene_dir, file))
+            pos, tri, uvs, nrm, col, mats, own = gltf.read(os.path.join(scene_dir, file))
             nrm = nrm[tri] if nrm.any() else None
         except (gltf.GltfError, OSError, KeyError, ValueError) as e:
             raise ConvertError(f"{field}.file = {file!r}: {e}")
@@ -206,7 +211,7 @@ def _placed(m, field, scene_dir, materials):
     elif ext == ".obj":
         if "material" not in m:
             raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
-        pos, tri, nrm = _obj(os.path.join(scene_dir, file), field)
+        pos, tri, nrm, col = _obj(os.path.join(scene_dir, file), field)
         uvs, names = None, [m["material"]] * len(tri)
     else:
         raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
@@ -214,7 +219,7 @@ def _placed(m, field, scene_dir, materials):
     r = rotation_matrix(m.get("rotation", [0, 0, 0]))
     t = np.array(m.get("translation", [0, 0, 0]), float)
     # A uniform scale leaves a normal's direction; the rotation turns it.
-    return pos @ (r * s).T + t, tri, uvs, None if nrm is None else nrm @ r.T, names
+    return pos @ (r * s).T + t, tri, uvs, None if nrm is None else nrm @ r.T, col, names
 
 
 def _corner_normals(n):
@@ -297,10 +302,10 @@ def read_scene(path, frame=None):
         o, u, v = (np.array(q[k], float) for k in ("origin", "edge_u", "edge_v"))
         r, t = _pose(q, o + 0.5 * (u + v), fr)
         o, u, v = r @ o + t, r @ u, r @ v
-        tris.append((q["material"], o, u, v, True, None, None))
+        tris.append((q["material"], o, u, v, True, None, None, None))
     for i, m in enumerate(f.get("meshes", [])):
         field = f"meshes[{i}]"
-        pos, tri, uvs, nrm, names = _placed(m, field, scene_dir, materials)
+        pos, tri, uvs, nrm, col, names = _placed(m, field, scene_dir, materials)
         if len(tri) and (tri.min() < 0 or tri.max() >= len(pos)):
             raise ConvertError(f"{field}.triangles: an index past the end of positions")
         if None in names:
@@ -311,7 +316,8 @@ def read_scene(path, frame=None):
         for k, ((a, b, c), name) in enumerate(zip(tri, names)):
             uv = None if uvs is None else uvs[[a, b, c]]
             tris.append((name, pos[a], pos[b] - pos[a], pos[c] - pos[a], False, uv,
-                         _corner_normals(None if nrm is None else nrm[k] @ r.T)))
+                         _corner_normals(None if nrm is None else nrm[k] @ r.T),
+                         None if col is None else col[[a, b, c]]))
 
     lights = []
     for i, l in enumerate(f.get("lights", [])):
@@ -350,8 +356,9 @@ def look_at_matrix(origin, target, up):
     return m
 
 
-def write_ply(path, positions, faces, uvs=None, normals=None):
-    """Binary little-endian PLY: float x y z [nx ny nz] [u v], faces as uchar-int lists."""
+def write_ply(path, positions, faces, uvs=None, normals=None, colours=None):
+    """Binary little-endian PLY: float x y z [nx ny nz] [u v] [r g b], faces as uchar-int
+    lists (Mitsuba reads r g b as the mesh attribute `vertex_color`)."""
     positions = np.asarray(positions, "<f4")
     faces = np.asarray(faces, "<i4")
     head = ["ply", "format binary_little_endian 1.0", f"element vertex {len(positions)}",
@@ -360,8 +367,10 @@ def write_ply(path, positions, faces, uvs=None, normals=None):
         head += ["property float nx", "property float ny", "property float nz"]
     if uvs is not None:
         head += ["property float u", "property float v"]
+    if colours is not None:
+        head += ["property float r", "property float g", "property float b"]
     head += [f"element face {len(faces)}", "property list uchar int vertex_indices", "end_header"]
-    vert = np.hstack([positions] + [np.asarray(x, "<f4") for x in (normals, uvs) if x is not None])
+    vert = np.hstack([positions] + [np.asarray(x, "<f4") for x in (normals, uvs, colours) if x is not None])
     face = np.zeros(len(faces), dtype=[("n", "u1"), ("i", "<i4", 3)])
     face["n"], face["i"] = 3, faces
     tmp = path + ".tmp"
@@ -418,14 +427,16 @@ def _texture(m, uv, file):
 
 
 def _material_mesh(m, items):
-    """One material's triangles as (positions, faces, uvs or None, normals or None), each
-    triangle with vertices of its own. uvs: a checker's (a |u|, b |v|) / (2 s), or a
-    texture's coordinates (a quad's own parameters); normals where any triangle has
-    vertex normals (the others' their face's)."""
+    """One material's triangles as (positions, faces, uvs or None, normals or None,
+    colours or None), each triangle with vertices of its own. uvs: a checker's
+    (a |u|, b |v|) / (2 s), or a texture's coordinates (a quad's own parameters); normals
+    where any triangle has vertex normals (the others' their face's); colours, times the
+    albedo, where any has vertex colours (the others' white)."""
     checker = m["checker"]
     smooth = any(t[6] is not None for t in items)
-    pos, uv, nrm = [], [], []
-    for _, o, u, v, quad, tuv, tn in items:
+    coloured = any(t[7] is not None for t in items)
+    pos, uv, nrm, col = [], [], [], []
+    for _, o, u, v, quad, tuv, tn, tc in items:
         if checker is not None:
             lu, lv = np.linalg.norm(u) / (2 * checker[1]), np.linalg.norm(v) / (2 * checker[1])
         else:
@@ -442,10 +453,12 @@ def _material_mesh(m, items):
         face = np.cross(u, v)
         face = face / np.linalg.norm(face) if np.linalg.norm(face) > 0 else np.array([0, 0, 1.0])
         nrm += list(tn) if tn is not None else [face] * (6 if quad else 3)
+        col += list(tc) if tc is not None else [np.ones(3)] * (6 if quad else 3)
     n = len(pos)
     textured = checker is not None or m.get("texture") is not None
     return (np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None,
-            np.array(nrm, float) if smooth else None)
+            np.array(nrm, float) if smooth else None,
+            np.array(col, float) * m["albedo"] if coloured else None)
 
 
 def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None):
@@ -484,11 +497,15 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         by_mat.setdefault(t[0], []).append(t)
     for k, (name, items) in enumerate(sorted(by_mat.items())):
         m = sc["materials"][name]
-        pos, faces, uv, nrm = _material_mesh(m, items)
+        pos, faces, uv, nrm, col = _material_mesh(m, items)
         safe = "".join(c if c.isalnum() else "_" for c in name)
         file = os.path.join(mesh_dir, f"{k:03d}_{safe}.ply")
-        write_ply(file, pos, faces, uv, nrm)
+        write_ply(file, pos, faces, uv, nrm, col)
+        if col is not None and (m["checker"] is not None or m.get("texture") is not None):
+            raise ConvertError(f"materials.{name}: vertex colours with a checker or texture are not converted")
         tex = None if m.get("texture") is None else _texture(m, uv, file[:-4] + ".pfm")
+        if col is not None:
+            tex = {"type": "mesh_attribute", "name": "vertex_color"}
         shape = {"type": "ply", "filename": file, "face_normals": nrm is None, "bsdf": _bsdf(m, tex)}
         if m["emission"] is not None:
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
@@ -525,7 +542,7 @@ def to_xml(d):
             tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
                    "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
                    "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf",
-                   "checkerboard": "texture", "bitmap": "texture", "area": "emitter", "point": "emitter",
+                   "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter",
                    "sphere": "shape", "ply": "shape"}[v["type"]]
             out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')
             for k, x in v.items():

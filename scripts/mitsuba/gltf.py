@@ -2,7 +2,7 @@
 convert.py without restir's code (an independent reading, as the rest of the converter
 is): the default scene's nodes (matrix or translation, rotation, scale) down from its
 roots, triangle-list primitives (indexed or not), POSITION, NORMAL (through the node's
-inverse transpose) and the TEXCOORD set the base colour texture names, and each material's baseColorFactor, baseColorTexture (its image
+inverse transpose), COLOR_0 and the TEXCOORD set the base colour texture names, and each material's baseColorFactor, baseColorTexture (its image
 file and its sampler's wrap modes), emissiveFactor and KHR_materials_emissive_strength.
 
 Refused, naming the element: strips, fans, points and lines, non-float attributes
@@ -100,12 +100,13 @@ def _material(doc, path, k):
 
 
 def read(path):
-    """(positions, triangles, per-vertex uvs and normals (zeros where none), per-triangle
-    material index (None: the default), materials by index) of the default scene, placed
-    by its nodes."""
+    """(positions, triangles, per-vertex uvs and normals (zeros where none) and colours
+    (white where none; None if no primitive has them), per-triangle material index (None:
+    the default), materials by index) of the default scene, placed by its nodes."""
     doc, buffers = _load(path)
     scene = doc["scenes"][doc.get("scene", 0)]
-    pos, uvs, nrm, tris, mats = [], [], [], [], []
+    pos, uvs, nrm, col, tris, mats = [], [], [], [], [], []
+    coloured = False
     stack = [(n, np.eye(4)) for n in scene["nodes"]]
     while stack:
         k, parent = stack.pop()
@@ -129,6 +130,12 @@ def read(path):
             nv = np.zeros((n, 3))
             if "NORMAL" in p["attributes"]:
                 nv = _accessor(doc, buffers, p["attributes"]["NORMAL"]).astype(float) @ np.linalg.inv(m[:3, :3])
+            cv = np.ones((n, 3))
+            if "COLOR_0" in p["attributes"]:
+                k = p["attributes"]["COLOR_0"]
+                raw = _accessor(doc, buffers, k)
+                scale = {np.dtype("<u1"): 255.0, np.dtype("<u2"): 65535.0}.get(raw.dtype, 1.0)
+                cv, coloured = np.clip(raw[:, :3].astype(float) / scale, 0, 1), True
             idx = _accessor(doc, buffers, p["indices"]).reshape(-1) if "indices" in p else np.arange(n)
             t = idx.reshape(-1, 3).astype(np.int64) + len(pos)
             if np.linalg.det(m[:3, :3]) < 0:
@@ -136,8 +143,9 @@ def read(path):
             pos += list(x.astype(float) @ m[:3, :3].T + m[:3, 3])
             uvs += list(uv.astype(float))
             nrm += list(nv)
+            col += list(cv)
             tris += list(t)
             mats += [p.get("material")] * len(t)
     materials = {k: _material(doc, path, k) for k in set(mats)}
     return (np.array(pos), np.array(tris, np.int64).reshape(-1, 3), np.array(uvs),
-            np.array(nrm).reshape(-1, 3), mats, materials)
+            np.array(nrm).reshape(-1, 3), np.array(col) if coloured else None, mats, materials)

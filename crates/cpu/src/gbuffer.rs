@@ -48,6 +48,20 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
     if u.vertex_normals != 0 && p.kind == PRIM_TRIANGLE {
         n = shading_normal(&scene.prim_normals[id], ab, n);
     }
+    GBufferEntry {
+        position: pos.into(),
+        depth: (pos - v3(u.camera.position)).dot(v3(u.camera.forward)),
+        normal: n.into(),
+        hit: id as u32 + 1,
+        albedo: albedo_at(scene, u, id, coord, ab).into(),
+        object: scene.prim_objects[id].object,
+    }
+}
+
+/// The albedo of primitive `id` at the hit: its material's or its checker's at `coord`,
+/// times its texture and its vertex colours at (a, b) = `ab` (`albedo_at` in gbuffer.wgsl).
+fn albedo_at(scene: &Scene, u: &FrameUniforms, id: usize, coord: Vec3, ab: Vec2) -> Vec3 {
+    let p = &scene.primitives[id];
     let m = &scene.materials[p.material as usize];
     let mut albedo = Vec3::from(checker_albedo(m, coord));
     if m.texture != 0 {
@@ -56,14 +70,11 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         let uv = uv0 + (uv1 - uv0) * ab.x + (uv2 - uv0) * ab.y;
         albedo *= texture_colour(scene, m.texture - 1, uv);
     }
-    GBufferEntry {
-        position: pos.into(),
-        depth: (pos - v3(u.camera.position)).dot(v3(u.camera.forward)),
-        normal: n.into(),
-        hit: id as u32 + 1,
-        albedo: albedo.into(),
-        object: scene.prim_objects[id].object,
+    if u.vertex_colors != 0 && p.kind == PRIM_TRIANGLE {
+        let c = &scene.prim_colors[id];
+        albedo *= v3(c.c0) * (1.0 - ab.x - ab.y) + v3(c.c1) * ab.x + v3(c.c2) * ab.y;
     }
+    albedo
 }
 
 /// The shading normal at (a, b) = `ab` of a triangle with vertex normals `s`, on the side

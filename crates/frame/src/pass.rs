@@ -65,6 +65,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "texel_quads",
             "prim_uvs",
             "prim_normals",
+            "prim_colors",
             "active_pixels",
         ],
         writes: &["gbuffer_out", "image", "active_pixels"],

@@ -48,6 +48,7 @@ pub enum Count {
     TexelQuads,
     PrimUvs,
     PrimNormals,
+    PrimColors,
     /// `RAY_COUNT_SPREAD` ray counters for each pass, a 64-byte line each.
     RayCounts,
     /// `ACTIVE_HEADER` words (an indirect dispatch's workgroups x, y, z and the list's
@@ -143,7 +144,7 @@ plain_element!(
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 27] = [
+pub const RESOURCES: [Resource; 28] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -162,6 +163,7 @@ pub const RESOURCES: [Resource; 27] = [
     row!("texel_quads", 0, 12, Texels, TexelQuad, TexelQuads, Own, "texture texel"),
     row!("prim_uvs", 0, 13, Texels, PrimUv, PrimUvs, Own, "texture-coordinate list"),
     row!("prim_normals", 0, 14, Texels, PrimNormals, PrimNormals, Own, "vertex-normal list"),
+    row!("prim_colors", 0, 15, Texels, PrimColors, PrimColors, Own, "vertex-colour list"),
     // Read through `load_frame` into the private `frame` (`FRAME_COPY`).
     row!("frame_block", 1, 0, Uniform, FrameUniforms, Two, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
@@ -200,6 +202,7 @@ pub struct Sizes {
     pub texel_quads: u64,
     pub prim_uvs: u64,
     pub prim_normals: u64,
+    pub prim_colors: u64,
 }
 
 impl Resource {
@@ -220,6 +223,7 @@ impl Resource {
             Count::TexelQuads => s.texel_quads,
             Count::PrimUvs => s.prim_uvs,
             Count::PrimNormals => s.prim_normals,
+            Count::PrimColors => s.prim_colors,
             Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 16) as u64,
             Count::Active => s.pixels + ACTIVE_HEADER as u64,
         }

@@ -300,7 +300,8 @@ gpu_struct! {
         /// 1 where the scene's meshes bring vertex normals (`prim_normals`): `gbuffer`
         /// then shades with them.
         pub vertex_normals: u32 => "u32",
-        pub pad1: u32 => "u32",
+        /// 1 where the scene's meshes bring vertex colours (`prim_colors`).
+        pub vertex_colors: u32 => "u32",
         pub pad2: u32 => "u32",
     }
 }
@@ -378,6 +379,7 @@ pub fn wgsl_structs() -> String {
         TexelQuad::wgsl_decl(),
         PrimUv::wgsl_decl(),
         PrimNormals::wgsl_decl(),
+        PrimColors::wgsl_decl(),
         Light::wgsl_decl(),
         Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),

@@ -38,12 +38,13 @@ pub const ANIMATED_ROWS: [&str; 5] = [
     "lights_previous",
     "light_links",
 ];
-pub const MOVING_ROWS: [&str; 7] = [
+pub const MOVING_ROWS: [&str; 8] = [
     "nodes",
     "primitives",
     "prim_objects",
     "prim_uvs",
     "prim_normals",
+    "prim_colors",
     "objects",
     "moved",
 ];
@@ -138,6 +139,7 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "texel_quads" => bytes_of(&scene.texel_quads),
         "prim_uvs" => bytes_of(&scene.prim_uvs),
         "prim_normals" => bytes_of(&scene.prim_normals),
+        "prim_colors" => bytes_of(&scene.prim_colors),
         _ => return None,
     })
 }

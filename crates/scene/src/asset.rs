@@ -44,6 +44,8 @@ pub(crate) struct Loaded {
     uvs: Vec<[f32; 2]>,
     /// Each position's vertex normal, likewise (zeros for those that have none).
     normals: Vec<[f32; 3]>,
+    /// Each position's vertex colour, likewise (white for those that have none).
+    colors: Vec<[f32; 3]>,
     triangles: Vec<[u32; 3]>,
     /// Each triangle's material index into `materials` (None: the default material).
     triangle_material: Vec<Option<usize>>,
@@ -66,6 +68,7 @@ impl Loaded {
             positions: Vec::new(),
             uvs: Vec::new(),
             normals: Vec::new(),
+            colors: Vec::new(),
             triangles: Vec::new(),
             triangle_material: Vec::new(),
             materials: Vec::new(),
@@ -78,18 +81,20 @@ impl Loaded {
         }
     }
 
-    /// The texture coordinates and normals of the `n` positions about to be added after
-    /// `base`: those given, or zeros where some vertex before had them.
-    fn add_attributes(
-        &mut self,
-        base: usize,
-        n: usize,
-        uvs: Option<Vec<[f32; 2]>>,
-        normals: Option<Vec<[f32; 3]>>,
-    ) {
-        extend(&mut self.uvs, base, n, uvs);
-        extend(&mut self.normals, base, n, normals);
+    /// The texture coordinates, normals and colours of the `n` positions about to be
+    /// added after `base`: those given, or zeros (white) where some vertex before had them.
+    fn add_attributes(&mut self, base: usize, n: usize, a: VertexAttributes) {
+        extend(&mut self.uvs, base, n, a.uvs, [0.0; 2]);
+        extend(&mut self.normals, base, n, a.normals, [0.0; 3]);
+        extend(&mut self.colors, base, n, a.colors, [1.0; 3]);
     }
+}
+
+/// What one primitive or model brings per vertex, each None where it brings none.
+struct VertexAttributes {
+    uvs: Option<Vec<[f32; 2]>>,
+    normals: Option<Vec<[f32; 3]>>,
+    colors: Option<Vec<[f32; 3]>>,
 }
 
 /// A vertex normal as read, or zero (none: flat shading) where it is not finite.
@@ -101,14 +106,14 @@ fn finite_or_zero(v: Vec3) -> [f32; 3] {
 }
 
 /// `list` (one per vertex, or empty while no vertex has one) with the `n` vertices from
-/// `base` on given `values` (zeros for none), kept empty while none are given.
-fn extend<T: Copy + Default>(list: &mut Vec<T>, base: usize, n: usize, values: Option<Vec<T>>) {
+/// `base` on given `values` (`none` for none), kept empty while none are given.
+fn extend<T: Copy>(list: &mut Vec<T>, base: usize, n: usize, values: Option<Vec<T>>, none: T) {
     match values {
         Some(mut v) => {
-            list.resize(base, T::default());
+            list.resize(base, none);
             list.append(&mut v);
         }
-        None if !list.is_empty() => list.resize(base + n, T::default()),
+        None if !list.is_empty() => list.resize(base + n, none),
         None => {}
     }
 }

@@ -330,6 +330,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         texel_quads: p.textures.quads(),
         prim_uvs: p.geometry.uvs,
         prim_normals: p.geometry.normals,
+        prim_colors: p.geometry.colors,
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),

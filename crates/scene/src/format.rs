@@ -239,6 +239,10 @@ pub(crate) struct MeshFile {
     /// NORMAL, OBJ's `vn`), moved with the mesh.
     #[serde(default)]
     pub normals: Vec<F3>,
+    /// Each position's vertex colour (linear RGB in [0, 1]), multiplying the albedo; set by
+    /// `asset` from a file's (glTF's COLOR_0, OBJ's colours after `v`).
+    #[serde(default)]
+    pub colors: Vec<F3>,
     /// A Wavefront OBJ or glTF 2.0 file (relative to the scene file) whose triangles
     /// replace `positions` and `triangles` (`asset`), placed by `scale`, then `rotation`
     /// (degrees about x, then y, then z), then `translation`.

@@ -4,6 +4,7 @@
 
 pub mod animation;
 pub mod asset;
+mod attributes;
 pub mod bvh;
 pub mod camera;
 pub mod emitters;

@@ -6,8 +6,8 @@
 use crate::camera::CameraSpec;
 use restir_frame::{
     AliasEntry, FrameUniforms, Light, LightLink, LightNode, LightSamplerKind, Material, MovedBox,
-    ObjectMotion, PrimNormals, PrimObject, PrimUv, Primitive, Settings, TexelQuad, TextureInfo,
-    LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
+    ObjectMotion, PrimColors, PrimNormals, PrimObject, PrimUv, Primitive, Settings, TexelQuad,
+    TextureInfo, LIGHT_SAMPLER_PRESAMPLED, POINT_TARGET_TABLE,
 };
 use std::borrow::Cow;
 use std::path::PathBuf;
@@ -36,6 +36,8 @@ pub struct Scene {
     pub prim_uvs: Vec<PrimUv>,
     /// Each primitive's vertex normals, likewise (none where no mesh brings them).
     pub prim_normals: Vec<PrimNormals>,
+    /// Each primitive's vertex colours, likewise (none where no mesh brings them).
+    pub prim_colors: Vec<PrimColors>,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
@@ -109,6 +111,7 @@ impl Scene {
             texel_quads: self.texel_quads.len() as u64,
             prim_uvs: self.prim_uvs.len() as u64,
             prim_normals: self.prim_normals.len() as u64,
+            prim_colors: self.prim_colors.len() as u64,
         }
     }
 }
@@ -142,6 +145,7 @@ impl Scene {
             s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
             s.prim_uvs = cur.uvs.clone();
             s.prim_normals = cur.normals.clone();
+            s.prim_colors = cur.colors.clone();
             s.prev_tree = Some(PrevTree {
                 wide: prev.bvh.wide.clone(),
                 node_offset,
@@ -220,6 +224,7 @@ impl Scene {
             u.temporal_cap = settings.motion_temporal_cap;
         }
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
+        u.vertex_colors = !self.prim_colors.is_empty() as u32;
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,

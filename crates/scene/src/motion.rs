@@ -2,21 +2,14 @@
 //! BVH (rebuilt by obvhs, once per frame at load), with the previous frame's beside them
 //! so that temporal reuse can trace the previous frame's shadow rays exactly.
 
+use crate::attributes::Attributes;
 use crate::bvh::Bvh;
 use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
 use restir_frame::{
-    Light, Material, MovedBox, ObjectMotion, PrimNormals, PrimObject, PrimUv, Primitive,
-    PRIM_SPHERE,
+    Light, Material, MovedBox, ObjectMotion, PrimColors, PrimNormals, PrimObject, PrimUv,
+    Primitive, PRIM_SPHERE,
 };
-
-/// The primitives' vertex attributes in file order, each list empty where the scene has
-/// none of them (`primitives::primitives`).
-#[derive(Clone, Default)]
-pub struct Attributes {
-    pub uvs: Vec<PrimUv>,
-    pub normals: Vec<PrimNormals>,
-}
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
 /// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
@@ -50,10 +43,11 @@ pub struct FrameGeometry {
     pub bvh: Bvh,
     pub primitives: Vec<Primitive>,
     pub objects: Vec<PrimObject>,
-    /// Their texture coordinates and vertex normals, in leaf order (none where the scene
-    /// has no textures, or no vertex normals).
+    /// Their texture coordinates, vertex normals and colours, in leaf order (each none
+    /// where the scene has none of it).
     pub uvs: Vec<PrimUv>,
     pub normals: Vec<PrimNormals>,
+    pub colors: Vec<PrimColors>,
     pub poses: Vec<Affine3A>,
     /// The emissive triangles, in file order (`emitters::emitters`): their light ids stay
     /// the same from frame to frame.
@@ -96,12 +90,18 @@ pub fn build(
         .filter_map(|&i| a.normals.get(i as usize))
         .copied()
         .collect();
+    let colors = leaves
+        .iter()
+        .filter_map(|&i| a.colors.get(i as usize))
+        .copied()
+        .collect();
     Ok(FrameGeometry {
         bvh,
         primitives,
         objects,
         uvs,
         normals,
+        colors,
         poses,
         emitters,
         build_ms,
@@ -149,8 +149,8 @@ pub fn frame_geometry(
         })
         .collect();
     let moved = Attributes {
-        uvs: a.uvs.clone(),
         normals,
+        ..a.clone()
     };
     build(prims, object, &moved, poses, materials).map_err(|e| format!("frame {f}: {e}"))
 }

@@ -3,16 +3,13 @@
 //! per frame. Every error names the field and the value.
 
 use crate::animation::Animation;
+use crate::attributes::{attributes, Attributes};
 use crate::error::{Ctx, SceneError};
 use crate::format::{MeshFile, SceneFile};
 use crate::limits::MAX_COORD;
-use crate::motion::{
-    build, frame_geometry, Attributes, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES,
-};
+use crate::motion::{build, frame_geometry, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES};
 use glam::{Affine3A, Vec3};
-use restir_frame::{
-    Material, PrimNormals, PrimUv, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE,
-};
+use restir_frame::{Material, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE};
 use std::collections::BTreeMap;
 
 /// The materials a primitive may name: their values (emission) and each name's index.
@@ -37,8 +34,8 @@ impl Materials<'_> {
 }
 
 /// Every primitive of the file: spheres, then quads, then mesh triangles (an object's
-/// number and the crowded check's field names follow this order); and each one's texture
-/// coordinates where a material has a texture, its vertex normals where a mesh has them.
+/// number and the crowded check's field names follow this order), and their vertex
+/// attributes (`attributes`).
 pub(crate) fn primitives(
     f: &SceneFile,
     m: &Materials,
@@ -46,112 +43,12 @@ pub(crate) fn primitives(
     let mut prims = Vec::new();
     spheres(f, m, &mut prims)?;
     quads(f, m, &mut prims)?;
-    // A parallelogram's texture coordinates are its own parameters.
-    let corners = PrimUv {
-        uv0: [0.0, 0.0],
-        uv1: [1.0, 0.0],
-        uv2: [0.0, 1.0],
-        pad: [0.0; 2],
-    };
-    let mut uvs = vec![corners; prims.len()];
-    let mut normals = vec![PrimNormals::default(); prims.len()];
+    let shapes = prims.len();
     for (i, mesh) in f.meshes.iter().enumerate() {
-        let field = format!("meshes[{i}]");
-        triangles(&field, mesh, m, &mut prims)?;
-        mesh_uvs(m.c, &field, mesh, &mut uvs)?;
-        mesh_normals(m.c, &field, mesh, &mut normals)?;
+        triangles(&format!("meshes[{i}]"), mesh, m, &mut prims)?;
     }
-    if m.list.iter().all(|mat| mat.texture == 0) {
-        uvs.clear();
-    }
-    if f.meshes.iter().all(|mesh| mesh.normals.is_empty()) {
-        normals.clear();
-    }
-    Ok((prims, Attributes { uvs, normals }))
-}
-
-/// One mesh's triangles' vertex normals into `out`, each of unit length; zeros (the
-/// triangle shaded flat) where the mesh gives none or a corner's is zero.
-fn mesh_normals(
-    c: &Ctx,
-    field: &str,
-    mesh: &MeshFile,
-    out: &mut Vec<PrimNormals>,
-) -> Result<(), SceneError> {
-    if mesh.normals.is_empty() {
-        out.resize(out.len() + mesh.triangles.len(), PrimNormals::default());
-        return Ok(());
-    }
-    if mesh.normals.len() != mesh.positions.len() {
-        return Err(c.err(
-            format!("{field}.normals"),
-            mesh.normals.len(),
-            &format!(
-                "one normal per position: the mesh has {}",
-                mesh.positions.len()
-            ),
-        ));
-    }
-    let mut unit = Vec::with_capacity(mesh.normals.len());
-    for (k, n) in mesh.normals.iter().enumerate() {
-        let v = c.vec3(&format!("{field}.normals[{k}]"), *n, 1e30)?;
-        unit.push(v.normalize_or_zero());
-    }
-    out.extend(mesh.triangles.iter().map(|t| {
-        let [a, b, c] = t.0.map(|k| unit[k as usize]);
-        match a == Vec3::ZERO || b == Vec3::ZERO || c == Vec3::ZERO {
-            true => PrimNormals::default(),
-            false => PrimNormals {
-                n0: a.into(),
-                n1: b.into(),
-                n2: c.into(),
-                ..Default::default()
-            },
-        }
-    }));
-    Ok(())
-}
-
-/// One mesh's triangles' texture coordinates into `out` (zeros if it gives none).
-fn mesh_uvs(
-    c: &Ctx,
-    field: &str,
-    mesh: &MeshFile,
-    out: &mut Vec<PrimUv>,
-) -> Result<(), SceneError> {
-    if mesh.uvs.is_empty() {
-        out.resize(out.len() + mesh.triangles.len(), PrimUv::default());
-        return Ok(());
-    }
-    if mesh.uvs.len() != mesh.positions.len() {
-        return Err(c.err(
-            format!("{field}.uvs"),
-            mesh.uvs.len(),
-            &format!(
-                "one (u, v) per position: the mesh has {}",
-                mesh.positions.len()
-            ),
-        ));
-    }
-    let mut uvs = Vec::with_capacity(mesh.uvs.len());
-    for (k, t) in mesh.uvs.iter().enumerate() {
-        if t.iter().any(|x| !x.is_finite() || x.abs() > 1e6) {
-            return Err(c.err(
-                format!("{field}.uvs[{k}]"),
-                t,
-                "must be finite numbers within 1e6",
-            ));
-        }
-        uvs.push(t.map(|x| x as f32));
-    }
-    // Triangles' vertices are checked by `triangles`, before this.
-    out.extend(mesh.triangles.iter().map(|t| PrimUv {
-        uv0: uvs[t.0[0] as usize],
-        uv1: uvs[t.0[1] as usize],
-        uv2: uvs[t.0[2] as usize],
-        pad: [0.0; 2],
-    }));
-    Ok(())
+    let textured = m.list.iter().any(|mat| mat.texture != 0);
+    Ok((prims, attributes(m.c, f, shapes, textured)?))
 }
 
 fn spheres(f: &SceneFile, m: &Materials, prims: &mut Vec<Primitive>) -> Result<(), SceneError> {

@@ -1,5 +1,5 @@
 //! The tables `gbuffer` alone reads: base-colour textures and the triangles' vertex
-//! attributes (texture coordinates, normals).
+//! attributes (texture coordinates, normals, colours).
 
 use super::GpuShared;
 
@@ -47,4 +47,29 @@ gpu_struct! {
         pub n2: [f32; 3] => "vec3<f32>",
         pub pad2: u32 => "u32",
     }
+}
+
+gpu_struct! {
+    /// A triangle's vertex colours at its corners p, p + u, p + v (linear RGB in [0, 1]),
+    /// which multiply its albedo; white for a primitive without them. Only scenes whose
+    /// meshes bring colours hold them (`FrameUniforms::vertex_colors`).
+    pub struct PrimColors {
+        pub c0: [f32; 3] => "vec3<f32>",
+        pub pad0: u32 => "u32",
+        pub c1: [f32; 3] => "vec3<f32>",
+        pub pad1: u32 => "u32",
+        pub c2: [f32; 3] => "vec3<f32>",
+        pub pad2: u32 => "u32",
+    }
+}
+
+impl PrimColors {
+    pub const WHITE: PrimColors = PrimColors {
+        c0: [1.0; 3],
+        pad0: 0,
+        c1: [1.0; 3],
+        pad1: 0,
+        c2: [1.0; 3],
+        pad2: 0,
+    };
 }

@@ -176,6 +176,7 @@ fn shared_structs_match_naga_layout() {
     check::<TexelQuad>(&m, &layouter);
     check::<PrimUv>(&m, &layouter);
     check::<PrimNormals>(&m, &layouter);
+    check::<PrimColors>(&m, &layouter);
     check::<Light>(&m, &layouter);
     check::<Sample>(&m, &layouter);
     check::<AliasEntry>(&m, &layouter);

@@ -53,6 +53,7 @@ pub(crate) fn scene_file(path: &Path, camera: Option<u32>) -> SceneFile {
             triangles: Vec::new(),
             uvs: Vec::new(),
             normals: Vec::new(),
+            colors: Vec::new(),
             file: Some(name),
             scale: None,
             rotation: None,

@@ -45,9 +45,9 @@ fn attribute_notes(prim: &gltf::Primitive, at: &str, notes: &mut Notes) {
     use gltf::Semantic;
     for (semantic, _) in prim.attributes() {
         let (feature, says) = match semantic {
-            Semantic::Colors(_) => (
-                "COLOR_n (vertex colours)",
-                "ignored: the material's colour is used",
+            Semantic::Colors(k) if k > 0 => (
+                "COLOR_n past COLOR_0",
+                "ignored: COLOR_0 multiplies the base colour",
             ),
             Semantic::Joints(_) | Semantic::Weights(_) => (
                 "JOINTS_n/WEIGHTS_n (skinning)",
@@ -92,6 +92,14 @@ pub(super) fn add_primitive(
     let n = positions.len() as u32;
     let uvs = texture_coordinates(prim, &reader, n as usize, at, &mut out.notes)?;
     let normals = vertex_normals(&reader, m, n as usize, at)?;
+    let colors = reader.read_colors(0).map(|c| {
+        c.into_rgb_f32()
+            .map(|v| v.map(|x| x.clamp(0.0, 1.0)))
+            .collect::<Vec<_>>()
+    });
+    if colors.as_ref().is_some_and(|c| c.len() != n as usize) {
+        return Err(format!("{at}: COLOR_0 has another count than POSITION"));
+    }
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None if prim.indices().is_some() => return Err(format!("{at}: unreadable indices")),
@@ -117,7 +125,12 @@ pub(super) fn add_primitive(
             .push(if mirrored { [a, c, b] } else { [a, b, c] });
         out.triangle_material.push(prim.material().index());
     }
-    out.add_attributes(out.positions.len(), n as usize, uvs, normals);
+    let attributes = super::VertexAttributes {
+        uvs,
+        normals,
+        colors,
+    };
+    out.add_attributes(out.positions.len(), n as usize, attributes);
     out.positions.extend(positions);
     Ok(())
 }

@@ -85,13 +85,6 @@ pub(super) fn load_obj(path: &Path, text: &[u8]) -> Result<Loaded, String> {
 fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
     let mesh = &model.mesh;
     let at = format!("model '{}'", model.name);
-    if !mesh.vertex_color.is_empty() {
-        out.notes.add(
-            "vertex colours",
-            &at,
-            "ignored: the material's colour is used",
-        );
-    }
     let material = mesh.material_id.filter(|&k| k < out.materials.len());
     let base = out.positions.len() as u32;
     let n = (mesh.positions.len() / 3) as u32;
@@ -108,7 +101,25 @@ fn add_model(out: &mut Loaded, model: &tobj::Model) -> Result<(), String> {
             .map(|v| super::finite_or_zero(Vec3::new(v[0], v[1], v[2])))
             .collect()
     });
-    out.add_attributes(base as usize, n as usize, uvs, normals);
+    let colors = (mesh.vertex_color.len() == 3 * n as usize).then(|| {
+        let unit = |x: f32| {
+            if x.is_finite() {
+                x.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        mesh.vertex_color
+            .chunks_exact(3)
+            .map(|c| [unit(c[0]), unit(c[1]), unit(c[2])])
+            .collect()
+    });
+    let attributes = super::VertexAttributes {
+        uvs,
+        normals,
+        colors,
+    };
+    out.add_attributes(base as usize, n as usize, attributes);
     out.positions.extend(
         mesh.positions
             .chunks_exact(3)

@@ -51,6 +51,7 @@ pub(super) fn place(
         m.positions.push(F3([q.x as f64, q.y as f64, q.z as f64]));
     }
     m.uvs = a.uvs.iter().map(|t| t.map(|x| x as f64)).collect();
+    m.colors = a.colors.iter().map(|v| F3(v.map(|x| x as f64))).collect();
     // A uniform scale leaves a normal's direction as it was; the rotation turns it.
     m.normals = a
         .normals

@@ -1,8 +1,9 @@
-//! Vertex normals: the G-buffer's normal is the triangle's corners' normals interpolated
-//! at the hit, on the side of the triangle that faces the camera and within
-//! MIN_SHADING_COS of its own normal; glTF's NORMAL (through its node's inverse
-//! transpose) and OBJ's `vn` arrive; moving objects turn them. Expected values are
-//! computed here, not by the renderer's code. GPU = CPU: tests/gpu_vs_cpu.rs.
+//! Vertex normals and colours. The G-buffer's normal is the triangle's corners' normals
+//! interpolated at the hit, on the side of the triangle that faces the camera and within
+//! MIN_SHADING_COS of its own normal; its albedo is the material's times the corners'
+//! colours interpolated. glTF's NORMAL (through its node's inverse transpose) and
+//! COLOR_0, OBJ's `vn` and colours arrive; moving objects turn normals. Expected values
+//! are computed here, not by the renderer's code. GPU = CPU: tests/gpu_vs_cpu.rs.
 
 mod common;
 use common::*;
@@ -22,10 +23,15 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
 const CORNERS: [[f64; 2]; 3] = [[-3.0, -3.0], [9.0, -3.0], [-3.0, 9.0]];
 
 fn triangle_scene(normals: [[f64; 3]; 3]) -> Scene {
+    triangle_with("normals", normals)
+}
+
+/// The triangle with the per-vertex `field` (normals or colors) `values`.
+fn triangle_with(field: &str, values: [[f64; 3]; 3]) -> Scene {
     let p = CORNERS.map(|c| format!("[{:?}, {:?}, 0.0]", c[0], c[1]));
-    let n = normals.map(|v| format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2]));
+    let n = values.map(|v| format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2]));
     scene_from(&format!(
-        "{HEAD}[[meshes]]\npositions = [{}]\ntriangles = [[0, 1, 2]]\nnormals = [{}]\nmaterial = \"m\"\n",
+        "{HEAD}[[meshes]]\npositions = [{}]\ntriangles = [[0, 1, 2]]\n{field} = [{}]\nmaterial = \"m\"\n",
         p.join(", "),
         n.join(", ")
     ))
@@ -259,4 +265,97 @@ keys = [{{ frame = 0, rotation = [0.0, 0.0, 0.0] }}, {{ frame = 1, rotation = [0
     let at = |f: u32| DVec3::from(s.at(f).prim_normals[0].n0.map(f64::from));
     assert!((at(0) - DVec3::X).length() < 1e-6, "{}", at(0));
     assert!((at(1) - DVec3::Y).length() < 1e-6, "{}", at(1));
+}
+
+/// The albedo is the material's (0.5) times the corners' colours interpolated.
+#[test]
+fn the_albedo_is_the_corners_colours_interpolated_times_the_materials() {
+    let given = [[1.0, 0.2, 0.0], [0.0, 1.0, 0.4], [0.3, 0.0, 1.0]];
+    let s = triangle_with("colors", given);
+    let u = s.frame_uniforms(&Settings::default(), 8, 8, 0);
+    let mut g = vec![GBufferEntry::default(); 64];
+    restir_cpu::gbuffer::gbuffer(&s, &u, &mut g);
+    let c = given.map(DVec3::from);
+    for y in 0..8 {
+        for x in 0..8 {
+            let w = barycentric(x, y);
+            let want = (c[0] * w[0] + c[1] * w[1] + c[2] * w[2]) * 0.5;
+            let got = DVec3::from(g[(y * 8 + x) as usize].albedo.map(f64::from));
+            assert!(
+                (got - want).length() < 1e-6,
+                "pixel ({x}, {y}): {got} against {want}"
+            );
+        }
+    }
+    let e = scene_text_err(&format!(
+        "{HEAD}[[meshes]]\npositions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+triangles = [[0, 1, 2]]\ncolors = [[1.0, 1.0, 1.0], [1.0, 1.5, 1.0], [1.0, 1.0, 1.0]]\nmaterial = \"m\"\n"
+    ));
+    assert!(
+        e.contains("meshes[0].colors[1][1]") && e.contains("[0, 1]"),
+        "{e}"
+    );
+}
+
+fn scene_text_err(text: &str) -> String {
+    match parse_scene(std::path::Path::new("inline.toml"), text) {
+        Ok(_) => panic!("loaded: {text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// glTF's COLOR_0 as normalised bytes with alpha (RGBA, alpha left out) and an OBJ's
+/// colours after `v` arrive as the triangle's corners' colours.
+#[test]
+fn gltf_color_0_and_obj_vertex_colours_arrive() {
+    let dir = tmp("vertex-colours");
+    let mut bin: Vec<u8> = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    bin.extend([255u8, 0, 0, 255, 0, 51, 0, 255, 0, 0, 255, 128]);
+    std::fs::write(dir.join("c.bin"), &bin).unwrap();
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}}]}],
+  "buffers": [{"uri": "c.bin", "byteLength": 48}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+    {"bufferView": 1, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC4"}]}"#;
+    std::fs::write(dir.join("c.gltf"), json).unwrap();
+    std::fs::write(
+        dir.join("c.obj"),
+        "v 0 0 0 1 0.5 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n",
+    )
+    .unwrap();
+    let load = |file: &str| {
+        let path = dir.join("s.toml");
+        std::fs::write(
+            &path,
+            format!("{HEAD}[[meshes]]\nfile = \"{file}\"\nmaterial = \"m\"\n"),
+        )
+        .unwrap();
+        load_scene(&path).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let s = load("c.gltf");
+    let c = s.prim_colors[0];
+    let near = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-6);
+    assert!(
+        near(c.c0, [1.0, 0.0, 0.0]) && near(c.c1, [0.0, 0.2, 0.0]) && near(c.c2, [0.0, 0.0, 1.0]),
+        "{c:?}"
+    );
+    assert!(
+        !s.notes.iter().any(|n| n.contains("COLOR")),
+        "{:?}",
+        s.notes
+    );
+    let s = load("c.obj");
+    let c = s.prim_colors[0];
+    assert_eq!(
+        (c.c0, c.c1, c.c2),
+        ([1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0])
+    );
+    assert!(scene("scenes/cornell_box.toml").prim_colors.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
