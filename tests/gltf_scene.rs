@@ -94,7 +94,7 @@ fn a_punctual_point_light_arrives_with_its_position_and_intensity() {
 }
 
 #[test]
-fn spot_and_directional_lights_warn_by_name_and_a_default_light_stands_in() {
+fn a_directional_light_warns_by_name_and_a_spot_light_is_read() {
     let dir = tmp("gltf-spot");
     let nodes = r#"[{"mesh": 0}, {"extensions": {"KHR_lights_punctual": {"light": 0}}},
         {"extensions": {"KHR_lights_punctual": {"light": 1}}}]"#;
@@ -103,22 +103,22 @@ fn spot_and_directional_lights_warn_by_name_and_a_default_light_stands_in() {
         {"type": "directional", "name": "sun"}]}},"#;
     let path = gltf(&dir, "spot.gltf", &[triangle()], nodes, "[0, 1, 2]", lights);
     let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
-    for name in ["spot light 0 'torch'", "directional light 1 'sun'"] {
-        let lines: Vec<&String> = s.notes.iter().filter(|n| n.contains(name)).collect();
-        assert_eq!(lines.len(), 1, "{name}: {:?}", s.notes);
-        assert!(lines[0].starts_with("warning: spot.gltf:"), "{}", lines[0]);
-        assert!(lines[0].contains("not modelled"), "{}", lines[0]);
-    }
-    // Neither is a point light and nothing emits: one light, at the framed camera.
-    assert_eq!(s.lights.len(), 1);
-    assert_eq!(Vec3::from(s.lights[0].position), s.camera.position);
+    let name = "directional light 1 'sun'";
+    let lines: Vec<&String> = s.notes.iter().filter(|n| n.contains(name)).collect();
+    assert_eq!(lines.len(), 1, "{name}: {:?}", s.notes);
+    assert!(lines[0].starts_with("warning: spot.gltf:"), "{}", lines[0]);
+    assert!(lines[0].contains("not modelled"), "{}", lines[0]);
     assert!(
-        s.notes[0].contains("framed from the bounds"),
-        "{}",
-        s.notes[0]
+        !s.notes.iter().any(|n| n.contains("torch")),
+        "{:?}",
+        s.notes
     );
+    // The spot at its node (the origin), along its -z axis; no default light.
+    assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.lights[0].position, [0.0; 3]);
+    assert_eq!(s.lights[0].edge1, [0.0, 0.0, -1.0]);
     assert!(
-        s.notes[0].contains("a point light at the camera"),
+        s.notes[0].contains("the file's 1 point and spot light"),
         "{}",
         s.notes[0]
     );
@@ -241,10 +241,9 @@ fn the_summary_line_counts_what_the_file_holds() {
     assert!(first.contains(counts), "{first}");
     assert!(first.contains("light sampler: power"), "{first}");
     // The triangles give no texture coordinates: the texture is read at (0, 0), and said.
-    for w in [
-        "baseColorTexture without TEXCOORD (",
-        "spot light 1 'torch'",
-    ] {
+    // The spot light is read: no warning of it.
+    assert!(!err.contains("spot light 1"), "{err}");
+    for w in ["baseColorTexture without TEXCOORD ("] {
         let n = err
             .lines()
             .filter(|l| l.starts_with("warning: ") && l.contains(w));

@@ -328,8 +328,11 @@ def read_scene(path, frame=None):
         col = track_linear(_keys(l, "color"), fr, np.array(l["color"], float))
         inten = track_linear(_keys(l, "intensity"), fr, float(l["intensity"]))
         rgb = col * inten * light_scale
+        sp = l.get("spot")
+        spot = None if sp is None else (np.array(sp["direction"], float), float(sp["outer_angle"]),
+                                        float(sp.get("inner_angle", 0.0)))
         if rgb.any():
-            lights.append({"position": p, "intensity": rgb})
+            lights.append({"position": p, "intensity": rgb, "spot": spot})
 
     film = f["film"]
     return {
@@ -511,9 +514,38 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
         d[f"mesh_{k:03d}_{safe}"] = shape
     for k, l in enumerate(sc["lights"]):
+        if l.get("spot") is not None:
+            d[f"light_{k}"] = _spot(l, os.path.join(mesh_dir, f"spot_{k}.pfm"))
+            continue
         d[f"light_{k}"] = {"type": "point", "position": [float(x) for x in l["position"]],
                            "intensity": _rgb(l["intensity"])}
     return d
+
+
+def spot_falloff(cos_theta, outer, inner):
+    """KHR_lights_punctual's recommended falloff, as crates/scene/src/spot.rs sets it up."""
+    ci, co = math.cos(math.radians(inner)), math.cos(math.radians(outer))
+    scale = 1.0 / max(ci - co, 1e-3)
+    return np.clip(cos_theta * scale - co * scale, 0.0, 1.0) ** 2
+
+
+def _spot(l, file, res=1024):
+    """A spot light as Mitsuba's `spot` with no falloff of its own (beam width at its
+    cutoff) and a projected texture that is restir's falloff: Mitsuba looks the texture
+    up at uv = 0.5 + 0.5 (x, y) / (z tan(cutoff)) of the local direction (x, y, z)."""
+    axis, outer, inner = l["spot"]
+    t = math.tan(math.radians(outer))
+    c = (np.arange(res) + 0.5) / res * 2.0 - 1.0
+    r2 = (c[None, :] ** 2 + c[:, None] ** 2) * t * t
+    f = spot_falloff(1.0 / np.sqrt(1.0 + r2), outer, inner)
+    write_pfm(file, np.repeat(f[:, :, None], 3, axis=2))
+    pos = np.asarray(l["position"], float)
+    up = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 * np.linalg.norm(axis) else np.array([1.0, 0.0, 0.0])
+    return {"type": "spot", "intensity": _rgb(l["intensity"]), "cutoff_angle": outer,
+            "beam_width": outer * (1 - 1e-6),
+            "texture": {"type": "bitmap", "filename": file, "raw": True, "filter_type": "bilinear",
+                        "wrap_mode": "clamp"},
+            "to_world": look_at_matrix(pos, pos + axis, up).tolist()}
 
 
 def for_load_dict(d, mi):
@@ -542,7 +574,7 @@ def to_xml(d):
             tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
                    "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
                    "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf",
-                   "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter",
+                   "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter", "spot": "emitter",
                    "sphere": "shape", "ply": "shape"}[v["type"]]
             out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')
             for k, x in v.items():

@@ -120,6 +120,11 @@ fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
             return vec3<f32>(0.0);
         }
         e *= cos_l;
+    } else if any(l.edge1 != vec3<f32>(0.0)) {
+        // A spot light: edge1 its axis, edge2 its falloff's scale and offset (KHR_lights_
+        // punctual's recommended curve; restir_scene's spot.rs).
+        let ramp = clamp(-dot(l.edge1, to) / d * l.edge2.x + l.edge2.y, 0.0, 1.0);
+        e *= ramp * ramp;
     }
     // Within the ray's offset of a light the falloff is held at 1 / eps^2
     // (docs/numerics.md): it bounds every weight.

@@ -156,6 +156,10 @@ pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3) -> Vec3 {
             return Vec3::ZERO;
         }
         e *= cos_l;
+    } else if l.edge1 != [0.0; 3] {
+        // A spot light: edge1 its axis, edge2 its falloff's scale and offset.
+        let ramp = (-v3(l.edge1).dot(to) / d * l.edge2[0] + l.edge2[1]).clamp(0.0, 1.0);
+        e *= ramp * ramp;
     }
     let eps = ray_eps(g, y);
     v3(g.albedo) * INV_PI * e * (cos / d2.max(eps * eps))

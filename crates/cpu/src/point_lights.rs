@@ -19,12 +19,16 @@ pub struct PointLights {
 }
 
 impl PointLights {
-    /// Where every light is a point, there are at most 16, and the CPU has AVX2.
+    /// Where every light is a plain point (no spot), there are at most 16, and the CPU has
+    /// AVX2.
     pub fn new(scene: &Scene) -> Option<PointLights> {
         #[cfg(target_arch = "x86_64")]
         if crate::fast::on(crate::fast::Path::PointLights)
             && scene.lights.len() <= 16
-            && scene.lights.iter().all(|l| l.area == 0.0)
+            && scene
+                .lights
+                .iter()
+                .all(|l| l.area == 0.0 && l.edge1 == [0.0; 3])
         {
             let mut p = PointLights {
                 count: scene.lights.len(),

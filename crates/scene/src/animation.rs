@@ -40,6 +40,8 @@ pub struct LightTracks {
     pub tracks_intensity: Track<f32>,
     /// Inclusive frame ranges in which the light exists; empty: every frame.
     pub present: Vec<(u32, u32)>,
+    /// A spot light's axis and falloff (`Light::edge1`, `edge2`; zeros: a point light).
+    pub spot: ([f32; 3], [f32; 3]),
 }
 
 #[derive(Clone)]
@@ -82,6 +84,8 @@ impl Animation {
         Light {
             position: l.tracks_position.linear(f, l.position).into(),
             emission: (color * intensity * self.light_scale).into(),
+            edge1: l.spot.0,
+            edge2: l.spot.1,
             ..Light::default()
         }
     }

@@ -205,9 +205,12 @@ fn point_lights(c: &Ctx, f: &SceneFile, light_scale: f32) -> Result<Vec<Light>, 
                 "colour * intensity * light_scale overflows f32",
             ));
         }
+        let (edge1, edge2) = crate::spot::spot_fields(c, &field, &l.spot)?;
         lights.push(Light {
             position: position.into(),
             emission: rgb.into(),
+            edge1,
+            edge2,
             ..Light::default()
         });
     }

@@ -270,10 +270,24 @@ pub(crate) struct LightFile {
     pub position: F3,
     pub color: F3,
     pub intensity: f64,
+    /// Makes it a spot light (`spot`).
+    pub spot: Option<SpotFile>,
     #[serde(default)]
     pub keys: Vec<LightKeyFile>,
     /// Inclusive frame ranges [first, last] in which the light exists.
     pub present: Option<Vec<Vec<i64>>>,
+}
+
+/// A spot light's cone: the axis it shines along and its angles from it in degrees.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a spot table (direction, outer_angle, optional inner_angle)"
+)]
+pub(crate) struct SpotFile {
+    pub direction: F3,
+    pub outer_angle: f64,
+    pub inner_angle: Option<f64>,
 }
 
 /// One `[[lights]]` table parsed on its own (`split`).

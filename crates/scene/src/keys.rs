@@ -204,6 +204,7 @@ fn light_tracks(
         tracks_color: Track::default(),
         tracks_intensity: Track::default(),
         present: Vec::new(),
+        spot: crate::spot::spot_fields(c, field, &l.spot)?,
     };
     for (n, key, fr) in k.keyed(field, &l.keys, |k| k.frame)? {
         light_key(

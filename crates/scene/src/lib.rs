@@ -22,6 +22,7 @@ pub mod motion;
 mod primitives;
 pub mod read;
 mod split;
+mod spot;
 mod texture;
 mod textures;
 mod track;

@@ -202,7 +202,8 @@ impl Scene {
                 .iter()
                 .chain(&self.prev_lights)
                 .rev()
-                .any(|l| l.area.to_bits() != 0) as u32,
+                .any(|l| l.area.to_bits() != 0 || l.edge1 != [0.0; 3])
+                as u32,
             node_count: self.node_count(),
             prev_node_offset: self.prev_tree.as_ref().map_or(0, |t| t.node_offset),
             prev_prim_offset: self.prev_tree.as_ref().map_or(0, |t| t.prim_offset),

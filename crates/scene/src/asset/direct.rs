@@ -253,6 +253,7 @@ fn lights(
             position: F3(l.position.as_dvec3().to_array()),
             color: F3(l.color.map(|x| x as f64)),
             intensity: l.intensity as f64,
+            spot: l.spot,
             keys: Vec::new(),
             present: None,
         });
@@ -260,7 +261,7 @@ fn lights(
     let points = a.lights.len();
     if points > 0 || a.counts.emitters > 0 {
         let s = if points == 1 { "" } else { "s" };
-        return Ok(format!("lights: the file's {points} point light{s} (colour x intensity, 1 cd as 1 unit of intensity)"));
+        return Ok(format!("lights: the file's {points} point and spot light{s} (colour x intensity, 1 cd as 1 unit of intensity)"));
     }
     // A white surface facing it at the bounds' centre has radiance 2 / pi: about a
     // mid-grey at exposure 1.
@@ -270,6 +271,7 @@ fn lights(
         position: F3(eye.to_array()),
         color: F3([1.0; 3]),
         intensity,
+        spot: None,
         keys: Vec::new(),
         present: None,
     });

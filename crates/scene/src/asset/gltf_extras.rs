@@ -33,8 +33,10 @@ pub(crate) struct FileLight {
     pub name: String,
     pub position: Vec3,
     pub color: [f32; 3],
-    /// In candela (KHR_lights_punctual's unit for point lights).
+    /// In candela (KHR_lights_punctual's unit for point and spot lights).
     pub intensity: f32,
+    /// A spot light's cone: its node's -z axis and KHR_lights_punctual's angles.
+    pub spot: Option<crate::format::SpotFile>,
 }
 
 /// The camera `node` holds, placed by `m`, if any.
@@ -64,8 +66,8 @@ pub(super) fn camera(node: &gltf::Node, m: Mat4) -> Option<FileCamera> {
     })
 }
 
-/// The light `node` holds, placed by `m`, added to `lights` if it is a point light; a
-/// spot or directional light is warned of, naming it, and left out. Returns whether the
+/// The light `node` holds, placed by `m`, added to `lights` if it is a point or spot
+/// light; a directional light is warned of, naming it, and left out. Returns whether the
 /// node holds a light.
 pub(super) fn light(
     node: &gltf::Node,
@@ -81,19 +83,32 @@ pub(super) fn light(
         l.name().unwrap_or(""),
         node.index()
     );
-    let kind = match l.kind() {
+    let spot = match l.kind() {
         Kind::Point => None,
-        Kind::Spot { .. } => Some("spot"),
-        Kind::Directional => Some("directional"),
+        Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            let axis = m.transform_vector3(Vec3::NEG_Z).as_dvec3();
+            Some(crate::format::SpotFile {
+                direction: crate::format::F3(axis.to_array()),
+                outer_angle: (outer_cone_angle as f64).to_degrees(),
+                inner_angle: Some((inner_cone_angle as f64).to_degrees()),
+            })
+        }
+        Kind::Directional => {
+            notes.add(
+                &format!(
+                    "directional light {} '{}'",
+                    l.index(),
+                    l.name().unwrap_or("")
+                ),
+                format!("node {}", node.index()),
+                "directional lights are not modelled yet: left out (point and spot lights are)",
+            );
+            return true;
+        }
     };
-    if let Some(kind) = kind {
-        notes.add(
-            &format!("{kind} light {} '{}'", l.index(), l.name().unwrap_or("")),
-            format!("node {}", node.index()),
-            &format!("{kind} lights are not modelled yet: left out (only point lights are)"),
-        );
-        return true;
-    }
     if l.range().is_some() {
         notes.add(
             "light range",
@@ -106,6 +121,7 @@ pub(super) fn light(
         position: m.transform_point3(Vec3::ZERO),
         color: l.color(),
         intensity: l.intensity(),
+        spot,
     });
     true
 }
