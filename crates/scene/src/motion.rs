@@ -80,28 +80,21 @@ pub fn build(
             object: object[i as usize],
         })
         .collect();
-    let uvs = leaves
-        .iter()
-        .filter_map(|&i| a.uvs.get(i as usize))
-        .copied()
-        .collect();
-    let normals = leaves
-        .iter()
-        .filter_map(|&i| a.normals.get(i as usize))
-        .copied()
-        .collect();
-    let colors = leaves
-        .iter()
-        .filter_map(|&i| a.colors.get(i as usize))
-        .copied()
-        .collect();
+    // An attribute list in leaf order, empty where the scene has none of it.
+    fn leaf_order<T: Copy>(leaves: &[u32], list: &[T]) -> Vec<T> {
+        leaves
+            .iter()
+            .filter_map(|&i| list.get(i as usize))
+            .copied()
+            .collect()
+    }
     Ok(FrameGeometry {
+        uvs: leaf_order(leaves, &a.uvs),
+        normals: leaf_order(leaves, &a.normals),
+        colors: leaf_order(leaves, &a.colors),
         bvh,
         primitives,
         objects,
-        uvs,
-        normals,
-        colors,
         poses,
         emitters,
         build_ms,
