@@ -188,6 +188,21 @@ fn the_default_mode_passes_at_every_frame_under_motion() {
     all_pass("scenes/creeping_camera.toml", &default_mode, 384);
 }
 
+/// Every frame of the moving textured box (camera, the glTF mesh and the coloured
+/// triangle moving; textures, vertex normals and colours, a spot light): the default mode
+/// and 1/Z with spatial reuse.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn moving_textures_pass_at_every_frame() {
+    let file = "scenes/moving_textured.toml";
+    let default_mode = Settings {
+        spatial_radius: 5.0,
+        ..Settings::default_mode()
+    };
+    all_pass(file, &default_mode, 384);
+    all_pass(file, &unbiased(), 384);
+}
+
 /// The checks can fail: the previous target evaluated at the current surface (invisible
 /// under a still camera, where the surfaces are bitwise equal), and reuse without
 /// light-id translation.

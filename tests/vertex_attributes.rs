@@ -359,3 +359,30 @@ fn gltf_color_0_and_obj_vertex_colours_arrive() {
     assert!(scene("scenes/cornell_box.toml").prim_colors.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// In every frame of a scene whose textured mesh moves, each triangle's vertex normals
+/// are its own, turned with it: BoxTextured's normals are its faces' normals, so each
+/// primitive's (in that frame's BVH order) must lie along its edges' cross product.
+#[test]
+fn moving_meshes_keep_each_triangles_attributes_with_it() {
+    let s = scene("scenes/moving_textured.toml");
+    for f in [0, 5, 11] {
+        let at = s.at(f);
+        assert_eq!(at.prim_normals.len(), at.prim_uvs.len());
+        let mut checked = 0;
+        for (p, n) in at.primitives.iter().zip(&at.prim_normals) {
+            if n.n0 == [0.0; 3] || p.kind != PRIM_TRIANGLE {
+                continue;
+            }
+            let face = DVec3::from(p.u.map(f64::from))
+                .cross(DVec3::from(p.v.map(f64::from)))
+                .normalize();
+            for c in [n.n0, n.n1, n.n2] {
+                let c = DVec3::from(c.map(f64::from));
+                assert!(c.dot(face).abs() > 0.999, "frame {f}: {c} against {face}");
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 12, "frame {f}: the box's 12 triangles");
+    }
+}
