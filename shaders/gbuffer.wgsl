@@ -105,7 +105,7 @@ fn albedo_at(p: Primitive, k: u32, coord: vec3<f32>, ab: vec2<f32>) -> vec3<f32>
     if m.texture != 0u {
         let t = prim_uvs_at(k);
         let uv = t.uv0 + (t.uv1 - t.uv0) * ab.x + (t.uv2 - t.uv0) * ab.y;
-        albedo = albedo * texture_colour(m.texture - 1u, uv);
+        albedo = albedo * texture_rgba(m.texture - 1u, uv).rgb;
     }
     if frame.vertex_colors != 0u && p.kind == PRIM_TRIANGLE {
         let c = prim_colors_at(k);
@@ -137,65 +137,4 @@ fn shading_normal(s: PrimNormals, ab: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
         m = n * MIN_SHADING_COS + tangent * sqrt(1.0 - MIN_SHADING_COS * MIN_SHADING_COS);
     }
     return m;
-}
-
-// A base-colour texture's linear colour at `uv` (glTF 2.0 section 3.8.4: sRGB texels,
-// filtered bilinearly as glTF's default sampler does; no mipmaps, so that a texture seen
-// from afar aliases). `uv` is wrapped first, so that texel indices stay small whatever it is.
-fn texture_colour(k: u32, uv: vec2<f32>) -> vec3<f32> {
-    let t = textures_at(k);
-    let ws = t.wrap & 3u;
-    let wt = (t.wrap >> 2u) & 3u;
-    let x = vec2<f32>(wrap_coord(uv.x, ws), wrap_coord(uv.y, wt))
-        * vec2<f32>(f32(t.width), f32(t.height)) - 0.5;
-    let x0 = floor(x);
-    let f = x - x0;
-    let i = vec2<i32>(x0);
-    let xs = vec2<u32>(wrap_index(i.x, t.width, ws), wrap_index(i.x + 1, t.width, ws));
-    let ys = vec2<u32>(wrap_index(i.y, t.height, wt), wrap_index(i.y + 1, t.height, wt));
-    let c00 = texel(t, xs.x, ys.x);
-    let c10 = texel(t, xs.y, ys.x);
-    let c01 = texel(t, xs.x, ys.y);
-    let c11 = texel(t, xs.y, ys.y);
-    let top = c00 + (c10 - c00) * f.x;
-    let bottom = c01 + (c11 - c01) * f.x;
-    return top + (bottom - top) * f.y;
-}
-
-// `c` brought into [0, 1] (repeat: [0, 1); mirror: [0, 2), its period).
-fn wrap_coord(c: f32, mode: u32) -> f32 {
-    if mode == WRAP_CLAMP {
-        return clamp(c, 0.0, 1.0);
-    }
-    if mode == WRAP_MIRROR {
-        return c - 2.0 * floor(c * 0.5);
-    }
-    return c - floor(c);
-}
-
-// Texel index `i` on an axis of `n` texels, wrapped as `mode` says.
-fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
-    let m = i32(n);
-    if mode == WRAP_CLAMP {
-        return u32(clamp(i, 0, m - 1));
-    }
-    if mode == WRAP_MIRROR {
-        let k = ((i % (2 * m)) + 2 * m) % (2 * m);
-        return u32(select(k, 2 * m - 1 - k, k >= m));
-    }
-    return u32(((i % m) + m) % m);
-}
-
-fn texel(t: TextureInfo, x: u32, y: u32) -> vec3<f32> {
-    let k = t.offset + y * t.width + x;
-    let c = unpack4x8unorm(texel_quads_at(k / 4u).texels[k % 4u]);
-    return vec3<f32>(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z));
-}
-
-// The sRGB transfer function undone (IEC 61966-2-1).
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        return c / 12.92;
-    }
-    return pow((c + 0.055) / 1.055, 2.4);
 }

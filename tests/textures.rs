@@ -5,27 +5,10 @@
 //! from the texel bytes, not by the renderer's code. GPU = CPU: tests/gpu_vs_cpu.rs.
 
 mod common;
+use common::textures::*;
 use common::*;
 use restir_frame::*;
 use restir_scene::*;
-use std::path::Path;
-
-/// 4 x 4 texels, all different, none grey.
-fn texels() -> Vec<[u8; 3]> {
-    (0..16u8)
-        .map(|k| {
-            let (x, y) = (k % 4, k / 4);
-            [20 + 60 * x, 30 + 50 * y, 240 - 25 * x - 30 * y]
-        })
-        .collect()
-}
-
-fn write_png(path: &Path) {
-    let t = texels();
-    image::RgbImage::from_fn(4, 4, |x, y| image::Rgb(t[(y * 4 + x) as usize]))
-        .save(path)
-        .unwrap();
-}
 
 /// The sRGB transfer function undone, in f64 (IEC 61966-2-1).
 fn linear(byte: u8) -> f64 {
@@ -38,34 +21,6 @@ fn linear(byte: u8) -> f64 {
 }
 
 const ALBEDO: [f64; 3] = [0.5, 1.0, 0.8];
-
-const HEAD: &str = "[film]\nwidth = 8\nheight = 8\nexposure = 1.0
-[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]\nview_width = 4.0
-[[lights]]\nposition = [0.0, 0.0, 5.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 1.0
-";
-
-const MATERIAL: &str = "[materials.t]\nalbedo = [0.5, 1.0, 0.8]\ntexture = \"tex.png\"\n";
-
-/// A 4 x 4 parallelogram filling the view, its origin at the top left, edge_u right
-/// and edge_v down: pixel (x, y) of an n x n image sees (u, v) = ((x, y) + 0.5) / n.
-const QUAD: &str = "[[quads]]\norigin = [-2.0, 2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]
-edge_v = [0.0, -4.0, 0.0]\nmaterial = \"t\"\n";
-
-/// The same square as two triangles whose corners carry the quad's parameters.
-const MESH: &str = "[[meshes]]
-positions = [[-2.0, 2.0, 0.0], [2.0, 2.0, 0.0], [-2.0, -2.0, 0.0], [2.0, -2.0, 0.0]]
-triangles = [[0, 1, 2], [1, 3, 2]]
-uvs = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]
-material = \"t\"\n";
-
-/// The scene of `body` in `dir` (with tex.png beside it), loaded.
-fn load(dir: &Path, body: &str) -> Result<Scene, SceneError> {
-    write_png(&dir.join("tex.png"));
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, format!("{HEAD}{body}")).unwrap();
-    load_scene(&path)
-}
 
 /// The CPU twin's G-buffer albedo of an n x n image of `scene`.
 fn albedos(scene: &Scene, n: u32) -> Vec<[f32; 3]> {
@@ -170,40 +125,6 @@ vt 0 1\nvt 1 1\nvt 0 0\nvt 1 0\nusemtl t\nf 1/1 2/2 3/3\nf 2/2 4/4 3/3\n";
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// sq.gltf in `dir`: the square's four corners, TEXCOORD_0 and six indices, its base
-/// colour (0.5, 1, 0.8) times tex.png.
-fn gltf_square(dir: &Path) {
-    let positions: [[f32; 3]; 4] = [
-        [-2.0, 2.0, 0.0],
-        [2.0, 2.0, 0.0],
-        [-2.0, -2.0, 0.0],
-        [2.0, -2.0, 0.0],
-    ];
-    let uvs: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
-    let indices: [u32; 6] = [0, 1, 2, 1, 3, 2];
-    let mut bin: Vec<u8> = positions
-        .iter()
-        .flatten()
-        .flat_map(|f| f.to_le_bytes())
-        .collect();
-    bin.extend(uvs.iter().flatten().flat_map(|f| f.to_le_bytes()));
-    bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
-    std::fs::write(dir.join("sq.bin"), &bin).unwrap();
-    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
-  "nodes": [{"mesh": 0}],
-  "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
-  "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 1.0, 0.8, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}],
-  "textures": [{"source": 0}], "images": [{"uri": "tex.png"}],
-  "buffers": [{"uri": "sq.bin", "byteLength": 104}],
-  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 32},
-    {"buffer": 0, "byteOffset": 80, "byteLength": 24}],
-  "accessors": [
-    {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2.0, -2.0, 0.0], "max": [2.0, 2.0, 0.0]},
-    {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
-    {"bufferView": 2, "componentType": 5125, "count": 6, "type": "SCALAR"}]}"#;
-    std::fs::write(dir.join("sq.gltf"), json).unwrap();
-}
-
 /// What a texture cannot be given with is refused, naming the field and the value.
 #[test]
 fn bad_textures_and_texture_coordinates_are_refused_by_name() {
@@ -228,7 +149,7 @@ fn bad_textures_and_texture_coordinates_are_refused_by_name() {
         (
             format!("{MATERIAL}{sphere}"),
             "spheres[0].material",
-            "textured spheres",
+            "alpha-masked spheres",
         ),
         (
             format!("{MATERIAL}{}", MESH.replace(", [1.0, 1.0]]", "]")),
@@ -258,5 +179,9 @@ fn a_scene_without_textures_holds_no_texture_coordinates() {
     assert!(s.textures.is_empty() && s.texel_quads.is_empty() && s.prim_uvs.is_empty());
     let s = scene("scenes/textured_box.toml");
     assert_eq!(s.prim_uvs.len(), s.primitives.len());
-    assert_eq!(s.textures.len(), 2, "the box's logo and the floor's");
+    assert_eq!(
+        s.textures.len(),
+        3,
+        "the box's logo, the floor's and the grille"
+    );
 }

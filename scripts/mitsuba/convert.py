@@ -282,6 +282,7 @@ def read_scene(path, frame=None):
             "checker": None if ch is None else (np.array(ch["albedo"], float), float(ch["size"])),
             "texture": None if tex is None else {"file": os.path.join(scene_dir, tex),
                                                  "wrap": ("repeat", "repeat")},
+            "alpha_cutoff": m.get("alpha_cutoff"), "alpha": float(m.get("alpha", 1.0)),
             "emission": emission,
         }
 
@@ -464,6 +465,55 @@ def _material_mesh(m, items):
             np.array(col, float) * m["albedo"] if coloured else None)
 
 
+def _wrap_index(i, n, mode):
+    """A texel index wrapped as restir_cpu::textures::wrap_index does."""
+    if mode == "clamp":
+        return np.clip(i, 0, n - 1)
+    if mode == "mirror":
+        k = np.mod(i, 2 * n)
+        return np.where(k >= n, 2 * n - 1 - k, k)
+    return np.mod(i, n)
+
+
+def _alpha(t, u, v):
+    """The texture's alpha, filtered bilinearly, at (u, v) in [0, 1]."""
+    from PIL import Image
+    a = np.asarray(Image.open(t["file"]).convert("RGBA"), float)[:, :, 3] / 255.0
+    h, w = a.shape
+    x, y = u * w - 0.5, v * h - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    xs = [_wrap_index(x0.astype(int) + k, w, t["wrap"][0]) for k in (0, 1)]
+    ys = [_wrap_index(y0.astype(int) + k, h, t["wrap"][1]) for k in (0, 1)]
+    top = a[ys[0], xs[0]] * (1 - fx) + a[ys[0], xs[1]] * fx
+    bottom = a[ys[1], xs[0]] * (1 - fx) + a[ys[1], xs[1]] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def _masked_quads(m, items, name, cells_per_texel=8):
+    """An alpha-masked material's quads as geometry: each one's parameter square cut into
+    cells of 1/8 texel, those whose centre's alpha times the material's reaches the
+    cutoff kept (Mitsuba's shadow rays do not see through a mask BSDF's holes; cut so,
+    both kinds of ray do), with their own texture coordinates."""
+    from PIL import Image
+    t = m["texture"]
+    if t is None or any(not quad for _, _, _, _, quad, *_ in items):
+        raise ConvertError(f"materials.{name}: alpha masks are converted on textured quads only")
+    w, h = Image.open(t["file"]).size
+    nu, nv = w * cells_per_texel, h * cells_per_texel
+    cu, cv = np.meshgrid((np.arange(nu) + 0.5) / nu, (np.arange(nv) + 0.5) / nv)
+    keep = np.argwhere(m["alpha"] * _alpha(t, cu, cv) >= m["alpha_cutoff"])
+    pos, uv = [], []
+    for _, o, u, v, _, _, _, _ in items:
+        for j, i in keep:
+            a0, a1, b0, b1 = i / nu, (i + 1) / nu, j / nv, (j + 1) / nv
+            corners = [(a0, b0), (a1, b0), (a1, b1), (a0, b0), (a1, b1), (a0, b1)]
+            pos += [o + a * u + b * v for a, b in corners]
+            uv += corners
+    n = len(pos)
+    return np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float), None, None
+
+
 def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None):
     """The scene as a Mitsuba 3 dict (to_world as 4x4 lists; see for_load_dict)."""
     sc = scene or read_scene(path, frame)
@@ -500,7 +550,10 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         by_mat.setdefault(t[0], []).append(t)
     for k, (name, items) in enumerate(sorted(by_mat.items())):
         m = sc["materials"][name]
-        pos, faces, uv, nrm, col = _material_mesh(m, items)
+        if m.get("alpha_cutoff") is not None:
+            pos, faces, uv, nrm, col = _masked_quads(m, items, name)
+        else:
+            pos, faces, uv, nrm, col = _material_mesh(m, items)
         safe = "".join(c if c.isalnum() else "_" for c in name)
         file = os.path.join(mesh_dir, f"{k:03d}_{safe}.ply")
         write_ply(file, pos, faces, uv, nrm, col)

@@ -95,8 +95,11 @@ def _material(doc, path, k):
         texture = {"file": os.path.join(os.path.dirname(os.path.abspath(path)), image["uri"]),
                    "wrap": (WRAPS[s.get("wrapS", 10497)], WRAPS[s.get("wrapT", 10497)]),
                    "set": pbr["baseColorTexture"].get("texCoord", 0)}
-    return {"albedo": np.clip(np.array(pbr.get("baseColorFactor", [1, 1, 1, 1])[:3], float), 0, 1),
-            "checker": None, "texture": texture, "emission": emission if emission.any() else None}
+    factor = pbr.get("baseColorFactor", [1, 1, 1, 1])
+    return {"albedo": np.clip(np.array(factor[:3], float), 0, 1),
+            "checker": None, "texture": texture, "emission": emission if emission.any() else None,
+            "alpha_cutoff": m.get("alphaCutoff", 0.5) if m.get("alphaMode") == "MASK" else None,
+            "alpha": float(factor[3])}
 
 
 def read(path):

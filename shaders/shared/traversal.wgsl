@@ -177,7 +177,8 @@ fn trace(tree: Tree, o: vec3<f32>, d: vec3<f32>, tmax_in: f32, any: bool) -> Hit
             prims_left.y &= ~(1u << k);
             let id = prims_left.x + k;
             let t = hit_primitive(primitives_at(tree.prim_base + id), o, d, 0.0);
-            if t < tmax {
+            // Alpha-masked materials' holes are not hit (pipelines specialise on it).
+            if t < tmax && (!ALPHA_MASK || surface_at(tree.prim_base + id, o, d)) {
                 tmax = t;
                 hit = Hit(t, id);
                 if any {

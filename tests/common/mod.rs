@@ -4,6 +4,7 @@
 pub mod broken_animation;
 pub mod gltf;
 pub mod hard;
+pub mod textures;
 pub mod twin_compare;
 
 use restir_frame::*;

@@ -10,6 +10,7 @@ pub mod lights;
 pub mod point_lights;
 pub mod reference;
 pub mod reuse;
+pub mod textures;
 pub mod traversal;
 
 // One module per pass, `<pass name>.rs`, in the pass table's order; build.rs refuses a

@@ -109,22 +109,38 @@ fn node_hits(n: &CwBvhNode, o: Vec3A, inv: Vec3A, tmax: f32, oct_inv4: u32) -> u
     mask
 }
 
+/// Where a tree's primitives start in the scene's list, and the scene when its
+/// alpha-masked materials' holes are to be tested (`textures::surface_at`).
+#[derive(Clone, Copy)]
+struct Masks<'a>(Option<(&'a Scene, usize)>);
+
+impl Masks<'_> {
+    /// Whether the hit on primitive `id` of the tree is a surface.
+    #[inline(always)]
+    fn surface(&self, id: u32, o: Vec3, d: Vec3) -> bool {
+        match self.0 {
+            None => true,
+            Some((scene, base)) => crate::textures::surface_at(scene, base + id as usize, o, d),
+        }
+    }
+}
+
 /// The nearest primitive (index into `prims`, t) with 0 < t < tmax, or with `any` the
 /// first found.
 fn trace(
     bvh: &CwBvh,
     prims: &[Primitive],
+    masks: Masks,
     o: Vec3,
     d: Vec3,
-    tmax: f32,
-    any: bool,
+    (tmax, any): (f32, bool),
 ) -> Option<(u32, f32)> {
     #[cfg(target_arch = "x86_64")]
     if crate::fast::on(crate::fast::Path::TraversalAvx2) {
         // SAFETY: the CPU has the features `trace_avx2` is compiled for.
-        return unsafe { trace_avx2(bvh, prims, o, d, tmax, any) };
+        return unsafe { trace_avx2(bvh, prims, masks, o, d, (tmax, any)) };
     }
-    trace_in::<false>(bvh, prims, o, d, tmax, any)
+    trace_in::<false>(bvh, prims, masks, o, d, (tmax, any))
 }
 
 /// `trace` compiled for AVX2 (the build targets baseline x86-64, SSE2), chosen at run time
@@ -137,12 +153,12 @@ fn trace(
 unsafe fn trace_avx2(
     bvh: &CwBvh,
     prims: &[Primitive],
+    masks: Masks,
     o: Vec3,
     d: Vec3,
-    tmax: f32,
-    any: bool,
+    (tmax, any): (f32, bool),
 ) -> Option<(u32, f32)> {
-    trace_in::<true>(bvh, prims, o, d, tmax, any)
+    trace_in::<true>(bvh, prims, masks, o, d, (tmax, any))
 }
 
 /// Starts loading the nodes and primitives the ray may meet next: the lines of `n`'s
@@ -196,10 +212,10 @@ fn prefetched(bvh: &CwBvh, prims: &[Primitive]) -> bool {
 fn trace_in<const WIDE: bool>(
     bvh: &CwBvh,
     prims: &[Primitive],
+    masks: Masks,
     o: Vec3,
     d: Vec3,
-    tmax: f32,
-    any: bool,
+    (tmax, any): (f32, bool),
 ) -> Option<(u32, f32)> {
     count_ray();
     let (oa, inv) = (Vec3A::from(o), ray_inverse(Vec3A::from(d)));
@@ -235,7 +251,8 @@ fn trace_in<const WIDE: bool>(
             group.y &= !(1u32 << bit);
             let id = group.x + bit;
             let t = hit_primitive(&prims[id as usize], o, d, 0.0);
-            if t < tmax {
+            // Alpha-masked materials' holes are not hit.
+            if t < tmax && masks.surface(id, o, d) {
                 tmax = t;
                 best = Some((id, t));
                 if any {
@@ -279,7 +296,8 @@ fn octant_inv4(d: Vec3) -> u32 {
 /// Closest hit: (primitive index, t).
 pub fn closest_hit(scene: &Scene, o: Vec3, d: Vec3) -> Option<(usize, f32)> {
     let bvh = scene.bvh.wide.as_ref()?;
-    trace(bvh, &scene.primitives, o, d, f32::INFINITY, false).map(|(i, t)| (i as usize, t))
+    let masks = Masks(scene.alpha_mask.then_some((scene, 0)));
+    trace(bvh, &scene.primitives, masks, o, d, (f32::INFINITY, false)).map(|(i, t)| (i as usize, t))
 }
 
 /// Any hit with 0 < t < tmax.
@@ -297,7 +315,8 @@ pub fn any_hit_in(scene: &Scene, previous: bool, o: Vec3, d: Vec3, tmax: f32) ->
     let Some(bvh) = bvh else {
         return false;
     };
-    trace(bvh, &scene.primitives[base..], o, d, tmax, true).is_some()
+    let masks = Masks(scene.alpha_mask.then_some((scene, base)));
+    trace(bvh, &scene.primitives[base..], masks, o, d, (tmax, true)).is_some()
 }
 
 /// Whether geometry blocks the segment from the surface (offset along its normal) to

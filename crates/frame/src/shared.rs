@@ -41,7 +41,9 @@ macro_rules! gpu_struct {
 use crate::consts::NO_LIGHT;
 
 mod textures;
+mod uniforms;
 pub use textures::*;
+pub use uniforms::*;
 
 gpu_struct! {
     /// A sphere (`p` = centre, `radius`), a parallelogram or a triangle (`p` = corner,
@@ -70,7 +72,10 @@ gpu_struct! {
         /// (`PrimUv`), multiplies `albedo` (`gbuffer`).
         pub texture: u32 => "u32",
         pub emission: [f32; 3] => "vec3<f32>",
-        pub pad1: u32 => "u32",
+        /// 0: opaque; else alpha-masked (glTF's alphaMode MASK): a hit is a surface where
+        /// the texture's alpha reaches this (the file's cutoff over the material's own
+        /// alpha; above 1 without a texture: never), a hole elsewhere, for every ray.
+        pub alpha_cutoff: f32 => "f32",
     }
 }
 
@@ -219,103 +224,6 @@ gpu_struct! {
         pub half_h: f32 => "f32",
         pub forward: [f32; 3] => "vec3<f32>",
         pub pad0: u32 => "u32",
-    }
-}
-
-gpu_struct! {
-    /// Everything that is constant for one frame (the resource table's `frame`).
-    pub struct FrameUniforms {
-        pub camera: Camera => "Camera",
-        pub prev_camera: Camera => "Camera",
-        pub width: u32 => "u32",
-        pub height: u32 => "u32",
-        pub frame: u32 => "u32",
-        pub seed: u32 => "u32",
-        pub candidates: u32 => "u32",
-        pub light_count: u32 => "u32",
-        pub node_count: u32 => "u32",
-        /// 1 for the visibility-aware unbiased combination, 0 for the biased 1/M one.
-        pub unbiased: u32 => "u32",
-        pub mis: u32 => "u32",
-        pub spatial_neighbors: u32 => "u32",
-        /// Neighbours of a pixel without temporal history (its reservoir's M at most the
-        /// candidate count): RTXDI's disocclusion boost; 0 or at most `spatial_neighbors`: off.
-        pub disocclusion_neighbors: u32 => "u32",
-        pub spatial_radius: f32 => "f32",
-        pub temporal_cap: f32 => "f32",
-        /// 1: reuse selects with the shadowed target p_hat_q * V_q (see `Settings`).
-        pub reuse_visibility: u32 => "u32",
-        /// 1 when shading must trace its shadow ray: only biased reuse with the
-        /// unshadowed target can hand it a sample its pixel does not see.
-        pub shade_ray: u32 => "u32",
-        /// A deliberately broken estimator ([`crate::Defect`]); the CPU twin only, to show
-        /// that the statistical checks can fail. The GPU refuses anything but 0.
-        pub defect: u32 => "u32",
-        /// `LIGHT_SAMPLER_UNIFORM`, `LIGHT_SAMPLER_POWER`, `LIGHT_SAMPLER_PRESAMPLED` or
-        /// `LIGHT_SAMPLER_TREE`.
-        pub light_sampler: u32 => "u32",
-        /// `rng::bucket_counts(light_count)`: floor(2^32 / N) and 2^32 mod N, so that the
-        /// uniform pmf of a light costs no integer division per candidate.
-        pub bucket_floor: f32 => "f32",
-        pub bucket_extra: u32 => "u32",
-        /// `rng::divisor_magic(light_count)`: a light is drawn as r mod N without an
-        /// integer division (`rng::remainder_by`).
-        pub light_magic: u32 => "u32",
-        pub light_shift: u32 => "u32",
-        /// How many entries of `moved` (the bounds of the objects that moved since the
-        /// previous frame) hold: a shadow ray that meets none of them, to a light that
-        /// stayed, sees in this frame what it saw in the previous one (the unchanged-surface shortcut).
-        pub moved_count: u32 => "u32",
-        /// Where the previous frame's BVH and primitives start in `nodes` and `primitives`
-        /// (0 for still geometry: they are the current ones), and its node count.
-        pub prev_node_offset: u32 => "u32",
-        pub prev_prim_offset: u32 => "u32",
-        pub prev_node_count: u32 => "u32",
-        /// 1: the temporal neighbour moves by a random -1..1 pixel in x and y (RTXDI's
-        /// permutation sampling), to decorrelate neighbouring pixels' histories.
-        pub temporal_permutation: u32 => "u32",
-        /// 1 when this frame's or the previous frame's light list holds an emissive
-        /// triangle or a spot light; 0: every light is a plain point light, whole in its
-        /// first [`Light::POINT_TEXELS`] texels (pipelines specialise on it).
-        pub triangle_lights: u32 => "u32",
-        /// 1: `initial_ris` computes every light's RIS weight at the pixel once and looks
-        /// each candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
-        /// than the candidates, lights not presampled; pipelines specialise on it).
-        pub point_targets: u32 => "u32",
-        /// 1: nothing moved since the previous frame (camera, lights, objects) and the
-        /// temporal neighbour is the reprojected pixel itself (no permutation): temporal
-        /// reuse then takes the previous reservoir only from an unchanged surface, which needs
-        /// no shadow ray (`Scene::frame_uniforms`; pipelines specialise on it).
-        pub still: u32 => "u32",
-        /// The light tree's tiles (`LIGHT_SAMPLER_TREE`, `tree_tiles`): one per square
-        /// block of `tile_block` pixels, `tile_blocks_x` blocks a row, `tile_entries`
-        /// entries each; 0 under the other samplers.
-        pub tile_block: u32 => "u32",
-        pub tile_blocks_x: u32 => "u32",
-        pub tile_entries: u32 => "u32",
-        /// The light count where it is at most [`FEW_LIGHTS_MAX`], else 0: `initial_ris`
-        /// then reads every light once a pixel, before its candidates (pipelines
-        /// specialise on it).
-        pub few_lights: u32 => "u32",
-        /// 1 where the scene's meshes bring vertex normals (`prim_normals`): `gbuffer`
-        /// then shades with them.
-        pub vertex_normals: u32 => "u32",
-        /// 1 where the scene's meshes bring vertex colours (`prim_colors`).
-        pub vertex_colors: u32 => "u32",
-        pub pad2: u32 => "u32",
-    }
-}
-
-gpu_struct! {
-    /// Per-dispatch parameters (the resource table's `pass_params`).
-    pub struct PassUniforms {
-        pub iteration: u32 => "u32",
-        /// Always 0: which of `frame_block`'s two copies the passes read (`load_frame`), a
-        /// value the shader compiler cannot see, so that lavapipe does not specialise a
-        /// pipeline on the frame's uniforms and rebuild it every frame.
-        pub frame_slot: u32 => "u32",
-        pub pad1: u32 => "u32",
-        pub pad2: u32 => "u32",
     }
 }
 

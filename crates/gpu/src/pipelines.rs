@@ -73,6 +73,7 @@ pub struct Mode {
     pub point_targets: bool,
     pub still: bool,
     pub few_lights: u32,
+    pub alpha_mask: bool,
 }
 
 impl Mode {
@@ -87,10 +88,11 @@ impl Mode {
             point_targets: u.point_targets != 0,
             still: u.still != 0,
             few_lights: u.few_lights,
+            alpha_mask: u.alpha_mask != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 9] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 10] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -102,6 +104,7 @@ impl Mode {
             ("POINT_TARGETS", "bool", b(self.point_targets)),
             ("STILL", "bool", b(self.still)),
             ("FEW_LIGHTS", "u32", self.few_lights as f64),
+            ("ALPHA_MASK", "bool", b(self.alpha_mask)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

@@ -324,6 +324,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         _ => (p.geometry.bvh.nodes.len(), p.geometry.primitives.len()),
     };
     let n = p.lights.len();
+    let alpha_mask = p.materials.iter().any(|m| m.alpha_cutoff > 0.0);
     Scene {
         path: path.to_path_buf(),
         film: p.film,
@@ -334,6 +335,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         prim_uvs: p.geometry.uvs,
         prim_normals: p.geometry.normals,
         prim_colors: p.geometry.colors,
+        alpha_mask,
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),

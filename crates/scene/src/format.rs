@@ -165,7 +165,7 @@ pub(crate) struct LightKeyFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a material table (albedo, optional checker, texture, emission, emission_strength)"
+    expecting = "a material table (albedo, optional checker, texture, alpha_cutoff, alpha, emission, emission_strength)"
 )]
 #[derive(Clone)]
 pub(crate) struct MaterialFile {
@@ -179,6 +179,11 @@ pub(crate) struct MaterialFile {
     /// OBJ material's `map_Kd`), decoded; `texture` then names it for messages.
     #[serde(skip)]
     pub image: Option<crate::texture::TextureImage>,
+    /// Alpha-masked (glTF's alphaMode MASK): where `alpha` times the texture's alpha is
+    /// below this, the surface is a hole, for camera and shadow rays alike.
+    pub alpha_cutoff: Option<f64>,
+    /// The material's own alpha (default 1), multiplying its texture's.
+    pub alpha: Option<f64>,
     /// RGB emitted radiance (times `emission_strength`): triangles and quads of this
     /// material are lights.
     pub emission: Option<F3>,

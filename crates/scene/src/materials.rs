@@ -2,12 +2,37 @@
 //! emission.
 
 use crate::error::{Ctx, SceneError};
-use crate::format::SceneFile;
+use crate::format::{MaterialFile, SceneFile};
 use crate::limits::MAX_COORD;
 use crate::textures::Textures;
 use glam::Vec3;
 use restir_frame::Material;
 use std::collections::BTreeMap;
+
+/// `Material::alpha_cutoff` of `m`: 0 (opaque) without `alpha_cutoff`; else the cutoff
+/// over the material's own alpha, the threshold on its texture's (2 where its alpha is 0:
+/// never a surface).
+fn alpha_cutoff(c: &Ctx, field: &str, m: &MaterialFile) -> Result<f32, SceneError> {
+    let alpha = m.alpha.unwrap_or(1.0);
+    if !(0.0..=1.0).contains(&alpha) {
+        return Err(c.err(format!("{field}.alpha"), alpha, "must lie in [0, 1]"));
+    }
+    let Some(cutoff) = m.alpha_cutoff else {
+        return Ok(0.0);
+    };
+    if !(cutoff > 0.0 && cutoff <= 1.0) {
+        return Err(c.err(
+            format!("{field}.alpha_cutoff"),
+            cutoff,
+            "must lie in (0, 1]",
+        ));
+    }
+    Ok(if alpha > 0.0 {
+        (cutoff / alpha).min(2.0) as f32
+    } else {
+        2.0
+    })
+}
 
 /// Every material of the file (in name order), each name's index, and their textures.
 pub(crate) fn materials(
@@ -28,6 +53,7 @@ pub(crate) fn materials(
             ));
         }
         let texture = textures.add(c, &field, m)?;
+        let alpha_cutoff = alpha_cutoff(c, &field, m)?;
         let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
         let (albedo2, checker_size) = match &m.checker {
             Some(ch) => (
@@ -83,7 +109,7 @@ pub(crate) fn materials(
             albedo2,
             texture,
             emission: emission.into(),
-            pad1: 0,
+            alpha_cutoff,
         });
     }
     Ok((materials, material_ids, textures))

@@ -38,6 +38,8 @@ pub struct Scene {
     pub prim_normals: Vec<PrimNormals>,
     /// Each primitive's vertex colours, likewise (none where no mesh brings them).
     pub prim_colors: Vec<PrimColors>,
+    /// Whether a material is alpha-masked (`Material::alpha_cutoff`): rays test the holes.
+    pub alpha_mask: bool,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
@@ -143,7 +145,8 @@ impl Scene {
             };
             s.primitives = [&cur.primitives[..], &prev.primitives[..]].concat();
             s.prim_objects = [&cur.objects[..], &prev.objects[..]].concat();
-            s.prim_uvs = cur.uvs.clone();
+            // Rays test alpha in either tree: both trees' coordinates, as `primitives`.
+            s.prim_uvs = [&cur.uvs[..], &prev.uvs[..]].concat();
             s.prim_normals = cur.normals.clone();
             s.prim_colors = cur.colors.clone();
             s.prev_tree = Some(PrevTree {
@@ -226,6 +229,7 @@ impl Scene {
         }
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.vertex_colors = !self.prim_colors.is_empty() as u32;
+        u.alpha_mask = self.alpha_mask as u32;
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,

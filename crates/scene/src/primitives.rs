@@ -63,11 +63,11 @@ fn spheres(f: &SceneFile, m: &Materials, prims: &mut Vec<Primitive>) -> Result<(
                 "emissive spheres are not supported (emitters are triangles and quads)",
             ));
         }
-        if m.list[material as usize].texture != 0 {
+        if m.list[material as usize].texture != 0 || m.list[material as usize].alpha_cutoff != 0.0 {
             return Err(c.err(
                 format!("{field}.material"),
                 &s.material,
-                "textured spheres are not supported (textures go on triangles and quads)",
+                "textured and alpha-masked spheres are not supported (textures and masks go on triangles and quads)",
             ));
         }
         prims.push(Primitive {

@@ -30,9 +30,10 @@ fn avx2_traversal_is_the_baseline_one() {
                 10.0 * f(8 * i + 6)
             };
             let any = i % 3 == 0;
-            let base = trace_in::<false>(bvh, &scene.primitives, o, d, tmax, any);
+            let base = trace_in::<false>(bvh, &scene.primitives, Masks(None), o, d, (tmax, any));
             // SAFETY: asserted above.
-            let avx2 = unsafe { trace_avx2(bvh, &scene.primitives, o, d, tmax, any) };
+            let avx2 =
+                unsafe { trace_avx2(bvh, &scene.primitives, Masks(None), o, d, (tmax, any)) };
             let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
             assert_eq!(bits(base), bits(avx2), "{file} ray {i}: {o} {d} {tmax}");
             traced += 1;
@@ -116,7 +117,14 @@ fn traversal_takes_obvhs_steps() {
                 (Vec3::new(f(6 * i + 3), f(6 * i + 4), f(6 * i + 5)) - 0.5).normalize_or(Vec3::Z);
             let closest = obvhs_loop(bvh, &scene.primitives, o, d, false);
             for any in [true, false] {
-                let ours = trace(bvh, &scene.primitives, o, d, f32::INFINITY, any);
+                let ours = trace(
+                    bvh,
+                    &scene.primitives,
+                    Masks(None),
+                    o,
+                    d,
+                    (f32::INFINITY, any),
+                );
                 let bits = |h: Option<(u32, f32)>| h.map(|(p, t)| (p, t.to_bits()));
                 let theirs = obvhs_loop(bvh, &scene.primitives, o, d, any);
                 assert_eq!(bits(ours), bits(theirs), "scene {k} ray {i} any {any}");

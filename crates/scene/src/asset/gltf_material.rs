@@ -167,6 +167,9 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
         checker: None,
         texture: None,
         image,
+        alpha_cutoff: (m.alpha_mode() == gltf::material::AlphaMode::Mask)
+            .then(|| m.alpha_cutoff().unwrap_or(0.5) as f64),
+        alpha: Some(b[3] as f64),
         emission: emissive.then(|| f3(e)),
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
     }
@@ -196,12 +199,11 @@ fn left_out(m: &gltf::Material, at: &str, notes: &mut Notes) {
             "ignored: the renderer traces its own shadows",
         );
     }
-    let mode = m.alpha_mode();
-    if mode != gltf::material::AlphaMode::Opaque {
+    if m.alpha_mode() == gltf::material::AlphaMode::Blend {
         notes.add_material(
-            &format!("alphaMode {mode:?}"),
+            "alphaMode Blend",
             at,
-            "ignored: every surface is opaque",
+            "ignored: the surface is opaque (alphaMode MASK is read)",
         );
     }
 }

@@ -119,6 +119,8 @@ impl Mtl<'_> {
             checker: None,
             texture: None,
             image,
+            alpha_cutoff: None,
+            alpha: None,
             emission: emissive.then(|| f3(ke)),
             emission_strength: None,
         }

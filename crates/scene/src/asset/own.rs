@@ -14,6 +14,8 @@ pub(super) fn default_material() -> MaterialFile {
         checker: None,
         texture: None,
         image: None,
+        alpha_cutoff: None,
+        alpha: None,
         emission: None,
         emission_strength: None,
     }
