@@ -306,6 +306,15 @@ pub fn storage_buffers_per_stage() -> u32 {
         .count() as u32
 }
 
+/// Textures (the texel tables) one compute stage binds (the adapter must offer as many;
+/// WebGPU's default is 16).
+pub fn sampled_textures_per_stage() -> u32 {
+    RESOURCES
+        .iter()
+        .filter(|r| r.access == Access::Texels)
+        .count() as u32
+}
+
 /// Every buffer and texture of the frame (groups 1 and 2, one per binding, the G-buffer
 /// pair twice; per-iteration uniforms counted once) with its size in bytes: what
 /// `report.json` lists as memory.

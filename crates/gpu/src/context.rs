@@ -59,6 +59,14 @@ impl GpuContext {
                 limits.max_storage_buffers_per_shader_stage
             );
         }
+        let textures = restir_frame::resources::sampled_textures_per_stage();
+        if limits.max_sampled_textures_per_shader_stage < textures {
+            bail!(
+                "adapter {} offers {} sampled textures per shader stage; the passes need {textures}",
+                info.name,
+                limits.max_sampled_textures_per_shader_stage
+            );
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("restir"),
             required_features: if timestamps {

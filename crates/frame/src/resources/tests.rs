@@ -106,3 +106,12 @@ fn texel_readers_assemble_each_field_from_its_words() {
     // 4 texels a light, 4096 a row; an empty list still gets a row.
     assert_eq!((rows(0), rows(1024), rows(1025)), (1, 1, 2));
 }
+
+/// WebGPU's default limit of 16 sampled textures a stage (what a portable adapter offers
+/// at least; `GpuContext::new` checks the adapter's): more texel tables than that would
+/// need another layout.
+#[test]
+fn the_texel_tables_fit_webgpus_default_limit() {
+    assert_eq!(sampled_textures_per_stage(), 12);
+    assert!(sampled_textures_per_stage() <= 16);
+}
