@@ -135,6 +135,10 @@ fn alpha_cutoffs_arrive_from_gltf_and_bad_ones_are_refused() {
     );
     for (extra, field) in [
         ("alpha_cutoff = 1.5\n", "materials.t.alpha_cutoff"),
+        (
+            "alpha_cutoff = 0.5\nemission = [1.0, 1.0, 1.0]\n",
+            "materials.t.alpha_cutoff",
+        ),
         ("alpha_cutoff = 0.5\nalpha = -1.0\n", "materials.t.alpha"),
     ] {
         let body = format!("{}{extra}{QUAD}", MATERIAL);

@@ -150,14 +150,18 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         s.notes[0],
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"
     );
-    // Each feature once: the texture, the metallic default (1); the normals, colours and
-    // alpha mode (MASK) are read.
+    // Each feature once: the texture, the metallic default (1), the mask (on an emitter,
+    // whose light is sampled over its whole area); the normals and colours are read.
     let warnings: Vec<&String> = s
         .notes
         .iter()
         .filter(|n| n.starts_with("warning: t.gltf: "))
         .collect();
-    for w in ["emissiveTexture", "metallic-roughness"] {
+    for w in [
+        "emissiveTexture",
+        "metallic-roughness",
+        "alphaMode Mask on an emitter",
+    ] {
         assert_eq!(
             warnings.iter().filter(|n| n.contains(w)).count(),
             1,
@@ -168,12 +172,8 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         .iter()
         .any(|n| n.contains("mean colour times emissiveFactor")));
     assert!(
-        !warnings.iter().any(|n| n.contains("alphaMode")),
-        "{warnings:?}"
-    );
-    assert!(
-        s.materials[0].alpha_cutoff > 0.0 && s.alpha_mask,
-        "alphaMode MASK is read"
+        s.materials[0].alpha_cutoff == 0.0 && !s.alpha_mask,
+        "an opaque emitter"
     );
     assert!(
         !warnings.iter().any(|n| n.contains("NORMAL")),

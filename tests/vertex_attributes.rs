@@ -368,7 +368,11 @@ fn moving_meshes_keep_each_triangles_attributes_with_it() {
     let s = scene("scenes/moving_textured.toml");
     for f in [0, 5, 11] {
         let at = s.at(f);
-        assert_eq!(at.prim_normals.len(), at.prim_uvs.len());
+        // Texture coordinates for both trees (rays test alpha in either), normals for
+        // the current one (the G-buffer's).
+        assert_eq!(at.prim_uvs.len(), at.primitives.len());
+        let current = at.prev_tree.as_ref().map(|t| t.prim_offset as usize);
+        assert_eq!(Some(at.prim_normals.len()), current);
         let mut checked = 0;
         for (p, n) in at.primitives.iter().zip(&at.prim_normals) {
             if n.n0 == [0.0; 3] || p.kind != PRIM_TRIANGLE {

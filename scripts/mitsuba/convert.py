@@ -145,7 +145,7 @@ def _obj(path, field):
     triangles, each triangle's corners' `vn` normals (zeros where a corner names none)
     and the vertices' colours (`v x y z r g b`; None if no vertex has one); positions are
     the file's `v` lines (unreferenced ones are harmless)."""
-    verts, tris, normals, corners, colours = [], [], [], [], []
+    verts, tris, normals, corners, colours, texcoords, corner_uvs = [], [], [], [], [], [], []
     try:
         text = open(path, "rb").read().decode("utf-8", "replace")
     except OSError as e:
@@ -159,12 +159,17 @@ def _obj(path, field):
             colours.append([float(x) for x in w[4:7]] if len(w) >= 7 else [1.0] * 3)
         elif w[0] == "vn":
             normals.append([float(x) for x in w[1:4]])
+        elif w[0] == "vt":
+            # An OBJ's v runs up from the image's bottom row, as restir flips it.
+            texcoords.append([float(w[1]), 1.0 - float(w[2]) if len(w) > 2 else 1.0])
         elif w[0] == "f":
-            idx, nrm = [], []
+            idx, nrm, tuv = [], [], []
             for t in w[1:]:
                 parts = t.split("/")
                 i = int(parts[0])
                 idx.append(i - 1 if i > 0 else len(verts) + i)
+                q = int(parts[1]) if len(parts) > 1 and parts[1] else 0
+                tuv.append(texcoords[q - 1 if q > 0 else len(texcoords) + q] if q else [0.0, 0.0])
                 j = int(parts[2]) if len(parts) > 2 and parts[2] else 0
                 nrm.append(normals[j - 1 if j > 0 else len(normals) + j] if j else [0.0] * 3)
             if len(idx) < 3:
@@ -172,12 +177,14 @@ def _obj(path, field):
             for k in range(1, len(idx) - 1):
                 tris.append([idx[0], idx[k], idx[k + 1]])
                 corners.append([nrm[0], nrm[k], nrm[k + 1]])
+                corner_uvs.append([tuv[0], tuv[k], tuv[k + 1]])
         elif w[0] in ("l", "p"):
             raise ConvertError(f"{field}.file: {path}: line {n}: `{w[0]}` is not rendered by restir")
     coloured = any(len(line.split()) >= 7 and line.split()[0] == "v" for line in text.splitlines())
     return (np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3),
             np.array(corners, float).reshape(-1, 3, 3) if normals else None,
-            np.clip(np.array(colours, float), 0, 1) if coloured else None)
+            np.clip(np.array(colours, float), 0, 1) if coloured else None,
+            np.array(corner_uvs, float).reshape(-1, 3, 2) if texcoords else None)
 
 
 def _placed(m, field, scene_dir, materials):
@@ -211,8 +218,9 @@ def _placed(m, field, scene_dir, materials):
     elif ext == ".obj":
         if "material" not in m:
             raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
-        pos, tri, nrm, col = _obj(os.path.join(scene_dir, file), field)
-        uvs, names = None, [m["material"]] * len(tri)
+        # Texture coordinates per triangle corner (3-D), not per vertex.
+        pos, tri, nrm, col, uvs = _obj(os.path.join(scene_dir, file), field)
+        names = [m["material"]] * len(tri)
     else:
         raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
     s = float(m.get("scale", 1.0))
@@ -315,7 +323,7 @@ def read_scene(path, frame=None):
         r, t = _pose(m, centre, fr)
         pos = pos @ r.T + t
         for k, ((a, b, c), name) in enumerate(zip(tri, names)):
-            uv = None if uvs is None else uvs[[a, b, c]]
+            uv = None if uvs is None else (uvs[k] if uvs.ndim == 3 else uvs[[a, b, c]])
             tris.append((name, pos[a], pos[b] - pos[a], pos[c] - pos[a], False, uv,
                          _corner_normals(None if nrm is None else nrm[k] @ r.T),
                          None if col is None else col[[a, b, c]]))

@@ -135,8 +135,7 @@ def read(path):
                 nv = _accessor(doc, buffers, p["attributes"]["NORMAL"]).astype(float) @ np.linalg.inv(m[:3, :3])
             cv = np.ones((n, 3))
             if "COLOR_0" in p["attributes"]:
-                k = p["attributes"]["COLOR_0"]
-                raw = _accessor(doc, buffers, k)
+                raw = _accessor(doc, buffers, p["attributes"]["COLOR_0"])
                 scale = {np.dtype("<u1"): 255.0, np.dtype("<u2"): 65535.0}.get(raw.dtype, 1.0)
                 cv, coloured = np.clip(raw[:, :3].astype(float) / scale, 0, 1), True
             idx = _accessor(doc, buffers, p["indices"]).reshape(-1) if "indices" in p else np.arange(n)

@@ -81,7 +81,9 @@ gpu_struct! {
 
 gpu_struct! {
     /// A light of the scene's one list: a point light (`area` 0; `emission` is RGB
-    /// radiant intensity in W/sr, colour * intensity * scale) or an emissive triangle
+    /// radiant intensity in W/sr, colour * intensity * scale; a spot light's axis in
+    /// `edge1` and its falloff's scale and offset in `edge2`, zeros otherwise) or an
+    /// emissive triangle
     /// (corner `position`, edges `edge1`, `edge2`, `area`; `emission` is RGB radiance in
     /// W / (m^2 sr), emitted on the side `edge1 x edge2` faces only).
     pub struct Light {

@@ -128,7 +128,11 @@ fn mesh_normals(
     mesh: &MeshFile,
     out: &mut Vec<PrimNormals>,
 ) -> Result<(), SceneError> {
-    let check = |at: &str, n: F3| Ok(c.vec3(at, n, 1e30)?.normalize_or_zero());
+    // Normalised in f64: an f32 length of a normal past 1e19 overflows.
+    let check = |at: &str, n: F3| {
+        c.vec3(at, n, 1e30)?;
+        Ok(glam::DVec3::from(n.0).normalize_or_zero().as_vec3())
+    };
     let Some(unit) = per_vertex(c, field, ("normals", "normal"), &mesh.normals, mesh, check)?
     else {
         out.resize(out.len() + mesh.triangles.len(), PrimNormals::default());

@@ -20,11 +20,22 @@ fn alpha_cutoff(c: &Ctx, field: &str, m: &MaterialFile) -> Result<f32, SceneErro
     let Some(cutoff) = m.alpha_cutoff else {
         return Ok(0.0);
     };
-    if !(cutoff > 0.0 && cutoff <= 1.0) {
+    if !(0.0..=1.0).contains(&cutoff) {
         return Err(c.err(
             format!("{field}.alpha_cutoff"),
             cutoff,
-            "must lie in (0, 1]",
+            "must lie in [0, 1]",
+        ));
+    }
+    if cutoff == 0.0 {
+        // glTF's cutoff 0: every alpha reaches it.
+        return Ok(0.0);
+    }
+    if m.emission.is_some() {
+        return Err(c.err(
+            format!("{field}.alpha_cutoff"),
+            cutoff,
+            "an emissive material cannot be alpha-masked (lights are sampled over their whole area)",
         ));
     }
     Ok(if alpha > 0.0 {

@@ -111,7 +111,12 @@ impl Scene {
             objects: self.objects.len() as u64,
             textures: self.textures.len() as u64,
             texel_quads: self.texel_quads.len() as u64,
-            prim_uvs: self.prim_uvs.len() as u64,
+            // With moving objects both trees' (`Scene::at`), as many as the primitives.
+            prim_uvs: if self.prim_uvs.is_empty() {
+                0
+            } else {
+                self.max_prims as u64
+            },
             prim_normals: self.prim_normals.len() as u64,
             prim_colors: self.prim_colors.len() as u64,
         }

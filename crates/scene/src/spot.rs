@@ -20,8 +20,10 @@ pub(crate) fn spot_fields(
     let Some(s) = spot else {
         return Ok(([0.0; 3], [0.0; 3]));
     };
-    let axis = c.vec3(&format!("{field}.spot.direction"), s.direction, 1e30)?;
-    if !(axis.length_squared() > 0.0) {
+    c.vec3(&format!("{field}.spot.direction"), s.direction, 1e30)?;
+    // Normalised in f64: an f32 length of a direction past 1e19 overflows.
+    let axis = glam::DVec3::from(s.direction.0).normalize_or_zero();
+    if axis == glam::DVec3::ZERO {
         return Err(c.err(
             format!("{field}.spot.direction"),
             s.direction,
@@ -48,7 +50,7 @@ pub(crate) fn spot_fields(
     let scale = 1.0 / (ci - co).max(MIN_COS_SPAN);
     let offset = -co * scale;
     Ok((
-        axis.normalize().to_array(),
+        axis.as_vec3().to_array(),
         [scale as f32, offset as f32, 0.0],
     ))
 }

@@ -162,13 +162,20 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
     left_out(m, &at, notes);
     let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
     let emissive = e.iter().any(|&x| x != 0.0);
+    let masked = m.alpha_mode() == gltf::material::AlphaMode::Mask;
+    if masked && emissive {
+        notes.add_material(
+            "alphaMode Mask on an emitter",
+            &at,
+            "ignored: the emitter is opaque (lights are sampled over their whole area)",
+        );
+    }
     MaterialFile {
         albedo: f3(base.map(|x| x.clamp(0.0, 1.0))),
         checker: None,
         texture: None,
         image,
-        alpha_cutoff: (m.alpha_mode() == gltf::material::AlphaMode::Mask)
-            .then(|| m.alpha_cutoff().unwrap_or(0.5) as f64),
+        alpha_cutoff: (masked && !emissive).then(|| m.alpha_cutoff().unwrap_or(0.5) as f64),
         alpha: Some(b[3] as f64),
         emission: emissive.then(|| f3(e)),
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
@@ -189,7 +196,7 @@ fn left_out(m: &gltf::Material, at: &str, notes: &mut Notes) {
         notes.add_material(
             "normalTexture",
             at,
-            "ignored: surfaces are shaded with their triangles' own normals",
+            "ignored: surfaces are shaded with their vertex normals (or their triangles' own)",
         );
     }
     if m.occlusion_texture().is_some() {
