@@ -390,3 +390,52 @@ fn moving_meshes_keep_each_triangles_attributes_with_it() {
         assert_eq!(checked, 12, "frame {f}: the box's 12 triangles");
     }
 }
+
+/// A moving textured mesh of 1,250 triangles renders on the GPU: its texture coordinates
+/// for both trees (2,500 entries) take two rows of their texel table, whose every frame's
+/// upload must fit the table as created.
+#[test]
+fn a_large_moving_textured_mesh_renders_on_the_gpu() {
+    let dir = tmp("large-moving-textured");
+    common::textures::write_png(&dir.join("tex.png"));
+    let n = 25;
+    let mut positions = Vec::new();
+    let mut uvs = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+            positions.push(format!("[{:?}, {:?}, 0.0]", 4.0 * u - 2.0, 2.0 - 4.0 * v));
+            uvs.push(format!("[{u:?}, {v:?}]"));
+        }
+    }
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let k = j * (n + 1) + i;
+            triangles.push(format!("[{k}, {}, {}]", k + 1, k + n + 1));
+            triangles.push(format!("[{}, {}, {}]", k + 1, k + n + 2, k + n + 1));
+        }
+    }
+    let text = format!(
+        "{}[materials.t]\nalbedo = [0.5, 0.5, 0.5]\ntexture = \"tex.png\"\n[animation]\nframes = 3\n[[meshes]]\npositions = [{}]\ntriangles = [{}]\nuvs = [{}]\nmaterial = \"t\"\nkeys = [{{ frame = 0, translation = [0.0, 0.0, 0.0] }}, {{ frame = 2, translation = [0.5, 0.0, 0.0] }}]\n",
+        HEAD,
+        positions.join(", "),
+        triangles.join(", "),
+        uvs.join(", ")
+    );
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let scene = dir.join("s.toml");
+    let out = dir.join("out");
+    let o = restir(&[
+        "--scene",
+        scene.to_str().unwrap(),
+        "--frames",
+        "3",
+        "--size",
+        "32x32",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
