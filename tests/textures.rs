@@ -185,3 +185,36 @@ fn a_scene_without_textures_holds_no_texture_coordinates() {
         "the box's logo, the floor's and the grille"
     );
 }
+
+/// A glTF texture's KHR_texture_transform (offset and scale here; the rotation's sign is
+/// the one the Khronos sample TextureTransformTest shows right, asset/gltf_prim.rs) moves
+/// its coordinates: the square with offset (0.25, 0) and scale (0.5, 1) is textured as a
+/// mesh whose coordinates are (0.5 u + 0.25, v), and no warning is left of it.
+#[test]
+fn a_gltf_texture_transform_moves_the_texture_coordinates() {
+    let dir = tmp("texture-transform");
+    gltf_square(&dir);
+    let json = std::fs::read_to_string(dir.join("sq.gltf")).unwrap().replace(
+        r#""baseColorTexture": {"index": 0}"#,
+        r#""baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.25, 0.0], "scale": [0.5, 1.0]}}}"#,
+    );
+    let json = json.replace(
+        r#"{"asset": {"version": "2.0"},"#,
+        r#"{"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_transform"],"#,
+    );
+    std::fs::write(dir.join("sq.gltf"), json).unwrap();
+    let s = load(&dir, "[[meshes]]\nfile = \"sq.gltf\"\n").unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        !s.notes.iter().any(|n| n.contains("KHR_texture_transform")),
+        "{:?}",
+        s.notes
+    );
+    let moved = MESH.replace(
+        "uvs = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]",
+        "uvs = [[0.25, 0.0], [0.75, 0.0], [0.25, 1.0], [0.75, 1.0]]",
+    );
+    let want = load(&dir, &format!("{MATERIAL}{moved}")).unwrap_or_else(|e| panic!("{e}"));
+    let want: Vec<[f64; 3]> = albedos(&want, 8).iter().map(|a| a.map(f64::from)).collect();
+    assert_close("transformed", &albedos(&s, 8), &want);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

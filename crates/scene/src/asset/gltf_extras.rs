@@ -128,7 +128,11 @@ pub(super) fn light(
 
 /// Extensions whose content is read (KHR_lights_punctual's spot and directional lights
 /// are warned of one by one).
-const READ_EXTENSIONS: [&str; 2] = ["KHR_materials_emissive_strength", "KHR_lights_punctual"];
+const READ_EXTENSIONS: [&str; 3] = [
+    "KHR_materials_emissive_strength",
+    "KHR_lights_punctual",
+    "KHR_texture_transform",
+];
 
 /// Warns of the document's animations, skins and the extensions it uses but are not read.
 pub(super) fn document_notes(doc: &gltf::Document, notes: &mut Notes) {

@@ -163,7 +163,8 @@ where
 }
 
 /// The texture coordinates the primitive's base-colour texture reads (its `texCoord`
-/// set), one per position; None without such a texture, and warned of without the set.
+/// set), one per position, moved by its KHR_texture_transform if it has one; None
+/// without such a texture, and warned of without the set.
 fn texture_coordinates<'a, 's, F>(
     prim: &gltf::Primitive,
     reader: &gltf::mesh::Reader<'a, 's, F>,
@@ -178,7 +179,11 @@ where
     let Some(t) = material.pbr_metallic_roughness().base_color_texture() else {
         return Ok(None);
     };
-    let set = t.tex_coord();
+    let transform = t.texture_transform();
+    let set = transform
+        .as_ref()
+        .and_then(|x| x.tex_coord())
+        .unwrap_or(t.tex_coord());
     let Some(uvs) = reader.read_tex_coords(set) else {
         notes.add(
             "baseColorTexture without TEXCOORD",
@@ -187,7 +192,13 @@ where
         );
         return Ok(None);
     };
-    let uvs: Vec<[f32; 2]> = uvs.into_f32().collect();
+    let uvs: Vec<[f32; 2]> = match transform {
+        Some(x) => {
+            let m = uv_transform(x.offset(), x.rotation(), x.scale());
+            uvs.into_f32().map(|uv| m(uv)).collect()
+        }
+        None => uvs.into_f32().collect(),
+    };
     if uvs.len() != n {
         return Err(format!(
             "{at}: TEXCOORD_{set} has {} entries for {n} positions",
@@ -197,9 +208,37 @@ where
     Ok(Some(uvs))
 }
 
+/// KHR_texture_transform's matrix, translation * rotation * scale, on (u, v, 1):
+/// u' = cos sx u + sin sy v + ox, v' = -sin sx u + cos sy v + oy. The rotation's sign is
+/// the one the Khronos sample TextureTransformTest (assimp-testmodels) shows right: its
+/// arrow points at the green marker, where the other sign points at the red one.
+pub(crate) fn uv_transform(
+    offset: [f32; 2],
+    rotation: f32,
+    scale: [f32; 2],
+) -> impl Fn([f32; 2]) -> [f32; 2] {
+    let (s, c) = rotation.sin_cos();
+    move |[u, v]| {
+        let (su, sv) = (scale[0] * u, scale[1] * v);
+        [c * su + s * sv + offset[0], -s * su + c * sv + offset[1]]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// By hand: offset (0.5, 0), a quarter turn, scale (2, 1) take (1, 0) through (2, 0)
+    /// and (0, -2) to (0.5, -2), and (0, 1) through (0, 1) and (1, 0) to (1.5, 0).
+    #[test]
+    fn texture_transforms_follow_the_extensions_matrix() {
+        let m = uv_transform([0.5, 0.0], std::f32::consts::FRAC_PI_2, [2.0, 1.0]);
+        let near =
+            |a: [f32; 2], b: [f32; 2]| (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6;
+        assert!(near(m([1.0, 0.0]), [0.5, -2.0]), "{:?}", m([1.0, 0.0]));
+        assert!(near(m([0.0, 1.0]), [1.5, 0.0]), "{:?}", m([0.0, 1.0]));
+        assert!(near(m([0.0, 0.0]), [0.5, 0.0]));
+    }
 
     #[test]
     fn strips_and_fans_become_triangles_facing_one_way() {
