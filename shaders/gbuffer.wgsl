@@ -103,9 +103,7 @@ fn albedo_at(p: Primitive, k: u32, coord: vec3<f32>, ab: vec2<f32>) -> vec3<f32>
         }
     }
     if m.texture != 0u {
-        let t = prim_uvs_at(k);
-        let uv = t.uv0 + (t.uv1 - t.uv0) * ab.x + (t.uv2 - t.uv0) * ab.y;
-        albedo = albedo * texture_rgba(m.texture - 1u, uv).rgb;
+        albedo = albedo * texture_rgba(m.texture - 1u, prim_uv(k, ab)).rgb;
     }
     if frame.vertex_colors != 0u && p.kind == PRIM_TRIANGLE {
         let c = prim_colors_at(k);

@@ -78,7 +78,11 @@ fn surface_at(k: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
         return m.alpha_cutoff <= 1.0;
     }
     let q = hit_quad(p.p, p.u, p.v, o, d, 0.0, p.kind == PRIM_TRIANGLE);
+    return texture_rgba(m.texture - 1u, prim_uv(k, q.yz)).w >= m.alpha_cutoff;
+}
+
+// Primitive `k`'s texture coordinates at (a, b) = `ab` along its edges.
+fn prim_uv(k: u32, ab: vec2<f32>) -> vec2<f32> {
     let t = prim_uvs_at(k);
-    let uv = t.uv0 + (t.uv1 - t.uv0) * q.y + (t.uv2 - t.uv0) * q.z;
-    return texture_rgba(m.texture - 1u, uv).w >= m.alpha_cutoff;
+    return t.uv0 + (t.uv1 - t.uv0) * ab.x + (t.uv2 - t.uv0) * ab.y;
 }

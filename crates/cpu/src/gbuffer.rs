@@ -3,7 +3,7 @@
 
 use crate::geometry::*;
 use crate::pixel;
-use crate::textures::texture_rgba;
+use crate::textures::{prim_uv, texture_rgba};
 use crate::traversal::closest_hit;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -66,10 +66,7 @@ fn albedo_at(scene: &Scene, u: &FrameUniforms, id: usize, coord: Vec3, ab: Vec2)
     let m = &scene.materials[p.material as usize];
     let mut albedo = Vec3::from(checker_albedo(m, coord));
     if m.texture != 0 {
-        let t = &scene.prim_uvs[id];
-        let (uv0, uv1, uv2) = (Vec2::from(t.uv0), Vec2::from(t.uv1), Vec2::from(t.uv2));
-        let uv = uv0 + (uv1 - uv0) * ab.x + (uv2 - uv0) * ab.y;
-        albedo *= texture_rgba(scene, m.texture - 1, uv).truncate();
+        albedo *= texture_rgba(scene, m.texture - 1, prim_uv(scene, id, ab)).truncate();
     }
     if u.vertex_colors != 0 && p.kind == PRIM_TRIANGLE {
         let c = &scene.prim_colors[id];

@@ -95,10 +95,16 @@ pub fn surface_at(scene: &Scene, k: usize, o: Vec3, d: Vec3) -> bool {
         0.0,
         p.kind == PRIM_TRIANGLE,
     );
+    let uv = prim_uv(scene, k, Vec2::new(a, b));
+    texture_rgba(scene, m.texture - 1, uv).w >= m.alpha_cutoff
+}
+
+/// Primitive `k`'s texture coordinates at (a, b) = `ab` along its edges (`prim_uv` in
+/// textures.wgsl).
+pub fn prim_uv(scene: &Scene, k: usize, ab: Vec2) -> Vec2 {
     let t = &scene.prim_uvs[k];
     let (uv0, uv1, uv2) = (Vec2::from(t.uv0), Vec2::from(t.uv1), Vec2::from(t.uv2));
-    let uv = uv0 + (uv1 - uv0) * a + (uv2 - uv0) * b;
-    texture_rgba(scene, m.texture - 1, uv).w >= m.alpha_cutoff
+    uv0 + (uv1 - uv0) * ab.x + (uv2 - uv0) * ab.y
 }
 
 #[cfg(test)]
