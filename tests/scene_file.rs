@@ -191,9 +191,10 @@ fn many_lights_scene_is_the_generator_output() {
     assert_eq!(small.lights[5].position, s.lights[5].position);
 }
 
-/// The lights' texel reader relies on this (`Light::POINT_TEXELS`): a point light of a list
-/// is whole in its first two texels, the rest zero; and a frame's `triangle_lights` says
-/// whether either of its lists holds a triangle, so that a pipeline for a frame without
+/// The lights' texel reader relies on this (`Light::POINT_TEXELS`): a plain point light of
+/// a list is whole in its first two texels, the rest zero (a spot light's axis and falloff
+/// are in the rest); and a frame's `triangle_lights` says whether either of its lists
+/// holds a triangle or a spot light, so that a pipeline for a frame without
 /// one can skip the last two texels of every light.
 #[test]
 fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
@@ -210,7 +211,12 @@ fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
             let mut any = false;
             for l in s.lights.iter().chain(&s.prev_lights) {
                 let words: &[u32] = bytemuck::cast_slice(std::slice::from_ref(l));
-                if l.area.to_bits() == 0 {
+                if l.area.to_bits() == 0 && l.edge1 != [0.0; 3] {
+                    // A spot: a unit axis, a falloff that reaches 1 within its cone.
+                    let axis = glam::Vec3::from(l.edge1).length();
+                    assert!((axis - 1.0).abs() < 1e-6 && l.edge2[0] > 0.0, "{l:?}");
+                    any = true;
+                } else if l.area.to_bits() == 0 {
                     let past = &words[4 * Light::POINT_TEXELS..];
                     assert!(
                         past.iter().all(|&w| w == 0),
