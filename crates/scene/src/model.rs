@@ -29,14 +29,16 @@ pub struct Scene {
     pub camera: CameraSpec,
     pub materials: Vec<Material>,
     /// The base-colour textures materials name (`Material::texture`), their texels four
-    /// to a quad, and each primitive's texture coordinates in `primitives` order (the
-    /// current tree's only; none in a scene without textures).
+    /// to a quad, and each primitive's texture coordinates in `primitives` order (with
+    /// moving objects both trees', since rays test alpha in either; none in a scene
+    /// without textures).
     pub textures: Vec<TextureInfo>,
     pub texel_quads: Vec<TexelQuad>,
     pub prim_uvs: Vec<PrimUv>,
-    /// Each primitive's vertex normals, likewise (none where no mesh brings them).
+    /// Each primitive's vertex normals, likewise but for the current tree only (the
+    /// G-buffer's; none where no mesh brings them).
     pub prim_normals: Vec<PrimNormals>,
-    /// Each primitive's vertex colours, likewise (none where no mesh brings them).
+    /// Each primitive's vertex colours, as the normals are.
     pub prim_colors: Vec<PrimColors>,
     /// Whether a material is alpha-masked (`Material::alpha_cutoff`): rays test the holes.
     pub alpha_mask: bool,
