@@ -87,7 +87,17 @@ fn gbuffer_pixel(id: vec3<u32>) {
     g.hit = h.prim + 1u;
     g.albedo = albedo_at(p, h.prim, coord, ab);
     g.object = prim_objects[h.prim].object;
+    g.view = -ray.d;
+    g.gloss = gloss_of(materials[p.material]);
     gbuffer_out[i] = g;
+}
+
+// The G-buffer's `gloss` of material m: 0 for a Lambertian one.
+fn gloss_of(m: Material) -> u32 {
+    if !GLOSSY || m.roughness == 0.0 {
+        return 0u;
+    }
+    return pack_gloss(m.roughness, m.metallic);
 }
 
 // The albedo of primitive `p` (index `k`) at the hit: its material's, or its checker's at

@@ -240,7 +240,7 @@ fn receiver(x: [f32; 3], n: [f32; 3]) -> GBufferEntry {
         // Set to the floor by `estimate_at` (not an emitter: it adds no radiance of its own).
         hit: 0,
         albedo: [ALBEDO as f32; 3],
-        object: 0,
+        ..Default::default()
     }
 }
 

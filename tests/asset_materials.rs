@@ -150,18 +150,15 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
         s.notes[0],
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"
     );
-    // Each feature once: the texture, the metallic default (1), the mask (on an emitter,
-    // whose light is sampled over its whole area); the normals and colours are read.
+    // Each feature once: the texture, the mask (on an emitter, whose light is sampled
+    // over its whole area); the normals, colours and metallic-roughness factors (glTF's
+    // defaults, 1 and 1) are read.
     let warnings: Vec<&String> = s
         .notes
         .iter()
         .filter(|n| n.starts_with("warning: t.gltf: "))
         .collect();
-    for w in [
-        "emissiveTexture",
-        "metallic-roughness",
-        "alphaMode Mask on an emitter",
-    ] {
+    for w in ["emissiveTexture", "alphaMode Mask on an emitter"] {
         assert_eq!(
             warnings.iter().filter(|n| n.contains(w)).count(),
             1,
@@ -174,6 +171,12 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
     assert!(
         s.materials[0].alpha_cutoff == 0.0 && !s.alpha_mask,
         "an opaque emitter"
+    );
+    let m = s.materials[0];
+    assert_eq!((m.roughness, m.metallic, s.glossy), (1.0, 1.0, true));
+    assert!(
+        !warnings.iter().any(|n| n.contains("metallic")),
+        "{warnings:?}"
     );
     assert!(
         !warnings.iter().any(|n| n.contains("NORMAL")),

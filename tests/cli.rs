@@ -274,7 +274,7 @@ fn cpu_run_writes_png_exr_and_report_with_reference_error() {
     assert!(frames[2]["rel_mse"].as_f64().unwrap() > 0.0);
     assert_eq!(report["settings"]["unbiased"], true);
     assert_eq!(report["memory"]["reservoir_bytes"], 20);
-    assert_eq!(report["memory"]["gbuffer_entry_bytes"], 48);
+    assert_eq!(report["memory"]["gbuffer_entry_bytes"], 64);
 }
 
 /// A run on `backend` reports a time above 0 for every pass of the table.

@@ -88,6 +88,7 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         ("scenes/moving_emitter.toml", 5),
         ("scenes/moving_cornell.toml", 6),
         ("scenes/moving_textured.toml", 6),
+        ("scenes/moving_glossy.toml", 6),
     ] {
         for mis in [Mis::OneOverZ, Mis::Pairwise] {
             per_pass_at(
@@ -298,6 +299,16 @@ fn per_pass_with_textures_matches_cpu_twin() {
         "{wraps:?}"
     );
     per_pass(file, scaled_settings(W, true));
+}
+
+/// Glossy materials (glTF's metallic-roughness BRDF): the G-buffer's view and gloss, and
+/// the view-dependent target in every pass, biased and unbiased.
+#[test]
+fn per_pass_with_glossy_materials_matches_cpu_twin() {
+    let file = "scenes/glossy.toml";
+    assert!(scene(file).glossy);
+    per_pass(file, scaled_settings(W, true));
+    per_pass(file, scaled_settings(W, false));
 }
 
 /// Vertex normals: the glTF engine's (121,496 triangles), interpolated in `gbuffer`.

@@ -147,6 +147,14 @@ fn unbiased_modes_pass_on_the_textured_box() {
     all_pass("scenes/textured_box.toml", (64, 48));
 }
 
+/// Glossy spheres and floor (glTF's metallic-roughness BRDF, roughness down to its least)
+/// under point, spot and area lights.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn unbiased_modes_pass_on_glossy_surfaces() {
+    all_pass("scenes/glossy.toml", (64, 36));
+}
+
 /// Emissive triangles, against the Monte Carlo reference and its standard errors.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]

@@ -121,6 +121,8 @@ def load_mitsuba(variant):
     except Exception as e:  # noqa: BLE001 (drjit raises plain exceptions)
         die(f"Mitsuba variant {variant!r} unavailable ({e}). llvm_ad_rgb needs LLVM >= 16: "
             f"apt-get install libllvm19 and DRJIT_LIBLLVM_PATH={DEFAULT_LLVM}; or --variant scalar_rgb")
+    import gltf_bsdf
+    gltf_bsdf.register(mi, dr)
     return mi, dr
 
 

@@ -291,7 +291,7 @@ def read_scene(path, frame=None):
             "texture": None if tex is None else {"file": os.path.join(scene_dir, tex),
                                                  "wrap": ("repeat", "repeat")},
             "alpha_cutoff": m.get("alpha_cutoff"), "alpha": float(m.get("alpha", 1.0)),
-            "emission": emission,
+            "emission": emission, "gloss": gltf.gloss(m.get("roughness"), m.get("metallic"), 1.0, 0.0),
         }
 
     spheres = []
@@ -398,14 +398,20 @@ def _rgb(v):
 
 
 def _bsdf(m, texture=None):
-    """`texture`: the material's bitmap (`_texture`), which already holds its albedo."""
+    """`texture`: the material's bitmap (`_texture`), which already holds its albedo.
+    Glossy materials: glTF's BRDF (`gltf_pbr`, gltf_bsdf.py)."""
     if texture is not None:
         refl = texture
     elif m["checker"] is None:
         refl = _rgb(m["albedo"])
     else:
         refl = {"type": "checkerboard", "color0": _rgb(m["albedo"]), "color1": _rgb(m["checker"][0])}
-    return {"type": "twosided", "material": {"type": "diffuse", "reflectance": refl}}
+    if m.get("gloss") is not None:
+        r, metal = m["gloss"]
+        inner = {"type": "gltf_pbr", "base_color": refl, "roughness": float(r), "metallic": float(metal)}
+    else:
+        inner = {"type": "diffuse", "reflectance": refl}
+    return {"type": "twosided", "material": inner}
 
 
 def write_pfm(path, img):
@@ -634,7 +640,7 @@ def to_xml(d):
         elif isinstance(v, dict):
             tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
                    "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
-                   "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf",
+                   "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf", "gltf_pbr": "bsdf",
                    "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter", "spot": "emitter",
                    "sphere": "shape", "ply": "shape"}[v["type"]]
             out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')

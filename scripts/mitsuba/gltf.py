@@ -77,6 +77,18 @@ def _local(node):
     return m
 
 
+MIN_ROUGHNESS = 0.05  # restir_frame::MIN_ROUGHNESS
+
+
+def gloss(roughness, metallic, default_roughness, default_metallic):
+    """A material's (roughness, metallic) as restir takes them (roughness raised to
+    MIN_ROUGHNESS), or None (Lambertian) where neither is given."""
+    if roughness is None and metallic is None:
+        return None
+    r = default_roughness if roughness is None else float(roughness)
+    return max(r, MIN_ROUGHNESS), default_metallic if metallic is None else float(metallic)
+
+
 def _material(doc, path, k):
     """Material k (None: glTF's default, white) as convert.py's material dict."""
     m = doc["materials"][k] if k is not None else {}
@@ -99,7 +111,9 @@ def _material(doc, path, k):
     return {"albedo": np.clip(np.array(factor[:3], float), 0, 1),
             "checker": None, "texture": texture, "emission": emission if emission.any() else None,
             "alpha_cutoff": m.get("alphaCutoff", 0.5) if m.get("alphaMode") == "MASK" else None,
-            "alpha": float(factor[3])}
+            "alpha": float(factor[3]),
+            # Every glTF material is glossy (restir's glTF default material is Lambertian).
+            "gloss": None if k is None else gloss(pbr.get("roughnessFactor", 1.0), pbr.get("metallicFactor", 1.0), 1.0, 1.0)}
 
 
 def read(path):

@@ -97,9 +97,9 @@ fn ray_eps(g: GBufferEntry, y: vec3<f32>) -> f32 {
     return max(hit_eps(g), RAY_EPS * max_abs(y));
 }
 
-// f_q(y) without visibility for sample uv of light l: (albedo / pi) I cos / d^2 for a
-// point light, (albedo / pi) Le cos cos_l / d^2 for a point on an emissive triangle (area
-// measure; zero behind it: one-sided).
+// f_q(y) without visibility for sample uv of light l: f_r I cos / d^2 for a point light,
+// f_r Le cos cos_l / d^2 for a point on an emissive triangle (area measure; zero behind
+// it: one-sided), f_r the surface's `brdf`.
 fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
     let y = light_point(l, uv);
     let to = y - g.position;
@@ -129,7 +129,48 @@ fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
     // Within the ray's offset of a light the falloff is held at 1 / eps^2
     // (docs/numerics.md): it bounds every weight.
     let eps = ray_eps(g, y);
-    return g.albedo * INV_PI * e * (cos_theta / max(d2, eps * eps));
+    return brdf(g, to / d, cos_theta) * e * (cos_theta / max(d2, eps * eps));
+}
+
+// The BRDF at surface g toward unit wi (cos_i = n . wi > 0), to its `view`: albedo / pi,
+// or glTF 2.0's metallic-roughness BRDF (its Appendix B: GGX distribution, height-
+// correlated Smith visibility, Schlick Fresnel; the dielectric's diffuse weighted by
+// 1 - its Fresnel) for a glossy hit (`gloss` != 0).
+fn brdf(g: GBufferEntry, wi: vec3<f32>, cos_i: f32) -> vec3<f32> {
+    if !GLOSSY || g.gloss == 0u {
+        return g.albedo * INV_PI;
+    }
+    let rm = unpack_gloss(g.gloss);
+    let a2 = rm.x * rm.x * rm.x * rm.x;
+    let cos_o = max(dot(g.normal, g.view), 0.0);
+    var h = wi + g.view;
+    let hl = length(h);
+    h = select(g.normal, h / hl, hl > 0.0);
+    // The distribution's cos_h^2 (a2 - 1) + 1 as a2 cos_h^2 + sin_h^2, sin_h from a cross
+    // product: near the highlight's centre of a smooth surface 1 - cos_h^2 cancels, and
+    // rounding in cos_h alone moved the twins' W apart by 1e-4 (docs/numerics.md).
+    let cos_h = max(dot(g.normal, h), 0.0);
+    let c = cross(g.normal, h);
+    let q = a2 * cos_h * cos_h + dot(c, c);
+    let dist = a2 / (PI * q * q);
+    let vis = 1.0 / ((cos_i + sqrt(a2 + (1.0 - a2) * cos_i * cos_i))
+        * (cos_o + sqrt(a2 + (1.0 - a2) * cos_o * cos_o)));
+    let s = 1.0 - max(dot(g.view, h), 0.0);
+    let s5 = s * s * s * s * s;
+    let f0 = vec3<f32>(DIELECTRIC_F0 * (1.0 - rm.y)) + g.albedo * rm.y;
+    let fresnel = f0 + (1.0 - f0) * s5;
+    let diffuse = (1.0 - rm.y) * (1.0 - (DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * s5)) * INV_PI;
+    return g.albedo * diffuse + fresnel * (dist * vis);
+}
+
+// (roughness, metallic) of a G-buffer's `gloss`: 16 bits each, roughness low.
+fn unpack_gloss(gloss: u32) -> vec2<f32> {
+    return vec2<f32>(f32(gloss & 0xffffu), f32(gloss >> 16u)) * (1.0 / 65535.0);
+}
+
+// A G-buffer's `gloss` of a glossy material's roughness and metallic (each in [0, 1]).
+fn pack_gloss(roughness: f32, metallic: f32) -> u32 {
+    return u32(roughness * 65535.0 + 0.5) | (u32(metallic * 65535.0 + 0.5) << 16u);
 }
 
 fn target_fn(g: GBufferEntry, y: Sample) -> f32 {

@@ -156,9 +156,9 @@ fn render_images(a: &RenderArgs, animated: bool) -> u64 {
         b += a.frames as u64 * if a.reference { 6 } else { 3 };
         if a.reference {
             // The artefacts' tracker (`src/artefacts.rs`): this and the previous frame's
-            // G-buffer (48) and f64 error and reference luminance (16), the disoccluded
+            // G-buffer (64) and f64 error and reference luminance (16), the disoccluded
             // mask, the autocorrelation's and the lag events' per-pixel vectors.
-            b += 2 * (48 + 16) + 32;
+            b += 2 * (64 + 16) + 32;
         }
     }
     if a.accumulate {

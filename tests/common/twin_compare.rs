@@ -40,11 +40,12 @@ pub fn compare_gbuffers(gpu: &[GBufferEntry], cpu: &[GBufferEntry]) {
     let mut differ = 0;
     let mut worst = 0.0f32;
     for (g, c) in gpu.iter().zip(cpu) {
-        if g.hit != c.hit {
+        if g.hit != c.hit || g.gloss != c.gloss {
             differ += 1;
             continue;
         }
         for k in 0..3 {
+            worst = worst.max((g.view[k] - c.view[k]).abs());
             worst = worst.max((g.position[k] - c.position[k]).abs() / (1.0 + c.position[k].abs()));
             worst = worst.max((g.normal[k] - c.normal[k]).abs());
             worst = worst.max((g.albedo[k] - c.albedo[k]).abs());
@@ -53,7 +54,7 @@ pub fn compare_gbuffers(gpu: &[GBufferEntry], cpu: &[GBufferEntry]) {
     }
     assert!(
         differ as f64 <= 1e-3 * n as f64,
-        "gbuffer: hit differs in {differ} of {n} pixels"
+        "gbuffer: hit or gloss differs in {differ} of {n} pixels"
     );
     assert!(worst <= 1e-4, "gbuffer: attributes differ by {worst}");
 }

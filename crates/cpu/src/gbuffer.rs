@@ -56,7 +56,18 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         hit: id as u32 + 1,
         albedo: albedo_at(scene, u, id, coord, ab).into(),
         object: scene.prim_objects[id].object,
+        view: (-d).into(),
+        gloss: gloss_of(&scene.materials[p.material as usize]),
     }
+}
+
+/// The G-buffer's `gloss` of material m: 0 for a Lambertian one (`gloss_of` in
+/// gbuffer.wgsl).
+fn gloss_of(m: &Material) -> u32 {
+    if m.roughness == 0.0 {
+        return 0;
+    }
+    pack_gloss(m.roughness, m.metallic)
 }
 
 /// The albedo of primitive `id` at the hit: its material's or its checker's at `coord`,

@@ -127,9 +127,9 @@ pub fn ray_eps(g: &GBufferEntry, y: Vec3) -> f32 {
     hit_eps(g).max(RAY_EPS * max_abs(y))
 }
 
-/// f_q(y) without visibility, RGB, for sample `uv` of light l: (albedo / pi) * I * cos / d^2
-/// for a point light, (albedo / pi) * Le * cos * cos_l / d^2 for a point on an emissive
-/// triangle (area measure; zero behind it: one-sided). Within the ray's offset
+/// f_q(y) without visibility, RGB, for sample `uv` of light l: f_r * I * cos / d^2 for a
+/// point light, f_r * Le * cos * cos_l / d^2 for a point on an emissive triangle (area
+/// measure; zero behind it: one-sided), f_r the surface's `brdf`. Within the ray's offset
 /// (`ray_eps`) of a light the falloff is held at 1 / eps^2 (docs/numerics.md), which
 /// bounds every weight.
 pub fn unshadowed(g: &GBufferEntry, l: &Light, uv: u32) -> Vec3 {
@@ -162,7 +162,47 @@ pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3) -> Vec3 {
         e *= ramp * ramp;
     }
     let eps = ray_eps(g, y);
-    v3(g.albedo) * INV_PI * e * (cos / d2.max(eps * eps))
+    brdf(g, to / d, cos) * e * (cos / d2.max(eps * eps))
+}
+
+/// The BRDF at surface g toward unit wi (cos_i = n . wi > 0), to its `view`: albedo / pi,
+/// or glTF 2.0's metallic-roughness BRDF for a glossy hit (`brdf` in geometry.wgsl).
+pub fn brdf(g: &GBufferEntry, wi: Vec3, cos_i: f32) -> Vec3 {
+    if g.gloss == 0 {
+        return v3(g.albedo) * INV_PI;
+    }
+    let (n, view) = (v3(g.normal), v3(g.view));
+    let (roughness, metallic) = unpack_gloss(g.gloss);
+    let a2 = roughness * roughness * roughness * roughness;
+    let cos_o = n.dot(view).max(0.0);
+    let mut h = wi + view;
+    let hl = h.length();
+    h = if hl > 0.0 { h / hl } else { n };
+    // cos_h^2 (a2 - 1) + 1 without its cancellation (`brdf` in geometry.wgsl).
+    let cos_h = n.dot(h).max(0.0);
+    let c = n.cross(h);
+    let q = a2 * cos_h * cos_h + c.dot(c);
+    let dist = a2 / (std::f32::consts::PI * q * q);
+    let vis = 1.0
+        / ((cos_i + (a2 + (1.0 - a2) * cos_i * cos_i).sqrt())
+            * (cos_o + (a2 + (1.0 - a2) * cos_o * cos_o).sqrt()));
+    let s = 1.0 - view.dot(h).max(0.0);
+    let s5 = s * s * s * s * s;
+    let f0 = Vec3::splat(DIELECTRIC_F0 * (1.0 - metallic)) + v3(g.albedo) * metallic;
+    let fresnel = f0 + (1.0 - f0) * s5;
+    let diffuse = (1.0 - metallic) * (1.0 - (DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * s5)) * INV_PI;
+    v3(g.albedo) * diffuse + fresnel * (dist * vis)
+}
+
+/// (roughness, metallic) of a G-buffer's `gloss` (`unpack_gloss` in geometry.wgsl).
+pub fn unpack_gloss(gloss: u32) -> (f32, f32) {
+    let k = 1.0 / 65535.0;
+    ((gloss & 0xffff) as f32 * k, (gloss >> 16) as f32 * k)
+}
+
+/// A G-buffer's `gloss` of a glossy material's roughness and metallic (`pack_gloss`).
+pub fn pack_gloss(roughness: f32, metallic: f32) -> u32 {
+    (roughness * 65535.0 + 0.5) as u32 | (((metallic * 65535.0 + 0.5) as u32) << 16)
 }
 
 /// The target function p_hat_q(y): the luminance of the unshadowed integrand.

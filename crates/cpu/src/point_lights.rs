@@ -19,12 +19,13 @@ pub struct PointLights {
 }
 
 impl PointLights {
-    /// Where every light is a plain point (no spot), there are at most 16, and the CPU has
-    /// AVX2.
+    /// Where every light is a plain point (no spot), there are at most 16, every material
+    /// is Lambertian, and the CPU has AVX2.
     pub fn new(scene: &Scene) -> Option<PointLights> {
         #[cfg(target_arch = "x86_64")]
         if crate::fast::on(crate::fast::Path::PointLights)
             && scene.lights.len() <= 16
+            && !scene.glossy
             && scene
                 .lights
                 .iter()

@@ -120,6 +120,12 @@ shared_consts! {
     /// its triangle's own: one bent further is brought back to it, so that a shadow ray's
     /// offset along it still leaves the surface by at least this share (docs/numerics.md).
     MIN_SHADING_COS: f32 => "f32" = 0.1;
+    /// The least roughness of a glossy material: GGX's distribution at roughness r peaks
+    /// at 1 / (pi r^4), a delta at 0; clamped here it stays finite (at most 5.1e4) and
+    /// a highlight spans pixels (docs/numerics.md).
+    MIN_ROUGHNESS: f32 => "f32" = 0.05;
+    /// glTF's Fresnel reflectance at normal incidence of a dielectric (IOR 1.5).
+    DIELECTRIC_F0: f32 => "f32" = 0.04;
     /// Rec. 709 luminance: the target function's scalar.
     LUMINANCE: [f32; 3] => "vec3<f32>" = [0.2126, 0.7152, 0.0722];
 }

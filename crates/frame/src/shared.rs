@@ -76,6 +76,13 @@ gpu_struct! {
         /// the texture's alpha reaches this (the file's cutoff over the material's own
         /// alpha; above 1 without a texture: never), a hole elsewhere, for every ray.
         pub alpha_cutoff: f32 => "f32",
+        /// 0: Lambertian (`albedo / pi`); else glTF's metallic-roughness BRDF (`brdf`),
+        /// its roughness, clamped at load to at least `MIN_ROUGHNESS`, with `albedo` as
+        /// base colour.
+        pub roughness: f32 => "f32",
+        pub metallic: f32 => "f32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
     }
 }
 
@@ -230,7 +237,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// One pixel's primary hit. 48 bytes.
+    /// One pixel's primary hit. 64 bytes.
     pub struct GBufferEntry {
         pub position: [f32; 3] => "vec3<f32>",
         /// View depth along the camera's forward axis.
@@ -244,6 +251,12 @@ gpu_struct! {
         /// The file object (sphere, quad or mesh) hit: temporal reuse rejects a
         /// previous pixel on another object.
         pub object: u32 => "u32",
+        /// The unit direction back along the camera ray: the BRDF's outgoing direction,
+        /// kept so that the previous frame's target sees the previous camera.
+        pub view: [f32; 3] => "vec3<f32>",
+        /// 0: Lambertian; else the material's roughness and metallic at the hit, each as
+        /// 16 bits (`pack_gloss`), roughness low (never 0: `MIN_ROUGHNESS`).
+        pub gloss: u32 => "u32",
     }
 }
 
@@ -262,6 +275,14 @@ gpu_struct! {
         /// Biased shading traces its shadow ray only where it is 0.
         pub visible: u32 => "u32",
     }
+}
+
+impl GBufferEntry {
+    /// A Lambertian hit's `view` and `gloss`, the last texel, are read by no pass: a
+    /// pipeline for a frame without glossy materials (`FrameUniforms::glossy` = 0) fetches
+    /// only the texels before them (the fourth cost its readers 6% of the seed scene's
+    /// frame).
+    pub const LAMBERTIAN_TEXELS: usize = 3;
 }
 
 impl Reservoir {

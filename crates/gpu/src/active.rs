@@ -66,7 +66,7 @@ mod tests {
     /// `gbuffer`'s maxima (`list_active`) give `header`, whose dispatch covers every entry
     /// within the per-dimension limit, for lists from empty to 4K's 8.3M entries (130,000
     /// workgroups, two rows). Lavapipe never takes a second row: its 128 MiB storage
-    /// bindings hold G-buffers of at most 2.8M pixels, 43,700 workgroups.
+    /// bindings hold G-buffers of at most 2.1M pixels, 32,768 workgroups.
     #[test]
     fn the_dispatch_covers_the_list_in_rows() {
         for n in [0u32, 1, 63, 64, 65, 64 * 65535, 64 * 65535 + 1, 3840 * 2160] {

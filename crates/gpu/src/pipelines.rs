@@ -74,6 +74,7 @@ pub struct Mode {
     pub still: bool,
     pub few_lights: u32,
     pub alpha_mask: bool,
+    pub glossy: bool,
 }
 
 impl Mode {
@@ -89,10 +90,11 @@ impl Mode {
             still: u.still != 0,
             few_lights: u.few_lights,
             alpha_mask: u.alpha_mask != 0,
+            glossy: u.glossy != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 10] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 11] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -105,6 +107,7 @@ impl Mode {
             ("STILL", "bool", b(self.still)),
             ("FEW_LIGHTS", "u32", self.few_lights as f64),
             ("ALPHA_MASK", "bool", b(self.alpha_mask)),
+            ("GLOSSY", "bool", b(self.glossy)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

@@ -119,9 +119,22 @@ pub(crate) fn falloff_floor(lights: &[Light], cam: &crate::CameraSpec) -> f64 {
     lights.iter().map(floor).fold(f64::INFINITY, f64::min)
 }
 
+/// The largest f_r cos over the materials, in units of a white Lambertian's 1 / pi: 1, or
+/// for a glossy material of roughness r (alpha = r^2) 1 + 1 / r^6, since its diffuse is at
+/// most 1 / pi, F at most 1, D at most 1 / (pi r^4) and V cos_i at most 1 / r^2 (its
+/// square roots stay at least alpha). 6.4e7 at the least roughness.
+pub(crate) fn reflect_max(materials: &[restir_frame::Material]) -> f64 {
+    materials
+        .iter()
+        .filter(|m| m.roughness > 0.0)
+        .map(|m| 1.0 + (m.roughness as f64).powi(-6))
+        .fold(1.0, f64::max)
+}
+
 /// Refuses lights so bright that a sum of candidate weights could overflow f32. Nearer
 /// than `floor` (`falloff_floor`, over every frame) the falloff is held, so a target is
-/// at most L / (pi floor^2) for a point light of luminance L (albedo <= 1), and a weight
+/// at most `reflect` L / (pi floor^2) for a point light of luminance L (albedo <= 1,
+/// `reflect_max`), and a weight
 /// target / pdf at most N L_max / (pi floor^2) (uniform pmf 1/N; the power pmf gives no
 /// more). A triangle's pdf is pmf / A and its target at most Le / (pi floor^2), so it
 /// counts with L = Le A. MAX_CANDIDATES weights must stay below f32::MAX / 16
@@ -132,13 +145,15 @@ pub(crate) fn weights_stay_finite(
     bright: &[(String, f64, f64)],
     count: usize,
     floor: f64,
+    reflect: f64,
 ) -> Result<(), SceneError> {
     let Some((field, value, brightest)) = bright.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
         return Ok(());
     };
     // A light at the camera's depth at the origin: its falloff has no bound but f32's.
     let eps = floor.max(1e-30);
-    let per_luminance = count as f64 * MAX_CANDIDATES as f64 / (std::f64::consts::PI * eps * eps);
+    let per_luminance =
+        reflect * count as f64 * MAX_CANDIDATES as f64 / (std::f64::consts::PI * eps * eps);
     let limit = f32::MAX as f64 / 16.0;
     if brightest * per_luminance <= limit {
         return Ok(());

@@ -59,7 +59,8 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         &emitter_bright,
     );
     let floor = floor_over_frames(&lights, animation.as_ref(), &camera);
-    crate::emitters::weights_stay_finite(&c, &bright, lights.len(), floor)?;
+    let reflect = crate::emitters::reflect_max(&materials);
+    crate::emitters::weights_stay_finite(&c, &bright, lights.len(), floor, reflect)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     for (l, p) in lights.iter_mut().zip(pmf) {
         l.pmf = p;
@@ -325,6 +326,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
     };
     let n = p.lights.len();
     let alpha_mask = p.materials.iter().any(|m| m.alpha_cutoff > 0.0);
+    let glossy = p.materials.iter().any(|m| m.roughness > 0.0);
     Scene {
         path: path.to_path_buf(),
         film: p.film,
@@ -336,6 +338,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         prim_normals: p.geometry.normals,
         prim_colors: p.geometry.colors,
         alpha_mask,
+        glossy,
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),

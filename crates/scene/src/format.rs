@@ -165,7 +165,7 @@ pub(crate) struct LightKeyFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a material table (albedo, optional checker, texture, alpha_cutoff, alpha, emission, emission_strength)"
+    expecting = "a material table (albedo, optional checker, texture, alpha_cutoff, alpha, roughness, metallic, emission, emission_strength)"
 )]
 #[derive(Clone)]
 pub(crate) struct MaterialFile {
@@ -184,6 +184,10 @@ pub(crate) struct MaterialFile {
     pub alpha_cutoff: Option<f64>,
     /// The material's own alpha (default 1), multiplying its texture's.
     pub alpha: Option<f64>,
+    /// Glossy where either is given: glTF's metallic-roughness BRDF (a GGX specular lobe
+    /// over a diffuse one) with `albedo` as base colour; Lambertian otherwise.
+    pub roughness: Option<f64>,
+    pub metallic: Option<f64>,
     /// RGB emitted radiance (times `emission_strength`): triangles and quads of this
     /// material are lights.
     pub emission: Option<F3>,

@@ -1,5 +1,5 @@
-//! The scene file's materials: Lambertian albedo, an optional checker or texture, and
-//! emission.
+//! The scene file's materials: Lambertian albedo or glTF's metallic-roughness BRDF, an
+//! optional checker or texture, and emission.
 
 use crate::error::{Ctx, SceneError};
 use crate::format::{MaterialFile, SceneFile};
@@ -45,6 +45,67 @@ fn alpha_cutoff(c: &Ctx, field: &str, m: &MaterialFile) -> Result<f32, SceneErro
     })
 }
 
+/// `Material::{roughness, metallic}` of `m`: (0, 0), Lambertian, without either; else
+/// glTF's BRDF (roughness default 1, metallic 0), roughness at least `MIN_ROUGHNESS`.
+fn gloss(c: &Ctx, field: &str, m: &MaterialFile) -> Result<(f32, f32), SceneError> {
+    if m.roughness.is_none() && m.metallic.is_none() {
+        return Ok((0.0, 0.0));
+    }
+    let unit = |name: &str, v: Option<f64>, default: f64| {
+        let v = v.unwrap_or(default);
+        match (0.0..=1.0).contains(&v) {
+            true => Ok(v as f32),
+            false => Err(c.err(format!("{field}.{name}"), v, "must lie in [0, 1]")),
+        }
+    };
+    let roughness = unit("roughness", m.roughness, 1.0)?;
+    let metallic = unit("metallic", m.metallic, 0.0)?;
+    Ok((roughness.max(restir_frame::MIN_ROUGHNESS), metallic))
+}
+
+/// `Material::emission` of `m`: its colour times its strength and the scene's
+/// `light_scale` (zero without `emission`).
+fn emission(c: &Ctx, field: &str, m: &MaterialFile, light_scale: f32) -> Result<Vec3, SceneError> {
+    match m.emission {
+        Some(e) => {
+            let colour = c.vec3(&format!("{field}.emission"), e, 1e30)?;
+            if colour.min_element() < 0.0 {
+                return Err(c.err(
+                    format!("{field}.emission"),
+                    e.0.map(|x| x as f32),
+                    "must not be negative",
+                ));
+            }
+            let strength = match m.emission_strength {
+                Some(k) => c.finite(&format!("{field}.emission_strength"), k, 1e30)?,
+                None => 1.0,
+            };
+            if strength < 0.0 {
+                return Err(c.err(
+                    format!("{field}.emission_strength"),
+                    strength,
+                    "must not be negative",
+                ));
+            }
+            let rgb = colour * strength * light_scale;
+            if !rgb.is_finite() {
+                return Err(c.err(
+                    format!("{field}.emission_strength"),
+                    strength,
+                    "emission * emission_strength * light_scale overflows f32",
+                ));
+            }
+            Ok(rgb)
+        }
+        None if m.emission_strength.is_some() => Err(c.err(
+            format!("{field}.emission_strength"),
+            m.emission_strength.unwrap_or(0.0),
+            "needs an emission colour",
+        )),
+        None => Ok(Vec3::ZERO),
+    }
+}
+
 /// Every material of the file (in name order), each name's index, and their textures.
 pub(crate) fn materials(
     c: &Ctx,
@@ -65,6 +126,7 @@ pub(crate) fn materials(
         }
         let texture = textures.add(c, &field, m)?;
         let alpha_cutoff = alpha_cutoff(c, &field, m)?;
+        let (roughness, metallic) = gloss(c, &field, m)?;
         let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
         let (albedo2, checker_size) = match &m.checker {
             Some(ch) => (
@@ -73,46 +135,7 @@ pub(crate) fn materials(
             ),
             None => (albedo, 0.0),
         };
-        let emission = match m.emission {
-            Some(e) => {
-                let colour = c.vec3(&format!("{field}.emission"), e, 1e30)?;
-                if colour.min_element() < 0.0 {
-                    return Err(c.err(
-                        format!("{field}.emission"),
-                        e.0.map(|x| x as f32),
-                        "must not be negative",
-                    ));
-                }
-                let strength = match m.emission_strength {
-                    Some(k) => c.finite(&format!("{field}.emission_strength"), k, 1e30)?,
-                    None => 1.0,
-                };
-                if strength < 0.0 {
-                    return Err(c.err(
-                        format!("{field}.emission_strength"),
-                        strength,
-                        "must not be negative",
-                    ));
-                }
-                let rgb = colour * strength * light_scale;
-                if !rgb.is_finite() {
-                    return Err(c.err(
-                        format!("{field}.emission_strength"),
-                        strength,
-                        "emission * emission_strength * light_scale overflows f32",
-                    ));
-                }
-                rgb
-            }
-            None if m.emission_strength.is_some() => {
-                return Err(c.err(
-                    format!("{field}.emission_strength"),
-                    m.emission_strength.unwrap_or(0.0),
-                    "needs an emission colour",
-                ));
-            }
-            None => Vec3::ZERO,
-        };
+        let emission = emission(c, &field, m, light_scale)?;
         material_ids.insert(name.clone(), materials.len() as u32);
         materials.push(Material {
             albedo,
@@ -121,6 +144,10 @@ pub(crate) fn materials(
             texture,
             emission: emission.into(),
             alpha_cutoff,
+            roughness,
+            metallic,
+            pad0: 0,
+            pad1: 0,
         });
     }
     Ok((materials, material_ids, textures))

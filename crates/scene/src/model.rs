@@ -42,6 +42,8 @@ pub struct Scene {
     pub prim_colors: Vec<PrimColors>,
     /// Whether a material is alpha-masked (`Material::alpha_cutoff`): rays test the holes.
     pub alpha_mask: bool,
+    /// Whether a material is glossy (`Material::roughness`): targets evaluate `brdf`.
+    pub glossy: bool,
     pub primitives: Vec<Primitive>,
     pub lights: Vec<Light>,
     /// The power sampler's alias table over `lights` (weights: luminance of intensity).
@@ -237,6 +239,7 @@ impl Scene {
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.vertex_colors = !self.prim_colors.is_empty() as u32;
         u.alpha_mask = self.alpha_mask as u32;
+        u.glossy = self.glossy as u32;
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,

@@ -43,7 +43,7 @@ fn setup(unbiased: bool, mis: MisMode) -> (Scene, FrameUniforms, GBufferEntry) {
         normal: [0.0, 0.0, 1.0],
         hit: 1,
         albedo: [0.5, 0.5, 0.5],
-        object: 0,
+        ..Default::default()
     };
     (scene, u, g)
 }

@@ -49,7 +49,7 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     let active = 4 * (100 + ACTIVE_HEADER as u64);
     assert_eq!(
         total,
-        100 * (2 * 48 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts + active
+        100 * (2 * 64 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts + active
     );
 }
 

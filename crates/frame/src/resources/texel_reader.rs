@@ -2,7 +2,7 @@
 //! function that assembles an element from its texels.
 
 use super::{Resource, TEXEL_ROW};
-use crate::shared::{GpuShared, Light};
+use crate::shared::{GBufferEntry, GpuShared, Light};
 
 impl Resource {
     /// The texture declaration and `fn <name>_at(i)`, which assembles element i from its
@@ -22,10 +22,12 @@ impl Resource {
             )
         };
         // A point light's texels past the first few are zero: fetched only in a pipeline for
-        // a frame with triangles (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is an override).
-        let whole = match self.ty == Light::WGSL_NAME {
-            true => Light::POINT_TEXELS as u64,
-            false => n,
+        // a frame with triangles (`Light::POINT_TEXELS`; `TRIANGLE_LIGHTS` is an override);
+        // a Lambertian G-buffer entry's last texel likewise, in one with glossy materials.
+        let (whole, condition) = match self.ty {
+            t if t == Light::WGSL_NAME => (Light::POINT_TEXELS as u64, "TRIANGLE_LIGHTS"),
+            t if t == GBufferEntry::WGSL_NAME => (GBufferEntry::LAMBERTIAN_TEXELS as u64, "GLOSSY"),
+            _ => (n, ""),
         };
         for k in 0..whole {
             s.push_str(&format!("    let t{k} = {};\n", fetch(k)));
@@ -34,7 +36,7 @@ impl Resource {
             for k in whole..n {
                 s.push_str(&format!("    var t{k} = vec4<u32>(0u);\n"));
             }
-            s.push_str("    if TRIANGLE_LIGHTS {\n");
+            s.push_str(&format!("    if {condition} {{\n"));
             for k in whole..n {
                 s.push_str(&format!("        t{k} = {};\n", fetch(k)));
             }

@@ -85,6 +85,12 @@ gpu_struct! {
         /// 1 where a material is alpha-masked (`Material::alpha_cutoff`): every ray's
         /// traversal tests its hits' alpha (pipelines specialise on it).
         pub alpha_mask: u32 => "u32",
+        /// 1 where a material is glossy (`Material::roughness`): targets and shading
+        /// evaluate `brdf` (pipelines specialise on it).
+        pub glossy: u32 => "u32",
+        pub pad0: u32 => "u32",
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
     }
 }
 

@@ -193,8 +193,8 @@ fn shared_structs_match_naga_layout() {
         "a stored reservoir is at most 32 bytes"
     );
     assert!(
-        std::mem::size_of::<GBufferEntry>() <= 48,
-        "a G-buffer entry is at most 48 bytes"
+        std::mem::size_of::<GBufferEntry>() <= 64,
+        "a G-buffer entry is at most 64 bytes"
     );
 }
 

@@ -1,7 +1,7 @@
-//! glTF materials as the scene's Lambertian ones: the base colour factor as albedo times
-//! its texture (sampled by `gbuffer`), the emissive colour as emission times its
-//! texture's mean colour (`texture`; emission is not looked up per texel yet), and a
-//! warning for every part of the metallic-roughness model the renderer leaves out.
+//! glTF materials as the scene's: glTF's metallic-roughness BRDF from its factors, the
+//! base colour factor as albedo times its texture (sampled by `gbuffer`), the emissive
+//! colour as emission times its texture's mean colour (`texture`; emission is not looked
+//! up per texel yet), and a warning for every part of the model the renderer leaves out.
 
 use super::notes::Notes;
 use super::source::{buffer_path, read_capped};
@@ -177,6 +177,8 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
         image,
         alpha_cutoff: (masked && !emissive).then(|| m.alpha_cutoff().unwrap_or(0.5) as f64),
         alpha: Some(b[3] as f64),
+        roughness: Some(pbr.roughness_factor() as f64),
+        metallic: Some(pbr.metallic_factor() as f64),
         emission: emissive.then(|| f3(e)),
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
     }
@@ -185,11 +187,11 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
 /// Warns of the parts of `m` the renderer does not model.
 fn left_out(m: &gltf::Material, at: &str, notes: &mut Notes) {
     let pbr = m.pbr_metallic_roughness();
-    if pbr.metallic_factor() > 0.0 || pbr.metallic_roughness_texture().is_some() {
+    if pbr.metallic_roughness_texture().is_some() {
         notes.add_material(
-            "metallic-roughness",
+            "metallicRoughnessTexture",
             at,
-            "ignored: every surface is Lambertian (diffuse) with its base colour as albedo",
+            "ignored: its metallicFactor and roughnessFactor alone are used",
         );
     }
     if m.normal_texture().is_some() {

@@ -121,6 +121,8 @@ impl Mtl<'_> {
             image,
             alpha_cutoff: None,
             alpha: None,
+            roughness: None,
+            metallic: None,
             emission: emissive.then(|| f3(ke)),
             emission_strength: None,
         }

@@ -16,6 +16,8 @@ pub(super) fn default_material() -> MaterialFile {
         image: None,
         alpha_cutoff: None,
         alpha: None,
+        roughness: None,
+        metallic: None,
         emission: None,
         emission_strength: None,
     }
