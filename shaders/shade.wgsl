@@ -3,8 +3,10 @@
 // W = 0 where its sample is occluded. Twin: restir_cpu::shade.
 
 // The radiance the surface itself emits toward the camera: its material's emission where
-// the camera sees the front of an emitter (the side u x v faces), else 0.
-fn emitted(g: GBufferEntry) -> vec3<f32> {
+// the camera sees the front of an emitter (the side u x v faces), else 0; times its
+// emission texture at the hit (pixel `id`'s camera ray met the primitive where `gbuffer`
+// found it).
+fn emitted(g: GBufferEntry, id: vec3<u32>) -> vec3<f32> {
     if g.hit == 0u {
         return vec3<f32>(0.0);
     }
@@ -12,7 +14,13 @@ fn emitted(g: GBufferEntry) -> vec3<f32> {
     if p.kind == PRIM_SPHERE || !(dot(cross(p.u, p.v), g.normal) > 0.0) {
         return vec3<f32>(0.0);
     }
-    return materials[p.material].emission;
+    let m = materials[p.material];
+    if EMISSIVE_TEXTURES && m.emission_texture != 0u {
+        let ray = primary_ray(frame.camera, frame.width, frame.height, id.x, id.y);
+        let q = hit_quad(p.p, p.u, p.v, ray.o, ray.d, 0.0, p.kind == PRIM_TRIANGLE);
+        return m.emission * texture_rgba(m.emission_texture - 1u, prim_uv(g.hit - 1u, q.yz)).rgb;
+    }
+    return m.emission;
 }
 
 @compute @workgroup_size(ACTIVE_WORKGROUP)
@@ -44,6 +52,6 @@ fn shade_pixel(id: vec3<u32>) {
         }
         r.visible = 1u;
     }
-    image[i] = vec4<f32>(color + emitted(g), 1.0);
+    image[i] = vec4<f32>(color + emitted(g, id), 1.0);
     stored[i] = r;
 }

@@ -223,7 +223,8 @@ fn light_changes(
     g_prev: &[GBufferEntry],
 ) -> Vec<(&'static str, Vec<f64>)> {
     let light = |g: &GBufferEntry, l: &restir_frame::Light, previous: bool| {
-        let c = restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(g, l, 0)) as f64;
+        let c =
+            restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(at, g, l, 0)) as f64;
         // Point lights (emitters never appear or vanish).
         let pos = restir_cpu::geometry::light_point(l, 0);
         if c > 0.0 && !restir_cpu::traversal::occluded_from(at, g, pos, previous) {

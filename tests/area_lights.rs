@@ -144,9 +144,8 @@ fn sampled(s: &Scene, b: u32, n: u32, point: impl Fn(u32, u32) -> (f32, f32)) ->
                         rng_u32(key, 2 * (t as u32 * n + j)),
                         rng_u32(key, 2 * (t as u32 * n + j) + 1),
                     );
-                    let y =
-                        Vec3::from(l.position) + Vec3::from(l.edge1) * a + Vec3::from(l.edge2) * c;
-                    sum += luminance(unshadowed_at(&g, l, y)) as f64 * l.area as f64 / n as f64;
+                    sum +=
+                        luminance(unshadowed_at(s, &g, l, a, c)) as f64 * l.area as f64 / n as f64;
                 }
             }
             sum

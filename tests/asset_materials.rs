@@ -117,10 +117,11 @@ fn an_unreadable_mtllib_is_a_warning_and_the_mesh_then_needs_a_material() {
 }
 
 /// A glTF triangle whose material's emissive factor is (2, 2, 2) under an emissive
-/// texture a quarter white: emission is the factor times the texture's mean, not the
-/// factor (a big white light).
+/// texture a quarter white: the light keeps the factor and looks the texture up per point
+/// (`emitter_textures`; without TEXCOORD, at (0, 0): warned), its power the texture's
+/// mean over the triangle there (white).
 #[test]
-fn an_emissive_texture_scales_the_emission_by_its_mean() {
+fn an_emissive_texture_is_looked_up_per_point() {
     let dir = tmp("emissive-texture");
     png(
         &dir.join("glow.png"),
@@ -145,29 +146,31 @@ fn an_emissive_texture_scales_the_emission_by_its_mean() {
     std::fs::write(dir.join("t.gltf"), json).unwrap();
     let s = scene_with(&dir, "t.gltf").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.lights.len(), 1);
-    assert_eq!(s.lights[0].emission, [0.5; 3], "2 x the mean 0.25");
+    assert_eq!(s.lights[0].emission, [2.0; 3], "the factor");
+    assert_eq!((s.lights[0].uv, s.emitter_textures.len()), (1, 1));
+    assert_eq!(s.emitter_textures[0].mean, 1.0, "(0, 0) is white");
     assert_eq!(
         s.notes[0],
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"
     );
-    // Each feature once: the texture, the mask (on an emitter, whose light is sampled
-    // over its whole area); the normals, colours and metallic-roughness factors (glTF's
-    // defaults, 1 and 1) are read.
+    // Each feature once: the texture's missing TEXCOORD, the mask (on an emitter, whose
+    // light is sampled over its whole area); the normals, colours and metallic-roughness
+    // factors (glTF's defaults, 1 and 1) are read.
     let warnings: Vec<&String> = s
         .notes
         .iter()
         .filter(|n| n.starts_with("warning: t.gltf: "))
         .collect();
-    for w in ["emissiveTexture", "alphaMode Mask on an emitter"] {
+    for w in [
+        "emissiveTexture without TEXCOORD",
+        "alphaMode Mask on an emitter",
+    ] {
         assert_eq!(
             warnings.iter().filter(|n| n.contains(w)).count(),
             1,
             "{w}: {warnings:?}"
         );
     }
-    assert!(warnings
-        .iter()
-        .any(|n| n.contains("mean colour times emissiveFactor")));
     assert!(
         s.materials[0].alpha_cutoff == 0.0 && !s.alpha_mask,
         "an opaque emitter"

@@ -311,6 +311,15 @@ fn per_pass_with_glossy_materials_matches_cpu_twin() {
     per_pass(file, scaled_settings(W, false));
 }
 
+/// Emission textures (ClearCoatTest's labels: 36 textured emitters among glossy spheres):
+/// every target's per-point emission and the camera-visible labels.
+#[test]
+fn per_pass_with_emission_textures_matches_cpu_twin() {
+    let file = "scenes/clearcoat.toml";
+    assert_eq!(scene(file).emitter_textures.len(), 36);
+    per_pass(file, scaled_settings(W, true));
+}
+
 /// Vertex normals: the glTF engine's (121,496 triangles), interpolated in `gbuffer`.
 #[test]
 fn per_pass_with_vertex_normals_matches_cpu_twin() {

@@ -134,7 +134,9 @@ fn tiny_and_huge_scene_scales_have_no_acne_and_no_leaks() {
                 .lights
                 .iter()
                 .map(|l| {
-                    restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&g, l, 0))
+                    restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(
+                        &scene, &g, l, 0,
+                    ))
                 })
                 .sum();
             if (on_floor && x > 1.2 && y < 1.5) || (on_small_sphere && open > 0.0) {

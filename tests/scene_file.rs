@@ -86,7 +86,9 @@ fn checker_and_shadows_in_the_reference() {
         let unshadowed: f32 = s
             .lights
             .iter()
-            .map(|l| restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&e, l, 0)))
+            .map(|l| {
+                restir_cpu::geometry::luminance(restir_cpu::geometry::unshadowed(&s, &e, l, 0))
+            })
             .sum();
         if restir_eval::luminance(&r[i as usize]) < 0.999 * unshadowed as f64 {
             shadowed += 1;

@@ -155,6 +155,14 @@ fn unbiased_modes_pass_on_glossy_surfaces() {
     all_pass("scenes/glossy.toml", (64, 36));
 }
 
+/// Emitters whose emission is looked up per texel (ClearCoatTest's labels), among glossy
+/// spheres, against the Monte Carlo reference.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn unbiased_modes_pass_with_emission_textures() {
+    all_pass("scenes/clearcoat.toml", (48, 64));
+}
+
 /// Emissive triangles, against the Monte Carlo reference and its standard errors.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]

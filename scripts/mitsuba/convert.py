@@ -21,13 +21,15 @@ What is converted, and how (each as restir computes it, crates/scene/src):
     seen side and within MIN_SHADING_COS = 0.1 of its normal, Mitsuba does not: the two
     differ where a mesh's normals lean that far.
   * materials: Lambertian, both sides (`twosided` + `diffuse`, as restir's quads and
-    triangles face the viewer); a `checker` as Mitsuba's `checkerboard` texture on
+    triangles face the viewer), or glossy (`twosided` + `gltf_pbr`, the Python BSDF of
+    gltf_bsdf.py: glTF's metallic-roughness BRDF); a `checker` as Mitsuba's `checkerboard` texture on
     per-triangle uvs (u, v) = (a |edge_u|, b |edge_v|) / (2 size), which puts color0
     (the material's `albedo`) where floor(a|u|/s) + floor(b|v|/s) is even, as
     restir_cpu::geometry::checker_albedo does. Checkers on spheres (restir's 3-D
     world-axis checker) have no Mitsuba counterpart: refused.
   * emission: a one-sided `area` emitter of radiance emission * emission_strength *
-    light_scale on the side edge_u x edge_v faces (counter-clockwise vertices).
+    light_scale on the side edge_u x edge_v faces (counter-clockwise vertices); with an
+    emission texture, its radiance a bitmap of the texels decoded times the emission.
   * point lights: `point` emitters of intensity color * intensity * light_scale (W/sr,
     which is what Mitsuba's point `intensity` is).
   * camera: `perspective` (fov_y, fov_axis y) or `orthographic` (view_width; the height
@@ -285,13 +287,17 @@ def read_scene(path, frame=None):
                 emission = None
         ch = m.get("checker")
         tex = m.get("texture")
+        glow = m.get("emission_texture")
         materials[name] = {
             "albedo": np.array(m["albedo"], float),
             "checker": None if ch is None else (np.array(ch["albedo"], float), float(ch["size"])),
             "texture": None if tex is None else {"file": os.path.join(scene_dir, tex),
                                                  "wrap": ("repeat", "repeat")},
             "alpha_cutoff": m.get("alpha_cutoff"), "alpha": float(m.get("alpha", 1.0)),
-            "emission": emission, "gloss": gltf.gloss(m.get("roughness"), m.get("metallic"), 1.0, 0.0),
+            "emission": emission,
+            "emission_texture": None if glow is None else {"file": os.path.join(scene_dir, glow),
+                                                           "wrap": ("repeat", "repeat")},
+            "gloss": gltf.gloss(m.get("roughness"), m.get("metallic"), 1.0, 0.0),
         }
 
     spheres = []
@@ -424,16 +430,16 @@ def write_pfm(path, img):
     os.replace(tmp, path)
 
 
-def _texture(m, uv, file):
-    """Material m's texture as a bitmap of its texels decoded from sRGB times its albedo
-    (written to `file`), with the one wrap mode Mitsuba takes for both axes: the axes'
-    own where they agree, else the one whose difference cannot show (clamp and mirror
-    agree on coordinates in [0, 1])."""
+def _texture(m, uv, file, key="texture", scale="albedo"):
+    """Material m's texture (`key`: or its emission texture) as a bitmap of its texels
+    decoded from sRGB times its albedo (`scale`: or emission; written to `file`), with the
+    one wrap mode Mitsuba takes for both axes: the axes' own where they agree, else the
+    one whose difference cannot show (clamp and mirror agree on coordinates in [0, 1])."""
     from PIL import Image
-    t = m["texture"]
+    t = m[key]
     c = np.asarray(Image.open(t["file"]).convert("RGB"), float) / 255.0
     lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    write_pfm(file, lin * m["albedo"])
+    write_pfm(file, lin * m[scale])
     ws, wt = t["wrap"]
     if ws != wt:
         inside = lambda a: bool(((uv[:, a] >= 0) & (uv[:, a] <= 1)).all())  # noqa: E731
@@ -473,7 +479,7 @@ def _material_mesh(m, items):
         nrm += list(tn) if tn is not None else [face] * (6 if quad else 3)
         col += list(tc) if tc is not None else [np.ones(3)] * (6 if quad else 3)
     n = len(pos)
-    textured = checker is not None or m.get("texture") is not None
+    textured = checker is not None or m.get("texture") is not None or m.get("emission_texture") is not None
     return (np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None,
             np.array(nrm, float) if smooth else None,
             np.array(col, float) * m["albedo"] if coloured else None)
@@ -577,6 +583,9 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         if col is not None:
             tex = {"type": "mesh_attribute", "name": "vertex_color"}
         shape = {"type": "ply", "filename": file, "face_normals": nrm is None, "bsdf": _bsdf(m, tex)}
+        if m.get("emission_texture") is not None:
+            _textured_emitters(d, f"mesh_{k:03d}_{safe}", shape, m, (pos, faces, uv, nrm, col), file)
+            continue
         if m["emission"] is not None:
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
         d[f"mesh_{k:03d}_{safe}"] = shape
@@ -587,6 +596,21 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         d[f"light_{k}"] = {"type": "point", "position": [float(x) for x in l["position"]],
                            "intensity": _rgb(l["intensity"])}
     return d
+
+
+def _textured_emitters(d, name, shape, m, mesh, file):
+    """A material with an emission texture as one shape a triangle, each an `area` emitter
+    whose radiance is the texture's bitmap times the emission: Mitsuba samples a
+    textured emitter's points through its uv map, which must be one-to-one on a shape
+    (ClearCoatTest's labels have front and back faces on the same coordinates: as one
+    shape they gave 0.94 of the light of the same emitters untextured, white)."""
+    pos, faces, uv, nrm, col = mesh
+    glow = _texture(m, uv, file[:-4] + "_emission.pfm", "emission_texture", "emission")
+    for t, f in enumerate(faces):
+        part = f"{file[:-4]}_{t:05d}.ply"
+        write_ply(part, pos[f], np.arange(3).reshape(1, 3), uv[f], None if nrm is None else nrm[f],
+                  None if col is None else col[f])
+        d[f"{name}_{t:05d}"] = dict(shape, filename=part, emitter={"type": "area", "radiance": glow})
 
 
 def spot_falloff(cos_theta, outer, inner):

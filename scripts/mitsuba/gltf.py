@@ -2,11 +2,13 @@
 convert.py without restir's code (an independent reading, as the rest of the converter
 is): the default scene's nodes (matrix or translation, rotation, scale) down from its
 roots, triangle-list primitives (indexed or not), POSITION, NORMAL (through the node's
-inverse transpose), COLOR_0 and the TEXCOORD set the base colour texture names, and each material's baseColorFactor, baseColorTexture (its image
-file and its sampler's wrap modes), emissiveFactor and KHR_materials_emissive_strength.
+inverse transpose), COLOR_0 and the TEXCOORD set the base colour texture names (else the
+emissive texture's), and each material's baseColorFactor, baseColorTexture and
+emissiveTexture (their image files and samplers' wrap modes), emissiveFactor and
+KHR_materials_emissive_strength.
 
 Refused, naming the element: strips, fans, points and lines, non-float attributes
-(KHR_mesh_quantization), images that are not files beside the glTF, emissive textures.
+(KHR_mesh_quantization), images that are not files beside the glTF.
 """
 
 import base64
@@ -89,27 +91,31 @@ def gloss(roughness, metallic, default_roughness, default_metallic):
     return max(r, MIN_ROUGHNESS), default_metallic if metallic is None else float(metallic)
 
 
+def _texture(doc, path, k, info):
+    """Texture info `info` of material k (a baseColorTexture or emissiveTexture) as
+    convert.py's texture dict: its image file, its sampler's wrap modes, its TEXCOORD set."""
+    t = doc["textures"][info["index"]]
+    image = doc["images"][t["source"]]
+    if "uri" not in image or image["uri"].startswith("data:"):
+        raise GltfError(f"material {k}: only image files beside the glTF are converted")
+    s = doc.get("samplers", [{}])[t["sampler"]] if "sampler" in t else {}
+    return {"file": os.path.join(os.path.dirname(os.path.abspath(path)), image["uri"]),
+            "wrap": (WRAPS[s.get("wrapS", 10497)], WRAPS[s.get("wrapT", 10497)]),
+            "set": info.get("texCoord", 0)}
+
+
 def _material(doc, path, k):
     """Material k (None: glTF's default, white) as convert.py's material dict."""
     m = doc["materials"][k] if k is not None else {}
     pbr = m.get("pbrMetallicRoughness", {})
-    if "emissiveTexture" in m:
-        raise GltfError(f"material {k}: emissive textures are not converted")
     strength = m.get("extensions", {}).get("KHR_materials_emissive_strength", {})
     emission = np.array(m.get("emissiveFactor", [0, 0, 0]), float) * strength.get("emissiveStrength", 1.0)
-    texture = None
-    if "baseColorTexture" in pbr:
-        t = doc["textures"][pbr["baseColorTexture"]["index"]]
-        image = doc["images"][t["source"]]
-        if "uri" not in image or image["uri"].startswith("data:"):
-            raise GltfError(f"material {k}: only image files beside the glTF are converted")
-        s = doc.get("samplers", [{}])[t["sampler"]] if "sampler" in t else {}
-        texture = {"file": os.path.join(os.path.dirname(os.path.abspath(path)), image["uri"]),
-                   "wrap": (WRAPS[s.get("wrapS", 10497)], WRAPS[s.get("wrapT", 10497)]),
-                   "set": pbr["baseColorTexture"].get("texCoord", 0)}
+    texture = _texture(doc, path, k, pbr["baseColorTexture"]) if "baseColorTexture" in pbr else None
+    glow = _texture(doc, path, k, m["emissiveTexture"]) if "emissiveTexture" in m else None
     factor = pbr.get("baseColorFactor", [1, 1, 1, 1])
     return {"albedo": np.clip(np.array(factor[:3], float), 0, 1),
             "checker": None, "texture": texture, "emission": emission if emission.any() else None,
+            "emission_texture": glow if emission.any() else None,
             "alpha_cutoff": m.get("alphaCutoff", 0.5) if m.get("alphaMode") == "MASK" else None,
             "alpha": float(factor[3]),
             # Every glTF material is glossy (restir's glTF default material is Lambertian).
@@ -140,8 +146,9 @@ def read(path):
                 raise GltfError(f"{at}: quantized positions are not converted")
             n = len(x)
             uv = np.zeros((n, 2))
-            if mat["texture"] is not None and f"TEXCOORD_{mat['texture']['set']}" in p["attributes"]:
-                uv = _accessor(doc, buffers, p["attributes"][f"TEXCOORD_{mat['texture']['set']}"])
+            tex = mat["texture"] or mat["emission_texture"]
+            if tex is not None and f"TEXCOORD_{tex['set']}" in p["attributes"]:
+                uv = _accessor(doc, buffers, p["attributes"][f"TEXCOORD_{tex['set']}"])
                 if uv.dtype != np.float32:
                     raise GltfError(f"{at}: quantized texture coordinates are not converted")
             nv = np.zeros((n, 3))

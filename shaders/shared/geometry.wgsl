@@ -120,6 +120,9 @@ fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
             return vec3<f32>(0.0);
         }
         e *= cos_l;
+        if EMISSIVE_TEXTURES && l.uv != 0u {
+            e *= emitter_colour(l.uv - 1u, uv);
+        }
     } else if any(l.edge1 != vec3<f32>(0.0)) {
         // A spot light: edge1 its axis, edge2 its falloff's scale and offset (KHR_lights_
         // punctual's recommended curve; restir_scene's spot.rs).

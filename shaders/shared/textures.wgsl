@@ -1,6 +1,7 @@
 // Shared: base-colour textures, sampled by `gbuffer` for the albedo and, where a material
 // is alpha-masked, by every ray's traversal for whether a hit is a surface (glTF 2.0
-// section 3.9.5, alphaMode MASK). Twin: restir_cpu::textures.
+// section 3.9.5, alphaMode MASK); emission textures, wherever a textured emitter's
+// radiance is evaluated. Twin: restir_cpu::textures.
 
 // A base-colour texture's linear colour at `uv` (its RGB) and its alpha (glTF 2.0 section
 // 3.8.4: sRGB colour, linear alpha, filtered bilinearly as glTF's default sampler does;
@@ -85,4 +86,13 @@ fn surface_at(k: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
 fn prim_uv(k: u32, ab: vec2<f32>) -> vec2<f32> {
     let t = prim_uvs_at(k);
     return t.uv0 + (t.uv1 - t.uv0) * ab.x + (t.uv2 - t.uv0) * ab.y;
+}
+
+// The colour of textured emitter k's texture (`emitter_textures`) at the lattice point of
+// sample `uv` (`light_point`'s barycentrics), which multiplies the light's emission.
+fn emitter_colour(k: u32, uv: u32) -> vec3<f32> {
+    let t = emitter_textures_at(k);
+    let a = (f32(uv & 0xffffu) + 0.5) * (1.0 / 65536.0);
+    let b = (f32(uv >> 16u) + 0.5) * (1.0 / 65536.0);
+    return texture_rgba(t.texture, t.uv0 + (t.uv1 - t.uv0) * a + (t.uv2 - t.uv0) * b).rgb;
 }

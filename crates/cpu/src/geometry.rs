@@ -100,8 +100,7 @@ pub fn light_point(l: &Light, uv: u32) -> Vec3 {
     if l.area == 0.0 {
         return p;
     }
-    let a = ((uv & 0xffff) as f32 + 0.5) * (1.0 / 65536.0);
-    let b = ((uv >> 16) as f32 + 0.5) * (1.0 / 65536.0);
+    let (a, b) = lattice_ab(uv);
     p + Vec3::from(l.edge1) * a + Vec3::from(l.edge2) * b
 }
 
@@ -132,12 +131,25 @@ pub fn ray_eps(g: &GBufferEntry, y: Vec3) -> f32 {
 /// measure; zero behind it: one-sided), f_r the surface's `brdf`. Within the ray's offset
 /// (`ray_eps`) of a light the falloff is held at 1 / eps^2 (docs/numerics.md), which
 /// bounds every weight.
-pub fn unshadowed(g: &GBufferEntry, l: &Light, uv: u32) -> Vec3 {
-    unshadowed_at(g, l, light_point(l, uv))
+pub fn unshadowed(scene: &Scene, g: &GBufferEntry, l: &Light, uv: u32) -> Vec3 {
+    let (a, b) = lattice_ab(uv);
+    unshadowed_at(scene, g, l, a, b)
 }
 
-/// `unshadowed` at point y of light l (the reference's continuous points).
-pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3) -> Vec3 {
+/// The barycentrics of sample `uv`'s lattice point on a triangle (`light_point`).
+pub fn lattice_ab(uv: u32) -> (f32, f32) {
+    let a = ((uv & 0xffff) as f32 + 0.5) * (1.0 / 65536.0);
+    let b = ((uv >> 16) as f32 + 0.5) * (1.0 / 65536.0);
+    (a, b)
+}
+
+/// `unshadowed` at the point (a, b) of light l along its edges (a point light: its
+/// position): the reference's continuous points, the passes' lattice points.
+pub fn unshadowed_at(scene: &Scene, g: &GBufferEntry, l: &Light, a: f32, b: f32) -> Vec3 {
+    let y = match l.area == 0.0 {
+        true => v3(l.position),
+        false => v3(l.position) + v3(l.edge1) * a + v3(l.edge2) * b,
+    };
     let to = y - v3(g.position);
     let d2 = to.dot(to);
     if !(d2 > 0.0) {
@@ -156,6 +168,9 @@ pub fn unshadowed_at(g: &GBufferEntry, l: &Light, y: Vec3) -> Vec3 {
             return Vec3::ZERO;
         }
         e *= cos_l;
+        if l.uv != 0 {
+            e *= crate::textures::emitter_colour(scene, l.uv - 1, a, b);
+        }
     } else if l.edge1 != [0.0; 3] {
         // A spot light: edge1 its axis, edge2 its falloff's scale and offset.
         let ramp = (-v3(l.edge1).dot(to) / d * l.edge2[0] + l.edge2[1]).clamp(0.0, 1.0);
@@ -210,7 +225,7 @@ pub fn target_fn(scene: &Scene, g: &GBufferEntry, y: Sample) -> f32 {
     if y.light == NO_LIGHT || g.hit == 0 {
         return 0.0;
     }
-    luminance(unshadowed(g, &scene.lights[y.light as usize], y.uv))
+    luminance(unshadowed(scene, g, &scene.lights[y.light as usize], y.uv))
 }
 
 pub fn primary_ray(c: &Camera, w: u32, h: u32, x: u32, y: u32) -> (Vec3, Vec3) {

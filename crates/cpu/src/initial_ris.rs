@@ -111,7 +111,7 @@ fn ris_stream(
             (
                 x,
                 source_pdf(light, pmf),
-                luminance(unshadowed(g, light, e.uv)),
+                luminance(unshadowed(scene, g, light, e.uv)),
             )
         } else {
             candidate(scene, (u, few), draw, g, (key, c), &mut target_cache)

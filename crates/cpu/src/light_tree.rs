@@ -108,7 +108,7 @@ mod tests {
     fn tree_pmfs_sum_to_one_and_leave_no_light_out() {
         for file in ["many_emitters.toml", "many_lights.toml"] {
             let s = scene(file);
-            let power = restir_scene::emitters::light_power(&s.lights);
+            let power = restir_scene::emitters::light_power(&s.lights, &s.emitter_textures);
             for (i, p) in points(&s, 40).into_iter().enumerate() {
                 let near = i % 8 != 0;
                 let pmf = tree_pmfs(&s.light_tree, p, near, s.lights.len());

@@ -74,14 +74,14 @@ pub fn reference_pixel_with_error(
         return (Vec3::ZERO, [0.0; 4]);
     }
     // Summed in f64 so that intensities over many orders of magnitude keep their small terms.
-    let mut sum = emitted(scene, g).as_dvec3();
+    let mut sum = emitted(scene, u, g, pixel as usize).as_dvec3();
     let mut triangles = false;
     for (l, light) in scene.lights.iter().enumerate() {
         if light.area > 0.0 {
             triangles = true;
             continue;
         }
-        let f = unshadowed(g, light, 0);
+        let f = unshadowed(scene, g, light, 0);
         let y = Sample {
             light: l as u32,
             uv: 0,
@@ -95,7 +95,7 @@ pub fn reference_pixel_with_error(
     }
     let tris: Vec<&Light> = scene.lights.iter().filter(|l| l.area > 0.0).collect();
     let grid = (n.rays as f64 / tris.len() as f64).sqrt() as u32;
-    let importance = (grid < 4).then(|| Importance::new(&tris, g));
+    let importance = (grid < 4).then(|| Importance::new(scene, &tris, g));
     // Batches as (R, G, B, luminance), for the standard error of each.
     let lum = v3(LUMINANCE).as_dvec3();
     let (mut mean, mut sq) = (glam::DVec4::ZERO, glam::DVec4::ZERO);
@@ -125,7 +125,7 @@ fn contribution(scene: &Scene, g: &GBufferEntry, l: &Light, a: f32, b: f32) -> D
         (a, b)
     };
     let y = v3(l.position) + v3(l.edge1) * a + v3(l.edge2) * b;
-    let f = unshadowed_at(g, l, y);
+    let f = unshadowed_at(scene, g, l, a, b);
     if luminance(f) > 0.0 && !occluded_from(scene, g, y, false) {
         f.as_dvec3()
     } else {
@@ -160,15 +160,14 @@ struct Importance {
 }
 
 impl Importance {
-    fn new(tris: &[&Light], g: &GBufferEntry) -> Self {
+    fn new(scene: &Scene, tris: &[&Light], g: &GBufferEntry) -> Self {
         // The power sampler's pmf (proportional to power, and positive for every emitter
         // of positive power), held by each light: nothing to recompute per pixel.
         let power: Vec<f64> = tris.iter().map(|l| l.pmf as f64).collect();
         let local: Vec<f64> = tris
             .iter()
             .map(|l| {
-                let c = v3(l.position) + (v3(l.edge1) + v3(l.edge2)) / 3.0;
-                luminance(unshadowed_at(g, l, c)) as f64 * l.area as f64
+                luminance(unshadowed_at(scene, g, l, 1.0 / 3.0, 1.0 / 3.0)) as f64 * l.area as f64
             })
             .collect();
         let (tp, tl) = (power.iter().sum::<f64>(), local.iter().sum::<f64>());

@@ -118,7 +118,8 @@ pub fn source_light(scene: &Scene, previous: bool, light: u32) -> Option<&Light>
 /// p_i(y): a source surface's target in the source's own frame (`source_light`): a sample
 /// is a light and a point of it, which moves with it (no Jacobian: docs/estimators.md).
 pub fn source_target(scene: &Scene, src: &GBufferEntry, previous: bool, y: Sample) -> f32 {
-    source_light(scene, previous, y.light).map_or(0.0, |l| luminance(unshadowed(src, l, y.uv)))
+    source_light(scene, previous, y.light)
+        .map_or(0.0, |l| luminance(unshadowed(scene, src, l, y.uv)))
 }
 
 /// Bitwise equal position and normal: every shadow ray from one is the other's too.

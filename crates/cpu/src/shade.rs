@@ -2,6 +2,7 @@
 //! Twin of `shaders/shade.wgsl`.
 
 use crate::geometry::*;
+use crate::textures::texture_rgba;
 use crate::traversal::occluded;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -38,7 +39,7 @@ pub fn shade_pixel(
 ) -> ([f32; 4], Reservoir) {
     let mut color = Vec3::ZERO;
     if g.hit != 0 && r.light != NO_LIGHT {
-        let f = unshadowed(g, &scene.lights[r.light as usize], r.uv);
+        let f = unshadowed(scene, g, &scene.lights[r.light as usize], r.uv);
         // Without biased unshadowed reuse, W > 0 implies visible (see MisSum::add_unless_ray);
         // with it, a ray where the combination could not tell.
         let shade = luminance(f) > 0.0 && r.w > 0.0;
@@ -49,25 +50,41 @@ pub fn shade_pixel(
         }
         r.visible = 1;
     }
-    color += emitted(scene, g);
+    color += emitted(scene, u, g, i);
     color *= defect_scale(u, i);
     ([color.x, color.y, color.z, 1.0], r)
 }
 
 /// The radiance the surface itself emits toward the camera: its material's emission where
-/// the camera sees the front of an emitter (the side `u x v` faces), else 0.
-pub fn emitted(scene: &Scene, g: &GBufferEntry) -> Vec3 {
+/// the camera sees the front of an emitter (the side `u x v` faces), else 0; times its
+/// emission texture where pixel i's camera ray meets it (`emitted` in shade.wgsl).
+pub fn emitted(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, i: usize) -> Vec3 {
     if g.hit == 0 {
         return Vec3::ZERO;
     }
-    let p = &scene.primitives[g.hit as usize - 1];
+    let k = g.hit as usize - 1;
+    let p = &scene.primitives[k];
     let front = v3(p.u).cross(v3(p.v)).dot(v3(g.normal)) > 0.0;
-    let e = v3(scene.materials[p.material as usize].emission);
-    if p.kind != PRIM_SPHERE && front {
-        e
-    } else {
-        Vec3::ZERO
+    if p.kind == PRIM_SPHERE || !front {
+        return Vec3::ZERO;
     }
+    let m = &scene.materials[p.material as usize];
+    if m.emission_texture != 0 {
+        let (x, y) = crate::pixel(u, i);
+        let (o, d) = primary_ray(&u.camera, u.width, u.height, x, y);
+        let (_, a, b) = hit_quad(
+            v3(p.p),
+            v3(p.u),
+            v3(p.v),
+            o,
+            d,
+            0.0,
+            p.kind == PRIM_TRIANGLE,
+        );
+        let uv = crate::textures::prim_uv(scene, k, glam::Vec2::new(a, b));
+        return v3(m.emission) * texture_rgba(scene, m.emission_texture - 1, uv).truncate();
+    }
+    v3(m.emission)
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).

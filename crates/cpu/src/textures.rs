@@ -107,6 +107,14 @@ pub fn prim_uv(scene: &Scene, k: usize, ab: Vec2) -> Vec2 {
     uv0 + (uv1 - uv0) * ab.x + (uv2 - uv0) * ab.y
 }
 
+/// The colour of textured emitter k's texture at the point (a, b) along its edges
+/// (`emitter_colour` in textures.wgsl, which takes the sample's lattice point).
+pub fn emitter_colour(scene: &Scene, k: u32, a: f32, b: f32) -> Vec3 {
+    let t = &scene.emitter_textures[k as usize];
+    let (uv0, uv1, uv2) = (Vec2::from(t.uv0), Vec2::from(t.uv1), Vec2::from(t.uv2));
+    texture_rgba(scene, t.texture, uv0 + (uv1 - uv0) * a + (uv2 - uv0) * b).truncate()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

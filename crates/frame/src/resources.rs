@@ -49,6 +49,7 @@ pub enum Count {
     PrimUvs,
     PrimNormals,
     PrimColors,
+    EmitterTextures,
     /// `RAY_COUNT_SPREAD` ray counters for each pass, a 64-byte line each.
     RayCounts,
     /// `ACTIVE_HEADER` words (an indirect dispatch's workgroups x, y, z and the list's
@@ -144,7 +145,7 @@ plain_element!(
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 28] = [
+pub const RESOURCES: [Resource; 29] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -164,6 +165,8 @@ pub const RESOURCES: [Resource; 28] = [
     row!("prim_uvs", 0, 13, Texels, PrimUv, PrimUvs, Own, "texture-coordinate list"),
     row!("prim_normals", 0, 14, Texels, PrimNormals, PrimNormals, Own, "vertex-normal list"),
     row!("prim_colors", 0, 15, Texels, PrimColors, PrimColors, Own, "vertex-colour list"),
+    // Read wherever a target or shading looks up a textured emitter's emission.
+    row!("emitter_textures", 0, 16, Texels, EmitterTexture, EmitterTextures, Own, "textured-emitter list"),
     // Read through `load_frame` into the private `frame` (`FRAME_COPY`).
     row!("frame_block", 1, 0, Uniform, FrameUniforms, Two, Own, "frame uniform"),
     // The passes after `gbuffer` read the G-buffers as texels: copies of the buffer that
@@ -203,6 +206,7 @@ pub struct Sizes {
     pub prim_uvs: u64,
     pub prim_normals: u64,
     pub prim_colors: u64,
+    pub emitter_textures: u64,
 }
 
 impl Resource {
@@ -224,6 +228,7 @@ impl Resource {
             Count::PrimUvs => s.prim_uvs,
             Count::PrimNormals => s.prim_normals,
             Count::PrimColors => s.prim_colors,
+            Count::EmitterTextures => s.emitter_textures,
             Count::RayCounts => (crate::Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 16) as u64,
             Count::Active => s.pixels + ACTIVE_HEADER as u64,
         }

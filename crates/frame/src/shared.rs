@@ -81,7 +81,10 @@ gpu_struct! {
         /// base colour.
         pub roughness: f32 => "f32",
         pub metallic: f32 => "f32",
-        pub pad0: u32 => "u32",
+        /// 0: none; else 1 + the index in `textures` of an emission texture whose colour
+        /// multiplies `emission` (its emitters' entries in `emitter_textures`, and
+        /// shade's `emitted`).
+        pub emission_texture: u32 => "u32",
         pub pad1: u32 => "u32",
     }
 }
@@ -105,7 +108,9 @@ gpu_struct! {
         /// light; 0 in the list.
         pub index: u32 => "u32",
         pub edge2: [f32; 3] => "vec3<f32>",
-        /// In a light tile: the point drawn on the triangle (`Sample::uv`); 0 elsewhere.
+        /// In a light tile: the point drawn on the triangle (`Sample::uv`); in the list: 0,
+        /// or for a textured emitter 1 + its entry in `emitter_textures` (the tiles' copies
+        /// are never evaluated: RIS reads the light from the list by `index`).
         pub uv: u32 => "u32",
     }
 }
@@ -311,6 +316,7 @@ pub fn wgsl_structs() -> String {
         PrimUv::wgsl_decl(),
         PrimNormals::wgsl_decl(),
         PrimColors::wgsl_decl(),
+        EmitterTexture::wgsl_decl(),
         Light::wgsl_decl(),
         Sample::wgsl_decl(),
         AliasEntry::wgsl_decl(),

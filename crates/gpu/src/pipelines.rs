@@ -75,6 +75,7 @@ pub struct Mode {
     pub few_lights: u32,
     pub alpha_mask: bool,
     pub glossy: bool,
+    pub emissive_textures: bool,
 }
 
 impl Mode {
@@ -91,10 +92,11 @@ impl Mode {
             few_lights: u.few_lights,
             alpha_mask: u.alpha_mask != 0,
             glossy: u.glossy != 0,
+            emissive_textures: u.emissive_textures != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 11] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 12] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -108,6 +110,7 @@ impl Mode {
             ("FEW_LIGHTS", "u32", self.few_lights as f64),
             ("ALPHA_MASK", "bool", b(self.alpha_mask)),
             ("GLOSSY", "bool", b(self.glossy)),
+            ("EMISSIVE_TEXTURES", "bool", b(self.emissive_textures)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

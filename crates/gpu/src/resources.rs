@@ -140,6 +140,7 @@ fn scene_data<'a>(scene: &'a Scene, r: &Resource) -> Option<&'a [u8]> {
         "prim_uvs" => bytes_of(&scene.prim_uvs),
         "prim_normals" => bytes_of(&scene.prim_normals),
         "prim_colors" => bytes_of(&scene.prim_colors),
+        "emitter_textures" => bytes_of(&scene.emitter_textures),
         _ => return None,
     })
 }

@@ -3,7 +3,7 @@
 //! `triangles` before the scene is validated, placed by the mesh's `scale`, `rotation` and
 //! `translation`. Every triangle gets the mesh's `material`; a file read without one
 //! brings its own (`own`: a glTF file's base colour and emissive colour, an OBJ file's
-//! `Kd` and `Ke` from its `mtllib`, each times its texture's mean colour), added to the
+//! `Kd` and `Ke` from its `mtllib`, each with its texture), added to the
 //! scene's materials as `FILE#INDEX`. A glTF file rendered by itself is a scene of one
 //! such mesh whose film, camera and lights come from the file (`direct`). What a file
 //! holds that is not read is warned of, once per feature (`notes`). Errors name the

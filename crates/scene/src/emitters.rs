@@ -4,52 +4,108 @@
 use crate::error::{Ctx, SceneError};
 use glam::Vec3;
 use restir_frame::{
-    Light, Material, Primitive, LUMINANCE, MAX_CANDIDATES, PRIM_SPHERE, PRIM_TRIANGLE, RAY_EPS,
+    EmitterTexture, Light, Material, PrimUv, Primitive, LUMINANCE, MAX_CANDIDATES, PRIM_SPHERE,
+    PRIM_TRIANGLE, RAY_EPS,
 };
 
 /// The emissive triangles of `prims` (in the order given) as lights: a parallelogram
 /// p, u, v as the two triangles (p, u, v) and (p + u + v, -u, -v), which face the same
 /// way. Triangles of zero area (never hit, so never seen) are left out, as is an
-/// emitter's back: one-sided, it emits toward `edge1 x edge2` only.
-pub fn emitters(prims: &[Primitive], materials: &[Material]) -> Vec<Light> {
-    let mut out = Vec::new();
-    for p in prims {
-        let e = materials[p.material as usize].emission;
-        if p.kind == PRIM_SPHERE || e == [0.0; 3] {
+/// emitter's back: one-sided, it emits toward `edge1 x edge2` only. An emitter whose
+/// material has an emission texture gets an entry of the second list, at its corners'
+/// texture coordinates (`uvs`, in `prims` order; a parallelogram's own parameters), its
+/// `mean` left for `texture_means`.
+pub fn emitters(
+    prims: &[Primitive],
+    materials: &[Material],
+    uvs: &[PrimUv],
+) -> (Vec<Light>, Vec<EmitterTexture>) {
+    let (mut out, mut textured) = (Vec::new(), Vec::new());
+    for (i, p) in prims.iter().enumerate() {
+        let m = &materials[p.material as usize];
+        if p.kind == PRIM_SPHERE || m.emission == [0.0; 3] {
             continue;
         }
-        let (o, u, v) = (
-            glam::Vec3::from(p.p),
-            glam::Vec3::from(p.u),
-            glam::Vec3::from(p.v),
-        );
-        let mut tris = vec![(o, u, v)];
+        let (o, u, v) = (Vec3::from(p.p), Vec3::from(p.u), Vec3::from(p.v));
+        let mut tris = vec![(o, u, v, corner_uvs(p, uvs.get(i), false))];
         if p.kind != PRIM_TRIANGLE {
-            tris.push((o + u + v, -u, -v));
+            tris.push((o + u + v, -u, -v, corner_uvs(p, None, true)));
         }
-        for (o, u, v) in tris {
+        for (o, u, v, [uv0, uv1, uv2]) in tris {
             let area = (0.5 * u.as_dvec3().cross(v.as_dvec3()).length()) as f32;
-            if area > 0.0 && area.is_finite() {
-                out.push(Light {
-                    position: o.into(),
-                    emission: e,
-                    edge1: u.into(),
-                    area,
-                    edge2: v.into(),
-                    ..Light::default()
-                });
+            if !(area > 0.0 && area.is_finite()) {
+                continue;
             }
+            let mut l = Light {
+                position: o.into(),
+                emission: m.emission,
+                edge1: u.into(),
+                area,
+                edge2: v.into(),
+                ..Light::default()
+            };
+            if m.emission_texture != 0 {
+                let texture = m.emission_texture - 1;
+                textured.push(EmitterTexture {
+                    uv0,
+                    uv1,
+                    uv2,
+                    texture,
+                    mean: 0.0,
+                });
+                l.uv = textured.len() as u32;
+            }
+            out.push(l);
         }
     }
-    out
+    (out, textured)
+}
+
+/// The texture coordinates at a light's corners: a triangle's own (`uv`), a
+/// parallelogram's parameters for its first half (0,0), (1,0), (0,1) or, `second`, for
+/// (p + u + v, -u, -v): (1,1), (0,1), (1,0).
+fn corner_uvs(p: &Primitive, uv: Option<&PrimUv>, second: bool) -> [[f32; 2]; 3] {
+    match (p.kind == PRIM_TRIANGLE, second, uv) {
+        (true, _, Some(t)) => [t.uv0, t.uv1, t.uv2],
+        (true, _, None) => [[0.0; 2]; 3],
+        (false, false, _) => [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+        (false, true, _) => [[1.0, 1.0], [0.0, 1.0], [1.0, 0.0]],
+    }
+}
+
+/// Each textured emitter's `mean`: its texture's mean luminance over the triangle (8 x 8
+/// points of its lattice), held above 1e-3 of the texture's brightest texel so that
+/// a light that emits anywhere keeps a positive power (its pmf must not be 0 where it
+/// emits; only the sampler's efficiency depends on the mean).
+pub(crate) fn texture_means(list: &mut [EmitterTexture], textures: &crate::textures::Textures) {
+    for e in list {
+        let mut sum = 0.0;
+        for i in 0..8 {
+            for j in 0..8 {
+                let (mut a, mut b) = ((i as f32 + 0.5) / 8.0, (j as f32 + 0.5) / 8.0);
+                if a + b > 1.0 {
+                    (a, b) = (1.0 - a, 1.0 - b);
+                }
+                let uv = [0, 1]
+                    .map(|k| e.uv0[k] + (e.uv1[k] - e.uv0[k]) * a + (e.uv2[k] - e.uv0[k]) * b);
+                sum += textures.luminance_at(e.texture, uv);
+            }
+        }
+        e.mean = (sum / 64.0).max(1e-3 * textures.brightest(e.texture));
+    }
 }
 
 /// The power sampler's weights: each light's flux over 4 pi, in luminance: I for a point
-/// light, Le A / 4 for a one-sided triangle (its flux is pi Le A).
-pub fn light_power(lights: &[Light]) -> Vec<f64> {
+/// light, Le A / 4 for a one-sided triangle (its flux is pi Le A), times a textured
+/// emitter's mean (`textured`, `Light::uv`).
+pub fn light_power(lights: &[Light], textured: &[EmitterTexture]) -> Vec<f64> {
     lights
         .iter()
         .map(|l| {
+            let scale = match l.uv {
+                0 => 1.0,
+                k => textured[k as usize - 1].mean as f64,
+            };
             let lum: f64 = l
                 .emission
                 .iter()
@@ -57,7 +113,7 @@ pub fn light_power(lights: &[Light]) -> Vec<f64> {
                 .map(|(c, k)| (c * k) as f64)
                 .sum();
             if l.area > 0.0 {
-                lum * l.area as f64 / 4.0
+                scale * lum * l.area as f64 / 4.0
             } else {
                 lum
             }

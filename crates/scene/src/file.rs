@@ -35,7 +35,7 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
     crate::primitives::separable(&c, &f, &prims)?;
     let emitter_bright = crate::emitters::brightest_triangles(&prims, &materials);
     let mut animation = crate::keys::validate_animation(&c, &f, &camera, light_scale)?;
-    let geometry = crate::primitives::scene_geometry(
+    let mut geometry = crate::primitives::scene_geometry(
         &c,
         &f,
         prims,
@@ -48,9 +48,10 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
             a.emitters = geometry.emitters.clone();
         }
     }
+    crate::emitters::texture_means(&mut geometry.emitter_textures, &textures);
     let points = lights.len();
     lights.extend_from_slice(&geometry.emitters);
-    let power = crate::emitters::light_power(&lights);
+    let power = crate::emitters::light_power(&lights, &geometry.emitter_textures);
     let bright = brightest(
         &f,
         &power[..points],
@@ -339,6 +340,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         prim_colors: p.geometry.colors,
         alpha_mask,
         glossy,
+        emitter_textures: p.geometry.emitter_textures.clone(),
         primitives: p.geometry.primitives,
         prim_objects: p.geometry.objects,
         objects: crate::motion::motions(&p.geometry.poses, &p.geometry.poses),
@@ -346,7 +348,7 @@ fn assemble(path: &Path, p: Parts) -> Scene {
         max_nodes,
         max_prims,
         prev_lights: p.lights.clone(),
-        light_tree: crate::light_tree::build(&p.lights),
+        light_tree: crate::light_tree::build(&p.lights, &p.geometry.emitter_textures),
         lights: p.lights,
         light_table: p.light_table,
         bvh: p.geometry.bvh,

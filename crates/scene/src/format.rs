@@ -165,7 +165,7 @@ pub(crate) struct LightKeyFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a material table (albedo, optional checker, texture, alpha_cutoff, alpha, roughness, metallic, emission, emission_strength)"
+    expecting = "a material table (albedo, optional checker, texture, alpha_cutoff, alpha, roughness, metallic, emission, emission_strength, emission_texture)"
 )]
 #[derive(Clone)]
 pub(crate) struct MaterialFile {
@@ -192,6 +192,13 @@ pub(crate) struct MaterialFile {
     /// material are lights.
     pub emission: Option<F3>,
     pub emission_strength: Option<f64>,
+    /// An emission texture (PNG or JPEG, relative to the scene file, sRGB) whose colour
+    /// multiplies `emission` point by point, at the coordinates `texture` uses.
+    pub emission_texture: Option<String>,
+    /// Set by `asset` for an emission texture an asset file holds (glTF's
+    /// `emissiveTexture`), decoded.
+    #[serde(skip)]
+    pub emission_image: Option<crate::texture::TextureImage>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -10,7 +10,7 @@ use restir_frame::{Light, LightNode, LIGHT_TREE_LEAF};
 /// The tree over `lights`, root first: 2 n - 1 nodes for n lights (none for none).
 /// Each inner node splits its lights at the median of their centres along the widest
 /// axis of the centres' box: deterministic, and balanced (depth ceil(log2 n)).
-pub fn build(lights: &[Light]) -> Vec<LightNode> {
+pub fn build(lights: &[Light], textured: &[restir_frame::EmitterTexture]) -> Vec<LightNode> {
     if lights.is_empty() {
         return Vec::new();
     }
@@ -20,7 +20,7 @@ pub fn build(lights: &[Light]) -> Vec<LightNode> {
     );
     // Every light's box, centre and power once: `Scene::at` rebuilds the tree each frame
     // of an animation.
-    let power = crate::emitters::light_power(lights);
+    let power = crate::emitters::light_power(lights, textured);
     let boxes: Vec<_> = lights.iter().map(light_box).collect();
     let centres: Vec<[f32; 3]> = boxes
         .iter()
@@ -121,7 +121,7 @@ mod tests {
             "seed_checker.toml",
         ] {
             let s = crate::load_scene(&root.join(file)).unwrap();
-            let t = build(&s.lights);
+            let t = build(&s.lights, &s.emitter_textures);
             assert_eq!(t.len(), 2 * s.lights.len() - 1, "{file}");
             let mut seen = vec![0; s.lights.len()];
             let mut todo = vec![(0usize, 0u32)];

@@ -125,6 +125,14 @@ pub(crate) fn materials(
             ));
         }
         let texture = textures.add(c, &field, m)?;
+        let emission_texture = textures.add_emission(c, &field, m)?;
+        if emission_texture != 0 && m.emission.is_none() {
+            return Err(c.err(
+                format!("{field}.emission_texture"),
+                m.emission_texture.as_deref().unwrap_or("(from its asset)"),
+                "needs an emission colour (which the texture multiplies)",
+            ));
+        }
         let alpha_cutoff = alpha_cutoff(c, &field, m)?;
         let (roughness, metallic) = gloss(c, &field, m)?;
         let albedo = c.albedo(&format!("{field}.albedo"), m.albedo)?;
@@ -146,7 +154,7 @@ pub(crate) fn materials(
             alpha_cutoff,
             roughness,
             metallic,
-            pad0: 0,
+            emission_texture,
             pad1: 0,
         });
     }

@@ -42,6 +42,9 @@ pub struct Scene {
     pub prim_colors: Vec<PrimColors>,
     /// Whether a material is alpha-masked (`Material::alpha_cutoff`): rays test the holes.
     pub alpha_mask: bool,
+    /// The textured emitters (`Light::uv` 1 + an index here), the same in every frame:
+    /// emitters keep their order (none in a scene without emission textures).
+    pub emitter_textures: Vec<restir_frame::EmitterTexture>,
     /// Whether a material is glossy (`Material::roughness`): targets evaluate `brdf`.
     pub glossy: bool,
     pub primitives: Vec<Primitive>,
@@ -123,6 +126,7 @@ impl Scene {
             },
             prim_normals: self.prim_normals.len() as u64,
             prim_colors: self.prim_colors.len() as u64,
+            emitter_textures: self.emitter_textures.len() as u64,
         }
     }
 }
@@ -139,7 +143,10 @@ impl Scene {
         let f = f.min(a.frames - 1);
         let (mut lights, ids) = a.lights(f);
         let (prev_lights, prev_ids) = a.lights(p);
-        let (light_table, pmf) = crate::lights::alias_table(&crate::emitters::light_power(&lights));
+        let (light_table, pmf) = crate::lights::alias_table(&crate::emitters::light_power(
+            &lights,
+            &self.emitter_textures,
+        ));
         for (l, p) in lights.iter_mut().zip(pmf) {
             l.pmf = p;
         }
@@ -173,7 +180,7 @@ impl Scene {
         s.lights = lights;
         s.prev_lights = prev_lights;
         s.light_table = light_table;
-        s.light_tree = crate::light_tree::build(&s.lights);
+        s.light_tree = crate::light_tree::build(&s.lights, &s.emitter_textures);
         s.frame = f;
         Cow::Owned(s)
     }
@@ -240,6 +247,7 @@ impl Scene {
         u.vertex_colors = !self.prim_colors.is_empty() as u32;
         u.alpha_mask = self.alpha_mask as u32;
         u.glossy = self.glossy as u32;
+        u.emissive_textures = !self.emitter_textures.is_empty() as u32;
         u.few_lights = match u.light_count <= restir_frame::FEW_LIGHTS_MAX {
             true => u.light_count,
             false => 0,

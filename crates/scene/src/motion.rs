@@ -7,8 +7,8 @@ use crate::bvh::Bvh;
 use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
 use restir_frame::{
-    Light, Material, MovedBox, ObjectMotion, PrimColors, PrimNormals, PrimObject, PrimUv,
-    Primitive, PRIM_SPHERE,
+    EmitterTexture, Light, Material, MovedBox, ObjectMotion, PrimColors, PrimNormals, PrimObject,
+    PrimUv, Primitive, PRIM_SPHERE,
 };
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
@@ -50,8 +50,9 @@ pub struct FrameGeometry {
     pub colors: Vec<PrimColors>,
     pub poses: Vec<Affine3A>,
     /// The emissive triangles, in file order (`emitters::emitters`): their light ids stay
-    /// the same from frame to frame.
+    /// the same from frame to frame, as do the textured ones' entries.
     pub emitters: Vec<Light>,
+    pub emitter_textures: Vec<EmitterTexture>,
     /// How long obvhs took to build `bvh` (ms).
     pub build_ms: f64,
 }
@@ -66,7 +67,7 @@ pub fn build(
     poses: Vec<Affine3A>,
     materials: &[Material],
 ) -> Result<FrameGeometry, String> {
-    let emitters = crate::emitters::emitters(&prims, materials);
+    let (emitters, emitter_textures) = crate::emitters::emitters(&prims, materials, &a.uvs);
     let t = std::time::Instant::now();
     let (bvh, primitives) = Bvh::build(prims)?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -97,6 +98,7 @@ pub fn build(
         objects,
         poses,
         emitters,
+        emitter_textures,
         build_ms,
     })
 }

@@ -47,7 +47,10 @@ pub(crate) fn primitives(
     for (i, mesh) in f.meshes.iter().enumerate() {
         triangles(&format!("meshes[{i}]"), mesh, m, &mut prims)?;
     }
-    let textured = m.list.iter().any(|mat| mat.texture != 0);
+    let textured = m
+        .list
+        .iter()
+        .any(|mat| mat.texture != 0 || mat.emission_texture != 0);
     Ok((prims, attributes(m.c, f, shapes, textured)?))
 }
 

@@ -1,10 +1,7 @@
-//! Texture images: decoded once into sRGB-encoded 8-bit RGBA texels as the passes sample
-//! them (`TextureImage`, a base-colour texture), or taken as their mean colour (an
-//! emissive texture: the passes look no emission up per texel yet, and its mean keeps an
-//! emitter's power about right where a texture mostly black with a few bright marks would
-//! otherwise emit as its factor, everywhere).
+//! Texture images (base-colour and emission textures): decoded once into sRGB-encoded
+//! 8-bit RGBA texels as the passes sample them (`TextureImage`).
 
-use image::{GenericImageView, ImageReader, Limits};
+use image::{ImageReader, Limits};
 use std::sync::Arc;
 
 /// Widest and tallest texture decoded.
@@ -12,21 +9,10 @@ const MAX_SIDE: u32 = 16384;
 /// Most bytes a decoder may allocate for one texture.
 const MAX_DECODE_BYTES: u64 = 512 << 20;
 
-/// The sRGB transfer function undone, for each 8-bit code.
-fn srgb_to_linear() -> [f64; 256] {
-    std::array::from_fn(|k| {
-        let c = k as f64 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    })
-}
-
-/// A decoded base-colour texture: `texels` row after row from the top, each RGBA8 with
-/// R in the low byte and the colour sRGB-encoded (as glTF's base colour and `map_Kd`
-/// are); `wrap` as `TextureInfo::wrap`. Shared by every material that uses it.
+/// A decoded texture: `texels` row after row from the top, each RGBA8 with R in the low
+/// byte and the colour sRGB-encoded (as glTF's base colour and emissive textures,
+/// `map_Kd` and `map_Ke` are); `wrap` as `TextureInfo::wrap`. Shared by every material
+/// that uses it.
 #[derive(Clone)]
 pub struct TextureImage {
     pub width: u32,
@@ -74,29 +60,6 @@ pub(crate) fn texture_image(bytes: &[u8]) -> Result<TextureImage, String> {
     })
 }
 
-/// The mean colour of the encoded image `bytes` (PNG or JPEG), in linear RGB: its texels
-/// decoded from sRGB (`srgb`, as glTF's emissive textures are) or taken as they are,
-/// then averaged. Alpha is left out.
-pub(crate) fn mean_colour(bytes: &[u8], srgb: bool) -> Result<[f32; 3], String> {
-    let image = decode_image(bytes)?;
-    let lut = srgb_to_linear();
-    let decode = |c: u8| {
-        if srgb {
-            lut[c as usize]
-        } else {
-            c as f64 / 255.0
-        }
-    };
-    let mut sum = [0.0f64; 3];
-    for (_, _, p) in image.pixels() {
-        for k in 0..3 {
-            sum[k] += decode(p.0[k]);
-        }
-    }
-    let n = (image.width() as f64 * image.height() as f64).max(1.0);
-    Ok(sum.map(|s| (s / n) as f32))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,18 +69,6 @@ mod tests {
         let mut out = std::io::Cursor::new(Vec::new());
         img.write_to(&mut out, image::ImageFormat::Png).unwrap();
         out.into_inner()
-    }
-
-    #[test]
-    fn the_mean_is_taken_of_linear_values() {
-        let bytes = png(2, 1, &[[255, 0, 0], [0, 0, 255]]);
-        assert_eq!(mean_colour(&bytes, true).unwrap(), [0.5, 0.0, 0.5]);
-        // sRGB 188 is about linear 0.5: the mean of a grey texture is its linear value.
-        let grey = mean_colour(&png(1, 1, &[[188, 188, 188]]), true).unwrap();
-        assert!((grey[0] - 0.5).abs() < 0.01, "{grey:?}");
-        let raw = mean_colour(&png(1, 1, &[[51, 51, 51]]), false).unwrap();
-        assert!((raw[0] - 0.2).abs() < 1e-6);
-        assert!(mean_colour(b"not an image", true).is_err());
     }
 
     #[test]

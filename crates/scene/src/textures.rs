@@ -1,5 +1,5 @@
-//! The scene's base-colour textures: each distinct image its materials use, once, in
-//! the texture list and texel quads that `gbuffer` samples (`restir_frame::TextureInfo`,
+//! The scene's base-colour and emission textures: each distinct image its materials use,
+//! once, in the texture list and texel quads that the passes sample (`restir_frame::TextureInfo`,
 //! `TexelQuad`). A scene file's `texture` is read here; an asset's comes decoded.
 
 use crate::asset::source::read_capped;
@@ -26,12 +26,35 @@ pub(crate) struct Textures {
 }
 
 impl Textures {
-    /// 1 + the index of material `m`'s texture in the list (0: it has none), the texture
-    /// read and decoded first where the scene file names it.
+    /// 1 + the index of material `m`'s base-colour texture in the list (0: it has none),
+    /// the texture read and decoded first where the scene file names it.
     pub fn add(&mut self, c: &Ctx, field: &str, m: &MaterialFile) -> Result<u32, SceneError> {
-        let image = match (&m.image, &m.texture) {
+        let field = format!("{field}.texture");
+        self.add_image(c, &field, m.image.as_ref(), m.texture.as_deref())
+    }
+
+    /// The same for its emission texture (`emission_texture`, glTF's emissiveTexture).
+    pub fn add_emission(
+        &mut self,
+        c: &Ctx,
+        field: &str,
+        m: &MaterialFile,
+    ) -> Result<u32, SceneError> {
+        let field = format!("{field}.emission_texture");
+        let (image, file) = (m.emission_image.as_ref(), m.emission_texture.as_deref());
+        self.add_image(c, &field, image, file)
+    }
+
+    fn add_image(
+        &mut self,
+        c: &Ctx,
+        field: &str,
+        image: Option<&TextureImage>,
+        file: Option<&str>,
+    ) -> Result<u32, SceneError> {
+        let image = match (image, file) {
             (Some(image), _) => image.clone(),
-            (None, Some(file)) => self.read(c, &format!("{field}.texture"), file)?,
+            (None, Some(file)) => self.read(c, field, file)?,
             (None, None) => return Ok(0),
         };
         let key = (Arc::as_ptr(&image.texels), image.wrap);
@@ -41,8 +64,8 @@ impl Textures {
         let total = self.texels.len() as u64 + image.texels.len() as u64;
         if total > MAX_TEXELS {
             return Err(c.err(
-                format!("{field}.texture"),
-                m.texture.as_deref().unwrap_or("(from its asset)"),
+                field,
+                file.unwrap_or("(from its asset)"),
                 &format!("the scene's textures pass {MAX_TEXELS} texels in all"),
             ));
         }
@@ -70,6 +93,25 @@ impl Textures {
         Ok(image)
     }
 
+    /// The linear luminance of texture k's texel nearest `uv` (wrapped as it repeats:
+    /// for a textured emitter's power, where nearest is near enough).
+    pub fn luminance_at(&self, k: u32, uv: [f32; 2]) -> f32 {
+        let t = &self.infos[k as usize];
+        let at = |c: f32, n: u32| (((c - c.floor()) * n as f32) as u32).min(n - 1);
+        let (x, y) = (at(uv[0], t.width), at(uv[1], t.height));
+        texel_luminance(self.texels[(t.offset + y * t.width + x) as usize])
+    }
+
+    /// The largest linear luminance of texture k's texels.
+    pub fn brightest(&self, k: u32) -> f32 {
+        let t = &self.infos[k as usize];
+        let (a, n) = (t.offset as usize, (t.width * t.height) as usize);
+        self.texels[a..a + n]
+            .iter()
+            .map(|&c| texel_luminance(c))
+            .fold(0.0, f32::max)
+    }
+
     /// The texels, four to a quad (the last padded with zeros).
     pub fn quads(&self) -> Vec<TexelQuad> {
         self.texels
@@ -81,4 +123,18 @@ impl Textures {
             })
             .collect()
     }
+}
+
+/// The linear luminance of an sRGB-encoded RGBA8 texel (R in the low byte).
+fn texel_luminance(c: u32) -> f32 {
+    let linear = |k: u32| {
+        let v = ((c >> (8 * k)) & 0xff) as f32 / 255.0;
+        match v <= 0.04045 {
+            true => v / 12.92,
+            false => ((v + 0.055) / 1.055).powf(2.4),
+        }
+    };
+    (0..3)
+        .map(|k| linear(k) * restir_frame::LUMINANCE[k as usize])
+        .sum()
 }

@@ -112,6 +112,6 @@ fn texel_readers_assemble_each_field_from_its_words() {
 /// need another layout.
 #[test]
 fn the_texel_tables_fit_webgpus_default_limit() {
-    assert_eq!(sampled_textures_per_stage(), 12);
+    assert_eq!(sampled_textures_per_stage(), 13);
     assert!(sampled_textures_per_stage() <= 16);
 }

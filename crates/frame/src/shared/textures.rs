@@ -1,5 +1,6 @@
-//! The tables `gbuffer` alone reads: base-colour textures and the triangles' vertex
-//! attributes (texture coordinates, normals, colours).
+//! The texture tables: base-colour and emission textures, the triangles' vertex
+//! attributes (texture coordinates, normals, colours; `gbuffer` alone reads these) and
+//! textured emitters' corners.
 
 use super::GpuShared;
 
@@ -72,4 +73,19 @@ impl PrimColors {
         c2: [1.0; 3],
         pad2: 0,
     };
+}
+
+gpu_struct! {
+    /// A textured emitter (a light of the list whose `uv` is 1 + its index here): its
+    /// emission texture (`TextureInfo` index) and its texture coordinates at the corners
+    /// `position`, `position + edge1`, `position + edge2`; the radiance at a point is
+    /// the light's `emission` times the texture's colour there. `mean`: the texture's mean
+    /// luminance over the triangle (host only: the light's power for sampling).
+    pub struct EmitterTexture {
+        pub uv0: [f32; 2] => "vec2<f32>",
+        pub uv1: [f32; 2] => "vec2<f32>",
+        pub uv2: [f32; 2] => "vec2<f32>",
+        pub texture: u32 => "u32",
+        pub mean: f32 => "f32",
+    }
 }

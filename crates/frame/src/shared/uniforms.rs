@@ -88,7 +88,9 @@ gpu_struct! {
         /// 1 where a material is glossy (`Material::roughness`): targets and shading
         /// evaluate `brdf` (pipelines specialise on it).
         pub glossy: u32 => "u32",
-        pub pad0: u32 => "u32",
+        /// 1 where an emitter is textured (`emitter_textures`): targets look its emission
+        /// up per point (pipelines specialise on it).
+        pub emissive_textures: u32 => "u32",
         pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
     }

@@ -1,23 +1,22 @@
 //! glTF materials as the scene's: glTF's metallic-roughness BRDF from its factors, the
 //! base colour factor as albedo times its texture (sampled by `gbuffer`), the emissive
-//! colour as emission times its texture's mean colour (`texture`; emission is not looked
-//! up per texel yet), and a warning for every part of the model the renderer leaves out.
+//! colour as emission times its texture (looked up where a light is sampled and where
+//! the camera sees it), and a warning for every part of the model the renderer leaves out.
 
 use super::notes::Notes;
 use super::source::{buffer_path, read_capped};
 use crate::format::{MaterialFile, F3};
-use crate::texture::{mean_colour, texture_image, TextureImage};
+use crate::texture::{texture_image, TextureImage};
 use std::collections::HashMap;
 use std::path::Path;
 
 /// Where a glTF file's images are read from: its buffers (already read), files beside
-/// it (through what is left of the asset cap) and `data:` URIs; each image's mean colour
-/// is taken once however many materials use it.
+/// it (through what is left of the asset cap) and `data:` URIs; each image is decoded
+/// once however many materials use it.
 pub(super) struct Images<'a> {
     pub buffers: &'a [Vec<u8>],
     pub dir: &'a Path,
     pub budget: u64,
-    cache: HashMap<usize, Result<[f32; 3], String>>,
     decoded: HashMap<usize, Result<TextureImage, String>>,
 }
 
@@ -27,7 +26,6 @@ impl<'a> Images<'a> {
             buffers,
             dir,
             budget,
-            cache: HashMap::new(),
             decoded: HashMap::new(),
         }
     }
@@ -48,19 +46,6 @@ impl<'a> Images<'a> {
         let sampler = texture.sampler();
         t.wrap = wrap(sampler.wrap_s()) | wrap(sampler.wrap_t()) << 2;
         Ok(t)
-    }
-
-    /// The mean linear colour of `image` (its texels decoded from sRGB).
-    fn mean(&mut self, image: &gltf::Image) -> Result<[f32; 3], String> {
-        if let Some(r) = self.cache.get(&image.index()) {
-            return r.clone();
-        }
-        let r = self
-            .bytes(image)
-            .and_then(|b| mean_colour(&b, true))
-            .map_err(|e| format!("image {}: {e}", image.index()));
-        self.cache.insert(image.index(), r.clone());
-        r
     }
 
     fn bytes(&mut self, image: &gltf::Image) -> Result<Vec<u8>, String> {
@@ -106,30 +91,6 @@ fn name_of(m: &gltf::Material) -> String {
     format!("material {k} '{}'", m.name().unwrap_or(""))
 }
 
-/// `factor` times the mean colour of `texture` where there is one, warned as `feature`
-/// with `says`; a texture that cannot be read leaves the factor alone, warned too.
-fn textured(
-    factor: [f32; 3],
-    texture: Option<gltf::texture::Info>,
-    (feature, says): (&str, &str),
-    at: &str,
-    images: &mut Images,
-    notes: &mut Notes,
-) -> [f32; 3] {
-    let Some(t) = texture else { return factor };
-    match images.mean(&t.texture().source()) {
-        Ok(mean) => {
-            notes.add_material(feature, at, says);
-            [0, 1, 2].map(|k| factor[k] * mean[k])
-        }
-        Err(e) => {
-            let feature = format!("{feature} unreadable");
-            notes.add_material(&feature, at, &format!("{e}; its factor alone is used"));
-            factor
-        }
-    }
-}
-
 /// A glTF material as the scene's, warning of what it leaves out.
 pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Notes) -> MaterialFile {
     let at = name_of(m);
@@ -148,17 +109,19 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
             })
             .ok()
     });
-    let e = textured(
-        m.emissive_factor(),
-        m.emissive_texture(),
-        (
-            "emissiveTexture",
-            "emission is the texture's mean colour times emissiveFactor, an approximation (emission is not looked up per texel yet: its bright marks spread over the whole triangle)",
-        ),
-        &at,
-        images,
-        notes,
-    );
+    let e = m.emissive_factor();
+    let emission_image = m.emissive_texture().and_then(|t| {
+        images
+            .texture(&t.texture())
+            .map_err(|e| {
+                notes.add_material(
+                    "emissiveTexture unreadable",
+                    &at,
+                    &format!("{e}; its factor alone is used"),
+                )
+            })
+            .ok()
+    });
     left_out(m, &at, notes);
     let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
     let emissive = e.iter().any(|&x| x != 0.0);
@@ -181,6 +144,8 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
         metallic: Some(pbr.metallic_factor() as f64),
         emission: emissive.then(|| f3(e)),
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
+        emission_texture: None,
+        emission_image: emission_image.filter(|_| emissive),
     }
 }
 

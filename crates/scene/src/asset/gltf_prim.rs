@@ -163,8 +163,9 @@ where
 }
 
 /// The texture coordinates the primitive's base-colour texture reads (its `texCoord`
-/// set), one per position, moved by its KHR_texture_transform if it has one; None
-/// without such a texture, and warned of without the set.
+/// set), or without one its emission texture, one per position, moved by its
+/// KHR_texture_transform if it has one; None without such a texture, and warned of
+/// without the set.
 fn texture_coordinates<'a, 's, F>(
     prim: &gltf::Primitive,
     reader: &gltf::mesh::Reader<'a, 's, F>,
@@ -176,7 +177,22 @@ where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
     let material = prim.material();
-    let Some(t) = material.pbr_metallic_roughness().base_color_texture() else {
+    let base = material.pbr_metallic_roughness().base_color_texture();
+    let emissive = material.emissive_texture();
+    if let (Some(b), Some(e)) = (&base, &emissive) {
+        if (b.tex_coord(), texture_transformed(b)) != (e.tex_coord(), texture_transformed(e)) {
+            notes.add(
+                "emissiveTexture on other coordinates",
+                at,
+                "sampled at the base colour texture's (its texCoord or KHR_texture_transform differ)",
+            );
+        }
+    }
+    let feature = match base.is_some() {
+        true => "baseColorTexture without TEXCOORD",
+        false => "emissiveTexture without TEXCOORD",
+    };
+    let Some(t) = base.or(emissive) else {
         return Ok(None);
     };
     let transform = t.texture_transform();
@@ -186,7 +202,7 @@ where
         .unwrap_or(t.tex_coord());
     let Some(uvs) = reader.read_tex_coords(set) else {
         notes.add(
-            "baseColorTexture without TEXCOORD",
+            feature,
             at,
             &format!("no TEXCOORD_{set}: its texture is sampled at (0, 0) alone"),
         );
@@ -206,6 +222,11 @@ where
         ));
     }
     Ok(Some(uvs))
+}
+
+/// Whether texture `t` has a KHR_texture_transform.
+fn texture_transformed(t: &gltf::texture::Info) -> bool {
+    t.texture_transform().is_some()
 }
 
 /// KHR_texture_transform's matrix, translation * rotation * scale, on (u, v, 1):

@@ -1,12 +1,12 @@
 //! An OBJ file's `mtllib` materials as the scene's Lambertian ones: `Kd` as albedo times
-//! its texture (`map_Kd`, sampled), `Ke` as emission times its texture's mean colour
-//! (`map_Ke`). A library that cannot be read is warned of and its materials
+//! its texture (`map_Kd`, sampled), `Ke` as emission times its texture (`map_Ke`,
+//! looked up per point). A library that cannot be read is warned of and its materials
 //! left out; it and its textures are read only as regular files, through the asset cap.
 
 use super::notes::Notes;
 use super::source::read_capped;
 use crate::format::{MaterialFile, F3};
-use crate::texture::{mean_colour, texture_image, TextureImage};
+use crate::texture::{texture_image, TextureImage};
 use std::cell::{Cell, RefCell};
 use std::path::Path;
 
@@ -69,28 +69,6 @@ impl Mtl<'_> {
         .ok()
     }
 
-    /// `factor` times the mean colour of the texture `map` names (sRGB, as `map_Ke` is),
-    /// warned as `feature`.
-    fn textured(
-        &self,
-        factor: [f32; 3],
-        map: Option<&String>,
-        feature: &str,
-        at: &str,
-    ) -> [f32; 3] {
-        let Some(mean) =
-            map.and_then(|map| self.read_map(map, feature, at, |b| mean_colour(b, true)))
-        else {
-            return factor;
-        };
-        self.notes.borrow_mut().add_material(
-            feature,
-            at,
-            "read as the texture's mean colour times its colour, an approximation (emission is not looked up per texel yet)",
-        );
-        [0, 1, 2].map(|k| factor[k] * mean[k])
-    }
-
     /// One MTL material as the scene's, warning of what it leaves out.
     pub fn material(&self, m: &tobj::Material, k: usize) -> MaterialFile {
         let at = format!("material {k} '{}'", m.name);
@@ -99,12 +77,11 @@ impl Mtl<'_> {
             .diffuse_texture
             .as_ref()
             .and_then(|map| self.read_map(map, "map_Kd", &at, texture_image));
-        let ke = self.textured(
-            m.emissive.unwrap_or([0.0; 3]),
-            m.unknown_param.get("map_Ke"),
-            "map_Ke",
-            &at,
-        );
+        let ke = m.emissive.unwrap_or([0.0; 3]);
+        let emission_image: Option<TextureImage> = m
+            .unknown_param
+            .get("map_Ke")
+            .and_then(|map| self.read_map(map, "map_Ke", &at, texture_image));
         self.left_out(m, &at);
         let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
         let emissive = ke.iter().any(|&x| x != 0.0);
@@ -125,6 +102,8 @@ impl Mtl<'_> {
             metallic: None,
             emission: emissive.then(|| f3(ke)),
             emission_strength: None,
+            emission_texture: None,
+            emission_image: emission_image.filter(|_| emissive),
         }
     }
 

@@ -20,6 +20,8 @@ pub(super) fn default_material() -> MaterialFile {
         metallic: None,
         emission: None,
         emission_strength: None,
+        emission_texture: None,
+        emission_image: None,
     }
 }
 
