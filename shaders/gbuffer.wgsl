@@ -88,16 +88,23 @@ fn gbuffer_pixel(id: vec3<u32>) {
     g.albedo = albedo_at(p, h.prim, coord, ab);
     g.object = prim_objects[h.prim].object;
     g.view = -ray.d;
-    g.gloss = gloss_of(materials[p.material]);
+    g.gloss = gloss_of(materials[p.material], h.prim, ab);
     gbuffer_out[i] = g;
 }
 
-// The G-buffer's `gloss` of material m: 0 for a Lambertian one.
-fn gloss_of(m: Material) -> u32 {
+// The G-buffer's `gloss` of material m on primitive `k` at (a, b) = `ab`: 0 for a
+// Lambertian one; else its roughness and metallic, times its metallicRoughnessTexture's
+// green and blue there (glTF 2.0 section 3.9.2; the roughness held at MIN_ROUGHNESS).
+fn gloss_of(m: Material, k: u32, ab: vec2<f32>) -> u32 {
     if !GLOSSY || m.roughness == 0.0 {
         return 0u;
     }
-    return pack_gloss(m.roughness, m.metallic);
+    var rm = vec2<f32>(m.roughness, m.metallic);
+    if m.gloss_texture != 0u {
+        let t = texture_rgba(m.gloss_texture - 1u, prim_uv(k, ab));
+        rm = vec2<f32>(max(rm.x * t.y, MIN_ROUGHNESS), rm.y * t.z);
+    }
+    return pack_gloss(rm.x, rm.y);
 }
 
 // The albedo of primitive `p` (index `k`) at the hit: its material's, or its checker's at

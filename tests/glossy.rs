@@ -242,3 +242,40 @@ fn a_material_without_factors_is_lambertian() {
     assert_eq!(g.gloss, 0xffff_ffff);
     assert_eq!(g.view, [0.0, 0.0, 1.0]);
 }
+
+/// glTF's metallicRoughnessTexture: at each texel's centre the G-buffer holds the
+/// factors times its green (roughness, held at the least) and blue (metallic) as the
+/// bytes are, linear, not decoded from sRGB.
+#[test]
+fn a_metallic_roughness_texture_scales_the_factors_per_texel() {
+    let dir = tmp("gloss-texture");
+    common::textures::gltf_square(&dir);
+    let gltf = std::fs::read_to_string(dir.join("sq.gltf")).unwrap().replace(
+        "\"metallicFactor\": 0.0}",
+        "\"metallicFactor\": 0.8, \"roughnessFactor\": 0.9, \"metallicRoughnessTexture\": {\"index\": 0}}",
+    );
+    std::fs::write(dir.join("sq.gltf"), gltf).unwrap();
+    let s = common::textures::load(&dir, "[[meshes]]\nfile = \"sq.gltf\"\n")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        !s.notes.iter().any(|n| n.contains("metallicRoughness")),
+        "{:?}",
+        s.notes
+    );
+    let u = s.frame_uniforms(&Settings::default(), 4, 4, 0);
+    let t = common::textures::texels();
+    for y in 0..4 {
+        for x in 0..4 {
+            let g = restir_cpu::gbuffer_pixel(&s, &u, x, y);
+            let (r, m) = restir_cpu::geometry::unpack_gloss(g.gloss);
+            let texel = t[(y * 4 + x) as usize];
+            let want_r = (0.9 * texel[1] as f32 / 255.0).max(MIN_ROUGHNESS);
+            let want_m = 0.8 * texel[2] as f32 / 255.0;
+            assert!(
+                (r - want_r).abs() < 2e-5 && (m - want_m).abs() < 2e-5,
+                "pixel ({x}, {y}): ({r}, {m}) against ({want_r}, {want_m})"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

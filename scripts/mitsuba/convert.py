@@ -403,9 +403,10 @@ def _rgb(v):
     return {"type": "rgb", "value": [float(x) for x in v]}
 
 
-def _bsdf(m, texture=None):
+def _bsdf(m, texture=None, gloss=None):
     """`texture`: the material's bitmap (`_texture`), which already holds its albedo.
-    Glossy materials: glTF's BRDF (`gltf_pbr`, gltf_bsdf.py)."""
+    Glossy materials: glTF's BRDF (`gltf_pbr`, gltf_bsdf.py); `gloss`: a bitmap of their
+    roughness (green) and metallic (blue) per texel (`_gloss_texture`)."""
     if texture is not None:
         refl = texture
     elif m["checker"] is None:
@@ -415,6 +416,8 @@ def _bsdf(m, texture=None):
     if m.get("gloss") is not None:
         r, metal = m["gloss"]
         inner = {"type": "gltf_pbr", "base_color": refl, "roughness": float(r), "metallic": float(metal)}
+        if gloss is not None:
+            inner["gloss"] = gloss
     else:
         inner = {"type": "diffuse", "reflectance": refl}
     return {"type": "twosided", "material": inner}
@@ -450,6 +453,22 @@ def _texture(m, uv, file, key="texture", scale="albedo"):
     return {"type": "bitmap", "filename": file, "raw": True, "filter_type": "bilinear", "wrap_mode": ws}
 
 
+def _gloss_texture(m, file):
+    """A glossy material's metallicRoughnessTexture as restir reads it: its texels as they
+    are (linear), green times the roughness (held at MIN_ROUGHNESS), blue times the
+    metallic, written to `file` as a bitmap Mitsuba does not decode."""
+    from PIL import Image
+    t = m["gloss_texture"]
+    c = np.asarray(Image.open(t["file"]).convert("RGB"), float) / 255.0
+    r, metal = m["gloss"]
+    out = np.zeros_like(c)
+    out[..., 1] = np.maximum(c[..., 1] * r, gltf.MIN_ROUGHNESS)
+    out[..., 2] = c[..., 2] * metal
+    write_pfm(file, out)
+    return {"type": "bitmap", "filename": file, "raw": True, "filter_type": "bilinear",
+            "wrap_mode": t["wrap"][0]}
+
+
 def _material_mesh(m, items):
     """One material's triangles as (positions, faces, uvs or None, normals or None,
     colours or None), each triangle with vertices of its own. uvs: a checker's
@@ -479,7 +498,7 @@ def _material_mesh(m, items):
         nrm += list(tn) if tn is not None else [face] * (6 if quad else 3)
         col += list(tc) if tc is not None else [np.ones(3)] * (6 if quad else 3)
     n = len(pos)
-    textured = checker is not None or m.get("texture") is not None or m.get("emission_texture") is not None
+    textured = checker is not None or any(m.get(k) is not None for k in ("texture", "emission_texture", "gloss_texture"))
     return (np.array(pos), np.arange(n).reshape(-1, 3), np.array(uv, float) if textured else None,
             np.array(nrm, float) if smooth else None,
             np.array(col, float) * m["albedo"] if coloured else None)
@@ -582,7 +601,8 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
         tex = None if m.get("texture") is None else _texture(m, uv, file[:-4] + ".pfm")
         if col is not None:
             tex = {"type": "mesh_attribute", "name": "vertex_color"}
-        shape = {"type": "ply", "filename": file, "face_normals": nrm is None, "bsdf": _bsdf(m, tex)}
+        gloss = None if m.get("gloss_texture") is None else _gloss_texture(m, file[:-4] + "_gloss.pfm")
+        shape = {"type": "ply", "filename": file, "face_normals": nrm is None, "bsdf": _bsdf(m, tex, gloss)}
         if m.get("emission_texture") is not None:
             _textured_emitters(d, f"mesh_{k:03d}_{safe}", shape, m, (pos, faces, uv, nrm, col), file)
             continue

@@ -3,9 +3,9 @@ convert.py without restir's code (an independent reading, as the rest of the con
 is): the default scene's nodes (matrix or translation, rotation, scale) down from its
 roots, triangle-list primitives (indexed or not), POSITION, NORMAL (through the node's
 inverse transpose), COLOR_0 and the TEXCOORD set the base colour texture names (else the
-emissive texture's), and each material's baseColorFactor, baseColorTexture and
-emissiveTexture (their image files and samplers' wrap modes), emissiveFactor and
-KHR_materials_emissive_strength.
+emissive or metallic-roughness texture's), and each material's baseColorFactor, baseColorTexture and
+emissiveTexture and metallicRoughnessTexture (their image files and samplers' wrap modes),
+emissiveFactor and KHR_materials_emissive_strength.
 
 Refused, naming the element: strips, fans, points and lines, non-float attributes
 (KHR_mesh_quantization), images that are not files beside the glTF.
@@ -112,10 +112,12 @@ def _material(doc, path, k):
     emission = np.array(m.get("emissiveFactor", [0, 0, 0]), float) * strength.get("emissiveStrength", 1.0)
     texture = _texture(doc, path, k, pbr["baseColorTexture"]) if "baseColorTexture" in pbr else None
     glow = _texture(doc, path, k, m["emissiveTexture"]) if "emissiveTexture" in m else None
+    mr = pbr.get("metallicRoughnessTexture")
+    mr = _texture(doc, path, k, mr) if mr is not None else None
     factor = pbr.get("baseColorFactor", [1, 1, 1, 1])
     return {"albedo": np.clip(np.array(factor[:3], float), 0, 1),
             "checker": None, "texture": texture, "emission": emission if emission.any() else None,
-            "emission_texture": glow if emission.any() else None,
+            "emission_texture": glow if emission.any() else None, "gloss_texture": mr,
             "alpha_cutoff": m.get("alphaCutoff", 0.5) if m.get("alphaMode") == "MASK" else None,
             "alpha": float(factor[3]),
             # Every glTF material is glossy (restir's glTF default material is Lambertian).
@@ -146,7 +148,7 @@ def read(path):
                 raise GltfError(f"{at}: quantized positions are not converted")
             n = len(x)
             uv = np.zeros((n, 2))
-            tex = mat["texture"] or mat["emission_texture"]
+            tex = mat["texture"] or mat["emission_texture"] or mat["gloss_texture"]
             if tex is not None and f"TEXCOORD_{tex['set']}" in p["attributes"]:
                 uv = _accessor(doc, buffers, p["attributes"][f"TEXCOORD_{tex['set']}"])
                 if uv.dtype != np.float32:

@@ -9,7 +9,8 @@ from the specification's Appendix B, since Mitsuba's `principled` is another mod
     V = 1 / ((cos_l + sqrt(a^2 + (1 - a^2) cos_l^2)) (cos_v + sqrt(a^2 + (1 - a^2) cos_v^2)))
 
 Properties: `base_color` (a texture or rgb), `roughness` and `metallic` (floats; convert.py
-raises roughness to restir's MIN_ROUGHNESS). One-sided (upper hemisphere of the shading
+raises roughness to restir's MIN_ROUGHNESS), optional `gloss` (a texture: roughness in
+green, metallic in blue, per texel, for glTF's metallicRoughnessTexture). One-sided (upper hemisphere of the shading
 frame): convert.py wraps it in `twosided` as it does `diffuse`. Sampling is
 cosine-weighted (unbiased at any roughness; `direct` weights it against light sampling by
 MIS), so smooth surfaces under area lights converge from the light samples.
@@ -28,14 +29,21 @@ def register(mi, dr):
             self.base_rgb = None if self.base is not None else mi.Color3f(b[0], b[1], b[2])
             self.roughness = float(props["roughness"])
             self.metallic = float(props["metallic"])
+            # Per texel, roughness in green and metallic in blue (convert.py's
+            # _gloss_texture: the factors and the floor already applied).
+            self.gloss = props["gloss"] if props.has_property("gloss") else None
             flags = mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide
             self.m_components = [flags]
             self.m_flags = flags
 
         def _f(self, si, wo, active):
             """The BRDF (without the cosine) from si.wi (toward the camera) to wo."""
-            a2 = self.roughness ** 4
-            m = self.metallic
+            if self.gloss is not None:
+                rm = self.gloss.eval(si, active)
+                r, m = rm.y, rm.z
+            else:
+                r, m = self.roughness, self.metallic
+            a2 = r * r * r * r
             cos_l = mi.Frame3f.cos_theta(wo)
             cos_v = dr.maximum(mi.Frame3f.cos_theta(si.wi), 0.0)
             h = dr.normalize(wo + si.wi)

@@ -54,6 +54,9 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
 fn texel(t: TextureInfo, x: u32, y: u32) -> vec4<f32> {
     let k = t.offset + y * t.width + x;
     let c = unpack4x8unorm(texel_quads_at(k / 4u).texels[k % 4u]);
+    if (t.wrap & TEXTURE_LINEAR) != 0u {
+        return c;
+    }
     return vec4<f32>(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w);
 }
 

@@ -57,17 +57,23 @@ pub fn gbuffer_pixel(scene: &Scene, u: &FrameUniforms, x: u32, y: u32) -> GBuffe
         albedo: albedo_at(scene, u, id, coord, ab).into(),
         object: scene.prim_objects[id].object,
         view: (-d).into(),
-        gloss: gloss_of(&scene.materials[p.material as usize]),
+        gloss: gloss_of(scene, &scene.materials[p.material as usize], id, ab),
     }
 }
 
-/// The G-buffer's `gloss` of material m: 0 for a Lambertian one (`gloss_of` in
-/// gbuffer.wgsl).
-fn gloss_of(m: &Material) -> u32 {
+/// The G-buffer's `gloss` of material m on primitive `id` at (a, b) = `ab`: 0 for a
+/// Lambertian one; else its roughness and metallic times its metallicRoughnessTexture's
+/// green and blue there (`gloss_of` in gbuffer.wgsl).
+fn gloss_of(scene: &Scene, m: &Material, id: usize, ab: Vec2) -> u32 {
     if m.roughness == 0.0 {
         return 0;
     }
-    pack_gloss(m.roughness, m.metallic)
+    let (mut r, mut metal) = (m.roughness, m.metallic);
+    if m.gloss_texture != 0 {
+        let t = texture_rgba(scene, m.gloss_texture - 1, prim_uv(scene, id, ab));
+        (r, metal) = ((r * t.y).max(MIN_ROUGHNESS), metal * t.z);
+    }
+    pack_gloss(r, metal)
 }
 
 /// The albedo of primitive `id` at the hit: its material's or its checker's at `coord`,

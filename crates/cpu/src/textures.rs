@@ -61,6 +61,9 @@ fn texel(scene: &Scene, t: &TextureInfo, x: u32, y: u32) -> Vec4 {
     let k = t.offset + y * t.width + x;
     let w = scene.texel_quads[(k / 4) as usize].texels[(k % 4) as usize];
     let byte = |s: u32| ((w >> s) & 0xff) as f32 / 255.0;
+    if t.wrap & TEXTURE_LINEAR != 0 {
+        return Vec4::new(byte(0), byte(8), byte(16), byte(24));
+    }
     let c = |s: u32| srgb_to_linear(byte(s));
     Vec4::new(c(0), c(8), c(16), byte(24))
 }

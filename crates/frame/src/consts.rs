@@ -53,6 +53,9 @@ shared_consts! {
     WRAP_REPEAT: u32 => "u32" = 0;
     WRAP_CLAMP: u32 => "u32" = 1;
     WRAP_MIRROR: u32 => "u32" = 2;
+    /// The bit of a [`crate::TextureInfo`]'s `wrap` set for a texture of linear values
+    /// (glTF's metallicRoughnessTexture), which sampling does not decode from sRGB.
+    TEXTURE_LINEAR: u32 => "u32" = 16;
     /// `light` of an empty reservoir.
     NO_LIGHT: u32 => "u32" = u32::MAX;
     CAMERA_ORTHOGRAPHIC: u32 => "u32" = 0;

@@ -85,7 +85,10 @@ gpu_struct! {
         /// multiplies `emission` (its emitters' entries in `emitter_textures`, and
         /// shade's `emitted`).
         pub emission_texture: u32 => "u32",
-        pub pad1: u32 => "u32",
+        /// 0: none; else 1 + the index in `textures` of a glossy material's glTF
+        /// metallicRoughnessTexture (linear): its green channel multiplies `roughness`,
+        /// its blue `metallic`, at the base colour's texture coordinates (`gbuffer`).
+        pub gloss_texture: u32 => "u32",
     }
 }
 

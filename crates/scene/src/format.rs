@@ -199,6 +199,10 @@ pub(crate) struct MaterialFile {
     /// `emissiveTexture`), decoded.
     #[serde(skip)]
     pub emission_image: Option<crate::texture::TextureImage>,
+    /// Set by `asset` for a glTF metallicRoughnessTexture (linear, `TEXTURE_LINEAR`):
+    /// green multiplies `roughness`, blue `metallic`.
+    #[serde(skip)]
+    pub gloss_image: Option<crate::texture::TextureImage>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -126,6 +126,7 @@ pub(crate) fn materials(
         }
         let texture = textures.add(c, &field, m)?;
         let emission_texture = textures.add_emission(c, &field, m)?;
+        let gloss_texture = textures.add_gloss(c, &field, m)?;
         if emission_texture != 0 && m.emission.is_none() {
             return Err(c.err(
                 format!("{field}.emission_texture"),
@@ -155,7 +156,7 @@ pub(crate) fn materials(
             roughness,
             metallic,
             emission_texture,
-            pad1: 0,
+            gloss_texture,
         });
     }
     Ok((materials, material_ids, textures))

@@ -45,6 +45,12 @@ impl Textures {
         self.add_image(c, &field, image, file)
     }
 
+    /// The same for its glTF metallicRoughnessTexture (linear).
+    pub fn add_gloss(&mut self, c: &Ctx, field: &str, m: &MaterialFile) -> Result<u32, SceneError> {
+        let field = format!("{field}.metallicRoughnessTexture");
+        self.add_image(c, &field, m.gloss_image.as_ref(), None)
+    }
+
     fn add_image(
         &mut self,
         c: &Ctx,

@@ -5,9 +5,10 @@
 use super::GpuShared;
 
 gpu_struct! {
-    /// A base-colour texture: `width` x `height` texels, row 0 at the top (glTF's and
+    /// A texture: `width` x `height` texels, row 0 at the top (glTF's and
     /// the image file's order), from texel `offset` of the scene's texel list; `wrap`:
-    /// how each axis repeats past [0, 1] (`WRAP_*`, s in bits 0-1, t in bits 2-3).
+    /// how each axis repeats past [0, 1] (`WRAP_*`, s in bits 0-1, t in bits 2-3), and
+    /// `TEXTURE_LINEAR` for linear texels.
     pub struct TextureInfo {
         pub offset: u32 => "u32",
         pub width: u32 => "u32",
@@ -17,8 +18,9 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// Four texels of the scene's texel list, each sRGB-encoded 8-bit RGBA (R in the low
-    /// byte), as the image file holds them: decoded to linear where sampled.
+    /// Four texels of the scene's texel list, each 8-bit RGBA (R in the low byte), as the
+    /// image file holds them: decoded from sRGB to linear where sampled, unless their
+    /// texture is `TEXTURE_LINEAR`.
     pub struct TexelQuad {
         pub texels: [u32; 4] => "vec4<u32>",
     }

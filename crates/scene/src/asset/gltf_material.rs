@@ -122,6 +122,22 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
             })
             .ok()
     });
+    let gloss_image = pbr.metallic_roughness_texture().and_then(|t| {
+        images
+            .texture(&t.texture())
+            .map(|mut image| {
+                image.wrap |= restir_frame::TEXTURE_LINEAR;
+                image
+            })
+            .map_err(|e| {
+                notes.add_material(
+                    "metallicRoughnessTexture unreadable",
+                    &at,
+                    &format!("{e}; its factors alone are used"),
+                )
+            })
+            .ok()
+    });
     left_out(m, &at, notes);
     let f3 = |v: [f32; 3]| F3(v.map(|x| x as f64));
     let emissive = e.iter().any(|&x| x != 0.0);
@@ -146,19 +162,12 @@ pub(super) fn material(m: &gltf::Material, images: &mut Images, notes: &mut Note
         emission_strength: emissive.then(|| m.emissive_strength().unwrap_or(1.0) as f64),
         emission_texture: None,
         emission_image: emission_image.filter(|_| emissive),
+        gloss_image,
     }
 }
 
 /// Warns of the parts of `m` the renderer does not model.
 fn left_out(m: &gltf::Material, at: &str, notes: &mut Notes) {
-    let pbr = m.pbr_metallic_roughness();
-    if pbr.metallic_roughness_texture().is_some() {
-        notes.add_material(
-            "metallicRoughnessTexture",
-            at,
-            "ignored: its metallicFactor and roughnessFactor alone are used",
-        );
-    }
     if m.normal_texture().is_some() {
         notes.add_material(
             "normalTexture",

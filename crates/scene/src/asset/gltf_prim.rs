@@ -163,7 +163,7 @@ where
 }
 
 /// The texture coordinates the primitive's base-colour texture reads (its `texCoord`
-/// set), or without one its emission texture, one per position, moved by its
+/// set), or without one its emission or metallic-roughness texture, one per position, moved by its
 /// KHR_texture_transform if it has one; None without such a texture, and warned of
 /// without the set.
 fn texture_coordinates<'a, 's, F>(
@@ -177,24 +177,27 @@ where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
     let material = prim.material();
-    let base = material.pbr_metallic_roughness().base_color_texture();
-    let emissive = material.emissive_texture();
-    if let (Some(b), Some(e)) = (&base, &emissive) {
-        if (b.tex_coord(), texture_transformed(b)) != (e.tex_coord(), texture_transformed(e)) {
-            notes.add(
-                "emissiveTexture on other coordinates",
-                at,
-                "sampled at the base colour texture's (its texCoord or KHR_texture_transform differ)",
-            );
-        }
-    }
-    let feature = match base.is_some() {
-        true => "baseColorTexture without TEXCOORD",
-        false => "emissiveTexture without TEXCOORD",
-    };
-    let Some(t) = base.or(emissive) else {
+    let pbr = material.pbr_metallic_roughness();
+    let textures = [
+        ("baseColorTexture", pbr.base_color_texture()),
+        ("emissiveTexture", material.emissive_texture()),
+        ("metallicRoughnessTexture", pbr.metallic_roughness_texture()),
+    ];
+    let mut textures = textures
+        .into_iter()
+        .filter_map(|(name, t)| Some((name, t?)));
+    let Some((first, t)) = textures.next() else {
         return Ok(None);
     };
+    let coordinates = |t: &gltf::texture::Info| (t.tex_coord(), t.texture_transform().is_some());
+    for (name, _) in textures.filter(|(_, o)| coordinates(o) != coordinates(&t)) {
+        notes.add(
+            &format!("{name} on other coordinates"),
+            at,
+            &format!("sampled at the {first}'s (its texCoord or KHR_texture_transform differ)"),
+        );
+    }
+    let feature = format!("{first} without TEXCOORD");
     let transform = t.texture_transform();
     let set = transform
         .as_ref()
@@ -202,7 +205,7 @@ where
         .unwrap_or(t.tex_coord());
     let Some(uvs) = reader.read_tex_coords(set) else {
         notes.add(
-            feature,
+            &feature,
             at,
             &format!("no TEXCOORD_{set}: its texture is sampled at (0, 0) alone"),
         );
@@ -222,11 +225,6 @@ where
         ));
     }
     Ok(Some(uvs))
-}
-
-/// Whether texture `t` has a KHR_texture_transform.
-fn texture_transformed(t: &gltf::texture::Info) -> bool {
-    t.texture_transform().is_some()
 }
 
 /// KHR_texture_transform's matrix, translation * rotation * scale, on (u, v, 1):

@@ -104,6 +104,7 @@ impl Mtl<'_> {
             emission_strength: None,
             emission_texture: None,
             emission_image: emission_image.filter(|_| emissive),
+            gloss_image: None,
         }
     }
 

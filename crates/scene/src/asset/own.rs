@@ -22,6 +22,7 @@ pub(super) fn default_material() -> MaterialFile {
         emission_strength: None,
         emission_texture: None,
         emission_image: None,
+        gloss_image: None,
     }
 }
 
