@@ -89,6 +89,7 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         ("scenes/moving_cornell.toml", 6),
         ("scenes/moving_textured.toml", 6),
         ("scenes/moving_glossy.toml", 6),
+        ("scenes/moving_showcase.toml", 6),
     ] {
         for mis in [Mis::OneOverZ, Mis::Pairwise] {
             per_pass_at(

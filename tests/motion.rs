@@ -189,9 +189,10 @@ fn the_default_mode_passes_at_every_frame_under_motion() {
 }
 
 /// Every frame of the moving textured box (camera, the glTF mesh and the coloured
-/// triangle moving; textures, vertex normals and colours, a spot light) and of the moving
-/// glossy spheres (view-dependent targets: the previous frame's from the previous view):
-/// the default mode and 1/Z with spatial reuse.
+/// triangle moving; textures, vertex normals and colours, a spot light), of the moving
+/// glossy spheres (view-dependent targets: the previous frame's from the previous view)
+/// and of the moving showcase (96 emitters, spots, textured glossy models): the default
+/// mode and 1/Z with spatial reuse.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]
 fn moving_textures_and_gloss_pass_at_every_frame() {
@@ -199,7 +200,11 @@ fn moving_textures_and_gloss_pass_at_every_frame() {
         spatial_radius: 5.0,
         ..Settings::default_mode()
     };
-    for file in ["scenes/moving_textured.toml", "scenes/moving_glossy.toml"] {
+    for file in [
+        "scenes/moving_textured.toml",
+        "scenes/moving_glossy.toml",
+        "scenes/moving_showcase.toml",
+    ] {
         all_pass(file, &default_mode, 384);
         all_pass(file, &unbiased(), 384);
     }

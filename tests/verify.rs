@@ -163,6 +163,14 @@ fn unbiased_modes_pass_with_emission_textures() {
     all_pass("scenes/clearcoat.toml", (48, 64));
 }
 
+/// The showcase: a textured glossy box and a gold bunny under 96 small coloured emitters
+/// and two spot lights.
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn unbiased_modes_pass_on_the_showcase() {
+    all_pass("scenes/showcase.toml", (64, 36));
+}
+
 /// Emissive triangles, against the Monte Carlo reference and its standard errors.
 #[test]
 #[ignore = "heavy: scripts/test.sh runs it"]

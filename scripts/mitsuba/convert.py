@@ -15,7 +15,8 @@ What is converted, and how (each as restir computes it, crates/scene/src):
     (o, o+u, o+u+v), (o, o+u+v, o+v), facing u x v; inline meshes (positions,
     triangles) and Wavefront OBJ meshes (`file` = *.obj, read here: every face, fan-
     triangulated as tobj does, placed by scale, then rotation x, y, z, then
-    translation). All triangle geometry of one material goes into one PLY mesh, with
+    translation; without a `material`, its `mtllib` materials' `Kd` and `Ke`, named
+    FILE#INDEX as restir names them). All triangle geometry of one material goes into one PLY mesh, with
     face normals, or with vertex normals where a mesh brings them (`normals`, OBJ `vn`,
     glTF NORMAL), which restir interpolates too; it also keeps them on the triangle's
     seen side and within MIN_SHADING_COS = 0.1 of its normal, Mitsuba does not: the two
@@ -148,6 +149,7 @@ def _obj(path, field):
     and the vertices' colours (`v x y z r g b`; None if no vertex has one); positions are
     the file's `v` lines (unreferenced ones are harmless)."""
     verts, tris, normals, corners, colours, texcoords, corner_uvs = [], [], [], [], [], [], []
+    libraries, names, current = [], [], None
     try:
         text = open(path, "rb").read().decode("utf-8", "replace")
     except OSError as e:
@@ -164,6 +166,10 @@ def _obj(path, field):
         elif w[0] == "vt":
             # An OBJ's v runs up from the image's bottom row, as restir flips it.
             texcoords.append([float(w[1]), 1.0 - float(w[2]) if len(w) > 2 else 1.0])
+        elif w[0] == "mtllib":
+            libraries += w[1:]
+        elif w[0] == "usemtl":
+            current = w[1] if len(w) > 1 else None
         elif w[0] == "f":
             idx, nrm, tuv = [], [], []
             for t in w[1:]:
@@ -180,13 +186,43 @@ def _obj(path, field):
                 tris.append([idx[0], idx[k], idx[k + 1]])
                 corners.append([nrm[0], nrm[k], nrm[k + 1]])
                 corner_uvs.append([tuv[0], tuv[k], tuv[k + 1]])
+                names.append(current)
         elif w[0] in ("l", "p"):
             raise ConvertError(f"{field}.file: {path}: line {n}: `{w[0]}` is not rendered by restir")
     coloured = any(len(line.split()) >= 7 and line.split()[0] == "v" for line in text.splitlines())
     return (np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3),
             np.array(corners, float).reshape(-1, 3, 3) if normals else None,
             np.clip(np.array(colours, float), 0, 1) if coloured else None,
-            np.array(corner_uvs, float).reshape(-1, 3, 2) if texcoords else None)
+            np.array(corner_uvs, float).reshape(-1, 3, 2) if texcoords else None,
+            (libraries, names))
+
+
+def _mtl(obj_path, libraries):
+    """The materials of an OBJ's `mtllib` files, in their order (as tobj lists them and
+    restir names them FILE#INDEX): name -> (index, convert.py's material dict of `Kd`,
+    default 0.8, and `Ke`). Textures in them are refused."""
+    out = {}
+    for lib in libraries:
+        try:
+            text = open(os.path.join(os.path.dirname(obj_path), lib)).read()
+        except OSError as e:
+            raise ConvertError(f"{obj_path}: mtllib {lib}: {e}")
+        for line in text.splitlines():
+            w = line.split()
+            if not w:
+                continue
+            if w[0] == "newmtl":
+                m = {"albedo": np.full(3, 0.8), "checker": None, "texture": None, "emission": None,
+                     "alpha_cutoff": None, "alpha": 1.0, "gloss": None}
+                out[w[1]] = (len(out), m)
+            elif w[0] == "Kd":
+                m["albedo"] = np.clip(np.array([float(x) for x in w[1:4]]), 0, 1)
+            elif w[0] == "Ke":
+                e = np.array([float(x) for x in w[1:4]])
+                m["emission"] = e if e.any() else None
+            elif w[0].startswith("map_"):
+                raise ConvertError(f"{obj_path}: {lib}: {w[0]} is not converted")
+    return out
 
 
 def _placed(m, field, scene_dir, materials):
@@ -218,11 +254,16 @@ def _placed(m, field, scene_dir, materials):
             materials.setdefault(name(k), mat)
         names = [m["material"]] * len(tri) if "material" in m else [name(k) for k in mats]
     elif ext == ".obj":
-        if "material" not in m:
-            raise ConvertError(f"{field}.material: an OBJ mesh needs a material")
         # Texture coordinates per triangle corner (3-D), not per vertex.
-        pos, tri, nrm, col, uvs = _obj(os.path.join(scene_dir, file), field)
-        names = [m["material"]] * len(tri)
+        path = os.path.join(scene_dir, file)
+        pos, tri, nrm, col, uvs, (libraries, used) = _obj(path, field)
+        names = [m.get("material")] * len(tri)
+        if "material" not in m:
+            own = _mtl(path, libraries)
+            for k, mat in own.values():
+                materials.setdefault(f"{file}#{k}", mat)
+            materials.setdefault(f"{file}#default", gltf._material(None, None, None))
+            names = [f"{file}#{own[u][0]}" if u in own else f"{file}#default" for u in used]
     else:
         raise ConvertError(f"{field}.file = {file!r}: unknown asset type")
     s = float(m.get("scale", 1.0))
