@@ -1,7 +1,7 @@
 //! Asset materials in a TOML scene: an OBJ file's `mtllib` gives `Kd` as albedo and `Ke`
 //! as emission (its emissive faces become lights), `map_Kd` as a texture (sampled:
-//! tests/textures.rs), a glTF emissiveTexture as its texture's mean colour times its
-//! factor, and every asset gets a summary line and one warning per feature it holds that
+//! tests/textures.rs), a glTF emissiveTexture as a per-point emission texture
+//! (tests/emissive_textures.rs), and every asset gets a summary line and one warning per feature it holds that
 //! is not read.
 
 mod common;
@@ -148,7 +148,9 @@ fn an_emissive_texture_is_looked_up_per_point() {
     assert_eq!(s.lights.len(), 1);
     assert_eq!(s.lights[0].emission, [2.0; 3], "the factor");
     assert_eq!((s.lights[0].uv, s.emitter_textures.len()), (1, 1));
-    assert_eq!(s.emitter_textures[0].mean, 1.0, "(0, 0) is white");
+    // The mean takes each lattice point's nearest texel, here all (0, 0): white (it
+    // weighs the samplers only; radiance is filtered: tests/emissive_textures.rs).
+    assert_eq!(s.emitter_textures[0].mean, 1.0);
     assert_eq!(
         s.notes[0],
         "t.gltf: 1 triangle, 1 emitter, 1 material, 1 texture, 0 cameras, 0 lights"

@@ -47,46 +47,56 @@ fn q16(x: f64) -> f64 {
     (x * 65535.0 + 0.5).floor() / 65535.0
 }
 
+/// The exact reference on the floor, seen straight down and at 45 degrees (the views
+/// (0, 0, 1) and (0, -1, 1) / sqrt 2: an oblique view tells n . h from v . h), against
+/// `gltf_brdf` at each pixel's G-buffer point: a metal, a dielectric, half of each at the
+/// least roughness (0.01 is raised to it).
 #[test]
 fn the_reference_under_a_point_light_is_the_gltf_brdf_computed_here() {
-    // A metal, a dielectric, half of each at the least roughness (0.01 is clamped to it).
     for (base, metallic, roughness, used) in [
         ([1.0, 0.78, 0.34], 1.0, 0.3, 0.3),
         ([0.2, 0.5, 0.8], 0.0, 0.6, 0.6),
         ([0.9, 0.9, 0.9], 0.5, 0.01, MIN_ROUGHNESS as f64),
     ] {
         let m = format!("albedo = {base:?}\nmetallic = {metallic}\nroughness = {roughness}");
-        let s = scene_from(&floor_scene(&m));
-        assert!(s.glossy);
-        let u = s.frame_uniforms(&Settings::default(), 32, 32, 0);
-        let img = restir_cpu::reference(&s, &u);
         let base = DVec3::from(base.map(|x: f32| x as f64));
-        let (n, v) = (DVec3::Z, DVec3::Z);
-        let mut checked = 0;
-        for y in 0..32 {
-            for x in 0..32 {
-                let p = DVec3::new(
-                    -2.0 + (x as f64 + 0.5) / 8.0,
-                    2.0 - (y as f64 + 0.5) / 8.0,
-                    0.0,
-                );
-                let to = DVec3::new(0.5, 0.0, 1.5) - p;
+        for (eye, up, v) in [
+            ("[0.0, 0.0, 10.0]", "[0.0, 1.0, 0.0]", DVec3::Z),
+            (
+                "[0.0, -10.0, 10.0]",
+                "[0.0, 0.0, 1.0]",
+                DVec3::new(0.0, -1.0, 1.0).normalize(),
+            ),
+        ] {
+            let text = floor_scene(&m)
+                .replace("position = [0.0, 0.0, 10.0]", &format!("position = {eye}"))
+                .replace("up = [0.0, 1.0, 0.0]", &format!("up = {up}"));
+            let s = scene_from(&text);
+            assert!(s.glossy);
+            let u = s.frame_uniforms(&Settings::default(), 32, 32, 0);
+            let img = restir_cpu::reference(&s, &u);
+            let mut checked = 0;
+            for (i, got) in img.iter().enumerate() {
+                let g = restir_cpu::gbuffer_pixel(&s, &u, i as u32 % 32, i as u32 / 32);
+                if g.hit == 0 {
+                    continue;
+                }
+                let to = DVec3::new(0.5, 0.0, 1.5) - Vec3::from(g.position).as_dvec3();
                 let (d, l) = (to.length(), to.normalize());
-                let f = gltf_brdf(base, q16(metallic), q16(used), n, l, v);
+                let f = gltf_brdf(base, q16(metallic), q16(used), DVec3::Z, l, v);
                 let want = f * 2.0 * l.z / (d * d);
-                let got = img[(y * 32 + x) as usize];
                 for c in 0..3 {
                     assert!(
                         (got[c] as f64 - want[c]).abs() <= 1e-4 * want[c] + 1e-7,
-                        "{m}: pixel ({x}, {y}) channel {c}: {} against {}",
+                        "{m}, eye {eye}: pixel {i} channel {c}: {} against {}",
                         got[c],
                         want[c]
                     );
                 }
                 checked += 1;
             }
+            assert!(checked >= 700, "{checked} pixels on the floor");
         }
-        assert_eq!(checked, 1024);
     }
 }
 
@@ -245,15 +255,25 @@ fn a_material_without_factors_is_lambertian() {
 
 /// glTF's metallicRoughnessTexture: at each texel's centre the G-buffer holds the
 /// factors times its green (roughness, held at the least) and blue (metallic) as the
-/// bytes are, linear, not decoded from sRGB.
+/// bytes are, linear, not decoded from sRGB; with or without a base colour texture.
 #[test]
 fn a_metallic_roughness_texture_scales_the_factors_per_texel() {
-    let dir = tmp("gloss-texture");
+    // With the base colour texture and alone (its texture coordinates read for it).
+    for alone in [false, true] {
+        gloss_texture_per_texel(alone);
+    }
+}
+
+fn gloss_texture_per_texel(alone: bool) {
+    let dir = tmp(&format!("gloss-texture-{alone}"));
     common::textures::gltf_square(&dir);
-    let gltf = std::fs::read_to_string(dir.join("sq.gltf")).unwrap().replace(
+    let mut gltf = std::fs::read_to_string(dir.join("sq.gltf")).unwrap().replace(
         "\"metallicFactor\": 0.0}",
         "\"metallicFactor\": 0.8, \"roughnessFactor\": 0.9, \"metallicRoughnessTexture\": {\"index\": 0}}",
     );
+    if alone {
+        gltf = gltf.replace("\"baseColorTexture\": {\"index\": 0}, ", "");
+    }
     std::fs::write(dir.join("sq.gltf"), gltf).unwrap();
     let s = common::textures::load(&dir, "[[meshes]]\nfile = \"sq.gltf\"\n")
         .unwrap_or_else(|e| panic!("{e}"));

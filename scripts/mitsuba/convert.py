@@ -496,14 +496,14 @@ def _texture(m, uv, file, key="texture", scale="albedo"):
 
 def _gloss_texture(m, file):
     """A glossy material's metallicRoughnessTexture as restir reads it: its texels as they
-    are (linear), green times the roughness (held at MIN_ROUGHNESS), blue times the
-    metallic, written to `file` as a bitmap Mitsuba does not decode."""
+    are (linear), green times the roughness, blue times the metallic, written to `file`
+    as a bitmap Mitsuba does not decode."""
     from PIL import Image
     t = m["gloss_texture"]
     c = np.asarray(Image.open(t["file"]).convert("RGB"), float) / 255.0
     r, metal = m["gloss"]
     out = np.zeros_like(c)
-    out[..., 1] = np.maximum(c[..., 1] * r, gltf.MIN_ROUGHNESS)
+    out[..., 1] = c[..., 1] * r  # held at MIN_ROUGHNESS after filtering, by the BSDF
     out[..., 2] = c[..., 2] * metal
     write_pfm(file, out)
     return {"type": "bitmap", "filename": file, "raw": True, "filter_type": "bilinear",

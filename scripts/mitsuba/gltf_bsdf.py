@@ -19,6 +19,9 @@ register(mi, dr) after mi.set_variant (compare.load_mitsuba calls it).
 """
 
 
+MIN_ROUGHNESS = 0.05  # restir_frame::MIN_ROUGHNESS
+
+
 def register(mi, dr):
     class GltfPbr(mi.BSDF):
         def __init__(self, props):
@@ -30,7 +33,7 @@ def register(mi, dr):
             self.roughness = float(props["roughness"])
             self.metallic = float(props["metallic"])
             # Per texel, roughness in green and metallic in blue (convert.py's
-            # _gloss_texture: the factors and the floor already applied).
+            # _gloss_texture: the factors applied; the floor after filtering, here).
             self.gloss = props["gloss"] if props.has_property("gloss") else None
             flags = mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide
             self.m_components = [flags]
@@ -40,16 +43,16 @@ def register(mi, dr):
             """The BRDF (without the cosine) from si.wi (toward the camera) to wo."""
             if self.gloss is not None:
                 rm = self.gloss.eval(si, active)
-                r, m = rm.y, rm.z
+                r, m = dr.maximum(rm.y, MIN_ROUGHNESS), rm.z
             else:
                 r, m = self.roughness, self.metallic
             a2 = r * r * r * r
             cos_l = mi.Frame3f.cos_theta(wo)
             cos_v = dr.maximum(mi.Frame3f.cos_theta(si.wi), 0.0)
             h = dr.normalize(wo + si.wi)
-            cos_h = dr.maximum(h.z, 0.0)
+            cos_h = h.z
             q = a2 * cos_h * cos_h + h.x * h.x + h.y * h.y
-            dist = a2 / (dr.pi * q * q)
+            dist = dr.select(cos_h > 0.0, a2 / (dr.pi * q * q), 0.0)
             vis = 1.0 / ((cos_l + dr.sqrt(a2 + (1.0 - a2) * cos_l * cos_l))
                          * (cos_v + dr.sqrt(a2 + (1.0 - a2) * cos_v * cos_v)))
             s = 1.0 - dr.maximum(dr.dot(si.wi, h), 0.0)

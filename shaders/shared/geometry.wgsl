@@ -152,10 +152,15 @@ fn brdf(g: GBufferEntry, wi: vec3<f32>, cos_i: f32) -> vec3<f32> {
     // The distribution's cos_h^2 (a2 - 1) + 1 as a2 cos_h^2 + sin_h^2, sin_h from a cross
     // product: near the highlight's centre of a smooth surface 1 - cos_h^2 cancels, and
     // rounding in cos_h alone moved the twins' W apart by 1e-4 (docs/numerics.md).
-    let cos_h = max(dot(g.normal, h), 0.0);
-    let c = cross(g.normal, h);
-    let q = a2 * cos_h * cos_h + dot(c, c);
-    let dist = a2 / (PI * q * q);
+    // No microfacet faces away from n (GGX's chi+): zero where h is below it, as where
+    // wi and the view cancel (the view below a bent shading normal).
+    let cos_h = dot(g.normal, h);
+    var dist = 0.0;
+    if hl > 0.0 && cos_h > 0.0 {
+        let c = cross(g.normal, h);
+        let q = a2 * cos_h * cos_h + dot(c, c);
+        dist = a2 / (PI * q * q);
+    }
     let vis = 1.0 / ((cos_i + sqrt(a2 + (1.0 - a2) * cos_i * cos_i))
         * (cos_o + sqrt(a2 + (1.0 - a2) * cos_o * cos_o)));
     let s = 1.0 - max(dot(g.view, h), 0.0);

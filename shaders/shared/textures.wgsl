@@ -1,10 +1,11 @@
-// Shared: base-colour textures, sampled by `gbuffer` for the albedo and, where a material
-// is alpha-masked, by every ray's traversal for whether a hit is a surface (glTF 2.0
-// section 3.9.5, alphaMode MASK); emission textures, wherever a textured emitter's
-// radiance is evaluated. Twin: restir_cpu::textures.
+// Shared: textures, sampled by `gbuffer` for the albedo (base colour) and the gloss
+// (metallic-roughness), by every ray's traversal where a material is alpha-masked (for
+// whether a hit is a surface: glTF 2.0 section 3.9.5, alphaMode MASK), and wherever a
+// textured emitter's radiance is evaluated. Twin: restir_cpu::textures.
 
-// A base-colour texture's linear colour at `uv` (its RGB) and its alpha (glTF 2.0 section
-// 3.8.4: sRGB colour, linear alpha, filtered bilinearly as glTF's default sampler does;
+// Texture k's linear colour at `uv` (its RGB) and its alpha (glTF 2.0 section 3.8.4:
+// sRGB colour unless TEXTURE_LINEAR, linear alpha, filtered bilinearly as glTF's default
+// sampler does;
 // no mipmaps, so that a texture seen from afar aliases). `uv` is wrapped first, so that
 // texel indices stay small whatever it is.
 fn texture_rgba(k: u32, uv: vec2<f32>) -> vec4<f32> {

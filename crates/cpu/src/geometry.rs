@@ -193,11 +193,15 @@ pub fn brdf(g: &GBufferEntry, wi: Vec3, cos_i: f32) -> Vec3 {
     let mut h = wi + view;
     let hl = h.length();
     h = if hl > 0.0 { h / hl } else { n };
-    // cos_h^2 (a2 - 1) + 1 without its cancellation (`brdf` in geometry.wgsl).
-    let cos_h = n.dot(h).max(0.0);
-    let c = n.cross(h);
-    let q = a2 * cos_h * cos_h + c.dot(c);
-    let dist = a2 / (std::f32::consts::PI * q * q);
+    // cos_h^2 (a2 - 1) + 1 without its cancellation; zero below n (`brdf` in
+    // geometry.wgsl).
+    let cos_h = n.dot(h);
+    let mut dist = 0.0;
+    if hl > 0.0 && cos_h > 0.0 {
+        let c = n.cross(h);
+        let q = a2 * cos_h * cos_h + c.dot(c);
+        dist = a2 / (std::f32::consts::PI * q * q);
+    }
     let vis = 1.0
         / ((cos_i + (a2 + (1.0 - a2) * cos_i * cos_i).sqrt())
             * (cos_o + (a2 + (1.0 - a2) * cos_o * cos_o).sqrt()));

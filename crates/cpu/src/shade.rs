@@ -69,7 +69,7 @@ pub fn emitted(scene: &Scene, u: &FrameUniforms, g: &GBufferEntry, i: usize) -> 
         return Vec3::ZERO;
     }
     let m = &scene.materials[p.material as usize];
-    if m.emission_texture != 0 {
+    if u.emissive_textures != 0 && m.emission_texture != 0 {
         let (x, y) = crate::pixel(u, i);
         let (o, d) = primary_ray(&u.camera, u.width, u.height, x, y);
         let (_, a, b) = hit_quad(

@@ -1,14 +1,16 @@
-//! Shared: base-colour textures, sampled by `gbuffer` for the albedo and, where a
-//! material is alpha-masked, by every ray's traversal for whether a hit is a surface.
-//! Twin of `shaders/shared/textures.wgsl`.
+//! Shared: textures, sampled by `gbuffer` for the albedo (base colour) and the gloss
+//! (metallic-roughness), by every ray's traversal where a material is alpha-masked, and
+//! wherever a textured emitter's radiance is evaluated. Twin of
+//! `shaders/shared/textures.wgsl`.
 
 use crate::geometry::{hit_quad, v3};
 use glam::{IVec2, Vec2, Vec3, Vec4};
 use restir_frame::*;
 use restir_scene::Scene;
 
-/// A base-colour texture's linear colour (RGB) and alpha at `uv`: sRGB texels filtered
-/// bilinearly, `uv` wrapped first (`texture_rgba` in textures.wgsl).
+/// Texture k's linear colour (RGB) and alpha at `uv`: its texels decoded from sRGB
+/// (linear ones as they are, `TEXTURE_LINEAR`) and filtered bilinearly, `uv` wrapped
+/// first (`texture_rgba` in textures.wgsl).
 pub fn texture_rgba(scene: &Scene, k: u32, uv: Vec2) -> Vec4 {
     let t = &scene.textures[k as usize];
     let (ws, wt) = (t.wrap & 3, (t.wrap >> 2) & 3);

@@ -60,7 +60,8 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// Lambertian albedo; with `checker_size > 0` a checkerboard of `albedo` and `albedo2`.
+    /// Albedo (a glossy material's base colour); with `checker_size > 0` a checkerboard
+    /// of `albedo` and `albedo2`.
     /// `emission`: RGB radiance (W / (m^2 sr)) leaving the front of an emissive triangle
     /// or parallelogram (the side its `u x v` faces), colour * strength; zero elsewhere.
     pub struct Material {

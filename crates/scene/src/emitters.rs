@@ -73,11 +73,19 @@ fn corner_uvs(p: &Primitive, uv: Option<&PrimUv>, second: bool) -> [[f32; 2]; 3]
     }
 }
 
+/// The least `mean` of a textured emitter, as a share of its texture's brightest texel:
+/// its emission over its mean, what a weight carries beyond an untextured light's, is at
+/// most 1 / MEAN_FLOOR (`weights_stay_finite`).
+pub(crate) const MEAN_FLOOR: f32 = 1e-3;
+
 /// Each textured emitter's `mean`: its texture's mean luminance over the triangle (8 x 8
-/// points of its lattice), held above 1e-3 of the texture's brightest texel so that
-/// a light that emits anywhere keeps a positive power (its pmf must not be 0 where it
-/// emits; only the sampler's efficiency depends on the mean).
+/// points of its lattice, the nearest texel each), held above `MEAN_FLOOR` of the
+/// texture's brightest texel so that a light that emits anywhere keeps a positive power
+/// (its pmf must not be 0 where it emits; only the sampler's efficiency depends on the
+/// mean).
 pub(crate) fn texture_means(list: &mut [EmitterTexture], textures: &crate::textures::Textures) {
+    // Each texture's brightest texel once: a texture is shared by all of a mesh's emitters.
+    let mut brightest = std::collections::HashMap::new();
     for e in list {
         let mut sum = 0.0;
         for i in 0..8 {
@@ -91,7 +99,10 @@ pub(crate) fn texture_means(list: &mut [EmitterTexture], textures: &crate::textu
                 sum += textures.luminance_at(e.texture, uv);
             }
         }
-        e.mean = (sum / 64.0).max(1e-3 * textures.brightest(e.texture));
+        let top = *brightest
+            .entry(e.texture)
+            .or_insert_with(|| textures.brightest(e.texture));
+        e.mean = (sum / 64.0).max(MEAN_FLOOR * top);
     }
 }
 
@@ -183,7 +194,12 @@ pub(crate) fn reflect_max(materials: &[restir_frame::Material]) -> f64 {
     materials
         .iter()
         .filter(|m| m.roughness > 0.0)
-        .map(|m| 1.0 + (m.roughness as f64).powi(-6))
+        // A metallicRoughnessTexture may bring any texel down to the least roughness.
+        .map(|m| match m.gloss_texture {
+            0 => m.roughness,
+            _ => restir_frame::MIN_ROUGHNESS,
+        })
+        .map(|r| 1.0 + (r as f64).powi(-6))
         .fold(1.0, f64::max)
 }
 
@@ -192,7 +208,8 @@ pub(crate) fn reflect_max(materials: &[restir_frame::Material]) -> f64 {
 /// at most `reflect` L / (pi floor^2) for a point light of luminance L (albedo <= 1,
 /// `reflect_max`), and a weight
 /// target / pdf at most N L_max / (pi floor^2) (uniform pmf 1/N; the power pmf gives no
-/// more). A triangle's pdf is pmf / A and its target at most Le / (pi floor^2), so it
+/// more, but for a textured emitter's, which its mean scales: `reflect` carries that
+/// too). A triangle's pdf is pmf / A and its target at most Le / (pi floor^2), so it
 /// counts with L = Le A. MAX_CANDIDATES weights must stay below f32::MAX / 16
 /// (docs/numerics.md). `bright`: (field, its value, L) for each point light and emissive
 /// material; `count` lights in all.

@@ -60,7 +60,13 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         &emitter_bright,
     );
     let floor = floor_over_frames(&lights, animation.as_ref(), &camera);
-    let reflect = crate::emitters::reflect_max(&materials);
+    // A textured emitter's power is its mean's share of its emission: its weights up to
+    // 1 / MEAN_FLOOR more than an untextured light's.
+    let reflect = crate::emitters::reflect_max(&materials)
+        * match geometry.emitter_textures.is_empty() {
+            true => 1.0,
+            false => 1.0 / crate::emitters::MEAN_FLOOR as f64,
+        };
     crate::emitters::weights_stay_finite(&c, &bright, lights.len(), floor, reflect)?;
     let (light_table, pmf) = crate::lights::alias_table(&power);
     for (l, p) in lights.iter_mut().zip(pmf) {

@@ -50,7 +50,7 @@ pub(crate) fn primitives(
     let textured = m
         .list
         .iter()
-        .any(|mat| mat.texture != 0 || mat.emission_texture != 0);
+        .any(|mat| mat.texture != 0 || mat.emission_texture != 0 || mat.gloss_texture != 0);
     Ok((prims, attributes(m.c, f, shapes, textured)?))
 }
 

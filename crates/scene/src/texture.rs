@@ -46,7 +46,7 @@ fn decode_image(bytes: &[u8]) -> Result<image::DynamicImage, String> {
         .map_err(|e| format!("cannot be decoded: {e}"))
 }
 
-/// The image file `bytes` as a base-colour texture that repeats on both axes.
+/// The image file `bytes` as a texture that repeats on both axes.
 pub(crate) fn texture_image(bytes: &[u8]) -> Result<TextureImage, String> {
     let image = decode_image(bytes)?.into_rgba8();
     if image.width() == 0 || image.height() == 0 {

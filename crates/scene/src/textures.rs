@@ -1,4 +1,5 @@
-//! The scene's base-colour and emission textures: each distinct image its materials use,
+//! The scene's base-colour, emission and metallic-roughness textures: each distinct image
+//! its materials use,
 //! once, in the texture list and texel quads that the passes sample (`restir_frame::TextureInfo`,
 //! `TexelQuad`). A scene file's `texture` is read here; an asset's comes decoded.
 

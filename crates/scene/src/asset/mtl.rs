@@ -114,7 +114,7 @@ impl Mtl<'_> {
             notes.add_material(
                 "Ks (specular)",
                 at,
-                "ignored: every surface is Lambertian (diffuse)",
+                "ignored: OBJ materials are Lambertian (diffuse)",
             );
         }
         if m.dissolve.is_some_and(|d| d < 1.0) || m.dissolve_texture.is_some() {
