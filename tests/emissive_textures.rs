@@ -9,16 +9,6 @@ use common::textures::*;
 use common::*;
 use restir_frame::*;
 
-/// The sRGB transfer function undone, in f64 (IEC 61966-2-1).
-fn linear(byte: u8) -> f64 {
-    let c = byte as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 const EMISSION: [f64; 3] = [2.0, 1.0, 0.5];
 
 /// An emitter filling the view, facing the camera (+z): u right, v up, so pixel (x, y)

@@ -10,16 +10,6 @@ use common::*;
 use restir_frame::*;
 use restir_scene::*;
 
-/// The sRGB transfer function undone, in f64 (IEC 61966-2-1).
-fn linear(byte: u8) -> f64 {
-    let c = byte as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 const ALBEDO: [f64; 3] = [0.5, 1.0, 0.8];
 
 /// The CPU twin's G-buffer albedo of an n x n image of `scene`.

@@ -14,6 +14,17 @@ pub fn texels() -> Vec<[u8; 3]> {
         .collect()
 }
 
+/// The sRGB transfer function undone, in f64 (IEC 61966-2-1): expected values decoded
+/// here from texel bytes, not by the renderer's code.
+pub fn linear(byte: u8) -> f64 {
+    let c = byte as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 pub fn write_png(path: &Path) {
     let t = texels();
     image::RgbImage::from_fn(4, 4, |x, y| image::Rgb(t[(y * 4 + x) as usize]))
