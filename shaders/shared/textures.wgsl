@@ -5,9 +5,8 @@
 
 // Texture k's linear colour at `uv` (its RGB) and its alpha (glTF 2.0 section 3.8.4:
 // sRGB colour unless TEXTURE_LINEAR, linear alpha, filtered bilinearly as glTF's default
-// sampler does;
-// no mipmaps, so that a texture seen from afar aliases). `uv` is wrapped first, so that
-// texel indices stay small whatever it is.
+// sampler does; no mipmaps, so that a texture seen from afar aliases). `uv` is wrapped
+// first, so that texel indices stay small whatever it is.
 fn texture_rgba(k: u32, uv: vec2<f32>) -> vec4<f32> {
     let t = textures_at(k);
     let ws = t.wrap & 3u;
