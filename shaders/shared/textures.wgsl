@@ -1,7 +1,7 @@
 // Shared: textures, sampled by `gbuffer` for the albedo (base colour) and the gloss
-// (metallic-roughness), by every ray's traversal where a material is alpha-masked (for
-// whether a hit is a surface: glTF 2.0 section 3.9.5, alphaMode MASK), and wherever a
-// textured emitter's radiance is evaluated. Twin: restir_cpu::textures.
+// (metallic-roughness), by every ray's traversal where a material is alpha-masked
+// (traversal's `surface_at`), and wherever a textured emitter's radiance is evaluated.
+// Twin: restir_cpu::textures.
 
 // Texture k's linear colour at `uv` (its RGB) and its alpha (glTF 2.0 section 3.8.4:
 // sRGB colour unless TEXTURE_LINEAR, linear alpha, filtered bilinearly as glTF's default
@@ -66,23 +66,6 @@ fn srgb_to_linear(c: f32) -> f32 {
         return c / 12.92;
     }
     return pow((c + 0.055) / 1.055, 2.4);
-}
-
-// Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface:
-// always, unless its material is alpha-masked (`alpha_cutoff` > 0), where the texture's
-// alpha at the hit must reach the cutoff; without a texture the material's own alpha
-// decided it at load (a cutoff above 1: never a surface).
-fn surface_at(k: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
-    let p = primitives_at(k);
-    let m = materials[p.material];
-    if m.alpha_cutoff == 0.0 {
-        return true;
-    }
-    if m.texture == 0u {
-        return m.alpha_cutoff <= 1.0;
-    }
-    let q = hit_quad(p.p, p.u, p.v, o, d, 0.0, p.kind == PRIM_TRIANGLE);
-    return texture_rgba(m.texture - 1u, prim_uv(k, q.yz)).w >= m.alpha_cutoff;
 }
 
 // Primitive `k`'s texture coordinates at (a, b) = `ab` along its edges.

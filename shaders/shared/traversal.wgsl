@@ -215,3 +215,20 @@ fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> 
     }
     return trace(tree_of(previous), o, to / dist, tmax, true).prim != NO_PRIM;
 }
+
+// Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface:
+// always, unless its material is alpha-masked (`alpha_cutoff` > 0), where the texture's
+// alpha at the hit must reach the cutoff; without a texture the material's own alpha
+// decided it at load (a cutoff above 1: never a surface).
+fn surface_at(k: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
+    let p = primitives_at(k);
+    let m = materials[p.material];
+    if m.alpha_cutoff == 0.0 {
+        return true;
+    }
+    if m.texture == 0u {
+        return m.alpha_cutoff <= 1.0;
+    }
+    let q = hit_quad(p.p, p.u, p.v, o, d, 0.0, p.kind == PRIM_TRIANGLE);
+    return texture_rgba(m.texture - 1u, prim_uv(k, q.yz)).w >= m.alpha_cutoff;
+}

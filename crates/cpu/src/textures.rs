@@ -3,7 +3,6 @@
 //! wherever a textured emitter's radiance is evaluated. Twin of
 //! `shaders/shared/textures.wgsl`.
 
-use crate::geometry::{hit_quad, v3};
 use glam::{IVec2, Vec2, Vec3, Vec4};
 use restir_frame::*;
 use restir_scene::Scene;
@@ -77,31 +76,6 @@ fn srgb_to_linear(c: f32) -> f32 {
     } else {
         ((c + 0.055) / 1.055).powf(2.4)
     }
-}
-
-/// Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface
-/// (`surface_at` in textures.wgsl): always unless its material is alpha-masked, where
-/// the texture's alpha at the hit must reach the cutoff.
-pub fn surface_at(scene: &Scene, k: usize, o: Vec3, d: Vec3) -> bool {
-    let p = &scene.primitives[k];
-    let m = &scene.materials[p.material as usize];
-    if m.alpha_cutoff == 0.0 {
-        return true;
-    }
-    if m.texture == 0 {
-        return m.alpha_cutoff <= 1.0;
-    }
-    let (_, a, b) = hit_quad(
-        v3(p.p),
-        v3(p.u),
-        v3(p.v),
-        o,
-        d,
-        0.0,
-        p.kind == PRIM_TRIANGLE,
-    );
-    let uv = prim_uv(scene, k, Vec2::new(a, b));
-    texture_rgba(scene, m.texture - 1, uv).w >= m.alpha_cutoff
 }
 
 /// Primitive `k`'s texture coordinates at (a, b) = `ab` along its edges (`prim_uv` in

@@ -6,8 +6,8 @@
 //! hits take the same steps in the same order in both; the shader's shadow rays postpone
 //! a leaf (lavapipe's lockstep threads), which changes their order, not their answer.
 
-use crate::geometry::{hit_eps, hit_primitive, ray_eps, v3};
-use glam::{UVec2, Vec3, Vec3A, Vec4};
+use crate::geometry::{hit_eps, hit_primitive, hit_quad, ray_eps, v3};
+use glam::{UVec2, Vec2, Vec3, Vec3A, Vec4};
 use obvhs::cwbvh::node::{extract_byte64, CwBvhNode};
 use obvhs::cwbvh::CwBvh;
 use restir_frame::*;
@@ -110,7 +110,7 @@ fn node_hits(n: &CwBvhNode, o: Vec3A, inv: Vec3A, tmax: f32, oct_inv4: u32) -> u
 }
 
 /// Where a tree's primitives start in the scene's list, and the scene when its
-/// alpha-masked materials' holes are to be tested (`textures::surface_at`).
+/// alpha-masked materials' holes are to be tested (`surface_at`).
 #[derive(Clone, Copy)]
 struct Masks<'a>(Option<(&'a Scene, usize)>);
 
@@ -120,7 +120,7 @@ impl Masks<'_> {
     fn surface(&self, id: u32, o: Vec3, d: Vec3) -> bool {
         match self.0 {
             None => true,
-            Some((scene, base)) => crate::textures::surface_at(scene, base + id as usize, o, d),
+            Some((scene, base)) => surface_at(scene, base + id as usize, o, d),
         }
     }
 }
@@ -350,6 +350,31 @@ pub fn occluded_from(
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 use avx2::{node_hits8, Planes};
+
+/// Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface
+/// (`surface_at` in traversal.wgsl): always unless its material is alpha-masked, where
+/// the texture's alpha at the hit must reach the cutoff.
+pub fn surface_at(scene: &Scene, k: usize, o: Vec3, d: Vec3) -> bool {
+    let p = &scene.primitives[k];
+    let m = &scene.materials[p.material as usize];
+    if m.alpha_cutoff == 0.0 {
+        return true;
+    }
+    if m.texture == 0 {
+        return m.alpha_cutoff <= 1.0;
+    }
+    let (_, a, b) = hit_quad(
+        v3(p.p),
+        v3(p.u),
+        v3(p.v),
+        o,
+        d,
+        0.0,
+        p.kind == PRIM_TRIANGLE,
+    );
+    let uv = crate::textures::prim_uv(scene, k, Vec2::new(a, b));
+    crate::textures::texture_rgba(scene, m.texture - 1, uv).w >= m.alpha_cutoff
+}
 
 #[cfg(test)]
 mod tests;
