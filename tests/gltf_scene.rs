@@ -1,6 +1,6 @@
 //! A glTF file rendered by itself (`restir --scene model.glb`): its camera and its
-//! KHR_lights_punctual point lights arrive with the file's numbers, spot and directional
-//! lights are warned of by name, strips and fans become the triangles glTF defines, the
+//! KHR_lights_punctual point, spot and directional lights arrive with the file's numbers,
+//! strips and fans become the triangles glTF defines, the
 //! summary line counts what the file holds, and `--camera` out of range is one line.
 //! Small files are written here; the last test reads assimp-testmodels' 2CylinderEngine.
 
@@ -93,32 +93,34 @@ fn a_punctual_point_light_arrives_with_its_position_and_intensity() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A spot and a directional light (both along their nodes' -z, here the default), read
+/// without a warning (KHR_lights_punctual, restir_scene's directional.rs).
 #[test]
-fn a_directional_light_warns_by_name_and_a_spot_light_is_read() {
+fn a_spot_and_a_directional_light_are_read() {
     let dir = tmp("gltf-spot");
     let nodes = r#"[{"mesh": 0}, {"extensions": {"KHR_lights_punctual": {"light": 0}}},
         {"extensions": {"KHR_lights_punctual": {"light": 1}}}]"#;
     let lights = r#""extensionsUsed": ["KHR_lights_punctual"], "extensions": {"KHR_lights_punctual": {"lights": [
         {"type": "spot", "name": "torch", "intensity": 5.0, "spot": {"outerConeAngle": 0.5}},
-        {"type": "directional", "name": "sun"}]}},"#;
+        {"type": "directional", "name": "sun", "intensity": 2.0}]}},"#;
     let path = gltf(&dir, "spot.gltf", &[triangle()], nodes, "[0, 1, 2]", lights);
     let s = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
-    let name = "directional light 1 'sun'";
-    let lines: Vec<&String> = s.notes.iter().filter(|n| n.contains(name)).collect();
-    assert_eq!(lines.len(), 1, "{name}: {:?}", s.notes);
-    assert!(lines[0].starts_with("warning: spot.gltf:"), "{}", lines[0]);
-    assert!(lines[0].contains("not modelled"), "{}", lines[0]);
+    let warned = |name: &str| s.notes.iter().any(|n| n.contains(name));
+    assert!(!warned("torch") && !warned("sun"), "{:?}", s.notes);
+    // The spot at its node (the origin), along its -z axis; the sun shining down, its
+    // point far up; no default light.
+    assert_eq!(s.lights.len(), 2);
+    let (sun, spot) = match s.lights[0].area < 0.0 {
+        true => (s.lights[0], s.lights[1]),
+        false => (s.lights[1], s.lights[0]),
+    };
+    assert_eq!(spot.position, [0.0; 3]);
+    assert_eq!(spot.edge1, [0.0, 0.0, -1.0]);
+    assert!(sun.area < 0.0, "{sun:?}");
+    assert_eq!(sun.position.map(|x| x + 0.0), [0.0, 0.0, 1e18]);
+    assert_eq!(sun.emission, [2.0; 3]);
     assert!(
-        !s.notes.iter().any(|n| n.contains("torch")),
-        "{:?}",
-        s.notes
-    );
-    // The spot at its node (the origin), along its -z axis; no default light.
-    assert_eq!(s.lights.len(), 1);
-    assert_eq!(s.lights[0].position, [0.0; 3]);
-    assert_eq!(s.lights[0].edge1, [0.0, 0.0, -1.0]);
-    assert!(
-        s.notes[0].contains("the file's 1 point and spot light"),
+        s.notes[0].contains("the file's 2 point, spot and directional lights"),
         "{}",
         s.notes[0]
     );

@@ -90,6 +90,7 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         ("scenes/moving_textured.toml", 6),
         ("scenes/moving_glossy.toml", 6),
         ("scenes/moving_showcase.toml", 6),
+        ("scenes/moving_sunlit.toml", 6),
     ] {
         for mis in [Mis::OneOverZ, Mis::Pairwise] {
             per_pass_at(
@@ -310,6 +311,22 @@ fn per_pass_with_glossy_materials_matches_cpu_twin() {
     assert!(scene(file).glossy);
     per_pass(file, scaled_settings(W, true));
     per_pass(file, scaled_settings(W, false));
+}
+
+/// A directional light (no falloff, shadow rays to its far point) beside a point light
+/// and an emitter, under the uniform, power and tree samplers.
+#[test]
+fn per_pass_with_a_directional_light_matches_cpu_twin() {
+    let file = "scenes/sunlit.toml";
+    assert!(scene(file).lights.iter().any(|l| l.area < 0.0));
+    for light_sampler in [
+        LightSamplerKind::Uniform,
+        LightSamplerKind::Power,
+        LightSamplerKind::Tree,
+    ] {
+        let s = scaled_settings(W, true);
+        per_pass(file, Settings { light_sampler, ..s });
+    }
 }
 
 /// Emission textures (ClearCoatTest's labels: 36 textured emitters among glossy spheres):

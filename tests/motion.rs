@@ -204,6 +204,7 @@ fn moving_textures_and_gloss_pass_at_every_frame() {
         "scenes/moving_textured.toml",
         "scenes/moving_glossy.toml",
         "scenes/moving_showcase.toml",
+        "scenes/moving_sunlit.toml",
     ] {
         all_pass(file, &default_mode, 384);
         all_pass(file, &unbiased(), 384);

@@ -195,9 +195,10 @@ fn many_lights_scene_is_the_generator_output() {
 
 /// The lights' texel reader relies on this (`Light::POINT_TEXELS`): a plain point light of
 /// a list is whole in its first two texels, the rest zero (a spot light's axis and falloff
-/// are in the rest); and a frame's `triangle_lights` says whether either of its lists
-/// holds a triangle or a spot light, so that a pipeline for a frame without
-/// one can skip the last two texels of every light.
+/// are in the rest, a directional light's scene centre too); and a frame's
+/// `triangle_lights` says whether either of its lists holds a triangle, a spot or a
+/// directional light, so that a pipeline for a frame without one can skip the last two
+/// texels of every light.
 #[test]
 fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
     let mut seen = [false; 2];
@@ -225,6 +226,10 @@ fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
                         "{}: frame {f}: {l:?}",
                         p.display()
                     );
+                } else if l.area < 0.0 {
+                    // A directional light: its cross-section and the scene's centre.
+                    assert!(l.edge1 != [0.0; 3] && l.edge2 == [0.0; 3], "{l:?}");
+                    any = true;
                 } else {
                     assert!(l.area > 0.0, "{}: frame {f}: {l:?}", p.display());
                     any = true;

@@ -155,6 +155,14 @@ fn unbiased_modes_pass_on_glossy_surfaces() {
     all_pass("scenes/glossy.toml", (64, 36));
 }
 
+/// A directional light through a pergola beside a point light and an emitter (the power
+/// and tree samplers: tests/directional_lights.rs).
+#[test]
+#[ignore = "heavy: scripts/test.sh runs it"]
+fn unbiased_modes_pass_under_a_directional_light() {
+    all_pass("scenes/sunlit.toml", (64, 36));
+}
+
 /// Emitters whose emission is looked up per texel (ClearCoatTest's labels), among glossy
 /// spheres, against the Monte Carlo reference.
 #[test]

@@ -380,10 +380,16 @@ def read_scene(path, frame=None):
         present = l.get("present")
         if present and not any(a <= fr <= b for a, b in present):
             continue
-        p = track_linear(_keys(l, "position"), fr, np.array(l["position"], float))
         col = track_linear(_keys(l, "color"), fr, np.array(l["color"], float))
         inten = track_linear(_keys(l, "intensity"), fr, float(l["intensity"]))
         rgb = col * inten * light_scale
+        if "direction" in l:
+            # A directional light (restir_scene's directional.rs): its irradiance along a
+            # direction, as Mitsuba's `directional` takes it.
+            if rgb.any():
+                lights.append({"direction": np.array(l["direction"], float), "irradiance": rgb})
+            continue
+        p = track_linear(_keys(l, "position"), fr, np.array(l["position"], float))
         sp = l.get("spot")
         spot = None if sp is None else (np.array(sp["direction"], float), float(sp["outer_angle"]),
                                         float(sp.get("inner_angle", 0.0)))
@@ -605,7 +611,7 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
     world = look_at_matrix(cam["position"], cam["look_at"], cam["up"])
     # Scene extent, for the clip planes.
     pts = [cam["position"]] + [s["center"] for s in sc["spheres"]] + [t[1] for t in sc["triangles"]]
-    pts += [l["position"] for l in sc["lights"]]
+    pts += [l["position"] for l in sc["lights"] if "position" in l]
     extent = max(1e-6, float(np.max(np.abs(np.array(pts) - cam["position"]))) * 4 + 1.0)
     sensor = {
         "type": "perspective" if cam["projection"] == "perspective" else "orthographic",
@@ -651,6 +657,10 @@ def mitsuba_dict(path, size=None, frame=None, spp=64, mesh_dir=None, scene=None)
             shape["emitter"] = {"type": "area", "radiance": _rgb(m["emission"])}
         d[f"mesh_{k:03d}_{safe}"] = shape
     for k, l in enumerate(sc["lights"]):
+        if "direction" in l:
+            d[f"light_{k}"] = {"type": "directional", "direction": [float(x) for x in l["direction"]],
+                               "irradiance": _rgb(l["irradiance"])}
+            continue
         if l.get("spot") is not None:
             d[f"light_{k}"] = _spot(l, os.path.join(mesh_dir, f"spot_{k}.pfm"))
             continue
@@ -726,7 +736,7 @@ def to_xml(d):
             tag = {"scene": "scene", "perspective": "sensor", "orthographic": "sensor",
                    "independent": "sampler", "hdrfilm": "film", "box": "rfilter",
                    "direct": "integrator", "twosided": "bsdf", "diffuse": "bsdf", "gltf_pbr": "bsdf",
-                   "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter", "spot": "emitter",
+                   "checkerboard": "texture", "bitmap": "texture", "mesh_attribute": "texture", "area": "emitter", "point": "emitter", "spot": "emitter", "directional": "emitter",
                    "sphere": "shape", "ply": "shape"}[v["type"]]
             out.append(f'{pad}<{tag} type="{v["type"]}"{nm if tag == "texture" else ""}>')
             for k, x in v.items():

@@ -63,7 +63,7 @@ fn hit_primitive(p: Primitive, o: vec3<f32>, d: vec3<f32>, tmin: f32) -> f32 {
 
 // The point of sample uv on light l: a point light's position, or the lattice point.
 fn light_point(l: Light, uv: u32) -> vec3<f32> {
-    if l.area == 0.0 {
+    if l.area <= 0.0 {
         return l.position;
     }
     let a = (f32(uv & 0xffffu) + 0.5) * (1.0 / 65536.0);
@@ -99,7 +99,8 @@ fn ray_eps(g: GBufferEntry, y: vec3<f32>) -> f32 {
 
 // f_q(y) without visibility for sample uv of light l: f_r I cos / d^2 for a point light,
 // f_r Le cos cos_l / d^2 for a point on an emissive triangle (area measure; zero behind
-// it: one-sided), f_r the surface's `brdf`.
+// it: one-sided), f_r E cos for a directional light (restir_scene's directional.rs), f_r
+// the surface's `brdf`.
 fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
     let y = light_point(l, uv);
     let to = y - g.position;
@@ -123,16 +124,17 @@ fn unshadowed(g: GBufferEntry, l: Light, uv: u32) -> vec3<f32> {
         if EMISSIVE_TEXTURES && l.uv != 0u {
             e *= emitter_colour(l.uv - 1u, uv);
         }
-    } else if any(l.edge1 != vec3<f32>(0.0)) {
+    } else if l.area == 0.0 && any(l.edge1 != vec3<f32>(0.0)) {
         // A spot light: edge1 its axis, edge2 its falloff's scale and offset (KHR_lights_
         // punctual's recommended curve; restir_scene's spot.rs).
         let ramp = clamp(-dot(l.edge1, to) / d * l.edge2.x + l.edge2.y, 0.0, 1.0);
         e *= ramp * ramp;
     }
     // Within the ray's offset of a light the falloff is held at 1 / eps^2
-    // (docs/numerics.md): it bounds every weight.
+    // (docs/numerics.md): it bounds every weight. A directional light (area < 0) has none.
     let eps = ray_eps(g, y);
-    return brdf(g, to / d, cos_theta) * e * (cos_theta / max(d2, eps * eps));
+    let falls = select(cos_theta / max(d2, eps * eps), cos_theta, l.area < 0.0);
+    return brdf(g, to / d, cos_theta) * e * falls;
 }
 
 // The BRDF at surface g toward unit wi (cos_i = n . wi > 0), to its `view`: albedo / pi,

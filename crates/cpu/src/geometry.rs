@@ -97,7 +97,7 @@ pub fn hit_primitive(p: &Primitive, o: Vec3, d: Vec3, tmin: f32) -> f32 {
 /// a triangle (`lights::triangle_uv`).
 pub fn light_point(l: &Light, uv: u32) -> Vec3 {
     let p = Vec3::from(l.position);
-    if l.area == 0.0 {
+    if l.area <= 0.0 {
         return p;
     }
     let (a, b) = lattice_ab(uv);
@@ -128,7 +128,8 @@ pub fn ray_eps(g: &GBufferEntry, y: Vec3) -> f32 {
 
 /// f_q(y) without visibility, RGB, for sample `uv` of light l: f_r * I * cos / d^2 for a
 /// point light, f_r * Le * cos * cos_l / d^2 for a point on an emissive triangle (area
-/// measure; zero behind it: one-sided), f_r the surface's `brdf`. Within the ray's offset
+/// measure; zero behind it: one-sided), f_r * E * cos for a directional light (`area` < 0;
+/// restir_scene's directional.rs), f_r the surface's `brdf`. Within the ray's offset
 /// (`ray_eps`) of a light the falloff is held at 1 / eps^2 (docs/numerics.md), which
 /// bounds every weight.
 pub fn unshadowed(scene: &Scene, g: &GBufferEntry, l: &Light, uv: u32) -> Vec3 {
@@ -146,7 +147,7 @@ pub fn lattice_ab(uv: u32) -> (f32, f32) {
 /// `unshadowed` at the point (a, b) of light l along its edges (a point light: its
 /// position): the reference's continuous points, the passes' lattice points.
 pub fn unshadowed_at(scene: &Scene, g: &GBufferEntry, l: &Light, a: f32, b: f32) -> Vec3 {
-    let y = match l.area == 0.0 {
+    let y = match l.area <= 0.0 {
         true => v3(l.position),
         false => v3(l.position) + v3(l.edge1) * a + v3(l.edge2) * b,
     };
@@ -171,13 +172,19 @@ pub fn unshadowed_at(scene: &Scene, g: &GBufferEntry, l: &Light, a: f32, b: f32)
         if l.uv != 0 {
             e *= crate::textures::emitter_colour(scene, l.uv - 1, a, b);
         }
-    } else if l.edge1 != [0.0; 3] {
+    } else if l.area == 0.0 && l.edge1 != [0.0; 3] {
         // A spot light: edge1 its axis, edge2 its falloff's scale and offset.
         let ramp = (-v3(l.edge1).dot(to) / d * l.edge2[0] + l.edge2[1]).clamp(0.0, 1.0);
         e *= ramp * ramp;
     }
+    // A directional light (area < 0) has no falloff.
     let eps = ray_eps(g, y);
-    brdf(g, to / d, cos) * e * (cos / d2.max(eps * eps))
+    let falls = if l.area < 0.0 {
+        cos
+    } else {
+        cos / d2.max(eps * eps)
+    };
+    brdf(g, to / d, cos) * e * falls
 }
 
 /// The BRDF at surface g toward unit wi (cos_i = n . wi > 0), to its `view`: albedo / pi,

@@ -40,8 +40,9 @@ pub struct LightTracks {
     pub tracks_intensity: Track<f32>,
     /// Inclusive frame ranges in which the light exists; empty: every frame.
     pub present: Vec<(u32, u32)>,
-    /// A spot light's axis and falloff (`Light::edge1`, `edge2`; zeros: a point light).
-    pub spot: ([f32; 3], [f32; 3]),
+    /// A spot light's axis and falloff or a directional light's cross-section and centre
+    /// (`Light::area`, `edge1`, `edge2`; zeros: a point light).
+    pub shape: crate::directional::Shape,
 }
 
 #[derive(Clone)]
@@ -83,9 +84,10 @@ impl Animation {
         let intensity = l.tracks_intensity.linear(f, l.intensity);
         Light {
             position: l.tracks_position.linear(f, l.position).into(),
+            area: l.shape.area,
             emission: (color * intensity * self.light_scale).into(),
-            edge1: l.spot.0,
-            edge2: l.spot.1,
+            edge1: l.shape.edge1,
+            edge2: l.shape.edge2,
             ..Light::default()
         }
     }

@@ -108,7 +108,8 @@ pub(crate) fn texture_means(list: &mut [EmitterTexture], textures: &crate::textu
 
 /// The power sampler's weights: each light's flux over 4 pi, in luminance: I for a point
 /// light, Le A / 4 for a one-sided triangle (its flux is pi Le A), times a textured
-/// emitter's mean (`textured`, `Light::uv`).
+/// emitter's mean (`textured`, `Light::uv`); E pi R^2 / 4 pi for a directional light, the
+/// flux its cross-section -area over the scene's bounding sphere receives.
 pub fn light_power(lights: &[Light], textured: &[EmitterTexture]) -> Vec<f64> {
     lights
         .iter()
@@ -125,6 +126,8 @@ pub fn light_power(lights: &[Light], textured: &[EmitterTexture]) -> Vec<f64> {
                 .sum();
             if l.area > 0.0 {
                 scale * lum * l.area as f64 / 4.0
+            } else if l.area < 0.0 {
+                lum * -l.area as f64 / (4.0 * std::f64::consts::PI)
             } else {
                 lum
             }

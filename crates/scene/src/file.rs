@@ -49,17 +49,19 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         }
     }
     crate::emitters::texture_means(&mut geometry.emitter_textures, &textures);
+    aim_directional(&mut lights, animation.as_mut(), &geometry.primitives);
     let points = lights.len();
     lights.extend_from_slice(&geometry.emitters);
     let power = crate::emitters::light_power(&lights, &geometry.emitter_textures);
+    let floor = floor_over_frames(&lights, animation.as_ref(), &camera);
+    let file_lights = (&lights[..points], floor);
     let bright = brightest(
         &f,
-        &power[..points],
+        file_lights,
         animation.as_ref(),
         light_scale,
         &emitter_bright,
     );
-    let floor = floor_over_frames(&lights, animation.as_ref(), &camera);
     // A textured emitter's power is its mean's share of its emission: its weights up to
     // 1 / MEAN_FLOOR more than an untextured light's.
     let reflect = crate::emitters::reflect_max(&materials)
@@ -190,7 +192,7 @@ fn point_lights(c: &Ctx, f: &SceneFile, light_scale: f32) -> Result<Vec<Light>, 
     let mut lights = Vec::new();
     for (i, l) in f.lights.iter().enumerate() {
         let field = format!("lights[{i}]");
-        let position = c.vec3(&format!("{field}.position"), l.position, MAX_COORD)?;
+        let (position, shape) = crate::directional::place(c, &field, l)?;
         let color = c.vec3(&format!("{field}.color"), l.color, 1e30)?;
         for (k, ch) in l.color.iter().enumerate() {
             if *ch < 0.0 {
@@ -213,30 +215,47 @@ fn point_lights(c: &Ctx, f: &SceneFile, light_scale: f32) -> Result<Vec<Light>, 
                 "colour * intensity * light_scale overflows f32",
             ));
         }
-        let (edge1, edge2) = crate::spot::spot_fields(c, &field, &l.spot)?;
         lights.push(Light {
             position: position.into(),
+            area: shape.area,
             emission: rgb.into(),
-            edge1,
-            edge2,
+            edge1: shape.edge1,
+            edge2: shape.edge2,
             ..Light::default()
         });
     }
     Ok(lights)
 }
 
-/// (field, its value, luminance) of each point light and emissive material, for
+/// Each directional light's cross-section and centre, in the list and in the animation's
+/// tracks (`directional::aim`).
+fn aim_directional(lights: &mut [Light], animation: Option<&mut Animation>, prims: &[Primitive]) {
+    let sphere = crate::directional::bounding_sphere(prims);
+    for l in lights {
+        crate::directional::aim(&mut l.area, &mut l.edge1, sphere);
+    }
+    for t in animation.map_or(&mut [][..], |a| &mut a.lights[..]) {
+        crate::directional::aim(&mut t.shape.area, &mut t.shape.edge1, sphere);
+    }
+}
+
+/// (field, its value, luminance) of each light of the file and emissive material, for
 /// `emitters::weights_stay_finite`. The bound must hold at every frame: an animated light
-/// counts at the largest colour and intensity of its keys.
+/// counts at the largest colour and intensity of its keys. A directional light, which has
+/// no falloff to hold, counts as a point light held at `floor` would: E floor^2.
 fn brightest(
     f: &SceneFile,
-    point_power: &[f64],
+    (points, floor): (&[Light], f64),
     animation: Option<&Animation>,
     light_scale: f32,
     emitter_bright: &[f64],
 ) -> Vec<(String, f64, f64)> {
+    let luminance = |e: glam::Vec3| e.dot(glam::Vec3::from(LUMINANCE)) as f64;
     let bound_power: Vec<f64> = match animation {
-        None => point_power.to_vec(),
+        None => points
+            .iter()
+            .map(|l| luminance(l.emission.into()))
+            .collect(),
         Some(a) => a
             .lights
             .iter()
@@ -247,14 +266,16 @@ fn brightest(
                     .iter()
                     .fold(t.intensity, |m, k| m.max(k.1));
                 let col = t.tracks_color.0.iter().fold(t.color, |m, k| m.max(k.1));
-                (col * i * light_scale).dot(glam::Vec3::from(LUMINANCE)) as f64
+                luminance(col * i * light_scale)
             })
             .collect(),
     };
     let mut bright: Vec<(String, f64, f64)> = bound_power
         .iter()
+        .zip(points)
         .enumerate()
-        .map(|(i, &b)| {
+        .map(|(i, (&b, l))| {
+            let b = if l.area < 0.0 { b * floor * floor } else { b };
             let l = &f.lights[i];
             let (field, value) = culprit(
                 &format!("lights[{i}]"),

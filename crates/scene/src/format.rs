@@ -284,10 +284,13 @@ pub(crate) struct MeshFile {
 #[derive(Deserialize, Debug)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a light table (position, color, intensity, optional keys and present)"
+    expecting = "a light table (position or direction, color, intensity, optional spot, keys and present)"
 )]
 pub(crate) struct LightFile {
-    pub position: F3,
+    /// A point or spot light's position; a directional light has `direction` instead.
+    pub position: Option<F3>,
+    /// Makes it a directional light: the direction its light travels (`directional`).
+    pub direction: Option<F3>,
     pub color: F3,
     pub intensity: f64,
     /// Makes it a spot light (`spot`).

@@ -196,15 +196,16 @@ fn light_tracks(
     light_scale: f32,
 ) -> Result<LightTracks, SceneError> {
     let c = k.c;
+    let (position, shape) = crate::directional::place(c, field, l)?;
     let mut t = LightTracks {
-        position: c.vec3(&format!("{field}.position"), l.position, MAX_COORD)?,
+        position,
         color: c.vec3(&format!("{field}.color"), l.color, 1e30)?,
         intensity: l.intensity as f32,
         tracks_position: Track::default(),
         tracks_color: Track::default(),
         tracks_intensity: Track::default(),
         present: Vec::new(),
-        spot: crate::spot::spot_fields(c, field, &l.spot)?,
+        shape,
     };
     for (n, key, fr) in k.keyed(field, &l.keys, |k| k.frame)? {
         light_key(

@@ -7,6 +7,7 @@ pub mod asset;
 mod attributes;
 pub mod bvh;
 pub mod camera;
+mod directional;
 pub mod emitters;
 pub mod error;
 pub mod file;

@@ -2,14 +2,15 @@
 //! Sampling of Many Lights with Adaptive Tree Splitting", without the orientation cones):
 //! a binary tree over the scene's lights, each node the box of its lights' points and
 //! their total power. RIS walks it down from the root per candidate, choosing a child by
-//! its power over the squared distance to it (`restir_cpu::lights::sample_tree`, twin of
-//! `shaders/shared/lights.wgsl`); the pmf is the product of the choices made.
+//! its power over the squared distance to it (`restir_cpu::light_tree::sample_tree`,
+//! twin of `shaders/shared/light_tree.wgsl`); the pmf is the product of the choices made.
 
 use restir_frame::{Light, LightNode, LIGHT_TREE_LEAF};
 
 /// The tree over `lights`, root first: 2 n - 1 nodes for n lights (none for none).
 /// Each inner node splits its lights at the median of their centres along the widest
-/// axis of the centres' box: deterministic, and balanced (depth ceil(log2 n)).
+/// axis of the centres' box: deterministic, and balanced (depth ceil(log2 n)); the root
+/// of a scene with directional lights and others splits them apart first.
 pub fn build(lights: &[Light], textured: &[restir_frame::EmitterTexture]) -> Vec<LightNode> {
     if lights.is_empty() {
         return Vec::new();
@@ -26,10 +27,12 @@ pub fn build(lights: &[Light], textured: &[restir_frame::EmitterTexture]) -> Vec
         .iter()
         .map(|(a, b)| [0, 1, 2].map(|k| 0.5 * (a[k] + b[k])))
         .collect();
+    let directional: Vec<bool> = lights.iter().map(|l| l.area < 0.0).collect();
     let parts = Parts {
         power: &power,
         boxes: &boxes,
         centres: &centres,
+        directional: &directional,
     };
     let mut order: Vec<u32> = (0..lights.len() as u32).collect();
     let mut nodes = vec![LightNode::default(); 2 * lights.len() - 1];
@@ -43,10 +46,19 @@ struct Parts<'a> {
     power: &'a [f64],
     boxes: &'a [([f32; 3], [f32; 3])],
     centres: &'a [[f32; 3]],
+    directional: &'a [bool],
 }
 
-/// A light's points' box.
+/// A light's points' box. A directional light's is a cube at the scene's centre whose
+/// diagonal is the scene's radius R (`restir_scene::directional`): `tree_weight` takes its
+/// power E R^2 / 4 over a quarter of that diagonal's square, E itself, within the cube,
+/// and at least E / 4 within the scene: comparable to a point light's I / d^2.
 fn light_box(l: &Light) -> ([f32; 3], [f32; 3]) {
+    if l.area < 0.0 {
+        let half = (-l.area as f64 / std::f64::consts::PI).sqrt() / (2.0 * 3f64.sqrt());
+        let c = l.edge1.map(|x| x as f64);
+        return (c.map(|x| (x - half) as f32), c.map(|x| (x + half) as f32));
+    }
     let p = l.position;
     let mut b = (p, p);
     if l.area > 0.0 {
@@ -86,16 +98,22 @@ fn fill(p: &Parts, order: &mut [u32], at: usize, nodes: &mut [LightNode], next: 
         };
         return power;
     }
-    let (clo, chi) = union(order, |l| (p.centres[l as usize], p.centres[l as usize]));
-    let axis = (0..3)
-        .max_by(|&a, &b| (chi[a] - clo[a]).total_cmp(&(chi[b] - clo[b])))
-        .expect("three axes");
-    // Ties broken by index: the same tree on every machine.
-    let key = |l: &u32| p.centres[*l as usize][axis];
-    order.sort_unstable_by(|a, b| key(a).total_cmp(&key(b)).then(a.cmp(b)));
+    // Directional lights apart from the others, in the first child: their boxes are the
+    // scene's, which would swallow the point lights' and triangles'.
+    let far = order.iter().filter(|&&l| p.directional[l as usize]).count();
+    let mid = match far > 0 && far < order.len() {
+        true => {
+            order.sort_by_key(|&l| !p.directional[l as usize]);
+            far
+        }
+        false => {
+            median_order(p, order);
+            order.len() / 2
+        }
+    };
     let child = *next;
     *next += 2;
-    let (left, right) = order.split_at_mut(order.len() / 2);
+    let (left, right) = order.split_at_mut(mid);
     let power = fill(p, left, child, nodes, next) + fill(p, right, child + 1, nodes, next);
     nodes[at] = LightNode {
         lo,
@@ -104,6 +122,17 @@ fn fill(p: &Parts, order: &mut [u32], at: usize, nodes: &mut [LightNode], next: 
         child: child as u32,
     };
     power
+}
+
+/// Sorts `order` along the widest axis of its lights' centres' box.
+fn median_order(p: &Parts, order: &mut [u32]) {
+    let (clo, chi) = union(order, |l| (p.centres[l as usize], p.centres[l as usize]));
+    let axis = (0..3)
+        .max_by(|&a, &b| (chi[a] - clo[a]).total_cmp(&(chi[b] - clo[b])))
+        .expect("three axes");
+    // Ties broken by index: the same tree on every machine.
+    let key = |l: &u32| p.centres[*l as usize][axis];
+    order.sort_unstable_by(|a, b| key(a).total_cmp(&key(b)).then(a.cmp(b)));
 }
 
 #[cfg(test)]

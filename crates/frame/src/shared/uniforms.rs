@@ -55,7 +55,7 @@ gpu_struct! {
         /// permutation sampling), to decorrelate neighbouring pixels' histories.
         pub temporal_permutation: u32 => "u32",
         /// 1 when this frame's or the previous frame's light list holds an emissive
-        /// triangle or a spot light; 0: every light is a plain point light, whole in its
+        /// triangle, a spot or a directional light; 0: every light is a plain point light, whole in its
         /// first [`Light::POINT_TEXELS`] texels (pipelines specialise on it).
         pub triangle_lights: u32 => "u32",
         /// 1: `initial_ris` computes every light's RIS weight at the pixel once and looks

@@ -250,7 +250,11 @@ fn lights(
             ));
         }
         f.lights.push(LightFile {
-            position: F3(l.position.as_dvec3().to_array()),
+            position: match l.direction {
+                None => Some(F3(l.position.as_dvec3().to_array())),
+                Some(_) => None,
+            },
+            direction: l.direction,
             color: F3(l.color.map(|x| x as f64)),
             intensity: l.intensity as f64,
             spot: l.spot,
@@ -261,14 +265,15 @@ fn lights(
     let points = a.lights.len();
     if points > 0 || a.counts.emitters > 0 {
         let s = if points == 1 { "" } else { "s" };
-        return Ok(format!("lights: the file's {points} point and spot light{s} (colour x intensity, 1 cd as 1 unit of intensity)"));
+        return Ok(format!("lights: the file's {points} point, spot and directional light{s} (colour x intensity, 1 cd or 1 lux as 1 unit of intensity)"));
     }
     // A white surface facing it at the bounds' centre has radiance 2 / pi: about a
     // mid-grey at exposure 1.
     let d = (centre - eye).length().max(radius);
     let intensity = 2.0 * d * d;
     f.lights.push(LightFile {
-        position: F3(eye.to_array()),
+        position: Some(F3(eye.to_array())),
+        direction: None,
         color: F3([1.0; 3]),
         intensity,
         spot: None,

@@ -33,7 +33,10 @@ pub(crate) struct FileLight {
     pub name: String,
     pub position: Vec3,
     pub color: [f32; 3],
-    /// In candela (KHR_lights_punctual's unit for point and spot lights).
+    /// A directional light's direction (its node's -z; `position` is then unused).
+    pub direction: Option<crate::format::F3>,
+    /// In candela (KHR_lights_punctual's unit for point and spot lights), a directional
+    /// light's in lux.
     pub intensity: f32,
     /// A spot light's cone: its node's -z axis and KHR_lights_punctual's angles.
     pub spot: Option<crate::format::SpotFile>,
@@ -66,9 +69,8 @@ pub(super) fn camera(node: &gltf::Node, m: Mat4) -> Option<FileCamera> {
     })
 }
 
-/// The light `node` holds, placed by `m`, added to `lights` if it is a point or spot
-/// light; a directional light is warned of, naming it, and left out. Returns whether the
-/// node holds a light.
+/// The light `node` holds (point, spot or directional), placed by `m`, added to
+/// `lights`. Returns whether the node holds a light.
 pub(super) fn light(
     node: &gltf::Node,
     m: Mat4,
@@ -96,19 +98,11 @@ pub(super) fn light(
                 inner_angle: Some((inner_cone_angle as f64).to_degrees()),
             })
         }
-        Kind::Directional => {
-            notes.add(
-                &format!(
-                    "directional light {} '{}'",
-                    l.index(),
-                    l.name().unwrap_or("")
-                ),
-                format!("node {}", node.index()),
-                "directional lights are not modelled yet: left out (point and spot lights are)",
-            );
-            return true;
-        }
+        Kind::Directional => None,
     };
+    // KHR_lights_punctual: a spot or directional light shines along its node's -z.
+    let direction = matches!(l.kind(), Kind::Directional)
+        .then(|| crate::format::F3(m.transform_vector3(Vec3::NEG_Z).as_dvec3().to_array()));
     if l.range().is_some() {
         notes.add(
             "light range",
@@ -119,6 +113,7 @@ pub(super) fn light(
     lights.push(FileLight {
         name,
         position: m.transform_point3(Vec3::ZERO),
+        direction,
         color: l.color(),
         intensity: l.intensity(),
         spot,
@@ -126,8 +121,7 @@ pub(super) fn light(
     true
 }
 
-/// Extensions whose content is read (KHR_lights_punctual's spot and directional lights
-/// are warned of one by one).
+/// Extensions whose content is read.
 const READ_EXTENSIONS: [&str; 3] = [
     "KHR_materials_emissive_strength",
     "KHR_lights_punctual",
