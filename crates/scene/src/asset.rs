@@ -23,6 +23,7 @@ mod gltf_extras;
 mod gltf_file;
 mod gltf_material;
 mod gltf_prim;
+mod gltf_quantized;
 mod gltf_version;
 mod mtl;
 mod notes;

@@ -7,6 +7,7 @@
 //! triangles.
 
 use super::gltf_prim::is_triangles;
+use super::gltf_quantized::{ATTRIBUTE_TYPES, QUANTIZATION};
 use super::MAX_ASSET_TRIANGLES;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
@@ -69,7 +70,11 @@ pub(super) fn placements(doc: &Document, roots: &[usize]) -> Result<Vec<u64>, St
 
 /// The triangles and vertices one placement of `mesh` adds, every primitive's accessors
 /// checked (`at` names the node and mesh).
-fn mesh_size(mesh: &gltf::Mesh, at: &str) -> Result<(u64, u64), String> {
+fn mesh_size(
+    mesh: &gltf::Mesh,
+    at: &str,
+    position_types: &[DataType],
+) -> Result<(u64, u64), String> {
     let (mut triangles, mut vertices) = (0u64, 0u64);
     for (k, prim) in mesh.primitives().enumerate() {
         let at = format!("{at} primitive {k}");
@@ -77,19 +82,24 @@ fn mesh_size(mesh: &gltf::Mesh, at: &str) -> Result<(u64, u64), String> {
         if !is_triangles(prim.mode()) {
             continue;
         }
-        let (t, v) = primitive_size(&prim, &at)?;
+        let (t, v) = primitive_size(&prim, &at, position_types)?;
         triangles = triangles.saturating_add(t);
         vertices = vertices.saturating_add(v);
     }
     Ok((triangles, vertices))
 }
 
-/// A primitive's triangles and vertices, its POSITION and index accessors checked.
-fn primitive_size(prim: &Primitive, at: &str) -> Result<(u64, u64), String> {
+/// A primitive's triangles and vertices, its POSITION (of one of `position_types`) and
+/// index accessors checked.
+fn primitive_size(
+    prim: &Primitive,
+    at: &str,
+    position_types: &[DataType],
+) -> Result<(u64, u64), String> {
     let positions = prim
         .get(&gltf::Semantic::Positions)
         .ok_or(format!("{at}: no POSITION attribute"))?;
-    check_accessor(&positions, at, "POSITION", &[DataType::F32])?;
+    check_accessor(&positions, at, "POSITION", position_types)?;
     if positions.dimensions() != Dimensions::Vec3 {
         return Err(format!(
             "{at}: POSITION accessor {} has type {}; positions are \"VEC3\"",
@@ -242,6 +252,11 @@ pub(super) fn check_meshes(doc: &Document, count: &[u64]) -> Result<(), String> 
             count[k]
         ));
     }
+    // Positions are FLOAT, or integers where the file uses KHR_mesh_quantization.
+    let position_types = match doc.extensions_used().any(|e| e == QUANTIZATION) {
+        true => &ATTRIBUTE_TYPES[..],
+        false => &ATTRIBUTE_TYPES[..1],
+    };
     // Each mesh placed: its triangles and vertices (checked once, however often it is
     // placed) and its placements.
     let mut meshes: Vec<Option<((u64, u64), u64)>> = vec![None; doc.meshes().len()];
@@ -251,7 +266,7 @@ pub(super) fn check_meshes(doc: &Document, count: &[u64]) -> Result<(), String> 
             Some((_, placed)) => placed,
             slot => {
                 let at = format!("node {} mesh '{}'", node.index(), mesh.name().unwrap_or(""));
-                &mut slot.insert((mesh_size(&mesh, &at)?, 0)).1
+                &mut slot.insert((mesh_size(&mesh, &at, position_types)?, 0)).1
             }
         };
         *placed = placed.saturating_add(count[node.index()]);

@@ -122,7 +122,8 @@ pub(super) fn light(
 }
 
 /// Extensions whose content is read.
-const READ_EXTENSIONS: [&str; 3] = [
+const READ_EXTENSIONS: [&str; 4] = [
+    super::gltf_quantized::QUANTIZATION,
     "KHR_materials_emissive_strength",
     "KHR_lights_punctual",
     "KHR_texture_transform",

@@ -58,7 +58,7 @@ pub(super) fn load_gltf(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
 fn load(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
     let mut budget = MAX_ASSET_BYTES.saturating_sub(bytes.len() as u64);
     // glTF 1.0 is named as such, not by serde's complaint about its first dictionary.
-    let gltf::Gltf { document, mut blob } = gltf::Gltf::from_slice(&bytes).map_err(|e| {
+    let gltf::Gltf { document, mut blob } = super::gltf_quantized::parse(&bytes).map_err(|e| {
         gltf_version::older(&bytes).unwrap_or_else(|| format!("not a readable glTF file: {e}"))
     })?;
     drop(bytes);

@@ -5,7 +5,9 @@
 use super::notes::Notes;
 use super::Loaded;
 use glam::{Mat4, Vec3};
+use gltf::accessor::Item;
 use gltf::mesh::Mode;
+use gltf::Semantic;
 
 /// The triangles of a primitive of `mode` over `indices`, as glTF 2.0 (section 3.7.2.1)
 /// defines them: a strip's triangle i is (i, i + 1, i + 2) for even i and (i, i + 2,
@@ -83,15 +85,16 @@ pub(super) fn add_primitive(
         return Ok(());
     }
     attribute_notes(prim, at, &mut out.notes);
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
-    let positions: Vec<Vec3> = reader
-        .read_positions()
-        .ok_or(format!("{at}: no readable POSITION attribute"))?
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(|d| &d[..]);
+    let reader = prim.reader(get);
+    let positions: Vec<Vec3> = attribute(prim, get, Semantic::Positions, at)?
+        .ok_or(format!("{at}: no POSITION attribute"))?
+        .into_iter()
         .map(|p| m.transform_point3(Vec3::from(p)))
         .collect();
     let n = positions.len() as u32;
-    let uvs = texture_coordinates(prim, &reader, n as usize, at, &mut out.notes)?;
-    let normals = vertex_normals(&reader, m, n as usize, at)?;
+    let uvs = texture_coordinates(prim, get, n as usize, at, &mut out.notes)?;
+    let normals = vertex_normals(prim, get, m, n as usize, at)?;
     let colors = reader.read_colors(0).map(|c| {
         c.into_rgb_f32()
             .map(|v| v.map(|x| x.clamp(0.0, 1.0)))
@@ -135,22 +138,50 @@ pub(super) fn add_primitive(
     Ok(())
 }
 
+/// The primitive's `semantic` attribute as floats, in any component type it may have
+/// (`gltf_quantized`); None where it has none.
+fn attribute<'a, 's, const N: usize>(
+    prim: &gltf::Primitive<'a>,
+    get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+    semantic: Semantic,
+    at: &str,
+) -> Result<Option<Vec<[f32; N]>>, String>
+where
+    [f32; N]: Item,
+    [i8; N]: Item,
+    [u8; N]: Item,
+    [i16; N]: Item,
+    [u16; N]: Item,
+{
+    let Some(a) = prim.get(&semantic) else {
+        return Ok(None);
+    };
+    let what = format!("{at}: {} accessor {}", semantic.to_string(), a.index());
+    let (kind, normalized) = (a.data_type(), a.normalized());
+    match super::gltf_quantized::floats(a, get) {
+        Some(v) => Ok(Some(v)),
+        None => Err(format!(
+            "{what}: componentType {} (normalized {normalized}) or its bytes past its buffer view: it cannot be read",
+            kind.as_gl_enum()
+        )),
+    }
+}
+
 /// The primitive's vertex normals (NORMAL), moved by `m` (its inverse transpose, which
 /// keeps them normal under a scale that differs by axis); None where it has none.
-fn vertex_normals<'a, 's, F>(
-    reader: &gltf::mesh::Reader<'a, 's, F>,
+fn vertex_normals<'a, 's>(
+    prim: &gltf::Primitive<'a>,
+    get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
     m: Mat4,
     n: usize,
     at: &str,
-) -> Result<Option<Vec<[f32; 3]>>, String>
-where
-    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
-{
-    let Some(normals) = reader.read_normals() else {
+) -> Result<Option<Vec<[f32; 3]>>, String> {
+    let Some(normals) = attribute::<3>(prim, get, Semantic::Normals, at)? else {
         return Ok(None);
     };
     let turn = m.inverse().transpose();
     let normals: Vec<[f32; 3]> = normals
+        .into_iter()
         .map(|v| super::finite_or_zero(turn.transform_vector3(Vec3::from(v))))
         .collect();
     if normals.len() != n {
@@ -166,16 +197,13 @@ where
 /// set), or without one its emission or metallic-roughness texture, one per position, moved by its
 /// KHR_texture_transform if it has one; None without such a texture, and warned of
 /// without the set.
-fn texture_coordinates<'a, 's, F>(
-    prim: &gltf::Primitive,
-    reader: &gltf::mesh::Reader<'a, 's, F>,
+fn texture_coordinates<'a, 's>(
+    prim: &gltf::Primitive<'a>,
+    get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
     n: usize,
     at: &str,
     notes: &mut Notes,
-) -> Result<Option<Vec<[f32; 2]>>, String>
-where
-    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
-{
+) -> Result<Option<Vec<[f32; 2]>>, String> {
     let material = prim.material();
     let pbr = material.pbr_metallic_roughness();
     let textures = [
@@ -203,7 +231,7 @@ where
         .as_ref()
         .and_then(|x| x.tex_coord())
         .unwrap_or(t.tex_coord());
-    let Some(uvs) = reader.read_tex_coords(set) else {
+    let Some(uvs) = attribute::<2>(prim, get, Semantic::TexCoords(set), at)? else {
         notes.add(
             &feature,
             at,
@@ -214,9 +242,9 @@ where
     let uvs: Vec<[f32; 2]> = match transform {
         Some(x) => {
             let m = uv_transform(x.offset(), x.rotation(), x.scale());
-            uvs.into_f32().map(|uv| m(uv)).collect()
+            uvs.into_iter().map(m).collect()
         }
-        None => uvs.into_f32().collect(),
+        None => uvs,
     };
     if uvs.len() != n {
         return Err(format!(
