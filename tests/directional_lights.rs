@@ -155,3 +155,27 @@ fn unbiased_power_and_tree_sampling_pass_under_a_directional_light() {
         }
     }
 }
+
+/// The weight bound (docs/numerics.md): a sun of irradiance 1e24 beside a point light
+/// counts at its power E R^2 / 4, which the power sampler's pmf of the point light
+/// divides by (weight sums to 2e38 at 2^24 candidates; as a point light held at the
+/// floor, 1e31): refused by name. At 1e20 it loads.
+#[test]
+fn a_sun_too_bright_for_f32_weights_is_refused_by_name() {
+    let with = |e: &str| {
+        floor_scene(&format!(
+            "direction = [0.6, 0.0, -0.8]\ncolor = [1.0, 1.0, 1.0]\nintensity = {e}
+[[lights]]\nposition = [0.0, 0.0, 3.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 1.0\n"
+        ))
+    };
+    let path = std::path::Path::new("s.toml");
+    assert!(restir_scene::parse_scene(path, &with("1e20")).is_ok());
+    let e = match restir_scene::parse_scene(path, &with("1e24")) {
+        Ok(_) => panic!("loaded a sun of 1e24"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        e.contains("field `lights[0].intensity`") && e.contains("too bright"),
+        "{e}"
+    );
+}

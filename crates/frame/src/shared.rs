@@ -96,10 +96,12 @@ gpu_struct! {
 gpu_struct! {
     /// A light of the scene's one list: a point light (`area` 0; `emission` is RGB
     /// radiant intensity in W/sr, colour * intensity * scale; a spot light's axis in
-    /// `edge1` and its falloff's scale and offset in `edge2`, zeros otherwise) or an
-    /// emissive triangle
-    /// (corner `position`, edges `edge1`, `edge2`, `area`; `emission` is RGB radiance in
-    /// W / (m^2 sr), emitted on the side `edge1 x edge2` faces only).
+    /// `edge1` and its falloff's scale and offset in `edge2`, zeros otherwise), a
+    /// directional light (`area` < 0, -area its cross-section over the scene's bounding
+    /// sphere and `edge1` that sphere's centre; `position` the point 1e18 away toward the
+    /// light; `emission` RGB irradiance; restir_scene's directional.rs) or an emissive
+    /// triangle (corner `position`, edges `edge1`, `edge2`, `area`; `emission` is RGB
+    /// radiance in W / (m^2 sr), emitted on the side `edge1 x edge2` faces only).
     pub struct Light {
         pub position: [f32; 3] => "vec3<f32>",
         pub area: f32 => "f32",

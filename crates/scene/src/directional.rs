@@ -108,9 +108,16 @@ pub(crate) fn aim(area: &mut f32, edge1: &mut [f32; 3], (centre, radius): (DVec3
 }
 
 /// The centre and radius of a sphere around every primitive (the first frame's, when
-/// objects move: a directional light's power is a sampling weight, not its light). Radius
-/// 1 without any: a light must keep a positive power to be sampled at all.
-pub(crate) fn bounding_sphere(prims: &[Primitive]) -> (DVec3, f64) {
+/// objects move: a directional light's power is a sampling weight, not its light), the
+/// radius at least `least` and 1e-15 (so that pi R^2 stays a normal f32), and 1 without
+/// any primitive: a light must keep a positive power to be sampled at all.
+/// `file::validate` gives twice the weight bound's floor as `least`, which keeps a
+/// directional light's own weight under the power sampler, 4 P / (pi R^2) for the total
+/// power P, within the bound (`emitters::weights_stay_finite`).
+pub(crate) fn bounding_sphere(prims: &[Primitive], least: f64) -> (DVec3, f64) {
+    if prims.is_empty() {
+        return (DVec3::ZERO, 1.0f64.max(least));
+    }
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for p in prims {
         let at = Vec3::from(p.p).as_dvec3();
@@ -127,14 +134,6 @@ pub(crate) fn bounding_sphere(prims: &[Primitive]) -> (DVec3, f64) {
             (lo, hi) = (lo.min(q), hi.max(q));
         }
     }
-    if prims.is_empty() {
-        return (DVec3::ZERO, 1.0);
-    }
     let radius = 0.5 * (hi - lo).length();
-    (
-        (lo + hi) * 0.5,
-        radius
-            .max(1e-6 * hi.abs().max(lo.abs()).max_element())
-            .max(1e-30),
-    )
+    ((lo + hi) * 0.5, radius.max(least).max(1e-15))
 }

@@ -213,9 +213,12 @@ pub(crate) fn reflect_max(materials: &[restir_frame::Material]) -> f64 {
 /// target / pdf at most N L_max / (pi floor^2) (uniform pmf 1/N; the power pmf gives no
 /// more, but for a textured emitter's, which its mean scales: `reflect` carries that
 /// too). A triangle's pdf is pmf / A and its target at most Le / (pi floor^2), so it
-/// counts with L = Le A. MAX_CANDIDATES weights must stay below f32::MAX / 16
-/// (docs/numerics.md). `bright`: (field, its value, L) for each point light and emissive
-/// material; `count` lights in all.
+/// counts with L = Le A. A directional light's target is at most E (no falloff) and its
+/// power E R^2 / 4, so it counts with L = E max(floor^2, R^2 / 4) (`file::brightest`;
+/// R >= 2 floor keeps its own power-sampled weight within the bound too).
+/// MAX_CANDIDATES weights must stay below f32::MAX / 16 (docs/numerics.md). `bright`:
+/// (field, its value, L) for each light of the file and emissive material; `count`
+/// lights in all.
 pub(crate) fn weights_stay_finite(
     c: &Ctx,
     bright: &[(String, f64, f64)],

@@ -49,11 +49,13 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
         }
     }
     crate::emitters::texture_means(&mut geometry.emitter_textures, &textures);
-    aim_directional(&mut lights, animation.as_mut(), &geometry.primitives);
     let points = lights.len();
     lights.extend_from_slice(&geometry.emitters);
+    // A directional light's cross-section does not enter the floor (its point's is far).
+    let floor = floor_over_frames(&lights, animation.as_ref(), &camera).max(1e-30);
+    let sphere = crate::directional::bounding_sphere(&geometry.primitives, 2.0 * floor);
+    aim_directional(&mut lights[..points], animation.as_mut(), sphere);
     let power = crate::emitters::light_power(&lights, &geometry.emitter_textures);
-    let floor = floor_over_frames(&lights, animation.as_ref(), &camera);
     let file_lights = (&lights[..points], floor);
     let bright = brightest(
         &f,
@@ -227,10 +229,13 @@ fn point_lights(c: &Ctx, f: &SceneFile, light_scale: f32) -> Result<Vec<Light>, 
     Ok(lights)
 }
 
-/// Each directional light's cross-section and centre, in the list and in the animation's
-/// tracks (`directional::aim`).
-fn aim_directional(lights: &mut [Light], animation: Option<&mut Animation>, prims: &[Primitive]) {
-    let sphere = crate::directional::bounding_sphere(prims);
+/// Each directional light's cross-section and centre from the scene's bounding `sphere`,
+/// in the list and in the animation's tracks (`directional::aim`).
+fn aim_directional(
+    lights: &mut [Light],
+    animation: Option<&mut Animation>,
+    sphere: (glam::DVec3, f64),
+) {
     for l in lights {
         crate::directional::aim(&mut l.area, &mut l.edge1, sphere);
     }
@@ -241,8 +246,10 @@ fn aim_directional(lights: &mut [Light], animation: Option<&mut Animation>, prim
 
 /// (field, its value, luminance) of each light of the file and emissive material, for
 /// `emitters::weights_stay_finite`. The bound must hold at every frame: an animated light
-/// counts at the largest colour and intensity of its keys. A directional light, which has
-/// no falloff to hold, counts as a point light held at `floor` would: E floor^2.
+/// counts at the largest colour and intensity of its keys. A directional light of
+/// irradiance E counts as E max(floor^2, R^2 / 4): no less than a point light held at
+/// `floor` (its target is at most E, without falloff) nor than its power E R^2 / 4 (which
+/// the power sampler's pmf of every light divides by; `emitters::weights_stay_finite`).
 fn brightest(
     f: &SceneFile,
     (points, floor): (&[Light], f64),
@@ -250,12 +257,11 @@ fn brightest(
     light_scale: f32,
     emitter_bright: &[f64],
 ) -> Vec<(String, f64, f64)> {
-    let luminance = |e: glam::Vec3| e.dot(glam::Vec3::from(LUMINANCE)) as f64;
+    // As `emitters::light_power` takes a point light's.
+    let luminance =
+        |e: [f32; 3]| -> f64 { e.iter().zip(LUMINANCE).map(|(c, k)| (c * k) as f64).sum() };
     let bound_power: Vec<f64> = match animation {
-        None => points
-            .iter()
-            .map(|l| luminance(l.emission.into()))
-            .collect(),
+        None => points.iter().map(|l| luminance(l.emission)).collect(),
         Some(a) => a
             .lights
             .iter()
@@ -266,7 +272,7 @@ fn brightest(
                     .iter()
                     .fold(t.intensity, |m, k| m.max(k.1));
                 let col = t.tracks_color.0.iter().fold(t.color, |m, k| m.max(k.1));
-                luminance(col * i * light_scale)
+                (col * i * light_scale).dot(glam::Vec3::from(LUMINANCE)) as f64
             })
             .collect(),
     };
@@ -275,7 +281,12 @@ fn brightest(
         .zip(points)
         .enumerate()
         .map(|(i, (&b, l))| {
-            let b = if l.area < 0.0 { b * floor * floor } else { b };
+            // -area = pi R^2 (`directional::aim`).
+            let r2 = -l.area as f64 / std::f64::consts::PI;
+            let b = match l.area < 0.0 {
+                true => b * (floor * floor).max(r2 / 4.0),
+                false => b,
+            };
             let l = &f.lights[i];
             let (field, value) = culprit(
                 &format!("lights[{i}]"),
