@@ -10,16 +10,10 @@ mod common;
 use common::*;
 use restir_frame::*;
 
-/// A floor (z = 0, albedo 0.5, 4 x 4 units) seen from above by an orthographic camera in
-/// 32 x 32 pixels, and a 1 x 1 blocker 1 unit above its centre, under `light`.
+/// `FLOOR_32` and a 1 x 1 blocker 1 unit above its centre, under `light`.
 fn floor_scene(light: &str) -> String {
     format!(
-        "[film]\nwidth = 32\nheight = 32\nexposure = 1.0
-[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]\nview_width = 4.0
-[materials.m]\nalbedo = [0.5, 0.5, 0.5]
-[[quads]]\norigin = [-2.0, -2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]\nedge_v = [0.0, 4.0, 0.0]\nmaterial = \"m\"
-[[quads]]\norigin = [-0.5, -0.5, 1.0]\nedge_u = [1.0, 0.0, 0.0]\nedge_v = [0.0, 1.0, 0.0]\nmaterial = \"m\"
+        "{FLOOR_32}[[quads]]\norigin = [-0.5, -0.5, 1.0]\nedge_u = [1.0, 0.0, 0.0]\nedge_v = [0.0, 1.0, 0.0]\nmaterial = \"m\"
 [[lights]]\n{light}"
     )
 }

@@ -10,16 +10,10 @@ use common::*;
 use glam::DVec3;
 use restir_frame::*;
 
-/// A floor (z = 0, albedo 0.5) seen from above by an orthographic camera, 4 x 4 units
-/// in 32 x 32 pixels, under a spot 2 units up pointing straight down.
+/// `FLOOR_32` under a spot 2 units up pointing straight down.
 fn floor_scene(spot: &str) -> String {
     format!(
-        "[film]\nwidth = 32\nheight = 32\nexposure = 1.0
-[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]\nview_width = 4.0
-[materials.m]\nalbedo = [0.5, 0.5, 0.5]
-[[quads]]\norigin = [-2.0, -2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]\nedge_v = [0.0, 4.0, 0.0]\nmaterial = \"m\"
-[[lights]]\nposition = [0.0, 0.0, 2.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 2.0\n{spot}"
+        "{FLOOR_32}[[lights]]\nposition = [0.0, 0.0, 2.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 2.0\n{spot}"
     )
 }
 

@@ -156,3 +156,13 @@ pub fn hand_radiance(x: f64, y: f64, lights: &[([f64; 3], [f64; 3])]) -> [f64; 3
     }
     sum
 }
+
+/// A floor (z = 0, albedo 0.5, 4 x 4 units, material `m`) seen from above by an
+/// orthographic camera in 32 x 32 pixels, without lights (tests/spot_lights.rs,
+/// tests/directional_lights.rs).
+pub const FLOOR_32: &str = "[film]\nwidth = 32\nheight = 32\nexposure = 1.0
+[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]\nview_width = 4.0
+[materials.m]\nalbedo = [0.5, 0.5, 0.5]
+[[quads]]\norigin = [-2.0, -2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]\nedge_v = [0.0, 4.0, 0.0]\nmaterial = \"m\"
+";
