@@ -217,9 +217,11 @@ pub struct ModeArgs {
     #[arg(long, default_value_t = 30.0)]
     pub spatial_radius: f32,
     /// Cap on the previous frame's confidence, as a multiple of the current one, in a
-    /// frame where nothing moved.
-    #[arg(long, default_value_t = 20.0)]
-    pub temporal_cap: f32,
+    /// frame where nothing moved. Default: 10000 with temporal reuse alone, so that a
+    /// still view converges as 1 / frames; 20 with spatial reuse, where long histories
+    /// recombined by neighbours raise the error (docs/results.md, "A still view's history").
+    #[arg(long)]
+    pub temporal_cap: Option<f32>,
     /// The same cap in a frame where anything moved (camera, lights or objects): a long
     /// history, gathered where the surface or the light was elsewhere, outweighs the fresh
     /// candidates (docs/results.md, "A shorter history under motion").
@@ -317,7 +319,12 @@ impl ModeArgs {
             disocclusion_neighbors: self.disocclusion_neighbors,
             spatial_iterations: self.spatial_iterations,
             spatial_radius: self.spatial_radius,
-            temporal_cap: self.temporal_cap,
+            temporal_cap: self
+                .temporal_cap
+                .unwrap_or(match self.spatial && !self.ris_only {
+                    true => restir_frame::SPATIAL_TEMPORAL_CAP,
+                    false => restir_frame::STILL_TEMPORAL_CAP,
+                }),
             motion_temporal_cap: self.motion_temporal_cap,
             temporal: !(self.no_temporal || self.ris_only),
             spatial: self.spatial && !self.ris_only,

@@ -1,6 +1,7 @@
-//! `--accumulate`: on a still view the image is a mean of the frames so far, and its error
-//! goes on falling where temporal reuse alone stops; where every frame changes (a moving
-//! camera) each mean holds one frame and the image is bitwise the one without it.
+//! A still view converges: the default mode's history grows with the frames; and
+//! `--accumulate`, the mean of the frames so far, goes on falling where a history held at
+//! 20 times the candidates stops; where every frame changes (a moving camera) each mean
+//! holds one frame and the image is bitwise the one without it.
 
 mod common;
 use common::repo;
@@ -34,27 +35,46 @@ fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("restir-accumulate-{}-{name}", std::process::id()))
 }
 
+/// The default mode's still view: its history grows with the frames (the still cap,
+/// `STILL_TEMPORAL_CAP`), so its error goes on falling as 1 / frames (relMSE 0.0124 at
+/// frame 32, 0.0035 at 128); with the history held at 20 times the candidates it stops
+/// by about frame 40 (0.0128, 0.0111), and the mean of its frames goes on (0.0047).
 #[test]
 fn a_still_view_converges() {
-    let (a, b) = (tmp("still-acc"), tmp("still"));
+    let (a, b, c) = (tmp("still-acc"), tmp("still"), tmp("still-20"));
     let seed = "scenes/seed_checker.toml";
-    let acc = run(seed, "64x48", "128", &a, &["--accumulate"]);
+    let cap_20 = ["--temporal-cap", "20"];
+    let acc = run(
+        seed,
+        "64x48",
+        "128",
+        &a,
+        &["--accumulate", cap_20[0], cap_20[1]],
+    );
     let one = run(seed, "64x48", "128", &b, &[]);
+    let full = run(seed, "64x48", "128", &c, &cap_20);
     let err = |r: &serde_json::Value, f: usize| r["per_frame"][f]["rel_mse"].as_f64().unwrap();
-    // The mean of frames 64 to 128.
-    assert_eq!(acc["per_frame"][127]["accumulated"], 65);
-    // The first frame is the same image. Temporal reuse alone stops gaining by about
-    // frame 40 (relMSE 0.0104 at 64, 0.0111 at 128); the mean goes on (0.0047 at 128).
-    assert_eq!(err(&acc, 0), err(&one, 0));
     assert!(
-        err(&acc, 127) < 0.6 * err(&one, 127),
-        "relMSE at frame 128: {} accumulated, {} not",
-        err(&acc, 127),
+        err(&one, 127) < 0.4 * err(&one, 31),
+        "the default stopped converging: relMSE {} at frame 32, {} at 128",
+        err(&one, 31),
         err(&one, 127)
     );
-    let energy = acc["per_frame"][127]["energy_ratio"].as_f64().unwrap();
-    assert!((energy - 1.0).abs() < 0.01, "energy {energy}");
-    for d in [a, b] {
+    assert!(err(&one, 127) < 0.5 * err(&full, 127));
+    // The mean of frames 64 to 128, of the same first frame.
+    assert_eq!(acc["per_frame"][127]["accumulated"], 65);
+    assert_eq!(err(&acc, 0), err(&full, 0));
+    assert!(
+        err(&acc, 127) < 0.6 * err(&full, 127),
+        "relMSE at frame 128: {} accumulated, {} not",
+        err(&acc, 127),
+        err(&full, 127)
+    );
+    for r in [&acc, &one] {
+        let energy = r["per_frame"][127]["energy_ratio"].as_f64().unwrap();
+        assert!((energy - 1.0).abs() < 0.01, "energy {energy}");
+    }
+    for d in [a, b, c] {
         let _ = std::fs::remove_dir_all(d);
     }
 }

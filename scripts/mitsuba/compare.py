@@ -23,7 +23,9 @@ What it does (every image through one ray per pixel centre, as restir shoots the
      restir's reference is Monte Carlo too), and sum d^2 / sum(se_gt^2 + se_ref^2)
      (about 1 for noise alone; se_ref from the two seeds' difference);
   3. times restir (`--frames N` for each N; the default mode, --spatial, --biased
-     --spatial, --accumulate (the default mode, the mean of its frames); time = the sum of report.json's per-frame ms, GPU timestamp queries)
+     --spatial, --accumulate (the default mode, the mean of its frames), --temporal-cap 20 (the
+     default with its still view's history held at 20 times the candidates); time = the sum
+     of report.json's per-frame ms, GPU timestamp queries)
      and Mitsuba (`direct` integrator at each spp; time = the render call, kernels
      compiled before) in --reps interleaved rounds with seeds 0, 1, 2 ...; times are
      the minimum over rounds, relMSE the mean;
@@ -66,7 +68,7 @@ import convert  # noqa: E402
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 REL_MSE_EPS = 1e-2
 CONFIGS = [("default", []), ("--spatial", ["--spatial"]), ("--biased --spatial", ["--biased", "--spatial"]),
-           ("--accumulate", ["--accumulate"])]
+           ("--accumulate", ["--accumulate"]), ("--temporal-cap 20", ["--temporal-cap", "20"])]
 DEFAULT_LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 # Part of the ground truth cache's key: raise it when render_centres or ground_truth change.
 GT_VERSION = 1
@@ -288,7 +290,7 @@ def main():
     ap.add_argument("--variant", default="llvm_ad_rgb")
     ap.add_argument("--restir", default="target/release/restir")
     ap.add_argument("--restir-arg", action="append", default=[], help="extra restir argument (repeatable)")
-    ap.add_argument("--configs", default="all", help="comma-separated subset of: default,spatial,biased,accumulate (all: every one)")
+    ap.add_argument("--configs", default="all", help="comma-separated subset of: default,spatial,biased,accumulate,cap20 (all: every one)")
     ap.add_argument("--out")
     a = ap.parse_args()
     if a.gt_batches < 2:
@@ -306,7 +308,7 @@ def main():
     stem = os.path.splitext(os.path.basename(a.scene))[0]
     a.out = a.out or os.path.join("out", "mitsuba", f"{stem}_{a.size[0]}x{a.size[1]}")
     os.makedirs(a.out, exist_ok=True)
-    pick = {"default": 0, "spatial": 1, "biased": 2, "accumulate": 3}
+    pick = {"default": 0, "spatial": 1, "biased": 2, "accumulate": 3, "cap20": 4}
     configs = CONFIGS if a.configs == "all" else [CONFIGS[pick[c]] for c in a.configs.split(",")]
 
     mi, dr = load_mitsuba(a.variant)

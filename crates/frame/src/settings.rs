@@ -25,6 +25,19 @@ pub enum Mis {
 /// (docs/results.md, "A shorter history under motion").
 pub const MOTION_TEMPORAL_CAP: f32 = 5.0;
 
+/// The temporal cap in a still frame with temporal reuse alone (the default mode): the
+/// history grows with the frames, so that a still view converges as 1 / frames instead of
+/// levelling off once the history is full (seed scene, 64x48: relMSE 0.00087 at 512
+/// frames, 0.0100 with the cap of 20, 0.0015 with the cap of 20 and `--accumulate`;
+/// docs/results.md, "A still view's history"). With spatial reuse the cap stays
+/// [`SPATIAL_TEMPORAL_CAP`]: neighbours' long histories recombined frame after frame
+/// raised the pairwise mode's error there (0.15 to 0.37 at 128 frames) and darkened the
+/// biased one (energy 0.50 to 0.31). M stays within 10,001 times the candidates.
+pub const STILL_TEMPORAL_CAP: f32 = 10_000.0;
+
+/// The temporal cap in a still frame with spatial reuse (Bitterli et al.'s 20).
+pub const SPATIAL_TEMPORAL_CAP: f32 = 20.0;
+
 /// Whether this build has the deliberately broken estimators (the `defects` feature: the
 /// tests' builds, never a release).
 pub const DEFECTS: bool = cfg!(feature = "defects");
@@ -154,8 +167,8 @@ impl Default for Settings {
             disocclusion_neighbors: 0,
             spatial_iterations: 1,
             spatial_radius: 30.0,
-            temporal_cap: 20.0,
-            motion_temporal_cap: 20.0,
+            temporal_cap: SPATIAL_TEMPORAL_CAP,
+            motion_temporal_cap: SPATIAL_TEMPORAL_CAP,
             temporal: true,
             spatial: true,
             unbiased: false,
@@ -174,14 +187,16 @@ impl Settings {
     /// temporal reuse alone. At equal time it had the least error of the modes measured on
     /// five of six scenes, still and moving (on the sixth the biased mode, which loses 3%
     /// of the light), and it keeps its energy (docs/results.md, "The default mode";
-    /// tests/default_mode.rs); under motion its history is shorter
-    /// ([`MOTION_TEMPORAL_CAP`]). `Settings::default()` stays the biased 1/M
+    /// tests/default_mode.rs); in a still view its history grows ([`STILL_TEMPORAL_CAP`]),
+    /// under motion it is shorter ([`MOTION_TEMPORAL_CAP`]). `Settings::default()` stays
+    /// the biased 1/M
     /// base with spatial reuse that the tests build their cases on.
     pub fn default_mode() -> Settings {
         Settings {
             unbiased: true,
             mis: Mis::Pairwise,
             spatial: false,
+            temporal_cap: STILL_TEMPORAL_CAP,
             motion_temporal_cap: MOTION_TEMPORAL_CAP,
             ..Settings::default()
         }
