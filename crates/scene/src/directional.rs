@@ -31,12 +31,6 @@ pub struct Shape {
     pub edge2: [f32; 3],
 }
 
-impl Shape {
-    pub fn directional(&self) -> bool {
-        self.area < 0.0
-    }
-}
-
 /// Light `field` of the file: its position and shape. A directional light's `area` is -1
 /// until `aim` knows the scene's bounds.
 pub(crate) fn place(c: &Ctx, field: &str, l: &LightFile) -> Result<(Vec3, Shape), SceneError> {
