@@ -218,8 +218,9 @@ pub struct ModeArgs {
     pub spatial_radius: f32,
     /// Cap on the previous frame's confidence, as a multiple of the current one, in a
     /// frame where nothing moved. Default: 10000 with temporal reuse alone, so that a
-    /// still view converges as 1 / frames; 20 with spatial reuse, where long histories
-    /// recombined by neighbours raise the error (docs/results.md, "A still view's history").
+    /// still view converges as 1 / frames; 20 with spatial reuse or
+    /// --temporal-permutation, where long histories recombined by neighbours raise the
+    /// error (docs/results.md, "A still view's history").
     #[arg(long)]
     pub temporal_cap: Option<f32>,
     /// The same cap in a frame where anything moved (camera, lights or objects): a long
@@ -321,10 +322,10 @@ impl ModeArgs {
             spatial_radius: self.spatial_radius,
             temporal_cap: self
                 .temporal_cap
-                .unwrap_or(match self.spatial && !self.ris_only {
-                    true => restir_frame::SPATIAL_TEMPORAL_CAP,
-                    false => restir_frame::STILL_TEMPORAL_CAP,
-                }),
+                .unwrap_or(restir_frame::default_temporal_cap(
+                    self.spatial && !self.ris_only,
+                    self.temporal_permutation,
+                )),
             motion_temporal_cap: self.motion_temporal_cap,
             temporal: !(self.no_temporal || self.ris_only),
             spatial: self.spatial && !self.ris_only,

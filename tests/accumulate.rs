@@ -1,4 +1,5 @@
-//! A still view converges: the default mode's history grows with the frames; and
+//! A still view converges: the default mode's history grows with the frames (but not
+//! where a light changes its power, nor past what f32 weights allow); and
 //! `--accumulate`, the mean of the frames so far, goes on falling where a history held at
 //! 20 times the candidates stops; where every frame changes (a moving camera) each mean
 //! holds one frame and the image is bitwise the one without it.
@@ -98,4 +99,51 @@ fn a_moving_camera_starts_the_mean_at_every_frame() {
     for d in [a, b] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+/// A light that changes only its power keeps every surface's visibility (`still`) but
+/// shortens the history to the motion cap, as motion does: its samples were drawn for the
+/// old light. And the cap never lets a history's M times the bounded weights overflow
+/// (`restir_frame::history_cap`: 15 at MAX_CANDIDATES candidates).
+#[test]
+fn a_light_changing_its_power_shortens_the_history() {
+    let text = |keys: &str| {
+        format!(
+            "[film]\nwidth = 8\nheight = 8\nexposure = 1.0
+[camera]\nprojection = \"orthographic\"\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]\nview_width = 4.0
+[materials.m]\nalbedo = [0.5, 0.5, 0.5]
+[[quads]]\norigin = [-2.0, -2.0, 0.0]\nedge_u = [4.0, 0.0, 0.0]\nedge_v = [0.0, 4.0, 0.0]\nmaterial = \"m\"
+[[lights]]\nposition = [0.0, 0.0, 2.0]\ncolor = [1.0, 1.0, 1.0]\nintensity = 1.0\n{keys}
+[animation]\nframes = 4\n"
+        )
+    };
+    let settings = restir_frame::Settings {
+        temporal_cap: 10_000.0,
+        motion_temporal_cap: 5.0,
+        ..restir_frame::Settings::default()
+    };
+    let at = |s: &restir_scene::Scene, f: u32, settings: &restir_frame::Settings| {
+        let u = s.at(f).frame_uniforms(settings, 8, 8, f);
+        (u.still, u.temporal_cap)
+    };
+    let dimming = restir_scene::parse_scene(
+        std::path::Path::new("dim.toml"),
+        &text("keys = [{ frame = 0, intensity = 1.0 }, { frame = 3, intensity = 4.0 }]"),
+    )
+    .unwrap();
+    let steady = restir_scene::parse_scene(std::path::Path::new("steady.toml"), &text("")).unwrap();
+    for f in 1..4 {
+        assert_eq!(at(&dimming, f, &settings), (1, 5.0), "frame {f}");
+        assert_eq!(at(&steady, f, &settings), (1, 10_000.0), "frame {f}");
+    }
+    let most = restir_frame::Settings {
+        candidates: restir_frame::MAX_CANDIDATES,
+        ..settings
+    };
+    assert_eq!(at(&steady, 1, &most), (1, 15.0));
+    // Reuse that reads other pixels' histories keeps Bitterli et al.'s 20.
+    assert_eq!(restir_frame::default_temporal_cap(false, false), 10_000.0);
+    assert_eq!(restir_frame::default_temporal_cap(true, false), 20.0);
+    assert_eq!(restir_frame::default_temporal_cap(false, true), 20.0);
 }

@@ -228,10 +228,13 @@ fn animated_sweep_measures_each_frame_against_its_own_reference() {
 fn sweep_families_set_what_their_names_say() {
     use restir_frame::{Mis, Settings};
     for base in [Settings::default_mode(), Settings::default()] {
-        let grids = [
+        let mut grids = [
             restir::sweep::methods(&base, 4),
             restir::sweep::animated::methods(&base, 4),
         ];
+        for g in &mut grids {
+            restir::sweep::own_caps(g);
+        }
         let mut checked = 0;
         for m in grids
             .iter()
@@ -253,6 +256,10 @@ fn sweep_families_set_what_their_names_say() {
                 assert_eq!(s.mis, mis, "{}", m.name);
             }
             assert_eq!(m.name, format!("{} C={}", m.family, s.candidates));
+            // A spatial family's still history stays at 20 (docs/results.md, "A still
+            // view's history").
+            let cap = if s.spatial { 20.0 } else { 10_000.0 };
+            assert_eq!(s.temporal_cap, cap, "{}", m.name);
             checked += 1;
         }
         assert_eq!(checked, 8 * 4 + 4 * 3, "families x candidate counts");

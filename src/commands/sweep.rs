@@ -32,6 +32,10 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             .into())
         }
     };
+    let mut methods = methods;
+    if args.mode.temporal_cap.is_none() {
+        restir::sweep::own_caps(&mut methods);
+    }
     if let Some(s) = args.shard.filter(|s| s.count as usize > methods.len()) {
         return Err(UsageError(format!(
             "--shard {}/{}: the sweep has {} methods, at most one a shard",

@@ -64,6 +64,16 @@ pub fn ris_only(base: &Settings) -> Settings {
     }
 }
 
+/// Gives each method the still cap of its own reuse (`restir_frame::default_temporal_cap`:
+/// 20 with spatial reuse, 10,000 with temporal reuse alone), where the command line gives
+/// none: the base is the default mode's, whose cap spatial families must not take.
+pub fn own_caps(methods: &mut [Method]) {
+    for m in methods {
+        let s = &mut m.settings;
+        s.temporal_cap = restir_frame::default_temporal_cap(s.spatial, s.temporal_permutation);
+    }
+}
+
 /// The default grid; `base` supplies the seed, radius and light sampler.
 pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
     let mut out = baselines(&ris_only(base));

@@ -35,8 +35,26 @@ pub const MOTION_TEMPORAL_CAP: f32 = 5.0;
 /// biased one (energy 0.50 to 0.31). M stays within 10,001 times the candidates.
 pub const STILL_TEMPORAL_CAP: f32 = 10_000.0;
 
-/// The temporal cap in a still frame with spatial reuse (Bitterli et al.'s 20).
+/// The temporal cap in a still frame with spatial reuse or the temporal permutation,
+/// which read other pixels' histories (Bitterli et al.'s 20).
 pub const SPATIAL_TEMPORAL_CAP: f32 = 20.0;
+
+/// The still-frame cap a mode gets where none is given (`--temporal-cap`):
+/// [`SPATIAL_TEMPORAL_CAP`] where reuse reads other pixels' histories (spatial reuse, the
+/// temporal permutation), [`STILL_TEMPORAL_CAP`] otherwise.
+pub fn default_temporal_cap(spatial: bool, temporal_permutation: bool) -> f32 {
+    match spatial || temporal_permutation {
+        true => SPATIAL_TEMPORAL_CAP,
+        false => STILL_TEMPORAL_CAP,
+    }
+}
+
+/// The largest cap for `candidates`: (cap + 1) candidates within 16 MAX_CANDIDATES, so
+/// that a history's M times the weights that `weights_stay_finite` bounds (MAX_CANDIDATES
+/// of them below f32::MAX / 16) stays finite (docs/numerics.md). 8.4 million at 32.
+pub fn history_cap(candidates: u32) -> f32 {
+    (16.0 * MAX_CANDIDATES as f32 / candidates.max(1) as f32 - 1.0).max(1.0)
+}
 
 /// Whether this build has the deliberately broken estimators (the `defects` feature: the
 /// tests' builds, never a release).

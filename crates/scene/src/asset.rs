@@ -60,6 +60,10 @@ pub(crate) struct Loaded {
     /// Every light placed, of any kind.
     light_count: usize,
     textures: usize,
+    /// Whether the glTF file uses KHR_mesh_quantization: without it, integer texture
+    /// coordinates are read normalised as the gltf crate read them (core glTF allows no
+    /// other).
+    quantized: bool,
     notes: Notes,
 }
 
@@ -78,6 +82,7 @@ impl Loaded {
             lights: Vec::new(),
             light_count: 0,
             textures,
+            quantized: false,
             notes: Notes::default(),
         }
     }

@@ -240,9 +240,12 @@ impl Scene {
             as u32;
         let moved = !self.nothing_moved(&u);
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
-        if moved {
+        // A light whose power or colour changed leaves what each surface sees as it was,
+        // but the history's samples were drawn for the old light: shortened as under motion.
+        if moved || !self.lights_kept_their_emission() {
             u.temporal_cap = settings.motion_temporal_cap;
         }
+        u.temporal_cap = u.temporal_cap.min(restir_frame::history_cap(u.candidates));
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.vertex_colors = !self.prim_colors.is_empty() as u32;
         u.alpha_mask = self.alpha_mask as u32;
@@ -265,6 +268,16 @@ impl Scene {
     /// entry is its previous one, a valid temporal source is an unchanged surface, and the
     /// unchanged-surface shortcut holds for every light (`FrameUniforms::still`). Otherwise
     /// temporal reuse caps the history at `Settings::motion_temporal_cap`.
+    fn lights_kept_their_emission(&self) -> bool {
+        let emission = |l: &Light| l.emission.map(f32::to_bits);
+        self.lights.len() == self.prev_lights.len()
+            && self
+                .lights
+                .iter()
+                .zip(&self.prev_lights)
+                .all(|(l, p)| emission(l) == emission(p))
+    }
+
     fn nothing_moved(&self, u: &FrameUniforms) -> bool {
         // Where a light is (not its power or pmf, which shadow rays do not see).
         let shape = |l: &Light| [l.position, l.edge1, l.edge2].map(|v| v.map(f32::to_bits));

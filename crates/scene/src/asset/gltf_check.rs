@@ -108,6 +108,7 @@ fn primitive_size(
         ));
     }
     let n = positions.count() as u64;
+    check_attributes(prim, at, n as usize)?;
     let corners = match prim.indices() {
         Some(i) => {
             let unsigned = [DataType::U8, DataType::U16, DataType::U32];
@@ -133,6 +134,39 @@ fn primitive_size(
         )),
         _ => Ok((corners - 2, n)),
     }
+}
+
+/// The vertex attributes the renderer reads besides POSITION (NORMAL, each TEXCOORD_n,
+/// COLOR_0): of a type and component type glTF allows them, one per position, within
+/// their views, so that no read comes short or reserves more than the positions do.
+fn check_attributes(prim: &Primitive, at: &str, n: usize) -> Result<(), String> {
+    use gltf::Semantic;
+    let colour_types = [DataType::F32, DataType::U8, DataType::U16];
+    for (semantic, a) in prim.attributes() {
+        let (types, dims): (&[DataType], &[Dimensions]) = match semantic {
+            Semantic::Normals => (&ATTRIBUTE_TYPES, &[Dimensions::Vec3]),
+            Semantic::TexCoords(_) => (&ATTRIBUTE_TYPES, &[Dimensions::Vec2]),
+            Semantic::Colors(0) => (&colour_types, &[Dimensions::Vec3, Dimensions::Vec4]),
+            _ => continue,
+        };
+        let what = semantic.to_string();
+        check_accessor(&a, at, &what, types)?;
+        if !dims.contains(&a.dimensions()) {
+            return Err(format!(
+                "{at}: {what} accessor {} has type {}",
+                a.index(),
+                type_name(a.dimensions())
+            ));
+        }
+        if a.count() != n {
+            return Err(format!(
+                "{at}: {what} accessor {} has {} elements for {n} positions",
+                a.index(),
+                a.count()
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// An accessor of one of `types` with at least one element, lying within its buffer

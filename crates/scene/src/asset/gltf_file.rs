@@ -80,6 +80,9 @@ fn load(path: &Path, bytes: Vec<u8>) -> Result<Loaded, String> {
         buffers.push(data);
     }
     let mut out = Loaded::new(document.textures().len());
+    out.quantized = document
+        .extensions_used()
+        .any(|e| e == super::gltf_quantized::QUANTIZATION);
     let mut images = Images::new(&buffers, dir, budget);
     for m in document.materials() {
         let mat = material(&m, &mut images, &mut out.notes);

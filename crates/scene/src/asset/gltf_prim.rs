@@ -87,13 +87,13 @@ pub(super) fn add_primitive(
     attribute_notes(prim, at, &mut out.notes);
     let get = |b: gltf::Buffer| buffers.get(b.index()).map(|d| &d[..]);
     let reader = prim.reader(get);
-    let positions: Vec<Vec3> = attribute(prim, get, Semantic::Positions, at)?
+    let positions: Vec<Vec3> = attribute(prim, get, (Semantic::Positions, false), at)?
         .ok_or(format!("{at}: no POSITION attribute"))?
         .into_iter()
         .map(|p| m.transform_point3(Vec3::from(p)))
         .collect();
     let n = positions.len() as u32;
-    let uvs = texture_coordinates(prim, get, n as usize, at, &mut out.notes)?;
+    let uvs = texture_coordinates(prim, (get, !out.quantized), n as usize, at, &mut out.notes)?;
     let normals = vertex_normals(prim, get, m, n as usize, at)?;
     let colors = reader.read_colors(0).map(|c| {
         c.into_rgb_f32()
@@ -139,11 +139,12 @@ pub(super) fn add_primitive(
 }
 
 /// The primitive's `semantic` attribute as floats, in any component type it may have
-/// (`gltf_quantized`); None where it has none.
+/// (`gltf_quantized`), integers normalised where the accessor says so or `normalise`;
+/// None where it has none.
 fn attribute<'a, 's, const N: usize>(
     prim: &gltf::Primitive<'a>,
     get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
-    semantic: Semantic,
+    (semantic, normalise): (Semantic, bool),
     at: &str,
 ) -> Result<Option<Vec<[f32; N]>>, String>
 where
@@ -157,12 +158,15 @@ where
         return Ok(None);
     };
     let what = format!("{at}: {} accessor {}", semantic.to_string(), a.index());
-    let (kind, normalized) = (a.data_type(), a.normalized());
-    match super::gltf_quantized::floats(a, get) {
+    let kind = a.data_type();
+    let normalized = a.normalized() || normalise;
+    match super::gltf_quantized::floats(a, get, normalized) {
         Some(v) => Ok(Some(v)),
+        None if kind == gltf::accessor::DataType::U32 => Err(format!(
+            "{what}: componentType 5125 (UNSIGNED_INT) is not a vertex attribute's"
+        )),
         None => Err(format!(
-            "{what}: componentType {} (normalized {normalized}) or its bytes past its buffer view: it cannot be read",
-            kind.as_gl_enum()
+            "{what}: no bytes to read (no bufferView, or none in its buffer)"
         )),
     }
 }
@@ -176,7 +180,7 @@ fn vertex_normals<'a, 's>(
     n: usize,
     at: &str,
 ) -> Result<Option<Vec<[f32; 3]>>, String> {
-    let Some(normals) = attribute::<3>(prim, get, Semantic::Normals, at)? else {
+    let Some(normals) = attribute::<3>(prim, get, (Semantic::Normals, false), at)? else {
         return Ok(None);
     };
     let turn = m.inverse().transpose();
@@ -194,12 +198,13 @@ fn vertex_normals<'a, 's>(
 }
 
 /// The texture coordinates the primitive's base-colour texture reads (its `texCoord`
-/// set), or without one its emission or metallic-roughness texture, one per position, moved by its
+/// set; integers normalised where the accessor says so or `normalise`), or without one
+/// its emission or metallic-roughness texture, one per position, moved by its
 /// KHR_texture_transform if it has one; None without such a texture, and warned of
 /// without the set.
 fn texture_coordinates<'a, 's>(
     prim: &gltf::Primitive<'a>,
-    get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+    (get, normalise): (impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>, bool),
     n: usize,
     at: &str,
     notes: &mut Notes,
@@ -231,7 +236,7 @@ fn texture_coordinates<'a, 's>(
         .as_ref()
         .and_then(|x| x.tex_coord())
         .unwrap_or(t.tex_coord());
-    let Some(uvs) = attribute::<2>(prim, get, Semantic::TexCoords(set), at)? else {
+    let Some(uvs) = attribute::<2>(prim, get, (Semantic::TexCoords(set), normalise), at)? else {
         notes.add(
             &feature,
             at,

@@ -47,10 +47,12 @@ fn required(path: &gltf::json::Path, e: gltf::json::validation::Error) -> bool {
         && p.ends_with(&format!("= \"{QUANTIZATION}\""))
 }
 
-/// Accessor `a`'s elements as floats (None: UNSIGNED_INT, or bytes past its buffer).
+/// Accessor `a`'s elements as floats, integers divided to [0, 1] or [-1, 1] where
+/// `normalized` (None: UNSIGNED_INT, or no bytes to read).
 pub(super) fn floats<'a, 's, F, const N: usize>(
     a: gltf::Accessor<'a>,
     get: F,
+    normalized: bool,
 ) -> Option<Vec<[f32; N]>>
 where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
@@ -60,7 +62,7 @@ where
     [i16; N]: Item,
     [u16; N]: Item,
 {
-    let n = a.normalized();
+    let n = normalized;
     Some(match a.data_type() {
         DataType::F32 => Iter::<[f32; N]>::new(a, get)?.collect(),
         DataType::I8 => Iter::<[i8; N]>::new(a, get)?
@@ -79,9 +81,11 @@ where
     })
 }
 
+/// As the gltf crate normalises (times the reciprocal, then held at -1), so that the
+/// texture coordinates it read before are bitwise the same.
 fn scaled<T: Into<f32>, const N: usize>(v: [T; N], normalized: bool, max: f32) -> [f32; N] {
     v.map(|x| match normalized {
-        true => (x.into() / max).max(-1.0),
+        true => (x.into() * max.recip()).max(-1.0),
         false => x.into(),
     })
 }
