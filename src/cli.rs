@@ -217,15 +217,12 @@ pub struct ModeArgs {
     #[arg(long, default_value_t = 30.0)]
     pub spatial_radius: f32,
     /// Cap on the previous frame's confidence, as a multiple of the current one, in a
-    /// frame where nothing moved. Default: 10000 with temporal reuse alone, so that a
-    /// still view converges as 1 / frames; 20 with spatial reuse or
-    /// --temporal-permutation, where long histories recombined by neighbours raise the
-    /// error (docs/results.md, "A still view's history").
+    /// still frame. Default: 10000 with temporal reuse alone (a still view converges as
+    /// 1 / frames), 20 with spatial reuse or --temporal-permutation (docs/results.md).
     #[arg(long)]
     pub temporal_cap: Option<f32>,
-    /// The same cap in a frame where anything moved (camera, lights or objects): a long
-    /// history, gathered where the surface or the light was elsewhere, outweighs the fresh
-    /// candidates (docs/results.md, "A shorter history under motion").
+    /// The same cap in a frame where anything moved or a light changed its power: a long
+    /// history, gathered for another surface or light, outweighs the fresh candidates.
     #[arg(long, default_value_t = restir_frame::MOTION_TEMPORAL_CAP)]
     pub motion_temporal_cap: f32,
     /// Disable temporal reuse.

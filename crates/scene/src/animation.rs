@@ -19,6 +19,15 @@ pub use crate::track::Track;
 /// Longest animation accepted (frames).
 pub const MAX_ANIMATION_FRAMES: u32 = 100_000;
 
+/// A light's `area`, `edge1` and `edge2` (`restir_frame::Light`): zeros for a point
+/// light, a spot's axis and falloff (`spot`), or a directional light's (`directional`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Shape {
+    pub area: f32,
+    pub edge1: [f32; 3],
+    pub edge2: [f32; 3],
+}
+
 #[derive(Debug, Clone, Default)]
 pub struct CameraTracks {
     pub position: Track<Vec3>,
@@ -42,7 +51,7 @@ pub struct LightTracks {
     pub present: Vec<(u32, u32)>,
     /// A spot light's axis and falloff or a directional light's cross-section and centre
     /// (`Light::area`, `edge1`, `edge2`; zeros: a point light).
-    pub shape: crate::directional::Shape,
+    pub shape: Shape,
 }
 
 #[derive(Clone)]
@@ -90,6 +99,14 @@ impl Animation {
             edge2: l.shape.edge2,
             ..Light::default()
         }
+    }
+
+    /// `emitters::falloff_floor` over every frame from `base`'s camera: lights and camera
+    /// move, and the weights must stay finite at the frame where they come closest.
+    pub fn falloff_floor(&self, base: &CameraSpec) -> f64 {
+        (0..self.frames)
+            .map(|f| crate::emitters::falloff_floor(&self.lights(f).0, &self.camera_at(base, f)))
+            .fold(f64::INFINITY, f64::min)
     }
 
     pub fn present(&self, id: usize, f: u32) -> bool {

@@ -13,23 +13,16 @@
 //! flux the scene intercepts, E pi R^2 over 4 pi (`emitters::light_power`), and the light
 //! tree keeps it in a box at the scene's centre (`light_tree`).
 
+use crate::animation::{Animation, Shape};
+use crate::camera::CameraSpec;
 use crate::error::{Ctx, SceneError};
 use crate::format::LightFile;
 use crate::limits::MAX_COORD;
 use glam::{DVec3, Vec3};
-use restir_frame::{Primitive, PRIM_SPHERE, PRIM_TRIANGLE};
+use restir_frame::{Light, Primitive, PRIM_SPHERE, PRIM_TRIANGLE};
 
 /// How far toward a directional light its point is.
 pub const DIRECTIONAL_DISTANCE: f64 = 1e18;
-
-/// A light's `area`, `edge1` and `edge2` (`restir_frame::Light`): zeros for a point
-/// light, a spot's axis and falloff (`spot`), or a directional light's.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Shape {
-    pub area: f32,
-    pub edge1: [f32; 3],
-    pub edge2: [f32; 3],
-}
 
 /// Light `field` of the file: its position and shape. A directional light's `area` is -1
 /// until `aim` knows the scene's bounds.
@@ -92,9 +85,33 @@ fn directional(
     Ok(((-along * DIRECTIONAL_DISTANCE).as_vec3(), shape))
 }
 
+/// The weight bound's floor (`emitters::falloff_floor` over every frame, a directional
+/// light's far point above it), and each of the file's directional lights (`lights[..points]`)
+/// aimed (`aim`) in the list and in the animation's tracks.
+pub(crate) fn aim_all(
+    lights: &mut [Light],
+    points: usize,
+    animation: Option<&mut Animation>,
+    (camera, prims): (&CameraSpec, &[Primitive]),
+) -> f64 {
+    let floor = match &animation {
+        None => crate::emitters::falloff_floor(lights, camera),
+        Some(a) => a.falloff_floor(camera),
+    }
+    .max(1e-30);
+    let sphere = bounding_sphere(prims, 2.0 * floor);
+    for l in &mut lights[..points] {
+        aim(&mut l.area, &mut l.edge1, sphere);
+    }
+    for t in animation.map_or(&mut [][..], |a| &mut a.lights[..]) {
+        aim(&mut t.shape.area, &mut t.shape.edge1, sphere);
+    }
+    floor
+}
+
 /// A directional light's (`area` < 0) cross-section and centre (`Light::area`, `edge1`)
 /// from the scene's `bounding_sphere`.
-pub(crate) fn aim(area: &mut f32, edge1: &mut [f32; 3], (centre, radius): (DVec3, f64)) {
+fn aim(area: &mut f32, edge1: &mut [f32; 3], (centre, radius): (DVec3, f64)) {
     if *area < 0.0 {
         *area = -(std::f64::consts::PI * radius * radius) as f32;
         *edge1 = centre.as_vec3().to_array();
@@ -108,7 +125,7 @@ pub(crate) fn aim(area: &mut f32, edge1: &mut [f32; 3], (centre, radius): (DVec3
 /// `file::validate` gives twice the weight bound's floor as `least`, which keeps a
 /// directional light's own weight under the power sampler, 4 P / (pi R^2) for the total
 /// power P, within the bound (`emitters::weights_stay_finite`).
-pub(crate) fn bounding_sphere(prims: &[Primitive], least: f64) -> (DVec3, f64) {
+fn bounding_sphere(prims: &[Primitive], least: f64) -> (DVec3, f64) {
     if prims.is_empty() {
         return (DVec3::ZERO, 1.0f64.max(least));
     }

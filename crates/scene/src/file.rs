@@ -51,15 +51,12 @@ pub(crate) fn validate(path: &Path, mut f: SceneFile) -> Result<Scene, SceneErro
     crate::emitters::texture_means(&mut geometry.emitter_textures, &textures);
     let points = lights.len();
     lights.extend_from_slice(&geometry.emitters);
-    // A directional light's cross-section does not enter the floor (its point's is far).
-    let floor = floor_over_frames(&lights, animation.as_ref(), &camera).max(1e-30);
-    let sphere = crate::directional::bounding_sphere(&geometry.primitives, 2.0 * floor);
-    aim_directional(&mut lights[..points], animation.as_mut(), sphere);
+    let at = (&camera, &geometry.primitives[..]);
+    let floor = crate::directional::aim_all(&mut lights, points, animation.as_mut(), at);
     let power = crate::emitters::light_power(&lights, &geometry.emitter_textures);
-    let file_lights = (&lights[..points], floor);
     let bright = brightest(
         &f,
-        file_lights,
+        (&lights[..points], floor),
         animation.as_ref(),
         light_scale,
         &emitter_bright,
@@ -229,21 +226,6 @@ fn point_lights(c: &Ctx, f: &SceneFile, light_scale: f32) -> Result<Vec<Light>, 
     Ok(lights)
 }
 
-/// Each directional light's cross-section and centre from the scene's bounding `sphere`,
-/// in the list and in the animation's tracks (`directional::aim`).
-fn aim_directional(
-    lights: &mut [Light],
-    animation: Option<&mut Animation>,
-    sphere: (glam::DVec3, f64),
-) {
-    for l in lights {
-        crate::directional::aim(&mut l.area, &mut l.edge1, sphere);
-    }
-    for t in animation.map_or(&mut [][..], |a| &mut a.lights[..]) {
-        crate::directional::aim(&mut t.shape.area, &mut t.shape.edge1, sphere);
-    }
-}
-
 /// (field, its value, luminance) of each light of the file and emissive material, for
 /// `emitters::weights_stay_finite`. The bound must hold at every frame: an animated light
 /// counts at the largest colour and intensity of its keys. A directional light of
@@ -319,17 +301,6 @@ fn culprit(table: &str, colour: (&str, [f64; 3]), factor: (&str, Option<f64>)) -
     match factor.1 {
         Some(s) if s >= c[k] => (format!("{table}.{}", factor.0), s),
         _ => (format!("{table}.{}[{k}]", colour.0), c[k]),
-    }
-}
-
-/// `emitters::falloff_floor` over every frame: lights and camera move, and the weights
-/// must stay finite at the frame where they come closest.
-fn floor_over_frames(lights: &[Light], animation: Option<&Animation>, camera: &CameraSpec) -> f64 {
-    match animation {
-        None => crate::emitters::falloff_floor(lights, camera),
-        Some(a) => (0..a.frames)
-            .map(|f| crate::emitters::falloff_floor(&a.lights(f).0, &a.camera_at(camera, f)))
-            .fold(f64::INFINITY, f64::min),
     }
 }
 
