@@ -136,10 +136,11 @@ fn initial_ris_pixel(id: vec3<u32>) {
             // loads a storage buffer at divergent indices lane by lane, a word at a time,
             // so the whole 16-word entry cost presampled RIS 3-4x the power sampler's.
             // Presampled entries are drawn by power, the pmf the light carries; a tree
-            // entry's pmf is its own.
+            // entry's pmf is its own. A tree tile's entry is picked without an integer
+            // division (lavapipe divides lane by lane: a tenth of many_emitters' pass).
             var j = tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE;
             if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
-                j = tile + rng_u32(key, 3u * c) % frame.tile_entries;
+                j = tile + remainder_by(rng_u32(key, 3u * c), frame.tile_entries, frame.tile_magic, frame.tile_shift);
             }
             let light = lights_at(light_tiles[j].index);
             x = Sample(light_tiles[j].index, light_tiles[j].uv);

@@ -106,8 +106,12 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     }
     s.valid = false;
     s.draw = 1u;
-    // Where the surface point was: moved back with its object, seen by the previous camera.
-    let was = object_motion_apply(objects[q.g.object], q.g.position);
+    // Where the surface point was: moved back with its object (where one moved: lavapipe
+    // reads the 12 words a lane at a time), seen by the previous camera.
+    var was = q.g.position;
+    if frame.objects_still == 0u {
+        was = object_motion_apply(objects[q.g.object], q.g.position);
+    }
     let pr = project(frame.prev_camera, frame.width, frame.height, was);
     let at = vec2<i32>(pr.xy) + permutation(q.key);
     let inside = all(at >= vec2<i32>(0)) && all(at < vec2<i32>(i32(frame.width), i32(frame.height)));

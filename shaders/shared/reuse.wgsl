@@ -181,7 +181,7 @@ fn trace_sources(acc: ptr<function, MisSum>, q: Receiver, need: vec4<u32>, c: Co
             break;
         }
         bits_clear(&left, n);
-        let s = reuse_source(q, n);
+        let s = source_of(q, n);
         let sl = source_light(n, c.y.light);
         var p = 0.0;
         if !occluded_from(s.g, light_point(sl.light, c.y.uv), sl.previous) {
@@ -195,6 +195,14 @@ fn trace_sources(acc: ptr<function, MisSum>, q: Receiver, need: vec4<u32>, c: Co
 fn same_surface(a: GBufferEntry, b: GBufferEntry) -> bool {
     return all(bitcast<vec3<u32>>(a.position) == bitcast<vec3<u32>>(b.position))
         && all(bitcast<vec3<u32>>(a.normal) == bitcast<vec3<u32>>(b.normal));
+}
+
+// Every field bitwise equal (the entry's words): every target at one is the other's.
+fn same_entry(a: GBufferEntry, b: GBufferEntry) -> bool {
+    return same_surface(a, b) && all(bitcast<vec3<u32>>(a.albedo) == bitcast<vec3<u32>>(b.albedo))
+        && all(bitcast<vec3<u32>>(a.view) == bitcast<vec3<u32>>(b.view))
+        && bitcast<u32>(a.depth) == bitcast<u32>(b.depth) && a.hit == b.hit && a.object == b.object
+        && a.gloss == b.gloss;
 }
 
 // Whether reservoir r holds sample y (the same light and point) with W > 0, so that its
@@ -221,6 +229,19 @@ struct Receiver {
     g: GBufferEntry,
     key: u32,
     own: Reservoir,
+    // Source 1, listed once by `reuse` (`source_of`).
+    first: Source,
+}
+
+// Source n of the combination: the first reused one as `reuse` listed it, the others
+// listed again at each use. The first is the temporal pass's only one, whose listing
+// reads an object's motion, a G-buffer entry, a stored reservoir and a light link, and
+// lavapipe reads a storage buffer a lane and a word at a time.
+fn source_of(q: Receiver, n: u32) -> Source {
+    if n == 1u {
+        return q.first;
+    }
+    return reuse_source(q, n);
 }
 
 // Combines sources 0..count at receiver q, for every MIS mode. The pass that includes
@@ -229,14 +250,18 @@ struct Receiver {
 // again rather than kept in a per-thread array (which lavapipe zeroes per invocation).
 // The pass's `fn unchanged_sources_only() -> bool` says that every valid source is unchanged and whose
 // visibility is unchanged: then no source needs a ray, and the tracing is compiled out.
-fn reuse(q: Receiver, count: u32) -> Reservoir {
+fn reuse(receiver: Receiver, count: u32) -> Reservoir {
+    var q = receiver;
     let own = reuse_source(q, 0u);
+    if count > 1u {
+        q.first = reuse_source(q, 1u);
+    }
     if UNBIASED && MIS == MIS_PAIRWISE {
         // The valid neighbours are counted in the loop that lists their rays.
         var k = 0u;
         var need = vec4<u32>(0u);
         for (var n = 1u; n < count; n++) {
-            let s = reuse_source(q, n);
+            let s = source_of(q, n);
             if s.valid {
                 k += 1u;
                 pairwise_needs_rays(&need, q.g, own.r, s.g, s.r, n, s.unchanged);
@@ -246,14 +271,14 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
         if !unchanged_sources_only() {
             blocked = trace_pairs(q, need, own.r);
         }
-        var pw = pairwise_new(k, q.key);
+        var pw = pairwise_new(k, q.key, q.g, own.r);
         for (var n = 1u; n < count; n++) {
-            let s = reuse_source(q, n);
+            let s = source_of(q, n);
             if s.valid {
                 pairwise_neighbor(&pw, q.g, own.r, s.g, s.r, n, s.draw, blocked);
             }
         }
-        return pairwise_finish(pw, q.g, own.r, own.draw);
+        return pairwise_finish(pw, own.r, own.draw);
     }
     var c = combine_new(q.key);
     combine_add(&c, q.g, own.r, 0u, own.draw);
@@ -261,7 +286,7 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
     var has_unchanged = false;
     var unchanged_res = own.r;
     for (var n = 1u; n < count; n++) {
-        let s = reuse_source(q, n);
+        let s = source_of(q, n);
         if s.valid {
             combine_add(&c, q.g, s.r, n, s.draw);
             if s.unchanged {
@@ -286,7 +311,7 @@ fn reuse(q: Receiver, count: u32) -> Reservoir {
             bits_set(&need, 0u);
         }
         for (var n = 1u; n < count; n++) {
-            let s = reuse_source(q, n);
+            let s = source_of(q, n);
             if s.valid && mis_sum_add_unless_ray(&mis, s.g, s.r, n, c, s.unchanged, own.r) {
                 bits_set(&need, n);
             }
@@ -308,5 +333,6 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let g = gbuffer_current_at(i);
     let own = reservoirs_in[i];
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
-    reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own), count);
+    let none = Source(false, g, own, 0u, false);
+    reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own, none), count);
 }

@@ -15,10 +15,24 @@ struct Pairwise {
     c: Combine,
     k: f32,
     m_canonical: f32,
+    // The receiver's target of its own sample, computed once for every neighbour and the
+    // canonical sample (0 where it holds none).
+    t_own: f32,
 }
 
-fn pairwise_new(k: u32, key: u32) -> Pairwise {
-    return Pairwise(combine_new(key), f32(k), 0.0);
+fn pairwise_new(k: u32, key: u32, gq: GBufferEntry, own: Reservoir) -> Pairwise {
+    var t_own = 0.0;
+    if own.light != NO_LIGHT && own.w > 0.0 {
+        t_own = target_fn(gq, sample_of(own));
+    }
+    return Pairwise(combine_new(key), f32(k), 0.0, t_own);
+}
+
+// Whether source `index`'s targets are the receiver's: in a still frame whose lights are
+// bitwise the previous frame's (`same_lights`), at a G-buffer entry bitwise the receiver's, p_index(y) = p_q(y) for every y, and is not computed again (the temporal
+// pass in a still view: two target evaluations of five).
+fn mirrors_receiver(gq: GBufferEntry, gi: GBufferEntry) -> bool {
+    return frame.same_lights == 1u && same_entry(gq, gi);
 }
 
 // Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq to
@@ -53,7 +67,7 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
             break;
         }
         bits_clear(&left, b);
-        let s = reuse_source(q, b >> 1u);
+        let s = source_of(q, b >> 1u);
         var g = q.g;
         var y = sample_of(s.r);
         var sl = source_light(0u, y.light);
@@ -84,23 +98,33 @@ fn pairwise_neighbor(pw: ptr<function, Pairwise>, gq: GBufferEntry, own: Reservo
                      ri: Reservoir, index: u32, draw: u32, blocked: vec4<u32>) {
     (*pw).c.m_sum += ri.m;
     let b_scale = own.m / (*pw).k;
+    let mirror = mirrors_receiver(gq, gi);
     if ri.light != NO_LIGHT && ri.w > 0.0 {
-        let t = select(source_target(gq, 0u, sample_of(ri)), 0.0, bits_get(blocked, 2u * index));
-        let a = ri.m * source_target(gi, index, sample_of(ri));
+        let t_q = source_target(gq, 0u, sample_of(ri));
+        let t = select(t_q, 0.0, bits_get(blocked, 2u * index));
+        var p_i = t_q;
+        if !mirror {
+            p_i = source_target(gi, index, sample_of(ri));
+        }
+        let a = ri.m * p_i;
         let w = pair_share(a, b_scale * t) / (*pw).k * t * ri.w;
         var c = (*pw).c;
         combine_stream(&c, sample_of(ri), w, t, index, draw);
         (*pw).c = c;
     }
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let seen = select(source_target(gi, index, sample_of(own)), 0.0, bits_get(blocked, 2u * index + 1u));
+        var p_i = (*pw).t_own;
+        if !mirror {
+            p_i = source_target(gi, index, sample_of(own));
+        }
+        let seen = select(p_i, 0.0, bits_get(blocked, 2u * index + 1u));
         let a = ri.m * seen;
-        let b = b_scale * target_fn(gq, sample_of(own));
+        let b = b_scale * (*pw).t_own;
         (*pw).m_canonical += pair_share(b, a) / (*pw).k;
     }
 }
 
-fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, draw: u32) -> Reservoir {
+fn pairwise_finish(pw: Pairwise, own: Reservoir, draw: u32) -> Reservoir {
     var c = pw.c;
     var m_c = 1.0;
     if pw.k > 0.0 {
@@ -108,7 +132,7 @@ fn pairwise_finish(pw: Pairwise, gq: GBufferEntry, own: Reservoir, draw: u32) ->
     }
     c.m_sum += own.m;
     if own.light != NO_LIGHT && own.w > 0.0 {
-        let t = target_fn(gq, sample_of(own));
+        let t = pw.t_own;
         combine_stream(&c, sample_of(own), m_c * t * own.w, t, 0u, draw);
     }
     var w = 0.0;

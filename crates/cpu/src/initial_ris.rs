@@ -97,7 +97,11 @@ fn ris_stream(
             // The entry's light and point; the light itself from the list, as the shader
             // reads it (not the entry's copy); presampled entries are drawn by power, the
             // pmf the light carries, a tree entry's pmf is its own.
-            let e = &tile[(rng_u32(key, 3 * c) % tile.len() as u32) as usize];
+            let r = rng_u32(key, 3 * c);
+            let e = &tile[match u.light_sampler {
+                LIGHT_SAMPLER_TREE => remainder_by(r, u.tile_entries, u.tile_magic, u.tile_shift),
+                _ => r % tile.len() as u32,
+            } as usize];
             let light = &scene.lights[e.index as usize];
             let x = Sample {
                 light: e.index,

@@ -128,6 +128,16 @@ pub fn same_surface(a: &GBufferEntry, b: &GBufferEntry) -> bool {
     bits(a.position) == bits(b.position) && bits(a.normal) == bits(b.normal)
 }
 
+/// Every field bitwise equal (the entry's words): every target at one is the other's.
+pub fn same_entry(a: &GBufferEntry, b: &GBufferEntry) -> bool {
+    let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    same_surface(a, b)
+        && bits(a.albedo) == bits(b.albedo)
+        && bits(a.view) == bits(b.view)
+        && a.depth.to_bits() == b.depth.to_bits()
+        && (a.hit, a.object, a.gloss) == (b.hit, b.object, b.gloss)
+}
+
 /// Whether reservoir r holds sample y (the same light and point) with W > 0, so that its
 /// surface sees it (the unbiased invariant).
 pub fn holds(r: &Reservoir, y: Sample) -> bool {
@@ -217,13 +227,13 @@ fn pairwise_listed(
     }
     assert_no_rays(u, unchanged_only, need);
     let blocked = trace_pairs(scene, u, listed, need, &own.r);
-    let mut pw = Pairwise::new(k, key);
+    let mut pw = Pairwise::new(k, key, scene, gq, &own.r);
     for (n, s) in listed.iter().enumerate().skip(1) {
         if s.valid {
-            pw.neighbor(scene, gq, &own.r, s, n as u32, blocked);
+            pw.neighbor((scene, u), gq, &own.r, s, n as u32, blocked);
         }
     }
-    pw.finish(scene, gq, &own.r, own.draw)
+    pw.finish(&own.r, own.draw)
 }
 
 /// `reuse` over its listed sources; `targets` is scratch for p_n(y).

@@ -44,7 +44,10 @@ pub fn reprojected(
     gbuf_prev: &[GBufferEntry],
     offset: (i32, i32),
 ) -> Option<usize> {
-    let was = object_motion_apply(&scene.objects[g.object as usize], v3(g.position));
+    let was = match u.objects_still {
+        1 => v3(g.position),
+        _ => object_motion_apply(&scene.objects[g.object as usize], v3(g.position)),
+    };
     let (px, py, depth) = project(&u.prev_camera, u.width, u.height, was)?;
     let (x, y) = (px as i32 + offset.0, py as i32 + offset.1);
     if x < 0 || y < 0 || x >= u.width as i32 || y >= u.height as i32 {

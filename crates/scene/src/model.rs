@@ -240,6 +240,15 @@ impl Scene {
             as u32;
         let moved = !self.nothing_moved(&u);
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
+        u.same_lights = (u.still == 1
+            && bytemuck::cast_slice::<Light, u8>(&self.lights)
+                == bytemuck::cast_slice::<Light, u8>(&self.prev_lights)) as u32;
+        let identity = |m: &ObjectMotion| {
+            let rows = [m.row0, m.row1, m.row2].map(|r| r.map(f32::to_bits));
+            rows == [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+                .map(|r: [f32; 4]| r.map(f32::to_bits))
+        };
+        u.objects_still = self.objects.iter().all(identity) as u32;
         // A light whose power or colour changed leaves what each surface sees as it was,
         // but the history's samples were drawn for the old light: shortened as under motion.
         if moved || !self.lights_kept_their_emission() {
@@ -258,6 +267,7 @@ impl Scene {
         if u.light_sampler == restir_frame::LIGHT_SAMPLER_TREE {
             (u.tile_block, u.tile_blocks_x, u.tile_entries) =
                 restir_frame::tree_tiles(width, height);
+            (u.tile_magic, u.tile_shift) = restir_frame::rng::divisor_magic(u.tile_entries);
         }
         u
     }

@@ -116,21 +116,37 @@ pub(super) struct Pairwise {
     c: Combine,
     k: f32,
     m_canonical: f32,
+    /// The receiver's target of its own sample, computed once for every neighbour and the
+    /// canonical sample (0 where it holds none).
+    t_own: f32,
+}
+
+/// Whether source s's targets are the receiver's: in a still frame whose lights are
+/// bitwise the previous frame's (`same_lights`), at a G-buffer entry bitwise the
+/// receiver's, p_s(y) = p_q(y) for every y, and is not computed again.
+fn mirrors_receiver(u: &FrameUniforms, gq: &GBufferEntry, gi: &GBufferEntry) -> bool {
+    u.same_lights == 1 && same_entry(gq, gi)
 }
 
 impl Pairwise {
-    pub(super) fn new(k: u32, key: u32) -> Self {
+    pub(super) fn new(k: u32, key: u32, scene: &Scene, gq: &GBufferEntry, own: &Reservoir) -> Self {
+        let t_own = if own.light != NO_LIGHT && own.w > 0.0 {
+            target_fn(scene, gq, own.sample())
+        } else {
+            0.0
+        };
         Pairwise {
             c: Combine::new(key, None),
             k: k as f32,
             m_canonical: 0.0,
+            t_own,
         }
     }
     /// Adds neighbour `index` (source s); `blocked` holds its rays that hit (bits as
     /// `pairwise_needs_rays`).
     pub(super) fn neighbor(
         &mut self,
-        scene: &Scene,
+        (scene, u): (&Scene, &FrameUniforms),
         gq: &GBufferEntry,
         own: &Reservoir,
         s: &Source,
@@ -140,38 +156,36 @@ impl Pairwise {
         let (gi, ri, previous) = (&s.g, &s.r, s.previous);
         self.c.m_sum += ri.m;
         let b_scale = own.m / self.k;
+        let mirror = mirrors_receiver(u, gq, gi);
         if ri.light != NO_LIGHT && ri.w > 0.0 {
-            let t = if blocked.get(2 * index) {
-                0.0
+            let t_q = source_target(scene, gq, false, ri.sample());
+            let t = if blocked.get(2 * index) { 0.0 } else { t_q };
+            let p_i = if mirror {
+                t_q
             } else {
-                source_target(scene, gq, false, ri.sample())
+                source_target(scene, gi, previous, ri.sample())
             };
-            let a = ri.m * source_target(scene, gi, previous, ri.sample());
+            let a = ri.m * p_i;
             let w = pair_share(a, b_scale * t) / self.k * t * ri.w;
             self.c.stream(ri.sample(), w, t, index, s.draw);
         }
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let seen = if blocked.get(2 * index + 1) {
-                0.0
+            let p_i = if mirror {
+                self.t_own
             } else {
                 source_target(scene, gi, previous, own.sample())
             };
+            let seen = if blocked.get(2 * index + 1) { 0.0 } else { p_i };
             let a = ri.m * seen;
-            let b = b_scale * target_fn(scene, gq, own.sample());
+            let b = b_scale * self.t_own;
             self.m_canonical += pair_share(b, a) / self.k;
         }
     }
-    pub(super) fn finish(
-        mut self,
-        scene: &Scene,
-        gq: &GBufferEntry,
-        own: &Reservoir,
-        draw: u32,
-    ) -> Reservoir {
+    pub(super) fn finish(mut self, own: &Reservoir, draw: u32) -> Reservoir {
         let m_c = if self.k > 0.0 { self.m_canonical } else { 1.0 };
         self.c.m_sum += own.m;
         if own.light != NO_LIGHT && own.w > 0.0 {
-            let t = target_fn(scene, gq, own.sample());
+            let t = self.t_own;
             self.c.stream(own.sample(), m_c * t * own.w, t, 0, draw);
         }
         let w = if self.c.y.light != NO_LIGHT {

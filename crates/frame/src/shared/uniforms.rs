@@ -91,6 +91,17 @@ gpu_struct! {
         /// 1 where an emitter is textured (`emitter_textures`): targets look its emission
         /// up per point (pipelines specialise on it).
         pub emissive_textures: u32 => "u32",
+        /// 1: the frame is `still` and every light is bitwise the previous frame's (its
+        /// power and colour too), so that a source at a G-buffer entry bitwise the
+        /// receiver's has the receiver's targets (`mirrors_receiver`: not computed again).
+        pub same_lights: u32 => "u32",
+        /// 1: every object's motion (`objects`) is exactly the identity, so that temporal
+        /// reuse reprojects a point without reading it.
+        pub objects_still: u32 => "u32",
+        /// `rng::divisor_magic(tile_entries)`: a tree candidate's entry is r mod
+        /// `tile_entries` without an integer division (`rng::remainder_by`).
+        pub tile_magic: u32 => "u32",
+        pub tile_shift: u32 => "u32",
         pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
     }

@@ -236,7 +236,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 12] = [
+const TWIN_ALIASES: [(&str, &[&str]); 13] = [
     // The list of pixels that see geometry, which the passes after `gbuffer` run over:
     // the twin walks every pixel and skips the others (`par_pixels_tiled`, `filter`).
     ("active_pixel", &[]),
@@ -262,6 +262,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 12] = [
     // A reservoir's sample, and whether two samples are one: `Reservoir::sample`
     // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
     ("sample_of", &[]),
+    // The shader's first reused source, listed once: the twin lists every source once
+    // (`reuse`'s `listed`).
+    ("source_of", &[]),
     ("same_sample", &[]),
     // The order spatial reuse's workgroups take their tiles in: the twin orders its
     // pixels alike with `restir_cpu::par_pixels_tiled` (lib.rs); neither changes a bit.
