@@ -43,4 +43,20 @@ for line in open(sys.argv[1]):
 for b, d in best.items():
     print(f"best of rounds, {b}: " + " ".join(f"{k}={v:.1f}" for k, v in sorted(d.items()))
           + f"; sum {sum(d.values()):.1f} ms")
+# Each build's time over the first build's in the same round, the median over rounds:
+# the machine's speed drifts by 1.5x within minutes, and a ratio of neighbouring runs
+# cancels most of it where the best of rounds can catch one build in a fast stretch.
+rounds = collections.defaultdict(list)
+for line in open(sys.argv[1]):
+    m = re.match(r"(\S+): frame .*fastest: (.*)", line)
+    if m:
+        rounds[m.group(1)].append(dict((k, float(v)) for k, v in (kv.split("=") for kv in m.group(2).split())))
+first, *others = list(rounds)
+for b in others:
+    ratio = {}
+    for k in rounds[first][0]:
+        r = sorted(y[k] / x[k] for x, y in zip(rounds[first], rounds[b]) if x[k] > 0.05)
+        if r:
+            ratio[k] = r[len(r) // 2]
+    print(f"median of rounds' ratios, {b} / {first}: " + " ".join(f"{k}={v:.3f}" for k, v in sorted(ratio.items())))
 PY
