@@ -242,11 +242,16 @@ impl Scene {
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
         u.same_lights = (u.still == 1
             && bytemuck::cast_slice::<Light, u8>(&self.lights)
-                == bytemuck::cast_slice::<Light, u8>(&self.prev_lights)) as u32;
+                == bytemuck::cast_slice::<Light, u8>(&self.prev_lights))
+            as u32;
         let identity = |m: &ObjectMotion| {
             let rows = [m.row0, m.row1, m.row2].map(|r| r.map(f32::to_bits));
-            rows == [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
-                .map(|r: [f32; 4]| r.map(f32::to_bits))
+            rows == [
+                [1.0, 0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 0.0],
+            ]
+            .map(|r: [f32; 4]| r.map(f32::to_bits))
         };
         u.objects_still = self.objects.iter().all(identity) as u32;
         // A light whose power or colour changed leaves what each surface sees as it was,
