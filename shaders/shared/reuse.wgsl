@@ -246,8 +246,9 @@ fn source_of(q: Receiver, n: u32) -> Source {
 
 // Combines sources 0..count at receiver q, for every MIS mode. The pass that includes
 // this file lists its sources with `fn reuse_source(q: Receiver, n: u32) -> Source`:
-// n = 0 is the pixel's own (canonical) reservoir, 1..count the reused ones. It is called
-// again rather than kept in a per-thread array (which lavapipe zeroes per invocation).
+// n = 0 is the pixel's own (canonical) reservoir, 1..count the reused ones. Past the
+// first (kept in `q.first`) it is called again rather than kept in a per-thread array
+// (which lavapipe zeroes per invocation).
 // The pass's `fn unchanged_sources_only() -> bool` says that every valid source is unchanged and whose
 // visibility is unchanged: then no source needs a ray, and the tracing is compiled out.
 fn reuse(receiver: Receiver, count: u32) -> Reservoir {
