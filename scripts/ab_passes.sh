@@ -25,7 +25,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 frames = r["per_frame"][1:] or r["per_frame"]
 passes = sorted(frames[0]["passes_ms"])
-fastest = " ".join(f"{p}={min(f['passes_ms'][p] for f in frames):.1f}" for p in passes)
+fastest = " ".join(f"{p}={min(f['passes_ms'][p] for f in frames):.3f}" for p in passes)
 print(f"{sys.argv[2]}: frame {r['median_frame_ms']:.0f} ms (median); fastest: {fastest}")
 PY
     done
@@ -33,7 +33,7 @@ done
 # Each build's fastest frame per pass over all rounds, and their sum: the line to compare
 # on a busy machine (a round that ran while something else did only raises its own).
 python3 - "$out/rounds" <<'PY'
-import collections, re, sys
+import collections, re, statistics, sys
 best = collections.defaultdict(dict)
 for line in open(sys.argv[1]):
     m = re.match(r"(\S+): frame .*fastest: (.*)", line)
@@ -55,8 +55,8 @@ first, *others = list(rounds)
 for b in others:
     ratio = {}
     for k in rounds[first][0]:
-        r = sorted(y[k] / x[k] for x, y in zip(rounds[first], rounds[b]) if x[k] > 0.05)
+        r = [y[k] / x[k] for x, y in zip(rounds[first], rounds[b]) if x[k] > 0.05 and k in y]
         if r:
-            ratio[k] = r[len(r) // 2]
+            ratio[k] = statistics.median(r)
     print(f"median of rounds' ratios, {b} / {first}: " + " ".join(f"{k}={v:.3f}" for k, v in sorted(ratio.items())))
 PY

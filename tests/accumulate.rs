@@ -127,6 +127,13 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
         let u = s.at(f).frame_uniforms(settings, 8, 8, f);
         (u.still, u.temporal_cap)
     };
+    // Whether a source on the receiver's own surface may take the receiver's targets
+    // (`same_lights`: never where a light's power changed), and whether reprojection may
+    // skip the object motions (`objects_still`).
+    let shortcuts = |s: &restir_scene::Scene, f: u32| {
+        let u = s.at(f).frame_uniforms(&settings, 8, 8, f);
+        (u.same_lights, u.objects_still)
+    };
     let dimming = restir_scene::parse_scene(
         std::path::Path::new("dim.toml"),
         &text("keys = [{ frame = 0, intensity = 1.0 }, { frame = 3, intensity = 4.0 }]"),
@@ -136,6 +143,8 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
     for f in 1..4 {
         assert_eq!(at(&dimming, f, &settings), (1, 5.0), "frame {f}");
         assert_eq!(at(&steady, f, &settings), (1, 10_000.0), "frame {f}");
+        assert_eq!(shortcuts(&dimming, f), (0, 1), "frame {f}");
+        assert_eq!(shortcuts(&steady, f), (1, 1), "frame {f}");
     }
     let most = restir_frame::Settings {
         candidates: restir_frame::MAX_CANDIDATES,

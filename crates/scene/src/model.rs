@@ -240,9 +240,11 @@ impl Scene {
             as u32;
         let moved = !self.nothing_moved(&u);
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
+        // Every field but the power sampler's pmf, which no target reads (an animated
+        // scene's previous lights carry none).
+        let seen = |l: &Light| bytemuck::bytes_of(&Light { pmf: 0.0, ..*l }).to_vec();
         u.same_lights = (u.still == 1
-            && bytemuck::cast_slice::<Light, u8>(&self.lights)
-                == bytemuck::cast_slice::<Light, u8>(&self.prev_lights))
+            && self.lights.iter().map(seen).eq(self.prev_lights.iter().map(seen)))
             as u32;
         let identity = |m: &ObjectMotion| {
             let rows = [m.row0, m.row1, m.row2].map(|r| r.map(f32::to_bits));
