@@ -244,8 +244,11 @@ impl Scene {
         // scene's previous lights carry none).
         let seen = |l: &Light| bytemuck::bytes_of(&Light { pmf: 0.0, ..*l }).to_vec();
         u.same_lights = (u.still == 1
-            && self.lights.iter().map(seen).eq(self.prev_lights.iter().map(seen)))
-            as u32;
+            && self
+                .lights
+                .iter()
+                .map(seen)
+                .eq(self.prev_lights.iter().map(seen))) as u32;
         let identity = |m: &ObjectMotion| {
             let rows = [m.row0, m.row1, m.row2].map(|r| r.map(f32::to_bits));
             rows == [
