@@ -240,25 +240,8 @@ impl Scene {
             as u32;
         let moved = !self.nothing_moved(&u);
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
-        // Every field but the power sampler's pmf, which no target reads (an animated
-        // scene's previous lights carry none).
-        let seen = |l: &Light| bytemuck::bytes_of(&Light { pmf: 0.0, ..*l }).to_vec();
-        u.same_lights = (u.still == 1
-            && self
-                .lights
-                .iter()
-                .map(seen)
-                .eq(self.prev_lights.iter().map(seen))) as u32;
-        let identity = |m: &ObjectMotion| {
-            let rows = [m.row0, m.row1, m.row2].map(|r| r.map(f32::to_bits));
-            rows == [
-                [1.0, 0.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0, 0.0],
-                [0.0, 0.0, 1.0, 0.0],
-            ]
-            .map(|r: [f32; 4]| r.map(f32::to_bits))
-        };
-        u.objects_still = self.objects.iter().all(identity) as u32;
+        u.same_lights = (u.still == 1 && self.lights_kept_their_targets()) as u32;
+        u.objects_still = self.objects_stand_still() as u32;
         // A light whose power or colour changed leaves what each surface sees as it was,
         // but the history's samples were drawn for the old light: shortened as under motion.
         if moved || !self.lights_kept_their_emission() {
@@ -296,6 +279,29 @@ impl Scene {
                 .iter()
                 .zip(&self.prev_lights)
                 .all(|(l, p)| emission(l) == emission(p))
+    }
+
+    /// Whether every light is bitwise the previous frame's in every field a target reads:
+    /// all but the power sampler's pmf (an animated scene's previous lights carry none).
+    fn lights_kept_their_targets(&self) -> bool {
+        let seen = |l: &Light| bytemuck::bytes_of(&Light { pmf: 0.0, ..*l }).to_vec();
+        self.lights
+            .iter()
+            .map(seen)
+            .eq(self.prev_lights.iter().map(seen))
+    }
+
+    /// Whether every object's motion since the previous frame is exactly the identity.
+    fn objects_stand_still(&self) -> bool {
+        let bits = |rows: [[f32; 4]; 3]| rows.map(|r| r.map(f32::to_bits));
+        let identity = bits([
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ]);
+        self.objects
+            .iter()
+            .all(|m| bits([m.row0, m.row1, m.row2]) == identity)
     }
 
     fn nothing_moved(&self, u: &FrameUniforms) -> bool {
