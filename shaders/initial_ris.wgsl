@@ -140,7 +140,8 @@ fn initial_ris_pixel(id: vec3<u32>) {
             // division (lavapipe divides lane by lane: a tenth of many_emitters' pass).
             var j = tile + rng_u32(key, 3u * c) % LIGHT_TILE_SIZE;
             if LIGHT_SAMPLER == LIGHT_SAMPLER_TREE {
-                j = tile + remainder_by(rng_u32(key, 3u * c), frame.tile_entries, frame.tile_magic, frame.tile_shift);
+                let r = rng_u32(key, 3u * c);
+                j = tile + remainder_by(r, frame.tile_entries, frame.tile_magic, frame.tile_shift);
             }
             let light = lights_at(light_tiles[j].index);
             x = Sample(light_tiles[j].index, light_tiles[j].uv);

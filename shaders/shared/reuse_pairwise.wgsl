@@ -29,8 +29,9 @@ fn pairwise_new(k: u32, key: u32, gq: GBufferEntry, own: Reservoir) -> Pairwise 
 }
 
 // Whether source `index`'s targets are the receiver's: in a still frame whose lights are
-// bitwise the previous frame's (`same_lights`), at a G-buffer entry bitwise the receiver's, p_index(y) = p_q(y) for every y, and is not computed again (the temporal
-// pass in a still view: two target evaluations of five).
+// bitwise the previous frame's but for their pmf (`same_lights`), at a G-buffer entry
+// bitwise the receiver's, p_index(y) = p_q(y) for every y, and is not computed again (the
+// temporal pass in a still view: two target evaluations of five).
 fn mirrors_receiver(gq: GBufferEntry, gi: GBufferEntry) -> bool {
     return frame.same_lights == 1u && same_entry(gq, gi);
 }

@@ -175,8 +175,9 @@ pub fn reuse(
     source: impl Fn(u32) -> Source,
 ) -> Reservoir {
     // Listed once here (the shader keeps the first and lists the others again at each
-    // use, since lavapipe zeroes a per-thread array for every thread): listing them at each use (neighbour offsets,
-    // G-buffer reads, similarity tests) cost the CPU twin's unbiased frame 14%. The list
+    // use, since lavapipe zeroes a per-thread array for every thread): listing them at
+    // each use (neighbour offsets, G-buffer reads, similarity tests) cost the CPU twin's
+    // unbiased frame 14%. The list
     // is the thread's scratch, not a new one each pixel; the pixel's own target of the
     // selected sample is p_sel (the same value, one evaluation fewer).
     SCRATCH.with_borrow_mut(|(listed, targets)| {

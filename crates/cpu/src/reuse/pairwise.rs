@@ -122,7 +122,7 @@ pub(super) struct Pairwise {
 }
 
 /// Whether source s's targets are the receiver's: in a still frame whose lights are
-/// bitwise the previous frame's (`same_lights`), at a G-buffer entry bitwise the
+/// bitwise the previous frame's but for their pmf (`same_lights`), at a G-buffer entry bitwise the
 /// receiver's, p_s(y) = p_q(y) for every y, and is not computed again.
 fn mirrors_receiver(u: &FrameUniforms, gq: &GBufferEntry, gi: &GBufferEntry) -> bool {
     u.same_lights == 1 && same_entry(gq, gi)

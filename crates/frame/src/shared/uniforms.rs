@@ -91,9 +91,10 @@ gpu_struct! {
         /// 1 where an emitter is textured (`emitter_textures`): targets look its emission
         /// up per point (pipelines specialise on it).
         pub emissive_textures: u32 => "u32",
-        /// 1: the frame is `still` and every light is bitwise the previous frame's (its
-        /// power and colour too), so that a source at a G-buffer entry bitwise the
-        /// receiver's has the receiver's targets (`mirrors_receiver`: not computed again).
+        /// 1: the frame is `still` and every light is bitwise the previous frame's in all
+        /// but the power sampler's pmf (its power and colour too), so that a source at a
+        /// G-buffer entry bitwise the receiver's has the receiver's targets
+        /// (`mirrors_receiver`: not computed again).
         pub same_lights: u32 => "u32",
         /// 1: every object's motion (`objects`) is exactly the identity, so that temporal
         /// reuse reprojects a point without reading it.
