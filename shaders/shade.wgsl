@@ -45,7 +45,8 @@ fn shade_pixel(id: vec3<u32>) {
         let f = unshadowed(g, lights_at(r.light), r.uv);
         // Without biased unshadowed reuse, W > 0 implies visible (see mis_sum_add_unless_ray); with it,
         // a ray where the combination could not tell.
-        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded(g, sample_of(r))) {
+        let y = sample_of(r);
+        if luminance(f) > 0.0 && r.w > 0.0 && (!SHADE_RAY || r.visible == 1u || !occluded_at(i, g, lights_at(r.light), y, false)) {
             color = f * r.w;
         } else {
             r.w = 0.0;

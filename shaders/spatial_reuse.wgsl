@@ -36,7 +36,8 @@ fn neighbor_count(own: Reservoir) -> u32 {
 }
 
 fn reuse_source(q: Receiver, n: u32) -> Source {
-    var s = Source(n == 0u, q.g, q.own, 2u * neighbor_count(q.own) + n, false);
+    let i = q.pixel.y * frame.width + q.pixel.x;
+    var s = Source(n == 0u, q.g, q.own, 2u * neighbor_count(q.own) + n, false, i);
     if n == 0u {
         return s;
     }
@@ -51,6 +52,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
         s.valid = true;
         s.g = gj;
         s.r = reservoirs_in[j];
+        s.pixel = j;
     }
     return s;
 }

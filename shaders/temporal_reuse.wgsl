@@ -100,11 +100,12 @@ fn permutation(key: u32) -> vec2<i32> {
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
 // confidence capped at `temporal_cap` times the pixel's own.
 fn reuse_source(q: Receiver, n: u32) -> Source {
-    var s = Source(true, q.g, q.own, 0u, false);
+    var s = Source(true, q.g, q.own, 0u, false, q.pixel.y * frame.width + q.pixel.x);
     if n == 0u {
         return s;
     }
     s.valid = false;
+    s.pixel = NO_PIXEL;
     s.draw = 1u;
     // Where the surface point was: moved back with its object (where one moved: lavapipe
     // reads the 12 words a lane at a time), seen by the previous camera.

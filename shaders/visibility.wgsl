@@ -12,6 +12,12 @@ fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) w
     count_rays(wg);
 }
 
+// With point lights alone (`POINT_TARGETS`: at most 16), a pixel's shadow ray to light l is
+// one segment in every frame where nothing changed (`same_lights`: the pixel's G-buffer
+// entry and the lights bitwise the previous frame's), so its answer is kept in the pixel's
+// `point_visibility` word (bit l: known, bit 16 + l: visible) and not traced again: a still
+// view of the seed scene traces a ray for a light the first time a pixel's sample is it.
+// Every other frame starts the word afresh, so that no answer outlives its surface.
 fn visibility_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
@@ -19,10 +25,32 @@ fn visibility_pixel(id: vec3<u32>) {
     let i = id.y * frame.width + id.x;
     let g = gbuffer_current_at(i);
     let r = reservoirs_out[i];
+    let keep = POINT_TARGETS && frame.same_lights == 1u;
+    var word = 0u;
+    if keep {
+        word = point_visibility[i];
+    }
+    let before = word;
     if g.hit != 0u && r.light != NO_LIGHT {
-        if r.w > 0.0 && occluded(g, sample_of(r)) {
+        if r.w > 0.0 && point_blocked(&word, g, sample_of(r)) {
             reservoirs_out[i].w = 0.0;
         }
         reservoirs_out[i].visible = 1u;
     }
+    if POINT_TARGETS && (!keep || word != before) {
+        point_visibility[i] = word;
+    }
+}
+
+// Whether geometry blocks surface g from sample y: from `word` where it knows (point
+// lights alone), else traced (and, with point lights alone, added to `word`).
+fn point_blocked(word: ptr<function, u32>, g: GBufferEntry, y: Sample) -> bool {
+    if !POINT_TARGETS {
+        return occluded(g, y);
+    }
+    let bit = 1u << y.light;
+    if (*word & bit) == 0u {
+        *word |= bit | select(bit << 16u, 0u, occluded(g, y));
+    }
+    return (*word & (bit << 16u)) == 0u;
 }

@@ -189,7 +189,12 @@ fn ours<'a>(
     h: u32,
 ) -> (Vec<RaySet>, Vec<Round<'a>>) {
     let settings = Settings::default();
-    let u = scene.frame_uniforms(&settings, w, h, 0);
+    // Every shadow ray traced: no point-light visibility word answers one from an
+    // earlier set (`point_visibility`).
+    let u = FrameUniforms {
+        point_targets: 0,
+        ..scene.frame_uniforms(&settings, w, h, 0)
+    };
     let mut st = FrameState::new(w, h);
     let mut gpu = GpuRenderer::new(ctx, scene, w, h).unwrap_or_else(|e| panic!("{e:#}"));
     let dispatch = |pass| Dispatch {
@@ -297,7 +302,8 @@ fn ours<'a>(
             for (k, res) in reservoirs.iter().enumerate() {
                 let mut out = res.clone();
                 let t = Instant::now();
-                restir_cpu::visibility::visibility(scene, &gbuf, &mut out);
+                let mut words = vec![0; out.len()];
+                restir_cpu::visibility::visibility(scene, &u, &gbuf, &mut out, &mut words);
                 let ms = t.elapsed().as_secs_f64() * 1e3;
                 let hits = blocked(&out, &gbuf);
                 rows.push(row("CPU twin", names[k + 1], surfaces, hits, ms));

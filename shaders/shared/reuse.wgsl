@@ -184,7 +184,7 @@ fn trace_sources(acc: ptr<function, MisSum>, q: Receiver, need: vec4<u32>, c: Co
         let s = source_of(q, n);
         let sl = source_light(n, c.y.light);
         var p = 0.0;
-        if !occluded_from(s.g, light_point(sl.light, c.y.uv), sl.previous) {
+        if !occluded_at(s.pixel, s.g, sl.light, c.y, sl.previous) {
             p = source_target(s.g, n, c.y);
         }
         mis_sum_add(acc, s.r.m, p, n, c);
@@ -221,6 +221,8 @@ struct Source {
     draw: u32,
     // Its surface is bitwise the receiver's: each sees what the other holds.
     unchanged: bool,
+    // The pixel whose surface this frame's `g` is, or NO_PIXEL (the previous frame's).
+    pixel: u32,
 }
 
 // The pixel that receives the combination.
@@ -334,6 +336,6 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let g = gbuffer_current_at(i);
     let own = reservoirs_in[i];
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
-    let none = Source(false, g, own, 0u, false);
+    let none = Source(false, g, own, 0u, false, i);
     reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own, none), count);
 }

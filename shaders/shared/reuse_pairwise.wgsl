@@ -70,10 +70,12 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         bits_clear(&left, b);
         let s = source_of(q, b >> 1u);
         var g = q.g;
+        var pixel = q.pixel.y * frame.width + q.pixel.x;
         var y = sample_of(s.r);
         var sl = source_light(0u, y.light);
         if (b & 1u) == 1u {
             g = s.g;
+            pixel = s.pixel;
             y = sample_of(own);
             sl = source_light(b >> 1u, y.light);
         }
@@ -83,7 +85,7 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         }
         var occluded = (hit & bit) != 0u;
         if (asked & bit) == 0u {
-            occluded = occluded_from(g, light_point(sl.light, y.uv), sl.previous);
+            occluded = occluded_at(pixel, g, sl.light, y, sl.previous);
         }
         asked |= bit;
         if occluded {

@@ -216,6 +216,21 @@ fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> 
     return trace(tree_of(previous), o, to / dist, tmax, true).prim != NO_PRIM;
 }
 
+// `occluded_from` from surface g, pixel `pixel`'s (NO_PIXEL: the previous frame's), to a
+// point of `light` (sample y): with point lights alone, from the pixel's `point_visibility`
+// word where it holds the answer (pass `visibility` keeps them, each pixel's its own; read
+// only here), else traced.
+fn occluded_at(pixel: u32, g: GBufferEntry, light: Light, y: Sample, previous: bool) -> bool {
+    if POINT_TARGETS && !previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
+        let word = point_visibility[pixel];
+        let bit = 1u << y.light;
+        if (word & bit) != 0u {
+            return (word & (bit << 16u)) == 0u;
+        }
+    }
+    return occluded_from(g, light_point(light, y.uv), previous);
+}
+
 // Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface:
 // always, unless its material is alpha-masked (`alpha_cutoff` > 0), where the texture's
 // alpha at the hit must reach the cutoff; without a texture the material's own alpha

@@ -2,10 +2,9 @@
 //! written once for temporal and spatial reuse: the twin of `shaders/shared/reuse.wgsl`.
 //! A pass lists its sources; [`reuse`] combines them in every MIS mode.
 
-use crate::geometry::light_point;
 use crate::geometry::{luminance, target_fn, unshadowed};
 use crate::point_lights::PointLights;
-use crate::traversal::{occluded, occluded_from};
+use crate::traversal::occluded;
 use restir_frame::rng::replaces;
 use restir_frame::*;
 use restir_scene::Scene;
@@ -158,6 +157,8 @@ pub struct Source {
     pub draw: u32,
     /// Its surface is bitwise the receiver's: each sees what the other holds.
     pub unchanged: bool,
+    /// The pixel whose surface this frame's `g` is, or `NO_PIXEL` (the previous frame's).
+    pub pixel: u32,
 }
 
 /// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
@@ -204,6 +205,9 @@ pub trait ReuseHooks: Sync {
         g: &GBufferEntry,
         y: Sample,
     ) -> bool;
+    /// The pixels' point-light visibility words (`point_visibility`), which the reuse
+    /// passes read.
+    fn point_words(&self) -> &[u32];
 }
 
 /// A reuse pass's scene, its point lights' wide targets and its hooks.
@@ -227,7 +231,7 @@ fn pairwise_listed(
         pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, s, n);
     }
     assert_no_rays(u, unchanged_only, need);
-    let blocked = trace_pairs(scene, u, listed, need, &own.r);
+    let blocked = trace_pairs((scene, u, hooks.point_words()), listed, need, &own.r);
     let mut pw = Pairwise::new(k, key, scene, gq, &own.r);
     for (n, s) in listed.iter().enumerate().skip(1) {
         if s.valid {
@@ -312,7 +316,8 @@ fn reuse_listed(
             }
         }
         assert_no_rays(u, unchanged_only, need);
-        trace_sources(scene, u, &mut mis, (listed, targets), need, &c);
+        let words = hooks.point_words();
+        trace_sources((scene, u, words), &mut mis, (listed, targets), need, &c);
     }
     mis.finish(u, &c)
 }
@@ -329,6 +334,8 @@ fn assert_no_rays(u: &FrameUniforms, unchanged_only: bool, need: Bits) {
 
 /// The pixel that receives a combination.
 pub struct Receiver {
+    /// Its pixel's index.
+    pub pixel: u32,
     pub g: GBufferEntry,
     pub key: u32,
     pub own: Reservoir,
@@ -351,7 +358,12 @@ pub fn reuse_pixel(
 ) -> Reservoir {
     let g = gbuf[i];
     let own = input[i];
-    let q = Receiver { g, key, own };
+    let q = Receiver {
+        pixel: i as u32,
+        g,
+        key,
+        own,
+    };
     reuse(ctx, u, &g, q.key, count, unchanged_only, |n| source(&q, n))
 }
 

@@ -3,7 +3,7 @@
 
 use crate::geometry::*;
 use crate::textures::texture_rgba;
-use crate::traversal::occluded;
+use crate::traversal::occluded_at;
 use glam::Vec3;
 use rayon::prelude::*;
 use restir_frame::*;
@@ -18,6 +18,7 @@ pub fn shade(
     input: &[Reservoir],
     image: &mut [[f32; 4]],
     stored: &mut [Reservoir],
+    words: &[u32],
 ) {
     image
         .par_iter_mut()
@@ -26,13 +27,14 @@ pub fn shade(
         // The shader runs over the pixels that see geometry alone (`active_pixels`); the
         // G-buffer pass blackens the others' image.
         .filter(|(i, _)| gbuf[*i].hit != 0)
-        .for_each(|(i, (px, st))| (*px, *st) = shade_pixel(scene, u, &gbuf[i], input[i], i));
+        .for_each(|(i, (px, st))| {
+            (*px, *st) = shade_pixel((scene, u, words), &gbuf[i], input[i], i)
+        });
 }
 
 /// Pixel i (surface g, reservoir r): its colour and the reservoir kept.
 pub fn shade_pixel(
-    scene: &Scene,
-    u: &FrameUniforms,
+    (scene, u, words): (&Scene, &FrameUniforms, &[u32]),
     g: &GBufferEntry,
     mut r: Reservoir,
     i: usize,
@@ -43,7 +45,13 @@ pub fn shade_pixel(
         // Without biased unshadowed reuse, W > 0 implies visible (see MisSum::add_unless_ray);
         // with it, a ray where the combination could not tell.
         let shade = luminance(f) > 0.0 && r.w > 0.0;
-        if shade && (u.shade_ray == 0 || r.visible == 1 || !occluded(scene, g, r.sample())) {
+        let l = &scene.lights[r.light as usize];
+        let pixel = i as u32;
+        if shade
+            && (u.shade_ray == 0
+                || r.visible == 1
+                || !occluded_at((scene, u, words), pixel, g, l, r.sample(), false))
+        {
             color = f * r.w * emitter_side_scale(u, g, &scene.lights[r.light as usize]);
         } else {
             r.w = 0.0;
@@ -97,6 +105,7 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
         &input,
         &mut state.image,
         &mut state.stored,
+        &state.point_visibility,
     );
 }
 

@@ -42,6 +42,14 @@ pub fn neighbor_count(u: &FrameUniforms, own: &Reservoir) -> u32 {
     }
 }
 
+/// The neighbour at offset (dx, dy) of pixel i, where on screen and not the pixel itself.
+fn neighbour_at(u: &FrameUniforms, i: usize, (dx, dy): (i32, i32)) -> Option<usize> {
+    let (x, y) = crate::pixel(u, i);
+    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+    let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
+    (!((dx == 0 && dy == 0) || outside)).then(|| (ny as u32 * u.width + nx as u32) as usize)
+}
+
 /// Combine with k neighbours drawn uniformly in a disk of radius R; run n times,
 /// ping-ponging the reservoir slots.
 pub fn spatial_reuse(
@@ -51,22 +59,18 @@ pub fn spatial_reuse(
     gbuf: &[GBufferEntry],
     input: &[Reservoir],
     out: &mut [Reservoir],
+    words: &[u32],
 ) {
     let pass_id = PASS_ID_SPATIAL + iteration;
     let radius = u.spatial_radius;
-    // The neighbour at offset d of pixel i, where on screen and not the pixel itself.
-    let at = |i: usize, (dx, dy): (i32, i32)| {
-        let (x, y) = crate::pixel(u, i);
-        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-        let outside = nx < 0 || ny < 0 || nx >= u.width as i32 || ny >= u.height as i32;
-        (!((dx == 0 && dy == 0) || outside)).then(|| (ny as u32 * u.width + nx as u32) as usize)
-    };
+    let at = |i, d| neighbour_at(u, i, d);
     let key = |i: usize| {
         let (x, y) = crate::pixel(u, i);
         rng_key(x, y, u.frame, pass_id, u.seed)
     };
     let points = PointLights::new(scene);
-    let sp = (scene, points.as_ref(), &SpatialHooks as &dyn ReuseHooks);
+    let hooks = SpatialHooks(words);
+    let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
     let prefetching = crate::fast::on(crate::fast::Path::Prefetch);
     crate::par_pixels_tiled(out, u.width as usize, |i| {
         // The shader runs over the pixels that see geometry alone (`active_pixels`).
@@ -104,6 +108,7 @@ pub fn spatial_reuse(
                 r: q.own,
                 draw: 2 * neighbor_count(u, &q.own) + n,
                 unchanged: false,
+                pixel: q.pixel,
             };
             if n == 0 {
                 return s;
@@ -116,6 +121,7 @@ pub fn spatial_reuse(
                 s.valid = true;
                 s.g = gbuf[j];
                 s.r = input[j];
+                s.pixel = j as u32;
             }
             s
         };
@@ -124,10 +130,14 @@ pub fn spatial_reuse(
     });
 }
 
-/// The spatial pass's hooks into the shared reuse code (`shaders/spatial_reuse.wgsl`'s).
-pub struct SpatialHooks;
+/// The spatial pass's hooks into the shared reuse code (`shaders/spatial_reuse.wgsl`'s),
+/// with the pixels' point-light visibility words.
+pub struct SpatialHooks<'a>(pub &'a [u32]);
 
-impl ReuseHooks for SpatialHooks {
+impl ReuseHooks for SpatialHooks<'_> {
+    fn point_words(&self) -> &[u32] {
+        self.0
+    }
     /// No spatial source is the receiver's unchanged surface, so this hook is never asked.
     fn visibility_unchanged(
         &self,
@@ -169,6 +179,7 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
         &state.gbuffer_current,
         state.slot(d.input),
         &mut out,
+        &state.point_visibility,
     );
     *state.slot_mut(d.output) = out;
 }

@@ -117,10 +117,14 @@ fn light_and_segment_unchanged(
         .any(|m| segment_meets_box(v3(g.position), p, m, margin))
 }
 
-/// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s).
-pub struct TemporalHooks;
+/// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s),
+/// with the pixels' point-light visibility words.
+pub struct TemporalHooks<'a>(pub &'a [u32]);
 
-impl ReuseHooks for TemporalHooks {
+impl ReuseHooks for TemporalHooks<'_> {
+    fn point_words(&self) -> &[u32] {
+        self.0
+    }
     fn visibility_unchanged(
         &self,
         scene: &Scene,
@@ -159,6 +163,7 @@ pub fn temporal_reuse(
     stored: &[Reservoir],
     input: &[Reservoir],
     out: &mut [Reservoir],
+    words: &[u32],
 ) {
     // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
     // its confidence capped at `temporal_cap` times the pixel's own.
@@ -171,12 +176,14 @@ pub fn temporal_reuse(
             r: q.own,
             draw: 0,
             unchanged: false,
+            pixel: q.pixel,
         };
         if n == 0 {
             return s;
         }
         s.valid = false;
         s.draw = 1;
+        s.pixel = NO_PIXEL;
         let j = reprojected(scene, u, &q.g, gbuf_prev, permutation(u, q.key));
         // A surface bitwise last frame's sees what it saw where nothing moved
         // (`visibility_unchanged`, asked per light).
@@ -196,7 +203,8 @@ pub fn temporal_reuse(
         s
     };
     let points = PointLights::new(scene);
-    let sp = (scene, points.as_ref(), &TemporalHooks as &dyn ReuseHooks);
+    let hooks = TemporalHooks(words);
+    let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
     // The shader runs over the pixels that see geometry alone (`active_pixels`).
     let active = |&(i, _): &(usize, &mut Reservoir)| gbuf[i].hit != 0;
     out.par_iter_mut()
@@ -221,6 +229,7 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
         &state.stored,
         state.slot(d.input),
         &mut out,
+        &state.point_visibility,
     );
     *state.slot_mut(d.output) = out;
 }

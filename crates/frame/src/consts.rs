@@ -58,6 +58,8 @@ shared_consts! {
     TEXTURE_LINEAR: u32 => "u32" = 16;
     /// `light` of an empty reservoir.
     NO_LIGHT: u32 => "u32" = u32::MAX;
+    /// `pixel` of a reuse source on the previous frame's surface (no current pixel's).
+    NO_PIXEL: u32 => "u32" = u32::MAX;
     CAMERA_ORTHOGRAPHIC: u32 => "u32" = 0;
     CAMERA_PERSPECTIVE: u32 => "u32" = 1;
     /// `mis` in [`crate::FrameUniforms`]: the unbiased combinations (docs/design.md section 3).

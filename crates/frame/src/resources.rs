@@ -142,10 +142,14 @@ plain_element!(
     /// host sums after the submission) and the list of pixels that see geometry.
     AtomicU32(u32) => "atomic<u32>"
 );
+plain_element!(
+    /// A plain `u32`: a pixel's point-light visibility word (`point_visibility`).
+    Word(u32) => "u32"
+);
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 29] = [
+pub const RESOURCES: [Resource; 30] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -185,6 +189,9 @@ pub const RESOURCES: [Resource; 29] = [
     // the passes after it, which run over them alone: on lavapipe a pixel that returns at
     // once still pays for the masked rest of a pass (docs/design.md section 2).
     row!("active_pixels", 1, 8, ReadWrite, AtomicU32, Active, Own, "active-pixel list"),
+    // With point lights alone, what each pixel's shadow rays to them found, while nothing
+    // changes (pass `visibility`): bit l known, bit 16 + l visible.
+    row!("point_visibility", 1, 9, ReadWrite, Word, Pixels, Own, "point-light visibility"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),

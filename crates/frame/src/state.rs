@@ -29,6 +29,8 @@ pub struct FrameState {
     pub image: Vec<[f32; 4]>,
     /// This frame's light tiles (`presample_lights`), tile after tile.
     pub light_tiles: Vec<Light>,
+    /// Each pixel's point-light visibility word (`point_visibility`).
+    pub point_visibility: Vec<u32>,
 }
 
 /// The state's buffers with their roles, listed once for `buffers` (`&`) and
@@ -41,6 +43,7 @@ macro_rules! by_role {
             (Role::Binding("stored"), $cast($($r)+ $s.stored)),
             (Role::Binding("image"), $cast($($r)+ $s.image)),
             (Role::Binding("light_tiles"), $cast($($r)+ $s.light_tiles)),
+            (Role::Binding("point_visibility"), $cast($($r)+ $s.point_visibility)),
             (Role::Slot(Slot::A), $cast($($r)+ $s.a)),
             (Role::Slot(Slot::B), $cast($($r)+ $s.b)),
         ]
@@ -60,6 +63,7 @@ impl FrameState {
             b: vec![Reservoir::EMPTY; n],
             image: vec![[0.0; 4]; n],
             light_tiles: vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
+            point_visibility: vec![0; n],
         }
     }
     pub fn slot(&self, s: Slot) -> &[Reservoir] {
@@ -77,11 +81,11 @@ impl FrameState {
 impl FrameState {
     /// Every buffer as bytes, with what it mirrors: the GPU's state transfer goes
     /// through this list.
-    pub fn buffers(&self) -> [(Role, &[u8]); 7] {
+    pub fn buffers(&self) -> [(Role, &[u8]); 8] {
         by_role!(self, bytemuck::cast_slice, &)
     }
     /// The same list, writable.
-    pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 7] {
+    pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 8] {
         by_role!(self, bytemuck::cast_slice_mut, &mut)
     }
     pub fn slot_mut(&mut self, s: Slot) -> &mut Vec<Reservoir> {

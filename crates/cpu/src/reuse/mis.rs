@@ -2,8 +2,7 @@
 //! the sums over the source pixels, and the shadow rays they need. Part of `reuse`.
 
 use super::{holds, source_light, Bits, Combine, ReuseHooks, Source};
-use crate::geometry::light_point;
-use crate::traversal::occluded_from;
+use crate::traversal::occluded_at;
 use restir_frame::*;
 use restir_scene::Scene;
 
@@ -26,8 +25,7 @@ pub(super) struct MisSum {
 /// it) and adds each of those sources to the MIS sums, at target 0 where its ray hit, in
 /// the order of n.
 pub(super) fn trace_sources(
-    scene: &Scene,
-    u: &FrameUniforms,
+    (scene, u, words): (&Scene, &FrameUniforms, &[u32]),
     mis: &mut MisSum,
     (listed, targets): (&[Source], &[f32]),
     need: Bits,
@@ -40,9 +38,7 @@ pub(super) fn trace_sources(
         left.clear(n);
         let s = listed[n as usize];
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
-        let geometry_previous =
-            s.previous && crate::defect(u) != Defect::PrevVisibilityCurrentGeometry as u32;
-        let p = if occluded_from(scene, &s.g, light_point(l, y.uv), geometry_previous) {
+        let p = if occluded_at((scene, u, words), s.pixel, &s.g, l, y, s.previous) {
             0.0
         } else {
             targets[n as usize]

@@ -2,6 +2,7 @@
 //! `shaders/shared/reuse_pairwise.wgsl`), and the bit sets of both.
 
 use super::*;
+use crate::traversal::occluded_at;
 
 /// Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq
 /// to the neighbour's sample) and bit 2 index + 1 (the neighbour to the receiver's sample).
@@ -38,8 +39,7 @@ pub(super) fn pairwise_needs_rays(
 
 /// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit.
 pub(super) fn trace_pairs(
-    scene: &Scene,
-    u: &FrameUniforms,
+    (scene, u, words): (&Scene, &FrameUniforms, &[u32]),
     listed: &[Source],
     need: Bits,
     own: &Reservoir,
@@ -52,20 +52,18 @@ pub(super) fn trace_pairs(
     while let Some(b) = left.first() {
         left.clear(b);
         let s = &listed[(b >> 1) as usize];
-        let (g, previous, y) = if b & 1 == 1 {
-            (s.g, s.previous, own.sample())
+        let (g, pixel, previous, y) = if b & 1 == 1 {
+            (s.g, s.pixel, s.previous, own.sample())
         } else {
-            (listed[0].g, false, s.r.sample())
+            (listed[0].g, listed[0].pixel, false, s.r.sample())
         };
         let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
-        let geometry_previous =
-            previous && crate::defect(u) != Defect::PrevVisibilityCurrentGeometry as u32;
         let shared = b & 1 == 0 && l.area == 0.0 && y.light < 32;
         let bit = if shared { 1u32 << y.light } else { 0 };
         let occluded = if asked & bit != 0 {
             hit & bit != 0
         } else {
-            occluded_from(scene, &g, light_point(l, y.uv), geometry_previous)
+            occluded_at((scene, u, words), pixel, &g, l, y, previous)
         };
         asked |= bit;
         if occluded {

@@ -63,6 +63,7 @@ fn source(g: GBufferEntry, r: Reservoir, valid: bool, unchanged: bool) -> Source
         r,
         draw: 1,
         unchanged,
+        pixel: NO_PIXEL,
     }
 }
 
@@ -79,7 +80,7 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
         let (scene, u, g) = setup(unbiased, mis);
         for count in [1, 4] {
             let out = reuse(
-                (&scene, None, &TemporalHooks),
+                (&scene, None, &TemporalHooks(&[])),
                 &u,
                 &g,
                 9,
@@ -111,9 +112,15 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     };
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
-        let out = reuse((&scene, None, &TemporalHooks), &u, &g, 9, 2, false, |_| {
-            source(g, r, true, true)
-        });
+        let out = reuse(
+            (&scene, None, &TemporalHooks(&[])),
+            &u,
+            &g,
+            9,
+            2,
+            false,
+            |_| source(g, r, true, true),
+        );
         assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
         assert!(
             (out.w - 0.8).abs() <= 1e-6,
@@ -136,9 +143,15 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     };
     let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
     u.defect = Defect::NoNeighborW as u32;
-    let out = reuse((&scene, None, &TemporalHooks), &u, &g, 9, 2, false, |_| {
-        source(g, r, true, true)
-    });
+    let out = reuse(
+        (&scene, None, &TemporalHooks(&[])),
+        &u,
+        &g,
+        9,
+        2,
+        false,
+        |_| source(g, r, true, true),
+    );
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }
 
@@ -191,7 +204,7 @@ fn traced(
         source(other, held[2], true, false),
     ];
     crate::traversal::take_thread_rays();
-    let ctx: ReuseCtx = (scene, None, &TemporalHooks);
+    let ctx: ReuseCtx = (scene, None, &TemporalHooks(&[]));
     let out = reuse(ctx, u, &g, 9, 4, false, |n| sources[n as usize]);
     (out, crate::traversal::take_thread_rays())
 }

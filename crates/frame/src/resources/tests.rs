@@ -47,9 +47,11 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     let copies = 2 * 16 * TEXEL_ROW;
     let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
     let active = 4 * (100 + ACTIVE_HEADER as u64);
+    // A pixel: two G-buffer entries, three reservoirs, its colour and its point-light
+    // visibility word.
     assert_eq!(
         total,
-        100 * (2 * 64 + 3 * 20 + 16) + copies + tiles + uniforms + ray_counts + active
+        100 * (2 * 64 + 3 * 20 + 16 + 4) + copies + tiles + uniforms + ray_counts + active
     );
 }
 
