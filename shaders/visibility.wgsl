@@ -13,11 +13,12 @@ fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) w
 }
 
 // With point lights alone (`POINT_TARGETS`: at most 16), a pixel's shadow ray to light l is
-// one segment in every frame where nothing changed (`same_lights`: the pixel's G-buffer
-// entry and the lights bitwise the previous frame's), so its answer is kept in the pixel's
-// `point_visibility` word (bit l: known, bit 16 + l: visible) and not traced again: a still
-// view of the seed scene traces a ray for a light the first time a pixel's sample is it.
-// Every other frame starts the word afresh, so that no answer outlives its surface.
+// one segment while nothing changes, so its answer is kept in the pixel's `point_visibility`
+// word (bit l: known, bit 16 + l: visible) and not traced again: a still view of the seed
+// scene traces a ray for a light the first time a pixel's sample is it. The word is added
+// to where the renderer says it answers for this frame's surfaces (`keep_words`: this frame
+// still, its lights the previous frame's, and the words that frame's), else started
+// afresh, so that no answer outlives its surface.
 fn visibility_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;
@@ -25,7 +26,7 @@ fn visibility_pixel(id: vec3<u32>) {
     let i = id.y * frame.width + id.x;
     let g = gbuffer_current_at(i);
     let r = reservoirs_out[i];
-    let keep = POINT_TARGETS && frame.same_lights == 1u;
+    let keep = frame.keep_words == 1u;
     var word = 0u;
     if keep {
         word = point_visibility[i];

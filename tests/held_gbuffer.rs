@@ -18,11 +18,16 @@ fn frames(file: &str, s: &Settings, order: &[u32], trace: bool) -> Vec<(u64, Fra
     let scene = scene(file);
     let mut g = GpuRenderer::new(&ctx, &scene, W, H).unwrap();
     let mut out = Vec::new();
+    // The frame whose point-light visibility words the state holds, as `render_frame`
+    // keeps it, so that both ways keep the same words.
+    let mut words_of = None;
     for &f in order {
         let t = if trace {
             let at = scene.at(f);
             g.set_frame(&at);
-            let u = at.frame_uniforms(s, W, H, f);
+            let mut u = at.frame_uniforms(s, W, H, f);
+            u.keep_words = words_kept(&u, f, words_of);
+            words_of = (u.point_targets == 1).then_some(f);
             g.begin_frame();
             g.run(&u, &s.schedule()).unwrap()
         } else {

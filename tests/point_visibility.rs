@@ -1,9 +1,11 @@
 //! The point-light visibility words (`point_visibility`, pass `visibility`): with point
 //! lights alone, a pixel's shadow ray to a light is answered from its word in a frame
-//! where nothing changed. An answer so kept is the one tracing gives: the images are bit
-//! for bit those of runs that forget every word before each frame, in a still view (where
-//! the words save rays) and where the camera, objects or lights move (where a word kept
-//! past a change would be wrong). The twin's; GPU = twin in tests/ray_counts.rs and
+//! where nothing changed since the frame rendered before (`FrameUniforms::keep_words`).
+//! An answer so kept is the one tracing gives: the images are bit for bit those of runs
+//! that forget every word before each frame, in a still view (where the words save rays),
+//! where the camera, objects or lights move, in a hold after motion, a replay without a
+//! reset, a jump, and frames without point targets in between (where a word kept past a
+//! change would be wrong). The twin's; GPU = twin in tests/ray_counts.rs and
 //! tests/gpu_vs_cpu.rs.
 
 mod common;
@@ -12,19 +14,18 @@ use restir_frame::*;
 
 const W: u32 = 64;
 const H: u32 = 48;
-const FRAMES: u32 = 8;
 
-/// The last frame's image and the visibility pass's rays over `FRAMES` frames; `forget`
-/// clears every word before each frame.
-fn run(file: &str, s: &Settings, forget: bool) -> (Vec<[f32; 4]>, u64) {
+/// The last frame's image and the visibility pass's rays over frames `seq` (each with its
+/// settings) on one state; `forget` clears every word before each frame.
+fn run(file: &str, seq: &[(u32, Settings)], forget: bool) -> (Vec<[u32; 4]>, u64) {
     let scene = scene(file);
     let mut st = FrameState::new(W, H);
     let mut rays = 0;
-    for f in 0..FRAMES {
+    for (f, s) in seq {
         if forget {
             st.point_visibility.fill(0);
         }
-        let run = restir_cpu::render_frame(&scene, s, f, &mut st);
+        let run = restir_cpu::render_frame(&scene, s, *f, &mut st);
         rays += run
             .rays
             .iter()
@@ -32,11 +33,24 @@ fn run(file: &str, s: &Settings, forget: bool) -> (Vec<[f32; 4]>, u64) {
             .map(|(_, n)| n)
             .sum::<u64>();
     }
-    (st.image, rays)
+    (st.image.iter().map(|p| p.map(f32::to_bits)).collect(), rays)
 }
 
-fn bits(image: &[[f32; 4]]) -> Vec<[u32; 4]> {
-    image.iter().map(|p| p.map(f32::to_bits)).collect()
+fn frames(range: std::ops::Range<u32>, s: &Settings) -> Vec<(u32, Settings)> {
+    range.map(|f| (f, s.clone())).collect()
+}
+
+/// Runs `seq` keeping and forgetting the words; the images must agree, and the kept run
+/// trace at most as many rays. Returns both runs' rays.
+fn agree(file: &str, seq: &[(u32, Settings)], what: &str) -> (u64, u64) {
+    let (kept, kept_rays) = run(file, seq, false);
+    let (traced, traced_rays) = run(file, seq, true);
+    assert!(kept == traced, "{file}, {what}: the images differ");
+    assert!(
+        kept_rays <= traced_rays,
+        "{file}, {what}: {kept_rays} > {traced_rays}"
+    );
+    (kept_rays, traced_rays)
 }
 
 #[test]
@@ -47,26 +61,33 @@ fn a_kept_answer_is_the_traced_one() {
         ..Settings::default()
     };
     for s in [Settings::default_mode(), pairwise_spatial] {
-        for file in [
-            "scenes/seed_checker.toml",
-            "scenes/moving_camera.toml",
-            "scenes/moving_objects.toml",
-            "scenes/moving_lights.toml",
-        ] {
-            let (kept, kept_rays) = run(file, &s, false);
-            let (traced, traced_rays) = run(file, &s, true);
-            assert!(bits(&kept) == bits(&traced), "{file}: the images differ");
-            assert!(
-                kept_rays <= traced_rays,
-                "{file}: {kept_rays} > {traced_rays}"
-            );
-            if file == "scenes/seed_checker.toml" {
-                // Frame 0 traces every pixel's ray; the seven later ones mostly repeat.
-                assert!(
-                    2 * kept_rays < traced_rays,
-                    "{file}: the still view traced {kept_rays} of {traced_rays} rays"
-                );
-            }
+        // A still view: frame 0 traces every pixel's ray, the seven after it mostly repeat.
+        let (kept, traced) = agree("scenes/seed_checker.toml", &frames(0..8, &s), "still");
+        assert!(
+            2 * kept < traced,
+            "the still view traced {kept} of {traced} rays"
+        );
+        for file in ["scenes/moving_objects.toml", "scenes/moving_lights.toml"] {
+            agree(file, &frames(0..8, &s), "moving");
         }
+        // The camera moves over frames 0-15 and holds from 16: the words start there.
+        let camera = "scenes/moving_camera.toml";
+        let (kept, traced) = agree(camera, &frames(0..20, &s), "a hold after motion");
+        assert!(kept < traced, "the hold traced {kept} of {traced} rays");
+        let mut replay = frames(0..20, &s);
+        replay.extend(frames(0..3, &s));
+        agree(camera, &replay, "a replay without a reset");
+        let mut jump = frames(0..4, &s);
+        jump.extend(frames(17..19, &s));
+        agree(camera, &jump, "a jump into the hold");
+        // Frames 5-15 without point targets (the light tree) write no word.
+        let tree = Settings {
+            light_sampler: LightSamplerKind::Tree,
+            ..s.clone()
+        };
+        let mut between = frames(0..5, &s);
+        between.extend(frames(5..16, &tree));
+        between.extend(frames(16..19, &s));
+        agree(camera, &between, "frames without point targets between");
     }
 }

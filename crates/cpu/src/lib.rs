@@ -51,7 +51,8 @@ pub fn render_frame(
     state: &mut FrameState,
 ) -> FrameRun {
     let scene = &*scene.at(frame);
-    let u = scene.frame_uniforms(settings, state.width, state.height, frame);
+    let mut u = scene.frame_uniforms(settings, state.width, state.height, frame);
+    u.keep_words = words_kept(&u, frame, state.words_of);
     state.begin_frame();
     let mut times = Vec::new();
     let mut rays: Vec<(Pass, u64)> = Vec::new();
@@ -66,6 +67,7 @@ pub fn render_frame(
             None => rays.push((d.pass, n)),
         }
     }
+    state.words_of = (u.point_targets == 1).then_some(frame);
     FrameRun {
         ms: ms_per_pass(times),
         rays,

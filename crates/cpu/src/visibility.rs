@@ -19,14 +19,16 @@ pub fn visibility(
     res: &mut [Reservoir],
     words: &mut [u32],
 ) {
+    // The shader runs over the pixels that see geometry alone (`active_pixels`).
     res.par_iter_mut()
         .zip(words.par_iter_mut())
         .enumerate()
+        .filter(|(i, _)| gbuf[*i].hit != 0)
         .for_each(|(i, (r, w))| visibility_pixel(scene, u, &gbuf[i], r, w));
 }
 
 /// One pixel's reservoir `r` at its surface `g`, and its point-light visibility word: kept
-/// where nothing changed (`same_lights`), else started afresh.
+/// where it answers for this frame's surface (`keep_words`), else started afresh.
 pub fn visibility_pixel(
     scene: &Scene,
     u: &FrameUniforms,
@@ -35,7 +37,7 @@ pub fn visibility_pixel(
     stored_word: &mut u32,
 ) {
     let points = u.point_targets != 0;
-    let keep = points && u.same_lights == 1;
+    let keep = u.keep_words == 1;
     let mut word = if keep { *stored_word } else { 0 };
     let before = word;
     if g.hit != 0 && r.light != NO_LIGHT {

@@ -20,4 +20,4 @@ pub use settings::{
     Mis, Settings, DEFECTS, MOTION_TEMPORAL_CAP, SPATIAL_TEMPORAL_CAP, STILL_TEMPORAL_CAP,
 };
 pub use shared::*;
-pub use state::{FrameState, Role};
+pub use state::{words_kept, FrameState, Role};

@@ -3,7 +3,7 @@
 
 use crate::consts::{LIGHT_TILE_COUNT, LIGHT_TILE_SIZE};
 use crate::schedule::Slot;
-use crate::shared::{GBufferEntry, Light, Reservoir};
+use crate::shared::{FrameUniforms, GBufferEntry, Light, Reservoir};
 
 /// Which GPU buffer a part of the state mirrors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,6 +31,9 @@ pub struct FrameState {
     pub light_tiles: Vec<Light>,
     /// Each pixel's point-light visibility word (`point_visibility`).
     pub point_visibility: Vec<u32>,
+    /// The frame whose surfaces the words answer for: the last rendered, where its
+    /// lights were points alone (`FrameUniforms::point_targets`).
+    pub words_of: Option<u32>,
 }
 
 /// The state's buffers with their roles, listed once for `buffers` (`&`) and
@@ -64,6 +67,7 @@ impl FrameState {
             image: vec![[0.0; 4]; n],
             light_tiles: vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
             point_visibility: vec![0; n],
+            words_of: None,
         }
     }
     pub fn slot(&self, s: Slot) -> &[Reservoir] {
@@ -76,6 +80,16 @@ impl FrameState {
     pub fn begin_frame(&mut self) {
         std::mem::swap(&mut self.gbuffer_current, &mut self.gbuffer_previous);
     }
+}
+
+/// `FrameUniforms::keep_words` for frame `frame` of a renderer whose words answer for
+/// frame `words_of`: where this frame is still and its lights are the previous frame's
+/// (`same_lights`), all points, and the words are the previous frame's. Else (frame 0, a
+/// replay, a jump, a frame before without point targets) pass `visibility` starts afresh.
+pub fn words_kept(u: &FrameUniforms, frame: u32, words_of: Option<u32>) -> u32 {
+    let previous = frame.checked_sub(1);
+    (u.same_lights == 1 && u.point_targets == 1 && previous.is_some() && words_of == previous)
+        as u32
 }
 
 impl FrameState {

@@ -32,6 +32,9 @@ pub struct GpuRenderer<'c> {
     /// frame right after it holds that G-buffer instead of tracing it again.
     /// (A hash of the camera's bytes; a state written from the host clears it.)
     pub(crate) gbuffer_of: std::cell::Cell<Option<(u32, u64)>>,
+    /// The frame whose surfaces the `point_visibility` words answer for
+    /// (`FrameState::words_of`).
+    pub(crate) words_of: std::cell::Cell<Option<u32>>,
 }
 
 /// A dispatch that only names a parity-independent binding set (groups 0 and 1).
@@ -100,6 +103,7 @@ impl<'c> GpuRenderer<'c> {
             },
             parity: 0,
             gbuffer_of: std::cell::Cell::new(None),
+            words_of: std::cell::Cell::new(None),
         })
     }
 
@@ -268,7 +272,8 @@ impl<'c> GpuRenderer<'c> {
     ) -> Result<Timings> {
         let scene = &*scene.at(frame);
         self.set_frame(scene);
-        let u = scene.frame_uniforms(settings, self.width, self.height, frame);
+        let mut u = scene.frame_uniforms(settings, self.width, self.height, frame);
+        u.keep_words = restir_frame::words_kept(&u, frame, self.words_of.take());
         self.begin_frame();
         // Where nothing moved since the frame whose G-buffer is current, this frame's is
         // that one bit for bit (a pixel's primary ray goes through its centre): copied,
@@ -286,6 +291,7 @@ impl<'c> GpuRenderer<'c> {
         self.gbuffer_of.set(None);
         let t = self.run_holding(&u, &settings.schedule(), held)?;
         self.gbuffer_of.set(Some((frame, camera)));
+        self.words_of.set((u.point_targets == 1).then_some(frame));
         Ok(t)
     }
 }

@@ -86,8 +86,10 @@ impl GpuRenderer<'_> {
                 .queue
                 .write_buffer(self.state_buffer(role), 0, bytes);
         }
-        // A still frame after this one traces its G-buffer again.
+        // A still frame after this one traces its G-buffer again; the words answer for
+        // the state's frame.
         self.gbuffer_of.set(None);
+        self.words_of.set(s.words_of);
         // The list of pixels that see geometry is the uploaded G-buffer's.
         let list = &self.buffers.own["active_pixels"];
         let words = crate::active::from_gbuffer(&s.gbuffer_current);
@@ -122,6 +124,7 @@ pub trait StateTransfer {
 impl StateTransfer for GpuRenderer<'_> {
     fn read_state(&self) -> Result<FrameState> {
         let mut s = FrameState::new(self.width, self.height);
+        s.words_of = self.words_of.get();
         for (role, bytes) in s.buffers_mut() {
             let got: Vec<u8> = self.read(self.state_buffer(role))?;
             bytes.copy_from_slice(&got);

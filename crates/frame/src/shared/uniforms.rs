@@ -103,7 +103,9 @@ gpu_struct! {
         /// `tile_entries` without an integer division (`rng::remainder_by`).
         pub tile_magic: u32 => "u32",
         pub tile_shift: u32 => "u32",
-        pub pad1: u32 => "u32",
+        /// 1: each pixel's `point_visibility` word holds answers for its surface in this
+        /// frame, so that pass `visibility` adds to it (the renderer's `words_kept`).
+        pub keep_words: u32 => "u32",
         pub pad2: u32 => "u32",
     }
 }
