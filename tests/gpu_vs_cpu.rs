@@ -22,7 +22,8 @@ fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
     let loaded = scene(scene_file);
     let mut state = cpu_frames(&loaded, &settings, W, H, frame);
     let scene = loaded.at(frame);
-    let u = scene.frame_uniforms(&settings, W, H, frame);
+    let mut u = scene.frame_uniforms(&settings, W, H, frame);
+    u.keep_words = words_kept(&u, frame, state.words_of); // as `render_frame` keeps them
     state.begin_frame();
     let mut gpu = GpuRenderer::new(&ctx, &loaded, W, H).unwrap();
     gpu.set_frame(&scene);
@@ -63,6 +64,8 @@ fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
             }
             _ => compare_reservoirs(&what, got.slot(d.output), state.slot(d.output)),
         }
+        let words = got.point_visibility == state.point_visibility;
+        assert!(words, "{what}: the point-light visibility words differ");
         checked.push(d.pass);
     }
     for p in Pass::ALL {

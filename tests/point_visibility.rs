@@ -70,7 +70,8 @@ fn a_kept_answer_is_the_traced_one() {
         for file in ["scenes/moving_objects.toml", "scenes/moving_lights.toml"] {
             agree(file, &frames(0..8, &s), "moving");
         }
-        // The camera moves over frames 0-15 and holds from 16: the words start there.
+        // The camera moves over frames 0-15 and holds from 16 (still against 15): frames
+        // 16-19 keep their words.
         let camera = "scenes/moving_camera.toml";
         let (kept, traced) = agree(camera, &frames(0..20, &s), "a hold after motion");
         assert!(kept < traced, "the hold traced {kept} of {traced} rays");
@@ -89,5 +90,14 @@ fn a_kept_answer_is_the_traced_one() {
         between.extend(frames(5..16, &tree));
         between.extend(frames(16..19, &s));
         agree(camera, &between, "frames without point targets between");
+        // Frame 0 again after frames without point targets: no previous frame, no words.
+        let mut restart = frames(0..4, &s);
+        restart.extend(frames(4..8, &tree));
+        restart.extend(frames(0..2, &s));
+        agree(
+            camera,
+            &restart,
+            "frame 0 after frames without point targets",
+        );
     }
 }

@@ -121,8 +121,11 @@ impl<'c> GpuRenderer<'c> {
     }
 
     /// Runs `dispatches` with uniforms `u` in one submission and waits for them.
+    /// A frame rendered after it traces its G-buffer and starts its point-light words
+    /// afresh (the twin's `run_dispatch` leaves `FrameState::words_of` to its caller).
     pub fn run(&mut self, u: &FrameUniforms, dispatches: &[Dispatch]) -> Result<Timings> {
         self.gbuffer_of.set(None);
+        self.words_of.set(None);
         self.run_holding(u, dispatches, false)
     }
 
