@@ -101,6 +101,24 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
 /// Two copies of one reservoir on one surface: every weighting must give back its W
 /// with twice its confidence (1/Z: Z = 2M; balance: two equal shares; pairwise: the
 /// canonical and the reused copy each get 1/2).
+/// `reuse` of two copies of `r` on surface `g`, both marked unchanged.
+fn two_on_one_surface(
+    scene: &Scene,
+    u: &FrameUniforms,
+    g: GBufferEntry,
+    r: Reservoir,
+) -> Reservoir {
+    reuse(
+        (scene, None, &TemporalHooks(&[])),
+        u,
+        &g,
+        9,
+        2,
+        false,
+        |_| source(g, r, true, true),
+    )
+}
+
 #[test]
 fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     let r = Reservoir {
@@ -112,15 +130,7 @@ fn two_copies_on_one_surface_keep_the_weight_and_add_the_confidence() {
     };
     for (unbiased, mis) in MODES {
         let (scene, u, g) = setup(unbiased, mis);
-        let out = reuse(
-            (&scene, None, &TemporalHooks(&[])),
-            &u,
-            &g,
-            9,
-            2,
-            false,
-            |_| source(g, r, true, true),
-        );
+        let out = two_on_one_surface(&scene, &u, g, r);
         assert_eq!((out.light, out.m), (0, 6.0), "{mis:?} unbiased={unbiased}");
         assert!(
             (out.w - 0.8).abs() <= 1e-6,
@@ -143,15 +153,7 @@ fn the_no_neighbor_w_defect_changes_the_combined_weight() {
     };
     let (scene, mut u, g) = setup(true, MisMode::OneOverZ);
     u.defect = Defect::NoNeighborW as u32;
-    let out = reuse(
-        (&scene, None, &TemporalHooks(&[])),
-        &u,
-        &g,
-        9,
-        2,
-        false,
-        |_| source(g, r, true, true),
-    );
+    let out = two_on_one_surface(&scene, &u, g, r);
     assert!((out.w - 0.8).abs() > 0.01, "W {}", out.w);
 }
 
