@@ -78,7 +78,7 @@ fn gbuffer_pixel(id: vec3<u32>) {
     if dot(n, ray.d) > 0.0 {
         n = -n;
     }
-    if frame.vertex_normals != 0u && p.kind == PRIM_TRIANGLE {
+    if VERTEX_NORMALS && p.kind == PRIM_TRIANGLE {
         n = shading_normal(prim_normals_at(h.prim), ab, n);
     }
     g.position = pos;
@@ -119,10 +119,10 @@ fn albedo_at(p: Primitive, k: u32, coord: vec3<f32>, ab: vec2<f32>) -> vec3<f32>
             albedo = m.albedo2;
         }
     }
-    if m.texture != 0u {
+    if BASE_TEXTURES && m.texture != 0u {
         albedo = albedo * texture_rgba(m.texture - 1u, prim_uv(k, ab)).rgb;
     }
-    if frame.vertex_colors != 0u && p.kind == PRIM_TRIANGLE {
+    if VERTEX_COLORS && p.kind == PRIM_TRIANGLE {
         let c = prim_colors_at(k);
         albedo = albedo * (c.c0 * (1.0 - ab.x - ab.y) + c.c1 * ab.x + c.c2 * ab.y);
     }

@@ -82,7 +82,7 @@ fn albedo_at(scene: &Scene, u: &FrameUniforms, id: usize, coord: Vec3, ab: Vec2)
     let p = &scene.primitives[id];
     let m = &scene.materials[p.material as usize];
     let mut albedo = Vec3::from(checker_albedo(m, coord));
-    if m.texture != 0 {
+    if u.base_textures != 0 && m.texture != 0 {
         albedo *= texture_rgba(scene, m.texture - 1, prim_uv(scene, id, ab)).truncate();
     }
     if u.vertex_colors != 0 && p.kind == PRIM_TRIANGLE {

@@ -76,6 +76,9 @@ pub struct Mode {
     pub alpha_mask: bool,
     pub glossy: bool,
     pub emissive_textures: bool,
+    pub vertex_normals: bool,
+    pub vertex_colors: bool,
+    pub base_textures: bool,
 }
 
 impl Mode {
@@ -93,10 +96,13 @@ impl Mode {
             alpha_mask: u.alpha_mask != 0,
             glossy: u.glossy != 0,
             emissive_textures: u.emissive_textures != 0,
+            vertex_normals: u.vertex_normals != 0,
+            vertex_colors: u.vertex_colors != 0,
+            base_textures: u.base_textures != 0,
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 12] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 15] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -111,6 +117,9 @@ impl Mode {
             ("ALPHA_MASK", "bool", b(self.alpha_mask)),
             ("GLOSSY", "bool", b(self.glossy)),
             ("EMISSIVE_TEXTURES", "bool", b(self.emissive_textures)),
+            ("VERTEX_NORMALS", "bool", b(self.vertex_normals)),
+            ("VERTEX_COLORS", "bool", b(self.vertex_colors)),
+            ("BASE_TEXTURES", "bool", b(self.base_textures)),
         ]
     }
     /// The override declarations; their defaults are the default settings' mode.

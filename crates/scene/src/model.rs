@@ -250,6 +250,7 @@ impl Scene {
         u.temporal_cap = u.temporal_cap.min(restir_frame::history_cap(u.candidates));
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.vertex_colors = !self.prim_colors.is_empty() as u32;
+        u.base_textures = self.materials.iter().any(|m| m.texture != 0) as u32;
         u.alpha_mask = self.alpha_mask as u32;
         u.glossy = self.glossy as u32;
         u.emissive_textures = !self.emitter_textures.is_empty() as u32;

@@ -106,7 +106,9 @@ gpu_struct! {
         /// 1: each pixel's `point_visibility` word holds answers for its surface in this
         /// frame, so that pass `visibility` adds to it (the renderer's `words_kept`).
         pub keep_words: u32 => "u32",
-        pub pad2: u32 => "u32",
+        /// 1 where a material has a base-colour texture (`Material::texture`): `gbuffer`
+        /// samples it (pipelines specialise on it).
+        pub base_textures: u32 => "u32",
     }
 }
 
