@@ -52,7 +52,7 @@ pub fn shade_pixel(
                 || r.visible == 1
                 || !occluded_at((scene, u, words), pixel, g, l, r.sample(), false))
         {
-            color = f * r.w * emitter_side_scale(u, g, &scene.lights[r.light as usize]);
+            color = f * r.w * emitter_side_scale(u, g, l);
         } else {
             r.w = 0.0;
         }
