@@ -103,8 +103,9 @@ fn a_moving_camera_starts_the_mean_at_every_frame() {
 
 /// A light that changes only its power keeps every surface's visibility (`still`) but
 /// shortens the history to the motion cap, as motion does: its samples were drawn for the
-/// old light. And the cap never lets a history's M times the bounded weights overflow
-/// (`restir_frame::history_cap`: 15 at MAX_CANDIDATES candidates).
+/// old light; such a frame takes the motion candidates. And the cap never lets a history's
+/// M times the bounded weights overflow (`restir_frame::history_cap`: 15 at
+/// MAX_CANDIDATES candidates).
 #[test]
 fn a_light_changing_its_power_shortens_the_history() {
     let text = |keys: &str| {
@@ -121,11 +122,12 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
     let settings = restir_frame::Settings {
         temporal_cap: 10_000.0,
         motion_temporal_cap: 5.0,
+        motion_candidates: 96,
         ..restir_frame::Settings::default()
     };
     let at = |s: &restir_scene::Scene, f: u32, settings: &restir_frame::Settings| {
         let u = s.at(f).frame_uniforms(settings, 8, 8, f);
-        (u.still, u.temporal_cap)
+        (u.still, u.temporal_cap, u.candidates)
     };
     // Whether a source on the receiver's own surface may take the receiver's targets
     // (`same_lights`: never where a light's power changed), and whether reprojection may
@@ -141,18 +143,60 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
     .unwrap();
     let steady = restir_scene::parse_scene(std::path::Path::new("steady.toml"), &text("")).unwrap();
     for f in 1..4 {
-        assert_eq!(at(&dimming, f, &settings), (1, 5.0), "frame {f}");
-        assert_eq!(at(&steady, f, &settings), (1, 10_000.0), "frame {f}");
+        assert_eq!(at(&dimming, f, &settings), (1, 5.0, 96), "frame {f}");
+        assert_eq!(at(&steady, f, &settings), (1, 10_000.0, 32), "frame {f}");
         assert_eq!(shortcuts(&dimming, f), (0, 1), "frame {f}");
         assert_eq!(shortcuts(&steady, f), (1, 1), "frame {f}");
     }
     let most = restir_frame::Settings {
         candidates: restir_frame::MAX_CANDIDATES,
+        ..settings.clone()
+    };
+    let top = restir_frame::MAX_CANDIDATES;
+    assert_eq!(at(&steady, 1, &most), (1, 15.0, top));
+    // Under motion the cap is the motion candidates' too.
+    let most_moving = restir_frame::Settings {
+        motion_candidates: top,
+        ..settings.clone()
+    };
+    assert_eq!(at(&dimming, 1, &most_moving), (1, 5.0, top));
+    // 0: the candidates in every frame.
+    let same = restir_frame::Settings {
+        motion_candidates: 0,
         ..settings
     };
-    assert_eq!(at(&steady, 1, &most), (1, 15.0));
+    assert_eq!(at(&dimming, 1, &same), (1, 5.0, 32));
     // Reuse that reads other pixels' histories keeps Bitterli et al.'s 20.
     assert_eq!(restir_frame::default_temporal_cap(false, false), 10_000.0);
     assert_eq!(restir_frame::default_temporal_cap(true, false), 20.0);
     assert_eq!(restir_frame::default_temporal_cap(false, true), 20.0);
+}
+
+/// Under motion a scene of more than 16 lights takes three times the candidates unless told
+/// otherwise (`restir_frame::default_motion_candidates`); a scene of few lights keeps its
+/// count (0 in the report: as `candidates`).
+#[test]
+fn many_lights_take_more_candidates_under_motion() {
+    let out = tmp("motion_candidates");
+    for (scene, extra, want) in [
+        ("scenes/many_lights_moving.toml", &[][..], 96),
+        (
+            "scenes/many_lights_moving.toml",
+            &["--candidates", "8"][..],
+            24,
+        ),
+        (
+            "scenes/many_lights_moving.toml",
+            &["--motion-candidates", "40"][..],
+            40,
+        ),
+        ("scenes/moving_camera.toml", &[][..], 0),
+    ] {
+        let report = run(scene, "8x8", "1", &out, extra);
+        assert_eq!(
+            report["settings"]["motion_candidates"], want,
+            "{scene} {extra:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -27,6 +27,10 @@ pub fn prepare(scene: &Path, mode: &ModeArgs) -> Result<(Scene, Settings)> {
     if mode.light_sampler.is_none() {
         settings.light_sampler = default_light_sampler(&scene);
     }
+    if mode.motion_candidates.is_none() {
+        settings.motion_candidates =
+            restir_frame::default_motion_candidates(settings.candidates, scene.lights.len());
+    }
     settings.validate().map_err(UsageError)?;
     if settings.defect != Defect::None && mode.backend != Some(Backend::Cpu) {
         return Err(

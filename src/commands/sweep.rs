@@ -12,14 +12,17 @@ use restir::sweep::shard::SweepMeta;
 use restir::sweep::Row;
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
-    let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let (scene, mut settings) = prepare(&args.scene, &args.mode)?;
+    // The families are named by their candidate count: each keeps it in every frame
+    // unless --motion-candidates says otherwise.
+    settings.motion_candidates = args.mode.motion_candidates.unwrap_or(0);
     let out = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((
         (scene.film.width / 4).max(1),
         (scene.film.height / 4).max(1),
     ));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Sweep(&args))?;
-    let ctx = args.mode.gpu()?;
+    let ctx = args.mode.gpu(&settings)?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let methods = match (args.animated, scene.frames()) {
         (false, _) => restir::sweep::methods(&settings, args.frames),

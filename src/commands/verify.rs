@@ -29,7 +29,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    let ctx = args.mode.gpu()?;
+    let ctx = args.mode.gpu(&settings)?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     // An animation is checked at every frame, each against its own reference: all of its
     // frames unless told otherwise.

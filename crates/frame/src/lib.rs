@@ -16,8 +16,9 @@ pub use consts::*;
 pub use pass::{Grid, Pass, PassInfo, PASS_TABLE};
 pub use schedule::{ms_per_pass, Dispatch, Slot, MAX_DISPATCHES};
 pub use settings::{
-    default_temporal_cap, history_cap, light_tile_entries, tree_tiles, Defect, LightSamplerKind,
-    Mis, Settings, DEFECTS, MOTION_TEMPORAL_CAP, SPATIAL_TEMPORAL_CAP, STILL_TEMPORAL_CAP,
+    default_motion_candidates, default_temporal_cap, history_cap, light_tile_entries, tree_tiles,
+    Defect, LightSamplerKind, Mis, Settings, DEFECTS, MOTION_CANDIDATES_FACTOR,
+    MOTION_TEMPORAL_CAP, SPATIAL_TEMPORAL_CAP, STILL_TEMPORAL_CAP,
 };
 pub use shared::*;
 pub use state::{words_kept, FrameState, Role};

@@ -39,6 +39,30 @@ pub const STILL_TEMPORAL_CAP: f32 = 10_000.0;
 /// which read other pixels' histories (Bitterli et al.'s 20).
 pub const SPATIAL_TEMPORAL_CAP: f32 = 20.0;
 
+/// RIS candidates in a frame whose history is shortened (anything moved, a light changed
+/// its power), as a multiple of `--candidates`, in a scene of more lights than
+/// `initial_ris` weighs all at once (`POINT_TARGET_TABLE`, where the light tree is the
+/// default sampler): under motion the capped history leans on the frame's own candidates,
+/// and among thousands of lights more candidates find the ones that matter. Default mode,
+/// 16 frames, mean relMSE against Mitsuba's per-frame ground truths: many_emitters_moving
+/// 0.82 -> 0.45 at 1.0-1.3x the frame time with 96 candidates (1.27x, 1.79x and 1.49x the
+/// error per unit time of 32's at 64, 96 and 128), many_lights_moving 0.234 -> 0.133;
+/// with few lights they bought nothing (moving_cornell 0.052 at 16, 32 and 64 candidates;
+/// moving_camera 0.116 -> 0.107 at 1.15x the time). docs/results.md, "Under motion".
+pub const MOTION_CANDIDATES_FACTOR: u32 = 3;
+
+/// The motion candidates a scene of `light_count` lights gets where the command line gives
+/// none: [`MOTION_CANDIDATES_FACTOR`] times `candidates` past `POINT_TARGET_TABLE` lights
+/// (within `MAX_CANDIDATES`), else 0 (as `candidates`).
+pub fn default_motion_candidates(candidates: u32, light_count: usize) -> u32 {
+    match light_count > POINT_TARGET_TABLE as usize {
+        true => candidates
+            .saturating_mul(MOTION_CANDIDATES_FACTOR)
+            .min(MAX_CANDIDATES),
+        false => 0,
+    }
+}
+
 /// The still-frame cap a mode gets where none is given (`--temporal-cap`):
 /// [`SPATIAL_TEMPORAL_CAP`] where reuse reads other pixels' histories (spatial reuse, the
 /// temporal permutation), [`STILL_TEMPORAL_CAP`] otherwise.
@@ -162,6 +186,8 @@ pub struct Settings {
     /// samples' visibility were different, outweighs the pixel's fresh candidates
     /// (docs/results.md, "A shorter history under motion").
     pub motion_temporal_cap: f32,
+    /// RIS candidates in such a frame; 0: as `candidates` ([`default_motion_candidates`]).
+    pub motion_candidates: u32,
     pub temporal: bool,
     pub spatial: bool,
     pub unbiased: bool,
@@ -187,6 +213,7 @@ impl Default for Settings {
             spatial_radius: 30.0,
             temporal_cap: SPATIAL_TEMPORAL_CAP,
             motion_temporal_cap: SPATIAL_TEMPORAL_CAP,
+            motion_candidates: 0,
             temporal: true,
             spatial: true,
             unbiased: false,
@@ -232,6 +259,12 @@ impl Settings {
             return Err(format!(
                 "--candidates must be between 1 and {MAX_CANDIDATES} (the confidence M is counted in f32, exact to 2^24), got {}",
                 self.candidates
+            ));
+        }
+        if self.motion_candidates > MAX_CANDIDATES {
+            return Err(format!(
+                "--motion-candidates must be at most {MAX_CANDIDATES}, got {}",
+                self.motion_candidates
             ));
         }
         if self.spatial_neighbors > MAX_NEIGHBORS {

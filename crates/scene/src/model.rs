@@ -232,21 +232,25 @@ impl Scene {
                 .map_or(self.node_count(), |t| t.node_count),
             ..settings.mode_uniforms()
         };
+        let moved = !self.nothing_moved(&u);
+        // A light whose power or colour changed leaves what each surface sees as it was,
+        // but the history's samples were drawn for the old light: shortened as under motion,
+        // and the frame's own candidates count for more.
+        if moved || !self.lights_kept_their_emission() {
+            u.temporal_cap = settings.motion_temporal_cap;
+            if settings.motion_candidates > 0 {
+                u.candidates = settings.motion_candidates;
+            }
+        }
         // Presampled lights draw from tiles, whose entries are no list index to look up.
         u.point_targets = (u.triangle_lights == 0
             && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
             && u.light_sampler != restir_frame::LIGHT_SAMPLER_TREE
             && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
             as u32;
-        let moved = !self.nothing_moved(&u);
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
         u.same_lights = (u.still == 1 && self.lights_kept_their_targets()) as u32;
         u.objects_still = self.objects_stand_still() as u32;
-        // A light whose power or colour changed leaves what each surface sees as it was,
-        // but the history's samples were drawn for the old light: shortened as under motion.
-        if moved || !self.lights_kept_their_emission() {
-            u.temporal_cap = settings.motion_temporal_cap;
-        }
         u.temporal_cap = u.temporal_cap.min(restir_frame::history_cap(u.candidates));
         u.vertex_normals = !self.prim_normals.is_empty() as u32;
         u.vertex_colors = !self.prim_colors.is_empty() as u32;

@@ -225,6 +225,11 @@ pub struct ModeArgs {
     /// history, gathered for another surface or light, outweighs the fresh candidates.
     #[arg(long, default_value_t = restir_frame::MOTION_TEMPORAL_CAP)]
     pub motion_temporal_cap: f32,
+    /// RIS candidates in such a frame, where the shortened history leans on the frame's
+    /// own [default: 3 x --candidates in a scene of more than 16 lights, where they cut
+    /// the error per unit time by 1.3-1.8x; else --candidates].
+    #[arg(long)]
+    pub motion_candidates: Option<u32>,
     /// Disable temporal reuse.
     #[arg(long)]
     pub no_temporal: bool,
@@ -324,6 +329,7 @@ impl ModeArgs {
                     self.temporal_permutation,
                 )),
             motion_temporal_cap: self.motion_temporal_cap,
+            motion_candidates: self.motion_candidates.unwrap_or(0),
             temporal: !(self.no_temporal || self.ris_only),
             spatial: self.spatial && !self.ris_only,
             unbiased: !self.biased,
@@ -336,9 +342,9 @@ impl ModeArgs {
         }
     }
 
-    /// The GPU context the options ask for, refusing a candidate count the adapter cannot
-    /// run (lavapipe: at most 32768).
-    pub fn gpu(&self) -> Result<Option<restir_gpu::GpuContext>> {
+    /// The GPU context the options ask for, refusing a candidate count of `settings` (still
+    /// or under motion) the adapter cannot run (lavapipe: at most 32768).
+    pub fn gpu(&self, settings: &Settings) -> Result<Option<restir_gpu::GpuContext>> {
         let ctx = match self.backend {
             Some(Backend::Cpu) => None,
             Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
@@ -352,49 +358,13 @@ impl ModeArgs {
         };
         if let Some(c) = &ctx {
             c.check_candidates(self.candidates).map_err(UsageError)?;
+            let motion = settings.motion_candidates;
+            c.check_candidates(motion)
+                .map_err(|e| UsageError(format!("under motion (--motion-candidates): {e}")))?;
         }
         Ok(ctx)
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use clap::CommandFactory;
-
-    /// Every option and subcommand of `--help` says what it does: clap prints an option
-    /// without a doc comment with no text at all.
-    #[test]
-    fn every_option_and_subcommand_has_help_text() {
-        fn check(cmd: &clap::Command, path: &str, seen: &mut usize) {
-            for a in cmd.get_arguments() {
-                if a.is_hide_set() || a.get_id() == "help" || a.get_id() == "version" {
-                    continue;
-                }
-                let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
-                assert!(help.len() > 10, "{path} --{}: no help text", a.get_id());
-                *seen += 1;
-            }
-            for sub in cmd.get_subcommands() {
-                if sub.get_name() == "help" {
-                    continue;
-                }
-                let about = sub.get_about().map(|h| h.to_string()).unwrap_or_default();
-                assert!(about.len() > 10, "{path} {}: no help text", sub.get_name());
-                check(sub, &format!("{path} {}", sub.get_name()), seen);
-            }
-        }
-        let mut seen = 0;
-        check(&Cli::command(), "restir", &mut seen);
-        assert!(seen > 40, "only {seen} options found: the walk misses some");
-    }
-
-    #[test]
-    fn sizes_parse_and_out_of_range_ones_are_refused() {
-        assert_eq!(parse_size("640x360"), Ok((640, 360)));
-        assert_eq!(parse_size("8X2"), Ok((8, 2)));
-        for bad in ["0x10", "10", "ax3", "16385x1", "-1x4"] {
-            assert!(parse_size(bad).is_err(), "{bad}");
-        }
-    }
-}
+mod tests;
