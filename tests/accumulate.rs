@@ -154,12 +154,13 @@ up = [0.0, 1.0, 0.0]\nview_width = 4.0
     };
     let top = restir_frame::MAX_CANDIDATES;
     assert_eq!(at(&steady, 1, &most), (1, 15.0, top));
-    // Under motion the cap is the motion candidates' too.
+    // Under motion the bound is the motion candidates' (15 at the most, below a cap of 100).
     let most_moving = restir_frame::Settings {
         motion_candidates: top,
+        motion_temporal_cap: 100.0,
         ..settings.clone()
     };
-    assert_eq!(at(&dimming, 1, &most_moving), (1, 5.0, top));
+    assert_eq!(at(&dimming, 1, &most_moving), (1, 15.0, top));
     // 0: the candidates in every frame.
     let same = restir_frame::Settings {
         motion_candidates: 0,
@@ -198,5 +199,17 @@ fn many_lights_take_more_candidates_under_motion() {
             "{scene} {extra:?}"
         );
     }
+    // A sweep's families keep their counts: the option is refused, and nothing written.
+    let o = Command::new(env!("CARGO_BIN_EXE_restir"))
+        .args(["sweep", "--motion-candidates", "8", "--scene"])
+        .arg(repo().join("scenes/many_lights_moving.toml"))
+        .arg("--out")
+        .arg(out.join("sweep"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--motion-candidates is not for it"), "{err}");
+    assert!(!out.join("sweep").exists());
     let _ = std::fs::remove_dir_all(&out);
 }

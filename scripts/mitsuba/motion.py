@@ -7,6 +7,7 @@ Usage:
         [--from 2] [--spp 1,2,4,8,16,32,64] [--reps 2] [--gt mitsuba|restir]
         [--gt-spp 1024] [--gt-batches 8]
         [--variant llvm_ad_rgb] [--restir target/release/restir] [--restir-arg=...] [--out DIR]
+        [--mitsuba-from DIR/results.json]
 
 What it does (the same pixel-centre rays as scripts/mitsuba/compare.py, whose functions
 it uses):
@@ -24,6 +25,9 @@ it uses):
   3. renders every frame with Mitsuba at each --spp (one frame's scene loaded at a time,
      its kernels compiled first), its time per frame the mean over the same frames, the
      minimum over --reps rounds;
+     (`--mitsuba-from`: the Mitsuba rows of an earlier run's results.json instead, of the
+     same scene, size and frames, so that restir configurations are compared against one
+     Mitsuba run in minutes; the table's first line says so);
   4. prints the match: the Mitsuba spp whose mean relMSE over those frames equals restir's
      (relMSE ~ 1/spp interpolated as compare.py does), the time per frame it takes, and
      the speed-up, Mitsuba's time per frame over restir's (above 1 restir is faster at
@@ -100,6 +104,7 @@ def main():
     ap.add_argument("--restir", default="target/release/restir")
     ap.add_argument("--restir-arg", action="append", default=[], help="extra restir argument (repeatable)")
     ap.add_argument("--out")
+    ap.add_argument("--mitsuba-from", help="an earlier run's results.json: its Mitsuba rows, not rendered again")
     a = ap.parse_args()
     try:
         sc = convert.read_scene(a.scene)
@@ -132,9 +137,28 @@ def main():
         r_ms.append(float(np.mean([report["per_frame"][f]["ms"] for f in measured])))
     adapter = report["adapter"]
 
-    # Mitsuba: every frame afresh at each spp. One frame's scene loaded at a time: every
-    # loaded scene's objects join the kernels' virtual-call dispatch (16 loaded frames made
-    # a 4-spp frame 12x slower), and each scene's kernels are compiled before its timing.
+    if a.mitsuba_from:
+        m_err, m_ms = earlier_mitsuba(a, n)
+    else:
+        m_err, m_ms = mitsuba_rounds(mi, dr, a, gts, measured)
+    write_tables(a, mi, n, adapter, r_err, r_ms, m_err, m_ms)
+
+
+def earlier_mitsuba(a, n):
+    """The Mitsuba rows of an earlier run of the same scene, size and frames."""
+    old = json.load(open(a.mitsuba_from))
+    if old["scene"] != a.scene or list(old["size"]) != list(a.size) or old["frames"] != [a.first, n]:
+        compare.die(f"--mitsuba-from {a.mitsuba_from}: {old['scene']} {old['size']} frames {old['frames']}, "
+                    f"not {a.scene} {list(a.size)} frames {[a.first, n]}")
+    a.spp = [m["spp"] for m in old["mitsuba"]]
+    return ({m["spp"]: m["rel_mse_each_round"] for m in old["mitsuba"]},
+            {m["spp"]: m["ms_each_round"] for m in old["mitsuba"]})
+
+
+def mitsuba_rounds(mi, dr, a, gts, measured):
+    """Mitsuba: every frame afresh at each spp. One frame's scene loaded at a time: every
+    loaded scene's objects join the kernels' virtual-call dispatch (16 loaded frames made
+    a 4-spp frame 12x slower), and each scene's kernels are compiled before its timing."""
     m_err = {s: [] for s in a.spp}
     m_ms = {s: [] for s in a.spp}
     for r in range(a.reps):
@@ -155,7 +179,10 @@ def main():
             m_err[s].append(float(np.mean(errs[s])))
             m_ms[s].append(float(np.mean(times[s])))
         print(f"round {r + 1}/{a.reps} done, load {os.getloadavg()}", file=sys.stderr)
+    return m_err, m_ms
 
+
+def write_tables(a, mi, n, adapter, r_err, r_ms, m_err, m_ms):
     spp = list(a.spp)
     me = [float(np.mean(m_err[s])) for s in spp]
     mt = [min(m_ms[s]) for s in spp]
@@ -163,7 +190,8 @@ def main():
     s, t, extra = compare.mitsuba_time_for(err, spp, me, mt)
     mark = "~" if extra else ""
     lines = [f"{a.scene} at {a.size[0]}x{a.size[1]}, frames {a.first}-{n}: Mitsuba {mi.__version__} "
-             f"`{a.variant}` renders each frame afresh; restir on {adapter}; ground truth: {a.gt}.", "",
+             f"`{a.variant}` renders each frame afresh; restir on {adapter}; ground truth: {a.gt}."
+             + (f" Mitsuba's rows from {a.mitsuba_from}." if a.mitsuba_from else ""), "",
              "| Mitsuba spp | ms a frame | mean relMSE |", "|---:|---:|---:|"]
     lines += [f"| {x} | {y:.1f} | {e:.4g} |" for x, y, e in zip(spp, mt, me)]
     lines += ["", "| restir | ms a frame | mean relMSE | Mitsuba spp to match | Mitsuba ms a frame | speed-up |",
@@ -176,6 +204,7 @@ def main():
                "restir": {"ms_per_frame_each_run": r_ms, "rel_mse_each_run": r_err, "args": a.restir_arg},
                "mitsuba": [{"spp": x, "ms_each_round": m_ms[x], "rel_mse_each_round": m_err[x]} for x in spp],
                "match": {"spp": s, "ms": t, "extrapolated": bool(extra), "speedup": t / ms},
+               "mitsuba_from": a.mitsuba_from,
                "env": {"mitsuba": mi.__version__, "variant": a.variant, "restir_adapter": adapter,
                        "loadavg_end": os.getloadavg()}},
               open(os.path.join(a.out, "results.json"), "w"), indent=1)

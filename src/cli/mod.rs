@@ -225,9 +225,10 @@ pub struct ModeArgs {
     /// history, gathered for another surface or light, outweighs the fresh candidates.
     #[arg(long, default_value_t = restir_frame::MOTION_TEMPORAL_CAP)]
     pub motion_temporal_cap: f32,
-    /// RIS candidates in such a frame, where the shortened history leans on the frame's
-    /// own [default: 3 x --candidates in a scene of more than 16 lights, where they cut
-    /// the error per unit time by 1.3-1.8x; else --candidates].
+    /// RIS candidates in a frame where anything moved or a light changed its power, whose
+    /// shortened history leans on the frame's own; 0: as --candidates [default: 3 x
+    /// --candidates in a scene of more than 16 lights, where 96 had 0.68x the error per
+    /// unit time of 32 (docs/results.md); else as --candidates; sweep: as each family's].
     #[arg(long)]
     pub motion_candidates: Option<u32>,
     /// Disable temporal reuse.
@@ -342,9 +343,10 @@ impl ModeArgs {
         }
     }
 
-    /// The GPU context the options ask for, refusing a candidate count of `settings` (still
-    /// or under motion) the adapter cannot run (lavapipe: at most 32768).
-    pub fn gpu(&self, settings: &Settings) -> Result<Option<restir_gpu::GpuContext>> {
+    /// The GPU context the options ask for, refusing a candidate count the options give
+    /// that the adapter cannot run (lavapipe: at most 32768); the default motion candidates
+    /// of `settings` are held within it instead.
+    pub fn gpu(&self, settings: &mut Settings) -> Result<Option<restir_gpu::GpuContext>> {
         let ctx = match self.backend {
             Some(Backend::Cpu) => None,
             Some(Backend::Gpu) => Some(restir_gpu::GpuContext::new()?),
@@ -357,10 +359,16 @@ impl ModeArgs {
             },
         };
         if let Some(c) = &ctx {
-            c.check_candidates(self.candidates).map_err(UsageError)?;
-            let motion = settings.motion_candidates;
-            c.check_candidates(motion)
-                .map_err(|e| UsageError(format!("under motion (--motion-candidates): {e}")))?;
+            c.check_candidates("--candidates", self.candidates)
+                .map_err(UsageError)?;
+            match self.motion_candidates {
+                Some(m) => c
+                    .check_candidates("--motion-candidates", m)
+                    .map_err(UsageError)?,
+                None => {
+                    settings.motion_candidates = settings.motion_candidates.min(c.max_candidates())
+                }
+            }
         }
         Ok(ctx)
     }

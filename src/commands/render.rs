@@ -47,7 +47,7 @@ struct Sequence {
 }
 
 pub fn render(cli: RenderArgs) -> Result<()> {
-    let (scene, settings) = prepare(&cli.scene, &cli.mode)?;
+    let (scene, mut settings) = prepare(&cli.scene, &cli.mode)?;
     let scene = if cli.still {
         super::held_still(scene)
     } else {
@@ -56,7 +56,7 @@ pub fn render(cli: RenderArgs) -> Result<()> {
     let out = Staged::begin(&cli.out)?;
     let (width, height) = cli.size.unwrap_or((scene.film.width, scene.film.height));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Render(&cli))?;
-    let ctx = cli.mode.gpu(&settings)?;
+    let ctx = cli.mode.gpu(&mut settings)?;
     let adapter = adapter_of(&ctx);
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let job = Job {

@@ -11,18 +11,29 @@ use restir::shard::Manifest;
 use restir::sweep::shard::SweepMeta;
 use restir::sweep::Row;
 
-pub fn sweep(args: SweepArgs) -> Result<()> {
+/// The scene and the base settings. The families are named by their candidate count (the
+/// table of equal candidate counts compares them): each keeps it in every frame.
+fn sweep_settings(args: &SweepArgs) -> Result<(restir_scene::Scene, restir_frame::Settings)> {
+    if args.mode.motion_candidates.is_some() {
+        return Err(UsageError(
+            "sweep keeps each family's candidate count in every frame: --motion-candidates is not for it".into(),
+        )
+        .into());
+    }
     let (scene, mut settings) = prepare(&args.scene, &args.mode)?;
-    // The families are named by their candidate count: each keeps it in every frame
-    // unless --motion-candidates says otherwise.
-    settings.motion_candidates = args.mode.motion_candidates.unwrap_or(0);
+    settings.motion_candidates = 0;
+    Ok((scene, settings))
+}
+
+pub fn sweep(args: SweepArgs) -> Result<()> {
+    let (scene, mut settings) = sweep_settings(&args)?;
     let out = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((
         (scene.film.width / 4).max(1),
         (scene.film.height / 4).max(1),
     ));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Sweep(&args))?;
-    let ctx = args.mode.gpu(&settings)?;
+    let ctx = args.mode.gpu(&mut settings)?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     let methods = match (args.animated, scene.frames()) {
         (false, _) => restir::sweep::methods(&settings, args.frames),

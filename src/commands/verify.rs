@@ -17,7 +17,7 @@ use std::process::ExitCode;
 
 pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
     check_max_runs(&args)?;
-    let (scene, settings) = prepare(&args.scene, &args.mode)?;
+    let (scene, mut settings) = prepare(&args.scene, &args.mode)?;
     let staged = Staged::begin(&args.out)?;
     let (width, height) = args.size.unwrap_or((scene.film.width, scene.film.height));
     crate::limits::check(&scene, (width, height), crate::limits::Work::Verify(&args))?;
@@ -29,7 +29,7 @@ pub fn verify(args: VerifyArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    let ctx = args.mode.gpu(&settings)?;
+    let ctx = args.mode.gpu(&mut settings)?;
     let mut renderer = Renderer::new(ctx.as_ref(), &scene, width, height)?;
     // An animation is checked at every frame, each against its own reference: all of its
     // frames unless told otherwise.

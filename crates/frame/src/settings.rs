@@ -44,11 +44,11 @@ pub const SPATIAL_TEMPORAL_CAP: f32 = 20.0;
 /// `initial_ris` weighs all at once (`POINT_TARGET_TABLE`, where the light tree is the
 /// default sampler): under motion the capped history leans on the frame's own candidates,
 /// and among thousands of lights more candidates find the ones that matter. Default mode,
-/// 16 frames, mean relMSE against Mitsuba's per-frame ground truths: many_emitters_moving
-/// 0.82 -> 0.45 at 1.0-1.3x the frame time with 96 candidates (1.27x, 1.79x and 1.49x the
-/// error per unit time of 32's at 64, 96 and 128), many_lights_moving 0.234 -> 0.133;
-/// with few lights they bought nothing (moving_cornell 0.052 at 16, 32 and 64 candidates;
-/// moving_camera 0.116 -> 0.107 at 1.15x the time). docs/results.md, "Under motion".
+/// mean relMSE over frames 2-16: many_emitters_moving 0.813 -> 0.424 at 1.30x the frame
+/// (0.68x the error per unit time; Mitsuba's time to its error 3.14x restir's), exact on
+/// many_lights_moving 0.234 -> 0.133; with few lights they bought nothing
+/// (moving_cornell 0.052 at 16, 32 and 64 candidates; moving_camera 0.116 -> 0.107 at
+/// about 1.1x the frame). docs/results.md, "More candidates under motion".
 pub const MOTION_CANDIDATES_FACTOR: u32 = 3;
 
 /// The motion candidates a scene of `light_count` lights gets where the command line gives
@@ -170,7 +170,8 @@ pub fn light_tile_entries(u: &FrameUniforms) -> u32 {
     u.tile_blocks_x * u.height.div_ceil(u.tile_block.max(1)) * u.tile_entries
 }
 
-/// Renderer settings (the command line's defaults are `Settings::default_mode`).
+/// Renderer settings (the command line's defaults are `Settings::default_mode`, with the
+/// light sampler and the motion candidates chosen for the scene).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     pub candidates: u32,
@@ -334,5 +335,28 @@ impl Settings {
             },
             ..Default::default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three times the candidates past the 16 lights `initial_ris` weighs at once, within
+    /// what M can count; as the candidates (0) up to them.
+    #[test]
+    fn motion_candidates_triple_past_sixteen_lights() {
+        let most = POINT_TARGET_TABLE as usize;
+        assert_eq!(default_motion_candidates(32, most), 0);
+        assert_eq!(default_motion_candidates(32, most + 1), 96);
+        assert_eq!(default_motion_candidates(1, 1 << 20), 3);
+        assert_eq!(
+            default_motion_candidates(MAX_CANDIDATES / 2, most + 1),
+            MAX_CANDIDATES
+        );
+        assert_eq!(
+            default_motion_candidates(u32::MAX, most + 1),
+            MAX_CANDIDATES
+        );
     }
 }

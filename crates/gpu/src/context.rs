@@ -108,13 +108,14 @@ impl GpuContext {
         }
     }
 
-    /// Refuses a candidate count above `max_candidates`, saying what to do instead.
-    pub fn check_candidates(&self, candidates: u32) -> Result<(), String> {
+    /// Refuses a candidate count above `max_candidates`, naming the option that gave it
+    /// and saying what to do instead.
+    pub fn check_candidates(&self, option: &str, candidates: u32) -> Result<(), String> {
         if candidates <= self.max_candidates() {
             return Ok(());
         }
         Err(format!(
-            "--candidates {candidates} exceeds the {} that {} runs correctly (lavapipe stops a shader after 65535 loop iterations); use --backend cpu (up to {}) or fewer",
+            "{option} {candidates} exceeds the {} that {} runs correctly (lavapipe stops a shader after 65535 loop iterations); use --backend cpu (up to {}) or fewer",
             self.max_candidates(),
             self.info.name,
             restir_frame::MAX_CANDIDATES

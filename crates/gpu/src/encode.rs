@@ -147,7 +147,7 @@ impl<'c> GpuRenderer<'c> {
             bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
         }
         self.ctx
-            .check_candidates(u.candidates)
+            .check_candidates("--candidates", u.candidates)
             .map_err(anyhow::Error::msg)?;
         let mode = Mode::of(u);
         for d in dispatches {
