@@ -24,10 +24,11 @@ it uses):
      (report.json, GPU timestamps), the minimum over the runs;
   3. renders every frame with Mitsuba at each --spp (one frame's scene loaded at a time,
      its kernels compiled first), its time per frame the mean over the same frames, the
-     minimum over --reps rounds;
-     (`--mitsuba-from`: the Mitsuba rows of an earlier run's results.json instead, of the
-     same scene, size and frames, so that restir configurations are compared against one
-     Mitsuba run in minutes; the table's first line says so);
+     minimum over --reps rounds (`--mitsuba-from`: the Mitsuba rows of an earlier run's
+     results.json instead, of the same scene, size, frames, ground truth and variant, so
+     that restir configurations are compared against one Mitsuba run in minutes; written
+     to DIR/reused.json and DIR/reused.md, leaving that run's files whole; the table's
+     first line says so);
   4. prints the match: the Mitsuba spp whose mean relMSE over those frames equals restir's
      (relMSE ~ 1/spp interpolated as compare.py does), the time per frame it takes, and
      the speed-up, Mitsuba's time per frame over restir's (above 1 restir is faster at
@@ -120,6 +121,7 @@ def main():
     stem = os.path.splitext(os.path.basename(a.scene))[0]
     a.out = a.out or os.path.join("out", "mitsuba", f"motion_{stem}_{a.size[0]}x{a.size[1]}")
     os.makedirs(a.out, exist_ok=True)
+    earlier = earlier_mitsuba(a, n) if a.mitsuba_from else None
     mi, dr = compare.load_mitsuba(a.variant)
     gts = ground_truths(mi, dr, a, n) if a.gt == "mitsuba" else restir_truths(a, n)
     measured = range(a.first - 1, n)
@@ -137,19 +139,20 @@ def main():
         r_ms.append(float(np.mean([report["per_frame"][f]["ms"] for f in measured])))
     adapter = report["adapter"]
 
-    if a.mitsuba_from:
-        m_err, m_ms = earlier_mitsuba(a, n)
-    else:
-        m_err, m_ms = mitsuba_rounds(mi, dr, a, gts, measured)
+    m_err, m_ms = earlier or mitsuba_rounds(mi, dr, a, gts, measured)
     write_tables(a, mi, n, adapter, r_err, r_ms, m_err, m_ms)
 
 
 def earlier_mitsuba(a, n):
-    """The Mitsuba rows of an earlier run of the same scene, size and frames."""
+    """The Mitsuba rows of an earlier run of the same scene, size, frames, ground truth
+    and variant (checked before anything is rendered)."""
     old = json.load(open(a.mitsuba_from))
-    if old["scene"] != a.scene or list(old["size"]) != list(a.size) or old["frames"] != [a.first, n]:
-        compare.die(f"--mitsuba-from {a.mitsuba_from}: {old['scene']} {old['size']} frames {old['frames']}, "
-                    f"not {a.scene} {list(a.size)} frames {[a.first, n]}")
+    want = [os.path.normpath(a.scene), list(a.size), [a.first, n], [a.gt, a.gt_spp, a.gt_batches], a.variant]
+    got = [os.path.normpath(old["scene"]), list(old["size"]), old["frames"],
+           [old.get("gt"), old.get("gt_spp"), old.get("gt_batches")], old["env"]["variant"]]
+    if got != want:
+        compare.die(f"--mitsuba-from {a.mitsuba_from}: scene, size, frames, [gt, gt-spp, gt-batches], "
+                    f"variant {got}, not {want}")
     a.spp = [m["spp"] for m in old["mitsuba"]]
     return ({m["spp"]: m["rel_mse_each_round"] for m in old["mitsuba"]},
             {m["spp"]: m["ms_each_round"] for m in old["mitsuba"]})
@@ -189,9 +192,9 @@ def write_tables(a, mi, n, adapter, r_err, r_ms, m_err, m_ms):
     err, ms = float(np.mean(r_err)), min(r_ms)
     s, t, extra = compare.mitsuba_time_for(err, spp, me, mt)
     mark = "~" if extra else ""
+    reused = f" Mitsuba's rows from {a.mitsuba_from}." if a.mitsuba_from else ""
     lines = [f"{a.scene} at {a.size[0]}x{a.size[1]}, frames {a.first}-{n}: Mitsuba {mi.__version__} "
-             f"`{a.variant}` renders each frame afresh; restir on {adapter}; ground truth: {a.gt}."
-             + (f" Mitsuba's rows from {a.mitsuba_from}." if a.mitsuba_from else ""), "",
+             f"`{a.variant}` renders each frame afresh; restir on {adapter}; ground truth: {a.gt}.{reused}", "",
              "| Mitsuba spp | ms a frame | mean relMSE |", "|---:|---:|---:|"]
     lines += [f"| {x} | {y:.1f} | {e:.4g} |" for x, y, e in zip(spp, mt, me)]
     lines += ["", "| restir | ms a frame | mean relMSE | Mitsuba spp to match | Mitsuba ms a frame | speed-up |",
@@ -201,14 +204,15 @@ def write_tables(a, mi, n, adapter, r_err, r_ms, m_err, m_ms):
     table = "\n".join(lines)
     print(table)
     json.dump({"scene": a.scene, "size": a.size, "command": " ".join(sys.argv), "frames": [a.first, n],
+               "gt": a.gt, "gt_spp": a.gt_spp, "gt_batches": a.gt_batches,
                "restir": {"ms_per_frame_each_run": r_ms, "rel_mse_each_run": r_err, "args": a.restir_arg},
                "mitsuba": [{"spp": x, "ms_each_round": m_ms[x], "rel_mse_each_round": m_err[x]} for x in spp],
                "match": {"spp": s, "ms": t, "extrapolated": bool(extra), "speedup": t / ms},
                "mitsuba_from": a.mitsuba_from,
                "env": {"mitsuba": mi.__version__, "variant": a.variant, "restir_adapter": adapter,
                        "loadavg_end": os.getloadavg()}},
-              open(os.path.join(a.out, "results.json"), "w"), indent=1)
-    with open(os.path.join(a.out, "table.md"), "w") as fh:
+              open(os.path.join(a.out, "reused.json" if a.mitsuba_from else "results.json"), "w"), indent=1)
+    with open(os.path.join(a.out, "reused.md" if a.mitsuba_from else "table.md"), "w") as fh:
         fh.write(table + "\n")
 
 

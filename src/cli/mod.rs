@@ -227,8 +227,9 @@ pub struct ModeArgs {
     pub motion_temporal_cap: f32,
     /// RIS candidates in a frame where anything moved or a light changed its power, whose
     /// shortened history leans on the frame's own; 0: as --candidates [default: 3 x
-    /// --candidates in a scene of more than 16 lights, where 96 had 0.68x the error per
-    /// unit time of 32 (docs/results.md); else as --candidates; sweep: as each family's].
+    /// --candidates in a scene of more than 16 lights (many_emitters_moving: 96 had 0.68x
+    /// the error per unit time of 32, docs/results.md); else as --candidates; sweep: as
+    /// each family's].
     #[arg(long)]
     pub motion_candidates: Option<u32>,
     /// Disable temporal reuse.

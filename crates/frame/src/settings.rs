@@ -46,9 +46,9 @@ pub const SPATIAL_TEMPORAL_CAP: f32 = 20.0;
 /// and among thousands of lights more candidates find the ones that matter. Default mode,
 /// mean relMSE over frames 2-16: many_emitters_moving 0.813 -> 0.424 at 1.30x the frame
 /// (0.68x the error per unit time; Mitsuba's time to its error 3.14x restir's), exact on
-/// many_lights_moving 0.234 -> 0.133; with few lights they bought nothing
-/// (moving_cornell 0.052 at 16, 32 and 64 candidates; moving_camera 0.116 -> 0.107 at
-/// about 1.1x the frame). docs/results.md, "More candidates under motion".
+/// many_lights_moving 0.231 -> 0.145; with few lights they bought nothing
+/// (moving_cornell 0.052-0.053 at 16, 32 and 64 candidates; moving_camera 0.116 -> 0.107
+/// at about 1.1x the frame). docs/results.md, "More candidates under motion".
 pub const MOTION_CANDIDATES_FACTOR: u32 = 3;
 
 /// The motion candidates a scene of `light_count` lights gets where the command line gives

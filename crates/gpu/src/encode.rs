@@ -147,7 +147,10 @@ impl<'c> GpuRenderer<'c> {
             bail!("deliberately broken estimators (defects) exist in the CPU twin only: use --backend cpu");
         }
         self.ctx
-            .check_candidates("--candidates", u.candidates)
+            .check_candidates(
+                "the frame's candidates (--candidates, or --motion-candidates under motion)",
+                u.candidates,
+            )
             .map_err(anyhow::Error::msg)?;
         let mode = Mode::of(u);
         for d in dispatches {
