@@ -199,17 +199,19 @@ fn many_lights_take_more_candidates_under_motion() {
             "{scene} {extra:?}"
         );
     }
-    // A sweep's families keep their counts: the option is refused, and nothing written.
-    let o = Command::new(env!("CARGO_BIN_EXE_restir"))
-        .args(["sweep", "--motion-candidates", "8", "--scene"])
-        .arg(repo().join("scenes/many_lights_moving.toml"))
-        .arg("--out")
-        .arg(out.join("sweep"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--motion-candidates is not for it"), "{err}");
-    assert!(!out.join("sweep").exists());
+    // A sweep's families draw their counts: the options are refused, and nothing written.
+    for (option, value) in [("--motion-candidates", "8"), ("--point-ris", "exact")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_restir"))
+            .args(["sweep", option, value, "--scene"])
+            .arg(repo().join("scenes/many_lights_moving.toml"))
+            .arg("--out")
+            .arg(out.join("sweep"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("{option} is not for it")), "{err}");
+        assert!(!out.join("sweep").exists());
+    }
     let _ = std::fs::remove_dir_all(&out);
 }

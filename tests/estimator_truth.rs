@@ -34,15 +34,18 @@ fn three_light_scene() -> Scene {
     scene_from(&text)
 }
 
-/// RIS with `m` candidates and the visibility pass, on one pixel, over many seeds:
+/// RIS with `m` candidates (with 3 lights and m >= 3 grouped by light, `point_ris`,
+/// counted or exact) and the visibility pass, on one pixel, over many seeds:
 /// (mean luminance of f(y) W, its standard error, and the mean of p_hat(y) W taken
 /// before the visibility pass: an estimator that forgets visibility).
-fn ris_pixel(scene: &Scene, px: u32, py: u32, m: u32, seeds: u32) -> (f64, f64, f64) {
+fn ris_pixel(scene: &Scene, (px, py): (u32, u32), m: u32, point_ris: PointRis) -> (f64, f64, f64) {
+    let seeds = 3000;
     let (mut sum, mut sum2, mut sum_unshadowed) = (0.0, 0.0, 0.0);
     let i = (py * 16 + px) as usize;
     for seed in 0..seeds {
         let s = Settings {
             candidates: m,
+            point_ris,
             temporal: false,
             spatial: false,
             seed,
@@ -91,19 +94,23 @@ fn ris_on_one_pixel_averages_to_its_radiance_by_hand() {
         each.iter().any(|&v| v == 0.0) && each.iter().filter(|&&v| v > 0.0).count() >= 2,
         "{each:?}"
     );
-    for m in [1, 4] {
-        let (mean, se, unshadowed) = ris_pixel(&scene, px, py, m, 3000);
+    for (m, point_ris) in [
+        (1, PointRis::Counted),
+        (4, PointRis::Counted),
+        (4, PointRis::Exact),
+    ] {
+        let (mean, se, unshadowed) = ris_pixel(&scene, (px, py), m, point_ris);
         assert!(se > 0.0, "no variance: the check would be vacuous");
         let z = (mean - exact) / se;
         assert!(
             z.abs() < 4.0,
-            "M = {m}: mean {mean:.6} vs exact {exact:.6} (z = {z:.1})"
+            "M = {m}, {point_ris:?}: mean {mean:.6} vs exact {exact:.6} (z = {z:.1})"
         );
         // Power: the estimator that forgets visibility is rejected by the same rule.
         let zb = (unshadowed - exact) / se;
         assert!(
             zb.abs() >= 4.0,
-            "M = {m}: the visibility-free estimate {unshadowed:.6} passed (z = {zb:.1})"
+            "M = {m}, {point_ris:?}: the visibility-free estimate {unshadowed:.6} passed (z = {zb:.1})"
         );
     }
 }

@@ -114,6 +114,7 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
     per_pass_at("scenes/moving_objects.toml", permuted, 6);
     let boosted = Settings {
         disocclusion_neighbors: 12,
+        point_ris: PointRis::Exact,
         ..scaled_settings(W, true)
     };
     per_pass_at("scenes/moving_camera.toml", boosted, 7);
@@ -131,13 +132,17 @@ fn per_pass_unbiased_matches_cpu_twin() {
 
 #[test]
 fn per_pass_unbiased_pairwise_matches_cpu_twin() {
-    per_pass(
-        "scenes/seed_checker.toml",
-        Settings {
-            mis: Mis::Pairwise,
-            ..scaled_settings(W, true)
-        },
-    );
+    // Point lights weighed by their drawn candidates, and selected exactly (the default).
+    for point_ris in [PointRis::Counted, PointRis::Exact] {
+        per_pass(
+            "scenes/seed_checker.toml",
+            Settings {
+                mis: Mis::Pairwise,
+                point_ris,
+                ..scaled_settings(W, true)
+            },
+        );
+    }
 }
 
 #[test]
@@ -220,20 +225,15 @@ fn empty_scene_and_single_primitive() {
 
 #[test]
 fn per_pass_power_sampler_on_many_lights_matches_cpu_twin() {
-    per_pass(
-        "scenes/many_lights.toml",
-        Settings {
-            light_sampler: LightSamplerKind::Power,
-            ..scaled_settings(W, true)
-        },
-    );
-    per_pass(
-        "scenes/many_lights.toml",
-        Settings {
-            light_sampler: LightSamplerKind::Power,
-            ..scaled_settings(W, false)
-        },
-    );
+    for unbiased in [true, false] {
+        per_pass(
+            "scenes/many_lights.toml",
+            Settings {
+                light_sampler: LightSamplerKind::Power,
+                ..scaled_settings(W, unbiased)
+            },
+        );
+    }
 }
 
 #[test]

@@ -27,7 +27,7 @@ fn frames(file: &str, s: &Settings, order: &[u32], trace: bool) -> Vec<(u64, Fra
             g.set_frame(&at);
             let mut u = at.frame_uniforms(s, W, H, f);
             u.keep_words = words_kept(&u, f, words_of);
-            words_of = (u.point_targets == 1).then_some(f);
+            words_of = (u.point_targets != 0).then_some(f);
             g.begin_frame();
             g.run(&u, &s.schedule()).unwrap()
         } else {

@@ -249,7 +249,8 @@ fn point_lights_are_whole_in_their_first_texels_in_every_scene_and_frame() {
 
 /// `point_targets` (initial RIS looks each candidate's weight up in a per-pixel table of
 /// the lights) holds only for a list of at most POINT_TARGET_TABLE point lights, no more
-/// than the candidates, drawn from the list rather than from presampled tiles.
+/// than the candidates, drawn from the list rather than from presampled tiles; 2 where the
+/// lights are selected exactly.
 #[test]
 fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
     let scene = |f: &str| load_scene(&repo().join("scenes").join(f)).unwrap();
@@ -274,6 +275,12 @@ fn point_targets_only_for_few_point_lights_drawn_from_the_list() {
     assert_eq!(flag(&many, Uniform, 32), 0, "4,096 lights");
     assert!(cornell.lights.len() <= 16, "a few lights, triangles");
     assert_eq!(flag(&cornell, Uniform, 32), 0, "triangles");
+    let exact = Settings {
+        point_ris: PointRis::Exact,
+        ..Settings::default()
+    };
+    assert_eq!(seed.frame_uniforms(&exact, 8, 8, 0).point_targets, 2);
+    assert_eq!(cornell.frame_uniforms(&exact, 8, 8, 0).point_targets, 0);
 }
 
 /// `few_lights` (initial RIS reads every light once a pixel, before its candidates) is the

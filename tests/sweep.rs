@@ -53,6 +53,10 @@ fn sweep_writes_csv_tables_and_plots() {
     };
     // Monte Carlo: relMSE ~ 1 / spp, so 256 spp is far below 1 spp.
     assert!(rel("MC 256 spp", "1") < rel("MC 1 spp", "1") / 20.0);
+    // The RIS family draws its M candidates (`PointRis::Counted`): selected exactly, the
+    // seed scene's 7 lights would give every M >= 7 the same image (measured: counted M=10
+    // 1.69x the error of M=1024).
+    assert!(rel("RIS M=10", "1") > 1.3 * rel("RIS M=1024", "1"));
     // Temporal reuse improves over frames.
     assert!(rel("ReSTIR unbiased temporal C=10", "4") < rel("ReSTIR unbiased temporal C=10", "1"));
     for r in &rows {

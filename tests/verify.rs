@@ -10,20 +10,16 @@ use restir_frame::*;
 
 const RUNS: u32 = 32;
 
-fn run(
-    ctx: Option<&restir_gpu::GpuContext>,
-    file: &str,
-    size: (u32, u32),
-    s: &Settings,
-    frames: u32,
-) -> VerifyReport {
+type Ctx<'a> = Option<&'a restir_gpu::GpuContext>;
+
+fn run(ctx: Ctx, file: &str, size: (u32, u32), s: &Settings, frames: u32) -> VerifyReport {
     run_k(ctx, file, size, s, frames, Runs::from(RUNS))
 }
 
 /// verify with `runs` (`Runs::from(k)`: k runs, and up to 16 times as many while it fails,
 /// as the command runs it).
 fn run_k(
-    ctx: Option<&restir_gpu::GpuContext>,
+    ctx: Ctx,
     file: &str,
     size: (u32, u32),
     s: &Settings,
@@ -41,7 +37,8 @@ fn run_k(
     rep
 }
 
-/// Every reuse combination of issue 3, unbiased, scaled to the image (30 px at 800 wide).
+/// Every reuse combination of issue 3, unbiased, scaled to the image (30 px at 800 wide),
+/// and the default mode (point lights selected exactly, `PointRis::Exact`).
 fn combinations(width: u32) -> Vec<(&'static str, Settings, u32)> {
     let base = Settings {
         unbiased: true,
@@ -104,7 +101,15 @@ fn combinations(width: u32) -> Vec<(&'static str, Settings, u32)> {
             "1/Z with reuse visibility",
             Settings {
                 reuse_visibility: true,
-                ..base
+                ..base.clone()
+            },
+            4,
+        ),
+        (
+            "the default mode",
+            Settings {
+                spatial_radius: base.spatial_radius,
+                ..Settings::default_mode()
             },
             4,
         ),

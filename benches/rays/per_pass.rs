@@ -77,7 +77,7 @@ pub fn per_pass(
             let mut u = sc.frame_uniforms(&s, w, h, f);
             // The point-light visibility words as `render_frame` keeps them.
             u.keep_words = words_kept(&u, f, st.words_of);
-            st.words_of = (u.point_targets == 1).then_some(f);
+            st.words_of = (u.point_targets != 0).then_some(f);
             st.begin_frame();
             for d in s.schedule() {
                 restir_cpu::traversal::take_ray_count();

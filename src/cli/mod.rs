@@ -5,7 +5,7 @@ use crate::report::UsageError;
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use restir::render::Backend;
-use restir_frame::{Defect, LightSamplerKind, Mis, Settings};
+use restir_frame::{Defect, LightSamplerKind, Mis, PointRis, Settings};
 use std::path::PathBuf;
 
 pub const DEFAULT_SCENE: &str = "scenes/seed_checker.toml";
@@ -277,6 +277,11 @@ pub struct ModeArgs {
     /// emissive triangles].
     #[arg(long, value_enum)]
     pub light_sampler: Option<LightSamplerKind>,
+    /// With at most 16 lights, all points, and no more than --candidates: how RIS weighs
+    /// each light [default: exact; sweep: counted, its families being named by their
+    /// candidate counts].
+    #[arg(long, value_enum)]
+    pub point_ris: Option<PointRis>,
     /// A glTF file rendered by itself (--scene model.glb): which of its cameras, counted
     /// from 0 in the order of the file's cameras [default: its first; with none, one
     /// framed from the model's bounds].
@@ -341,6 +346,7 @@ impl ModeArgs {
             seed: self.seed,
             light_sampler: self.light_sampler.unwrap_or(LightSamplerKind::Uniform),
             defect: self.defect.unwrap_or(Defect::None),
+            point_ris: self.point_ris.unwrap_or(PointRis::Exact),
         }
     }
 

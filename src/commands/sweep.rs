@@ -12,16 +12,24 @@ use restir::sweep::shard::SweepMeta;
 use restir::sweep::Row;
 
 /// The scene and the base settings. The families are named by their candidate count (the
-/// table of equal candidate counts compares them): each keeps it in every frame.
+/// table of equal candidate counts compares them): each keeps it in every frame, and
+/// draws that many even where point lights could be selected exactly.
 fn sweep_settings(args: &SweepArgs) -> Result<(restir_scene::Scene, restir_frame::Settings)> {
+    let refused = |option: &str| {
+        Err(UsageError(format!(
+            "sweep's families draw their candidate counts in every frame: {option} is not for it"
+        ))
+        .into())
+    };
     if args.mode.motion_candidates.is_some() {
-        return Err(UsageError(
-            "sweep keeps each family's candidate count in every frame: --motion-candidates is not for it".into(),
-        )
-        .into());
+        return refused("--motion-candidates");
+    }
+    if args.mode.point_ris.is_some() {
+        return refused("--point-ris");
     }
     let (scene, mut settings) = prepare(&args.scene, &args.mode)?;
     settings.motion_candidates = 0;
+    settings.point_ris = restir_frame::PointRis::Counted;
     Ok((scene, settings))
 }
 

@@ -210,6 +210,8 @@ fn candidate(
 /// estimator, each light exactly as likely as among the candidates (n_l w_l / w_sum),
 /// with one trial per light (draw 3 l + 2) instead of one per candidate, and every
 /// light's target computed once. Candidate c's light is drawn as in the general loop.
+/// `POINT_TARGETS_EXACT`: no candidates drawn, light l's weight p_hat_l (selected with
+/// probability p_hat_l / sum p_hat, W its inverse).
 fn point_ris(
     scene: &Scene,
     u: &FrameUniforms,
@@ -218,8 +220,14 @@ fn point_ris(
     key: u32,
 ) -> Reservoir {
     let m = u.candidates as f32;
-    let counts = draw.counts(key, u.candidates);
     let n = u.light_count as usize;
+    // Exact: unit counts, pmfs and M make `select`'s weight 1 (p_hat / (1 1)), the
+    // shader's w = p_hat to the bit.
+    let exact = u.point_targets == POINT_TARGETS_EXACT;
+    let (counts, pmf, m_w) = match exact {
+        true => ([1; 16], &[1.0; 16], 1.0),
+        false => (draw.counts(key, u.candidates), pmf, m),
+    };
     // Every light's target at once where the CPU has AVX2 (the same bits).
     let ph = match points {
         Some(p) => p.targets(g),
@@ -241,7 +249,7 @@ fn point_ris(
             ph,
             counts,
             pmf,
-            m,
+            m: m_w,
             n,
         },
         key,

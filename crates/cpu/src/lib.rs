@@ -67,7 +67,7 @@ pub fn render_frame(
             None => rays.push((d.pass, n)),
         }
     }
-    state.words_of = (u.point_targets == 1).then_some(frame);
+    state.words_of = (u.point_targets != 0).then_some(frame);
     FrameRun {
         ms: ms_per_pass(times),
         rays,

@@ -73,6 +73,11 @@ shared_consts! {
     /// Down a tree of the lights by each node's power over its squared distance
     /// (`light_tree`; Conty Estevez and Kulla 2018, without orientation cones).
     LIGHT_SAMPLER_TREE: u32 => "u32" = 3;
+    /// `point_targets` in [`crate::FrameUniforms`] (0: off): RIS over the M drawn
+    /// candidates, grouped by light; or each light selected in proportion to its target
+    /// (`PointRis`).
+    POINT_TARGETS_COUNTED: u32 => "u32" = 1;
+    POINT_TARGETS_EXACT: u32 => "u32" = 2;
     /// `LightNode::child` of a leaf: this bit, and the light's index below it.
     LIGHT_TREE_LEAF: u32 => "u32" = 0x8000_0000;
     /// Light tiles (Wyman and Panteleev 2021, sec. 4.1; RTXDI's defaults): each frame,

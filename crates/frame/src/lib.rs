@@ -17,7 +17,7 @@ pub use pass::{Grid, Pass, PassInfo, PASS_TABLE};
 pub use schedule::{ms_per_pass, Dispatch, Slot, MAX_DISPATCHES};
 pub use settings::{
     default_motion_candidates, default_temporal_cap, history_cap, light_tile_entries, tree_tiles,
-    Defect, LightSamplerKind, Mis, Settings, DEFECTS, MOTION_CANDIDATES_FACTOR,
+    Defect, LightSamplerKind, Mis, PointRis, Settings, DEFECTS, MOTION_CANDIDATES_FACTOR,
     MOTION_TEMPORAL_CAP, SPATIAL_TEMPORAL_CAP, STILL_TEMPORAL_CAP,
 };
 pub use shared::*;

@@ -139,6 +139,24 @@ pub enum LightSamplerKind {
     Tree,
 }
 
+/// How `initial_ris` weighs point lights where it computes every light's target at once
+/// (at most 16 lights, all points, no more than the candidates, drawn from the list:
+/// `FrameUniforms::point_targets`; `--point-ris`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum PointRis {
+    /// RIS over the M candidates the light sampler draws, each light weighed by how many of
+    /// them it drew (the paper's estimator, grouped by light).
+    #[default]
+    Counted,
+    /// Each light selected in proportion to its unshadowed target, W the targets' sum over
+    /// the selected one's: the limit of infinitely many candidates, M only the
+    /// reservoir's confidence (the seed scene's relMSE 12-15% lower than counted, with no
+    /// draws; docs/results.md).
+    Exact,
+}
+
 /// The light tree's tiles at an image size (`LightSamplerKind::Tree`): square blocks of
 /// 16 pixels, or of 32, 64, ... where that many would leave a block fewer than 64 of the
 /// light-tile buffer's entries; each block gets an equal share of the buffer, at most
@@ -202,6 +220,9 @@ pub struct Settings {
     pub seed: u32,
     pub defect: Defect,
     pub light_sampler: LightSamplerKind,
+    /// Reports written before it had the counted draw alone.
+    #[serde(default)]
+    pub point_ris: PointRis,
 }
 
 impl Default for Settings {
@@ -224,6 +245,7 @@ impl Default for Settings {
             seed: 0,
             defect: Defect::None,
             light_sampler: LightSamplerKind::Uniform,
+            point_ris: PointRis::Counted,
         }
     }
 }
@@ -234,7 +256,8 @@ impl Settings {
     /// five of six scenes, still and moving (on the sixth the biased mode, which loses 3%
     /// of the light), and it keeps its energy (docs/results.md, "The default mode";
     /// tests/default_mode.rs); in a still view its history grows ([`STILL_TEMPORAL_CAP`]),
-    /// under motion it is shorter ([`MOTION_TEMPORAL_CAP`]). `Settings::default()` stays
+    /// under motion it is shorter ([`MOTION_TEMPORAL_CAP`]); few point lights are selected
+    /// exactly ([`PointRis::Exact`]). `Settings::default()` stays
     /// the biased 1/M
     /// base with spatial reuse that the tests build their cases on.
     pub fn default_mode() -> Settings {
@@ -244,6 +267,7 @@ impl Settings {
             spatial: false,
             temporal_cap: STILL_TEMPORAL_CAP,
             motion_temporal_cap: MOTION_TEMPORAL_CAP,
+            point_ris: PointRis::Exact,
             ..Settings::default()
         }
     }

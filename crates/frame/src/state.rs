@@ -88,7 +88,7 @@ impl FrameState {
 /// replay, a jump, a frame before without point targets) pass `visibility` starts afresh.
 pub fn words_kept(u: &FrameUniforms, frame: u32, words_of: Option<u32>) -> u32 {
     let previous = frame.checked_sub(1);
-    (u.same_lights == 1 && u.point_targets == 1 && previous.is_some() && words_of == previous)
+    (u.same_lights == 1 && u.point_targets != 0 && previous.is_some() && words_of == previous)
         as u32
 }
 

@@ -297,7 +297,7 @@ impl<'c> GpuRenderer<'c> {
         self.gbuffer_of.set(None);
         let t = self.run_holding(&u, &settings.schedule(), held)?;
         self.gbuffer_of.set(Some((frame, camera)));
-        self.words_of.set((u.point_targets == 1).then_some(frame));
+        self.words_of.set((u.point_targets != 0).then_some(frame));
         Ok(t)
     }
 }

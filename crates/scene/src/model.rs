@@ -243,11 +243,15 @@ impl Scene {
             }
         }
         // Presampled lights draw from tiles, whose entries are no list index to look up.
-        u.point_targets = (u.triangle_lights == 0
+        let point_targets = u.triangle_lights == 0
             && u.light_sampler != LIGHT_SAMPLER_PRESAMPLED
             && u.light_sampler != restir_frame::LIGHT_SAMPLER_TREE
-            && u.light_count <= POINT_TARGET_TABLE.min(u.candidates))
-            as u32;
+            && u.light_count <= POINT_TARGET_TABLE.min(u.candidates);
+        u.point_targets = match (point_targets, settings.point_ris) {
+            (false, _) => 0,
+            (true, restir_frame::PointRis::Counted) => restir_frame::POINT_TARGETS_COUNTED,
+            (true, restir_frame::PointRis::Exact) => restir_frame::POINT_TARGETS_EXACT,
+        };
         u.still = (u.temporal_permutation == 0 && !moved) as u32;
         u.same_lights = (u.still == 1 && self.lights_kept_their_targets()) as u32;
         u.objects_still = self.objects_stand_still() as u32;

@@ -58,9 +58,11 @@ gpu_struct! {
         /// triangle, a spot or a directional light; 0: every light is a plain point light, whole in its
         /// first [`Light::POINT_TEXELS`] texels (pipelines specialise on it).
         pub triangle_lights: u32 => "u32",
-        /// 1: `initial_ris` computes every light's RIS weight at the pixel once and looks
-        /// each candidate's up (no triangle, at most `POINT_TARGET_TABLE` lights and no more
-        /// than the candidates, lights not presampled; pipelines specialise on it).
+        /// Not 0: `initial_ris` computes every light's target at the pixel once (no
+        /// triangle, at most `POINT_TARGET_TABLE` lights and no more than the candidates,
+        /// lights not presampled or in a tree; pipelines specialise on it), and weighs each
+        /// light by its drawn candidates (`POINT_TARGETS_COUNTED`) or by its target alone
+        /// (`POINT_TARGETS_EXACT`, `PointRis::Exact`).
         pub point_targets: u32 => "u32",
         /// 1: nothing moved since the previous frame (camera, lights, objects) and the
         /// temporal neighbour is the reprojected pixel itself (no permutation): temporal
