@@ -3,6 +3,8 @@
 # after a refactoring that must not change any image, and diff the two listings.
 #   scripts/image_hashes.sh > before.txt; (change code); scripts/image_hashes.sh > after.txt
 # BIN=path hashes a binary built elsewhere (a copy of the build before) without building.
+# Builds before fd922f9 weigh few point lights as `--point-ris counted` does: compare one
+# with a wrapper (`exec target/release/restir --point-ris counted "$@"`) as BIN.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"

@@ -11,6 +11,7 @@ cd "$(dirname "$0")/.."
 declare -A cmd=(
     [readme_seed]="scripts/readme_seed.sh"
     [default_mode]="scripts/default_mode.sh"
+    [point_ris]="scripts/point_ris.sh"
     [motion_cap]="scripts/motion_cap.sh"
     [light_tree]="scripts/light_tree.sh"
     [fast_paths]="scripts/fast_paths.sh"
@@ -42,7 +43,7 @@ declare -A cmd=(
     [mitsuba_motion_many_lights]="python3 scripts/mitsuba/motion.py --scene scenes/many_lights_moving.toml --size 320x180 --gt restir --spp 1,4,16,64,256"
 )
 # The Mitsuba blocks need `pip install mitsuba numpy OpenEXR` and Debian's libllvm19.
-order=(readme_seed default_mode motion_cap light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
+order=(readme_seed default_mode point_ris motion_cap light_tree fast_paths frame_cost frame_cost_spatial rays sky_cost
     accumulate bias_table bench_passes bench_scaling motion_artefacts area_lights
     verify_false_alarms verify_false_alarms_motion verify_power sweep_seed
     sweep_many_lights sweep_many_emitters sweep_many_moving sweep_many_moving_boost

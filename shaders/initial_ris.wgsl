@@ -17,13 +17,13 @@ var<private> point_counts: array<u32, POINT_TARGET_TABLE>;
 // per candidate (the seed scene draws 32 candidates from 7 lights; a trial is a division
 // and a hash or more) and every light's target computed once. Candidate c's light is
 // drawn as in the general loop.
-// With `POINT_EXACT` no candidates are drawn: light l's weight is p_hat_l, so that it is
+// With `POINT_TARGETS_EXACT` no candidates are drawn: light l's weight is p_hat_l, so that it is
 // selected with probability p_hat_l / sum p_hat and W = sum p_hat / p_hat_y is 1 / that,
 // the limit of infinitely many candidates (M stays the confidence). Every target is
 // computed already; the counted draw's error was 12-15% higher on the seed scene.
 fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
     let m = f32(frame.candidates);
-    if !POINT_EXACT {
+    if POINT_TARGETS == POINT_TARGETS_COUNTED {
         for (var c = 0u; c < frame.candidates; c++) {
             point_counts[sample_light(rng_u32(key, 3u * c), rng_u32(key, 3u * c + 1u))] += 1u;
         }
@@ -34,7 +34,7 @@ fn point_ris(g: GBufferEntry, key: u32) -> Reservoir {
     for (var l = 0u; l < frame.light_count; l++) {
         let ph = luminance(unshadowed(g, lights_at(l), 0u));
         var w = ph;
-        if !POINT_EXACT {
+        if POINT_TARGETS == POINT_TARGETS_COUNTED {
             w = f32(point_counts[l]) * (ph / (m * light_pmf(l)));
         }
         let before = w_sum;
@@ -110,7 +110,7 @@ fn initial_ris_pixel(id: vec3<u32>) {
         return;
     }
     let key = rng_key(id.x, id.y, frame.frame, PASS_ID_INITIAL_RIS, frame.seed);
-    if POINT_TARGETS {
+    if POINT_TARGETS != 0u {
         reservoirs_out[i] = point_ris(g, key);
         return;
     }

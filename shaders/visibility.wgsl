@@ -38,7 +38,7 @@ fn visibility_pixel(id: vec3<u32>) {
         }
         reservoirs_out[i].visible = 1u;
     }
-    if POINT_TARGETS && (!keep || word != before) {
+    if POINT_TARGETS != 0u && (!keep || word != before) {
         point_visibility[i] = word;
     }
 }
@@ -46,7 +46,7 @@ fn visibility_pixel(id: vec3<u32>) {
 // Whether geometry blocks surface g from sample y: from `word` where it knows (point
 // lights alone), else traced (and, with point lights alone, added to `word`).
 fn point_blocked(word: ptr<function, u32>, g: GBufferEntry, y: Sample) -> bool {
-    if !POINT_TARGETS {
+    if POINT_TARGETS == 0u {
         return occluded(g, y);
     }
     let bit = 1u << y.light;

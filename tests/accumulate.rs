@@ -210,7 +210,10 @@ fn many_lights_take_more_candidates_under_motion() {
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains(&format!("{option} is not for it")), "{err}");
+        assert!(
+            err.contains("is not for it") && err.contains(option),
+            "{err}"
+        );
         assert!(!out.join("sweep").exists());
     }
     let _ = std::fs::remove_dir_all(&out);

@@ -42,11 +42,18 @@ fn the_command_line_default_is_the_default_mode() {
     let want = serde_json::to_value(Settings::default_mode()).unwrap();
     assert_eq!(reported(&[]), want);
     assert_eq!(reported(&["--unbiased"]), want);
+    let counted = serde_json::to_value(Settings {
+        point_ris: PointRis::Counted,
+        ..Settings::default_mode()
+    })
+    .unwrap();
+    assert_eq!(reported(&["--point-ris", "counted"]), counted);
     // The biased 1/M mode with spatial reuse, the default before, by name (with the
-    // command line's motion cap, which every mode gets).
+    // command line's motion cap and exact point lights, which every mode gets).
     let old = serde_json::to_value(Settings {
         mis: Mis::Pairwise,
         motion_temporal_cap: MOTION_TEMPORAL_CAP,
+        point_ris: PointRis::Exact,
         ..Settings::default()
     })
     .unwrap();

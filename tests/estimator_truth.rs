@@ -115,6 +115,53 @@ fn ris_on_one_pixel_averages_to_its_radiance_by_hand() {
     }
 }
 
+/// Selected exactly (`PointRis::Exact`), light l with probability p_hat_l / sum p_hat, a
+/// reservoir's W is the inverse: p_hat(y) W = sum p_hat at every pixel and seed, before
+/// visibility. The counted draw's W depends on its draw: the check fails it.
+#[test]
+fn exact_point_ris_weighs_by_the_inverse_of_its_probability() {
+    let scene = three_light_scene();
+    let deviation = |point_ris| {
+        let mut worst = 0.0f64;
+        for seed in 0..50 {
+            let s = Settings {
+                candidates: 4,
+                point_ris,
+                temporal: false,
+                spatial: false,
+                seed,
+                ..Settings::default()
+            };
+            let u = scene.frame_uniforms(&s, 16, 16, 0);
+            let mut st = FrameState::new(16, 16);
+            for d in s
+                .schedule()
+                .into_iter()
+                .take_while(|d| d.pass != Pass::Visibility)
+            {
+                restir_cpu::run_dispatch(&scene, &u, &d, &mut st);
+            }
+            for (g, r) in st.gbuffer_current.iter().zip(&st.a) {
+                let target =
+                    |light| restir_cpu::geometry::target_fn(&scene, g, Sample { light, uv: 0 });
+                let sum: f64 = (0..3).map(|l| target(l) as f64).sum();
+                if g.hit != 0 && r.light != NO_LIGHT {
+                    let got = target(r.light) as f64 * r.w as f64;
+                    worst = worst.max((got - sum).abs() / sum);
+                }
+            }
+        }
+        worst
+    };
+    let exact = deviation(PointRis::Exact);
+    assert!(exact < 1e-5, "exact: p_hat(y) W off sum p_hat by {exact:e}");
+    let counted = deviation(PointRis::Counted);
+    assert!(
+        counted > 1e-2,
+        "counted: p_hat(y) W within {counted:e} of sum p_hat"
+    );
+}
+
 /// Pearson's chi-square of the lights held by light tiles against their claimed pmf.
 fn tiles_chi_square(scene: &Scene, tiles: &[Light]) -> f64 {
     let mut counts = vec![0u64; scene.lights.len()];

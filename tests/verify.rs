@@ -38,71 +38,42 @@ fn run_k(
 }
 
 /// Every reuse combination of issue 3, unbiased, scaled to the image (30 px at 800 wide),
-/// and the default mode (point lights selected exactly, `PointRis::Exact`).
+/// and the default mode; where a scene has few point lights, two select them exactly
+/// (`PointRis::Exact`).
 fn combinations(width: u32) -> Vec<(&'static str, Settings, u32)> {
     let base = Settings {
         unbiased: true,
         spatial_radius: (30.0 * width as f32 / 800.0).max(2.0),
         ..Settings::default()
     };
+    let with = |f: &dyn Fn(&mut Settings)| {
+        let mut s = base.clone();
+        f(&mut s);
+        s
+    };
     vec![
         (
             "RIS only",
-            Settings {
-                temporal: false,
-                spatial: false,
-                ..base.clone()
-            },
+            with(&|s| (s.temporal, s.spatial) = (false, false)),
             1,
         ),
-        (
-            "temporal only",
-            Settings {
-                spatial: false,
-                ..base.clone()
-            },
-            4,
-        ),
-        (
-            "spatial only, n = 1",
-            Settings {
-                temporal: false,
-                ..base.clone()
-            },
-            1,
-        ),
+        ("temporal only", with(&|s| s.spatial = false), 4),
+        ("spatial only, n = 1", with(&|s| s.temporal = false), 1),
         (
             "spatial only, n = 3",
-            Settings {
-                temporal: false,
-                spatial_iterations: 3,
-                ..base.clone()
-            },
+            with(&|s| (s.temporal, s.spatial_iterations) = (false, 3)),
             1,
         ),
-        ("temporal + spatial, 8 frames", base.clone(), 8),
         (
-            "balance heuristic",
-            Settings {
-                mis: Mis::Balance,
-                ..base.clone()
-            },
-            4,
+            "temporal + spatial, 8 frames, exact point lights",
+            with(&|s| s.point_ris = PointRis::Exact),
+            8,
         ),
-        (
-            "pairwise MIS",
-            Settings {
-                mis: Mis::Pairwise,
-                ..base.clone()
-            },
-            4,
-        ),
+        ("balance heuristic", with(&|s| s.mis = Mis::Balance), 4),
+        ("pairwise MIS", with(&|s| s.mis = Mis::Pairwise), 4),
         (
             "1/Z with reuse visibility",
-            Settings {
-                reuse_visibility: true,
-                ..base.clone()
-            },
+            with(&|s| s.reuse_visibility = true),
             4,
         ),
         (

@@ -221,7 +221,7 @@ fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> 
 // word where it holds the answer (pass `visibility` keeps them, each pixel's its own; the
 // passes after it only read them), else traced.
 fn occluded_at(pixel: u32, g: GBufferEntry, light: Light, y: Sample, previous: bool) -> bool {
-    if POINT_TARGETS && !previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
+    if POINT_TARGETS != 0u && !previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
         let word = point_visibility[pixel];
         let bit = 1u << y.light;
         if (word & bit) != 0u {

@@ -200,7 +200,8 @@ pub struct MergeArgs {
 #[derive(Args, Debug)]
 pub struct ModeArgs {
     /// RIS candidates per pixel per frame (M): 1 to 16777216 (2^24: M is counted in f32);
-    /// on lavapipe at most 32768 (it stops a shader after 65535 loop iterations).
+    /// on lavapipe at most 32768 (it stops a shader after 65535 loop iterations). Where
+    /// --point-ris exact selects the lights, only the reservoir's confidence.
     #[arg(long, default_value_t = 32)]
     pub candidates: u32,
     /// Neighbours combined per spatial iteration (k).

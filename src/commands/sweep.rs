@@ -13,7 +13,8 @@ use restir::sweep::Row;
 
 /// The scene and the base settings. The families are named by their candidate count (the
 /// table of equal candidate counts compares them): each keeps it in every frame, and
-/// draws that many even where point lights could be selected exactly.
+/// draws that many even where point lights could be selected exactly
+/// (`restir::sweep::counted`).
 fn sweep_settings(args: &SweepArgs) -> Result<(restir_scene::Scene, restir_frame::Settings)> {
     let refused = |option: &str| {
         Err(UsageError(format!(
@@ -24,12 +25,11 @@ fn sweep_settings(args: &SweepArgs) -> Result<(restir_scene::Scene, restir_frame
     if args.mode.motion_candidates.is_some() {
         return refused("--motion-candidates");
     }
-    if args.mode.point_ris.is_some() {
-        return refused("--point-ris");
+    if args.mode.point_ris == Some(restir_frame::PointRis::Exact) {
+        return refused("--point-ris exact");
     }
     let (scene, mut settings) = prepare(&args.scene, &args.mode)?;
     settings.motion_candidates = 0;
-    settings.point_ris = restir_frame::PointRis::Counted;
     Ok((scene, settings))
 }
 

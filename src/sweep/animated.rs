@@ -11,6 +11,7 @@ use std::fmt::Write;
 /// The animated grid: MC at 1 to 64 spp, RIS at M = 1 to 4096, ReSTIR biased, 1/Z and
 /// pairwise (both reuses) and pairwise temporal-only at C = 1, 10, 100.
 pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let base = &super::counted(base);
     let ris = super::ris_only(base);
     let mut out = Vec::new();
     let mut push = |name: String, family: &str, param: u32, settings: Settings, spp: u32| {

@@ -5,7 +5,7 @@
 
 use crate::render::Renderer;
 use anyhow::Result;
-use restir_frame::{Mis, Settings};
+use restir_frame::{Mis, PointRis, Settings};
 use restir_scene::Scene;
 
 pub mod animated;
@@ -74,8 +74,19 @@ pub fn own_caps(methods: &mut [Method]) {
     }
 }
 
+/// `base` with point lights weighed by their drawn candidates (`PointRis::Counted`): the
+/// families are named by their counts, and selected exactly a scene of L point lights
+/// would give every count from L up one image.
+pub fn counted(base: &Settings) -> Settings {
+    Settings {
+        point_ris: PointRis::Counted,
+        ..base.clone()
+    }
+}
+
 /// The default grid; `base` supplies the seed, radius and light sampler.
 pub fn methods(base: &Settings, frames: u32) -> Vec<Method> {
+    let base = &counted(base);
     let mut out = baselines(&ris_only(base));
     out.extend(restir_methods(base, frames));
     out

@@ -6,6 +6,9 @@ use super::rule::*;
 use super::sums::Sums;
 use super::*;
 
+#[cfg(test)]
+mod tests;
+
 pub struct FrameCheck {
     w: u32,
     h: u32,
@@ -149,8 +152,11 @@ impl FrameCheck {
         }
     }
 
-    /// Every pixel's z-score, or, where the runs leave no variance to scale by, whether
-    /// its one value is the reference's.
+    /// Every pixel's z-score, or, where every run gave it one value, whether that can be
+    /// the reference's (`constant_pixel`). One value in every channel: not a luminance
+    /// alone without variance, as point lights selected exactly give a pixel whose lights
+    /// are all visible the reference's luminance in every run, in the colour of the light
+    /// each run selected (its z then only measures rounding).
     fn pixel_stats(&self, s: &Sums, k: f64) -> PixelStats {
         let n = s.sum.len();
         let mut p = PixelStats {
@@ -158,46 +164,57 @@ impl FrameCheck {
             mismatch: vec![false; n],
             ..PixelStats::default()
         };
-        let mut unlit_energy = 0.0f64;
-        // A Monte Carlo reference's own error allowed for at the blocks' threshold.
-        let close = |a: f64, b: f64, e: f64| {
-            (a - b).abs() <= ROUNDING * b.abs().max(1e-30) + BLOCK_Z * e + 1e-30
-        };
-        let (ref_ch, ref_se, first) = (&self.ref_ch, &self.ref_se, &s.first);
+        let constant = |i: usize| !s.non_finite[i] && s.all_equal[i];
+        let q = unseen_probability((0..n).filter(|&i| constant(i)).count(), k);
+        let mut missing = 0.0f64;
         for i in 0..n {
             if s.non_finite[i] {
                 continue;
             }
-            let (mean, se) = stats(s.sum[i], s.sum2[i], k);
-            if s.all_equal[i] || se == 0.0 {
-                if (0..CHANNELS).all(|c| close(first[i][c], ref_ch[i][c], ref_se[i][c])) {
-                    p.zv_exact += 1;
-                } else {
-                    p.zv_mismatch += 1;
-                    p.mismatch[i] = true;
-                    if first[i].iter().all(|&v| v == 0.0) {
-                        p.unlit += 1;
-                        unlit_energy += self.lum_ref[i];
-                    } else {
-                        p.constant_wrong += 1;
-                    }
-                }
+            if constant(i) {
+                missing += self.constant_pixel(&mut p, i, s.first[i], q);
                 continue;
             }
-            let zi = z_score(mean, se, self.lum_ref[i], ref_se[i][0]);
+            let (mean, se) = stats(s.sum[i], s.sum2[i], k);
+            let zi = z_score(mean, se, self.lum_ref[i], self.ref_se[i][0]);
             p.z[i] = zi as f32;
             p.z_pixels += 1;
             p.above3 += (zi.abs() > 3.0) as usize;
             p.above4 += (zi.abs() > 4.0) as usize;
         }
         let e_ref: f64 = self.lum_ref.iter().sum();
-        p.unlit_energy_share = if e_ref > 0.0 {
-            unlit_energy / e_ref
-        } else {
-            0.0
-        };
+        p.unlit_energy_share = if e_ref > 0.0 { missing / e_ref } else { 0.0 };
         p
     }
+
+    /// Pixel `i`, whose every run gave `x`: equal to the reference within rounding and the
+    /// reference's own error, or not. Outcomes no run drew (each at most `q` likely) may
+    /// explain the difference: pixels are never negative, so they can lower the mean by
+    /// at most q x, and a channel may exceed the reference by that much; where x is below
+    /// it (larger values never drawn: a light no run selected; every run black, the most
+    /// of it) the luminance it lacks is returned, for `UNLIT_SHARE` of the energy.
+    fn constant_pixel(&self, p: &mut PixelStats, i: usize, x: [f64; CHANNELS], q: f64) -> f64 {
+        let (r, e) = (self.ref_ch[i], self.ref_se[i]);
+        let slack = |c: usize| ROUNDING * r[c].abs().max(1e-30) + BLOCK_Z * e[c] + 1e-30;
+        if (0..CHANNELS).all(|c| (x[c] - r[c]).abs() <= slack(c)) {
+            p.zv_exact += 1;
+            return 0.0;
+        }
+        p.zv_mismatch += 1;
+        p.mismatch[i] = true;
+        if (0..CHANNELS).any(|c| x[c] - r[c] > q * x[c] + slack(c)) {
+            p.constant_wrong += 1;
+            return 0.0;
+        }
+        p.unlit += x.iter().all(|&v| v == 0.0) as usize;
+        (r[0] - x[0] - slack(0)).max(0.0)
+    }
+}
+
+/// The largest probability an outcome can have that all of `k` runs missed, at level
+/// `CONSTANT_ALPHA` over the image's `constant` pixels: (1 - q)^k = alpha / constant.
+fn unseen_probability(constant: usize, k: f64) -> f64 {
+    1.0 - (CONSTANT_ALPHA / constant.max(1) as f64).powf(1.0 / k)
 }
 
 /// The per-pixel side of the check, gathered in one pass over the pixels.
@@ -358,13 +375,13 @@ fn reasons(p: &PixelStats, g: &RegionStats, non_finite_pixels: usize) -> Vec<Str
     }
     if p.constant_wrong > 0 {
         reasons.push(format!(
-            "{} pixels render one value in every run that differs from the reference",
+            "{} pixels render one value in every run above the reference by more than outcomes no run drew could take away",
             p.constant_wrong
         ));
     }
     if p.unlit_energy_share > UNLIT_SHARE {
         reasons.push(format!(
-            "{} pixels ({:.2}% of the energy) stay black in every run",
+            "pixels that render one value in every run below the reference ({} of them black) lack {:.2}% of the energy",
             p.unlit,
             100.0 * p.unlit_energy_share
         ));

@@ -22,10 +22,16 @@ pub const TILE_COUNT: usize = 2;
 /// docs/results.md "How often verify cries wolf"), and a few-tile bias that matters
 /// stands far out (three tiles x 1.2: |z| 16 at 256 runs on the seed scene at 96x72).
 pub const TILE_ALPHA: f64 = 1e-4;
-/// Pixels that no run lit while the reference does (a light no run sampled: with few runs
-/// and rare lights there are many, but they hold little energy) may hold at most this
-/// share of the reference energy.
+/// Pixels that render one value in every run below the reference (larger values no run
+/// drew, such as a light no run sampled: with few runs and rare lights there are many,
+/// but they lack little energy) may lack at most this share of the reference energy.
 pub const UNLIT_SHARE: f64 = 0.01;
+/// The chance that some pixel rendering one value in every run exceeds the reference by
+/// more than outcomes no run drew could take away (rule 5), for a correct estimator.
+/// Such pixels are common where the estimator's weight is exact for its sample (point
+/// lights selected exactly: a pixel whose other lights are rarely selected renders one
+/// light's colour in every run, in the reference's luminance).
+pub const CONSTANT_ALPHA: f64 = 1e-4;
 /// The one-sided normal quantile of 99% power.
 pub const Z_POWER: f64 = 2.326;
 /// A failing check adds runs (doubling them) up to this multiple of the runs asked for,
@@ -40,11 +46,13 @@ pub const MAX_RUNS_FACTOR: u32 = 16;
 pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each of R, G, B: |energy ratio - 1| <= 4 standard \
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
 4x4-pixel tiles (or 2, if more) have |z| > 4, and in luminance none has |z| above the level that T normal tiles pass \
-with probability 1e-4 (5.17 for T = 432); (5) no pixel renders one value in every run that differs from the reference, \
-except unlit ones (every run 0, the reference not: a light no run sampled), which may hold at most 1% of the \
-energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
+with probability 1e-4 (5.17 for T = 432); (5) a pixel that renders one value x in every run, in every channel, exceeds \
+the reference in no channel by more than q x, q the probability an outcome may have that all K runs of the C such \
+pixels miss with probability 1e-4 ((1 - q)^K = 1e-4 / C: unseen outcomes can take at most that from the mean, no \
+pixel being negative), and those below it (larger values no run drew, such as a light no run sampled) lack at \
+most 1% of the energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
 a block's or tile's z against the runs' skew (below the reference where rare large values skew them right) is \
-Hall's skewness-corrected z where that is nearer 0; a constant pixel matches within 4.5 of the reference's standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
+Hall's skewness-corrected z where that is nearer 0; a constant pixel equals the reference within 1e-5 of it and 4.5 of its standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \
 (the runs so far kept) up to the most runs allowed; the verdict is the last count's.";
 
 /// P(|Z| > z) of a standard normal Z: erfc(z / sqrt 2), from Numerical Recipes' Chebyshev

@@ -70,9 +70,7 @@ pub struct Mode {
     pub shade_ray: bool,
     pub light_sampler: u32,
     pub triangle_lights: bool,
-    pub point_targets: bool,
-    /// `point_targets` is `POINT_TARGETS_EXACT`: lights weighed by their targets alone.
-    pub point_exact: bool,
+    pub point_targets: u32,
     pub still: bool,
     pub few_lights: u32,
     pub alpha_mask: bool,
@@ -92,8 +90,7 @@ impl Mode {
             shade_ray: u.shade_ray != 0,
             light_sampler: u.light_sampler,
             triangle_lights: u.triangle_lights != 0,
-            point_targets: u.point_targets != 0,
-            point_exact: u.point_targets == POINT_TARGETS_EXACT,
+            point_targets: u.point_targets,
             still: u.still != 0,
             few_lights: u.few_lights,
             alpha_mask: u.alpha_mask != 0,
@@ -105,7 +102,7 @@ impl Mode {
         }
     }
     /// (WGSL name, WGSL type, value) of every override.
-    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 16] {
+    pub fn overrides(&self) -> [(&'static str, &'static str, f64); 15] {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         [
             ("UNBIASED", "bool", b(self.unbiased)),
@@ -114,8 +111,7 @@ impl Mode {
             ("SHADE_RAY", "bool", b(self.shade_ray)),
             ("LIGHT_SAMPLER", "u32", self.light_sampler as f64),
             ("TRIANGLE_LIGHTS", "bool", b(self.triangle_lights)),
-            ("POINT_TARGETS", "bool", b(self.point_targets)),
-            ("POINT_EXACT", "bool", b(self.point_exact)),
+            ("POINT_TARGETS", "u32", self.point_targets as f64),
             ("STILL", "bool", b(self.still)),
             ("FEW_LIGHTS", "u32", self.few_lights as f64),
             ("ALPHA_MASK", "bool", b(self.alpha_mask)),
