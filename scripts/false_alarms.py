@@ -176,7 +176,7 @@ def kind(reason):
         ("^block", "block"),
         ("tiles of", "tiles"),
         ("a tile|tile \\(", "one tile"),
-        ("stay black", "unlit"),
+        ("stay black|lack .*of the energy", "unlit"),
         ("one value", "constant"),
         ("NaN", "NaN"),
     ]:

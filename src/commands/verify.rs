@@ -244,7 +244,7 @@ fn print_detail(r: &VerifyReport) {
         r.energy_ratio_se_rgb[2]
     );
     println!(
-        "zero variance    {} pixels equal to the reference, {} not ({} unlit in every run, {:.3}% of the energy)",
+        "one value        {} pixels equal to the reference in every run, {} not ({} unlit; those below it lack {:.3}% of the energy)",
         r.zero_variance_exact, r.zero_variance_mismatch, r.unlit_pixels, 100.0 * r.unlit_energy_share
     );
     println!(

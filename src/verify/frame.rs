@@ -84,10 +84,13 @@ impl FrameCheck {
         self.tiles.add_run(&mut s.tiles, &values);
     }
 
-    pub fn finish(&self, s: &Sums) -> VerifyOutput {
+    /// The check at the runs of `s`, of a verify that may take up to `most` (rule 5's
+    /// allowance is that of `most` runs, the count whose verdict a correct estimator's
+    /// failure needs).
+    pub fn finish(&self, s: &Sums, most: u32) -> VerifyOutput {
         let runs = s.runs;
         let k = runs as f64;
-        let pixels = self.pixel_stats(s, k);
+        let pixels = self.pixel_stats(s, k, most.max(runs) as f64);
         let tile_columns = self.w.div_ceil(TILE) as usize;
         let regions = region_stats([&self.image, &self.blocks, &self.tiles], s, k, tile_columns);
         let mean_img: Vec<[f32; 4]> = s
@@ -157,7 +160,7 @@ impl FrameCheck {
     /// alone without variance, as point lights selected exactly give a pixel whose lights
     /// are all visible the reference's luminance in every run, in the colour of the light
     /// each run selected (its z then only measures rounding).
-    fn pixel_stats(&self, s: &Sums, k: f64) -> PixelStats {
+    fn pixel_stats(&self, s: &Sums, k: f64, most: f64) -> PixelStats {
         let n = s.sum.len();
         let mut p = PixelStats {
             z: vec![0.0f32; n],
@@ -165,7 +168,14 @@ impl FrameCheck {
             ..PixelStats::default()
         };
         let constant = |i: usize| !s.non_finite[i] && s.all_equal[i];
-        let q = unseen_probability((0..n).filter(|&i| constant(i)).count(), k);
+        // Over the pixels that could fail (a reference of 0 is exact: nothing unseen can
+        // explain a difference from it), a count fixed before the runs.
+        let lit = self
+            .ref_ch
+            .iter()
+            .filter(|r| r.iter().any(|&v| v != 0.0))
+            .count();
+        let q = unseen_probability(lit, most);
         let mut missing = 0.0f64;
         for i in 0..n {
             if s.non_finite[i] {
@@ -188,11 +198,11 @@ impl FrameCheck {
     }
 
     /// Pixel `i`, whose every run gave `x`: equal to the reference within rounding and the
-    /// reference's own error, or not. Outcomes no run drew (each at most `q` likely) may
-    /// explain the difference: pixels are never negative, so they can lower the mean by
-    /// at most q x, and a channel may exceed the reference by that much; where x is below
-    /// it (larger values never drawn: a light no run selected; every run black, the most
-    /// of it) the luminance it lacks is returned, for `UNLIT_SHARE` of the energy.
+    /// reference's own error, or not. Values no run drew (at most `q` likely together)
+    /// may explain the difference: pixels are never negative, so they can lower the mean
+    /// by at most q x, and a channel may exceed the reference by that much; where x is
+    /// below it (larger values never drawn: a light no run selected; every run black, the
+    /// most of it) the luminance it lacks is returned, for `UNLIT_SHARE` of the energy.
     fn constant_pixel(&self, p: &mut PixelStats, i: usize, x: [f64; CHANNELS], q: f64) -> f64 {
         let (r, e) = (self.ref_ch[i], self.ref_se[i]);
         let slack = |c: usize| ROUNDING * r[c].abs().max(1e-30) + BLOCK_Z * e[c] + 1e-30;
@@ -211,10 +221,10 @@ impl FrameCheck {
     }
 }
 
-/// The largest probability an outcome can have that all of `k` runs missed, at level
-/// `CONSTANT_ALPHA` over the image's `constant` pixels: (1 - q)^k = alpha / constant.
-fn unseen_probability(constant: usize, k: f64) -> f64 {
-    1.0 - (CONSTANT_ALPHA / constant.max(1) as f64).powf(1.0 / k)
+/// The largest probability the values other than x can have together where all of `k`
+/// runs gave x, at level `CONSTANT_ALPHA` over `pixels`: (1 - q)^k = alpha / pixels.
+fn unseen_probability(pixels: usize, k: f64) -> f64 {
+    1.0 - (CONSTANT_ALPHA / pixels.max(1) as f64).powf(1.0 / k)
 }
 
 /// The per-pixel side of the check, gathered in one pass over the pixels.

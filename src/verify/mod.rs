@@ -53,17 +53,22 @@ pub struct VerifyReport {
     pub detectable_block_bias: f64,
     /// The same for one 4x4 tile (the median tile, luminance), at the tile limit.
     pub detectable_tile_bias: f64,
-    /// Pixels every run left black while the reference is not, and their energy share.
+    /// Pixels every run left black while the reference is not, and the share of the
+    /// reference energy that the pixels of one value below the reference lack (theirs,
+    /// and the others': rule 5).
     pub unlit_pixels: usize,
     pub unlit_energy_share: f64,
     /// energy_ratio +- 3.29 standard errors (99.9%).
     pub energy_ratio_ci999: [f64; 2],
     pub pixels: usize,
-    /// Pixels whose K samples are all equal: equal to the reference (sky, full shadow)...
+    /// Pixels whose K samples are all equal in every channel: equal to the reference (sky,
+    /// full shadow)...
     pub zero_variance_exact: usize,
-    /// ... or not: unlit (counted in `unlit_pixels`) or a deterministic error.
+    /// ... or not: within what values no run drew could explain (rule 5), unlit (counted
+    /// in `unlit_pixels`), or a deterministic error.
     pub zero_variance_mismatch: usize,
-    /// Pixels with a z-score (non-zero sample variance).
+    /// Pixels with a z-score (their samples not all equal; a luminance without variance
+    /// gets one from the rounding floor).
     pub z_pixels: usize,
     pub z_above_3: f64,
     pub z_above_4: f64,
@@ -214,7 +219,7 @@ pub fn check_runs(
             |r| progress(r, target),
             |k, b| totals[k].combine(&b),
         )?;
-        let mut outs = outputs(meta, checks, &totals);
+        let mut outs = outputs(meta, checks, &totals, runs.most);
         let failed = outs.iter().any(|o| o.report.verdict != "PASS");
         match runs.after(target).filter(|_| failed) {
             Some(next) => {
@@ -240,14 +245,20 @@ pub struct Checked {
     pub check: Vec<u32>,
 }
 
-/// The check of every frame from its runs' sums.
-pub fn outputs(meta: &Checked, checks: &[FrameCheck], totals: &[Sums]) -> Vec<VerifyOutput> {
+/// The check of every frame from its runs' sums, of a verify that may take up to `most`
+/// runs (0: the runs it has).
+pub fn outputs(
+    meta: &Checked,
+    checks: &[FrameCheck],
+    totals: &[Sums],
+    most: u32,
+) -> Vec<VerifyOutput> {
     checks
         .iter()
         .zip(totals)
         .zip(&meta.check)
         .map(|((c, t), &f)| {
-            let mut out = c.finish(t);
+            let mut out = c.finish(t, most);
             let rep = &mut out.report;
             (rep.scene, rep.runs, rep.frames) = (meta.scene.clone(), t.runs, f + 1);
             (rep.settings, rep.backend) = (meta.settings.clone(), meta.backend);

@@ -27,7 +27,9 @@ pub const TILE_ALPHA: f64 = 1e-4;
 /// but they lack little energy) may lack at most this share of the reference energy.
 pub const UNLIT_SHARE: f64 = 0.01;
 /// The chance that some pixel rendering one value in every run exceeds the reference by
-/// more than outcomes no run drew could take away (rule 5), for a correct estimator.
+/// more than values no run drew could take away (rule 5), for a correct estimator. Taken
+/// at the most runs a check may add: a failure at fewer only adds runs, and the power at
+/// the first count stays (a few % where the first count's own would allow 25-40%).
 /// Such pixels are common where the estimator's weight is exact for its sample (point
 /// lights selected exactly: a pixel whose other lights are rarely selected renders one
 /// light's colour in every run, in the reference's luminance).
@@ -47,9 +49,9 @@ pub const RULE: &str = "PASS iff (1) no NaN or Inf; (2) in luminance and in each
 errors + 1e-4; (3) none of the 4x4 grid of image blocks has |z| > 4.5 in any channel; (4) in each channel at most 1% of \
 4x4-pixel tiles (or 2, if more) have |z| > 4, and in luminance none has |z| above the level that T normal tiles pass \
 with probability 1e-4 (5.17 for T = 432); (5) a pixel that renders one value x in every run, in every channel, exceeds \
-the reference in no channel by more than q x, q the probability an outcome may have that all K runs of the C such \
-pixels miss with probability 1e-4 ((1 - q)^K = 1e-4 / C: unseen outcomes can take at most that from the mean, no \
-pixel being negative), and those below it (larger values no run drew, such as a light no run sampled) lack at \
+the reference in no channel by more than q x, q the probability the other values may have together that the most \
+runs allowed, M, miss in one of the C pixels the reference lights with probability 1e-4 ((1 - q)^M = 1e-4 / C: unseen \
+values can take at most q x from the mean, no pixel being negative), and those below it (larger values no run drew, such as a light no run sampled) lack at \
 most 1% of the energy. z = (mean - reference) / hypot(standard error, reference's standard error, 1e-5 reference); \
 a block's or tile's z against the runs' skew (below the reference where rare large values skew them right) is \
 Hall's skewness-corrected z where that is nearer 0; a constant pixel equals the reference within 1e-5 of it and 4.5 of its standard errors. A FAIL at K runs is checked again at 2K, 4K, ... \

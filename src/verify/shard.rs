@@ -124,6 +124,7 @@ pub fn merge(dirs: &[&Path]) -> Result<(VerifyMeta, Vec<String>, Vec<VerifyOutpu
     Ok((
         meta.clone(),
         adapters,
-        outputs(&meta.checked, &checks, &totals),
+        // A sharded check takes exactly its runs.
+        outputs(&meta.checked, &checks, &totals, 0),
     ))
 }

@@ -7,9 +7,12 @@ use restir_cpu::reference::Reference;
 const N: usize = 256;
 const GREY: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 
-/// The verdict and reasons of `runs` runs in which pixel i renders `pixel(run, i)`, or,
-/// where that is `None`, the grey scattered by a fixed generator.
-fn check(runs: u32, pixel: impl Fn(u32, usize) -> Option<[f32; 4]>) -> (String, Vec<String>) {
+/// The report of `runs` runs (of a verify that may take `most`) in which pixel i renders
+/// `pixel(run, i)`, or, where that is `None`, the grey scattered by a fixed generator.
+fn report(
+    (runs, most): (u32, u32),
+    pixel: impl Fn(u32, usize) -> Option<[f32; 4]>,
+) -> super::VerifyReport {
     let reference = Reference {
         image: vec![GREY; N],
         std_error: vec![[0.0; 4]; N],
@@ -29,7 +32,15 @@ fn check(runs: u32, pixel: impl Fn(u32, usize) -> Option<[f32; 4]>) -> (String, 
             .collect();
         f.add_run(&mut sums, &img);
     }
-    let r = f.finish(&sums).report;
+    f.finish(&sums, most).report
+}
+
+/// Its verdict and reasons.
+fn check(
+    runs: (u32, u32),
+    pixel: impl Fn(u32, usize) -> Option<[f32; 4]>,
+) -> (String, Vec<String>) {
+    let r = report(runs, pixel);
     (r.verdict, r.reasons)
 }
 
@@ -40,19 +51,21 @@ fn recoloured(up: f32) -> [f32; 4] {
 
 #[test]
 fn a_constant_pixel_may_exceed_the_reference_by_what_unseen_outcomes_take() {
-    // 2% above in red, the luminance the reference's: a rarely selected light
-    // of another colour that 32 runs missed (up to 25% for one such pixel).
-    let (v, why) = check(32, |_, i| (i == 17).then(|| recoloured(0.02)));
+    // 2% above in red, the luminance the reference's: a rarely selected light of another
+    // colour that all 32 runs missed (up to 37% for 256 lit pixels at 32 runs).
+    let (v, why) = check((32, 32), |_, i| (i == 17).then(|| recoloured(0.02)));
     assert_eq!(v, "PASS", "{why:?}");
-    // 6% above is past what 512 runs can miss (1.8% for one such pixel), and 50% in
-    // luminance past what 32 runs can (25%).
-    let (v, why) = check(512, |_, i| (i == 17).then(|| recoloured(0.06)));
-    assert_eq!(v, "FAIL");
-    assert!(
-        why.iter().any(|r| r.contains("above the reference")),
-        "{why:?}"
-    );
-    let (v, why) = check(32, |_, i| (i == 17).then_some([1.5, 1.5, 1.5, 1.0]));
+    // 6% above is past what 512 runs can miss (2.8%): it fails at 32 runs of a verify
+    // that may take 512 as at 512, and the doubled excess in luminance at 32 of 32.
+    for runs in [(32, 512), (512, 512)] {
+        let (v, why) = check(runs, |_, i| (i == 17).then(|| recoloured(0.06)));
+        assert_eq!(v, "FAIL", "{runs:?}");
+        assert!(
+            why.iter().any(|r| r.contains("above the reference")),
+            "{why:?}"
+        );
+    }
+    let (v, why) = check((32, 32), |_, i| (i == 17).then_some([2.0, 2.0, 2.0, 1.0]));
     assert_eq!(v, "FAIL");
     assert!(
         why.iter().any(|r| r.contains("above the reference")),
@@ -64,18 +77,23 @@ fn a_constant_pixel_may_exceed_the_reference_by_what_unseen_outcomes_take() {
 fn a_pixel_whose_colour_varies_at_one_luminance_is_not_constant() {
     // Two colours of the reference's luminance, alternating: its first run's colour is
     // no constant value to hold against the reference.
-    let (v, why) = check(32, |run, i| {
-        (i == 17).then(|| recoloured(if run % 2 == 0 { 0.05 } else { -0.05 }))
-    });
-    assert_eq!(v, "PASS", "{why:?}");
+    let colour = |run: u32| recoloured(if run % 2 == 0 { 0.05 } else { -0.05 });
+    let r = report((32, 32), |run, i| (i == 17).then(|| colour(run)));
+    assert_eq!(r.verdict, "PASS", "{:?}", r.reasons);
+    assert_eq!(
+        r.z_pixels, 256,
+        "every pixel varies, this one in colour alone"
+    );
 }
 
 #[test]
 fn constant_pixels_below_the_reference_may_lack_one_percent_of_the_energy() {
     // 1% below, in every channel: 0.004% of the energy; four black pixels of 256, 1.6%.
-    let (v, why) = check(32, |_, i| (i == 17).then_some([0.99, 0.99, 0.99, 1.0]));
+    let (v, why) = check((32, 32), |_, i| {
+        (i == 17).then_some([0.99, 0.99, 0.99, 1.0])
+    });
     assert_eq!(v, "PASS", "{why:?}");
-    let (v, why) = check(32, |_, i| {
+    let (v, why) = check((32, 32), |_, i| {
         [17, 100, 150, 200].contains(&i).then_some([0.0; 4])
     });
     assert_eq!(v, "FAIL");
