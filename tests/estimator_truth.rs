@@ -34,6 +34,18 @@ fn three_light_scene() -> Scene {
     scene_from(&text)
 }
 
+/// RIS alone with `m` candidates, its point lights weighed as `point_ris` says.
+fn ris_alone(m: u32, point_ris: PointRis, seed: u32) -> Settings {
+    Settings {
+        candidates: m,
+        point_ris,
+        temporal: false,
+        spatial: false,
+        seed,
+        ..Settings::default()
+    }
+}
+
 /// RIS with `m` candidates (with 3 lights and m >= 3 grouped by light, `point_ris`,
 /// counted or exact) and the visibility pass, on one pixel, over many seeds:
 /// (mean luminance of f(y) W, its standard error, and the mean of p_hat(y) W taken
@@ -43,14 +55,7 @@ fn ris_pixel(scene: &Scene, (px, py): (u32, u32), m: u32, point_ris: PointRis) -
     let (mut sum, mut sum2, mut sum_unshadowed) = (0.0, 0.0, 0.0);
     let i = (py * 16 + px) as usize;
     for seed in 0..seeds {
-        let s = Settings {
-            candidates: m,
-            point_ris,
-            temporal: false,
-            spatial: false,
-            seed,
-            ..Settings::default()
-        };
+        let s = ris_alone(m, point_ris, seed);
         let u = scene.frame_uniforms(&s, 16, 16, 0);
         let mut st = FrameState::new(16, 16);
         for d in s.schedule() {
@@ -124,14 +129,7 @@ fn exact_point_ris_weighs_by_the_inverse_of_its_probability() {
     let deviation = |point_ris| {
         let mut worst = 0.0f64;
         for seed in 0..50 {
-            let s = Settings {
-                candidates: 4,
-                point_ris,
-                temporal: false,
-                spatial: false,
-                seed,
-                ..Settings::default()
-            };
+            let s = ris_alone(4, point_ris, seed);
             let u = scene.frame_uniforms(&s, 16, 16, 0);
             let mut st = FrameState::new(16, 16);
             for d in s
