@@ -29,7 +29,7 @@ pub const UNLIT_SHARE: f64 = 0.01;
 /// The chance that some pixel rendering one value in every run exceeds the reference by
 /// more than values no run drew could take away (rule 5), for a correct estimator. Taken
 /// at the most runs a check may add: a failure at fewer only adds runs, and the power at
-/// the first count stays (a few % where the first count's own would allow 25-40%).
+/// the first count stays (a few % where the first count's own would allow 25-45%).
 /// Such pixels are common where the estimator's weight is exact for its sample (point
 /// lights selected exactly: a pixel whose other lights are rarely selected renders one
 /// light's colour in every run, in the reference's luminance).
