@@ -12,7 +12,12 @@ fn neighbor_offset(key: u32, k: u32, radius: f32) -> vec2<i32> {
 // on screen, is not the pixel itself and passes the similarity test.
 // Every source is of this frame.
 fn source_light(n: u32, light: u32) -> SourceLight {
-    return SourceLight(true, lights_at(light), false);
+    return SourceLight(true, lights_at(light), false, light);
+}
+
+// No spatial source is the previous frame's, so this hook is never asked.
+fn previous_word(pixel: u32) -> u32 {
+    return 0u;
 }
 
 // No spatial source is the receiver's unchanged surface, so this hook is never asked.
@@ -37,7 +42,7 @@ fn neighbor_count(own: Reservoir) -> u32 {
 
 fn reuse_source(q: Receiver, n: u32) -> Source {
     let i = q.pixel.y * frame.width + q.pixel.x;
-    var s = Source(n == 0u, q.g, q.own, 2u * neighbor_count(q.own) + n, false, i);
+    var s = Source(n == 0u, q.g, q.own, 2u * neighbor_count(q.own) + n, false, i, NO_PIXEL);
     if n == 0u {
         return s;
     }

@@ -18,13 +18,18 @@ fn translated(r: Reservoir) -> Reservoir {
 // Source 1's targets are the previous frame's: its lights, through the translation.
 fn source_light(n: u32, light: u32) -> SourceLight {
     if n == 0u {
-        return SourceLight(true, lights_at(light), false);
+        return SourceLight(true, lights_at(light), false, light);
     }
     let k = light_links[light].to_previous;
     if k == NO_LIGHT {
-        return SourceLight(false, lights_previous_at(0), true);
+        return SourceLight(false, lights_previous_at(0), true, NO_LIGHT);
     }
-    return SourceLight(true, lights_previous_at(k), true);
+    return SourceLight(true, lights_previous_at(k), true, k);
+}
+
+// Pixel `pixel`'s point-light visibility word in the previous frame (`source_occluded`).
+fn previous_word(pixel: u32) -> u32 {
+    return point_visibility_previous[pixel];
 }
 
 // Where point x of an object with motion m was in the previous frame.
@@ -100,7 +105,7 @@ fn permutation(key: u32) -> vec2<i32> {
 // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel, its
 // confidence capped at `temporal_cap` times the pixel's own.
 fn reuse_source(q: Receiver, n: u32) -> Source {
-    var s = Source(true, q.g, q.own, 0u, false, q.pixel.y * frame.width + q.pixel.x);
+    var s = Source(true, q.g, q.own, 0u, false, q.pixel.y * frame.width + q.pixel.x, NO_PIXEL);
     if n == 0u {
         return s;
     }
@@ -125,6 +130,7 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
         if similar(q.g, gp, pr.z) && gp.object == q.g.object && (s.unchanged || !unchanged_sources_only()) {
             s.valid = true;
             s.g = gp;
+            s.prev_pixel = j;
             s.r = translated(stored[j]);
             s.r.m = min(s.r.m, frame.temporal_cap * q.own.m);
         }

@@ -18,7 +18,8 @@ fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) w
 // scene traces a ray for a light the first time a pixel's sample is it. The word is added
 // to where the renderer says it answers for this frame's surfaces (`keep_words`: this frame
 // still, its lights the previous frame's, and the words that frame's), else started
-// afresh, so that no answer outlives its surface.
+// afresh, so that no answer outlives its surface. (The renderer copied them first into
+// `point_visibility_previous` where temporal reuse reads them: `previous_words`.)
 fn visibility_pixel(id: vec3<u32>) {
     if id.x >= frame.width || id.y >= frame.height {
         return;

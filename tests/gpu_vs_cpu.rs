@@ -23,8 +23,7 @@ fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
     let mut state = cpu_frames(&loaded, &settings, W, H, frame);
     let scene = loaded.at(frame);
     let mut u = scene.frame_uniforms(&settings, W, H, frame);
-    u.keep_words = words_kept(&u, frame, state.words_of); // as `render_frame` keeps them
-    state.begin_frame();
+    state.start_frame(&mut u, frame); // as `render_frame` starts it
     let mut gpu = GpuRenderer::new(&ctx, &loaded, W, H).unwrap();
     gpu.set_frame(&scene);
     let mut checked = Vec::new();

@@ -27,6 +27,13 @@ fn frames(file: &str, s: &Settings, order: &[u32], trace: bool) -> Vec<(u64, Fra
             g.set_frame(&at);
             let mut u = at.frame_uniforms(s, W, H, f);
             u.keep_words = words_kept(&u, f, words_of);
+            u.previous_words = words_previous(&u, f, words_of);
+            // `render_frame` copies the words that answer for the previous frame first.
+            if u.previous_words == 1 {
+                let mut st = g.read_state().unwrap();
+                st.keep_previous_words(&u);
+                g.write_state(&st).unwrap();
+            }
             words_of = (u.point_targets != 0).then_some(f);
             g.begin_frame();
             g.run(&u, &s.schedule()).unwrap()

@@ -5,7 +5,9 @@
 //! that forget every word before each frame, in a still view (where the words save rays),
 //! where the camera, objects or lights move, in a hold after motion, a replay without a
 //! reset, a jump, and frames without point targets in between (where a word kept past a
-//! change would be wrong). The twin's; GPU = twin in tests/ray_counts.rs and
+//! change would be wrong). Temporal reuse's rays from the previous frame's surfaces are
+//! answered from that frame's words (`FrameUniforms::previous_words`) whatever moved: the
+//! same images, fewer rays under motion. The twin's; GPU = twin in tests/ray_counts.rs and
 //! tests/gpu_vs_cpu.rs.
 
 mod common;
@@ -15,23 +17,35 @@ use restir_frame::*;
 const W: u32 = 64;
 const H: u32 = 48;
 
-/// The last frame's image and the visibility pass's rays over frames `seq` (each with its
-/// settings) on one state; `forget` clears every word before each frame.
-fn run(file: &str, seq: &[(u32, Settings)], forget: bool) -> (Vec<[u32; 4]>, u64) {
+/// Rays over a run: the visibility pass's, temporal reuse's and all passes'.
+#[derive(Clone, Copy, Debug, Default)]
+struct Rays {
+    visibility: u64,
+    temporal: u64,
+    all: u64,
+}
+
+/// The last frame's image and its rays over frames `seq` (each with its settings) on one
+/// state; `forget` clears every word, this frame's and the previous frame's, before each
+/// frame.
+fn run(file: &str, seq: &[(u32, Settings)], forget: bool) -> (Vec<[u32; 4]>, Rays) {
     let scene = scene(file);
     let mut st = FrameState::new(W, H);
-    let mut rays = 0;
+    let mut rays = Rays::default();
     for (f, s) in seq {
         if forget {
             st.point_visibility.fill(0);
+            st.point_visibility_previous.fill(0);
         }
         let run = restir_cpu::render_frame(&scene, s, *f, &mut st);
-        rays += run
-            .rays
-            .iter()
-            .filter(|(p, _)| *p == Pass::Visibility)
-            .map(|(_, n)| n)
-            .sum::<u64>();
+        for &(p, n) in &run.rays {
+            rays.all += n;
+            match p {
+                Pass::Visibility => rays.visibility += n,
+                Pass::TemporalReuse => rays.temporal += n,
+                _ => {}
+            }
+        }
     }
     (st.image.iter().map(|p| p.map(f32::to_bits)).collect(), rays)
 }
@@ -41,16 +55,16 @@ fn frames(range: std::ops::Range<u32>, s: &Settings) -> Vec<(u32, Settings)> {
 }
 
 /// Runs `seq` keeping and forgetting the words; the images must agree, and the kept run
-/// trace at most as many rays. Returns both runs' rays.
-fn agree(file: &str, seq: &[(u32, Settings)], what: &str) -> (u64, u64) {
-    let (kept, kept_rays) = run(file, seq, false);
-    let (traced, traced_rays) = run(file, seq, true);
+/// trace at most as many rays in each pass and in all. Returns both runs' rays.
+fn agree(file: &str, seq: &[(u32, Settings)], what: &str) -> (Rays, Rays) {
+    let (kept, k) = run(file, seq, false);
+    let (traced, t) = run(file, seq, true);
     assert!(kept == traced, "{file}, {what}: the images differ");
     assert!(
-        kept_rays <= traced_rays,
-        "{file}, {what}: {kept_rays} > {traced_rays}"
+        k.visibility <= t.visibility && k.temporal <= t.temporal && k.all <= t.all,
+        "{file}, {what}: {k:?} against {t:?}"
     );
-    (kept_rays, traced_rays)
+    (k, t)
 }
 
 #[test]
@@ -64,17 +78,25 @@ fn a_kept_answer_is_the_traced_one() {
         // A still view: frame 0 traces every pixel's ray, the seven after it mostly repeat.
         let (kept, traced) = agree("scenes/seed_checker.toml", &frames(0..8, &s), "still");
         assert!(
-            2 * kept < traced,
-            "the still view traced {kept} of {traced} rays"
+            2 * kept.visibility < traced.visibility,
+            "the still view traced {kept:?} of {traced:?} rays"
         );
+        // Under motion temporal reuse reads the previous frame's words.
         for file in ["scenes/moving_objects.toml", "scenes/moving_lights.toml"] {
-            agree(file, &frames(0..8, &s), "moving");
+            let (kept, traced) = agree(file, &frames(0..8, &s), "moving");
+            assert!(
+                kept.temporal < traced.temporal,
+                "{file}: temporal reuse traced {kept:?} of {traced:?} rays"
+            );
         }
         // The camera moves over frames 0-15 and holds from 16 (still against 15): frames
         // 16-19 keep their words.
         let camera = "scenes/moving_camera.toml";
         let (kept, traced) = agree(camera, &frames(0..20, &s), "a hold after motion");
-        assert!(kept < traced, "the hold traced {kept} of {traced} rays");
+        assert!(
+            kept.visibility < traced.visibility && kept.temporal < traced.temporal,
+            "the camera's run traced {kept:?} of {traced:?} rays"
+        );
         let mut replay = frames(0..20, &s);
         replay.extend(frames(0..3, &s));
         agree(camera, &replay, "a replay without a reset");

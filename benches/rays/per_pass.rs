@@ -76,9 +76,8 @@ pub fn per_pass(
             let sc = scene.at(f);
             let mut u = sc.frame_uniforms(&s, w, h, f);
             // The point-light visibility words as `render_frame` keeps them.
-            u.keep_words = words_kept(&u, f, st.words_of);
+            st.start_frame(&mut u, f);
             st.words_of = (u.point_targets != 0).then_some(f);
-            st.begin_frame();
             for d in s.schedule() {
                 restir_cpu::traversal::take_ray_count();
                 let t = Instant::now();

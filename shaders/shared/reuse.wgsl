@@ -129,6 +129,8 @@ struct SourceLight {
     light: Light,
     // The source is the previous frame's: its shadow rays see the previous geometry.
     previous: bool,
+    // The light's index in the source's frame's list (the previous frame's: translated).
+    index: u32,
 }
 
 // p_i(y): source n's target at its surface src, in the source's own frame (a sample is a
@@ -184,7 +186,7 @@ fn trace_sources(acc: ptr<function, MisSum>, q: Receiver, need: vec4<u32>, c: Co
         let s = source_of(q, n);
         let sl = source_light(n, c.y.light);
         var p = 0.0;
-        if !occluded_at(s.pixel, s.g, sl.light, c.y, sl.previous) {
+        if !source_occluded(s.pixel, s.prev_pixel, s.g, sl, c.y) {
             p = source_target(s.g, n, c.y);
         }
         mis_sum_add(acc, s.r.m, p, n, c);
@@ -223,6 +225,25 @@ struct Source {
     unchanged: bool,
     // The pixel whose surface this frame's `g` is, or NO_PIXEL (the previous frame's).
     pixel: u32,
+    // The previous frame's pixel whose surface `g` is (temporal reuse's source), or NO_PIXEL.
+    prev_pixel: u32,
+}
+
+// `occluded_at` from source surface g (this frame's pixel `pixel`, or the previous frame's
+// `prev_pixel`) to sample y of light `sl`: a ray from the previous frame's surface from that
+// frame's `point_visibility` word where it holds the answer (`previous_words`). That frame's
+// pass `visibility` traced the same segment in the same geometry (the surface's G-buffer
+// entry, the light where it was then, that frame's tree), so the answer is the ray's.
+fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> bool {
+    if POINT_TARGETS != 0u && sl.previous && prev_pixel != NO_PIXEL && frame.previous_words == 1u
+        && sl.index < POINT_TARGET_TABLE {
+        let word = previous_word(prev_pixel);
+        let bit = 1u << sl.index;
+        if (word & bit) != 0u {
+            return (word & (bit << 16u)) == 0u;
+        }
+    }
+    return occluded_at(pixel, g, sl.light, y, sl.previous);
 }
 
 // The pixel that receives the combination.
@@ -336,6 +357,6 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let g = gbuffer_current_at(i);
     let own = reservoirs_in[i];
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
-    let none = Source(false, g, own, 0u, false, i);
+    let none = Source(false, g, own, 0u, false, i, NO_PIXEL);
     reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own, none), count);
 }

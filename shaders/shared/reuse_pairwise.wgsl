@@ -71,11 +71,13 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         let s = source_of(q, b >> 1u);
         var g = q.g;
         var pixel = q.pixel.y * frame.width + q.pixel.x;
+        var prev_pixel = NO_PIXEL;
         var y = sample_of(s.r);
         var sl = source_light(0u, y.light);
         if (b & 1u) == 1u {
             g = s.g;
             pixel = s.pixel;
+            prev_pixel = s.prev_pixel;
             y = sample_of(own);
             sl = source_light(b >> 1u, y.light);
         }
@@ -85,7 +87,7 @@ fn trace_pairs(q: Receiver, need: vec4<u32>, own: Reservoir) -> vec4<u32> {
         }
         var occluded = (hit & bit) != 0u;
         if (asked & bit) == 0u {
-            occluded = occluded_at(pixel, g, sl.light, y, sl.previous);
+            occluded = source_occluded(pixel, prev_pixel, g, sl, y);
         }
         asked |= bit;
         if occluded {

@@ -52,8 +52,7 @@ pub fn render_frame(
 ) -> FrameRun {
     let scene = &*scene.at(frame);
     let mut u = scene.frame_uniforms(settings, state.width, state.height, frame);
-    u.keep_words = words_kept(&u, frame, state.words_of.take());
-    state.begin_frame();
+    state.start_frame(&mut u, frame);
     let mut times = Vec::new();
     let mut rays: Vec<(Pass, u64)> = Vec::new();
     for d in settings.schedule() {

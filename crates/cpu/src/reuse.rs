@@ -159,6 +159,9 @@ pub struct Source {
     pub unchanged: bool,
     /// The pixel whose surface this frame's `g` is, or `NO_PIXEL` (the previous frame's).
     pub pixel: u32,
+    /// The previous frame's pixel whose surface `g` is (temporal reuse's source), or
+    /// `NO_PIXEL`.
+    pub prev_pixel: u32,
 }
 
 /// Combines sources 0..count at the pixel with G-buffer entry `gq`, for every MIS mode.
@@ -208,6 +211,9 @@ pub trait ReuseHooks: Sync {
     /// The pixels' point-light visibility words (`point_visibility`), which the reuse
     /// passes read.
     fn point_words(&self) -> &[u32];
+    /// Pixel `pixel`'s point-light visibility word in the previous frame
+    /// (`source_occluded`).
+    fn previous_word(&self, pixel: u32) -> u32;
 }
 
 /// A reuse pass's scene, its point lights' wide targets and its hooks.
@@ -231,7 +237,7 @@ fn pairwise_listed(
         pairwise_needs_rays((scene, hooks), u, &mut need, gq, &own.r, s, n);
     }
     assert_no_rays(u, unchanged_only, need);
-    let blocked = trace_pairs((scene, u, hooks.point_words()), listed, need, &own.r);
+    let blocked = trace_pairs((scene, u, hooks), listed, need, &own.r);
     let mut pw = Pairwise::new(k, key, scene, gq, &own.r);
     for (n, s) in listed.iter().enumerate().skip(1) {
         if s.valid {
@@ -316,8 +322,7 @@ fn reuse_listed(
             }
         }
         assert_no_rays(u, unchanged_only, need);
-        let words = hooks.point_words();
-        trace_sources((scene, u, words), &mut mis, (listed, targets), need, &c);
+        trace_sources((scene, u, hooks), &mut mis, (listed, targets), need, &c);
     }
     mis.finish(u, &c)
 }
@@ -368,7 +373,7 @@ pub fn reuse_pixel(
 }
 
 mod mis;
-use mis::{trace_sources, MisSum};
+use mis::{source_occluded, trace_sources, MisSum};
 
 mod pairwise;
 pub use pairwise::pair_share;

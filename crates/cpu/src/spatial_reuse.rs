@@ -109,6 +109,7 @@ pub fn spatial_reuse(
                 draw: 2 * neighbor_count(u, &q.own) + n,
                 unchanged: false,
                 pixel: q.pixel,
+                prev_pixel: NO_PIXEL,
             };
             if n == 0 {
                 return s;
@@ -147,6 +148,10 @@ impl ReuseHooks for SpatialHooks<'_> {
         _: Sample,
     ) -> bool {
         false
+    }
+    /// No spatial source is the previous frame's, so this hook is never asked.
+    fn previous_word(&self, _: u32) -> u32 {
+        0
     }
 }
 

@@ -118,12 +118,15 @@ fn light_and_segment_unchanged(
 }
 
 /// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s),
-/// with the pixels' point-light visibility words.
-pub struct TemporalHooks<'a>(pub &'a [u32]);
+/// with the pixels' point-light visibility words, this frame's and the previous frame's.
+pub struct TemporalHooks<'a>(pub &'a [u32], pub &'a [u32]);
 
 impl ReuseHooks for TemporalHooks<'_> {
     fn point_words(&self) -> &[u32] {
         self.0
+    }
+    fn previous_word(&self, pixel: u32) -> u32 {
+        self.1[pixel as usize]
     }
     fn visibility_unchanged(
         &self,
@@ -163,7 +166,7 @@ pub fn temporal_reuse(
     stored: &[Reservoir],
     input: &[Reservoir],
     out: &mut [Reservoir],
-    words: &[u32],
+    words: (&[u32], &[u32]),
 ) {
     // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
     // its confidence capped at `temporal_cap` times the pixel's own.
@@ -177,6 +180,7 @@ pub fn temporal_reuse(
             draw: 0,
             unchanged: false,
             pixel: q.pixel,
+            prev_pixel: NO_PIXEL,
         };
         if n == 0 {
             return s;
@@ -192,6 +196,7 @@ pub fn temporal_reuse(
             s.valid = true;
             // The reservoir's targets are the previous frame's: its surface, lights.
             s.g = gbuf_prev[j];
+            s.prev_pixel = j as u32;
             s.previous = true;
             if crate::defect(u) == Defect::PrevTargetAtCurrent as u32 {
                 (s.g, s.previous) = (q.g, false);
@@ -203,7 +208,7 @@ pub fn temporal_reuse(
         s
     };
     let points = PointLights::new(scene);
-    let hooks = TemporalHooks(words);
+    let hooks = TemporalHooks(words.0, words.1);
     let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
     // The shader runs over the pixels that see geometry alone (`active_pixels`).
     let active = |&(i, _): &(usize, &mut Reservoir)| gbuf[i].hit != 0;
@@ -229,7 +234,7 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
         &state.stored,
         state.slot(d.input),
         &mut out,
-        &state.point_visibility,
+        (&state.point_visibility, &state.point_visibility_previous),
     );
     *state.slot_mut(d.output) = out;
 }

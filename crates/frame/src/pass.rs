@@ -165,6 +165,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "active_pixels",
             "emitter_textures",
             "point_visibility",
+            "point_visibility_previous",
         ],
         writes: &["reservoirs_out", "ray_counts"],
     },

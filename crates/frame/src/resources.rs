@@ -149,7 +149,7 @@ plain_element!(
 
 // One row per line: the table reads as a table.
 #[rustfmt::skip]
-pub const RESOURCES: [Resource; 30] = [
+pub const RESOURCES: [Resource; 31] = [
     row!("nodes", 0, 0, Texels, BvhNode, Nodes, Own, "BVH"),
     row!("primitives", 0, 1, Texels, Primitive, Primitives, Own, "primitive list"),
     row!("materials", 0, 2, Read, Material, Materials, Own, "material list"),
@@ -192,6 +192,9 @@ pub const RESOURCES: [Resource; 30] = [
     // With point lights alone, what each pixel's shadow rays to them found, while nothing
     // changes (pass `visibility`): bit l known, bit 16 + l visible.
     row!("point_visibility", 1, 9, ReadWrite, Word, Pixels, Own, "point-light visibility"),
+    // The previous frame's words, copied there by the renderer before a frame where they
+    // are that frame's (`previous_words`): temporal reuse reads the previous surfaces' there.
+    row!("point_visibility_previous", 1, 10, ReadWrite, Word, Pixels, Own, "previous point-light visibility"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),
     row!("reservoirs_out", 2, 2, ReadWrite, Reservoir, Pixels, SlotOut, "reservoir"),

@@ -31,6 +31,9 @@ pub struct FrameState {
     pub light_tiles: Vec<Light>,
     /// Each pixel's point-light visibility word (`point_visibility`).
     pub point_visibility: Vec<u32>,
+    /// The previous frame's words, copied from `point_visibility` at the start of a frame
+    /// whose uniforms say they answer for the previous frame (`keep_previous_words`).
+    pub point_visibility_previous: Vec<u32>,
     /// The frame whose surfaces the words answer for: the last rendered, where its
     /// lights were points alone (`FrameUniforms::point_targets`).
     pub words_of: Option<u32>,
@@ -47,6 +50,7 @@ macro_rules! by_role {
             (Role::Binding("image"), $cast($($r)+ $s.image)),
             (Role::Binding("light_tiles"), $cast($($r)+ $s.light_tiles)),
             (Role::Binding("point_visibility"), $cast($($r)+ $s.point_visibility)),
+            (Role::Binding("point_visibility_previous"), $cast($($r)+ $s.point_visibility_previous)),
             (Role::Slot(Slot::A), $cast($($r)+ $s.a)),
             (Role::Slot(Slot::B), $cast($($r)+ $s.b)),
         ]
@@ -67,6 +71,7 @@ impl FrameState {
             image: vec![[0.0; 4]; n],
             light_tiles: vec![Light::default(); (LIGHT_TILE_COUNT * LIGHT_TILE_SIZE) as usize],
             point_visibility: vec![0; n],
+            point_visibility_previous: vec![0; n],
             words_of: None,
         }
     }
@@ -80,6 +85,26 @@ impl FrameState {
     pub fn begin_frame(&mut self) {
         std::mem::swap(&mut self.gbuffer_current, &mut self.gbuffer_previous);
     }
+    /// The start of frame `frame` with uniforms `u`, as the renderers start one: the words'
+    /// uniforms from the frame the words answer for (`words_kept`, `words_previous`;
+    /// `words_of` is taken, for the caller to set after the frame), the G-buffers swapped,
+    /// the previous frame's words kept.
+    pub fn start_frame(&mut self, u: &mut FrameUniforms, frame: u32) {
+        let words_of = self.words_of.take();
+        u.keep_words = words_kept(u, frame, words_of);
+        u.previous_words = words_previous(u, frame, words_of);
+        self.begin_frame();
+        self.keep_previous_words(u);
+    }
+    /// Where the words answer for the previous frame (`FrameUniforms::previous_words`),
+    /// they become the previous words, for every pixel: the previous frame's surfaces,
+    /// which temporal reuse's rays start from, are not this frame's (start of a frame).
+    pub fn keep_previous_words(&mut self, u: &FrameUniforms) {
+        if u.previous_words == 1 {
+            self.point_visibility_previous
+                .copy_from_slice(&self.point_visibility);
+        }
+    }
 }
 
 /// `FrameUniforms::keep_words` for frame `frame` of a renderer whose words answer for
@@ -87,19 +112,26 @@ impl FrameState {
 /// (`same_lights`), all points, and the words are the previous frame's. Else (frame 0, a
 /// replay, a jump, a frame before without point targets) pass `visibility` starts afresh.
 pub fn words_kept(u: &FrameUniforms, frame: u32, words_of: Option<u32>) -> u32 {
+    (u.same_lights == 1 && words_previous(u, frame, words_of) == 1) as u32
+}
+
+/// `FrameUniforms::previous_words` for frame `frame` of a renderer whose words answer for
+/// frame `words_of`: where this frame's lights are points alone and the words are the
+/// previous frame's, whatever moved since (they answer for that frame's surfaces, lights
+/// and geometry, which temporal reuse's shadow rays from its surfaces see).
+pub fn words_previous(u: &FrameUniforms, frame: u32, words_of: Option<u32>) -> u32 {
     let previous = frame.checked_sub(1);
-    (u.same_lights == 1 && u.point_targets != 0 && previous.is_some() && words_of == previous)
-        as u32
+    (u.point_targets != 0 && previous.is_some() && words_of == previous) as u32
 }
 
 impl FrameState {
     /// Every buffer as bytes, with what it mirrors: the GPU's state transfer goes
     /// through this list.
-    pub fn buffers(&self) -> [(Role, &[u8]); 8] {
+    pub fn buffers(&self) -> [(Role, &[u8]); 9] {
         by_role!(self, bytemuck::cast_slice, &)
     }
     /// The same list, writable.
-    pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 8] {
+    pub fn buffers_mut(&mut self) -> [(Role, &mut [u8]); 9] {
         by_role!(self, bytemuck::cast_slice_mut, &mut)
     }
     pub fn slot_mut(&mut self, s: Slot) -> &mut Vec<Reservoir> {

@@ -126,16 +126,17 @@ impl<'c> GpuRenderer<'c> {
     pub fn run(&mut self, u: &FrameUniforms, dispatches: &[Dispatch]) -> Result<Timings> {
         self.gbuffer_of.set(None);
         self.words_of.set(None);
-        self.run_holding(u, dispatches, false)
+        self.run_holding(u, dispatches, (false, false))
     }
 
     /// `run`; with `held`, pass `gbuffer` traces nothing and its G-buffer is the previous
-    /// one, copied (`render_frame` in a still frame).
+    /// one, copied (`render_frame` in a still frame); with `copy_words` the point-light
+    /// words become the previous frame's first (`FrameState::keep_previous_words`).
     fn run_holding(
         &mut self,
         u: &FrameUniforms,
         dispatches: &[Dispatch],
-        held: bool,
+        (held, copy_words): (bool, bool),
     ) -> Result<Timings> {
         if dispatches.len() as u32 > MAX_DISPATCHES {
             bail!(
@@ -159,7 +160,9 @@ impl<'c> GpuRenderer<'c> {
         let names: Vec<&str> = dispatches.iter().map(|d| d.pass.name()).collect();
         let what = format!("running passes {}", names.join(", "));
         let ctx = self.ctx;
-        ctx.checked(&what, || self.encode_and_submit(u, dispatches, mode, held))??;
+        ctx.checked(&what, || {
+            self.encode_and_submit(u, dispatches, mode, (held, copy_words))
+        })??;
         let words: Vec<u32> = self.map_read(&self.rays.readback, crate::rays::BYTES)?;
         let primary = if held { 0 } else { self.primary_rays };
         let rays = crate::rays::per_pass(&words, dispatches, primary);
@@ -182,7 +185,7 @@ impl<'c> GpuRenderer<'c> {
         u: &FrameUniforms,
         dispatches: &[Dispatch],
         mode: Mode,
-        held: bool,
+        (held, copy_words): (bool, bool),
     ) -> Result<()> {
         let device = &self.ctx.device;
         self.ctx
@@ -191,13 +194,7 @@ impl<'c> GpuRenderer<'c> {
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("restir.frame"),
         });
-        let counters = &self.buffers.own["ray_counts"];
-        enc.clear_buffer(counters, 0, None);
-        let active = &self.buffers.own["active_pixels"];
-        // A held G-buffer keeps the list of pixels that see geometry too.
-        if !held && dispatches.iter().any(|d| d.pass == Pass::Gbuffer) {
-            crate::active::reset(&self.ctx.queue, &mut enc, active);
-        }
+        self.before_passes(&mut enc, dispatches, (held, copy_words));
         for (k, d) in dispatches.iter().enumerate() {
             if d.iteration >= MAX_SPATIAL_ITERATIONS {
                 bail!(
@@ -249,12 +246,35 @@ impl<'c> GpuRenderer<'c> {
                 self.after_gbuffer(&mut enc, held);
             }
         }
-        self.rays.copy(&mut enc, counters);
+        self.rays.copy(&mut enc, &self.buffers.own["ray_counts"]);
         if let Some(q) = &self.queries {
             q.resolve(&mut enc, dispatches.len() as u32 * 2);
         }
         self.ctx.queue.submit([enc.finish()]);
         Ok(())
+    }
+
+    /// Before the passes: the ray counters cleared, the point-light words copied into the
+    /// previous frame's (`copy_words`), the list of pixels that see geometry reset where
+    /// `gbuffer` writes it (a held G-buffer keeps its list too).
+    fn before_passes(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        dispatches: &[Dispatch],
+        (held, copy_words): (bool, bool),
+    ) {
+        enc.clear_buffer(&self.buffers.own["ray_counts"], 0, None);
+        if copy_words {
+            let (words, previous) = (
+                &self.buffers.own["point_visibility"],
+                &self.buffers.own["point_visibility_previous"],
+            );
+            enc.copy_buffer_to_buffer(words, 0, previous, 0, words.size());
+        }
+        if !held && dispatches.iter().any(|d| d.pass == Pass::Gbuffer) {
+            let active = &self.buffers.own["active_pixels"];
+            crate::active::reset(&self.ctx.queue, enc, active);
+        }
     }
 
     /// After pass `gbuffer`: its G-buffer (or, `held`, the previous one) into the current
@@ -279,7 +299,9 @@ impl<'c> GpuRenderer<'c> {
         let scene = &*scene.at(frame);
         self.set_frame(scene);
         let mut u = scene.frame_uniforms(settings, self.width, self.height, frame);
-        u.keep_words = restir_frame::words_kept(&u, frame, self.words_of.take());
+        let words_of = self.words_of.take();
+        u.keep_words = restir_frame::words_kept(&u, frame, words_of);
+        u.previous_words = restir_frame::words_previous(&u, frame, words_of);
         self.begin_frame();
         // Where nothing moved since the frame whose G-buffer is current, this frame's is
         // that one bit for bit (a pixel's primary ray goes through its centre): copied,
@@ -295,7 +317,8 @@ impl<'c> GpuRenderer<'c> {
                 .checked_sub(1)
                 .is_some_and(|f| self.gbuffer_of.get() == Some((f, camera)));
         self.gbuffer_of.set(None);
-        let t = self.run_holding(&u, &settings.schedule(), held)?;
+        let copy_words = u.previous_words == 1;
+        let t = self.run_holding(&u, &settings.schedule(), (held, copy_words))?;
         self.gbuffer_of.set(Some((frame, camera)));
         self.words_of.set((u.point_targets != 0).then_some(frame));
         Ok(t)

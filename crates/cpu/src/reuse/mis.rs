@@ -25,7 +25,7 @@ pub(super) struct MisSum {
 /// it) and adds each of those sources to the MIS sums, at target 0 where its ray hit, in
 /// the order of n.
 pub(super) fn trace_sources(
-    (scene, u, words): (&Scene, &FrameUniforms, &[u32]),
+    (scene, u, hooks): (&Scene, &FrameUniforms, &dyn ReuseHooks),
     mis: &mut MisSum,
     (listed, targets): (&[Source], &[f32]),
     need: Bits,
@@ -38,7 +38,8 @@ pub(super) fn trace_sources(
         left.clear(n);
         let s = listed[n as usize];
         let l = source_light(scene, s.previous, y.light).expect("a needed ray has its light");
-        let p = if occluded_at((scene, u, words), s.pixel, &s.g, l, y, s.previous) {
+        let pixels = (s.pixel, s.prev_pixel);
+        let p = if source_occluded((scene, u, hooks), pixels, &s.g, (l, s.previous), y) {
             0.0
         } else {
             targets[n as usize]
@@ -118,4 +119,41 @@ impl MisSum {
             visible: 1,
         }
     }
+}
+
+/// `occluded_at` from source surface g (this frame's pixel `pixel`, or the previous
+/// frame's `prev_pixel`) to sample y of light `l` as the source's frame saw it
+/// (`previous`): a ray from the previous frame's surface from that frame's
+/// `point_visibility` word where it holds the answer (`previous_words`). That frame's pass
+/// `visibility` traced the same segment in the same geometry (the surface's G-buffer entry,
+/// the light where it was then, that frame's tree), so the answer is the ray's. A defect
+/// that traces the previous frame's rays in this frame's geometry reads no word.
+pub(super) fn source_occluded(
+    (scene, u, hooks): (&Scene, &FrameUniforms, &dyn ReuseHooks),
+    (pixel, prev_pixel): (u32, u32),
+    g: &GBufferEntry,
+    (l, previous): (&Light, bool),
+    y: Sample,
+) -> bool {
+    // The light's index in the source's frame's list (`SourceLight::index` in WGSL).
+    let index = if previous {
+        scene.light_links[y.light as usize].to_previous
+    } else {
+        y.light
+    };
+    let broken = crate::defect(u) == Defect::PrevVisibilityCurrentGeometry as u32;
+    if u.point_targets != 0
+        && previous
+        && prev_pixel != NO_PIXEL
+        && u.previous_words == 1
+        && index < POINT_TARGET_TABLE
+        && !broken
+    {
+        let word = hooks.previous_word(prev_pixel);
+        let bit = 1u32 << index;
+        if word & bit != 0 {
+            return word & (bit << 16) == 0;
+        }
+    }
+    occluded_at((scene, u, hooks.point_words()), pixel, g, l, y, previous)
 }

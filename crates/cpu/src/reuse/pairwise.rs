@@ -2,7 +2,6 @@
 //! `shaders/shared/reuse_pairwise.wgsl`), and the bit sets of both.
 
 use super::*;
-use crate::traversal::occluded_at;
 
 /// Which of neighbour `index`'s two shadow rays are needed: bit 2 index (the receiver gq
 /// to the neighbour's sample) and bit 2 index + 1 (the neighbour to the receiver's sample).
@@ -39,7 +38,7 @@ pub(super) fn pairwise_needs_rays(
 
 /// Traces the rays `need` names (`pairwise_needs_rays`) and returns those that hit.
 pub(super) fn trace_pairs(
-    (scene, u, words): (&Scene, &FrameUniforms, &[u32]),
+    (scene, u, hooks): (&Scene, &FrameUniforms, &dyn ReuseHooks),
     listed: &[Source],
     need: Bits,
     own: &Reservoir,
@@ -52,10 +51,15 @@ pub(super) fn trace_pairs(
     while let Some(b) = left.first() {
         left.clear(b);
         let s = &listed[(b >> 1) as usize];
-        let (g, pixel, previous, y) = if b & 1 == 1 {
-            (s.g, s.pixel, s.previous, own.sample())
+        let (g, pixels, previous, y) = if b & 1 == 1 {
+            (s.g, (s.pixel, s.prev_pixel), s.previous, own.sample())
         } else {
-            (listed[0].g, listed[0].pixel, false, s.r.sample())
+            (
+                listed[0].g,
+                (listed[0].pixel, NO_PIXEL),
+                false,
+                s.r.sample(),
+            )
         };
         let l = source_light(scene, previous, y.light).expect("a needed ray has its light");
         let shared = b & 1 == 0 && l.area == 0.0 && y.light < 32;
@@ -63,7 +67,7 @@ pub(super) fn trace_pairs(
         let occluded = if asked & bit != 0 {
             hit & bit != 0
         } else {
-            occluded_at((scene, u, words), pixel, &g, l, y, previous)
+            source_occluded((scene, u, hooks), pixels, &g, (l, previous), y)
         };
         asked |= bit;
         if occluded {

@@ -64,6 +64,7 @@ fn source(g: GBufferEntry, r: Reservoir, valid: bool, unchanged: bool) -> Source
         draw: 1,
         unchanged,
         pixel: NO_PIXEL,
+        prev_pixel: NO_PIXEL,
     }
 }
 

@@ -108,9 +108,17 @@ gpu_struct! {
         /// 1: each pixel's `point_visibility` word holds answers for its surface in this
         /// frame, so that pass `visibility` adds to it (the renderer's `words_kept`).
         pub keep_words: u32 => "u32",
+        /// 1: each pixel's `point_visibility` word holds answers for its surface in the
+        /// previous frame (`words_previous`): the renderer copies them into
+        /// `point_visibility_previous` before the frame, for temporal reuse.
+        pub previous_words: u32 => "u32",
         /// 1 where a material has a base-colour texture (`Material::texture`): `gbuffer`
         /// samples it (pipelines specialise on it).
         pub base_textures: u32 => "u32",
+        /// To the struct's WGSL alignment (16 bytes).
+        pub pad1: u32 => "u32",
+        pub pad2: u32 => "u32",
+        pub pad3: u32 => "u32",
     }
 }
 
