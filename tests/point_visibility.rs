@@ -81,13 +81,20 @@ fn a_kept_answer_is_the_traced_one() {
             2 * kept.visibility < traced.visibility,
             "the still view traced {kept:?} of {traced:?} rays"
         );
-        // Under motion temporal reuse reads the previous frame's words.
+        // Under motion temporal reuse reads the previous frame's words; after a replay or
+        // a jump the words are another frame's, whose tree or lights differ.
         for file in ["scenes/moving_objects.toml", "scenes/moving_lights.toml"] {
             let (kept, traced) = agree(file, &frames(0..8, &s), "moving");
             assert!(
                 kept.temporal < traced.temporal,
                 "{file}: temporal reuse traced {kept:?} of {traced:?} rays"
             );
+            let mut replay = frames(0..6, &s);
+            replay.extend(frames(0..3, &s));
+            agree(file, &replay, "a replay without a reset");
+            let mut jump = frames(0..3, &s);
+            jump.extend(frames(6..8, &s));
+            agree(file, &jump, "a jump");
         }
         // The camera moves over frames 0-15 and holds from 16 (still against 15): frames
         // 16-19 keep their words.

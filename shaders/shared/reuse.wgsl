@@ -232,8 +232,9 @@ struct Source {
 // `occluded_at` from source surface g (this frame's pixel `pixel`, or the previous frame's
 // `prev_pixel`) to sample y of light `sl`: a ray from the previous frame's surface from that
 // frame's `point_visibility` word where it holds the answer (`previous_words`). That frame's
-// pass `visibility` traced the same segment in the same geometry (the surface's G-buffer
-// entry, the light where it was then, that frame's tree), so the answer is the ray's.
+// pass `visibility` (or, with `keep_words`, an earlier still frame's, of the same surface)
+// traced the same segment in the same geometry (the surface's G-buffer entry, the light
+// where it was then, that frame's tree), so the answer is the ray's.
 fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> bool {
     if POINT_TARGETS != 0u && sl.previous && prev_pixel != NO_PIXEL && frame.previous_words == 1u
         && sl.index < POINT_TARGET_TABLE {

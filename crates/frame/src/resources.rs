@@ -192,8 +192,9 @@ pub const RESOURCES: [Resource; 31] = [
     // With point lights alone, what each pixel's shadow rays to them found, while nothing
     // changes (pass `visibility`): bit l known, bit 16 + l visible.
     row!("point_visibility", 1, 9, ReadWrite, Word, Pixels, Own, "point-light visibility"),
-    // The previous frame's words, copied there by the renderer before a frame where they
-    // are that frame's (`previous_words`): temporal reuse reads the previous surfaces' there.
+    // The previous frame's words, copied there by the renderer before a frame where the
+    // words answer for the previous frame (`previous_words`; else stale and unread):
+    // temporal reuse reads the previous surfaces' answers there.
     row!("point_visibility_previous", 1, 10, ReadWrite, Word, Pixels, Own, "previous point-light visibility"),
     row!("pass_params", 2, 0, Uniform, PassUniforms, One, PerIteration, "pass uniform"),
     row!("reservoirs_in", 2, 1, Read, Reservoir, Pixels, SlotIn, "reservoir"),

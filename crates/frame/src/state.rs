@@ -32,7 +32,8 @@ pub struct FrameState {
     /// Each pixel's point-light visibility word (`point_visibility`).
     pub point_visibility: Vec<u32>,
     /// The previous frame's words, copied from `point_visibility` at the start of a frame
-    /// whose uniforms say they answer for the previous frame (`keep_previous_words`).
+    /// whose uniforms say they answer for the previous frame (`keep_previous_words`);
+    /// else stale, and unread (`FrameUniforms::previous_words` 0).
     pub point_visibility_previous: Vec<u32>,
     /// The frame whose surfaces the words answer for: the last rendered, where its
     /// lights were points alone (`FrameUniforms::point_targets`).

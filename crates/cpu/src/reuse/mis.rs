@@ -125,8 +125,9 @@ impl MisSum {
 /// frame's `prev_pixel`) to sample y of light `l` as the source's frame saw it
 /// (`previous`): a ray from the previous frame's surface from that frame's
 /// `point_visibility` word where it holds the answer (`previous_words`). That frame's pass
-/// `visibility` traced the same segment in the same geometry (the surface's G-buffer entry,
-/// the light where it was then, that frame's tree), so the answer is the ray's. A defect
+/// `visibility` (or, with `keep_words`, an earlier still frame's, of the same surface)
+/// traced the same segment in the same geometry (the surface's G-buffer entry, the light
+/// where it was then, that frame's tree), so the answer is the ray's. A defect
 /// that traces the previous frame's rays in this frame's geometry reads no word.
 pub(super) fn source_occluded(
     (scene, u, hooks): (&Scene, &FrameUniforms, &dyn ReuseHooks),

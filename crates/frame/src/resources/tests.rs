@@ -48,10 +48,10 @@ fn frame_memory_counts_two_gbuffers_three_reservoir_buffers_image_and_tiles() {
     let ray_counts = (Pass::ALL.len() as u32 * RAY_COUNT_SPREAD * 64) as u64;
     let active = 4 * (100 + ACTIVE_HEADER as u64);
     // A pixel: two G-buffer entries, three reservoirs, its colour and its point-light
-    // visibility word.
+    // visibility words, this frame's and the previous frame's.
     assert_eq!(
         total,
-        100 * (2 * 64 + 3 * 20 + 16 + 4) + copies + tiles + uniforms + ray_counts + active
+        100 * (2 * 64 + 3 * 20 + 16 + 2 * 4) + copies + tiles + uniforms + ray_counts + active
     );
 }
 

@@ -115,7 +115,8 @@ gpu_struct! {
         /// 1 where a material has a base-colour texture (`Material::texture`): `gbuffer`
         /// samples it (pipelines specialise on it).
         pub base_textures: u32 => "u32",
-        /// To the struct's WGSL alignment (16 bytes).
+        /// Pads 1-3: to the struct's WGSL alignment (16 bytes), which the two-copy uniform
+        /// block's array stride needs.
         pub pad1: u32 => "u32",
         pub pad2: u32 => "u32",
         pub pad3: u32 => "u32",
