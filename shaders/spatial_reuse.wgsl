@@ -20,6 +20,11 @@ fn previous_word(pixel: u32) -> u32 {
     return 0u;
 }
 
+// Neighbours read each other's words in this pass: none is written (`receiver_word`).
+fn records_words() -> bool {
+    return false;
+}
+
 // No spatial source is the receiver's unchanged surface, so this hook is never asked.
 fn visibility_unchanged(g: GBufferEntry, y: Sample) -> bool {
     return false;

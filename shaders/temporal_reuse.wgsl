@@ -32,6 +32,11 @@ fn previous_word(pixel: u32) -> u32 {
     return point_visibility_previous[pixel];
 }
 
+// The receiver's rays from its own surface add to its word (`receiver_word`).
+fn records_words() -> bool {
+    return true;
+}
+
 // Where point x of an object with motion m was in the previous frame.
 fn object_motion_apply(m: ObjectMotion, x: vec3<f32>) -> vec3<f32> {
     let h = vec4<f32>(x, 1.0);

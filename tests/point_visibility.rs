@@ -129,4 +129,21 @@ fn a_kept_answer_is_the_traced_one() {
             "frame 0 after frames without point targets",
         );
     }
+    temporal_reuse_adds_its_rays_to_the_receivers_word();
+}
+
+/// Under motion pass `visibility` starts each word afresh and asks one light a pixel;
+/// temporal reuse adds its rays from the receiver's surface (`receiver_word`), so that
+/// some words know more than one light after a moving frame. Called from the test above:
+/// the twin counts rays per rayon thread, which a second test of this binary running
+/// beside it would add to.
+fn temporal_reuse_adds_its_rays_to_the_receivers_word() {
+    let scene = scene("scenes/moving_camera.toml");
+    let mut st = FrameState::new(W, H);
+    for f in 0..3 {
+        restir_cpu::render_frame(&scene, &Settings::default_mode(), f, &mut st);
+    }
+    let known = |w: &&u32| (**w & 0xffff).count_ones();
+    let more = st.point_visibility.iter().filter(|w| known(w) > 1).count();
+    assert!(more > 0, "no word knows more than one light");
 }

@@ -244,8 +244,26 @@ fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight
             return (word & (bit << 16u)) == 0u;
         }
     }
+    if POINT_TARGETS != 0u && records_words() && pixel == receiver_pixel && !sl.previous
+        && sl.index < POINT_TARGET_TABLE {
+        let bit = 1u << sl.index;
+        if (receiver_word & bit) == 0u {
+            let blocked = occluded_from(g, light_point(sl.light, y.uv), false);
+            receiver_word |= bit | select(bit << 16u, 0u, blocked);
+        }
+        return (receiver_word & (bit << 16u)) == 0u;
+    }
     return occluded_at(pixel, g, sl.light, y, sl.previous);
 }
+
+// The receiver's `point_visibility` word while a pass that records its rays' answers
+// (`records_words`: temporal reuse) combines its sources: read before, written after where
+// a ray from the receiver's surface to a point light added to it, so that the passes after
+// it and the next frame (`previous_words`) read the answer. A thread writes its own pixel's
+// word alone, and temporal reuse reads no other pixel's this frame: no thread order
+// matters. (Spatial reuse reads its neighbours' words, so it records none.)
+var<private> receiver_pixel: u32;
+var<private> receiver_word: u32;
 
 // The pixel that receives the combination.
 struct Receiver {
@@ -359,5 +377,14 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let own = reservoirs_in[i];
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
     let none = Source(false, g, own, 0u, false, i, NO_PIXEL);
+    receiver_pixel = i;
+    let records = POINT_TARGETS != 0u && records_words();
+    if records {
+        receiver_word = point_visibility[i];
+    }
+    let before = receiver_word;
     reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own, none), count);
+    if records && receiver_word != before {
+        point_visibility[i] = receiver_word;
+    }
 }

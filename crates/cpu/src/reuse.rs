@@ -214,6 +214,8 @@ pub trait ReuseHooks: Sync {
     /// Pixel `pixel`'s point-light visibility word in the previous frame
     /// (`source_occluded`).
     fn previous_word(&self, pixel: u32) -> u32;
+    /// The receiver's word, where the pass records its rays' answers (`records_words`).
+    fn receiver_word(&self) -> Option<&ReceiverWord>;
 }
 
 /// A reuse pass's scene, its point lights' wide targets and its hooks.
@@ -373,6 +375,7 @@ pub fn reuse_pixel(
 }
 
 mod mis;
+pub use mis::ReceiverWord;
 use mis::{source_occluded, trace_sources, MisSum};
 
 mod pairwise;

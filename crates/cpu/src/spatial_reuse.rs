@@ -3,7 +3,7 @@
 
 use crate::geometry::similar;
 use crate::point_lights::PointLights;
-use crate::reuse::{reuse_pixel, Receiver, ReuseHooks, Source};
+use crate::reuse::{reuse_pixel, Receiver, ReceiverWord, ReuseHooks, Source};
 use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::Scene;
@@ -152,6 +152,10 @@ impl ReuseHooks for SpatialHooks<'_> {
     /// No spatial source is the previous frame's, so this hook is never asked.
     fn previous_word(&self, _: u32) -> u32 {
         0
+    }
+    /// Neighbours read each other's words in this pass: none is written.
+    fn receiver_word(&self) -> Option<&ReceiverWord> {
+        None
     }
 }
 

@@ -3,13 +3,14 @@
 
 use crate::geometry::{project, similar, v3};
 use crate::point_lights::PointLights;
-use crate::reuse::{reuse_pixel, same_surface, Receiver, ReuseHooks, Source};
+use crate::reuse::{reuse_pixel, same_surface, Receiver, ReceiverWord, ReuseHooks, Source};
 use glam::Vec3;
 use rayon::prelude::*;
 use restir_frame::rng::*;
 use restir_frame::*;
 use restir_scene::motion::object_motion_apply;
 use restir_scene::Scene;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// The previous frame's reservoir with its light index translated into this frame's
 /// list; a reservoir whose light is gone keeps its confidence M and holds nothing.
@@ -118,8 +119,9 @@ fn light_and_segment_unchanged(
 }
 
 /// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s),
-/// with the pixels' point-light visibility words, this frame's and the previous frame's.
-pub struct TemporalHooks<'a>(pub &'a [u32], pub &'a [u32]);
+/// with the pixels' point-light visibility words, this frame's (as the pass began) and the
+/// previous frame's, and the receiver's, which its rays add to (with point lights alone).
+pub struct TemporalHooks<'a>(pub &'a [u32], pub &'a [u32], pub Option<ReceiverWord>);
 
 impl ReuseHooks for TemporalHooks<'_> {
     fn point_words(&self) -> &[u32] {
@@ -127,6 +129,10 @@ impl ReuseHooks for TemporalHooks<'_> {
     }
     fn previous_word(&self, pixel: u32) -> u32 {
         self.1[pixel as usize]
+    }
+    /// The receiver's rays from its own surface add to its word.
+    fn receiver_word(&self) -> Option<&ReceiverWord> {
+        self.2.as_ref()
     }
     fn visibility_unchanged(
         &self,
@@ -166,7 +172,7 @@ pub fn temporal_reuse(
     stored: &[Reservoir],
     input: &[Reservoir],
     out: &mut [Reservoir],
-    words: (&[u32], &[u32]),
+    (words, previous): (&mut [u32], &[u32]),
 ) {
     // Source 0: the pixel's own reservoir; 1: the stored one at the reprojected pixel,
     // its confidence capped at `temporal_cap` times the pixel's own.
@@ -208,23 +214,33 @@ pub fn temporal_reuse(
         s
     };
     let points = PointLights::new(scene);
-    let hooks = TemporalHooks(words.0, words.1);
-    let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
+    // Every thread reads the words as the pass began; each writes its own.
+    let began = words.to_vec();
     // The shader runs over the pixels that see geometry alone (`active_pixels`).
-    let active = |&(i, _): &(usize, &mut Reservoir)| gbuf[i].hit != 0;
     out.par_iter_mut()
+        .zip(words.par_iter_mut())
         .enumerate()
-        .filter(active)
-        .for_each(|(i, o)| {
+        .filter(|(i, _)| gbuf[*i].hit != 0)
+        .for_each(|(i, (o, w))| {
+            let word = |w| ReceiverWord {
+                pixel: i as u32,
+                word: AtomicU32::new(w),
+            };
+            let hooks = TemporalHooks(&began, previous, (u.point_targets != 0).then(|| word(*w)));
+            let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
             let (x, y) = crate::pixel(u, i);
             let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);
             *o = reuse_pixel(sp, u, i, gbuf, input, key, 2, unchanged_only, source);
+            if let Some(r) = &hooks.2 {
+                *w = r.word.load(Relaxed);
+            }
         });
 }
 
 /// The dispatch on the CPU state (`restir_cpu::run_dispatch` finds it by pass name).
 pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameState) {
     let mut out = std::mem::take(state.slot_mut(d.output));
+    let mut words = std::mem::take(&mut state.point_visibility);
     let (g, gp) = (&state.gbuffer_current, &state.gbuffer_previous);
     temporal_reuse(
         scene,
@@ -234,8 +250,9 @@ pub fn run(scene: &Scene, u: &FrameUniforms, d: &Dispatch, state: &mut FrameStat
         &state.stored,
         state.slot(d.input),
         &mut out,
-        (&state.point_visibility, &state.point_visibility_previous),
+        (&mut words, &state.point_visibility_previous),
     );
+    state.point_visibility = words;
     *state.slot_mut(d.output) = out;
 }
 

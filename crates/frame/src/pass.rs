@@ -167,7 +167,7 @@ pub const PASS_TABLE: [PassInfo; 7] = [
             "point_visibility",
             "point_visibility_previous",
         ],
-        writes: &["reservoirs_out", "ray_counts"],
+        writes: &["reservoirs_out", "ray_counts", "point_visibility"],
     },
     PassInfo {
         pass: Pass::SpatialReuse,

@@ -2,9 +2,11 @@
 //! the sums over the source pixels, and the shadow rays they need. Part of `reuse`.
 
 use super::{holds, source_light, Bits, Combine, ReuseHooks, Source};
-use crate::traversal::occluded_at;
+use crate::geometry::light_point;
+use crate::traversal::{occluded_at, occluded_from};
 use restir_frame::*;
 use restir_scene::Scene;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// The visibility-aware MIS sums of step 3, over the source pixels of the combined reservoirs.
 #[derive(Clone, Copy, Default)]
@@ -156,5 +158,29 @@ pub(super) fn source_occluded(
             return word & (bit << 16) == 0;
         }
     }
+    if let Some(r) = hooks.receiver_word().filter(|r| r.pixel == pixel) {
+        if !previous && index < POINT_TARGET_TABLE {
+            let bit = 1u32 << index;
+            let mut w = r.word.load(Relaxed);
+            if w & bit == 0 {
+                let blocked = occluded_from(scene, g, light_point(l, y.uv), false);
+                w |= bit | if blocked { 0 } else { bit << 16 };
+                r.word.store(w, Relaxed);
+            }
+            return w & (bit << 16) == 0;
+        }
+    }
     occluded_at((scene, u, hooks.point_words()), pixel, g, l, y, previous)
+}
+
+/// The receiver's `point_visibility` word while a pass that records its rays' answers
+/// combines its sources (reuse.wgsl's `receiver_word`; temporal reuse, with point lights
+/// alone): written back after, where a ray from the receiver's surface to a point light
+/// added to it, so that the passes after it and the next frame (`previous_words`) read the
+/// answer. Each thread writes its own pixel's word alone, and temporal reuse reads no other
+/// pixel's this frame: no thread order matters. (Spatial reuse reads its neighbours' words,
+/// so it records none.)
+pub struct ReceiverWord {
+    pub pixel: u32,
+    pub word: AtomicU32,
 }

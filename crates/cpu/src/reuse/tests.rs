@@ -81,7 +81,7 @@ fn a_reservoir_combined_alone_or_with_rejected_sources_keeps_its_weight() {
         let (scene, u, g) = setup(unbiased, mis);
         for count in [1, 4] {
             let out = reuse(
-                (&scene, None, &TemporalHooks(&[], &[])),
+                (&scene, None, &TemporalHooks(&[], &[], None)),
                 &u,
                 &g,
                 9,
@@ -110,7 +110,7 @@ fn two_on_one_surface(
     r: Reservoir,
 ) -> Reservoir {
     reuse(
-        (scene, None, &TemporalHooks(&[], &[])),
+        (scene, None, &TemporalHooks(&[], &[], None)),
         u,
         &g,
         9,
@@ -207,7 +207,7 @@ fn traced(
         source(other, held[2], true, false),
     ];
     crate::traversal::take_thread_rays();
-    let ctx: ReuseCtx = (scene, None, &TemporalHooks(&[], &[]));
+    let ctx: ReuseCtx = (scene, None, &TemporalHooks(&[], &[], None));
     let out = reuse(ctx, u, &g, 9, 4, false, |n| sources[n as usize]);
     (out, crate::traversal::take_thread_rays())
 }
