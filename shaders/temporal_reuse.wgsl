@@ -32,9 +32,10 @@ fn previous_word(pixel: u32) -> u32 {
     return point_visibility_previous[pixel];
 }
 
-// The receiver's rays from its own surface add to its word (`receiver_word`).
+// The receiver's rays from its own surface add to its word (`receiver_word`), where it has
+// rays at all (a still frame's pipeline has none).
 fn records_words() -> bool {
-    return true;
+    return !unchanged_sources_only();
 }
 
 // Where point x of an object with motion m was in the previous frame.
@@ -148,7 +149,18 @@ fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) w
     load_frame();
     let p = active_pixel(slot);
     if p.valid {
+        // The receiver's word (`receiver_word`), where its rays may add to it.
+        let i = p.id.y * frame.width + p.id.x;
+        receiver_pixel = i;
+        let records = POINT_TARGETS != 0u && records_words();
+        if records {
+            receiver_word = point_visibility[i];
+        }
+        let before = receiver_word;
         reuse_pixel(p.id, PASS_ID_TEMPORAL, 2u);
+        if records && receiver_word != before {
+            point_visibility[i] = receiver_word;
+        }
     }
     count_rays(wg);
 }

@@ -146,4 +146,18 @@ fn temporal_reuse_adds_its_rays_to_the_receivers_word() {
     let known = |w: &&u32| (**w & 0xffff).count_ones();
     let more = st.point_visibility.iter().filter(|w| known(w) > 1).count();
     assert!(more > 0, "no word knows more than one light");
+    // And every answer a word holds is the ray's.
+    let at = scene.at(2);
+    for (i, (w, g)) in st
+        .point_visibility
+        .iter()
+        .zip(&st.gbuffer_current)
+        .enumerate()
+    {
+        for l in (0..16).filter(|&l| g.hit != 0 && w & (1 << l) != 0) {
+            let position = restir_cpu::geometry::light_point(&at.lights[l], 0);
+            let blocked = restir_cpu::traversal::occluded_from(&at, g, position, false);
+            assert_eq!(w & (1 << (16 + l)) == 0, blocked, "pixel {i}, light {l}");
+        }
+    }
 }

@@ -230,8 +230,10 @@ struct Source {
 }
 
 // `occluded_at` from source surface g (this frame's pixel `pixel`, or the previous frame's
-// `prev_pixel`) to sample y of light `sl`: a ray from the previous frame's surface from that
-// frame's `point_visibility` word where it holds the answer (`previous_words`). That frame's
+// `prev_pixel`) to sample y of light `sl`: a ray from the receiver's surface from its word
+// (`receiver_word`, added to where traced) in a pass that records them; a ray from the
+// previous frame's surface from that frame's `point_visibility` word where it holds the
+// answer (`previous_words`). That frame's
 // pass `visibility` (or, with `keep_words`, an earlier still frame's, of the same surface)
 // traced the same segment in the same geometry (the surface's G-buffer entry, the light
 // where it was then, that frame's tree), so the answer is the ray's.
@@ -257,11 +259,13 @@ fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight
 }
 
 // The receiver's `point_visibility` word while a pass that records its rays' answers
-// (`records_words`: temporal reuse) combines its sources: read before, written after where
-// a ray from the receiver's surface to a point light added to it, so that the passes after
-// it and the next frame (`previous_words`) read the answer. A thread writes its own pixel's
-// word alone, and temporal reuse reads no other pixel's this frame: no thread order
-// matters. (Spatial reuse reads its neighbours' words, so it records none.)
+// (`records_words`: temporal reuse, whose `main` reads it before and writes it after where
+// a ray from the receiver's surface to a point light added to it) combines its sources,
+// so that the passes after it and the next frame (`previous_words`) read the answer. A
+// thread writes its own pixel's word alone, and temporal reuse reads no other pixel's this
+// frame: no thread order matters. (Spatial reuse reads its neighbours' words, so it
+// records none.) The unbiased modes' rays go through `source_occluded`; the biased modes'
+// (`combine_add` with reuse visibility) neither read nor add to it.
 var<private> receiver_pixel: u32;
 var<private> receiver_word: u32;
 
@@ -377,14 +381,5 @@ fn reuse_pixel(id: vec3<u32>, pass_id: u32, count: u32) {
     let own = reservoirs_in[i];
     let key = rng_key(id.x, id.y, frame.frame, pass_id, frame.seed);
     let none = Source(false, g, own, 0u, false, i, NO_PIXEL);
-    receiver_pixel = i;
-    let records = POINT_TARGETS != 0u && records_words();
-    if records {
-        receiver_word = point_visibility[i];
-    }
-    let before = receiver_word;
     reservoirs_out[i] = reuse(Receiver(id.xy, g, key, own, none), count);
-    if records && receiver_word != before {
-        point_visibility[i] = receiver_word;
-    }
 }

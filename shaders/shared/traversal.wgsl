@@ -218,8 +218,8 @@ fn occluded_from(g: GBufferEntry, light_position: vec3<f32>, previous: bool) -> 
 
 // `occluded_from` from surface g, pixel `pixel`'s (NO_PIXEL: the previous frame's), to a
 // point of `light` (sample y): with point lights alone, from the pixel's `point_visibility`
-// word where it holds the answer (pass `visibility` keeps them, each pixel's its own; the
-// passes after it only read them), else traced.
+// word where it holds the answer (pass `visibility` keeps them, each pixel's its own, and
+// temporal reuse adds its receiver's rays to its own: `receiver_word`), else traced.
 fn occluded_at(pixel: u32, g: GBufferEntry, light: Light, y: Sample, previous: bool) -> bool {
     if POINT_TARGETS != 0u && !previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
         let word = point_visibility[pixel];

@@ -119,8 +119,8 @@ fn light_and_segment_unchanged(
 }
 
 /// The temporal pass's hooks into the shared reuse code (`shaders/temporal_reuse.wgsl`'s),
-/// with the pixels' point-light visibility words, this frame's (as the pass began) and the
-/// previous frame's, and the receiver's, which its rays add to (with point lights alone).
+/// with the pixels' point-light visibility words, this frame's and the previous frame's,
+/// and the receiver's, which its rays add to (with point lights alone).
 pub struct TemporalHooks<'a>(pub &'a [u32], pub &'a [u32], pub Option<ReceiverWord>);
 
 impl ReuseHooks for TemporalHooks<'_> {
@@ -214,7 +214,10 @@ pub fn temporal_reuse(
         s
     };
     let points = PointLights::new(scene);
-    // Every thread reads the words as the pass began; each writes its own.
+    // The receiver's word (`receiver_word`), where its rays may add to it (a still frame
+    // has none): every ray from the receiver's surface asks it first. Elsewhere (a still
+    // frame's rays, which only a defect traces) they read the words as the pass began.
+    let records = u.point_targets != 0 && !unchanged_only;
     let began = words.to_vec();
     // The shader runs over the pixels that see geometry alone (`active_pixels`).
     out.par_iter_mut()
@@ -226,7 +229,7 @@ pub fn temporal_reuse(
                 pixel: i as u32,
                 word: AtomicU32::new(w),
             };
-            let hooks = TemporalHooks(&began, previous, (u.point_targets != 0).then(|| word(*w)));
+            let hooks = TemporalHooks(&began, previous, records.then(|| word(*w)));
             let sp = (scene, points.as_ref(), &hooks as &dyn ReuseHooks);
             let (x, y) = crate::pixel(u, i);
             let key = rng_key(x, y, u.frame, PASS_ID_TEMPORAL, u.seed);

@@ -236,7 +236,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 13] = [
+const TWIN_ALIASES: [(&str, &[&str]); 14] = [
     // The list of pixels that see geometry, which the passes after `gbuffer` run over:
     // the twin walks every pixel and skips the others (`par_pixels_tiled`, `filter`).
     ("active_pixel", &[]),
@@ -259,6 +259,9 @@ const TWIN_ALIASES: [(&str, &[&str]); 13] = [
     // Also a hook: temporal reuse's twin is `unchanged_sources_only` in temporal_reuse.rs;
     // spatial reuse passes false to `reuse_pixel`.
     ("unchanged_sources_only", &[]),
+    // A hook too: whether the pass keeps its receiver's word, the twin's `receiver_word`
+    // (Some in temporal reuse where it has rays, None in spatial reuse).
+    ("records_words", &["receiver_word"]),
     // A reservoir's sample, and whether two samples are one: `Reservoir::sample`
     // (restir-frame, beside the struct) and `==` on `Sample` in Rust.
     ("sample_of", &[]),
