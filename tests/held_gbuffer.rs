@@ -26,8 +26,7 @@ fn frames(file: &str, s: &Settings, order: &[u32], trace: bool) -> Vec<(u64, Fra
             let at = scene.at(f);
             g.set_frame(&at);
             let mut u = at.frame_uniforms(s, W, H, f);
-            u.keep_words = words_kept(&u, f, words_of);
-            u.previous_words = words_previous(&u, f, words_of);
+            set_words(&mut u, f, words_of);
             // `render_frame` copies the words that answer for the previous frame first.
             if u.previous_words == 1 {
                 let mut st = g.read_state().unwrap();

@@ -21,4 +21,4 @@ pub use settings::{
     MOTION_TEMPORAL_CAP, SPATIAL_TEMPORAL_CAP, STILL_TEMPORAL_CAP,
 };
 pub use shared::*;
-pub use state::{words_kept, words_previous, FrameState, Role};
+pub use state::{set_words, words_kept, words_previous, FrameState, Role};

@@ -92,8 +92,7 @@ impl FrameState {
     /// the previous frame's words kept.
     pub fn start_frame(&mut self, u: &mut FrameUniforms, frame: u32) {
         let words_of = self.words_of.take();
-        u.keep_words = words_kept(u, frame, words_of);
-        u.previous_words = words_previous(u, frame, words_of);
+        set_words(u, frame, words_of);
         self.begin_frame();
         self.keep_previous_words(u);
     }
@@ -106,6 +105,13 @@ impl FrameState {
                 .copy_from_slice(&self.point_visibility);
         }
     }
+}
+
+/// Both words' uniforms of frame `frame` (`keep_words`, `previous_words`), for a renderer
+/// whose words answer for frame `words_of`: the one place both renderers set them.
+pub fn set_words(u: &mut FrameUniforms, frame: u32, words_of: Option<u32>) {
+    u.keep_words = words_kept(u, frame, words_of);
+    u.previous_words = words_previous(u, frame, words_of);
 }
 
 /// `FrameUniforms::keep_words` for frame `frame` of a renderer whose words answer for

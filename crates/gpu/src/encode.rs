@@ -300,8 +300,7 @@ impl<'c> GpuRenderer<'c> {
         self.set_frame(scene);
         let mut u = scene.frame_uniforms(settings, self.width, self.height, frame);
         let words_of = self.words_of.take();
-        u.keep_words = restir_frame::words_kept(&u, frame, words_of);
-        u.previous_words = restir_frame::words_previous(&u, frame, words_of);
+        restir_frame::set_words(&mut u, frame, words_of);
         self.begin_frame();
         // Where nothing moved since the frame whose G-buffer is current, this frame's is
         // that one bit for bit (a pixel's primary ray goes through its centre): copied,
