@@ -58,6 +58,9 @@ fn main() -> ExitCode {
             moving_camera,
         }) => commands::gen_many_lights::gen_many_emitters(count, out, moving_camera)
             .map(|()| ExitCode::SUCCESS),
+        Some(Command::GenManyObjects { out, still }) => {
+            commands::gen_many_lights::gen_many_objects(out, still).map(|()| ExitCode::SUCCESS)
+        }
         Some(Command::GenMesh { triangles, out }) => {
             commands::gen_many_lights::gen_mesh(triangles, out).map(|()| ExitCode::SUCCESS)
         }

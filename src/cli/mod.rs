@@ -72,6 +72,17 @@ pub enum Command {
         #[arg(long)]
         moving_camera: bool,
     },
+    /// Write the hundred-object scene (scenes/many_objects_moving.toml: a grid of 100
+    /// bunnies, each turning and sliding over 8 frames) or, with --still, its still
+    /// version, to standard output or --out (in scenes/, whose assets it reads).
+    GenManyObjects {
+        /// File to write (standard output when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The bunnies standing still at their first poses, without the animation.
+        #[arg(long)]
+        still: bool,
+    },
     /// Write the height-field mesh that `cargo bench --bench rays` traces (a grid of
     /// triangles over the many-lights floor, lit by 64 of its lights), for timing the
     /// passes on a large tree, to standard output or --out.

@@ -1,5 +1,6 @@
 //! `restir gen-many-lights` and `restir gen-many-emitters`: the many-lights scene with any
-//! number of point lights or of emissive triangles; `restir gen-mesh`: the rays bench's
+//! number of point lights or of emissive triangles; `restir gen-many-objects`: a hundred
+//! moving bunnies or their still version; `restir gen-mesh`: the rays bench's
 //! mesh with any number of triangles.
 
 use crate::report::UsageError;
@@ -19,6 +20,10 @@ pub fn gen_many_emitters(count: u32, out: Option<PathBuf>, moving_camera: bool) 
         true => restir_scene::generate::many_emitters_moving(count),
         false => restir_scene::generate::many_emitters(count),
     })
+}
+
+pub fn gen_many_objects(out: Option<PathBuf>, still: bool) -> Result<()> {
+    write_scene(out, || restir_scene::generate::many_objects(!still))
 }
 
 pub fn gen_mesh(triangles: u32, out: Option<PathBuf>) -> Result<()> {

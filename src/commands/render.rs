@@ -26,6 +26,7 @@ struct Job<'a> {
     height: u32,
     animated: bool,
     out: &'a Staged,
+    load_ms: f64,
 }
 
 /// The last frame's exact reference and the milliseconds it took.
@@ -47,7 +48,9 @@ struct Sequence {
 }
 
 pub fn render(cli: RenderArgs) -> Result<()> {
+    let loading = std::time::Instant::now();
     let (scene, mut settings) = prepare(&cli.scene, &cli.mode)?;
+    let load_ms = loading.elapsed().as_secs_f64() * 1e3;
     let scene = if cli.still {
         super::held_still(scene)
     } else {
@@ -67,6 +70,7 @@ pub fn render(cli: RenderArgs) -> Result<()> {
         height,
         animated: scene.animation.is_some(),
         out: &out,
+        load_ms,
     };
     let mut outputs = Vec::new();
     let reference = job.reference(&mut outputs)?;
@@ -148,7 +152,8 @@ impl Job<'_> {
         if let Some(a) = self.scene.animation.as_ref().filter(|a| a.moving_objects) {
             let mut ms: Vec<f64> = a.geometry.iter().map(|g| g.build_ms).collect();
             eprintln!(
-                "moving objects: {} BVHs built at load, {:.2} ms each (median)",
+                "moving objects: their trees built once at load in {:.2} ms, refitted and joined for {} frames in {:.2} ms each (median)",
+                a.object_trees_ms,
                 ms.len(),
                 restir_eval::median(&mut ms)
             );
@@ -282,6 +287,7 @@ impl Job<'_> {
     ) -> Report {
         let (median_frame_ms, median_pass_ms) = medians(&seq.per_frame);
         let scene = self.scene;
+        let moving = scene.animation.as_ref().filter(|a| a.moving_objects);
         let per_frame = seq.per_frame;
         Report {
             command: std::env::args().collect::<Vec<_>>().join(" "),
@@ -299,11 +305,9 @@ impl Job<'_> {
             },
             median_frame_ms,
             median_pass_ms,
-            bvh_build_ms: scene
-                .animation
-                .as_ref()
-                .filter(|a| a.moving_objects)
-                .map(|a| a.geometry.iter().map(|g| g.build_ms).collect()),
+            load_ms: self.load_ms,
+            object_trees_ms: moving.map(|a| a.object_trees_ms),
+            bvh_build_ms: moving.map(|a| a.geometry.iter().map(|g| g.build_ms).collect()),
             lag: seq.tracker.as_ref().map(|t| t.lag()),
             reference: reference.map(|r| ReferenceReport {
                 file: self.out.final_path("reference.exr").display().to_string(),

@@ -69,6 +69,8 @@ pub struct Animation {
     pub moving_objects: bool,
     pub objects: Vec<crate::motion::ObjectTracks>,
     pub geometry: Vec<crate::motion::FrameGeometry>,
+    /// How long the objects' trees took to build, once (ms; `motion::animation_geometry`).
+    pub object_trees_ms: f64,
     /// The emissive triangles when the geometry is still (else each frame's geometry
     /// holds its own).
     pub emitters: Vec<Light>,

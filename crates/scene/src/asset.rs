@@ -158,8 +158,12 @@ pub(crate) fn resolve(c: &Ctx, f: &mut SceneFile) -> Result<Resolved, SceneError
             if a.counts.cameras + a.counts.lights > 0 {
                 line += "; its cameras and lights are not used (the scene file gives its own)";
             }
-            out.notes.push(line);
-            out.notes.extend(a.warnings);
+            // A file placed by many meshes (a hundred bunnies) is said once.
+            for l in std::iter::once(line).chain(a.warnings) {
+                if !out.notes.contains(&l) {
+                    out.notes.push(l);
+                }
+            }
         }
         return Ok(out);
     };

@@ -2,6 +2,9 @@
 //! node, Ylitie et al. 2017), traversed on the CPU (`restir_cpu::traversal`) and in WGSL
 //! (`shaders/shared/traversal.wgsl`) by one port of obvhs's traversal.
 
+pub mod refit;
+pub mod two_level;
+
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
@@ -97,6 +100,15 @@ pub fn crowded(prims: &[Primitive]) -> Option<(usize, usize)> {
 }
 
 impl Bvh {
+    /// The BVH of a scene without geometry.
+    pub fn empty() -> Bvh {
+        Bvh {
+            wide: None,
+            nodes: Vec::new(),
+            bounds: (Vec3A::ZERO, Vec3A::ZERO),
+        }
+    }
+
     /// Builds the BVH and returns the primitives reordered into leaf order.
     pub fn build(prims: Vec<Primitive>) -> Result<(Bvh, Vec<Primitive>), String> {
         Self::build_with(prims, obvhs::BvhBuildParams::medium_build())
@@ -108,66 +120,80 @@ impl Bvh {
         params: obvhs::BvhBuildParams,
     ) -> Result<(Bvh, Vec<Primitive>), String> {
         if prims.is_empty() {
-            return Ok((
-                Bvh {
-                    wide: None,
-                    nodes: Vec::new(),
-                    bounds: (Vec3A::ZERO, Vec3A::ZERO),
-                },
-                prims,
-            ));
+            return Ok((Bvh::empty(), prims));
         }
-        // The scene's bounds are those of its corners.
-        let corners: Vec<Aabb> = prims.iter().map(corners_box).collect();
-        let mut aabbs: Vec<Aabb> = prims
-            .iter()
-            .zip(&corners)
-            .map(|(p, &b)| holding_accepted(p, b))
-            .collect();
-        let bounds = corners
-            .iter()
-            .fold((corners[0].min, corners[0].max), |(lo, hi), b| {
-                (lo.min(b.min), hi.max(b.max))
-            });
-        // The node test's planes are rounded at the coordinates' precision, which a
-        // box's own pad need not cover (a small triangle far from the origin): every box
-        // also gets 1e-6 of the scene's scale, 8 of its ulps (docs/numerics.md).
-        let scale = (bounds.1 - bounds.0)
-            .length()
-            .max(bounds.0.abs().max(bounds.1.abs()).max_element());
-        let pad = Vec3A::splat(1e-6 * scale);
-        for b in &mut aabbs {
-            b.min -= pad;
-            b.max += pad;
-        }
+        let bounds = corner_bounds(&prims);
+        let aabbs = leaf_boxes(&prims, scale_pad(bounds));
         let wide = obvhs::cwbvh::builder::build_cwbvh(
             &aabbs,
-            // Split primitives would appear twice in `primitive_indices`.
-            obvhs::BvhBuildParams {
-                pre_split: false,
-                ..params
-            },
-            &mut std::time::Duration::default(),
+            build_params(params),
+            &mut Default::default(),
         );
+        let ordered = wide
+            .primitive_indices
+            .iter()
+            .map(|&i| prims[i as usize])
+            .collect();
+        Ok((Self::wrap(wide, bounds)?, ordered))
+    }
+
+    /// The BVH of tree `wide` (its `primitive_indices` those of the primitives whose
+    /// corners' bounds are `bounds`), refused where too deep for the GPU's stack.
+    pub fn wrap(wide: CwBvh, bounds: (Vec3A, Vec3A)) -> Result<Bvh, String> {
         let depth = depth(&wide.nodes);
         if depth > BVH_STACK as usize {
             return Err(format!(
                 "the BVH is {depth} levels deep; the GPU traversal stack holds {BVH_STACK}"
             ));
         }
-        let ordered = wide
-            .primitive_indices
-            .iter()
-            .map(|&i| prims[i as usize])
-            .collect();
         let nodes = bytemuck::cast_slice(&wide.nodes).to_vec();
-        Ok((
-            Bvh {
-                wide: Some(wide),
-                nodes,
-                bounds,
-            },
-            ordered,
-        ))
+        Ok(Bvh {
+            wide: Some(wide),
+            nodes,
+            bounds,
+        })
     }
+}
+
+/// obvhs's build parameters `params` as the scene's trees use them.
+pub fn build_params(params: obvhs::BvhBuildParams) -> obvhs::BvhBuildParams {
+    // Split primitives would appear twice in `primitive_indices`.
+    obvhs::BvhBuildParams {
+        pre_split: false,
+        ..params
+    }
+}
+
+/// The union of the primitives' corners (`prims` not empty).
+pub fn corner_bounds(prims: &[Primitive]) -> (Vec3A, Vec3A) {
+    prims.iter().map(corners_box).fold(
+        (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.min), hi.max(b.max)),
+    )
+}
+
+/// The pad every box gets in a scene whose corners' bounds are `bounds`. The node test's
+/// planes are rounded at the coordinates' precision, which a box's own pad need not cover
+/// (a small triangle far from the origin): every box also gets 1e-6 of the scene's scale,
+/// 8 of its ulps (docs/numerics.md).
+pub fn scale_pad(bounds: (Vec3A, Vec3A)) -> Vec3A {
+    let scale = (bounds.1 - bounds.0)
+        .length()
+        .max(bounds.0.abs().max(bounds.1.abs()).max_element());
+    Vec3A::splat(1e-6 * scale)
+}
+
+/// The primitives' boxes in the tree: each holding every point its ray test accepts,
+/// grown by `pad`.
+pub fn leaf_boxes(prims: &[Primitive], pad: Vec3A) -> Vec<Aabb> {
+    prims
+        .iter()
+        .map(|p| {
+            let b = primitive_aabb(p);
+            Aabb {
+                min: b.min - pad,
+                max: b.max + pad,
+            }
+        })
+        .collect()
 }

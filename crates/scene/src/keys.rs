@@ -44,6 +44,7 @@ pub(crate) fn validate_animation(
         moving_objects: object_fields(f).any(|(_, k)| !k.is_empty()),
         objects,
         geometry: Vec::new(),
+        object_trees_ms: 0.0,
         emitters: Vec::new(),
     };
     camera_path(c, &anim, camera)?;

@@ -1,8 +1,10 @@
 //! Rigid objects that move: each object's pose per frame, and each frame's primitives and
-//! BVH (rebuilt by obvhs, once per frame at load), with the previous frame's beside them
-//! so that temporal reuse can trace the previous frame's shadow rays exactly.
+//! BVH (the objects' trees built once and joined per frame at load: `bvh::two_level`),
+//! with the previous frame's beside them so that temporal reuse can trace the previous
+//! frame's shadow rays exactly.
 
 use crate::attributes::Attributes;
+use crate::bvh::two_level::ObjectTrees;
 use crate::bvh::Bvh;
 use crate::track::Track;
 use glam::{Affine3A, Mat3, Vec3};
@@ -12,7 +14,7 @@ use restir_frame::{
 };
 
 /// Most primitives times frames an animation with moving objects may hold: every frame's
-/// BVH is built at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
+/// BVH and primitives are made at load and kept (about 112 bytes a primitive a frame: 470 MB at 2^22).
 pub const MAX_MOVING_PRIMITIVE_FRAMES: u64 = 1 << 22;
 
 /// A file object's keys: translation, and rotation about its centre (degrees about x,
@@ -53,7 +55,8 @@ pub struct FrameGeometry {
     /// the same from frame to frame, as do the textured ones' entries.
     pub emitters: Vec<Light>,
     pub emitter_textures: Vec<EmitterTexture>,
-    /// How long obvhs took to build `bvh` (ms).
+    /// How long `bvh` took (ms): obvhs's build of a still scene, or with moving objects
+    /// the frame's posing, refits and join (`bvh::two_level`).
     pub build_ms: f64,
 }
 
@@ -67,21 +70,28 @@ pub fn build(
     poses: Vec<Affine3A>,
     materials: &[Material],
 ) -> Result<FrameGeometry, String> {
-    let (emitters, emitter_textures) = crate::emitters::emitters(&prims, materials, &a.uvs);
     let t = std::time::Instant::now();
-    let (bvh, primitives) = Bvh::build(prims)?;
+    let (bvh, _) = Bvh::build(prims.clone())?;
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    Ok(assemble(bvh, &prims, object, a, poses, materials, build_ms))
+}
+
+/// One frame's geometry around its BVH `bvh` over `prims` (file order).
+fn assemble(
+    bvh: Bvh,
+    prims: &[Primitive],
+    object: &[u32],
+    a: &Attributes,
+    poses: Vec<Affine3A>,
+    materials: &[Material],
+    build_ms: f64,
+) -> FrameGeometry {
+    let (emitters, emitter_textures) = crate::emitters::emitters(prims, materials, &a.uvs);
     let leaves = bvh
         .wide
         .as_ref()
         .map_or(&[][..], |b| &b.primitive_indices[..]);
-    let objects = leaves
-        .iter()
-        .map(|&i| PrimObject {
-            object: object[i as usize],
-        })
-        .collect();
-    // An attribute list in leaf order, empty where the scene has none of it.
+    // A list in leaf order, empty where the scene has none of it.
     fn leaf_order<T: Copy>(leaves: &[u32], list: &[T]) -> Vec<T> {
         leaves
             .iter()
@@ -89,44 +99,83 @@ pub fn build(
             .copied()
             .collect()
     }
-    Ok(FrameGeometry {
+    let objects: Vec<u32> = leaf_order(leaves, object);
+    FrameGeometry {
+        primitives: leaf_order(leaves, prims),
+        objects: objects
+            .into_iter()
+            .map(|object| PrimObject { object })
+            .collect(),
         uvs: leaf_order(leaves, &a.uvs),
         normals: leaf_order(leaves, &a.normals),
         colors: leaf_order(leaves, &a.colors),
         bvh,
-        primitives,
-        objects,
         poses,
         emitters,
         emitter_textures,
         build_ms,
-    })
+    }
 }
 
-/// Frame f's geometry: every file primitive moved by its object's pose.
-pub fn frame_geometry(
+/// Every frame's geometry: the objects' trees built once (`ObjectTrees`, at frame 0's
+/// poses, in `trees_ms`), each frame's BVH those trees refitted and joined.
+pub fn animation_geometry(
+    base: &[Primitive],
+    object: &[u32],
+    a: &Attributes,
+    tracks: &[ObjectTracks],
+    frames: u32,
+    materials: &[Material],
+    trees_ms: &mut f64,
+) -> Result<Vec<FrameGeometry>, String> {
+    let t = std::time::Instant::now();
+    let moves: Vec<bool> = tracks
+        .iter()
+        .map(|k| (1..frames).any(|f| k.pose(f) != k.pose(0)))
+        .collect();
+    // The animation's bounds, so that one pad holds for every frame's boxes.
+    let bounds: Vec<_> = (0..frames)
+        .map(|f| frame_bounds(&posed_primitives(base, object, &poses(tracks, f))))
+        .collect();
+    let first_bounds = bounds.first().copied().unwrap_or(frame_bounds(&[]));
+    let all = bounds
+        .iter()
+        .fold(first_bounds, |(lo, hi), b| (lo.min(b.0), hi.max(b.1)));
+    let first = posed_primitives(base, object, &poses(tracks, 0));
+    let trees = ObjectTrees::build(&first, object, &moves, crate::bvh::scale_pad(all));
+    *trees_ms = t.elapsed().as_secs_f64() * 1e3;
+    (0..frames)
+        .map(|f| {
+            let t = std::time::Instant::now();
+            let (poses, prims, moved) = posed(base, object, a, tracks, f);
+            let bvh = trees
+                .frame(&prims, bounds[f as usize])
+                .map_err(|e| format!("frame {f}: {e}"))?;
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            Ok(assemble(bvh, &prims, object, &moved, poses, materials, ms))
+        })
+        .collect()
+}
+
+/// The union of `prims`' corners (zero without primitives, as `Bvh::bounds`).
+fn frame_bounds(prims: &[Primitive]) -> (glam::Vec3A, glam::Vec3A) {
+    match prims.is_empty() {
+        true => (glam::Vec3A::ZERO, glam::Vec3A::ZERO),
+        false => crate::bvh::corner_bounds(prims),
+    }
+}
+
+/// Frame f's poses, primitives (file order) and attributes: every file primitive moved by
+/// its object's pose.
+fn posed(
     base: &[Primitive],
     object: &[u32],
     a: &Attributes,
     tracks: &[ObjectTracks],
     f: u32,
-    materials: &[Material],
-) -> Result<FrameGeometry, String> {
-    let poses: Vec<Affine3A> = tracks.iter().map(|t| t.pose(f)).collect();
-    let prims = base
-        .iter()
-        .zip(object)
-        .map(|(p, &o)| {
-            let m = &poses[o as usize];
-            let mut q = *p;
-            q.p = m.transform_point3(Vec3::from(p.p)).into();
-            if p.kind != PRIM_SPHERE {
-                q.u = m.transform_vector3(Vec3::from(p.u)).into();
-                q.v = m.transform_vector3(Vec3::from(p.v)).into();
-            }
-            q
-        })
-        .collect();
+) -> (Vec<Affine3A>, Vec<Primitive>, Attributes) {
+    let poses = poses(tracks, f);
+    let prims = posed_primitives(base, object, &poses);
     // A pose is rigid: it turns normals as it turns edges.
     let normals = a
         .normals
@@ -147,7 +196,28 @@ pub fn frame_geometry(
         normals,
         ..a.clone()
     };
-    build(prims, object, &moved, poses, materials).map_err(|e| format!("frame {f}: {e}"))
+    (poses, prims, moved)
+}
+
+fn poses(tracks: &[ObjectTracks], f: u32) -> Vec<Affine3A> {
+    tracks.iter().map(|t| t.pose(f)).collect()
+}
+
+/// Every file primitive moved by its object's pose.
+fn posed_primitives(base: &[Primitive], object: &[u32], poses: &[Affine3A]) -> Vec<Primitive> {
+    base.iter()
+        .zip(object)
+        .map(|(p, &o)| {
+            let m = &poses[o as usize];
+            let mut q = *p;
+            q.p = m.transform_point3(Vec3::from(p.p)).into();
+            if p.kind != PRIM_SPHERE {
+                q.u = m.transform_vector3(Vec3::from(p.u)).into();
+                q.v = m.transform_vector3(Vec3::from(p.v)).into();
+            }
+            q
+        })
+        .collect()
 }
 
 /// previous pose * current pose^-1, per object: where a point of the object was.

@@ -7,7 +7,7 @@ use crate::attributes::{attributes, Attributes};
 use crate::error::{Ctx, SceneError};
 use crate::format::{MeshFile, SceneFile};
 use crate::limits::MAX_COORD;
-use crate::motion::{build, frame_geometry, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES};
+use crate::motion::{animation_geometry, build, FrameGeometry, MAX_MOVING_PRIMITIVE_FRAMES};
 use glam::{Affine3A, Vec3};
 use restir_frame::{Material, Primitive, PRIM_QUAD, PRIM_SPHERE, PRIM_TRIANGLE};
 use std::collections::BTreeMap;
@@ -240,10 +240,16 @@ pub(crate) fn scene_geometry(
                     &format!("with moving objects, frames x primitives may be at most {MAX_MOVING_PRIMITIVE_FRAMES} (every frame's BVH is kept); here {total}"),
                 ));
             }
-            a.geometry = (0..a.frames)
-                .map(|fr| frame_geometry(&prims, &object, attributes, &a.objects, fr, materials))
-                .collect::<Result<_, _>>()
-                .map_err(fail)?;
+            a.geometry = animation_geometry(
+                &prims,
+                &object,
+                attributes,
+                &a.objects,
+                a.frames,
+                materials,
+                &mut a.object_trees_ms,
+            )
+            .map_err(fail)?;
             Ok(a.geometry[0].clone())
         }
         _ => build(
