@@ -46,10 +46,11 @@ pub struct Report {
     pub median_pass_ms: BTreeMap<&'static str, f64>,
     /// Reading the scene and making all it needs (every frame's BVH included), ms.
     pub load_ms: f64,
-    /// With moving objects: building the objects' trees, once at load, ms.
+    /// With moving objects: the animation's bounds (every frame posed) and the objects'
+    /// trees, once at load, ms.
     pub object_trees_ms: Option<f64>,
-    /// With moving objects: each animation frame's BVH (those trees refitted and joined,
-    /// at load), ms.
+    /// With moving objects: each animation frame's BVH (the frame posed, those trees
+    /// refitted and joined, at load), ms.
     pub bvh_build_ms: Option<Vec<f64>>,
     /// An animated scene with `--reference`: each change of the light list and the
     /// frames its region took to come within 5% of its reference.

@@ -209,9 +209,10 @@ fn generators_refuse_a_dangling_link_and_write_through_a_live_one() {
     let (link, target) = (dir.join("scene.toml.link"), dir.join("gone/x.toml"));
     std::os::unix::fs::symlink(&target, &link).unwrap();
     let l = link.to_str().unwrap();
-    let gens: [&[&str]; 3] = [
+    let gens: [&[&str]; 4] = [
         &["gen-many-lights", "--count", "4"],
         &["gen-many-emitters", "--count", "4"],
+        &["gen-many-objects", "--still"],
         &["gen-mesh", "--triangles", "8"],
     ];
     for g in gens {

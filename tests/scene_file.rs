@@ -366,13 +366,8 @@ fn gen_mesh_writes_the_bench_mesh() {
             .output()
             .expect("the binary runs")
     };
-    let o = run(&[
-        "gen-mesh",
-        "--triangles",
-        "150",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
+    let out = file.to_str().unwrap();
+    let o = run(&["gen-mesh", "--triangles", "150", "--out", out]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = load_scene(&file).unwrap();
     let _ = std::fs::remove_file(&file);
@@ -384,7 +379,12 @@ fn gen_mesh_writes_the_bench_mesh() {
         assert!(String::from_utf8_lossy(&o.stderr).contains("--triangles"));
     }
     // An --out in a folder that is not there is a wrong argument, for every generator.
-    for gen in ["gen-mesh", "gen-many-lights", "gen-many-emitters"] {
+    for gen in [
+        "gen-mesh",
+        "gen-many-lights",
+        "gen-many-emitters",
+        "gen-many-objects",
+    ] {
         let o = run(&[gen, "--out", "/nonexistent-restir/x.toml"]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{gen}: {err}");
