@@ -3,7 +3,7 @@
 
 use super::{holds, source_light, Bits, Combine, ReuseHooks, Source};
 use crate::geometry::light_point;
-use crate::traversal::{occluded_at, occluded_from};
+use crate::traversal::occluded_from;
 use restir_frame::*;
 use restir_scene::Scene;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -145,6 +145,10 @@ pub(super) fn source_occluded(
         y.light
     };
     let broken = crate::defect(u) == Defect::PrevVisibilityCurrentGeometry as u32;
+    // The answer a word holds (`word_answer`), else the ray, traced at one call for every
+    // path as the WGSL does (where lavapipe's lockstep threads would trace once a call).
+    let mut known = 0;
+    let mut record = None;
     if u.point_targets != 0
         && previous
         && prev_pixel != NO_PIXEL
@@ -152,25 +156,41 @@ pub(super) fn source_occluded(
         && index < POINT_TARGET_TABLE
         && !broken
     {
-        let word = hooks.previous_word(prev_pixel);
+        known = word_answer(hooks.previous_word(prev_pixel), 1u32 << index);
+    }
+    let receiver = hooks.receiver_word().filter(|r| r.pixel == pixel);
+    if let Some(r) = receiver.filter(|_| known == 0 && !previous && index < POINT_TARGET_TABLE) {
         let bit = 1u32 << index;
-        if word & bit != 0 {
-            return word & (bit << 16) == 0;
-        }
+        known = word_answer(r.word.load(Relaxed), bit);
+        record = Some((r, bit));
+    } else if known == 0
+        && u.point_targets != 0
+        && !previous
+        && pixel != NO_PIXEL
+        && y.light < POINT_TARGET_TABLE
+    {
+        // `occluded_at`'s word.
+        known = word_answer(hooks.point_words()[pixel as usize], 1u32 << y.light);
     }
-    if let Some(r) = hooks.receiver_word().filter(|r| r.pixel == pixel) {
-        if !previous && index < POINT_TARGET_TABLE {
-            let bit = 1u32 << index;
-            let mut w = r.word.load(Relaxed);
-            if w & bit == 0 {
-                let blocked = occluded_from(scene, g, light_point(l, y.uv), false);
-                w |= bit | if blocked { 0 } else { bit << 16 };
-                r.word.store(w, Relaxed);
-            }
-            return w & (bit << 16) == 0;
-        }
+    if known != 0 {
+        return known == 2;
     }
-    occluded_at((scene, u, hooks.point_words()), pixel, g, l, y, previous)
+    let blocked = occluded_from(scene, g, light_point(l, y.uv), previous && !broken);
+    if let Some((r, bit)) = record {
+        let w = r.word.load(Relaxed) | bit | if blocked { 0 } else { bit << 16 };
+        r.word.store(w, Relaxed);
+    }
+    blocked
+}
+
+/// What a `point_visibility` word says of the light at `bit`: 0 nothing, 1 visible, 2
+/// blocked.
+fn word_answer(word: u32, bit: u32) -> u32 {
+    match (word & bit != 0, word & (bit << 16) != 0) {
+        (false, _) => 0,
+        (true, true) => 1,
+        (true, false) => 2,
+    }
 }
 
 /// The receiver's `point_visibility` word while a pass that records its rays' answers
