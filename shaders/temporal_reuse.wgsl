@@ -144,23 +144,179 @@ fn reuse_source(q: Receiver, n: u32) -> Source {
     return s;
 }
 
+// Pairwise temporal reuse under motion traces its rays as one list a workgroup: each thread
+// lists its (at most two) rays, and the workgroup's threads then trace the list side by
+// side. Lavapipe runs eight threads in lockstep: traced where they were asked, a group
+// traced whenever one of its threads needed a ray (0.5 a pixel on moving_camera). The
+// answers, and so the images and ray counts, are the same (the twin traces in place).
+fn queued_rays() -> bool {
+    return UNBIASED && MIS == MIS_PAIRWISE && !STILL;
+}
+
+struct QueuedRay {
+    o: vec3<f32>,
+    tmax: f32,
+    d: vec3<f32>,
+    previous: u32,
+}
+
+var<workgroup> queue: array<QueuedRay, 2u * ACTIVE_WORKGROUP>;
+var<workgroup> queue_blocked: array<u32, 2u * ACTIVE_WORKGROUP>;
+var<workgroup> queue_length: atomic<u32>;
+
+// A thread's combination between listing its rays and reading their answers: `reuse`'s
+// pairwise part, its rays in `queue` (slot per ray bit 2 and 3, NO_SLOT: answered).
+struct Listed {
+    q: Receiver,
+    own: Source,
+    k: u32,
+    blocked: vec4<u32>,
+    slots: vec2<u32>,
+    record: u32,
+}
+const NO_SLOT: u32 = 0xffffffffu;
+var<private> listed: Listed;
+
+// `reuse` and `trace_pairs` for one pixel up to the rays, which are queued.
+fn list_rays(id: vec3<u32>) {
+    let i = id.y * frame.width + id.x;
+    let g = gbuffer_current_at(i);
+    let own_r = reservoirs_in[i];
+    let key = rng_key(id.x, id.y, frame.frame, PASS_ID_TEMPORAL, frame.seed);
+    var q = Receiver(id.xy, g, key, own_r, Source(false, g, own_r, 0u, false, i, NO_PIXEL));
+    let own = reuse_source(q, 0u);
+    q.first = reuse_source(q, 1u);
+    var need = vec4<u32>(0u);
+    var k = 0u;
+    if q.first.valid {
+        k = 1u;
+        pairwise_needs_rays(&need, q.g, own.r, q.first.g, q.first.r, 1u, q.first.unchanged);
+    }
+    listed = Listed(q, own, k, vec4<u32>(0u), vec2<u32>(NO_SLOT), 0u);
+    for (var b = 2u; b < 4u; b++) {
+        if bits_get(need, b) {
+            queue_ray(b);
+        }
+    }
+}
+
+// Ray bit b of the listed combination (`trace_pairs`' order): answered from a word, or
+// queued.
+fn queue_ray(b: u32) {
+    let s = listed.q.first;
+    var g = listed.q.g;
+    var pixel = listed.q.pixel.y * frame.width + listed.q.pixel.x;
+    var prev_pixel = NO_PIXEL;
+    var y = sample_of(s.r);
+    var sl = source_light(0u, y.light);
+    if b == 3u {
+        g = s.g;
+        pixel = s.pixel;
+        prev_pixel = s.prev_pixel;
+        y = sample_of(listed.own.r);
+        sl = source_light(1u, y.light);
+    }
+    let w = word_known(pixel, prev_pixel, g, sl, y);
+    if w.x == 2u {
+        var blocked = listed.blocked;
+        bits_set(&blocked, b);
+        listed.blocked = blocked;
+    }
+    // `occluded_from`'s segment.
+    let light_position = light_point(sl.light, y.uv);
+    let o = g.position + g.normal * hit_eps(g);
+    let to = light_position - o;
+    let dist = length(to);
+    let tmax = dist - ray_eps(g, light_position);
+    if w.x != 0u {
+        return;
+    }
+    if !(tmax > 0.0) {
+        // Nothing to trace: visible, as `occluded_from` answers (and records it).
+        if b == 2u && w.y != 0u {
+            receiver_word |= w.y | (w.y << 16u);
+        }
+        return;
+    }
+    let at = atomicAdd(&queue_length, 1u);
+    queue[at] = QueuedRay(o, tmax, to / dist, select(0u, 1u, sl.previous));
+    if b == 2u {
+        listed.slots.x = at;
+        listed.record = w.y;
+    } else {
+        listed.slots.y = at;
+    }
+}
+
+// The workgroup's queued rays, side by side.
+fn trace_queue(local: u32) {
+    let n = atomicLoad(&queue_length);
+    for (var r = local; r < n; r += ACTIVE_WORKGROUP) {
+        let ray = queue[r];
+        let hit = trace(tree_of(ray.previous == 1u), ray.o, ray.d, ray.tmax, true);
+        queue_blocked[r] = u32(hit.prim != NO_PRIM);
+    }
+}
+
+// The listed combination finished with its rays' answers (`reuse`'s pairwise part).
+fn finish_listed(i: u32) {
+    let l = listed;
+    var blocked = l.blocked;
+    if l.slots.x != NO_SLOT {
+        let hit = queue_blocked[l.slots.x] != 0u;
+        if hit {
+            bits_set(&blocked, 2u);
+        }
+        if l.record != 0u {
+            receiver_word |= l.record | select(l.record << 16u, 0u, hit);
+        }
+    }
+    if l.slots.y != NO_SLOT && queue_blocked[l.slots.y] != 0u {
+        bits_set(&blocked, 3u);
+    }
+    var pw = pairwise_new(l.k, l.q.key, l.q.g, l.own.r);
+    let s = l.q.first;
+    if s.valid {
+        pairwise_neighbor(&pw, l.q.g, l.own.r, s.g, s.r, 1u, s.draw, blocked);
+    }
+    reservoirs_out[i] = pairwise_finish(pw, l.own.r, l.own.draw);
+}
+
 @compute @workgroup_size(ACTIVE_WORKGROUP)
-fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+fn main(@builtin(global_invocation_id) slot: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>,
+        @builtin(local_invocation_index) local: u32) {
     load_frame();
     let p = active_pixel(slot);
+    let i = p.id.y * frame.width + p.id.x;
+    // The receiver's word (`receiver_word`), where its rays may add to it.
+    let records = POINT_TARGETS != 0u && records_words();
+    var before = 0u;
     if p.valid {
-        // The receiver's word (`receiver_word`), where its rays may add to it.
-        let i = p.id.y * frame.width + p.id.x;
         receiver_pixel = i;
-        let records = POINT_TARGETS != 0u && records_words();
         if records {
             receiver_word = point_visibility[i];
         }
-        let before = receiver_word;
-        reuse_pixel(p.id, PASS_ID_TEMPORAL, 2u);
-        if records && receiver_word != before {
-            point_visibility[i] = receiver_word;
+        before = receiver_word;
+    }
+    if queued_rays() {
+        if local == 0u {
+            atomicStore(&queue_length, 0u);
         }
+        workgroupBarrier();
+        if p.valid {
+            list_rays(p.id);
+        }
+        workgroupBarrier();
+        trace_queue(local);
+        workgroupBarrier();
+        if p.valid {
+            finish_listed(i);
+        }
+    } else if p.valid {
+        reuse_pixel(p.id, PASS_ID_TEMPORAL, 2u);
+    }
+    if p.valid && records && receiver_word != before {
+        point_visibility[i] = receiver_word;
     }
     count_rays(wg);
 }

@@ -238,39 +238,38 @@ struct Source {
 // traced the same segment in the same geometry (the surface's G-buffer entry, the light
 // where it was then, that frame's tree), so the answer is the ray's.
 fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> bool {
-    // A word's answer (1 visible, 2 blocked), or 0: then traced below, at one call for all
-    // paths (lavapipe runs a call's traversal wherever one of 8 lockstep threads takes it).
-    var known = 0u;
-    var record = 0u;
-    if POINT_TARGETS != 0u && sl.previous && prev_pixel != NO_PIXEL && frame.previous_words == 1u
-        && sl.index < POINT_TARGET_TABLE {
-        known = word_answer(previous_word(prev_pixel), 1u << sl.index);
-    }
-    if known == 0u && POINT_TARGETS != 0u && records_words() && pixel == receiver_pixel && !sl.previous
-        && sl.index < POINT_TARGET_TABLE {
-        record = 1u << sl.index;
-        known = word_answer(receiver_word, record);
-    } else if known == 0u && POINT_TARGETS != 0u && !sl.previous && pixel != NO_PIXEL
-        && y.light < POINT_TARGET_TABLE {
-        // `occluded_at`'s word.
-        known = word_answer(point_visibility[pixel], 1u << y.light);
-    }
-    if known != 0u {
-        return known == 2u;
+    let w = word_known(pixel, prev_pixel, g, sl, y);
+    if w.x != 0u {
+        return w.x == 2u;
     }
     let blocked = occluded_from(g, light_point(sl.light, y.uv), sl.previous);
-    if record != 0u {
-        receiver_word |= record | select(record << 16u, 0u, blocked);
+    if w.y != 0u {
+        receiver_word |= w.y | select(w.y << 16u, 0u, blocked);
     }
     return blocked;
 }
 
-// What a `point_visibility` word says of the light at `bit`: 0 nothing, 1 visible, 2 blocked.
-fn word_answer(word: u32, bit: u32) -> u32 {
-    if (word & bit) == 0u {
-        return 0u;
+// `source_occluded`'s answer from a word (x: 1 visible, 2 blocked), or x = 0: the ray is
+// traced, at one call for every path (lavapipe runs a call's traversal wherever one of 8
+// lockstep threads takes it), and y, where not 0, is the receiver's word's bit for it.
+fn word_known(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> vec2<u32> {
+    if POINT_TARGETS != 0u && sl.previous && prev_pixel != NO_PIXEL && frame.previous_words == 1u
+        && sl.index < POINT_TARGET_TABLE {
+        let known = word_answer(previous_word(prev_pixel), 1u << sl.index);
+        if known != 0u {
+            return vec2<u32>(known, 0u);
+        }
     }
-    return select(2u, 1u, (word & (bit << 16u)) != 0u);
+    if POINT_TARGETS != 0u && records_words() && pixel == receiver_pixel && !sl.previous
+        && sl.index < POINT_TARGET_TABLE {
+        let record = 1u << sl.index;
+        return vec2<u32>(word_answer(receiver_word, record), record);
+    }
+    if POINT_TARGETS != 0u && !sl.previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
+        // `occluded_at`'s word.
+        return vec2<u32>(word_answer(point_visibility[pixel], 1u << y.light), 0u);
+    }
+    return vec2<u32>(0u);
 }
 
 // The receiver's `point_visibility` word while a pass that records its rays' answers

@@ -231,6 +231,14 @@ fn occluded_at(pixel: u32, g: GBufferEntry, light: Light, y: Sample, previous: b
     return occluded_from(g, light_point(light, y.uv), previous);
 }
 
+// What a `point_visibility` word says of the light at `bit`: 0 nothing, 1 visible, 2 blocked.
+fn word_answer(word: u32, bit: u32) -> u32 {
+    if (word & bit) == 0u {
+        return 0u;
+    }
+    return select(2u, 1u, (word & (bit << 16u)) != 0u);
+}
+
 // Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface:
 // always, unless its material is alpha-masked (`alpha_cutoff` > 0), where the texture's
 // alpha at the hit must reach the cutoff; without a texture the material's own alpha

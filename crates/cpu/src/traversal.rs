@@ -351,7 +351,7 @@ mod avx2;
 mod point_visibility;
 #[cfg(target_arch = "x86_64")]
 use avx2::{node_hits8, Planes};
-pub use point_visibility::occluded_at;
+pub use point_visibility::{occluded_at, word_answer};
 
 /// Whether ray (o, d)'s hit on primitive `k` (of the list, either tree) is a surface
 /// (`surface_at` in traversal.wgsl): always unless its material is alpha-masked, where

@@ -3,7 +3,7 @@
 
 use super::{holds, source_light, Bits, Combine, ReuseHooks, Source};
 use crate::geometry::light_point;
-use crate::traversal::occluded_from;
+use crate::traversal::{occluded_from, word_answer};
 use restir_frame::*;
 use restir_scene::Scene;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -145,33 +145,7 @@ pub(super) fn source_occluded(
         y.light
     };
     let broken = crate::defect(u) == Defect::PrevVisibilityCurrentGeometry as u32;
-    // The answer a word holds (`word_answer`), else the ray, traced at one call for every
-    // path as the WGSL does (where lavapipe's lockstep threads would trace once a call).
-    let mut known = 0;
-    let mut record = None;
-    if u.point_targets != 0
-        && previous
-        && prev_pixel != NO_PIXEL
-        && u.previous_words == 1
-        && index < POINT_TARGET_TABLE
-        && !broken
-    {
-        known = word_answer(hooks.previous_word(prev_pixel), 1u32 << index);
-    }
-    let receiver = hooks.receiver_word().filter(|r| r.pixel == pixel);
-    if let Some(r) = receiver.filter(|_| known == 0 && !previous && index < POINT_TARGET_TABLE) {
-        let bit = 1u32 << index;
-        known = word_answer(r.word.load(Relaxed), bit);
-        record = Some((r, bit));
-    } else if known == 0
-        && u.point_targets != 0
-        && !previous
-        && pixel != NO_PIXEL
-        && y.light < POINT_TARGET_TABLE
-    {
-        // `occluded_at`'s word.
-        known = word_answer(hooks.point_words()[pixel as usize], 1u32 << y.light);
-    }
+    let (known, record) = word_known((u, hooks), (pixel, prev_pixel), (index, previous), y);
     if known != 0 {
         return known == 2;
     }
@@ -183,14 +157,41 @@ pub(super) fn source_occluded(
     blocked
 }
 
-/// What a `point_visibility` word says of the light at `bit`: 0 nothing, 1 visible, 2
-/// blocked.
-fn word_answer(word: u32, bit: u32) -> u32 {
-    match (word & bit != 0, word & (bit << 16) != 0) {
-        (false, _) => 0,
-        (true, true) => 1,
-        (true, false) => 2,
+/// `source_occluded`'s answer from a word (1 visible, 2 blocked), or 0: the ray is traced,
+/// at one call for every path as in the WGSL (where lavapipe's lockstep threads would
+/// trace once a call), with the receiver's word and its bit for it where it records. A
+/// defect that traces the previous frame's rays in this frame's geometry reads no
+/// previous word.
+fn word_known<'a>(
+    (u, hooks): (&FrameUniforms, &'a dyn ReuseHooks),
+    (pixel, prev_pixel): (u32, u32),
+    (index, previous): (u32, bool),
+    y: Sample,
+) -> (u32, Option<(&'a ReceiverWord, u32)>) {
+    let broken = crate::defect(u) == Defect::PrevVisibilityCurrentGeometry as u32;
+    if u.point_targets != 0
+        && previous
+        && prev_pixel != NO_PIXEL
+        && u.previous_words == 1
+        && index < POINT_TARGET_TABLE
+        && !broken
+    {
+        let known = word_answer(hooks.previous_word(prev_pixel), 1u32 << index);
+        if known != 0 {
+            return (known, None);
+        }
     }
+    let receiver = hooks.receiver_word().filter(|r| r.pixel == pixel);
+    if let Some(r) = receiver.filter(|_| !previous && index < POINT_TARGET_TABLE) {
+        let bit = 1u32 << index;
+        return (word_answer(r.word.load(Relaxed), bit), Some((r, bit)));
+    }
+    if u.point_targets != 0 && !previous && pixel != NO_PIXEL && y.light < POINT_TARGET_TABLE {
+        // `occluded_at`'s word.
+        let word = hooks.point_words()[pixel as usize];
+        return (word_answer(word, 1u32 << y.light), None);
+    }
+    (0, None)
 }
 
 /// The receiver's `point_visibility` word while a pass that records its rays' answers

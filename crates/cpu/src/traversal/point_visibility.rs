@@ -30,3 +30,13 @@ pub fn occluded_at(
         previous && crate::defect(u) != Defect::PrevVisibilityCurrentGeometry as u32;
     occluded_from(scene, g, light_point(l, y.uv), geometry_previous)
 }
+
+/// What a `point_visibility` word says of the light at `bit`: 0 nothing, 1 visible, 2
+/// blocked.
+pub fn word_answer(word: u32, bit: u32) -> u32 {
+    match (word & bit != 0, word & (bit << 16) != 0) {
+        (false, _) => 0,
+        (true, true) => 1,
+        (true, false) => 2,
+    }
+}

@@ -236,7 +236,7 @@ fn every_wgsl_file_is_assembled_by_the_pass_of_its_name() {
 }
 
 /// WGSL functions whose Rust twin has other names, and why.
-const TWIN_ALIASES: [(&str, &[&str]); 14] = [
+const TWIN_ALIASES: [(&str, &[&str]); 19] = [
     // The list of pixels that see geometry, which the passes after `gbuffer` run over:
     // the twin walks every pixel and skips the others (`par_pixels_tiled`, `filter`).
     ("active_pixel", &[]),
@@ -244,6 +244,13 @@ const TWIN_ALIASES: [(&str, &[&str]); 14] = [
     // A workgroup's rays into its pass's counter: the twin counts per thread
     // (`count_ray`) and sums the threads' counts after the pass (`take_ray_count`).
     ("count_rays", &["count_ray", "take_ray_count"]),
+    // Temporal reuse's pairwise rays traced as one list a workgroup: the twin traces each
+    // where `reuse` asks (reuse/mis.rs `source_occluded`), with the same answers.
+    ("queued_rays", &[]),
+    ("list_rays", &[]),
+    ("queue_ray", &[]),
+    ("trace_queue", &[]),
+    ("finish_listed", &[]),
     // Which BVH a ray goes through: `any_hit_in`'s `previous`.
     ("tree_of", &["any_hit_in"]),
     // The host computes object motions (restir_scene::motion, which also applies them).
