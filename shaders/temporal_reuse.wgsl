@@ -216,7 +216,7 @@ fn queue_ray(b: u32) {
         y = sample_of(listed.own.r);
         sl = source_light(1u, y.light);
     }
-    let w = word_known(pixel, prev_pixel, g, sl, y);
+    let w = word_known(pixel, prev_pixel, sl, y);
     if w.x == 2u {
         var blocked = listed.blocked;
         bits_set(&blocked, b);

@@ -15,8 +15,7 @@ fn per_pass(scene_file: &str, settings: Settings) {
     per_pass_at(scene_file, settings, 2);
 }
 
-/// Frame `frame`, pass by pass, from the CPU twin's state after the frames before it (an
-/// animated scene: that frame of its animation).
+/// Frame `frame` (of an animation: that frame's scene), pass by pass, from the CPU twin's state.
 fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
     let ctx = gpu();
     let loaded = scene(scene_file);
@@ -78,8 +77,7 @@ fn per_pass_at(scene_file: &str, settings: Settings, frame: u32) {
     }
 }
 
-/// Moving frames: the camera moved (reprojection), lights moved, appeared, vanished and
-/// were reordered (light-id translation, the previous frame's targets).
+/// Moving frames: the camera moved, lights moved, appeared, vanished and were reordered.
 #[test]
 fn per_pass_on_moving_frames_matches_cpu_twin() {
     for (file, frame) in [
@@ -106,11 +104,14 @@ fn per_pass_on_moving_frames_matches_cpu_twin() {
         }
         per_pass_at(file, scaled_settings(W, false), frame);
     }
-    let permuted = Settings {
-        temporal_permutation: true,
-        ..scaled_settings(W, true)
-    };
-    per_pass_at("scenes/moving_objects.toml", permuted, 6);
+    for mis in [Mis::OneOverZ, Mis::Pairwise] {
+        let permuted = Settings {
+            temporal_permutation: true,
+            mis,
+            ..scaled_settings(W, true)
+        };
+        per_pass_at("scenes/moving_objects.toml", permuted, 6);
+    }
     let boosted = Settings {
         disocclusion_neighbors: 12,
         point_ris: PointRis::Exact,

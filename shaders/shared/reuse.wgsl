@@ -238,7 +238,7 @@ struct Source {
 // traced the same segment in the same geometry (the surface's G-buffer entry, the light
 // where it was then, that frame's tree), so the answer is the ray's.
 fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> bool {
-    let w = word_known(pixel, prev_pixel, g, sl, y);
+    let w = word_known(pixel, prev_pixel, sl, y);
     if w.x != 0u {
         return w.x == 2u;
     }
@@ -252,7 +252,7 @@ fn source_occluded(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight
 // `source_occluded`'s answer from a word (x: 1 visible, 2 blocked), or x = 0: the ray is
 // traced, at one call for every path (lavapipe runs a call's traversal wherever one of 8
 // lockstep threads takes it), and y, where not 0, is the receiver's word's bit for it.
-fn word_known(pixel: u32, prev_pixel: u32, g: GBufferEntry, sl: SourceLight, y: Sample) -> vec2<u32> {
+fn word_known(pixel: u32, prev_pixel: u32, sl: SourceLight, y: Sample) -> vec2<u32> {
     if POINT_TARGETS != 0u && sl.previous && prev_pixel != NO_PIXEL && frame.previous_words == 1u
         && sl.index < POINT_TARGET_TABLE {
         let known = word_answer(previous_word(prev_pixel), 1u << sl.index);

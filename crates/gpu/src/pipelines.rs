@@ -196,9 +196,12 @@ impl Pipelines {
                         layout: Some(&self.layout),
                         module,
                         entry_point: Some("main"),
+                        // The one workgroup variable set (temporal reuse's ray queue) is
+                        // written before it is read; zeroing it would open every temporal
+                        // pipeline, queued or not, with a store and a barrier.
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
-                            ..Default::default()
+                            zero_initialize_workgroup_memory: false,
                         },
                         cache: None,
                     })
