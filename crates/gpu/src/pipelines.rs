@@ -196,9 +196,9 @@ impl Pipelines {
                         layout: Some(&self.layout),
                         module,
                         entry_point: Some("main"),
-                        // The one workgroup variable set (temporal reuse's ray queue) is
-                        // written before it is read; zeroing it would open every temporal
-                        // pipeline, queued or not, with a store and a barrier.
+                        // The only workgroup variables (temporal reuse's ray queue) are
+                        // written before they are read; zeroing them would open every
+                        // temporal pipeline, queued or not, with stores and a barrier.
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
                             zero_initialize_workgroup_memory: false,
